@@ -1,0 +1,73 @@
+//! An ordered set of class (place category) names.
+//!
+//! Classifiers work with class indices `0..n`; the [`ClassSet`] maps them to the names that
+//! datasets, reports and model files use. The order is fixed at training time and saved with
+//! the model, so a confusion matrix always reads in the same order.
+
+use serde::{Deserialize, Serialize};
+
+use crate::{Error, Result};
+
+/// Ordered, duplicate-free list of class names.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ClassSet {
+    names: Vec<String>,
+}
+
+impl ClassSet {
+    /// A class set from names in the given order; fails on duplicates or an empty list.
+    pub fn new(names: Vec<String>) -> Result<Self> {
+        if names.is_empty() {
+            return Err(Error::InvalidData("a class set needs at least one class".into()));
+        }
+        for (i, n) in names.iter().enumerate() {
+            if n.is_empty() {
+                return Err(Error::InvalidData("a class name is empty".into()));
+            }
+            if names[..i].contains(n) {
+                return Err(Error::InvalidData(format!("class `{n}` is listed twice")));
+            }
+        }
+        Ok(ClassSet { names })
+    }
+
+    /// Number of classes.
+    pub fn len(&self) -> usize {
+        self.names.len()
+    }
+
+    /// Always false: a class set has at least one class.
+    pub fn is_empty(&self) -> bool {
+        self.names.is_empty()
+    }
+
+    /// The index of `name`, if it is a class.
+    pub fn index_of(&self, name: &str) -> Option<usize> {
+        self.names.iter().position(|n| n == name)
+    }
+
+    /// The name of class `index`.
+    pub fn name(&self, index: usize) -> &str {
+        &self.names[index]
+    }
+
+    /// All names, in class order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lookup_and_validation() {
+        let c = ClassSet::new(vec!["kitchen".into(), "bedroom".into()]).unwrap();
+        assert_eq!(c.index_of("bedroom"), Some(1));
+        assert_eq!(c.index_of("attic"), None);
+        assert_eq!(c.name(0), "kitchen");
+        assert!(ClassSet::new(vec![]).is_err());
+        assert!(ClassSet::new(vec!["a".into(), "a".into()]).is_err());
+    }
+}

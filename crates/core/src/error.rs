@@ -1,0 +1,110 @@
+//! The error type shared by placekit's library crates.
+//!
+//! Every variant that concerns a file carries its path, so that a message printed by the CLI
+//! names the file and the problem. Library code never panics on user input: parameters, files
+//! and models that are wrong come back as one of these.
+
+use std::path::PathBuf;
+
+/// Result alias used throughout placekit.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Everything that can go wrong in placekit's library crates.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// An operating-system error while reading or writing `path`.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file involved.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// An image file that could not be decoded.
+    #[error("{path}: cannot decode image: {message}")]
+    Decode {
+        /// The image file.
+        path: PathBuf,
+        /// What the decoder said.
+        message: String,
+    },
+    /// An image larger than the configured pixel limit (refused before allocating it).
+    #[error("{path}: image is {width}x{height} = {pixels} pixels, over the limit of {limit} pixels")]
+    ImageTooLarge {
+        /// The image file.
+        path: PathBuf,
+        /// Width in pixels.
+        width: u32,
+        /// Height in pixels.
+        height: u32,
+        /// width * height.
+        pixels: u64,
+        /// The configured limit.
+        limit: u64,
+    },
+    /// A parameter outside its valid range.
+    #[error("invalid parameter `{name}`: {message}")]
+    InvalidParameter {
+        /// The parameter's name, as the CLI flag or builder setter spells it.
+        name: &'static str,
+        /// What is wrong and what would be right.
+        message: String,
+    },
+    /// Input data that cannot be used (too few samples, a class without examples, NaN, ...).
+    #[error("invalid data: {0}")]
+    InvalidData(String),
+    /// A dataset file or folder whose content does not follow its format.
+    #[error("{path}{}: {message}", line.map(|l| format!(":{l}")).unwrap_or_default())]
+    Dataset {
+        /// The file or folder.
+        path: PathBuf,
+        /// 1-based line number, when the problem is on one line.
+        line: Option<usize>,
+        /// What is wrong.
+        message: String,
+    },
+    /// A model file that cannot be loaded or saved.
+    #[error("{path}: {message}")]
+    Model {
+        /// The model file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A plot that could not be drawn.
+    #[error("{path}: cannot draw plot: {message}")]
+    Plot {
+        /// The output file.
+        path: PathBuf,
+        /// What the plotting backend said.
+        message: String,
+    },
+}
+
+impl Error {
+    /// Wraps an I/O error with the path it concerns.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+
+    /// A dataset error at a given (1-based) line.
+    pub fn dataset(path: impl Into<PathBuf>, line: Option<usize>, message: impl Into<String>) -> Self {
+        Error::Dataset {
+            path: path.into(),
+            line,
+            message: message.into(),
+        }
+    }
+
+    /// An invalid-parameter error.
+    pub fn param(name: &'static str, message: impl Into<String>) -> Self {
+        Error::InvalidParameter {
+            name,
+            message: message.into(),
+        }
+    }
+}

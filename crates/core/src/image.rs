@@ -1,0 +1,101 @@
+//! The 8-bit greyscale image every placekit descriptor reads.
+//!
+//! A concrete, contiguous, row-major buffer with a fallible constructor (kornia-rs style):
+//! no generic pixel type, no strides.
+
+use crate::{Error, Result};
+
+/// A row-major 8-bit greyscale image.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct GrayImage {
+    width: usize,
+    height: usize,
+    data: Vec<u8>,
+}
+
+impl GrayImage {
+    /// Wraps `data` (row-major, `width * height` bytes) as an image.
+    ///
+    /// Fails when the buffer length does not match or a side is zero.
+    pub fn new(width: usize, height: usize, data: Vec<u8>) -> Result<Self> {
+        if width == 0 || height == 0 {
+            return Err(Error::InvalidData(format!(
+                "image of {width}x{height} pixels: both sides must be at least 1"
+            )));
+        }
+        if width.checked_mul(height) != Some(data.len()) {
+            return Err(Error::InvalidData(format!(
+                "image of {width}x{height} pixels needs {} bytes, got {}",
+                width.saturating_mul(height),
+                data.len()
+            )));
+        }
+        Ok(GrayImage {
+            width,
+            height,
+            data,
+        })
+    }
+
+    /// An image filled by `f(x, y)`.
+    pub fn from_fn(width: usize, height: usize, mut f: impl FnMut(usize, usize) -> u8) -> Result<Self> {
+        let mut data = Vec::with_capacity(width.saturating_mul(height));
+        for y in 0..height {
+            for x in 0..width {
+                data.push(f(x, y));
+            }
+        }
+        GrayImage::new(width, height, data)
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// The pixels, row-major.
+    pub fn as_slice(&self) -> &[u8] {
+        &self.data
+    }
+
+    /// Row `y` (panics if `y >= height`, an internal invariant, never user input).
+    pub fn row(&self, y: usize) -> &[u8] {
+        &self.data[y * self.width..(y + 1) * self.width]
+    }
+
+    /// The pixel at (`x`, `y`).
+    pub fn get(&self, x: usize, y: usize) -> u8 {
+        self.data[y * self.width + x]
+    }
+
+    /// Consumes the image, returning its buffer.
+    pub fn into_vec(self) -> Vec<u8> {
+        self.data
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn constructor_checks_length_and_sides() {
+        assert!(GrayImage::new(2, 2, vec![0; 4]).is_ok());
+        assert!(GrayImage::new(2, 2, vec![0; 3]).is_err());
+        assert!(GrayImage::new(0, 2, vec![]).is_err());
+        assert!(GrayImage::new(usize::MAX, 2, vec![]).is_err());
+    }
+
+    #[test]
+    fn from_fn_is_row_major() {
+        let img = GrayImage::from_fn(3, 2, |x, y| (10 * y + x) as u8).unwrap();
+        assert_eq!(img.as_slice(), &[0, 1, 2, 10, 11, 12]);
+        assert_eq!(img.get(2, 1), 12);
+        assert_eq!(img.row(1), &[10, 11, 12]);
+    }
+}

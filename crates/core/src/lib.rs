@@ -1,0 +1,20 @@
+//! # placekit-core
+//!
+//! Shared vocabulary of the placekit workspace: the concrete image type every descriptor reads
+//! ([`GrayImage`]), the ordered set of class names ([`ClassSet`]), the one error type of the
+//! library crates ([`Error`]) and a small deterministic random number generator ([`SplitMix64`])
+//! whose streams are derived from a seed and an index, never from a thread.
+//!
+//! Nothing here knows about a particular paper; the crates further down the pipeline
+//! (`vision` -> `learn` -> `temporal` -> `eval` -> `placekit`) build on these types.
+#![deny(missing_docs)]
+
+mod classes;
+mod error;
+mod image;
+mod rng;
+
+pub use classes::ClassSet;
+pub use error::{Error, Result};
+pub use image::GrayImage;
+pub use rng::SplitMix64;

@@ -1,0 +1,204 @@
+//! Image decoding to 8-bit grey.
+//!
+//! Formats: JPEG, PNG, PPM/PGM (the `image` crate's decoders; JPEG through zune-jpeg).
+//! Colour is converted with the ITU-R BT.601 luma weights 0.299 R + 0.587 G + 0.114 B using
+//! OpenCV's fixed-point rounding (`cvtColor(..., COLOR_RGB2GRAY)` on 8-bit input: weights
+//! 4899, 9617, 1868 over 2^14, plus half), so grey values match OpenCV pipelines bit for bit.
+//! The image's dimensions are read from its header and checked against a pixel limit
+//! (default 100 Mpixel) before any pixel buffer is allocated.
+
+use std::io::Cursor;
+use std::path::Path;
+
+use image::{DynamicImage, ImageReader};
+use placekit_core::{Error, GrayImage, Result};
+
+use crate::resize::resize_to_width;
+
+/// Default pixel limit: 100 Mpixel.
+pub const DEFAULT_MAX_PIXELS: u64 = 100_000_000;
+
+/// BT.601 weights in OpenCV's 14-bit fixed point (R, G, B); they sum to 2^14.
+const BT601_FIXED: [u32; 3] = [4899, 9617, 1868];
+const BT601_SHIFT: u32 = 14;
+
+/// Grey value of one RGB pixel by BT.601 with OpenCV's rounding.
+#[inline]
+pub fn bt601_gray(r: u8, g: u8, b: u8) -> u8 {
+    let v = BT601_FIXED[0] * r as u32 + BT601_FIXED[1] * g as u32 + BT601_FIXED[2] * b as u32;
+    ((v + (1 << (BT601_SHIFT - 1))) >> BT601_SHIFT) as u8
+}
+
+/// Converts interleaved RGB bytes (`3 * width * height`) to grey.
+pub fn gray_from_rgb(width: usize, height: usize, rgb: &[u8]) -> Result<GrayImage> {
+    if rgb.len() != width.saturating_mul(height).saturating_mul(3) {
+        return Err(Error::InvalidData(format!(
+            "RGB buffer of {} bytes for a {width}x{height} image",
+            rgb.len()
+        )));
+    }
+    let data = rgb.chunks_exact(3).map(|p| bt601_gray(p[0], p[1], p[2])).collect();
+    GrayImage::new(width, height, data)
+}
+
+/// How images are read: pixel limit and optional resize.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct ImageLoader {
+    /// Images with more pixels than this are refused. By default, 100 Mpixel.
+    pub max_pixels: u64,
+    /// If set, images are resized (bilinear) to this width, keeping the aspect ratio.
+    /// By default, images keep their size.
+    pub width: Option<usize>,
+}
+
+impl Default for ImageLoader {
+    fn default() -> Self {
+        ImageLoader {
+            max_pixels: DEFAULT_MAX_PIXELS,
+            width: None,
+        }
+    }
+}
+
+impl ImageLoader {
+    /// Reads the file at `path` as grey (then resized if configured).
+    pub fn load_gray(&self, path: &Path) -> Result<GrayImage> {
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        self.decode_gray(&bytes, path)
+    }
+
+    /// Decodes in-memory file bytes as grey; `path` is only used in error messages.
+    pub fn decode_gray(&self, bytes: &[u8], path: &Path) -> Result<GrayImage> {
+        let img = self.decode(bytes, path)?;
+        let gray = to_gray(img, path)?;
+        match self.width {
+            Some(w) if w != gray.width() => resize_to_width(&gray, w),
+            _ => Ok(gray),
+        }
+    }
+
+    fn decode(&self, bytes: &[u8], path: &Path) -> Result<DynamicImage> {
+        let decode_err = |e: image::ImageError| Error::Decode {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        };
+        let reader = || -> Result<ImageReader<Cursor<&[u8]>>> {
+            let mut r = ImageReader::new(Cursor::new(bytes))
+                .with_guessed_format()
+                .map_err(|e| Error::io(path, e))?;
+            if r.format().is_none() {
+                if let Some(f) = image::ImageFormat::from_path(path).ok() {
+                    r.set_format(f);
+                }
+            }
+            if r.format().is_none() {
+                return Err(Error::Decode {
+                    path: path.to_path_buf(),
+                    message: "unknown image format (expected JPEG, PNG, PPM or PGM)".into(),
+                });
+            }
+            Ok(r)
+        };
+        let (width, height) = reader()?.into_dimensions().map_err(decode_err)?;
+        let pixels = width as u64 * height as u64;
+        if pixels > self.max_pixels {
+            return Err(Error::ImageTooLarge {
+                path: path.to_path_buf(),
+                width,
+                height,
+                pixels,
+                limit: self.max_pixels,
+            });
+        }
+        let mut r = reader()?;
+        let mut limits = image::Limits::default();
+        // Room for the widest pixel format (RGBA f32) plus decoder scratch.
+        limits.max_alloc = Some(pixels.saturating_mul(16).saturating_add(64 << 20));
+        r.limits(limits);
+        r.decode().map_err(decode_err)
+    }
+}
+
+fn to_gray(img: DynamicImage, path: &Path) -> Result<GrayImage> {
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    let wrap = |r: Result<GrayImage>| {
+        r.map_err(|e| Error::Decode {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })
+    };
+    match img {
+        DynamicImage::ImageLuma8(g) => wrap(GrayImage::new(w, h, g.into_raw())),
+        DynamicImage::ImageRgb8(rgb) => wrap(gray_from_rgb(w, h, rgb.as_raw())),
+        other if other.color().has_color() => {
+            let rgb = other.to_rgb8();
+            wrap(gray_from_rgb(w, h, rgb.as_raw()))
+        }
+        other => wrap(GrayImage::new(w, h, other.to_luma8().into_raw())),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bt601_matches_opencv_fixed_point() {
+        assert_eq!(bt601_gray(0, 0, 0), 0);
+        assert_eq!(bt601_gray(255, 255, 255), 255);
+        // 0.299*255 = 76.245 -> 76; 0.587*255 = 149.685 -> 150; 0.114*255 = 29.07 -> 29
+        assert_eq!(bt601_gray(255, 0, 0), 76);
+        assert_eq!(bt601_gray(0, 255, 0), 150);
+        assert_eq!(bt601_gray(0, 0, 255), 29);
+        // OpenCV gives 124 for (100, 150, 50): 29.9 + 88.05 + 5.7 = 123.65
+        assert_eq!(bt601_gray(100, 150, 50), 124);
+    }
+
+    #[test]
+    fn corrupt_and_unknown_files_give_named_errors() {
+        let l = ImageLoader::default();
+        let e = l.decode_gray(b"not an image", Path::new("x.bin")).unwrap_err();
+        assert!(e.to_string().contains("x.bin"), "{e}");
+        // A JPEG header followed by garbage.
+        let e = l
+            .decode_gray(&[0xFF, 0xD8, 0xFF, 0xE0, 0, 0x10, 1, 2, 3], Path::new("bad.jpg"))
+            .unwrap_err();
+        assert!(e.to_string().contains("bad.jpg"), "{e}");
+    }
+
+    #[test]
+    fn pixel_limit_is_checked_before_decoding() {
+        // A PGM header claiming 20000 x 20000 pixels with no data behind it.
+        let bytes = b"P5\n20000 20000\n255\n";
+        let l = ImageLoader {
+            max_pixels: 1000,
+            width: None,
+        };
+        match l.decode_gray(bytes, Path::new("huge.pgm")) {
+            Err(Error::ImageTooLarge { pixels, .. }) => assert_eq!(pixels, 400_000_000),
+            other => panic!("expected ImageTooLarge, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn pgm_and_ppm_round_trip() {
+        let pgm = b"P5\n3 2\n255\n\x00\x10\x20\x30\x40\x50";
+        let g = ImageLoader::default().decode_gray(pgm, Path::new("a.pgm")).unwrap();
+        assert_eq!((g.width(), g.height()), (3, 2));
+        assert_eq!(g.as_slice(), &[0, 16, 32, 48, 64, 80]);
+        let ppm = b"P6\n1 1\n255\n\x64\x96\x32";
+        let g = ImageLoader::default().decode_gray(ppm, Path::new("a.ppm")).unwrap();
+        assert_eq!(g.as_slice(), &[124]);
+    }
+
+    #[test]
+    fn loader_resizes_to_width() {
+        let pgm = b"P5\n4 2\n255\n\x00\x10\x20\x30\x40\x50\x60\x70";
+        let l = ImageLoader {
+            width: Some(2),
+            ..ImageLoader::default()
+        };
+        let g = l.decode_gray(pgm, Path::new("a.pgm")).unwrap();
+        assert_eq!((g.width(), g.height()), (2, 1));
+    }
+}
