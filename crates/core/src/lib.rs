@@ -12,6 +12,7 @@
 mod classes;
 mod error;
 mod image;
+pub mod logspace;
 mod rng;
 
 pub use classes::ClassSet;

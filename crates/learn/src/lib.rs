@@ -1,1 +1,14 @@
-//! placeholder
+//! # placekit-learn
+//!
+//! Codebooks and classifiers, on plain `f32` rows:
+//!
+//! - [`kmeans`]: k-means with k-means++ seeding (Arthur & Vassilvitskii 2007), the VPC
+//!   paper's per-sub-window codebooks (Wu et al. 2009, Sec. V-C: K = 50);
+//! - [`naive_bayes`]: naive Bayes over codeword indices with additive smoothing (VPC Eq. 3).
+//!
+//! Every model is plain data (serde), every fit takes a `seed` and gives the same model
+//! whatever the number of threads.
+#![deny(missing_docs)]
+
+pub mod kmeans;
+pub mod naive_bayes;

@@ -1,1 +1,22 @@
-//! placeholder
+//! # placekit-temporal
+//!
+//! Integration of per-frame place evidence over time. Every integrator implements
+//! [`TemporalIntegrator`]: it is fed, frame by frame, the per-class observation
+//! log-likelihoods ln P(Z_t | X_t = c) of any frame classifier and answers, at every frame, a
+//! normalised log-belief over the classes. [`BayesFilter`] is the VPC system's recursive
+//! Bayesian filter (Wu et al. 2009, Sec. IV-B, Eq. 4-6).
+#![deny(missing_docs)]
+
+mod bayes_filter;
+
+pub use bayes_filter::{BayesFilter, BayesFilterParams};
+
+/// A frame-by-frame integrator of per-class evidence.
+pub trait TemporalIntegrator {
+    /// Feeds one frame's log-likelihoods (one per class); returns the normalised log-belief.
+    fn update(&mut self, log_likelihood: &[f64]) -> placekit_core::Result<&[f64]>;
+    /// Forgets all evidence (back to the prior).
+    fn reset(&mut self);
+    /// The current normalised log-belief.
+    fn log_belief(&self) -> &[f64];
+}
