@@ -11,6 +11,7 @@
 
 mod classes;
 mod error;
+pub mod fsio;
 mod image;
 pub mod logspace;
 mod rng;

@@ -1,1 +1,17 @@
-//! placeholder
+//! # placekit-eval
+//!
+//! Everything around the classifiers: where labelled data comes from and how results are
+//! measured and shown.
+//!
+//! - [`dataset`]: folder-per-class image sets, labelled frame sequences (CSV, the VPC
+//!   `label.txt` frame ranges, COLD `places.lst`), virtual tours, and a synthetic world for
+//!   the demo;
+//! - [`metrics`]: confusion matrices, per-class and mean accuracies, JSON reports;
+//! - [`protocol`]: leave-one-group-out aggregation (the VPC protocol, Wu et al. 2009, Sec. V);
+//! - [`plot`]: the timeline figure (ground truth against predictions, VPC Fig. 4).
+#![deny(missing_docs)]
+
+pub mod dataset;
+pub mod metrics;
+pub mod plot;
+pub mod protocol;

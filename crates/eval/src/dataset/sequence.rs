@@ -1,0 +1,304 @@
+//! Ordered frame sequences with per-frame labels.
+//!
+//! Three formats are read (see `../shared/data/README.md` for the real files):
+//!
+//! - **CSV** `path,label[,segment]`: one frame per row, an optional header row
+//!   (`path,label...`), relative paths resolved against the CSV's folder, an empty label for
+//!   an unlabelled frame, an optional integer segment (a new segment is a new recording: the
+//!   temporal filter restarts there);
+//! - **VPC `label.txt`** (Wu et al. 2009, Sec. III): per floor a line `N/`, a frame-count
+//!   line, `start end category` lines (1-based, inclusive), closed by `-1 -1 end`; a second
+//!   `-1 -1 end` ends the file and free text may follow. Frames covered by no range are
+//!   unlabelled. Each floor becomes one segment. There are no image paths (the frames are not
+//!   distributed with the labels);
+//! - **COLD `places.lst`** (Pronobis & Caputo 2009): `t<time>_x<x>_y<y>_a<theta>.jpeg ROOM`,
+//!   the image name resolved against the list's folder, the room code as label.
+//!
+//! Labels are kept as written. Which of them are scored is the evaluator's business: frames
+//! whose label is not an evaluated class (`transition`, a room the model does not know, none)
+//! stay in the sequence, so a temporal filter sees them, but do not count.
+
+use std::path::{Path, PathBuf};
+
+use placekit_core::{Error, Result};
+
+/// One frame of a sequence.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// The image, when the sequence has images.
+    pub path: Option<PathBuf>,
+    /// The ground-truth label, if any.
+    pub label: Option<String>,
+    /// Recording segment (floor, run): integrators restart when it changes.
+    pub segment: u32,
+    /// Time stamp in seconds, when the format gives one (COLD).
+    pub time: Option<f64>,
+}
+
+/// An ordered sequence of frames.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Sequence {
+    /// The frames in time order.
+    pub frames: Vec<Frame>,
+}
+
+/// The sequence formats [`Sequence::read`] understands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SequenceFormat {
+    /// `path,label[,segment]` rows.
+    Csv,
+    /// The VPC dataset's frame-range `label.txt`.
+    VpcLabels,
+    /// The COLD database's `places.lst`.
+    ColdPlaces,
+}
+
+impl SequenceFormat {
+    /// The format a file name suggests: `*.lst` COLD, `label.txt` / `labels.txt` VPC, else CSV.
+    pub fn guess(path: &Path) -> SequenceFormat {
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("").to_ascii_lowercase();
+        if name.ends_with(".lst") {
+            SequenceFormat::ColdPlaces
+        } else if name == "label.txt" || name == "labels.txt" {
+            SequenceFormat::VpcLabels
+        } else {
+            SequenceFormat::Csv
+        }
+    }
+}
+
+fn read_text(path: &Path) -> Result<String> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    String::from_utf8(bytes).map_err(|e| Error::dataset(path, None, format!("not UTF-8 text: {e}")))
+}
+
+impl Sequence {
+    /// Reads `path` in the format its name suggests ([`SequenceFormat::guess`]).
+    pub fn read(path: &Path) -> Result<Sequence> {
+        Sequence::read_as(path, SequenceFormat::guess(path))
+    }
+
+    /// Reads `path` in the given format.
+    pub fn read_as(path: &Path, format: SequenceFormat) -> Result<Sequence> {
+        let text = read_text(path)?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        match format {
+            SequenceFormat::Csv => Sequence::parse_csv(&text, base, path),
+            SequenceFormat::VpcLabels => Sequence::parse_vpc_labels(&text, path),
+            SequenceFormat::ColdPlaces => Sequence::parse_cold_places(&text, base, path),
+        }
+    }
+
+    /// Parses CSV rows; `origin` names the file in errors.
+    pub fn parse_csv(text: &str, base: &Path, origin: &Path) -> Result<Sequence> {
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .trim(csv::Trim::All)
+            .from_reader(text.as_bytes());
+        let mut frames = Vec::new();
+        for (i, rec) in reader.records().enumerate() {
+            let line = i + 1;
+            let rec = rec.map_err(|e| Error::dataset(origin, Some(line), e.to_string()))?;
+            if rec.iter().all(|f| f.is_empty()) {
+                continue;
+            }
+            if i == 0 && rec.get(0) == Some("path") {
+                continue;
+            }
+            let p = rec.get(0).unwrap_or("");
+            if p.is_empty() {
+                return Err(Error::dataset(origin, Some(line), "empty path"));
+            }
+            let label = rec.get(1).filter(|l| !l.is_empty()).map(str::to_string);
+            let segment = match rec.get(2).filter(|s| !s.is_empty()) {
+                Some(s) => s
+                    .parse()
+                    .map_err(|_| Error::dataset(origin, Some(line), format!("segment `{s}` is not an integer")))?,
+                None => 0,
+            };
+            let path = Path::new(p);
+            frames.push(Frame {
+                path: Some(if path.is_absolute() { path.to_path_buf() } else { base.join(path) }),
+                label,
+                segment,
+                time: None,
+            });
+        }
+        Ok(Sequence { frames })
+    }
+
+    /// Parses a VPC `label.txt`.
+    pub fn parse_vpc_labels(text: &str, origin: &Path) -> Result<Sequence> {
+        let err = |line: usize, m: String| Error::dataset(origin, Some(line), m);
+        let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty());
+        let mut frames = Vec::new();
+        let mut segment = 0u32;
+        let mut ended = false;
+        while let Some((ln, floor)) = lines.next() {
+            if is_end(floor) {
+                ended = true;
+                break;
+            }
+            if !floor.ends_with('/') {
+                return Err(err(ln, format!("expected a floor line like `1/`, found `{floor}`")));
+            }
+            let (ln, count) = lines.next().ok_or_else(|| err(ln, "file ends before the frame count".into()))?;
+            let count: usize = count
+                .parse()
+                .map_err(|_| err(ln, format!("expected a frame count, found `{count}`")))?;
+            let mut labels: Vec<Option<String>> = vec![None; count];
+            let mut closed = false;
+            for (ln, l) in lines.by_ref() {
+                if is_end(l) {
+                    closed = true;
+                    break;
+                }
+                let f: Vec<&str> = l.split_whitespace().collect();
+                if f.len() != 3 {
+                    return Err(err(ln, format!("expected `start end category`, found `{l}`")));
+                }
+                let start: usize = f[0].parse().map_err(|_| err(ln, format!("bad start frame `{}`", f[0])))?;
+                let end: usize = f[1].parse().map_err(|_| err(ln, format!("bad end frame `{}`", f[1])))?;
+                if start == 0 || start > end || end > count {
+                    return Err(err(ln, format!("range {start}..{end} outside frames 1..{count}")));
+                }
+                for slot in &mut labels[start - 1..end] {
+                    *slot = Some(f[2].to_string());
+                }
+            }
+            if !closed {
+                return Err(err(ln, format!("floor `{floor}` is not closed by `-1 -1 end`")));
+            }
+            frames.extend(labels.into_iter().map(|label| Frame {
+                path: None,
+                label,
+                segment,
+                time: None,
+            }));
+            segment += 1;
+        }
+        if !ended {
+            return Err(Error::dataset(origin, None, "file is truncated: no final `-1 -1 end`"));
+        }
+        Ok(Sequence { frames })
+    }
+
+    /// Parses a COLD `places.lst`.
+    pub fn parse_cold_places(text: &str, base: &Path, origin: &Path) -> Result<Sequence> {
+        let mut frames = Vec::new();
+        for (i, l) in text.lines().enumerate() {
+            let l = l.trim();
+            if l.is_empty() {
+                continue;
+            }
+            let mut f = l.split_whitespace();
+            let (name, room) = match (f.next(), f.next(), f.next()) {
+                (Some(n), Some(r), None) => (n, r),
+                _ => return Err(Error::dataset(origin, Some(i + 1), format!("expected `IMAGE ROOM`, found `{l}`"))),
+            };
+            let time = name
+                .strip_prefix('t')
+                .and_then(|s| s.split('_').next())
+                .and_then(|s| s.parse::<f64>().ok());
+            frames.push(Frame {
+                path: Some(base.join(name)),
+                label: Some(room.to_string()),
+                segment: 0,
+                time,
+            });
+        }
+        Ok(Sequence { frames })
+    }
+
+    /// Number of frames.
+    pub fn len(&self) -> usize {
+        self.frames.len()
+    }
+
+    /// True if there is no frame.
+    pub fn is_empty(&self) -> bool {
+        self.frames.is_empty()
+    }
+
+    /// Writes the sequence as `path,label,segment` CSV (frames without a path are an error).
+    pub fn to_csv(&self) -> Result<String> {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        let io = |e: csv::Error| Error::InvalidData(e.to_string());
+        w.write_record(["path", "label", "segment"]).map_err(io)?;
+        for (i, f) in self.frames.iter().enumerate() {
+            let p = f
+                .path
+                .as_ref()
+                .ok_or_else(|| Error::InvalidData(format!("frame {i} has no image path")))?;
+            w.write_record([
+                p.to_string_lossy().as_ref(),
+                f.label.as_deref().unwrap_or(""),
+                &f.segment.to_string(),
+            ])
+            .map_err(io)?;
+        }
+        let bytes = w.into_inner().map_err(|e| Error::InvalidData(e.to_string()))?;
+        String::from_utf8(bytes).map_err(|e| Error::InvalidData(e.to_string()))
+    }
+}
+
+fn is_end(line: &str) -> bool {
+    let f: Vec<&str> = line.split_whitespace().collect();
+    f.len() == 3 && f[0] == "-1" && f[1] == "-1" && f[2] == "end"
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vpc_labels_floors_gaps_and_notes() {
+        let text = "1/\n5\n1 2 kitchen\n4 5 transition\n-1 -1 end\n0/\n2\n1 2 bedroom\n-1 -1 end\n-1 -1 end\n\nNOTES: a) 3 - 4 ignored\n";
+        let s = Sequence::parse_vpc_labels(text, Path::new("label.txt")).unwrap();
+        let labels: Vec<Option<&str>> = s.frames.iter().map(|f| f.label.as_deref()).collect();
+        assert_eq!(
+            labels,
+            vec![Some("kitchen"), Some("kitchen"), None, Some("transition"), Some("transition"), Some("bedroom"), Some("bedroom")]
+        );
+        assert_eq!(s.frames[5].segment, 1);
+    }
+
+    #[test]
+    fn vpc_labels_errors_name_the_line() {
+        let e = Sequence::parse_vpc_labels("1/\n5\n1 9 kitchen\n", Path::new("h/label.txt")).unwrap_err();
+        assert!(e.to_string().contains("h/label.txt:3"), "{e}");
+        let e = Sequence::parse_vpc_labels("1/\n5\n1 2 kitchen\n-1 -1 end\n", Path::new("label.txt")).unwrap_err();
+        assert!(e.to_string().contains("truncated"), "{e}");
+        let e = Sequence::parse_vpc_labels("1/\n5\n1 2 kitchen\n", Path::new("label.txt")).unwrap_err();
+        assert!(e.to_string().contains("not closed"), "{e}");
+    }
+
+    #[test]
+    fn csv_with_header_relative_paths_segments_and_round_trip() {
+        let s = Sequence::parse_csv("path,label\na.jpg,kitchen\n/abs/b.jpg,\nc.png,bedroom,3\n", Path::new("/data"), Path::new("x.csv"))
+            .unwrap();
+        assert_eq!(s.frames.len(), 3);
+        assert_eq!(s.frames[0].path.as_deref(), Some(Path::new("/data/a.jpg")));
+        assert_eq!(s.frames[1].path.as_deref(), Some(Path::new("/abs/b.jpg")));
+        assert_eq!(s.frames[1].label, None);
+        assert_eq!(s.frames[2].segment, 3);
+        let back = Sequence::parse_csv(&s.to_csv().unwrap(), Path::new("/elsewhere"), Path::new("y.csv")).unwrap();
+        assert_eq!(back, s);
+        let e = Sequence::parse_csv("a.jpg,k,notanumber\n", Path::new("."), Path::new("x.csv")).unwrap_err();
+        assert!(e.to_string().contains("x.csv:1"), "{e}");
+    }
+
+    #[test]
+    fn cold_places_parse_times() {
+        let s = Sequence::parse_cold_places(
+            "t1152886489.631946_x0.2_y0.0_a0.0.jpeg CR-A\nt1152886489.835959_x0.2_y0.0_a0.0.jpeg PA\n",
+            Path::new("/seq/localization"),
+            Path::new("places.lst"),
+        )
+        .unwrap();
+        assert_eq!(s.frames[1].label.as_deref(), Some("PA"));
+        assert!((s.frames[0].time.unwrap() - 1152886489.631946).abs() < 1e-6);
+        assert!(Sequence::parse_cold_places("just-one-field\n", Path::new("."), Path::new("p.lst")).is_err());
+    }
+}

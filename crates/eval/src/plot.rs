@@ -1,0 +1,228 @@
+//! The timeline figure of the VPC paper (Wu et al. 2009, Fig. 4): one horizontal bar per
+//! track (ground truth, filtered prediction, unfiltered prediction, ...) over frame time, one
+//! colour per class, grey for frames of no evaluated class ("other" in the paper).
+//!
+//! Drawn with `plotters`: PNG through its bitmap backend (encoded by the `image` crate), SVG
+//! through its SVG backend; text uses the bundled DejaVu Sans (no system fonts needed). Files
+//! are written atomically.
+
+use std::path::Path;
+use std::sync::OnceLock;
+
+use placekit_core::fsio::write_atomic;
+use placekit_core::{Error, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// One bar of the timeline: a class index per frame, `None` for "other".
+#[derive(Clone, Debug, PartialEq)]
+pub struct Track {
+    /// Shown at the left of the bar.
+    pub name: String,
+    /// Class per frame.
+    pub labels: Vec<Option<usize>>,
+}
+
+/// Class colours (Tableau 10), then repeated with lower saturation.
+const PALETTE: [(u8, u8, u8); 10] = [
+    (31, 119, 180),
+    (255, 127, 14),
+    (44, 160, 44),
+    (214, 39, 40),
+    (148, 103, 189),
+    (140, 86, 75),
+    (227, 119, 194),
+    (188, 189, 34),
+    (23, 190, 207),
+    (127, 127, 127),
+];
+const OTHER: RGBColor = RGBColor(210, 210, 210);
+const FONT: &str = "sans-serif";
+const WIDTH: u32 = 1400;
+const TRACK_HEIGHT: u32 = 56;
+
+fn colour(class: Option<usize>) -> RGBColor {
+    match class {
+        Some(c) => {
+            let (r, g, b) = PALETTE[c % PALETTE.len()];
+            if c >= PALETTE.len() {
+                RGBColor(r / 2 + 100, g / 2 + 100, b / 2 + 100)
+            } else {
+                RGBColor(r, g, b)
+            }
+        }
+        None => OTHER,
+    }
+}
+
+fn register_font() -> bool {
+    static OK: OnceLock<bool> = OnceLock::new();
+    *OK.get_or_init(|| {
+        let bytes: &'static [u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
+        plotters::style::register_font(FONT, FontStyle::Normal, bytes).is_ok()
+    })
+}
+
+/// Run-length encoding of a track: (start, end exclusive, class).
+fn runs(labels: &[Option<usize>]) -> Vec<(usize, usize, Option<usize>)> {
+    let mut out: Vec<(usize, usize, Option<usize>)> = Vec::new();
+    for (i, &l) in labels.iter().enumerate() {
+        match out.last_mut() {
+            Some(r) if r.2 == l => r.1 = i + 1,
+            _ => out.push((i, i + 1, l)),
+        }
+    }
+    out
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    classes: &[String],
+    tracks: &[Track],
+    title: &str,
+) -> std::result::Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let frames = tracks.iter().map(|t| t.labels.len()).max().unwrap_or(0).max(1);
+    let (chart_area, legend_area) = root.split_vertically(root.dim_in_pixel().1 - 50);
+    let mut chart = ChartBuilder::on(&chart_area)
+        .caption(title, (FONT, 20))
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(150)
+        .build_cartesian_2d(0f64..frames as f64, 0f64..tracks.len() as f64)
+        .map_err(e)?;
+    let names: Vec<String> = tracks.iter().map(|t| t.name.clone()).collect();
+    let n = tracks.len();
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("frame")
+        .y_labels(n * 2 + 1)
+        .y_label_formatter(&|y| {
+            // Label the middle of each bar (bar 0 at the top).
+            let f = y.fract();
+            if (f - 0.5).abs() < 1e-6 && *y >= 0.0 {
+                let k = *y as usize;
+                if k < n {
+                    return names[n - 1 - k].clone();
+                }
+            }
+            String::new()
+        })
+        .label_style((FONT, 14))
+        .draw()
+        .map_err(e)?;
+    for (k, t) in tracks.iter().enumerate() {
+        let y0 = (n - 1 - k) as f64 + 0.15;
+        let y1 = y0 + 0.7;
+        chart
+            .draw_series(runs(&t.labels).into_iter().map(|(a, b, c)| {
+                Rectangle::new([(a as f64, y0), (b as f64, y1)], colour(c).filled())
+            }))
+            .map_err(e)?;
+    }
+    // Legend: a swatch and a name per class, then "other".
+    let mut x = 160i32;
+    let entries: Vec<(String, RGBColor)> = classes
+        .iter()
+        .enumerate()
+        .map(|(i, c)| (c.clone(), colour(Some(i))))
+        .chain(std::iter::once(("other".to_string(), OTHER)))
+        .collect();
+    for (name, col) in entries {
+        legend_area.draw(&Rectangle::new([(x, 15), (x + 16, 31)], col.filled())).map_err(e)?;
+        legend_area
+            .draw(&Text::new(name.clone(), (x + 22, 15), (FONT, 15).into_font()))
+            .map_err(e)?;
+        x += 40 + 9 * name.len() as i32;
+    }
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+/// Draws the timeline to `path` (`.png` or `.svg`).
+pub fn timeline(path: &Path, classes: &[String], tracks: &[Track], title: &str) -> Result<()> {
+    let err = |message: String| Error::Plot {
+        path: path.to_path_buf(),
+        message,
+    };
+    if !register_font() {
+        return Err(err("the bundled font could not be loaded".into()));
+    }
+    let height = 80 + 50 + TRACK_HEIGHT * tracks.len().max(1) as u32;
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    match ext.as_str() {
+        "png" => {
+            let mut buf = vec![0u8; (WIDTH * height * 3) as usize];
+            {
+                let root = BitMapBackend::with_buffer(&mut buf, (WIDTH, height)).into_drawing_area();
+                draw(root, classes, tracks, title).map_err(err)?;
+            }
+            let mut png = Vec::new();
+            image::codecs::png::PngEncoder::new(&mut png)
+                .write_image_checked(&buf, WIDTH, height)
+                .map_err(|e| err(e.to_string()))?;
+            write_atomic(path, &png)
+        }
+        "svg" => {
+            let mut s = String::new();
+            {
+                let root = SVGBackend::with_string(&mut s, (WIDTH, height)).into_drawing_area();
+                draw(root, classes, tracks, title).map_err(err)?;
+            }
+            write_atomic(path, s.as_bytes())
+        }
+        _ => Err(err(format!("unknown plot format `.{ext}` (use .png or .svg)"))),
+    }
+}
+
+trait WriteChecked {
+    fn write_image_checked(self, buf: &[u8], w: u32, h: u32) -> image::ImageResult<()>;
+}
+
+impl<W: std::io::Write> WriteChecked for image::codecs::png::PngEncoder<W> {
+    fn write_image_checked(self, buf: &[u8], w: u32, h: u32) -> image::ImageResult<()> {
+        use image::ImageEncoder;
+        self.write_image(buf, w, h, image::ExtendedColorType::Rgb8)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn runs_encode_tracks() {
+        assert_eq!(runs(&[Some(1), Some(1), None, Some(0)]), vec![(0, 2, Some(1)), (2, 3, None), (3, 4, Some(0))]);
+        assert!(runs(&[]).is_empty());
+    }
+
+    #[test]
+    fn writes_png_and_svg() {
+        let d = tempfile::tempdir().unwrap();
+        let classes = vec!["kitchen".to_string(), "bedroom".to_string()];
+        let tracks = vec![
+            Track {
+                name: "ground truth".into(),
+                labels: (0..300).map(|i| if i < 100 { Some(0) } else if i < 150 { None } else { Some(1) }).collect(),
+            },
+            Track {
+                name: "filtered".into(),
+                labels: (0..300).map(|i| Some(usize::from(i >= 140))).collect(),
+            },
+        ];
+        let png = d.path().join("t.png");
+        timeline(&png, &classes, &tracks, "test").unwrap();
+        let img = image::open(&png).unwrap().to_rgb8();
+        assert_eq!(img.width(), WIDTH);
+        // Both class colours appear in the picture.
+        let has = |c: RGBColor| img.pixels().any(|p| p.0 == [c.0, c.1, c.2]);
+        assert!(has(colour(Some(0))) && has(colour(Some(1))) && has(OTHER));
+        let svg = d.path().join("t.svg");
+        timeline(&svg, &classes, &tracks, "test").unwrap();
+        let text = std::fs::read_to_string(&svg).unwrap();
+        assert!(text.contains("<svg") && text.contains("kitchen"));
+        assert!(timeline(&d.path().join("t.gif"), &classes, &tracks, "x").is_err());
+    }
+}
