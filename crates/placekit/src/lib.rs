@@ -1,1 +1,49 @@
-//! placeholder
+//! # placekit
+//!
+//! "Where am I?" for a mobile robot with a camera: place categorization (what kind of room
+//! is this, in a building never seen) and, frame by frame, integration of the evidence over
+//! time.
+//!
+//! This crate is the facade. It re-exports the pipeline's crates —
+//! [`core`] (types, errors), [`vision`] (decoding, CENTRIST), [`learn`] (k-means++, naive
+//! Bayes), [`temporal`] (the Bayesian filter), [`eval`] (datasets, metrics, plots) — and
+//! composes them:
+//!
+//! - [`Model`]: the whole trained pipeline of the Visual Place Categorization system (Wu,
+//!   Christensen & Rehg, IROS 2009): spatial CENTRIST of the Sobel image, one k-means++
+//!   codebook per sub-window, naive Bayes over the 16 codewords, Bayesian filter settings;
+//! - [`model_file`]: the versioned, checksummed model file;
+//! - [`Stream`]: a model run over a sequence of frames, with and without the filter;
+//! - [`experiment`]: the evaluation protocols (test folder, leave one group out, sequences).
+//!
+//! ```
+//! use placekit::{Model, TrainParams};
+//! use placekit::eval::dataset::synthetic::SyntheticWorld;
+//!
+//! let world = SyntheticWorld::new(7);
+//! let train = world.training_set(30).unwrap();
+//! let mut params = TrainParams::default();
+//! params.kmeans.k = 8;
+//! let model = Model::train_images(&params, world.classes(), &train, &placekit::NoProgress).unwrap();
+//! let mut stream = model.stream().unwrap();
+//! let frame = world.image(2, 999).unwrap();
+//! let out = stream.push(&frame).unwrap();
+//! assert_eq!(model.classes().name(out.filtered), "kitchen");
+//! ```
+#![deny(missing_docs)]
+
+pub mod experiment;
+pub mod model_file;
+mod pipeline;
+mod progress;
+mod stream;
+
+pub use pipeline::{Classifier, Descriptor, Model, TemporalModel, TrainParams};
+pub use progress::{NoProgress, Progress};
+pub use stream::{FrameOutput, Stream};
+
+pub use placekit_core as core;
+pub use placekit_eval as eval;
+pub use placekit_learn as learn;
+pub use placekit_temporal as temporal;
+pub use placekit_vision as vision;

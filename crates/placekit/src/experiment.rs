@@ -1,0 +1,193 @@
+//! Evaluation runs: a model on a test folder, a model over a labelled sequence (with and
+//! without its temporal filter), and the VPC leave-one-group-out protocol (Wu et al. 2009,
+//! Sec. V), which trains one model per fold.
+//!
+//! Images are read and described in parallel; a sequence that shows the same image more than
+//! once (a virtual tour) describes it once. Results do not depend on the thread count.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+use placekit_core::logspace::arg_max;
+use placekit_core::{Error, Result};
+use placekit_eval::dataset::{ImageSet, Sequence};
+use placekit_eval::metrics::Confusion;
+use placekit_eval::protocol::{aggregate_groups, GroupedReport};
+use placekit_vision::centrist::{CentristExtractor, SpatialCentrist};
+use rayon::prelude::*;
+
+use crate::pipeline::{describe_file, Model, TrainParams};
+use crate::progress::Progress;
+use crate::stream::FrameOutput;
+
+/// Indices of `set`'s classes in the model's class order (an error names a class the model
+/// does not know).
+fn class_map(model: &Model, set: &ImageSet) -> Result<Vec<usize>> {
+    set.classes
+        .names()
+        .iter()
+        .map(|n| {
+            model.classes().index_of(n).ok_or_else(|| {
+                Error::param(
+                    "data",
+                    format!(
+                        "test class `{n}` is not a class of the model [{}]",
+                        model.classes().names().join(", ")
+                    ),
+                )
+            })
+        })
+        .collect()
+}
+
+/// Classifies every image of `set` on its own (no temporal filter) and counts the results.
+pub fn evaluate_images(model: &Model, set: &ImageSet, progress: &dyn Progress) -> Result<Confusion> {
+    let map = class_map(model, set)?;
+    let lls = file_log_likelihoods(model, set.items.iter().map(|i| i.path.clone()).collect(), progress)?;
+    let mut confusion = Confusion::new(model.classes().clone());
+    for (item, ll) in set.items.iter().zip(&lls) {
+        confusion.add(map[item.class], arg_max(&model.log_posterior(ll)));
+    }
+    Ok(confusion)
+}
+
+/// ln P(Z | c) for each file, in parallel.
+fn file_log_likelihoods(model: &Model, paths: Vec<PathBuf>, progress: &dyn Progress) -> Result<Vec<Vec<f64>>> {
+    progress.stage("classifying images", paths.len());
+    paths
+        .par_iter()
+        .map_init(
+            || model.extractor(),
+            |ex, path| {
+                let ex = ex.as_mut().map_err(|e| Error::InvalidData(e.to_string()))?;
+                let ll = model.file_log_likelihood(ex, path);
+                progress.advance(1);
+                ll
+            },
+        )
+        .collect()
+}
+
+/// The outcome of running a model over a labelled sequence.
+#[derive(Clone, Debug)]
+pub struct SequenceRun {
+    /// Per-frame answers.
+    pub outputs: Vec<FrameOutput>,
+    /// Per frame, the model class of its label if the frame is scored.
+    pub truth: Vec<Option<usize>>,
+    /// Counts of the filtered decisions on scored frames.
+    pub filtered: Confusion,
+    /// Counts of the per-frame (unfiltered) decisions on scored frames.
+    pub unfiltered: Confusion,
+}
+
+/// Runs `model` over `sequence`, restarting the filter at each new segment. A frame is scored
+/// when its label is a model class and, if `scored` is given, among those names.
+pub fn run_sequence(
+    model: &Model,
+    sequence: &Sequence,
+    scored: Option<&[String]>,
+    progress: &dyn Progress,
+) -> Result<SequenceRun> {
+    if let Some(names) = scored {
+        if let Some(n) = names.iter().find(|n| model.classes().index_of(n).is_none()) {
+            return Err(Error::param("classes", format!("`{n}` is not a class of the model")));
+        }
+    }
+    let mut unique: Vec<PathBuf> = Vec::new();
+    let mut index: HashMap<&std::path::Path, usize> = HashMap::new();
+    let mut frame_image = Vec::with_capacity(sequence.len());
+    for (i, f) in sequence.frames.iter().enumerate() {
+        let p = f
+            .path
+            .as_deref()
+            .ok_or_else(|| Error::InvalidData(format!("frame {i} of the sequence has no image path")))?;
+        let k = *index.entry(p).or_insert_with(|| {
+            unique.push(p.to_path_buf());
+            unique.len() - 1
+        });
+        frame_image.push(k);
+    }
+    let lls = file_log_likelihoods(model, unique, progress)?;
+    let truth: Vec<Option<usize>> = sequence
+        .frames
+        .iter()
+        .map(|f| {
+            f.label
+                .as_deref()
+                .filter(|l| scored.is_none_or(|s| s.iter().any(|n| n == l)))
+                .and_then(|l| model.classes().index_of(l))
+        })
+        .collect();
+    let mut stream = model.stream()?;
+    let mut outputs = Vec::with_capacity(sequence.len());
+    let mut filtered = Confusion::new(model.classes().clone());
+    let mut unfiltered = Confusion::new(model.classes().clone());
+    for (i, f) in sequence.frames.iter().enumerate() {
+        if i > 0 && f.segment != sequence.frames[i - 1].segment {
+            stream.reset();
+        }
+        let out = stream.push_log_likelihood(&lls[frame_image[i]])?;
+        if let Some(t) = truth[i] {
+            filtered.add(t, out.filtered);
+            unfiltered.add(t, out.predicted);
+        }
+        outputs.push(out);
+    }
+    Ok(SequenceRun {
+        outputs,
+        truth,
+        filtered,
+        unfiltered,
+    })
+}
+
+/// The VPC protocol: for each group, train on all other groups and test on it (single
+/// frames, no filter); category accuracies averaged per group, groups averaged.
+pub fn leave_one_group_out(
+    params: &TrainParams,
+    groups: &[(String, ImageSet)],
+    progress: &dyn Progress,
+) -> Result<GroupedReport> {
+    let first = groups.first().ok_or_else(|| Error::InvalidData("no groups".into()))?;
+    let classes = first.1.classes.clone();
+    if groups.iter().any(|(_, g)| g.classes != classes) {
+        return Err(Error::InvalidData("all groups must share one class set".into()));
+    }
+    // Describe every image once; each fold reuses the descriptors.
+    let all: Vec<(usize, PathBuf, usize)> = groups
+        .iter()
+        .enumerate()
+        .flat_map(|(g, (_, set))| set.items.iter().map(move |i| (g, i.path.clone(), i.class)))
+        .collect();
+    progress.stage("describing images", all.len());
+    let descriptors: Vec<SpatialCentrist> = all
+        .par_iter()
+        .map_init(
+            || CentristExtractor::new(params.centrist.clone()),
+            |ex, (_, path, _)| {
+                let ex = ex.as_mut().map_err(|e| Error::InvalidData(e.to_string()))?;
+                let d = describe_file(&params.image, ex, path);
+                progress.advance(1);
+                d
+            },
+        )
+        .collect::<Result<_>>()?;
+    let mut results = Vec::with_capacity(groups.len());
+    for (g, (name, _)) in groups.iter().enumerate() {
+        let (train, test): (Vec<usize>, Vec<usize>) = (0..all.len()).partition(|&i| all[i].0 != g);
+        let train_d: Vec<SpatialCentrist> = train.iter().map(|&i| descriptors[i].clone()).collect();
+        let train_l: Vec<usize> = train.iter().map(|&i| all[i].2).collect();
+        let model = Model::train_descriptors(params, classes.clone(), &train_d, &train_l, progress)
+            .map_err(|e| Error::InvalidData(format!("fold holding out `{name}`: {e}")))?;
+        let mut confusion = Confusion::new(classes.clone());
+        for &i in &test {
+            let words = model.encode(&descriptors[i])?;
+            let mut ll = vec![0.0; classes.len()];
+            model.log_likelihood(&words, &mut ll)?;
+            confusion.add(all[i].2, arg_max(&model.log_posterior(&ll)));
+        }
+        results.push((name.clone(), confusion));
+    }
+    aggregate_groups(&results)
+}

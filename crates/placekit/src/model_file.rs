@@ -1,0 +1,167 @@
+//! The model file: the whole trained pipeline in one versioned, checksummed file.
+//!
+//! Layout (little-endian):
+//!
+//! | bytes | content |
+//! | --- | --- |
+//! | 8 | magic `PLACEKIT` |
+//! | 4 | format version (`u32`), currently [`FORMAT_VERSION`] |
+//! | 8 | payload length (`u64`) |
+//! | 8 | FNV-1a 64 checksum of the payload |
+//! | n | payload: the [`Model`] in postcard (serde) encoding |
+//!
+//! Saving writes a temporary file and renames it. Loading refuses, each with its own message
+//! naming the file: a file too short for the header or its payload (truncated), a wrong magic
+//! (not a placekit model), a newer format version, a checksum mismatch (corrupt), a payload
+//! that does not decode or whose parts do not fit together.
+
+use std::path::Path;
+
+use placekit_core::fsio::write_atomic;
+use placekit_core::{Error, Result};
+
+use crate::pipeline::Model;
+
+/// The file's first eight bytes.
+pub const MAGIC: &[u8; 8] = b"PLACEKIT";
+/// The format version this build writes and the newest it reads.
+pub const FORMAT_VERSION: u32 = 1;
+const HEADER: usize = 8 + 4 + 8 + 8;
+
+/// FNV-1a, 64 bits: cheap, and enough to catch truncation and bit rot (not an adversary).
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01B3);
+    }
+    h
+}
+
+/// Encodes a model as the file's bytes.
+pub fn to_bytes(model: &Model) -> Result<Vec<u8>> {
+    let payload = postcard::to_stdvec(model).map_err(|e| Error::InvalidData(format!("cannot encode model: {e}")))?;
+    let mut out = Vec::with_capacity(HEADER + payload.len());
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(&fnv1a64(&payload).to_le_bytes());
+    out.extend_from_slice(&payload);
+    Ok(out)
+}
+
+/// Decodes the file's bytes; `path` is only used in error messages.
+pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Model> {
+    let err = |message: String| Error::Model {
+        path: path.to_path_buf(),
+        message,
+    };
+    if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
+        return Err(err("not a placekit model file (wrong magic bytes)".into()));
+    }
+    if bytes.len() < HEADER {
+        return Err(err(format!("truncated model file: {} bytes, shorter than the {HEADER}-byte header", bytes.len())));
+    }
+    let word = |at: usize, n: usize| -> u64 {
+        let mut b = [0u8; 8];
+        b[..n].copy_from_slice(&bytes[at..at + n]);
+        u64::from_le_bytes(b)
+    };
+    let version = word(8, 4) as u32;
+    if version > FORMAT_VERSION {
+        return Err(err(format!(
+            "model format version {version} was written by a newer placekit; this build reads versions up to {FORMAT_VERSION}"
+        )));
+    }
+    if version == 0 {
+        return Err(err("model format version 0 is not a valid version".into()));
+    }
+    let len = word(12, 8);
+    let payload = &bytes[HEADER..];
+    if (payload.len() as u64) < len {
+        return Err(err(format!("truncated model file: payload has {} of {len} bytes", payload.len())));
+    }
+    if (payload.len() as u64) > len {
+        return Err(err(format!("corrupt model file: {} bytes after the payload", payload.len() as u64 - len)));
+    }
+    if fnv1a64(payload) != word(20, 8) {
+        return Err(err("corrupt model file: checksum mismatch".into()));
+    }
+    let model: Model = postcard::from_bytes(payload).map_err(|e| err(format!("corrupt model payload: {e}")))?;
+    model.validate().map_err(|e| err(format!("inconsistent model: {e}")))?;
+    Ok(model)
+}
+
+/// Saves `model` to `path` (atomically).
+pub fn save(model: &Model, path: &Path) -> Result<()> {
+    write_atomic(path, &to_bytes(model)?)
+}
+
+/// Loads a model from `path`.
+pub fn load(path: &Path) -> Result<Model> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    from_bytes(&bytes, path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{NoProgress, TrainParams};
+    use placekit_eval::dataset::synthetic::SyntheticWorld;
+
+    fn model() -> Model {
+        let w = SyntheticWorld::new(3);
+        let mut p = TrainParams::default();
+        p.kmeans.k = 5;
+        Model::train_images(&p, w.classes(), &w.training_set(8).unwrap(), &NoProgress).unwrap()
+    }
+
+    #[test]
+    fn round_trip_is_exact() {
+        let m = model();
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("m.placekit");
+        save(&m, &p).unwrap();
+        assert_eq!(load(&p).unwrap(), m);
+        // Saving is deterministic: the same model gives the same bytes.
+        assert_eq!(std::fs::read(&p).unwrap(), to_bytes(&m).unwrap());
+    }
+
+    #[test]
+    fn every_kind_of_bad_file_has_its_own_error() {
+        let bytes = to_bytes(&model()).unwrap();
+        let path = Path::new("robot.model");
+        let msg = |b: &[u8]| from_bytes(b, path).unwrap_err().to_string();
+        assert!(msg(b"GIF89a....").contains("not a placekit model"));
+        assert!(msg(&bytes[..20]).contains("truncated"));
+        assert!(msg(&bytes[..bytes.len() - 10]).contains("truncated"));
+        let mut newer = bytes.clone();
+        newer[8..12].copy_from_slice(&2u32.to_le_bytes());
+        assert!(msg(&newer).contains("newer placekit"));
+        let mut flipped = bytes.clone();
+        let mid = HEADER + (bytes.len() - HEADER) / 2;
+        flipped[mid] ^= 0x40;
+        assert!(msg(&flipped).contains("checksum"));
+        let mut longer = bytes.clone();
+        longer.push(0);
+        assert!(msg(&longer).contains("after the payload"));
+        assert!(msg(&bytes[..20]).contains("robot.model"));
+        // A valid envelope around a payload that is not a model.
+        let junk = vec![0xFFu8; 40];
+        let mut fake = Vec::new();
+        fake.extend_from_slice(MAGIC);
+        fake.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        fake.extend_from_slice(&(junk.len() as u64).to_le_bytes());
+        fake.extend_from_slice(&fnv1a64(&junk).to_le_bytes());
+        fake.extend_from_slice(&junk);
+        assert!(msg(&fake).contains("corrupt model payload"));
+    }
+
+    #[test]
+    fn every_truncation_is_an_error_not_a_panic() {
+        let bytes = to_bytes(&model()).unwrap();
+        for n in (0..bytes.len()).step_by(97) {
+            assert!(from_bytes(&bytes[..n], Path::new("m")).is_err());
+        }
+    }
+}

@@ -1,0 +1,21 @@
+//! Progress reporting for long library calls, without tying the library to a terminal.
+//!
+//! The CLI implements [`Progress`] with progress bars; library users pass [`NoProgress`] or
+//! their own logger. Calls may come from several threads at once.
+
+/// Receives progress from long-running calls.
+pub trait Progress: Sync {
+    /// A new stage of `total` steps begins (e.g. "describing images", 1500).
+    fn stage(&self, name: &str, total: usize);
+    /// `n` more steps of the current stage are done.
+    fn advance(&self, n: usize);
+}
+
+/// Ignores all progress.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoProgress;
+
+impl Progress for NoProgress {
+    fn stage(&self, _: &str, _: usize) {}
+    fn advance(&self, _: usize) {}
+}
