@@ -21,7 +21,7 @@
 //! use placekit::eval::dataset::synthetic::SyntheticWorld;
 //!
 //! let world = SyntheticWorld::new(7);
-//! let train = world.training_set(30).unwrap();
+//! let train = world.training_set(30, 0.0).unwrap();
 //! let mut params = TrainParams::default();
 //! params.kmeans.k = 8;
 //! let model = Model::train_images(&params, world.classes(), &train, &placekit::NoProgress).unwrap();
@@ -32,6 +32,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod demo;
 pub mod experiment;
 pub mod model_file;
 mod pipeline;

@@ -113,7 +113,7 @@ mod tests {
         let w = SyntheticWorld::new(3);
         let mut p = TrainParams::default();
         p.kmeans.k = 5;
-        Model::train_images(&p, w.classes(), &w.training_set(8).unwrap(), &NoProgress).unwrap()
+        Model::train_images(&p, w.classes(), &w.training_set(8, 0.0).unwrap(), &NoProgress).unwrap()
     }
 
     #[test]

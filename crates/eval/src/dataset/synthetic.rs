@@ -190,12 +190,21 @@ impl SyntheticWorld {
         c.finish(&mut rng, 1.0, 0.0, 30.0)
     }
 
-    /// `per_class` characteristic training images of every room, with their class.
-    pub fn training_set(&self, per_class: usize) -> Result<Vec<(GrayImage, usize)>> {
+    /// `per_class` training images of every room, with their class. As in frames a robot
+    /// records, a fraction `uninformative` of them are wall close-ups labelled with the room
+    /// they were taken in: the classifier learns that such views say little.
+    pub fn training_set(&self, per_class: usize, uninformative: f64) -> Result<Vec<(GrayImage, usize)>> {
         let mut out = Vec::with_capacity(per_class * ROOMS.len());
+        let mut rng = SplitMix64::derive(self.seed, 0x7EA1);
         for class in 0..ROOMS.len() {
             for i in 0..per_class {
-                out.push((self.image(class, i as u64)?, class));
+                let index = (class * per_class + i) as u64;
+                let img = if rng.next_f64() < uninformative {
+                    self.uninformative(index)?
+                } else {
+                    self.image(class, index)?
+                };
+                out.push((img, class));
             }
         }
         Ok(out)
@@ -205,6 +214,7 @@ impl SyntheticWorld {
     /// between them; `uninformative` is the fraction of frames showing a wall close-up (still
     /// labelled with the room). Frame images are drawn from indices disjoint from the training
     /// set's (offset 1 000 000).
+    ///
     pub fn tour(&self, visits: usize, uninformative: f64) -> Result<Vec<(GrayImage, Option<usize>)>> {
         let mut rng = SplitMix64::derive(self.seed, 0x70_0E);
         let mut out = Vec::new();
@@ -244,6 +254,8 @@ mod tests {
         assert_ne!(w.image(2, 5).unwrap(), w.image(2, 6).unwrap());
         assert_ne!(w.image(0, 5).unwrap(), w.image(1, 5).unwrap());
         let t = w.tour(3, 0.2).unwrap();
+        let train = w.training_set(10, 0.5).unwrap();
+        assert_eq!(train.len(), 40);
         assert!(t.len() >= 3 * 40 + 16);
         assert!(t.iter().any(|(_, l)| l.is_none()));
     }
