@@ -98,6 +98,7 @@ fn draw<DB: DrawingBackend>(
         .configure_mesh()
         .disable_mesh()
         .x_desc("frame")
+        .x_label_formatter(&|x| format!("{}", x.round() as i64))
         .y_labels(n * 2 + 1)
         .y_label_formatter(&|y| {
             // Label the middle of each bar (bar 0 at the top).

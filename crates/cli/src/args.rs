@@ -1,0 +1,262 @@
+//! Command-line arguments. Defaults are the papers' (Wu, Christensen & Rehg 2009).
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// placekit: visual place categorization for mobile robots (CENTRIST, per-window k-means++
+/// codebooks, naive Bayes, Bayesian filtering).
+#[derive(Parser, Debug)]
+#[command(name = "placekit", version, about, long_about = None)]
+pub struct Cli {
+    /// Worker threads (default: one per core). Results do not depend on it.
+    #[arg(long, global = true)]
+    pub threads: Option<usize>,
+    /// No progress bars.
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Train a model on labelled images (DIR/<class>/*.jpg, or DIR/train/<class>/...).
+    Train(TrainCmd),
+    /// Evaluate: a model on a test folder or a sequence, or a protocol that trains per fold.
+    Eval(EvalCmd),
+    /// Classify frames (files, folders, a sequence file, or a list on stdin) one line each.
+    Classify(ClassifyCmd),
+    /// Print an image's descriptor (spatial CENTRIST), for debugging and other tools.
+    Describe(DescribeCmd),
+    /// Summarise a model file.
+    DescribeModel(DescribeModelCmd),
+    /// Build a virtual tour: a room timeline filled with labelled photographs, as CSV.
+    MakeTour(MakeTourCmd),
+    /// Run the whole pipeline on a synthetic world the project draws itself.
+    Demo(DemoCmd),
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum PriorArg {
+    /// Every class equally likely (the paper's choice).
+    Uniform,
+    /// Class frequencies of the training set.
+    Empirical,
+}
+
+/// Descriptor, codebook, classifier and filter settings.
+#[derive(Args, Debug, Clone)]
+pub struct ModelArgs {
+    /// Codewords per sub-window (VPC: 50).
+    #[arg(long, default_value_t = 50)]
+    pub k: usize,
+    /// Cap on Lloyd iterations of k-means.
+    #[arg(long, default_value_t = 100)]
+    pub max_iter: usize,
+    /// Random seed (k-means++ seeding, splits).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Sub-windows per side of the CENTRIST grid (VPC: 4, i.e. 16 sub-windows).
+    #[arg(long, default_value_t = 4)]
+    pub grid: usize,
+    /// Census of the intensity image instead of the Sobel gradient image.
+    #[arg(long)]
+    pub no_sobel: bool,
+    /// Drop census bins 0 and 255 (CENTRIST journal paper).
+    #[arg(long)]
+    pub drop_extremes: bool,
+    /// Naive Bayes additive smoothing (1 = Laplace).
+    #[arg(long, default_value_t = 1.0)]
+    pub alpha: f64,
+    /// Class prior of naive Bayes.
+    #[arg(long, value_enum, default_value_t = PriorArg::Uniform)]
+    pub prior: PriorArg,
+    /// Bayesian filter: probability of staying in the same class between frames (VPC: 0.99).
+    #[arg(long, default_value_t = 0.99)]
+    pub p_stay: f64,
+    /// Save the model without a temporal filter.
+    #[arg(long)]
+    pub no_filter: bool,
+    /// Resize images to this width (bilinear, aspect kept) before describing them.
+    #[arg(long)]
+    pub width: Option<usize>,
+    /// Refuse images with more pixels than this.
+    #[arg(long, default_value_t = 100_000_000)]
+    pub max_pixels: u64,
+}
+
+/// Which classes to use.
+#[derive(Args, Debug, Clone)]
+pub struct ClassArgs {
+    /// Use only these classes, in this order (comma-separated).
+    #[arg(long, value_delimiter = ',')]
+    pub classes: Option<Vec<String>>,
+}
+
+#[derive(Args, Debug)]
+pub struct TrainCmd {
+    /// Labelled images: DIR/<class>/*, or DIR/train/<class>/* (then DIR/train is used).
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Where to write the model.
+    #[arg(long)]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub classes: ClassArgs,
+    /// Hold out this fraction of each class (seeded) instead of training on everything.
+    #[arg(long)]
+    pub holdout: Option<f64>,
+    #[command(flatten)]
+    pub model: ModelArgs,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum ProtocolArg {
+    /// VPC protocol: DIR/<group>/<class>/*; train on all groups but one, test on it.
+    LeaveOneGroupOut,
+    /// DIR/train and DIR/test (or a seeded split of DIR): train, then test.
+    TrainTest,
+}
+
+#[derive(Args, Debug)]
+pub struct EvalCmd {
+    /// The model to evaluate (not with --protocol, which trains its own).
+    #[arg(long, conflicts_with = "protocol")]
+    pub model: Option<PathBuf>,
+    /// Test images (DIR/test/<class>/* or DIR/<class>/*), or the protocol's data.
+    #[arg(long, required_unless_present = "sequence")]
+    pub data: Option<PathBuf>,
+    /// A labelled sequence (CSV path,label[,segment]; VPC label.txt; COLD places.lst):
+    /// per-frame accuracy with and without the filter.
+    #[arg(long, conflicts_with = "data")]
+    pub sequence: Option<PathBuf>,
+    /// Train and test per fold with this protocol.
+    #[arg(long, value_enum)]
+    pub protocol: Option<ProtocolArg>,
+    /// With train-test on a folder that is not pre-split: the held-out fraction per class.
+    #[arg(long, default_value_t = 0.3)]
+    pub holdout: f64,
+    #[command(flatten)]
+    pub classes: ClassArgs,
+    #[command(flatten)]
+    pub train: ModelArgs,
+    /// Also write the results as JSON.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// With --sequence: draw the timeline (.png or .svg).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Print the confusion matrix too.
+    #[arg(long)]
+    pub confusion: bool,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum FrameFormat {
+    /// frame,path,label,predicted,posterior,filtered,filtered_posterior
+    Csv,
+    /// One JSON object per line, with full posteriors.
+    Jsonl,
+}
+
+#[derive(Args, Debug)]
+pub struct ClassifyCmd {
+    /// The model.
+    #[arg(long)]
+    pub model: PathBuf,
+    /// Image files or folders (a folder's images in name order).
+    pub inputs: Vec<PathBuf>,
+    /// A labelled sequence file (CSV, VPC label.txt with images, COLD places.lst).
+    #[arg(long)]
+    pub sequence: Option<PathBuf>,
+    /// A file listing one image path per line; `-` reads stdin, frame by frame as it arrives.
+    #[arg(long)]
+    pub list: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = FrameFormat::Csv)]
+    pub format: FrameFormat,
+    /// Ignore the model's temporal filter.
+    #[arg(long)]
+    pub no_filter: bool,
+    /// Override the filter's probability of staying in the same class.
+    #[arg(long)]
+    pub p_stay: Option<f64>,
+    /// Draw the timeline of the classified frames (.png or .svg).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct DescribeCmd {
+    /// Image files.
+    #[arg(required = true)]
+    pub images: Vec<PathBuf>,
+    /// Use a model's descriptor settings and also print the codewords.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Print only the global (whole-image) histogram.
+    #[arg(long)]
+    pub global: bool,
+    /// Sub-windows per side (without --model).
+    #[arg(long, default_value_t = 4)]
+    pub grid: usize,
+    /// Census of the intensity image (without --model).
+    #[arg(long)]
+    pub no_sobel: bool,
+    /// Drop bins 0 and 255 (without --model).
+    #[arg(long)]
+    pub drop_extremes: bool,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = VectorFormat::Json)]
+    pub format: VectorFormat,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum VectorFormat {
+    /// One JSON object per image.
+    Json,
+    /// One CSV row per image: path, then the values.
+    Csv,
+}
+
+#[derive(Args, Debug)]
+pub struct DescribeModelCmd {
+    /// The model file.
+    pub model: PathBuf,
+}
+
+#[derive(Args, Debug)]
+pub struct MakeTourCmd {
+    /// The room timeline: VPC label.txt, COLD places.lst or CSV.
+    #[arg(long)]
+    pub labels: PathBuf,
+    /// Labelled images to fill it with (DIR/<class>/*).
+    #[arg(long)]
+    pub images: PathBuf,
+    /// Where to write the tour (CSV path,label,segment).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Seed of the image draws.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Hold each drawn image for this many frames.
+    #[arg(long, default_value_t = 1)]
+    pub dwell: usize,
+    /// Timeline label to image class, e.g. `KT=kitchen,1PO=Office` (else matched by name).
+    #[arg(long, value_delimiter = ',')]
+    pub map: Vec<String>,
+    /// Image classes for unscored frames (default: classes no label maps to).
+    #[arg(long, value_delimiter = ',')]
+    pub filler: Vec<String>,
+}
+
+#[derive(Args, Debug)]
+pub struct DemoCmd {
+    /// Also write the synthetic images, the tour, the model and the timeline here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Seed of the synthetic world.
+    #[arg(long, default_value_t = 2009)]
+    pub seed: u64,
+}

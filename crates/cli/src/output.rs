@@ -1,0 +1,105 @@
+//! How results are printed: frame lines (CSV or JSON lines), reports, descriptor vectors.
+
+use std::io::Write;
+use std::path::Path;
+
+use anyhow::Result;
+use placekit::core::ClassSet;
+use placekit::eval::metrics::Report;
+use placekit::FrameOutput;
+use serde::Serialize;
+
+use crate::args::FrameFormat;
+
+/// Writes one line per classified frame.
+pub struct FrameWriter<W: Write> {
+    out: W,
+    format: FrameFormat,
+    classes: ClassSet,
+}
+
+#[derive(Serialize)]
+struct FrameLine<'a> {
+    frame: usize,
+    path: &'a str,
+    label: Option<&'a str>,
+    predicted: &'a str,
+    posterior: f64,
+    filtered: &'a str,
+    filtered_posterior: f64,
+    posteriors: Vec<f64>,
+    filtered_posteriors: Vec<f64>,
+}
+
+impl<W: Write> FrameWriter<W> {
+    pub fn new(mut out: W, format: FrameFormat, classes: ClassSet) -> Result<Self> {
+        if format == FrameFormat::Csv {
+            writeln!(out, "frame,path,label,predicted,posterior,filtered,filtered_posterior")?;
+        }
+        Ok(FrameWriter { out, format, classes })
+    }
+
+    pub fn write(&mut self, frame: usize, path: &Path, label: Option<&str>, o: &FrameOutput) -> Result<()> {
+        let p = path.to_string_lossy();
+        let exp = |v: &[f64]| v.iter().map(|x| x.exp()).collect::<Vec<f64>>();
+        match self.format {
+            FrameFormat::Csv => {
+                writeln!(
+                    self.out,
+                    "{frame},{},{},{},{:.6},{},{:.6}",
+                    csv_field(&p),
+                    csv_field(label.unwrap_or("")),
+                    self.classes.name(o.predicted),
+                    o.log_posterior[o.predicted].exp(),
+                    self.classes.name(o.filtered),
+                    o.filtered_log_posterior[o.filtered].exp()
+                )?;
+            }
+            FrameFormat::Jsonl => {
+                let line = FrameLine {
+                    frame,
+                    path: &p,
+                    label,
+                    predicted: self.classes.name(o.predicted),
+                    posterior: o.log_posterior[o.predicted].exp(),
+                    filtered: self.classes.name(o.filtered),
+                    filtered_posterior: o.filtered_log_posterior[o.filtered].exp(),
+                    posteriors: exp(&o.log_posterior),
+                    filtered_posteriors: exp(&o.filtered_log_posterior),
+                };
+                serde_json::to_writer(&mut self.out, &line)?;
+                writeln!(self.out)?;
+            }
+        }
+        Ok(())
+    }
+
+    pub fn flush(&mut self) -> Result<()> {
+        self.out.flush()?;
+        Ok(())
+    }
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// A sequence's report: the filtered figures at the top level, the unfiltered ones nested.
+#[derive(Serialize)]
+pub struct SequenceReport<'a> {
+    #[serde(flatten)]
+    pub filtered: &'a Report,
+    pub unfiltered: &'a Report,
+}
+
+/// Writes `value` as pretty JSON to `path` (atomically).
+pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
+    let mut s = serde_json::to_string_pretty(value)?;
+    s.push('\n');
+    placekit::core::fsio::write_atomic(path, s.as_bytes())?;
+    Ok(())
+}
