@@ -129,7 +129,10 @@ fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
 
 fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
     if let Some(protocol) = c.protocol {
-        let data = c.data.as_ref().ok_or_else(|| usage("--protocol needs --data"))?;
+        let data = c
+            .data
+            .as_ref()
+            .ok_or_else(|| usage("--protocol needs --data"))?;
         let params = train_params(&c.train);
         return match protocol {
             ProtocolArg::LeaveOneGroupOut => {
@@ -141,7 +144,10 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                 }
                 let report = leave_one_group_out(&params, &groups, bars)?;
                 bars.finish();
-                println!("leave one group out over {} groups (accuracy in %, category x group):", groups.len());
+                println!(
+                    "leave one group out over {} groups (accuracy in %, category x group):",
+                    groups.len()
+                );
                 print!("{}", report.table());
                 if let Some(j) = &c.json {
                     write_json(j, &report)?;
@@ -151,7 +157,9 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             ProtocolArg::TrainTest => {
                 let split = match ImageSet::presplit(data)? {
                     Some(s) => s,
-                    None => ImageSet::from_class_folders(data)?.split(c.holdout, None, c.train.seed)?,
+                    None => {
+                        ImageSet::from_class_folders(data)?.split(c.holdout, None, c.train.seed)?
+                    }
                 };
                 let train = restrict(split.train, &c.classes)?;
                 let test = restrict(split.test, &c.classes)?;
@@ -202,7 +210,10 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
         }
         return Ok(());
     }
-    let data = c.data.as_ref().ok_or_else(|| usage("eval needs --data or --sequence"))?;
+    let data = c
+        .data
+        .as_ref()
+        .ok_or_else(|| usage("eval needs --data or --sequence"))?;
     let test = restrict(ImageSet::test_folder(data)?, &c.classes)?;
     let confusion = evaluate_images(&model, &test, bars)?;
     bars.finish();
@@ -210,7 +221,11 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
     print_report(&confusion.report(), c.confusion, c.json.as_deref())
 }
 
-fn print_report(r: &placekit::eval::metrics::Report, confusion: bool, json: Option<&Path>) -> Result<()> {
+fn print_report(
+    r: &placekit::eval::metrics::Report,
+    confusion: bool,
+    json: Option<&Path>,
+) -> Result<()> {
     print!("{}", r.table());
     if confusion {
         print!("{}", r.confusion_table());
@@ -277,14 +292,19 @@ fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
         return Err(usage("give exactly one of: image files/folders, --sequence FILE, --list FILE (or `-` for stdin)"));
     }
     let stdout = std::io::stdout();
-    let mut writer = FrameWriter::new(std::io::BufWriter::new(stdout.lock()), c.format, model.classes().clone())?;
+    let mut writer = FrameWriter::new(
+        std::io::BufWriter::new(stdout.lock()),
+        c.format,
+        model.classes().clone(),
+    )?;
     if c.list.as_deref() == Some(Path::new("-")) {
         return classify_stdin(&model, &mut writer, c.plot.as_deref());
     }
     let seq = if let Some(s) = &c.sequence {
         Sequence::read(s)?
     } else if let Some(l) = &c.list {
-        let text = std::fs::read_to_string(l).with_context(|| format!("{}: cannot read the list", l.display()))?;
+        let text = std::fs::read_to_string(l)
+            .with_context(|| format!("{}: cannot read the list", l.display()))?;
         let base = l.parent().unwrap_or(Path::new("."));
         let paths: Vec<PathBuf> = text
             .lines()
@@ -302,7 +322,12 @@ fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
     let run = run_sequence(&model, &seq, None, bars)?;
     bars.finish();
     for (i, (f, o)) in seq.frames.iter().zip(&run.outputs).enumerate() {
-        writer.write(i, f.path.as_deref().unwrap_or(Path::new("")), f.label.as_deref(), o)?;
+        writer.write(
+            i,
+            f.path.as_deref().unwrap_or(Path::new("")),
+            f.label.as_deref(),
+            o,
+        )?;
     }
     writer.flush()?;
     if let Some(p) = &c.plot {
@@ -314,7 +339,11 @@ fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
 }
 
 /// Frame by frame from stdin, printing each answer as soon as it is known.
-fn classify_stdin<W: Write>(model: &Model, writer: &mut FrameWriter<W>, plot: Option<&Path>) -> Result<()> {
+fn classify_stdin<W: Write>(
+    model: &Model,
+    writer: &mut FrameWriter<W>,
+    plot: Option<&Path>,
+) -> Result<()> {
     let mut stream = model.stream()?;
     let mut outputs = Vec::new();
     for (i, line) in std::io::stdin().lock().lines().enumerate() {
@@ -325,7 +354,9 @@ fn classify_stdin<W: Write>(model: &Model, writer: &mut FrameWriter<W>, plot: Op
         }
         let path = Path::new(p);
         let img = model.image_loader().load_gray(path)?;
-        let o = stream.push(&img).with_context(|| format!("{}", path.display()))?;
+        let o = stream
+            .push(&img)
+            .with_context(|| format!("{}", path.display()))?;
         writer.write(i, path, None, &o)?;
         writer.flush()?;
         if plot.is_some() {
@@ -333,7 +364,12 @@ fn classify_stdin<W: Write>(model: &Model, writer: &mut FrameWriter<W>, plot: Op
         }
     }
     if let Some(p) = plot {
-        timeline(p, model.classes().names(), &tracks(None, &outputs), "placekit classify")?;
+        timeline(
+            p,
+            model.classes().names(),
+            &tracks(None, &outputs),
+            "placekit classify",
+        )?;
     }
     Ok(())
 }
@@ -355,7 +391,9 @@ fn describe(c: DescribeCmd) -> Result<()> {
     let mut out = std::io::BufWriter::new(stdout.lock());
     for path in &c.images {
         let img = loader.load_gray(path)?;
-        let d = extractor.describe(&img).with_context(|| format!("{}", path.display()))?;
+        let d = extractor
+            .describe(&img)
+            .with_context(|| format!("{}", path.display()))?;
         let codewords = model.as_ref().map(|m| m.encode(&d)).transpose()?;
         let values: &[f32] = if c.global { d.global() } else { d.as_slice() };
         match c.format {
@@ -388,7 +426,12 @@ fn describe(c: DescribeCmd) -> Result<()> {
 fn describe_model(c: DescribeModelCmd) -> Result<()> {
     let m = model_file::load(&c.model)?;
     let size = std::fs::metadata(&c.model).map(|m| m.len()).unwrap_or(0);
-    println!("model file      {} ({} bytes, format version {})", c.model.display(), size, model_file::FORMAT_VERSION);
+    println!(
+        "model file      {} ({} bytes, format version {})",
+        c.model.display(),
+        size,
+        model_file::FORMAT_VERSION
+    );
     let p = m.provenance();
     println!("trained by      placekit {}", p.placekit_version);
     println!("classes         {}", m.classes().names().join(", "));
@@ -408,7 +451,11 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
         d.grid,
         d.grid,
         d.bins(),
-        if d.sobel { "Sobel gradient" } else { "intensity" }
+        if d.sobel {
+            "Sobel gradient"
+        } else {
+            "intensity"
+        }
     );
     let placekit::Quantizer::PerWindowKMeans(cb) = m.quantizer();
     let iters: Vec<usize> = cb.iter().map(|k| k.iterations).collect();
@@ -419,15 +466,22 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
         iters.iter().min().unwrap_or(&0),
         iters.iter().max().unwrap_or(&0)
     );
-    println!("classifier      naive Bayes over codewords, alpha = {}, {:?} prior", p.naive_bayes.alpha, p.naive_bayes.prior);
+    println!(
+        "classifier      naive Bayes over codewords, alpha = {}, {:?} prior",
+        p.naive_bayes.alpha, p.naive_bayes.prior
+    );
     match m.temporal() {
         TemporalModel::None => println!("temporal        none"),
-        TemporalModel::BayesFilter(f) => println!("temporal        Bayesian filter, p_stay = {}", f.p_stay),
+        TemporalModel::BayesFilter(f) => {
+            println!("temporal        Bayesian filter, p_stay = {}", f.p_stay)
+        }
     }
     let l = m.image_loader();
     println!(
         "images          {}, at most {} pixels",
-        l.width.map(|w| format!("resized to width {w}")).unwrap_or_else(|| "full size".into()),
+        l.width
+            .map(|w| format!("resized to width {w}"))
+            .unwrap_or_else(|| "full size".into()),
         l.max_pixels
     );
     Ok(())
@@ -435,7 +489,8 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
 
 fn make_tour(c: MakeTourCmd) -> Result<()> {
     let timeline = Sequence::read(&c.labels)?;
-    let dir = std::fs::canonicalize(&c.images).with_context(|| format!("{}", c.images.display()))?;
+    let dir =
+        std::fs::canonicalize(&c.images).with_context(|| format!("{}", c.images.display()))?;
     let images = ImageSet::from_class_folders(&dir)?;
     let map = c
         .map
@@ -457,7 +512,11 @@ fn make_tour(c: MakeTourCmd) -> Result<()> {
     let scored = tour
         .frames
         .iter()
-        .filter(|f| f.label.as_deref().is_some_and(|l| images.classes.index_of(l).is_some()))
+        .filter(|f| {
+            f.label
+                .as_deref()
+                .is_some_and(|l| images.classes.index_of(l).is_some())
+        })
         .count();
     println!(
         "wrote {} ({} frames, {} with an image class label)",
@@ -478,7 +537,10 @@ fn demo(c: DemoCmd, bars: &Bars) -> Result<()> {
     }
     let r = placekit::demo::run(&params, c.out.as_deref(), bars)?;
     bars.finish();
-    println!("placekit demo: a SYNTHETIC world of {} procedurally drawn room types.", r.model.classes().len());
+    println!(
+        "placekit demo: a SYNTHETIC world of {} procedurally drawn room types.",
+        r.model.classes().len()
+    );
     println!(
         "Trained the VPC pipeline (spatial CENTRIST, k-means++ K = {} per sub-window, naive Bayes) on {} images,",
         params.k,
@@ -498,9 +560,14 @@ fn demo(c: DemoCmd, bars: &Bars) -> Result<()> {
         Some(out) => {
             println!("Files written to {}. Try:", out.display());
             println!("  placekit eval --model {0}/model.placekit --sequence {0}/tour.csv --plot {0}/tour.png", out.display());
-            println!("  placekit train --data {0}/train --out {0}/again.placekit --k 16", out.display());
+            println!(
+                "  placekit train --data {0}/train --out {0}/again.placekit --k 16",
+                out.display()
+            );
         }
-        None => println!("Run `placekit demo --out DIR` to write the images, tour, model and timeline plot."),
+        None => println!(
+            "Run `placekit demo --out DIR` to write the images, tour, model and timeline plot."
+        ),
     }
     Ok(())
 }

@@ -18,7 +18,10 @@ use clap::Parser;
 fn main() -> ExitCode {
     let cli = args::Cli::parse();
     if let Some(n) = cli.threads {
-        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+        {
             eprintln!("placekit: cannot start {n} threads: {e}");
             return ExitCode::from(1);
         }
@@ -33,7 +36,11 @@ fn main() -> ExitCode {
                 return ExitCode::SUCCESS;
             }
             eprintln!("placekit: error: {e:#}");
-            ExitCode::from(if e.downcast_ref::<commands::UsageError>().is_some() { 2 } else { 1 })
+            ExitCode::from(if e.downcast_ref::<commands::UsageError>().is_some() {
+                2
+            } else {
+                1
+            })
         }
     }
 }

@@ -34,12 +34,25 @@ struct FrameLine<'a> {
 impl<W: Write> FrameWriter<W> {
     pub fn new(mut out: W, format: FrameFormat, classes: ClassSet) -> Result<Self> {
         if format == FrameFormat::Csv {
-            writeln!(out, "frame,path,label,predicted,posterior,filtered,filtered_posterior")?;
+            writeln!(
+                out,
+                "frame,path,label,predicted,posterior,filtered,filtered_posterior"
+            )?;
         }
-        Ok(FrameWriter { out, format, classes })
+        Ok(FrameWriter {
+            out,
+            format,
+            classes,
+        })
     }
 
-    pub fn write(&mut self, frame: usize, path: &Path, label: Option<&str>, o: &FrameOutput) -> Result<()> {
+    pub fn write(
+        &mut self,
+        frame: usize,
+        path: &Path,
+        label: Option<&str>,
+        o: &FrameOutput,
+    ) -> Result<()> {
         let p = path.to_string_lossy();
         let exp = |v: &[f64]| v.iter().map(|x| x.exp()).collect::<Vec<f64>>();
         match self.format {

@@ -38,7 +38,9 @@ impl placekit::Progress for Bars {
     fn stage(&self, name: &str, total: usize) {
         let bar = if self.visible {
             let b = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
-            if let Ok(style) = ProgressStyle::with_template("{msg:32} [{bar:40}] {pos}/{len} ({eta})") {
+            if let Ok(style) =
+                ProgressStyle::with_template("{msg:32} [{bar:40}] {pos}/{len} ({eta})")
+            {
                 b.set_style(style.progress_chars("=> "));
             }
             b.set_message(name.to_string());

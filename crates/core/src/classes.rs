@@ -18,7 +18,9 @@ impl ClassSet {
     /// A class set from names in the given order; fails on duplicates or an empty list.
     pub fn new(names: Vec<String>) -> Result<Self> {
         if names.is_empty() {
-            return Err(Error::InvalidData("a class set needs at least one class".into()));
+            return Err(Error::InvalidData(
+                "a class set needs at least one class".into(),
+            ));
         }
         for (i, n) in names.iter().enumerate() {
             if n.is_empty() {

@@ -30,7 +30,9 @@ pub enum Error {
         message: String,
     },
     /// An image larger than the configured pixel limit (refused before allocating it).
-    #[error("{path}: image is {width}x{height} = {pixels} pixels, over the limit of {limit} pixels")]
+    #[error(
+        "{path}: image is {width}x{height} = {pixels} pixels, over the limit of {limit} pixels"
+    )]
     ImageTooLarge {
         /// The image file.
         path: PathBuf,
@@ -92,7 +94,11 @@ impl Error {
     }
 
     /// A dataset error at a given (1-based) line.
-    pub fn dataset(path: impl Into<PathBuf>, line: Option<usize>, message: impl Into<String>) -> Self {
+    pub fn dataset(
+        path: impl Into<PathBuf>,
+        line: Option<usize>,
+        message: impl Into<String>,
+    ) -> Self {
         Error::Dataset {
             path: path.into(),
             line,

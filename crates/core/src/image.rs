@@ -38,7 +38,11 @@ impl GrayImage {
     }
 
     /// An image filled by `f(x, y)`.
-    pub fn from_fn(width: usize, height: usize, mut f: impl FnMut(usize, usize) -> u8) -> Result<Self> {
+    pub fn from_fn(
+        width: usize,
+        height: usize,
+        mut f: impl FnMut(usize, usize) -> u8,
+    ) -> Result<Self> {
         let mut data = Vec::with_capacity(width.saturating_mul(height));
         for y in 0..height {
             for x in 0..width {

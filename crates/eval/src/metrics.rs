@@ -37,7 +37,9 @@ impl Confusion {
     /// Adds another matrix over the same classes.
     pub fn merge(&mut self, other: &Confusion) -> Result<()> {
         if other.classes != self.classes {
-            return Err(Error::InvalidData("cannot merge confusion matrices over different classes".into()));
+            return Err(Error::InvalidData(
+                "cannot merge confusion matrices over different classes".into(),
+            ));
         }
         for (a, b) in self.counts.iter_mut().zip(&other.counts) {
             *a += b;
@@ -74,7 +76,9 @@ impl Confusion {
 
     /// Mean of the class accuracies over classes with frames (0 if none).
     pub fn mean_class_accuracy(&self) -> f64 {
-        let accs: Vec<f64> = (0..self.classes.len()).filter_map(|c| self.class_accuracy(c)).collect();
+        let accs: Vec<f64> = (0..self.classes.len())
+            .filter_map(|c| self.class_accuracy(c))
+            .collect();
         if accs.is_empty() {
             0.0
         } else {
@@ -111,7 +115,9 @@ impl Confusion {
                     )
                 })
                 .collect(),
-            confusion: (0..n).map(|t| (0..n).map(|p| self.count(t, p)).collect()).collect(),
+            confusion: (0..n)
+                .map(|t| (0..n).map(|p| self.count(t, p)).collect())
+                .collect(),
         }
     }
 }
@@ -145,16 +151,37 @@ pub struct Report {
 impl Report {
     /// A plain-text table: one row per class (accuracy, frames), then the means.
     pub fn table(&self) -> String {
-        let width = self.classes.iter().map(|c| c.len()).max().unwrap_or(5).max(20);
+        let width = self
+            .classes
+            .iter()
+            .map(|c| c.len())
+            .max()
+            .unwrap_or(5)
+            .max(20);
         let mut s = String::new();
         let _ = writeln!(s, "{:<width$}  {:>8}  {:>7}", "class", "accuracy", "frames");
         for c in &self.classes {
             let sc = &self.per_class[c];
-            let acc = sc.accuracy.map(|a| format!("{:.2}%", 100.0 * a)).unwrap_or_else(|| "-".into());
+            let acc = sc
+                .accuracy
+                .map(|a| format!("{:.2}%", 100.0 * a))
+                .unwrap_or_else(|| "-".into());
             let _ = writeln!(s, "{c:<width$}  {acc:>8}  {:>7}", sc.count);
         }
-        let _ = writeln!(s, "{:<width$}  {:>7.2}%  {:>7}", "mean class accuracy", 100.0 * self.mean_class_accuracy, "");
-        let _ = writeln!(s, "{:<width$}  {:>7.2}%  {:>7}", "overall accuracy", 100.0 * self.overall_accuracy, self.frames);
+        let _ = writeln!(
+            s,
+            "{:<width$}  {:>7.2}%  {:>7}",
+            "mean class accuracy",
+            100.0 * self.mean_class_accuracy,
+            ""
+        );
+        let _ = writeln!(
+            s,
+            "{:<width$}  {:>7.2}%  {:>7}",
+            "overall accuracy",
+            100.0 * self.overall_accuracy,
+            self.frames
+        );
         s
     }
 

@@ -83,7 +83,12 @@ fn draw<DB: DrawingBackend>(
 ) -> std::result::Result<(), String> {
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     root.fill(&WHITE).map_err(e)?;
-    let frames = tracks.iter().map(|t| t.labels.len()).max().unwrap_or(0).max(1);
+    let frames = tracks
+        .iter()
+        .map(|t| t.labels.len())
+        .max()
+        .unwrap_or(0)
+        .max(1);
     let (chart_area, legend_area) = root.split_vertically(root.dim_in_pixel().1 - 50);
     let mut chart = ChartBuilder::on(&chart_area)
         .caption(title, (FONT, 20))
@@ -132,9 +137,15 @@ fn draw<DB: DrawingBackend>(
         .chain(std::iter::once(("other".to_string(), OTHER)))
         .collect();
     for (name, col) in entries {
-        legend_area.draw(&Rectangle::new([(x, 15), (x + 16, 31)], col.filled())).map_err(e)?;
         legend_area
-            .draw(&Text::new(name.clone(), (x + 22, 15), (FONT, 15).into_font()))
+            .draw(&Rectangle::new([(x, 15), (x + 16, 31)], col.filled()))
+            .map_err(e)?;
+        legend_area
+            .draw(&Text::new(
+                name.clone(),
+                (x + 22, 15),
+                (FONT, 15).into_font(),
+            ))
             .map_err(e)?;
         x += 40 + 9 * name.len() as i32;
     }
@@ -152,12 +163,17 @@ pub fn timeline(path: &Path, classes: &[String], tracks: &[Track], title: &str) 
         return Err(err("the bundled font could not be loaded".into()));
     }
     let height = 80 + 50 + TRACK_HEIGHT * tracks.len().max(1) as u32;
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
     match ext.as_str() {
         "png" => {
             let mut buf = vec![0u8; (WIDTH * height * 3) as usize];
             {
-                let root = BitMapBackend::with_buffer(&mut buf, (WIDTH, height)).into_drawing_area();
+                let root =
+                    BitMapBackend::with_buffer(&mut buf, (WIDTH, height)).into_drawing_area();
                 draw(root, classes, tracks, title).map_err(err)?;
             }
             let mut png = Vec::new();
@@ -174,7 +190,9 @@ pub fn timeline(path: &Path, classes: &[String], tracks: &[Track], title: &str) 
             }
             write_atomic(path, s.as_bytes())
         }
-        _ => Err(err(format!("unknown plot format `.{ext}` (use .png or .svg)"))),
+        _ => Err(err(format!(
+            "unknown plot format `.{ext}` (use .png or .svg)"
+        ))),
     }
 }
 
@@ -195,7 +213,10 @@ mod tests {
 
     #[test]
     fn runs_encode_tracks() {
-        assert_eq!(runs(&[Some(1), Some(1), None, Some(0)]), vec![(0, 2, Some(1)), (2, 3, None), (3, 4, Some(0))]);
+        assert_eq!(
+            runs(&[Some(1), Some(1), None, Some(0)]),
+            vec![(0, 2, Some(1)), (2, 3, None), (3, 4, Some(0))]
+        );
         assert!(runs(&[]).is_empty());
     }
 
@@ -206,7 +227,17 @@ mod tests {
         let tracks = vec![
             Track {
                 name: "ground truth".into(),
-                labels: (0..300).map(|i| if i < 100 { Some(0) } else if i < 150 { None } else { Some(1) }).collect(),
+                labels: (0..300)
+                    .map(|i| {
+                        if i < 100 {
+                            Some(0)
+                        } else if i < 150 {
+                            None
+                        } else {
+                            Some(1)
+                        }
+                    })
+                    .collect(),
             },
             Track {
                 name: "filtered".into(),

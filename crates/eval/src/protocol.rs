@@ -37,16 +37,27 @@ pub struct GroupedReport {
 
 /// Aggregates one confusion matrix per group.
 pub fn aggregate_groups(results: &[(String, Confusion)]) -> Result<GroupedReport> {
-    let first = results.first().ok_or_else(|| Error::InvalidData("no groups to aggregate".into()))?;
+    let first = results
+        .first()
+        .ok_or_else(|| Error::InvalidData("no groups to aggregate".into()))?;
     let mut sum = first.1.clone();
     for (_, c) in &results[1..] {
         sum.merge(c)?;
     }
     let classes = sum.classes().clone();
-    let mean = |v: Vec<f64>| if v.is_empty() { None } else { Some(v.iter().sum::<f64>() / v.len() as f64) };
+    let mean = |v: Vec<f64>| {
+        if v.is_empty() {
+            None
+        } else {
+            Some(v.iter().sum::<f64>() / v.len() as f64)
+        }
+    };
     let per_class = (0..classes.len())
         .map(|c| {
-            let accs: Vec<f64> = results.iter().filter_map(|(_, m)| m.class_accuracy(c)).collect();
+            let accs: Vec<f64> = results
+                .iter()
+                .filter_map(|(_, m)| m.class_accuracy(c))
+                .collect();
             (
                 classes.name(c).to_string(),
                 crate::metrics::ClassScore {
@@ -58,13 +69,23 @@ pub fn aggregate_groups(results: &[(String, Confusion)]) -> Result<GroupedReport
         .collect();
     let total = sum.report();
     Ok(GroupedReport {
-        overall_accuracy: mean(results.iter().map(|(_, m)| m.overall_accuracy()).collect()).unwrap_or(0.0),
-        mean_class_accuracy: mean(results.iter().map(|(_, m)| m.mean_class_accuracy()).collect()).unwrap_or(0.0),
+        overall_accuracy: mean(results.iter().map(|(_, m)| m.overall_accuracy()).collect())
+            .unwrap_or(0.0),
+        mean_class_accuracy: mean(
+            results
+                .iter()
+                .map(|(_, m)| m.mean_class_accuracy())
+                .collect(),
+        )
+        .unwrap_or(0.0),
         frames: sum.total(),
         classes: total.classes,
         per_class,
         confusion: total.confusion,
-        groups: results.iter().map(|(n, m)| (n.clone(), m.report())).collect(),
+        groups: results
+            .iter()
+            .map(|(n, m)| (n.clone(), m.report()))
+            .collect(),
     })
 }
 
@@ -73,17 +94,30 @@ impl GroupedReport {
     pub fn table(&self) -> String {
         use std::fmt::Write as _;
         let mut s = String::new();
-        let width = self.classes.iter().map(|c| c.len()).max().unwrap_or(5).max(20);
+        let width = self
+            .classes
+            .iter()
+            .map(|c| c.len())
+            .max()
+            .unwrap_or(5)
+            .max(20);
         let _ = write!(s, "{:<width$}", "class");
         for g in self.groups.keys() {
             let _ = write!(s, " {g:>9}");
         }
         let _ = writeln!(s, " {:>9}", "average");
-        let pct = |a: Option<f64>| a.map(|a| format!("{:.2}", 100.0 * a)).unwrap_or_else(|| "-".into());
+        let pct = |a: Option<f64>| {
+            a.map(|a| format!("{:.2}", 100.0 * a))
+                .unwrap_or_else(|| "-".into())
+        };
         for c in &self.classes {
             let _ = write!(s, "{c:<width$}");
             for r in self.groups.values() {
-                let _ = write!(s, " {:>9}", pct(r.per_class.get(c).and_then(|x| x.accuracy)));
+                let _ = write!(
+                    s,
+                    " {:>9}",
+                    pct(r.per_class.get(c).and_then(|x| x.accuracy))
+                );
             }
             let _ = writeln!(s, " {:>9}", pct(self.per_class[c].accuracy));
         }

@@ -73,7 +73,10 @@ impl KMeans {
     /// Clusters `data` (`n` rows of `dim` values, row-major).
     pub fn fit(params: &KMeansParams, data: &[f32], dim: usize) -> Result<KMeans> {
         if params.k == 0 {
-            return Err(Error::param("k", "the number of clusters must be at least 1"));
+            return Err(Error::param(
+                "k",
+                "the number of clusters must be at least 1",
+            ));
         }
         if dim == 0 || data.len() % dim != 0 {
             return Err(Error::InvalidData(format!(
@@ -82,7 +85,9 @@ impl KMeans {
             )));
         }
         if data.iter().any(|v| !v.is_finite()) {
-            return Err(Error::InvalidData("k-means input contains NaN or infinite values".into()));
+            return Err(Error::InvalidData(
+                "k-means input contains NaN or infinite values".into(),
+            ));
         }
         let n = data.len() / dim;
         if n < params.k {
@@ -107,10 +112,9 @@ impl KMeans {
             let k = params.k;
             let mut sums = vec![0f64; k * dim];
             let mut counts = vec![0usize; k];
-            for i in 0..n {
-                let c = assign[i];
+            for (x, &c) in data.chunks_exact(dim).zip(&assign) {
                 counts[c] += 1;
-                for (s, &v) in sums[c * dim..(c + 1) * dim].iter_mut().zip(row(i)) {
+                for (s, &v) in sums[c * dim..(c + 1) * dim].iter_mut().zip(x) {
                     *s += v as f64;
                 }
             }
@@ -128,7 +132,10 @@ impl KMeans {
             }
             for c in 0..k {
                 let inv = 1.0 / counts[c] as f64;
-                for (dst, &s) in centroids[c * dim..(c + 1) * dim].iter_mut().zip(&sums[c * dim..(c + 1) * dim]) {
+                for (dst, &s) in centroids[c * dim..(c + 1) * dim]
+                    .iter_mut()
+                    .zip(&sums[c * dim..(c + 1) * dim])
+                {
                     *dst = (s * inv) as f32;
                 }
             }
@@ -145,7 +152,9 @@ impl KMeans {
     /// A codebook from explicit centres (`k` rows of `dim`).
     pub fn from_centroids(dim: usize, centroids: Vec<f32>) -> Result<KMeans> {
         if dim == 0 || centroids.is_empty() || centroids.len() % dim != 0 {
-            return Err(Error::InvalidData("centroids do not form rows of the given dimension".into()));
+            return Err(Error::InvalidData(
+                "centroids do not form rows of the given dimension".into(),
+            ));
         }
         Ok(KMeans {
             dim,
@@ -191,7 +200,13 @@ fn nearest(centroids: &[f32], dim: usize, x: &[f32]) -> (usize, f32) {
 }
 
 /// Assigns every sample to its nearest centre; returns how many assignments changed.
-fn assign_all(data: &[f32], dim: usize, centroids: &[f32], assign: &mut [usize], dist: &mut [f32]) -> usize {
+fn assign_all(
+    data: &[f32],
+    dim: usize,
+    centroids: &[f32],
+    assign: &mut [usize],
+    dist: &mut [f32],
+) -> usize {
     data.par_chunks(dim * ASSIGN_CHUNK)
         .zip(assign.par_chunks_mut(ASSIGN_CHUNK))
         .zip(dist.par_chunks_mut(ASSIGN_CHUNK))
@@ -239,12 +254,14 @@ fn seed_plus_plus(data: &[f32], dim: usize, k: usize, rng: &mut SplitMix64) -> V
             rng.below(n)
         };
         let centre = row(pick).to_vec();
-        d2.par_iter_mut().zip(data.par_chunks(dim)).for_each(|(d, x)| {
-            let nd = squared_distance(x, &centre) as f64;
-            if nd < *d {
-                *d = nd;
-            }
-        });
+        d2.par_iter_mut()
+            .zip(data.par_chunks(dim))
+            .for_each(|(d, x)| {
+                let nd = squared_distance(x, &centre) as f64;
+                if nd < *d {
+                    *d = nd;
+                }
+            });
         centroids.extend_from_slice(&centre);
     }
     centroids
@@ -256,7 +273,11 @@ mod tests {
 
     /// Three tight, well-separated blobs in 4-D.
     fn blobs(per: usize, seed: u64) -> (Vec<f32>, Vec<usize>) {
-        let centres = [[0.0, 0.0, 0.0, 0.0], [10.0, 0.0, 5.0, 0.0], [0.0, 10.0, 0.0, -5.0]];
+        let centres = [
+            [0.0, 0.0, 0.0, 0.0],
+            [10.0, 0.0, 5.0, 0.0],
+            [0.0, 10.0, 0.0, -5.0],
+        ];
         let mut g = SplitMix64::new(seed);
         let mut data = Vec::new();
         let mut labels = Vec::new();
@@ -299,8 +320,14 @@ mod tests {
             seed: 11,
             ..KMeansParams::default()
         };
-        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-        let four = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap();
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let four = rayon::ThreadPoolBuilder::new()
+            .num_threads(4)
+            .build()
+            .unwrap();
         let a = one.install(|| KMeans::fit(&p, &data, 4).unwrap());
         let b = four.install(|| KMeans::fit(&p, &data, 4).unwrap());
         assert_eq!(a, b);

@@ -70,11 +70,16 @@ impl CodewordNaiveBayes {
         labels: &[usize],
     ) -> Result<Self> {
         if !(params.alpha > 0.0 && params.alpha.is_finite()) {
-            return Err(Error::param("alpha", format!("{} (smoothing must be a finite number > 0)", params.alpha)));
+            return Err(Error::param(
+                "alpha",
+                format!("{} (smoothing must be a finite number > 0)", params.alpha),
+            ));
         }
         let positions = codewords.len();
         if positions == 0 || codewords.contains(&0) {
-            return Err(Error::InvalidData("naive Bayes needs at least one position and codeword".into()));
+            return Err(Error::InvalidData(
+                "naive Bayes needs at least one position and codeword".into(),
+            ));
         }
         if words.len() != labels.len() * positions {
             return Err(Error::InvalidData(format!(
@@ -94,7 +99,9 @@ impl CodewordNaiveBayes {
         let mut class_count = vec![0u64; n_classes];
         for (frame, &c) in words.chunks_exact(positions).zip(labels) {
             if c >= n_classes {
-                return Err(Error::InvalidData(format!("label index {c} outside {n_classes} classes")));
+                return Err(Error::InvalidData(format!(
+                    "label index {c} outside {n_classes} classes"
+                )));
             }
             class_count[c] += 1;
             for (i, &w) in frame.iter().enumerate() {
@@ -115,9 +122,9 @@ impl CodewordNaiveBayes {
         }
         let alpha = params.alpha;
         let mut log_prob = vec![0f64; n_classes * table_len];
-        for c in 0..n_classes {
+        for (c, &n_c) in class_count.iter().enumerate() {
             for (i, &k) in codewords.iter().enumerate() {
-                let denom = (class_count[c] as f64 + alpha * k as f64).ln();
+                let denom = (n_c as f64 + alpha * k as f64).ln();
                 for w in 0..k {
                     let idx = c * table_len + offsets[i] + w;
                     log_prob[idx] = (counts[idx] as f64 + alpha).ln() - denom;
@@ -127,7 +134,10 @@ impl CodewordNaiveBayes {
         let total: u64 = class_count.iter().sum();
         let log_prior = match params.prior {
             Prior::Uniform => vec![-(n_classes as f64).ln(); n_classes],
-            Prior::Empirical => class_count.iter().map(|&n| (n as f64 / total as f64).ln()).collect(),
+            Prior::Empirical => class_count
+                .iter()
+                .map(|&n| (n as f64 / total as f64).ln())
+                .collect(),
         };
         Ok(CodewordNaiveBayes {
             classes: n_classes,
@@ -170,7 +180,11 @@ impl CodewordNaiveBayes {
                 out.len()
             )));
         }
-        if let Some((i, &w)) = words.iter().enumerate().find(|(i, &w)| w as usize >= self.codewords[*i]) {
+        if let Some((i, &w)) = words
+            .iter()
+            .enumerate()
+            .find(|(i, &w)| w as usize >= self.codewords[*i])
+        {
             return Err(Error::InvalidData(format!(
                 "codeword {w} at position {i} outside a codebook of {}",
                 self.codewords[i]
@@ -215,8 +229,14 @@ mod tests {
     #[test]
     fn laplace_estimates_match_hand_computation() {
         // One position, K = 3; class 0 saw words [0, 0, 1], class 1 saw [2].
-        let nb = CodewordNaiveBayes::fit(&NaiveBayesParams::default(), &classes(2), &[3], &[0, 0, 1, 2], &[0, 0, 0, 1])
-            .unwrap();
+        let nb = CodewordNaiveBayes::fit(
+            &NaiveBayesParams::default(),
+            &classes(2),
+            &[3],
+            &[0, 0, 1, 2],
+            &[0, 0, 0, 1],
+        )
+        .unwrap();
         let p = |c, w| nb.log_prob(c, 0, w).exp();
         assert!((p(0, 0) - 3.0 / 6.0).abs() < 1e-12);
         assert!((p(0, 1) - 2.0 / 6.0).abs() < 1e-12);
@@ -232,7 +252,14 @@ mod tests {
     fn posterior_is_normalised_and_prior_option_works() {
         let words = [0u32, 1, 0, 1, 1, 0, 1, 1];
         let labels = [0, 0, 0, 1];
-        let uni = CodewordNaiveBayes::fit(&NaiveBayesParams::default(), &classes(2), &[2, 2], &words, &labels).unwrap();
+        let uni = CodewordNaiveBayes::fit(
+            &NaiveBayesParams::default(),
+            &classes(2),
+            &[2, 2],
+            &words,
+            &labels,
+        )
+        .unwrap();
         let post = uni.log_posterior(&[0, 1]).unwrap();
         assert!((post.iter().map(|p| p.exp()).sum::<f64>() - 1.0).abs() < 1e-12);
         assert_eq!(uni.predict(&[0, 1]).unwrap(), 0);
@@ -259,7 +286,14 @@ mod tests {
         let positions = vec![50usize; 16];
         let words: Vec<u32> = (0..16 * 200).map(|i| (i % 50) as u32).collect();
         let labels: Vec<usize> = (0..200).map(|i| i % 4).collect();
-        let nb = CodewordNaiveBayes::fit(&NaiveBayesParams::default(), &classes(4), &positions, &words, &labels).unwrap();
+        let nb = CodewordNaiveBayes::fit(
+            &NaiveBayesParams::default(),
+            &classes(4),
+            &positions,
+            &words,
+            &labels,
+        )
+        .unwrap();
         let mut ll = vec![0.0; 4];
         nb.log_likelihood(&[7; 16], &mut ll).unwrap();
         assert!(ll.iter().all(|v| v.is_finite() && *v < 0.0));
@@ -267,15 +301,31 @@ mod tests {
 
     #[test]
     fn empty_class_bad_alpha_and_bad_words_are_errors() {
-        let e = CodewordNaiveBayes::fit(&NaiveBayesParams::default(), &classes(3), &[2], &[0, 1], &[0, 1]).unwrap_err();
+        let e = CodewordNaiveBayes::fit(
+            &NaiveBayesParams::default(),
+            &classes(3),
+            &[2],
+            &[0, 1],
+            &[0, 1],
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("c2"), "{e}");
         let bad = NaiveBayesParams {
             alpha: 0.0,
             ..NaiveBayesParams::default()
         };
         assert!(CodewordNaiveBayes::fit(&bad, &classes(1), &[2], &[0], &[0]).is_err());
-        assert!(CodewordNaiveBayes::fit(&NaiveBayesParams::default(), &classes(1), &[2], &[5], &[0]).is_err());
-        let nb = CodewordNaiveBayes::fit(&NaiveBayesParams::default(), &classes(1), &[2], &[0], &[0]).unwrap();
+        assert!(CodewordNaiveBayes::fit(
+            &NaiveBayesParams::default(),
+            &classes(1),
+            &[2],
+            &[5],
+            &[0]
+        )
+        .is_err());
+        let nb =
+            CodewordNaiveBayes::fit(&NaiveBayesParams::default(), &classes(1), &[2], &[0], &[0])
+                .unwrap();
         assert!(nb.predict(&[9]).is_err());
         assert!(nb.predict(&[0, 0]).is_err());
     }

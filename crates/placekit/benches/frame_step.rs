@@ -1,1 +1,67 @@
-fn main(){}
+//! The full VPC frame step on a decoded 1280x720 grey frame: spatial CENTRIST, 16 nearest
+//! codewords (K = 50), naive Bayes, Bayesian filter update — in frames/s, single thread.
+//!
+//! Rows: `descriptor_only` (CENTRIST alone, the same-run baseline), `frame_step` (grey frame
+//! -> filtered belief), `evidence_step` (codewords already known: naive Bayes + filter).
+//!
+//! Run: `cargo bench -p placekit --bench frame_step`.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use placekit::eval::dataset::synthetic::SyntheticWorld;
+use placekit::vision::centrist::CentristExtractor;
+use placekit::{Model, NoProgress, TrainParams};
+use placekit_core::{GrayImage, SplitMix64};
+
+fn frame() -> GrayImage {
+    let mut g = SplitMix64::new(720);
+    GrayImage::from_fn(1280, 720, |x, y| {
+        let structure = ((x / 37 + y / 23) % 2) as u64 * 90 + (x as u64 * 255 / 1280) / 3;
+        (structure + g.below(30) as u64).min(255) as u8
+    })
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn bench(c: &mut Criterion) {
+    let world = SyntheticWorld::new(1);
+    let train = world
+        .training_set(20, 0.3)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let model = Model::train_images(
+        &TrainParams::default(),
+        world.classes(),
+        &train,
+        &NoProgress,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let img = frame();
+    let mut group = c.benchmark_group("vpc_frame_1280x720");
+    group.throughput(Throughput::Elements(1));
+    let mut ex: CentristExtractor = model.extractor().unwrap_or_else(|e| panic!("{e}"));
+    group.bench_function("descriptor_only", |b| {
+        b.iter(|| ex.describe(black_box(&img)))
+    });
+    let mut stream = model.stream().unwrap_or_else(|e| panic!("{e}"));
+    group.bench_function("frame_step", |b| {
+        b.iter(|| stream.push(black_box(&img)).map(|o| o.filtered))
+    });
+    let mut ll = vec![0.0; model.classes().len()];
+    let words = model
+        .encode(&ex.describe(&img).unwrap_or_else(|e| panic!("{e}")))
+        .unwrap_or_else(|e| panic!("{e}"));
+    group.bench_function("evidence_step", |b| {
+        b.iter(|| {
+            model
+                .log_likelihood(black_box(&words), &mut ll)
+                .map(|_| ())?;
+            stream.push_log_likelihood(&ll).map(|o| o.filtered)
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

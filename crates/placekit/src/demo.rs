@@ -128,7 +128,11 @@ pub fn run(params: &DemoParams, out: Option<&Path>, progress: &dyn Progress) -> 
             write_pgm(&tour_dir.join(&name), img)?;
             seq.frames.push(Frame {
                 path: Some(Path::new("tour").join(name)),
-                label: Some(truth.map(|t| classes.name(t).to_string()).unwrap_or_else(|| "transition".into())),
+                label: Some(
+                    truth
+                        .map(|t| classes.name(t).to_string())
+                        .unwrap_or_else(|| "transition".into()),
+                ),
                 segment: 0,
                 time: None,
             });
@@ -162,8 +166,17 @@ mod tests {
         let r = run(&DemoParams::default(), Some(d.path()), &NoProgress).unwrap();
         // Four rooms: chance is 25 %. A third of the tour frames are uninformative, so single
         // frames cannot reach 100 %; the filter must recover most of them.
-        assert!(r.unfiltered.mean_class_accuracy > 0.5, "{}", r.unfiltered.table());
-        assert!(r.filtered.mean_class_accuracy > r.unfiltered.mean_class_accuracy + 0.1, "{}\n{}", r.unfiltered.table(), r.filtered.table());
+        assert!(
+            r.unfiltered.mean_class_accuracy > 0.5,
+            "{}",
+            r.unfiltered.table()
+        );
+        assert!(
+            r.filtered.mean_class_accuracy > r.unfiltered.mean_class_accuracy + 0.1,
+            "{}\n{}",
+            r.unfiltered.table(),
+            r.filtered.table()
+        );
         assert!(d.path().join("model.placekit").is_file());
         assert!(d.path().join("timeline.png").is_file());
         let seq = Sequence::read(&d.path().join("tour.csv")).unwrap();

@@ -41,9 +41,17 @@ fn class_map(model: &Model, set: &ImageSet) -> Result<Vec<usize>> {
 }
 
 /// Classifies every image of `set` on its own (no temporal filter) and counts the results.
-pub fn evaluate_images(model: &Model, set: &ImageSet, progress: &dyn Progress) -> Result<Confusion> {
+pub fn evaluate_images(
+    model: &Model,
+    set: &ImageSet,
+    progress: &dyn Progress,
+) -> Result<Confusion> {
     let map = class_map(model, set)?;
-    let lls = file_log_likelihoods(model, set.items.iter().map(|i| i.path.clone()).collect(), progress)?;
+    let lls = file_log_likelihoods(
+        model,
+        set.items.iter().map(|i| i.path.clone()).collect(),
+        progress,
+    )?;
     let mut confusion = Confusion::new(model.classes().clone());
     for (item, ll) in set.items.iter().zip(&lls) {
         confusion.add(map[item.class], arg_max(&model.log_posterior(ll)));
@@ -52,7 +60,11 @@ pub fn evaluate_images(model: &Model, set: &ImageSet, progress: &dyn Progress) -
 }
 
 /// ln P(Z | c) for each file, in parallel.
-fn file_log_likelihoods(model: &Model, paths: Vec<PathBuf>, progress: &dyn Progress) -> Result<Vec<Vec<f64>>> {
+fn file_log_likelihoods(
+    model: &Model,
+    paths: Vec<PathBuf>,
+    progress: &dyn Progress,
+) -> Result<Vec<Vec<f64>>> {
     progress.stage("classifying images", paths.len());
     paths
         .par_iter()
@@ -91,17 +103,19 @@ pub fn run_sequence(
 ) -> Result<SequenceRun> {
     if let Some(names) = scored {
         if let Some(n) = names.iter().find(|n| model.classes().index_of(n).is_none()) {
-            return Err(Error::param("classes", format!("`{n}` is not a class of the model")));
+            return Err(Error::param(
+                "classes",
+                format!("`{n}` is not a class of the model"),
+            ));
         }
     }
     let mut unique: Vec<PathBuf> = Vec::new();
     let mut index: HashMap<&std::path::Path, usize> = HashMap::new();
     let mut frame_image = Vec::with_capacity(sequence.len());
     for (i, f) in sequence.frames.iter().enumerate() {
-        let p = f
-            .path
-            .as_deref()
-            .ok_or_else(|| Error::InvalidData(format!("frame {i} of the sequence has no image path")))?;
+        let p = f.path.as_deref().ok_or_else(|| {
+            Error::InvalidData(format!("frame {i} of the sequence has no image path"))
+        })?;
         let k = *index.entry(p).or_insert_with(|| {
             unique.push(p.to_path_buf());
             unique.len() - 1
@@ -149,10 +163,14 @@ pub fn leave_one_group_out(
     groups: &[(String, ImageSet)],
     progress: &dyn Progress,
 ) -> Result<GroupedReport> {
-    let first = groups.first().ok_or_else(|| Error::InvalidData("no groups".into()))?;
+    let first = groups
+        .first()
+        .ok_or_else(|| Error::InvalidData("no groups".into()))?;
     let classes = first.1.classes.clone();
     if groups.iter().any(|(_, g)| g.classes != classes) {
-        return Err(Error::InvalidData("all groups must share one class set".into()));
+        return Err(Error::InvalidData(
+            "all groups must share one class set".into(),
+        ));
     }
     // Describe every image once; each fold reuses the descriptors.
     let all: Vec<(usize, PathBuf, usize)> = groups

@@ -39,7 +39,9 @@ mod pipeline;
 mod progress;
 mod stream;
 
-pub use pipeline::{Classifier, Descriptor, Model, Provenance, Quantizer, TemporalModel, TrainParams};
+pub use pipeline::{
+    Classifier, Descriptor, Model, Provenance, Quantizer, TemporalModel, TrainParams,
+};
 pub use progress::{NoProgress, Progress};
 pub use stream::{FrameOutput, Stream};
 

@@ -40,7 +40,8 @@ fn fnv1a64(bytes: &[u8]) -> u64 {
 
 /// Encodes a model as the file's bytes.
 pub fn to_bytes(model: &Model) -> Result<Vec<u8>> {
-    let payload = postcard::to_stdvec(model).map_err(|e| Error::InvalidData(format!("cannot encode model: {e}")))?;
+    let payload = postcard::to_stdvec(model)
+        .map_err(|e| Error::InvalidData(format!("cannot encode model: {e}")))?;
     let mut out = Vec::with_capacity(HEADER + payload.len());
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
@@ -60,7 +61,10 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Model> {
         return Err(err("not a placekit model file (wrong magic bytes)".into()));
     }
     if bytes.len() < HEADER {
-        return Err(err(format!("truncated model file: {} bytes, shorter than the {HEADER}-byte header", bytes.len())));
+        return Err(err(format!(
+            "truncated model file: {} bytes, shorter than the {HEADER}-byte header",
+            bytes.len()
+        )));
     }
     let word = |at: usize, n: usize| -> u64 {
         let mut b = [0u8; 8];
@@ -79,16 +83,25 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Model> {
     let len = word(12, 8);
     let payload = &bytes[HEADER..];
     if (payload.len() as u64) < len {
-        return Err(err(format!("truncated model file: payload has {} of {len} bytes", payload.len())));
+        return Err(err(format!(
+            "truncated model file: payload has {} of {len} bytes",
+            payload.len()
+        )));
     }
     if (payload.len() as u64) > len {
-        return Err(err(format!("corrupt model file: {} bytes after the payload", payload.len() as u64 - len)));
+        return Err(err(format!(
+            "corrupt model file: {} bytes after the payload",
+            payload.len() as u64 - len
+        )));
     }
     if fnv1a64(payload) != word(20, 8) {
         return Err(err("corrupt model file: checksum mismatch".into()));
     }
-    let model: Model = postcard::from_bytes(payload).map_err(|e| err(format!("corrupt model payload: {e}")))?;
-    model.validate().map_err(|e| err(format!("inconsistent model: {e}")))?;
+    let model: Model =
+        postcard::from_bytes(payload).map_err(|e| err(format!("corrupt model payload: {e}")))?;
+    model
+        .validate()
+        .map_err(|e| err(format!("inconsistent model: {e}")))?;
     Ok(model)
 }
 
@@ -113,7 +126,13 @@ mod tests {
         let w = SyntheticWorld::new(3);
         let mut p = TrainParams::default();
         p.kmeans.k = 5;
-        Model::train_images(&p, w.classes(), &w.training_set(8, 0.0).unwrap(), &NoProgress).unwrap()
+        Model::train_images(
+            &p,
+            w.classes(),
+            &w.training_set(8, 0.0).unwrap(),
+            &NoProgress,
+        )
+        .unwrap()
     }
 
     #[test]

@@ -114,7 +114,11 @@ pub(crate) fn describe_file(
 
 impl Model {
     /// Trains on an image set read from disk (images are read and described in parallel).
-    pub fn train_set(params: &TrainParams, set: &ImageSet, progress: &dyn Progress) -> Result<Model> {
+    pub fn train_set(
+        params: &TrainParams,
+        set: &ImageSet,
+        progress: &dyn Progress,
+    ) -> Result<Model> {
         params.centrist.check()?;
         progress.stage("describing training images", set.items.len());
         let descriptors: Vec<SpatialCentrist> = set
@@ -123,7 +127,9 @@ impl Model {
             .map_init(
                 || CentristExtractor::new(params.centrist.clone()),
                 |ex, item| {
-                    let ex = ex.as_mut().map_err(|e| Error::param("grid", e.to_string()))?;
+                    let ex = ex
+                        .as_mut()
+                        .map_err(|e| Error::param("grid", e.to_string()))?;
                     let d = describe_file(&params.image, ex, &item.path);
                     progress.advance(1);
                     d
@@ -148,7 +154,9 @@ impl Model {
             .map_init(
                 || CentristExtractor::new(params.centrist.clone()),
                 |ex, (img, _)| {
-                    let ex = ex.as_mut().map_err(|e| Error::param("grid", e.to_string()))?;
+                    let ex = ex
+                        .as_mut()
+                        .map_err(|e| Error::param("grid", e.to_string()))?;
                     let d = ex.describe(img);
                     progress.advance(1);
                     d
@@ -168,25 +176,38 @@ impl Model {
         progress: &dyn Progress,
     ) -> Result<Model> {
         if descriptors.len() != labels.len() {
-            return Err(Error::InvalidData("one label per descriptor is needed".into()));
+            return Err(Error::InvalidData(
+                "one label per descriptor is needed".into(),
+            ));
         }
         if let Some(&bad) = labels.iter().find(|&&l| l >= classes.len()) {
-            return Err(Error::InvalidData(format!("label {bad} outside {} classes", classes.len())));
+            return Err(Error::InvalidData(format!(
+                "label {bad} outside {} classes",
+                classes.len()
+            )));
         }
         let mut images_per_class = vec![0usize; classes.len()];
         for &l in labels {
             images_per_class[l] += 1;
         }
         if let Some(c) = images_per_class.iter().position(|&n| n == 0) {
-            return Err(Error::InvalidData(format!("class `{}` has no training images", classes.name(c))));
+            return Err(Error::InvalidData(format!(
+                "class `{}` has no training images",
+                classes.name(c)
+            )));
         }
         if let TemporalModel::BayesFilter(f) = &params.temporal {
             f.check()?;
         }
         let windows = params.centrist.windows();
         let bins = params.centrist.bins();
-        if descriptors.iter().any(|d| d.windows() != windows || d.bins() != bins) {
-            return Err(Error::InvalidData("descriptors were computed with other CENTRIST settings".into()));
+        if descriptors
+            .iter()
+            .any(|d| d.windows() != windows || d.bins() != bins)
+        {
+            return Err(Error::InvalidData(
+                "descriptors were computed with other CENTRIST settings".into(),
+            ));
         }
         if descriptors.len() < params.kmeans.k {
             return Err(Error::param(
@@ -203,9 +224,13 @@ impl Model {
         let codebooks: Vec<KMeans> = (0..windows)
             .into_par_iter()
             .map(|w| {
-                let data: Vec<f32> = descriptors.iter().flat_map(|d| d.window(w).iter().copied()).collect();
+                let data: Vec<f32> = descriptors
+                    .iter()
+                    .flat_map(|d| d.window(w).iter().copied())
+                    .collect();
                 let p = KMeansParams {
-                    seed: placekit_core::SplitMix64::derive(params.kmeans.seed, w as u64).next_u64(),
+                    seed: placekit_core::SplitMix64::derive(params.kmeans.seed, w as u64)
+                        .next_u64(),
                     ..params.kmeans.clone()
                 };
                 let km = KMeans::fit(&p, &data, bins);
@@ -214,11 +239,15 @@ impl Model {
             })
             .collect::<Result<_>>()?;
         let quantizer = Quantizer::PerWindowKMeans(codebooks);
-        let words: Vec<u32> = descriptors.iter().flat_map(|d| quantize(&quantizer, d)).collect();
+        let words: Vec<u32> = descriptors
+            .iter()
+            .flat_map(|d| quantize(&quantizer, d))
+            .collect();
         let codewords: Vec<usize> = match &quantizer {
             Quantizer::PerWindowKMeans(cb) => cb.iter().map(KMeans::k).collect(),
         };
-        let nb = CodewordNaiveBayes::fit(&params.naive_bayes, &classes, &codewords, &words, labels)?;
+        let nb =
+            CodewordNaiveBayes::fit(&params.naive_bayes, &classes, &codewords, &words, labels)?;
         Ok(Model {
             classes,
             image: params.image.clone(),
@@ -292,7 +321,11 @@ impl Model {
     }
 
     /// Reads and describes an image file with this model's settings.
-    pub fn describe_file(&self, extractor: &mut CentristExtractor, path: &std::path::Path) -> Result<SpatialCentrist> {
+    pub fn describe_file(
+        &self,
+        extractor: &mut CentristExtractor,
+        path: &std::path::Path,
+    ) -> Result<SpatialCentrist> {
         describe_file(&self.image, extractor, path)
     }
 
@@ -327,13 +360,21 @@ impl Model {
 
     /// The normalised log-posterior ln P(c | Z) from the log-likelihoods (prior included).
     pub fn log_posterior(&self, log_likelihood: &[f64]) -> Vec<f64> {
-        let mut post: Vec<f64> = log_likelihood.iter().zip(self.log_prior()).map(|(l, p)| l + p).collect();
+        let mut post: Vec<f64> = log_likelihood
+            .iter()
+            .zip(self.log_prior())
+            .map(|(l, p)| l + p)
+            .collect();
         placekit_core::logspace::normalise_log(&mut post);
         post
     }
 
     /// ln P(Z | c) for every class, from a file.
-    pub fn file_log_likelihood(&self, extractor: &mut CentristExtractor, path: &std::path::Path) -> Result<Vec<f64>> {
+    pub fn file_log_likelihood(
+        &self,
+        extractor: &mut CentristExtractor,
+        path: &std::path::Path,
+    ) -> Result<Vec<f64>> {
         let d = self.describe_file(extractor, path)?;
         let words = self.encode(&d)?;
         let mut ll = vec![0.0; self.classes.len()];
@@ -352,15 +393,23 @@ impl Model {
         p.check()?;
         let Quantizer::PerWindowKMeans(cb) = &self.quantizer;
         if cb.len() != p.windows() {
-            return Err(Error::InvalidData(format!("{} codebooks for {} sub-windows", cb.len(), p.windows())));
+            return Err(Error::InvalidData(format!(
+                "{} codebooks for {} sub-windows",
+                cb.len(),
+                p.windows()
+            )));
         }
         if cb.iter().any(|k| k.dim() != p.bins() || k.k() == 0) {
-            return Err(Error::InvalidData("a codebook's dimension does not match the descriptor".into()));
+            return Err(Error::InvalidData(
+                "a codebook's dimension does not match the descriptor".into(),
+            ));
         }
         let Classifier::NaiveBayes(nb) = &self.classifier;
         let expected: Vec<usize> = cb.iter().map(KMeans::k).collect();
         if nb.codewords() != expected.as_slice() || nb.classes() != self.classes.len() {
-            return Err(Error::InvalidData("the classifier does not match the codebooks or classes".into()));
+            return Err(Error::InvalidData(
+                "the classifier does not match the codebooks or classes".into(),
+            ));
         }
         if let TemporalModel::BayesFilter(f) = &self.temporal {
             f.check()?;

@@ -32,7 +32,10 @@ impl BayesFilterParams {
     /// Checks the settings.
     pub fn check(&self) -> Result<()> {
         if !(self.p_stay > 0.0 && self.p_stay <= 1.0) {
-            return Err(Error::param("p-stay", format!("{} (must be in (0, 1])", self.p_stay)));
+            return Err(Error::param(
+                "p-stay",
+                format!("{} (must be in (0, 1])", self.p_stay),
+            ));
         }
         Ok(())
     }
@@ -52,7 +55,9 @@ impl BayesFilter {
     pub fn new(params: &BayesFilterParams, classes: usize) -> Result<Self> {
         params.check()?;
         if classes == 0 {
-            return Err(Error::InvalidData("a filter needs at least one class".into()));
+            return Err(Error::InvalidData(
+                "a filter needs at least one class".into(),
+            ));
         }
         let ln_move = if classes > 1 {
             ((1.0 - params.p_stay) / (classes - 1) as f64).ln()
@@ -79,20 +84,35 @@ impl TemporalIntegrator for BayesFilter {
                 log_likelihood.len()
             )));
         }
-        if log_likelihood.iter().any(|v| v.is_nan() || *v == f64::INFINITY) {
-            return Err(Error::InvalidData("a frame likelihood is NaN or +infinity".into()));
+        if log_likelihood
+            .iter()
+            .any(|v| v.is_nan() || *v == f64::INFINITY)
+        {
+            return Err(Error::InvalidData(
+                "a frame likelihood is NaN or +infinity".into(),
+            ));
         }
         // Prediction: ln(p_e b(x) + q (1 - b(x))), with 1 - b(x) the mass of the other classes.
-        for x in 0..n {
-            let b = self.log_belief[x].exp();
-            let rest = (1.0 - b).max(0.0);
-            let stay = self.ln_stay + self.log_belief[x];
-            let moved = if rest > 0.0 { self.ln_move + rest.ln() } else { f64::NEG_INFINITY };
-            self.scratch[x] = log_sum_exp(&[stay, moved]) + log_likelihood[x];
+        for ((out, &lb), &ll) in self
+            .scratch
+            .iter_mut()
+            .zip(&self.log_belief)
+            .zip(log_likelihood)
+        {
+            let rest = (1.0 - lb.exp()).max(0.0);
+            let stay = self.ln_stay + lb;
+            let moved = if rest > 0.0 {
+                self.ln_move + rest.ln()
+            } else {
+                f64::NEG_INFINITY
+            };
+            *out = log_sum_exp(&[stay, moved]) + ll;
         }
         if self.scratch.iter().all(|v| *v == f64::NEG_INFINITY) {
             // Evidence impossible under every class: keep the prediction alone rather than NaN.
-            return Err(Error::InvalidData("a frame has zero likelihood under every class".into()));
+            return Err(Error::InvalidData(
+                "a frame has zero likelihood under every class".into(),
+            ));
         }
         normalise_log(&mut self.scratch);
         std::mem::swap(&mut self.log_belief, &mut self.scratch);
@@ -113,7 +133,9 @@ impl TemporalIntegrator for BayesFilter {
 mod tests {
     use super::*;
 
-    /// Brute-force forward algorithm in probability space with the explicit transition matrix.
+    /// Brute-force forward algorithm in probability space with the explicit transition matrix
+    /// (index loops on purpose: it reads like the equation).
+    #[allow(clippy::needless_range_loop)]
     fn brute(p_stay: f64, lls: &[Vec<f64>]) -> Vec<f64> {
         let n = lls[0].len();
         let mut b = vec![1.0 / n as f64; n];
@@ -122,7 +144,11 @@ mod tests {
             for x in 0..n {
                 let mut pred = 0.0;
                 for xp in 0..n {
-                    let t = if x == xp { p_stay } else { (1.0 - p_stay) / (n - 1) as f64 };
+                    let t = if x == xp {
+                        p_stay
+                    } else {
+                        (1.0 - p_stay) / (n - 1) as f64
+                    };
                     pred += t * b[xp];
                 }
                 nb[x] = pred * ll[x].exp();
@@ -136,7 +162,11 @@ mod tests {
     #[test]
     fn matches_brute_force_forward_algorithm() {
         let lls: Vec<Vec<f64>> = (0..30)
-            .map(|t| (0..4).map(|c| -((t * 7 + c * 3) % 5) as f64 * 0.7).collect())
+            .map(|t| {
+                (0..4)
+                    .map(|c| -((t * 7 + c * 3) % 5) as f64 * 0.7)
+                    .collect()
+            })
             .collect();
         let mut f = BayesFilter::new(&BayesFilterParams { p_stay: 0.9 }, 4).unwrap();
         for ll in &lls {
@@ -154,20 +184,26 @@ mod tests {
         for t in 0..100_000 {
             // Very peaked evidence for class t % 5 every 1000 frames, else class 2.
             let good = if t % 1000 < 500 { 2 } else { (t / 1000) % 5 };
-            let ll: Vec<f64> = (0..5).map(|c| if c == good { -100.0 } else { -400.0 }).collect();
+            let ll: Vec<f64> = (0..5)
+                .map(|c| if c == good { -100.0 } else { -400.0 })
+                .collect();
             let b = f.update(&ll).unwrap();
             assert!(b.iter().all(|v| v.is_finite()));
         }
         let s: f64 = f.log_belief().iter().map(|v| v.exp()).sum();
         assert!((s - 1.0).abs() < 1e-9);
         f.reset();
-        assert!(f.log_belief().iter().all(|&v| (v.exp() - 0.2).abs() < 1e-12));
+        assert!(f
+            .log_belief()
+            .iter()
+            .all(|&v| (v.exp() - 0.2).abs() < 1e-12));
     }
 
     #[test]
     fn filter_smooths_a_single_outlier() {
         let mut f = BayesFilter::new(&BayesFilterParams::default(), 3).unwrap();
-        let favour = |c: usize| -> Vec<f64> { (0..3).map(|x| if x == c { -1.0 } else { -3.0 }).collect() };
+        let favour =
+            |c: usize| -> Vec<f64> { (0..3).map(|x| if x == c { -1.0 } else { -3.0 }).collect() };
         for _ in 0..20 {
             f.update(&favour(0)).unwrap();
         }

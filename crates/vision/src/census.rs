@@ -33,7 +33,11 @@ pub fn census_row<T: Copy + PartialOrd>(r0: &[T], r1: &[T], r2: &[T], out: &mut 
 
 /// The census transform of a row-major `width x height` array: `(width-2, height-2, codes)`,
 /// code (i, j) belonging to input pixel (i+1, j+1). Empty for arrays under 3x3.
-pub fn census_transform<T: Copy + PartialOrd>(width: usize, height: usize, values: &[T]) -> (usize, usize, Vec<u8>) {
+pub fn census_transform<T: Copy + PartialOrd>(
+    width: usize,
+    height: usize,
+    values: &[T],
+) -> (usize, usize, Vec<u8>) {
     if width < 3 || height < 3 || values.len() != width * height {
         return (0, 0, Vec::new());
     }

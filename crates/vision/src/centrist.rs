@@ -52,7 +52,10 @@ impl CentristParams {
     /// Checks the settings.
     pub fn check(&self) -> Result<()> {
         if self.grid == 0 || self.grid > 64 {
-            return Err(Error::param("grid", format!("{} sub-windows per side; use 1..=64", self.grid)));
+            return Err(Error::param(
+                "grid",
+                format!("{} sub-windows per side; use 1..=64", self.grid),
+            ));
         }
         Ok(())
     }
@@ -161,23 +164,45 @@ impl CentristExtractor {
             }
             // Gradient rows 1 and 2 (input rows) prime the buffer; row y lives in grad[y % 3].
             for y in 1..3 {
-                sobel_row(img.row(y - 1), img.row(y), img.row(y + 1), &mut self.grad[y % 3]);
+                sobel_row(
+                    img.row(y - 1),
+                    img.row(y),
+                    img.row(y + 1),
+                    &mut self.grad[y % 3],
+                );
             }
             for y in 2..h - 2 {
                 let next = y + 1;
-                sobel_row(img.row(next - 1), img.row(next), img.row(next + 1), &mut self.grad[next % 3]);
+                sobel_row(
+                    img.row(next - 1),
+                    img.row(next),
+                    img.row(next + 1),
+                    &mut self.grad[next % 3],
+                );
                 census_row(
                     &self.grad[(y - 1) % 3],
                     &self.grad[y % 3],
                     &self.grad[next % 3],
                     &mut self.codes,
                 );
-                accumulate_row(&mut self.counts, &self.codes, &spans, window_row(y, h, grid), grid);
+                accumulate_row(
+                    &mut self.counts,
+                    &self.codes,
+                    &spans,
+                    window_row(y, h, grid),
+                    grid,
+                );
             }
         } else {
             for y in 1..h - 1 {
                 census_row(img.row(y - 1), img.row(y), img.row(y + 1), &mut self.codes);
-                accumulate_row(&mut self.counts, &self.codes, &spans, window_row(y, h, grid), grid);
+                accumulate_row(
+                    &mut self.counts,
+                    &self.codes,
+                    &spans,
+                    window_row(y, h, grid),
+                    grid,
+                );
             }
         }
         Ok(&self.counts)
@@ -242,7 +267,13 @@ fn column_spans(w: usize, grid: usize, margin: usize) -> Vec<(usize, usize)> {
 }
 
 #[inline]
-fn accumulate_row(counts: &mut [u32], codes: &[u8], spans: &[(usize, usize)], row: usize, grid: usize) {
+fn accumulate_row(
+    counts: &mut [u32],
+    codes: &[u8],
+    spans: &[(usize, usize)],
+    row: usize,
+    grid: usize,
+) {
     for (c, &(a, b)) in spans.iter().enumerate() {
         let base = (row * grid + c) * CENSUS_CODES;
         let hist = &mut counts[base..base + CENSUS_CODES];
@@ -257,14 +288,22 @@ fn too_small(params: &CentristParams, img: &GrayImage) -> Error {
         "image of {}x{} pixels is too small for CENTRIST on a {g}x{g} grid{}",
         img.width(),
         img.height(),
-        if params.sobel { " of the Sobel image" } else { "" },
+        if params.sobel {
+            " of the Sobel image"
+        } else {
+            ""
+        },
         g = params.grid
     ))
 }
 
 fn normalise(params: &CentristParams, counts: &[u32], img: &GrayImage) -> Result<SpatialCentrist> {
     let bins = params.bins();
-    let (lo, hi) = if params.drop_extremes { (1, CENSUS_CODES - 1) } else { (0, CENSUS_CODES) };
+    let (lo, hi) = if params.drop_extremes {
+        (1, CENSUS_CODES - 1)
+    } else {
+        (0, CENSUS_CODES)
+    };
     let windows = params.windows();
     let mut values = Vec::with_capacity(windows * bins);
     let mut global_counts = vec![0u64; bins];
@@ -284,7 +323,10 @@ fn normalise(params: &CentristParams, counts: &[u32], img: &GrayImage) -> Result
     }
     let total: u64 = global_counts.iter().sum();
     let scale = if total > 0 { 1.0 / total as f64 } else { 0.0 };
-    let global = global_counts.iter().map(|&c| (c as f64 * scale) as f32).collect();
+    let global = global_counts
+        .iter()
+        .map(|&c| (c as f64 * scale) as f32)
+        .collect();
     Ok(SpatialCentrist {
         grid: params.grid,
         bins,
@@ -318,7 +360,10 @@ mod tests {
                         drop_extremes,
                     };
                     let img = noise(w, h, (w * h) as u64);
-                    let fast = CentristExtractor::new(p.clone()).unwrap().describe(&img).unwrap();
+                    let fast = CentristExtractor::new(p.clone())
+                        .unwrap()
+                        .describe(&img)
+                        .unwrap();
                     let slow = describe_reference(&p, &img).unwrap();
                     assert_eq!(fast, slow, "{w}x{h} sobel={sobel} drop={drop_extremes}");
                 }
@@ -329,7 +374,10 @@ mod tests {
     #[test]
     fn histograms_are_normalised_with_the_right_shape() {
         let img = noise(80, 60, 1);
-        let d = CentristExtractor::new(CentristParams::default()).unwrap().describe(&img).unwrap();
+        let d = CentristExtractor::new(CentristParams::default())
+            .unwrap()
+            .describe(&img)
+            .unwrap();
         assert_eq!(d.windows(), 16);
         assert_eq!(d.bins(), 256);
         assert_eq!(d.as_slice().len(), 16 * 256);
@@ -367,7 +415,10 @@ mod tests {
     #[test]
     fn flat_image_codes_are_all_255_and_drop_extremes_zeroes_them() {
         let img = GrayImage::from_fn(40, 40, |_, _| 9).unwrap();
-        let d = CentristExtractor::new(CentristParams::default()).unwrap().describe(&img).unwrap();
+        let d = CentristExtractor::new(CentristParams::default())
+            .unwrap()
+            .describe(&img)
+            .unwrap();
         assert_eq!(d.window(5)[255], 1.0);
         let p = CentristParams {
             drop_extremes: true,
@@ -381,7 +432,10 @@ mod tests {
     #[test]
     fn too_small_images_and_bad_grids_are_errors() {
         let img = GrayImage::from_fn(6, 6, |x, _| x as u8).unwrap();
-        assert!(CentristExtractor::new(CentristParams::default()).unwrap().describe(&img).is_err());
+        assert!(CentristExtractor::new(CentristParams::default())
+            .unwrap()
+            .describe(&img)
+            .is_err());
         assert!(CentristExtractor::new(CentristParams {
             grid: 0,
             ..CentristParams::default()
@@ -398,6 +452,9 @@ mod tests {
             sobel: false,
             ..CentristParams::default()
         };
-        assert_eq!(describe_reference(&p, &img).unwrap(), describe_reference(&p, &mapped).unwrap());
+        assert_eq!(
+            describe_reference(&p, &img).unwrap(),
+            describe_reference(&p, &mapped).unwrap()
+        );
     }
 }

@@ -37,7 +37,10 @@ pub fn gray_from_rgb(width: usize, height: usize, rgb: &[u8]) -> Result<GrayImag
             rgb.len()
         )));
     }
-    let data = rgb.chunks_exact(3).map(|p| bt601_gray(p[0], p[1], p[2])).collect();
+    let data = rgb
+        .chunks_exact(3)
+        .map(|p| bt601_gray(p[0], p[1], p[2]))
+        .collect();
     GrayImage::new(width, height, data)
 }
 
@@ -87,7 +90,7 @@ impl ImageLoader {
                 .with_guessed_format()
                 .map_err(|e| Error::io(path, e))?;
             if r.format().is_none() {
-                if let Some(f) = image::ImageFormat::from_path(path).ok() {
+                if let Ok(f) = image::ImageFormat::from_path(path) {
                     r.set_format(f);
                 }
             }
@@ -157,11 +160,16 @@ mod tests {
     #[test]
     fn corrupt_and_unknown_files_give_named_errors() {
         let l = ImageLoader::default();
-        let e = l.decode_gray(b"not an image", Path::new("x.bin")).unwrap_err();
+        let e = l
+            .decode_gray(b"not an image", Path::new("x.bin"))
+            .unwrap_err();
         assert!(e.to_string().contains("x.bin"), "{e}");
         // A JPEG header followed by garbage.
         let e = l
-            .decode_gray(&[0xFF, 0xD8, 0xFF, 0xE0, 0, 0x10, 1, 2, 3], Path::new("bad.jpg"))
+            .decode_gray(
+                &[0xFF, 0xD8, 0xFF, 0xE0, 0, 0x10, 1, 2, 3],
+                Path::new("bad.jpg"),
+            )
             .unwrap_err();
         assert!(e.to_string().contains("bad.jpg"), "{e}");
     }
@@ -183,11 +191,15 @@ mod tests {
     #[test]
     fn pgm_and_ppm_round_trip() {
         let pgm = b"P5\n3 2\n255\n\x00\x10\x20\x30\x40\x50";
-        let g = ImageLoader::default().decode_gray(pgm, Path::new("a.pgm")).unwrap();
+        let g = ImageLoader::default()
+            .decode_gray(pgm, Path::new("a.pgm"))
+            .unwrap();
         assert_eq!((g.width(), g.height()), (3, 2));
         assert_eq!(g.as_slice(), &[0, 16, 32, 48, 64, 80]);
         let ppm = b"P6\n1 1\n255\n\x64\x96\x32";
-        let g = ImageLoader::default().decode_gray(ppm, Path::new("a.ppm")).unwrap();
+        let g = ImageLoader::default()
+            .decode_gray(ppm, Path::new("a.ppm"))
+            .unwrap();
         assert_eq!(g.as_slice(), &[124]);
     }
 

@@ -10,7 +10,10 @@ use placekit_core::{Error, GrayImage, Result};
 /// Resizes `img` to `width` x `height` pixels.
 pub fn resize_bilinear(img: &GrayImage, width: usize, height: usize) -> Result<GrayImage> {
     if width == 0 || height == 0 {
-        return Err(Error::param("width", format!("cannot resize to {width}x{height}")));
+        return Err(Error::param(
+            "width",
+            format!("cannot resize to {width}x{height}"),
+        ));
     }
     let (sw, sh) = (img.width(), img.height());
     let taps = |dst: usize, src: usize| -> Vec<(usize, usize, f32)> {
@@ -46,7 +49,8 @@ pub fn resize_bilinear(img: &GrayImage, width: usize, height: usize) -> Result<G
 
 /// Resizes `img` to `width` pixels wide, keeping the aspect ratio (height rounded, at least 1).
 pub fn resize_to_width(img: &GrayImage, width: usize) -> Result<GrayImage> {
-    let height = ((img.height() as f64 * width as f64 / img.width() as f64).round() as usize).max(1);
+    let height =
+        ((img.height() as f64 * width as f64 / img.width() as f64).round() as usize).max(1);
     resize_bilinear(img, width, height)
 }
 

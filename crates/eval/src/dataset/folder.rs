@@ -56,7 +56,10 @@ fn sorted_entries(dir: &Path, keep: impl Fn(&Path) -> bool) -> Result<Vec<PathBu
     for entry in rd {
         let entry = entry.map_err(|e| Error::io(dir, e))?;
         let p = entry.path();
-        let hidden = p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with('.'));
+        let hidden = p
+            .file_name()
+            .and_then(|n| n.to_str())
+            .is_some_and(|n| n.starts_with('.'));
         if !hidden && keep(&p) {
             out.push(p);
         }
@@ -71,7 +74,9 @@ pub fn list_images(dir: &Path) -> Result<Vec<PathBuf>> {
 }
 
 fn dir_name(p: &Path) -> String {
-    p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
+    p.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
 }
 
 impl ImageSet {
@@ -79,7 +84,11 @@ impl ImageSet {
     pub fn from_class_folders(dir: &Path) -> Result<ImageSet> {
         let class_dirs = sorted_entries(dir, |p| p.is_dir())?;
         if class_dirs.is_empty() {
-            return Err(Error::dataset(dir, None, "no class folders (expected DIR/<class>/<images>)"));
+            return Err(Error::dataset(
+                dir,
+                None,
+                "no class folders (expected DIR/<class>/<images>)",
+            ));
         }
         let names: Vec<String> = class_dirs.iter().map(|p| dir_name(p)).collect();
         let classes = ClassSet::new(names).map_err(|e| Error::dataset(dir, None, e.to_string()))?;
@@ -87,7 +96,11 @@ impl ImageSet {
         for (class, d) in class_dirs.iter().enumerate() {
             let images = list_images(d)?;
             if images.is_empty() {
-                return Err(Error::dataset(d, None, "class folder holds no images (jpg, png, ppm, pgm)"));
+                return Err(Error::dataset(
+                    d,
+                    None,
+                    "class folder holds no images (jpg, png, ppm, pgm)",
+                ));
             }
             items.extend(images.into_iter().map(|path| LabelledImage { path, class }));
         }
@@ -166,7 +179,10 @@ impl ImageSet {
                     Error::dataset(
                         origin,
                         None,
-                        format!("class `{n}` is not among the classes [{}]", classes.names().join(", ")),
+                        format!(
+                            "class `{n}` is not among the classes [{}]",
+                            classes.names().join(", ")
+                        ),
                     )
                 })
             })
@@ -191,7 +207,10 @@ impl ImageSet {
             if self.classes.index_of(n).is_none() {
                 return Err(Error::param(
                     "classes",
-                    format!("`{n}` is not a class of this set; it has [{}]", self.classes.names().join(", ")),
+                    format!(
+                        "`{n}` is not a class of this set; it has [{}]",
+                        self.classes.names().join(", ")
+                    ),
                 ));
             }
         }
@@ -199,10 +218,12 @@ impl ImageSet {
             .items
             .iter()
             .filter_map(|it| {
-                classes.index_of(self.classes.name(it.class)).map(|class| LabelledImage {
-                    path: it.path.clone(),
-                    class,
-                })
+                classes
+                    .index_of(self.classes.name(it.class))
+                    .map(|class| LabelledImage {
+                        path: it.path.clone(),
+                        class,
+                    })
             })
             .collect();
         Ok(ImageSet { classes, items })
@@ -219,14 +240,23 @@ impl ImageSet {
 
     /// A stratified split: per class, a seeded shuffle, then `train_per_class` images (or, if
     /// `None`, `1 - test_fraction` of them) for training and the rest for testing.
-    pub fn split(&self, test_fraction: f64, train_per_class: Option<usize>, seed: u64) -> Result<SplitImageSet> {
+    pub fn split(
+        &self,
+        test_fraction: f64,
+        train_per_class: Option<usize>,
+        seed: u64,
+    ) -> Result<SplitImageSet> {
         if !(0.0..1.0).contains(&test_fraction) {
-            return Err(Error::param("test-fraction", format!("{test_fraction} (must be in [0, 1))")));
+            return Err(Error::param(
+                "test-fraction",
+                format!("{test_fraction} (must be in [0, 1))"),
+            ));
         }
         let mut train = Vec::new();
         let mut test = Vec::new();
         for c in 0..self.classes.len() {
-            let mut members: Vec<&LabelledImage> = self.items.iter().filter(|i| i.class == c).collect();
+            let mut members: Vec<&LabelledImage> =
+                self.items.iter().filter(|i| i.class == c).collect();
             SplitMix64::derive(seed, c as u64).shuffle(&mut members);
             let n_train = match train_per_class {
                 Some(k) => k.min(members.len()),

@@ -56,7 +56,11 @@ pub enum SequenceFormat {
 impl SequenceFormat {
     /// The format a file name suggests: `*.lst` COLD, `label.txt` / `labels.txt` VPC, else CSV.
     pub fn guess(path: &Path) -> SequenceFormat {
-        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("").to_ascii_lowercase();
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
         if name.ends_with(".lst") {
             SequenceFormat::ColdPlaces
         } else if name == "label.txt" || name == "labels.txt" {
@@ -112,14 +116,22 @@ impl Sequence {
             }
             let label = rec.get(1).filter(|l| !l.is_empty()).map(str::to_string);
             let segment = match rec.get(2).filter(|s| !s.is_empty()) {
-                Some(s) => s
-                    .parse()
-                    .map_err(|_| Error::dataset(origin, Some(line), format!("segment `{s}` is not an integer")))?,
+                Some(s) => s.parse().map_err(|_| {
+                    Error::dataset(
+                        origin,
+                        Some(line),
+                        format!("segment `{s}` is not an integer"),
+                    )
+                })?,
                 None => 0,
             };
             let path = Path::new(p);
             frames.push(Frame {
-                path: Some(if path.is_absolute() { path.to_path_buf() } else { base.join(path) }),
+                path: Some(if path.is_absolute() {
+                    path.to_path_buf()
+                } else {
+                    base.join(path)
+                }),
                 label,
                 segment,
                 time: None,
@@ -131,7 +143,11 @@ impl Sequence {
     /// Parses a VPC `label.txt`.
     pub fn parse_vpc_labels(text: &str, origin: &Path) -> Result<Sequence> {
         let err = |line: usize, m: String| Error::dataset(origin, Some(line), m);
-        let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty());
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l.trim()))
+            .filter(|(_, l)| !l.is_empty());
         let mut frames = Vec::new();
         let mut segment = 0u32;
         let mut ended = false;
@@ -141,9 +157,14 @@ impl Sequence {
                 break;
             }
             if !floor.ends_with('/') {
-                return Err(err(ln, format!("expected a floor line like `1/`, found `{floor}`")));
+                return Err(err(
+                    ln,
+                    format!("expected a floor line like `1/`, found `{floor}`"),
+                ));
             }
-            let (ln, count) = lines.next().ok_or_else(|| err(ln, "file ends before the frame count".into()))?;
+            let (ln, count) = lines
+                .next()
+                .ok_or_else(|| err(ln, "file ends before the frame count".into()))?;
             let count: usize = count
                 .parse()
                 .map_err(|_| err(ln, format!("expected a frame count, found `{count}`")))?;
@@ -156,19 +177,32 @@ impl Sequence {
                 }
                 let f: Vec<&str> = l.split_whitespace().collect();
                 if f.len() != 3 {
-                    return Err(err(ln, format!("expected `start end category`, found `{l}`")));
+                    return Err(err(
+                        ln,
+                        format!("expected `start end category`, found `{l}`"),
+                    ));
                 }
-                let start: usize = f[0].parse().map_err(|_| err(ln, format!("bad start frame `{}`", f[0])))?;
-                let end: usize = f[1].parse().map_err(|_| err(ln, format!("bad end frame `{}`", f[1])))?;
+                let start: usize = f[0]
+                    .parse()
+                    .map_err(|_| err(ln, format!("bad start frame `{}`", f[0])))?;
+                let end: usize = f[1]
+                    .parse()
+                    .map_err(|_| err(ln, format!("bad end frame `{}`", f[1])))?;
                 if start == 0 || start > end || end > count {
-                    return Err(err(ln, format!("range {start}..{end} outside frames 1..{count}")));
+                    return Err(err(
+                        ln,
+                        format!("range {start}..{end} outside frames 1..{count}"),
+                    ));
                 }
                 for slot in &mut labels[start - 1..end] {
                     *slot = Some(f[2].to_string());
                 }
             }
             if !closed {
-                return Err(err(ln, format!("floor `{floor}` is not closed by `-1 -1 end`")));
+                return Err(err(
+                    ln,
+                    format!("floor `{floor}` is not closed by `-1 -1 end`"),
+                ));
             }
             frames.extend(labels.into_iter().map(|label| Frame {
                 path: None,
@@ -179,7 +213,11 @@ impl Sequence {
             segment += 1;
         }
         if !ended {
-            return Err(Error::dataset(origin, None, "file is truncated: no final `-1 -1 end`"));
+            return Err(Error::dataset(
+                origin,
+                None,
+                "file is truncated: no final `-1 -1 end`",
+            ));
         }
         Ok(Sequence { frames })
     }
@@ -195,7 +233,13 @@ impl Sequence {
             let mut f = l.split_whitespace();
             let (name, room) = match (f.next(), f.next(), f.next()) {
                 (Some(n), Some(r), None) => (n, r),
-                _ => return Err(Error::dataset(origin, Some(i + 1), format!("expected `IMAGE ROOM`, found `{l}`"))),
+                _ => {
+                    return Err(Error::dataset(
+                        origin,
+                        Some(i + 1),
+                        format!("expected `IMAGE ROOM`, found `{l}`"),
+                    ))
+                }
             };
             let time = name
                 .strip_prefix('t')
@@ -238,7 +282,9 @@ impl Sequence {
             ])
             .map_err(io)?;
         }
-        let bytes = w.into_inner().map_err(|e| Error::InvalidData(e.to_string()))?;
+        let bytes = w
+            .into_inner()
+            .map_err(|e| Error::InvalidData(e.to_string()))?;
         String::from_utf8(bytes).map_err(|e| Error::InvalidData(e.to_string()))
     }
 }
@@ -259,33 +305,55 @@ mod tests {
         let labels: Vec<Option<&str>> = s.frames.iter().map(|f| f.label.as_deref()).collect();
         assert_eq!(
             labels,
-            vec![Some("kitchen"), Some("kitchen"), None, Some("transition"), Some("transition"), Some("bedroom"), Some("bedroom")]
+            vec![
+                Some("kitchen"),
+                Some("kitchen"),
+                None,
+                Some("transition"),
+                Some("transition"),
+                Some("bedroom"),
+                Some("bedroom")
+            ]
         );
         assert_eq!(s.frames[5].segment, 1);
     }
 
     #[test]
     fn vpc_labels_errors_name_the_line() {
-        let e = Sequence::parse_vpc_labels("1/\n5\n1 9 kitchen\n", Path::new("h/label.txt")).unwrap_err();
+        let e = Sequence::parse_vpc_labels("1/\n5\n1 9 kitchen\n", Path::new("h/label.txt"))
+            .unwrap_err();
         assert!(e.to_string().contains("h/label.txt:3"), "{e}");
-        let e = Sequence::parse_vpc_labels("1/\n5\n1 2 kitchen\n-1 -1 end\n", Path::new("label.txt")).unwrap_err();
+        let e =
+            Sequence::parse_vpc_labels("1/\n5\n1 2 kitchen\n-1 -1 end\n", Path::new("label.txt"))
+                .unwrap_err();
         assert!(e.to_string().contains("truncated"), "{e}");
-        let e = Sequence::parse_vpc_labels("1/\n5\n1 2 kitchen\n", Path::new("label.txt")).unwrap_err();
+        let e =
+            Sequence::parse_vpc_labels("1/\n5\n1 2 kitchen\n", Path::new("label.txt")).unwrap_err();
         assert!(e.to_string().contains("not closed"), "{e}");
     }
 
     #[test]
     fn csv_with_header_relative_paths_segments_and_round_trip() {
-        let s = Sequence::parse_csv("path,label\na.jpg,kitchen\n/abs/b.jpg,\nc.png,bedroom,3\n", Path::new("/data"), Path::new("x.csv"))
-            .unwrap();
+        let s = Sequence::parse_csv(
+            "path,label\na.jpg,kitchen\n/abs/b.jpg,\nc.png,bedroom,3\n",
+            Path::new("/data"),
+            Path::new("x.csv"),
+        )
+        .unwrap();
         assert_eq!(s.frames.len(), 3);
         assert_eq!(s.frames[0].path.as_deref(), Some(Path::new("/data/a.jpg")));
         assert_eq!(s.frames[1].path.as_deref(), Some(Path::new("/abs/b.jpg")));
         assert_eq!(s.frames[1].label, None);
         assert_eq!(s.frames[2].segment, 3);
-        let back = Sequence::parse_csv(&s.to_csv().unwrap(), Path::new("/elsewhere"), Path::new("y.csv")).unwrap();
+        let back = Sequence::parse_csv(
+            &s.to_csv().unwrap(),
+            Path::new("/elsewhere"),
+            Path::new("y.csv"),
+        )
+        .unwrap();
         assert_eq!(back, s);
-        let e = Sequence::parse_csv("a.jpg,k,notanumber\n", Path::new("."), Path::new("x.csv")).unwrap_err();
+        let e = Sequence::parse_csv("a.jpg,k,notanumber\n", Path::new("."), Path::new("x.csv"))
+            .unwrap_err();
         assert!(e.to_string().contains("x.csv:1"), "{e}");
     }
 
@@ -299,6 +367,11 @@ mod tests {
         .unwrap();
         assert_eq!(s.frames[1].label.as_deref(), Some("PA"));
         assert!((s.frames[0].time.unwrap() - 1152886489.631946).abs() < 1e-6);
-        assert!(Sequence::parse_cold_places("just-one-field\n", Path::new("."), Path::new("p.lst")).is_err());
+        assert!(Sequence::parse_cold_places(
+            "just-one-field\n",
+            Path::new("."),
+            Path::new("p.lst")
+        )
+        .is_err());
     }
 }

@@ -37,11 +37,19 @@ struct Canvas {
 
 impl Canvas {
     fn new(v: f32) -> Self {
-        Canvas { px: vec![v; WIDTH * HEIGHT] }
+        Canvas {
+            px: vec![v; WIDTH * HEIGHT],
+        }
     }
     fn rect(&mut self, x0: f32, y0: f32, x1: f32, y1: f32, v: f32) {
-        let (xa, xb) = (x0.max(0.0) as usize, (x1.min(WIDTH as f32)).max(0.0) as usize);
-        let (ya, yb) = (y0.max(0.0) as usize, (y1.min(HEIGHT as f32)).max(0.0) as usize);
+        let (xa, xb) = (
+            x0.max(0.0) as usize,
+            (x1.min(WIDTH as f32)).max(0.0) as usize,
+        );
+        let (ya, yb) = (
+            y0.max(0.0) as usize,
+            (y1.min(HEIGHT as f32)).max(0.0) as usize,
+        );
         for y in ya..yb {
             for x in xa..xb {
                 self.px[y * WIDTH + x] = v;
@@ -68,11 +76,21 @@ impl Canvas {
             }
         }
     }
-    fn finish(mut self, rng: &mut SplitMix64, gain: f32, offset: f32, noise: f32) -> Result<GrayImage> {
+    fn finish(
+        mut self,
+        rng: &mut SplitMix64,
+        gain: f32,
+        offset: f32,
+        noise: f32,
+    ) -> Result<GrayImage> {
         for p in &mut self.px {
             *p = *p * gain + offset + (rng.next_f64() as f32 - 0.5) * noise;
         }
-        GrayImage::new(WIDTH, HEIGHT, self.px.iter().map(|&p| p.clamp(0.0, 255.0) as u8).collect())
+        GrayImage::new(
+            WIDTH,
+            HEIGHT,
+            self.px.iter().map(|&p| p.clamp(0.0, 255.0) as u8).collect(),
+        )
     }
 }
 
@@ -85,7 +103,8 @@ impl SyntheticWorld {
     /// The room types.
     pub fn classes(&self) -> ClassSet {
         // ROOMS is a fixed list of distinct names.
-        ClassSet::new(ROOMS.iter().map(|s| s.to_string()).collect()).unwrap_or_else(|_| unreachable!())
+        ClassSet::new(ROOMS.iter().map(|s| s.to_string()).collect())
+            .unwrap_or_else(|_| unreachable!())
     }
 
     /// Image number `index` of room type `class` (0..4), characteristic view.
@@ -120,7 +139,11 @@ impl SyntheticWorld {
                 let mut t = u(0.1, 0.25);
                 while t < 0.85 {
                     for side in [0.0f32, 1.0] {
-                        let x = if side == 0.0 { t * (vx - ew) } else { w - t * (w - vx - ew) };
+                        let x = if side == 0.0 {
+                            t * (vx - ew)
+                        } else {
+                            w - t * (w - vx - ew)
+                        };
                         let y0 = t * (vy - eh);
                         let y1 = h - t * (h - vy - eh);
                         c.line((x, y0), (x, y1), 60.0);
@@ -160,7 +183,13 @@ impl SyntheticWorld {
                     let mut x = 0.0;
                     while x < w {
                         let bw = u(2.0, 4.0);
-                        c.rect(x, y + u(0.0, 0.3) * shelf, x + bw, y + shelf, u(30.0, 220.0));
+                        c.rect(
+                            x,
+                            y + u(0.0, 0.3) * shelf,
+                            x + bw,
+                            y + shelf,
+                            u(30.0, 220.0),
+                        );
                         x += bw + u(0.0, 1.5);
                     }
                     c.rect(0.0, y + shelf, w, y + shelf + 2.0, 60.0);
@@ -183,9 +212,18 @@ impl SyntheticWorld {
         let mut c = Canvas::new(base);
         let blobs = 3 + rng.below(5);
         for _ in 0..blobs {
-            let (x, y) = (rng.next_f64() as f32 * WIDTH as f32, rng.next_f64() as f32 * HEIGHT as f32);
+            let (x, y) = (
+                rng.next_f64() as f32 * WIDTH as f32,
+                rng.next_f64() as f32 * HEIGHT as f32,
+            );
             let r = 5.0 + 25.0 * rng.next_f64() as f32;
-            c.ellipse(x, y, r, r * 0.7, base + 40.0 * (rng.next_f64() as f32 - 0.5));
+            c.ellipse(
+                x,
+                y,
+                r,
+                r * 0.7,
+                base + 40.0 * (rng.next_f64() as f32 - 0.5),
+            );
         }
         c.finish(&mut rng, 1.0, 0.0, 30.0)
     }
@@ -193,7 +231,11 @@ impl SyntheticWorld {
     /// `per_class` training images of every room, with their class. As in frames a robot
     /// records, a fraction `uninformative` of them are wall close-ups labelled with the room
     /// they were taken in: the classifier learns that such views say little.
-    pub fn training_set(&self, per_class: usize, uninformative: f64) -> Result<Vec<(GrayImage, usize)>> {
+    pub fn training_set(
+        &self,
+        per_class: usize,
+        uninformative: f64,
+    ) -> Result<Vec<(GrayImage, usize)>> {
         let mut out = Vec::with_capacity(per_class * ROOMS.len());
         let mut rng = SplitMix64::derive(self.seed, 0x7EA1);
         for class in 0..ROOMS.len() {
@@ -215,7 +257,11 @@ impl SyntheticWorld {
     /// labelled with the room). Frame images are drawn from indices disjoint from the training
     /// set's (offset 1 000 000).
     ///
-    pub fn tour(&self, visits: usize, uninformative: f64) -> Result<Vec<(GrayImage, Option<usize>)>> {
+    pub fn tour(
+        &self,
+        visits: usize,
+        uninformative: f64,
+    ) -> Result<Vec<(GrayImage, Option<usize>)>> {
         let mut rng = SplitMix64::derive(self.seed, 0x70_0E);
         let mut out = Vec::new();
         let mut room = rng.below(ROOMS.len());

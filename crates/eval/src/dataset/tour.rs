@@ -37,7 +37,10 @@ pub struct TourParams {
 
 /// Lower-case alphanumerics only: `Living_Room` -> `livingroom`.
 pub fn normalise_name(s: &str) -> String {
-    s.chars().filter(|c| c.is_alphanumeric()).flat_map(char::to_lowercase).collect()
+    s.chars()
+        .filter(|c| c.is_alphanumeric())
+        .flat_map(char::to_lowercase)
+        .collect()
 }
 
 /// Builds a tour over `timeline` with images from `images`.
@@ -54,18 +57,29 @@ pub fn build_tour(timeline: &Sequence, images: &ImageSet, params: &TourParams) -
         if classes.index_of(to).is_none() {
             return Err(Error::param(
                 "map",
-                format!("`{from}={to}`: `{to}` is not an image class; classes are [{}]", classes.names().join(", ")),
+                format!(
+                    "`{from}={to}`: `{to}` is not an image class; classes are [{}]",
+                    classes.names().join(", ")
+                ),
             ));
         }
     }
-    let mapped: Vec<Option<usize>> = timeline.frames.iter().map(|f| f.label.as_deref().and_then(resolve)).collect();
+    let mapped: Vec<Option<usize>> = timeline
+        .frames
+        .iter()
+        .map(|f| f.label.as_deref().and_then(resolve))
+        .collect();
     let mut pools: Vec<Vec<usize>> = vec![Vec::new(); classes.len()];
     for (i, it) in images.items.iter().enumerate() {
         pools[it.class].push(i);
     }
     let filler: Vec<usize> = if params.filler.is_empty() {
-        let used: Vec<bool> = (0..classes.len()).map(|c| mapped.contains(&Some(c))).collect();
-        let unused: Vec<usize> = (0..images.items.len()).filter(|&i| !used[images.items[i].class]).collect();
+        let used: Vec<bool> = (0..classes.len())
+            .map(|c| mapped.contains(&Some(c)))
+            .collect();
+        let unused: Vec<usize> = (0..images.items.len())
+            .filter(|&i| !used[images.items[i].class])
+            .collect();
         if unused.is_empty() {
             (0..images.items.len()).collect()
         } else {
@@ -82,7 +96,9 @@ pub fn build_tour(timeline: &Sequence, images: &ImageSet, params: &TourParams) -
         v
     };
     if filler.is_empty() {
-        return Err(Error::InvalidData("no images to fill unscored frames with".into()));
+        return Err(Error::InvalidData(
+            "no images to fill unscored frames with".into(),
+        ));
     }
     let dwell = params.dwell.max(1);
     let mut rng = SplitMix64::new(params.seed);
@@ -135,7 +151,12 @@ mod tests {
     use std::path::PathBuf;
 
     fn set() -> ImageSet {
-        let classes = ClassSet::new(vec!["bedroom".into(), "entrance_hall".into(), "living_room".into()]).unwrap();
+        let classes = ClassSet::new(vec![
+            "bedroom".into(),
+            "entrance_hall".into(),
+            "living_room".into(),
+        ])
+        .unwrap();
         let items = (0..9)
             .map(|i| LabelledImage {
                 path: PathBuf::from(format!("{}/{i}.jpg", classes.name(i % 3))),
@@ -161,11 +182,33 @@ mod tests {
 
     #[test]
     fn maps_by_name_fills_the_rest_and_keeps_their_labels() {
-        let t = timeline(&[Some("LivingRoom"), Some("transition"), Some("bedroom"), None]);
+        let t = timeline(&[
+            Some("LivingRoom"),
+            Some("transition"),
+            Some("bedroom"),
+            None,
+        ]);
         let tour = build_tour(&t, &set(), &TourParams::default()).unwrap();
         let labels: Vec<Option<&str>> = tour.frames.iter().map(|f| f.label.as_deref()).collect();
-        assert_eq!(labels, vec![Some("living_room"), Some("transition"), Some("bedroom"), None]);
-        let dir = |i: usize| tour.frames[i].path.as_ref().unwrap().parent().unwrap().to_string_lossy().into_owned();
+        assert_eq!(
+            labels,
+            vec![
+                Some("living_room"),
+                Some("transition"),
+                Some("bedroom"),
+                None
+            ]
+        );
+        let dir = |i: usize| {
+            tour.frames[i]
+                .path
+                .as_ref()
+                .unwrap()
+                .parent()
+                .unwrap()
+                .to_string_lossy()
+                .into_owned()
+        };
         assert_eq!(dir(0), "living_room");
         assert_eq!(dir(1), "entrance_hall");
         assert_eq!(dir(3), "entrance_hall");
@@ -181,7 +224,10 @@ mod tests {
             ..TourParams::default()
         };
         let a = build_tour(&t, &set(), &p).unwrap();
-        assert!(a.frames.iter().all(|f| f.label.as_deref() == Some("bedroom")));
+        assert!(a
+            .frames
+            .iter()
+            .all(|f| f.label.as_deref() == Some("bedroom")));
         assert_eq!(a.frames[0].path, a.frames[2].path);
         assert_eq!(a, build_tour(&t, &set(), &p).unwrap());
         let bad = TourParams {

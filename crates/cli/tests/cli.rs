@@ -1,0 +1,237 @@
+//! The `placekit` binary as a user runs it: exit codes, error messages naming the file,
+//! outputs that parse, the demo's files feeding the other commands.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn placekit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_placekit"))
+        .args(args)
+        .output()
+        .expect("the placekit binary runs")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// Runs the demo into `dir` once and returns the model path.
+fn demo_into(dir: &Path) -> String {
+    let out = placekit(&["demo", "--quiet", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("SYNTHETIC"),
+        "the demo says it is synthetic: {stdout}"
+    );
+    assert!(stdout.contains("with the Bayesian filter"));
+    dir.join("model.placekit").to_string_lossy().into_owned()
+}
+
+#[test]
+fn every_command_has_help() {
+    for cmd in [
+        "train",
+        "eval",
+        "classify",
+        "describe",
+        "describe-model",
+        "make-tour",
+        "demo",
+    ] {
+        let out = placekit(&[cmd, "--help"]);
+        assert!(out.status.success(), "{cmd} --help");
+        assert!(text(&out.stdout).contains("Usage"), "{cmd}");
+    }
+}
+
+#[test]
+fn bad_usage_exits_2_and_failures_exit_1_naming_the_file() {
+    assert_eq!(placekit(&["train"]).status.code(), Some(2));
+    assert_eq!(placekit(&["no-such-command"]).status.code(), Some(2));
+    assert_eq!(placekit(&["eval", "--data", "x"]).status.code(), Some(2));
+    let out = placekit(&["describe-model", "/nonexistent/model.placekit"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("/nonexistent/model.placekit"),
+        "{}",
+        text(&out.stderr)
+    );
+    let d = tempfile::tempdir().unwrap();
+    let junk = d.path().join("junk.placekit");
+    std::fs::write(&junk, b"not a model at all").unwrap();
+    let out = placekit(&["describe-model", junk.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("junk.placekit") && err.contains("not a placekit model"),
+        "{err}"
+    );
+}
+
+#[test]
+fn demo_files_train_classify_describe_and_evaluate() {
+    let d = tempfile::tempdir().unwrap();
+    let model = demo_into(d.path());
+    let dir = d.path().to_str().unwrap();
+
+    // describe-model
+    let out = placekit(&["describe-model", &model]);
+    assert!(out.status.success());
+    assert!(text(&out.stdout).contains("bedroom, corridor, kitchen, office"));
+
+    // classify a folder as CSV: one header and one line per frame.
+    let tour_dir = d.path().join("tour");
+    let frames = std::fs::read_dir(&tour_dir).unwrap().count();
+    let out = placekit(&["classify", "--model", &model, tour_dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let lines: Vec<String> = text(&out.stdout).lines().map(str::to_string).collect();
+    assert_eq!(lines.len(), frames + 1);
+    assert_eq!(
+        lines[0],
+        "frame,path,label,predicted,posterior,filtered,filtered_posterior"
+    );
+    let fields: Vec<&str> = lines[1].split(',').collect();
+    assert_eq!(fields.len(), 7);
+    let p: f64 = fields[4].parse().unwrap();
+    assert!((0.0..=1.0).contains(&p));
+
+    // classify the labelled tour as JSON lines, with a plot; posteriors sum to one.
+    let plot = d.path().join("t.svg");
+    let out = placekit(&[
+        "classify",
+        "--model",
+        &model,
+        "--sequence",
+        &format!("{dir}/tour.csv"),
+        "--format",
+        "jsonl",
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let first: serde_json::Value =
+        serde_json::from_str(text(&out.stdout).lines().next().unwrap()).unwrap();
+    let s: f64 = first["filtered_posteriors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .sum();
+    assert!((s - 1.0).abs() < 1e-9);
+    assert!(first["label"].is_string());
+    assert!(std::fs::read_to_string(&plot).unwrap().contains("<svg"));
+
+    // classify from stdin, frame by frame.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_placekit"))
+        .args(["classify", "--model", &model, "--list", "-", "--no-filter"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    {
+        use std::io::Write;
+        let mut stdin = child.stdin.take().unwrap();
+        writeln!(stdin, "{dir}/tour/00000.pgm\n{dir}/tour/00001.pgm").unwrap();
+    }
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success());
+    let lines: Vec<String> = text(&out.stdout).lines().map(str::to_string).collect();
+    assert_eq!(lines.len(), 3);
+    // Without the filter, the filtered column equals the predicted one.
+    let f: Vec<&str> = lines[1].split(',').collect();
+    assert_eq!(f[3], f[5]);
+
+    // eval the tour with JSON: the documented keys, fractions in 0..1.
+    let json = d.path().join("r.json");
+    let out = placekit(&[
+        "eval",
+        "--model",
+        &model,
+        "--sequence",
+        &format!("{dir}/tour.csv"),
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for key in [
+        "overall_accuracy",
+        "mean_class_accuracy",
+        "per_class",
+        "confusion",
+        "unfiltered",
+    ] {
+        assert!(!r[key].is_null(), "missing {key}");
+    }
+    let acc = r["mean_class_accuracy"].as_f64().unwrap();
+    assert!(acc > r["unfiltered"]["mean_class_accuracy"].as_f64().unwrap());
+    assert!((0.0..=1.0).contains(&acc));
+    assert_eq!(r["confusion"].as_array().unwrap().len(), 4);
+
+    // retrain on the demo's folder and evaluate on held-out images.
+    let again = d.path().join("again.placekit");
+    let out = placekit(&[
+        "train",
+        "--data",
+        &format!("{dir}/train"),
+        "--out",
+        again.to_str().unwrap(),
+        "--k",
+        "16",
+        "--holdout",
+        "0.25",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("held-out images"));
+
+    // describe: 16 x 256 values and 16 codewords with --model.
+    let out = placekit(&[
+        "describe",
+        "--model",
+        &model,
+        &format!("{dir}/tour/00003.pgm"),
+    ]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_str(text(&out.stdout).trim()).unwrap();
+    assert_eq!(v["values"].as_array().unwrap().len(), 16 * 256);
+    assert_eq!(v["codewords"].as_array().unwrap().len(), 16);
+}
+
+#[test]
+fn corrupt_image_and_empty_class_are_clear_errors() {
+    let d = tempfile::tempdir().unwrap();
+    let model = demo_into(d.path());
+    let bad = d.path().join("broken.jpg");
+    std::fs::write(&bad, [0xFF, 0xD8, 0xFF, 0xE0, 1, 2, 3, 4]).unwrap();
+    let out = placekit(&["classify", "--model", &model, bad.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("broken.jpg"),
+        "{}",
+        text(&out.stderr)
+    );
+
+    let data = d.path().join("data");
+    std::fs::create_dir_all(data.join("empty_class")).unwrap();
+    std::fs::create_dir_all(data.join("full")).unwrap();
+    std::fs::copy(d.path().join("tour/00000.pgm"), data.join("full/a.pgm")).unwrap();
+    let out = placekit(&[
+        "train",
+        "--data",
+        data.to_str().unwrap(),
+        "--out",
+        d.path().join("m").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("empty_class") && err.contains("no images"),
+        "{err}"
+    );
+    // Nothing was written under the model's name.
+    assert!(!d.path().join("m").exists());
+}

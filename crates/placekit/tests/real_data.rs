@@ -1,0 +1,206 @@
+//! End-to-end checks of the VPC pipeline on real images (`../shared/data`): accuracy floors a
+//! few points under what `docs/experiments.md` reports, so that a broken stage fails them.
+//! Chance is 1/15 = 6.7 % on 15-scene, 1/6 = 16.7 % on rooms6, 1/5 = 20 % on the tour.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod common;
+
+use placekit::eval::dataset::tour::{build_tour, TourParams};
+use placekit::eval::dataset::{ImageSet, Sequence};
+use placekit::experiment::{evaluate_images, run_sequence};
+use placekit::{model_file, Model, NoProgress, TrainParams};
+
+const VPC_CLASSES: [&str; 5] = [
+    "bedroom",
+    "bathroom",
+    "kitchen",
+    "living_room",
+    "dining_room",
+];
+
+fn vpc_classes() -> Vec<String> {
+    VPC_CLASSES.iter().map(|s| s.to_string()).collect()
+}
+
+#[test]
+fn scene15_spatial_centrist_naive_bayes_beats_floor() {
+    let Some(data) = common::data_dir() else {
+        return;
+    };
+    let split = ImageSet::presplit(&data.join("scene15")).unwrap().unwrap();
+    assert_eq!(split.train.items.len(), 1500);
+    assert_eq!(split.test.items.len(), 2985);
+    let model = Model::train_set(&TrainParams::default(), &split.train, &NoProgress).unwrap();
+    let c = evaluate_images(&model, &split.test, &NoProgress).unwrap();
+    let r = c.report();
+    // Measured 62.06 % (seed 0; 61.5-62.1 % over seeds 0-2).
+    assert!(
+        r.mean_class_accuracy > 0.58,
+        "15-scene mean class accuracy {:.4}\n{}",
+        r.mean_class_accuracy,
+        r.table()
+    );
+    // Every class is learnt, none collapses to chance.
+    for (name, s) in &r.per_class {
+        assert!(
+            s.accuracy.unwrap_or(0.0) > 0.15,
+            "class {name} at {:?}",
+            s.accuracy
+        );
+    }
+}
+
+#[test]
+fn rooms6_spatial_centrist_naive_bayes_beats_floor() {
+    let Some(data) = common::data_dir() else {
+        return;
+    };
+    let split = ImageSet::presplit(&data.join("rooms6")).unwrap().unwrap();
+    let model = Model::train_set(&TrainParams::default(), &split.train, &NoProgress).unwrap();
+    let r = evaluate_images(&model, &split.test, &NoProgress)
+        .unwrap()
+        .report();
+    // Measured 37.67 % on 6 classes.
+    assert!(
+        r.mean_class_accuracy > 0.33,
+        "rooms6 mean class accuracy {:.4}\n{}",
+        r.mean_class_accuracy,
+        r.table()
+    );
+}
+
+#[test]
+fn bayesian_filter_improves_the_home1_virtual_tour() {
+    let Some(data) = common::data_dir() else {
+        return;
+    };
+    let rooms6 = data.join("rooms6");
+    let train = ImageSet::from_class_folders(&rooms6.join("train"))
+        .unwrap()
+        .restrict(&vpc_classes())
+        .unwrap();
+    let model = Model::train_set(&TrainParams::default(), &train, &NoProgress).unwrap();
+    let timeline = Sequence::read(&data.join("sequences/vpc-labels/Home1/label.txt")).unwrap();
+    assert_eq!(timeline.len(), 5925 + 1677 + 2391);
+    let images = ImageSet::from_class_folders(&rooms6.join("test")).unwrap();
+    let tour = build_tour(
+        &timeline,
+        &images,
+        &TourParams {
+            seed: 1,
+            ..TourParams::default()
+        },
+    )
+    .unwrap();
+    let run = run_sequence(&model, &tour, None, &NoProgress).unwrap();
+    let (u, f) = (run.unfiltered.report(), run.filtered.report());
+    // Scored frames: the five VPC categories of Home1's timeline.
+    assert_eq!(u.frames, 3859);
+    // Measured 40.64 % without and 66.43 % with the filter.
+    assert!(
+        u.mean_class_accuracy > 0.35,
+        "unfiltered {:.4}",
+        u.mean_class_accuracy
+    );
+    assert!(
+        f.mean_class_accuracy > u.mean_class_accuracy + 0.15,
+        "the filter must improve the tour: {:.4} -> {:.4}",
+        u.mean_class_accuracy,
+        f.mean_class_accuracy
+    );
+}
+
+#[test]
+fn training_is_bit_identical_whatever_the_thread_count() {
+    let Some(data) = common::data_dir() else {
+        return;
+    };
+    let set = ImageSet::from_class_folders(&data.join("rooms6/train")).unwrap();
+    // 40 images per class keep this quick; K = 20 codewords.
+    let small = set.split(0.0, Some(40), 3).unwrap().train;
+    let mut p = TrainParams::default();
+    p.kmeans.k = 20;
+    p.kmeans.seed = 42;
+    let train_with = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            model_file::to_bytes(&Model::train_set(&p, &small, &NoProgress).unwrap()).unwrap()
+        })
+    };
+    let one = train_with(1);
+    assert_eq!(one, train_with(2));
+    assert_eq!(one, train_with(3));
+    // A different seed gives a different model.
+    p.kmeans.seed = 43;
+    let other = model_file::to_bytes(&Model::train_set(&p, &small, &NoProgress).unwrap()).unwrap();
+    assert_ne!(one, other);
+}
+
+#[test]
+fn all_real_label_files_parse() {
+    let Some(data) = common::data_dir() else {
+        return;
+    };
+    let mut homes = 0;
+    for h in 1..=6 {
+        let p = data.join(format!("sequences/vpc-labels/Home{h}/label.txt"));
+        let s = Sequence::read(&p).unwrap_or_else(|e| panic!("{e}"));
+        assert!(s.len() > 1000, "{}", p.display());
+        let scored = s
+            .frames
+            .iter()
+            .filter(|f| f.label.as_deref().is_some_and(|l| VPC_CLASSES.contains(&l)))
+            .count();
+        assert!(
+            scored > 500,
+            "{}: {scored} frames of the 5 categories",
+            p.display()
+        );
+        homes += 1;
+    }
+    assert_eq!(homes, 6);
+    let cold = data.join("sequences/cold-labels");
+    let mut sequences = 0;
+    for lab in std::fs::read_dir(&cold).unwrap() {
+        for seq in std::fs::read_dir(lab.unwrap().path()).unwrap() {
+            let p = seq.unwrap().path().join("localization/places.lst");
+            let s = Sequence::read(&p).unwrap_or_else(|e| panic!("{e}"));
+            assert!(
+                (858..=2815).contains(&s.len()),
+                "{}: {} frames",
+                p.display(),
+                s.len()
+            );
+            assert!(s
+                .frames
+                .iter()
+                .all(|f| f.label.is_some() && f.time.is_some()));
+            // Time stamps increase.
+            assert!(s.frames.windows(2).all(|w| w[0].time <= w[1].time));
+            sequences += 1;
+        }
+    }
+    assert_eq!(sequences, 9);
+}
+
+#[test]
+fn real_jpegs_decode_to_the_documented_sizes() {
+    let Some(data) = common::data_dir() else {
+        return;
+    };
+    let loader = placekit::vision::decode::ImageLoader::default();
+    let set = ImageSet::from_class_folders(&data.join("rooms6/test")).unwrap();
+    let img = loader.load_gray(&set.items[0].path).unwrap();
+    assert_eq!((img.width(), img.height()), (256, 256));
+    // Colour photographs have varied grey levels after BT.601 conversion.
+    let distinct = {
+        let mut seen = [false; 256];
+        img.as_slice().iter().for_each(|&v| seen[v as usize] = true);
+        seen.iter().filter(|&&s| s).count()
+    };
+    assert!(distinct > 50);
+}
