@@ -14,7 +14,9 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use placekit_core::{GrayImage, SplitMix64};
+use placekit_vision::census::census_transform;
 use placekit_vision::centrist::{describe_reference, CentristExtractor, CentristParams};
+use placekit_vision::sobel::sobel_magnitude_sq;
 
 /// A deterministic 1280x720 frame with edges, gradients and noise.
 fn frame() -> GrayImage {
@@ -50,6 +52,13 @@ fn bench(c: &mut Criterion) {
         CentristExtractor::new(CentristParams::default()).unwrap_or_else(|e| panic!("{e}"));
     group.bench_function("sobel_census_histogram", |b| {
         b.iter(|| ex.describe(black_box(&img)))
+    });
+    group.bench_function("sobel_only", |b| {
+        b.iter(|| sobel_magnitude_sq(black_box(&img)).2.len())
+    });
+    let (gw, gh, grad) = sobel_magnitude_sq(&img);
+    group.bench_function("census_of_gradient_only", |b| {
+        b.iter(|| census_transform(gw, gh, black_box(&grad)).2.len())
     });
     group.sample_size(10);
     group.bench_function("reference", |b| {

@@ -117,20 +117,29 @@ impl SpatialCentrist {
 #[derive(Clone, Debug)]
 pub struct CentristExtractor {
     params: CentristParams,
-    grad: [Vec<u32>; 3],
+    grad: [Vec<i32>; 3],
     codes: Vec<u8>,
+    /// PARTIALS interleaved histograms per window (windows x PARTIALS x 256).
+    partial: Vec<u32>,
+    /// Their sum (windows x 256).
     counts: Vec<u32>,
 }
+
+/// Interleaved partial histograms: consecutive equal codes (flat regions) then update
+/// different counters instead of waiting on the previous increment of the same one.
+const PARTIALS: usize = 4;
 
 impl CentristExtractor {
     /// An extractor with the given settings.
     pub fn new(params: CentristParams) -> Result<Self> {
         params.check()?;
         let counts = vec![0; params.windows() * CENSUS_CODES];
+        let partial = vec![0; params.windows() * PARTIALS * CENSUS_CODES];
         Ok(CentristExtractor {
             params,
             grad: [Vec::new(), Vec::new(), Vec::new()],
             codes: Vec::new(),
+            partial,
             counts,
         })
     }
@@ -150,7 +159,7 @@ impl CentristExtractor {
     /// differently. Valid until the next call.
     pub fn count(&mut self, img: &GrayImage) -> Result<&[u32]> {
         let (w, h) = (img.width(), img.height());
-        self.counts.iter_mut().for_each(|c| *c = 0);
+        self.partial.iter_mut().for_each(|c| *c = 0);
         let margin = if self.params.sobel { 2 } else { 1 };
         if w < 2 * margin + 1 || h < 2 * margin + 1 {
             return Err(too_small(&self.params, img));
@@ -186,7 +195,7 @@ impl CentristExtractor {
                     &mut self.codes,
                 );
                 accumulate_row(
-                    &mut self.counts,
+                    &mut self.partial,
                     &self.codes,
                     &spans,
                     window_row(y, h, grid),
@@ -197,12 +206,19 @@ impl CentristExtractor {
             for y in 1..h - 1 {
                 census_row(img.row(y - 1), img.row(y), img.row(y + 1), &mut self.codes);
                 accumulate_row(
-                    &mut self.counts,
+                    &mut self.partial,
                     &self.codes,
                     &spans,
                     window_row(y, h, grid),
                     grid,
                 );
+            }
+        }
+        for (win, out) in self.counts.chunks_exact_mut(CENSUS_CODES).enumerate() {
+            let p =
+                &self.partial[win * PARTIALS * CENSUS_CODES..(win + 1) * PARTIALS * CENSUS_CODES];
+            for (code, o) in out.iter_mut().enumerate() {
+                *o = (0..PARTIALS).map(|k| p[k * CENSUS_CODES + code]).sum();
             }
         }
         Ok(&self.counts)
@@ -268,17 +284,27 @@ fn column_spans(w: usize, grid: usize, margin: usize) -> Vec<(usize, usize)> {
 
 #[inline]
 fn accumulate_row(
-    counts: &mut [u32],
+    partial: &mut [u32],
     codes: &[u8],
     spans: &[(usize, usize)],
     row: usize,
     grid: usize,
 ) {
     for (c, &(a, b)) in spans.iter().enumerate() {
-        let base = (row * grid + c) * CENSUS_CODES;
-        let hist = &mut counts[base..base + CENSUS_CODES];
-        for &code in &codes[a..b] {
-            hist[code as usize] += 1;
+        let base = (row * grid + c) * PARTIALS * CENSUS_CODES;
+        let (h0, rest) = partial[base..base + PARTIALS * CENSUS_CODES].split_at_mut(CENSUS_CODES);
+        let (h1, rest) = rest.split_at_mut(CENSUS_CODES);
+        let (h2, h3) = rest.split_at_mut(CENSUS_CODES);
+        let chunks = codes[a..b].chunks_exact(PARTIALS);
+        let tail = chunks.remainder();
+        for q in chunks {
+            h0[q[0] as usize] += 1;
+            h1[q[1] as usize] += 1;
+            h2[q[2] as usize] += 1;
+            h3[q[3] as usize] += 1;
+        }
+        for &code in tail {
+            h0[code as usize] += 1;
         }
     }
 }

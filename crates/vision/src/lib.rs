@@ -25,5 +25,6 @@
 pub mod census;
 pub mod centrist;
 pub mod decode;
+pub mod dispatch;
 pub mod resize;
 pub mod sobel;

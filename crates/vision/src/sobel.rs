@@ -14,29 +14,40 @@ use placekit_core::GrayImage;
 /// Squared Sobel magnitude of the centre row `r1` given the rows above (`r0`) and below (`r2`).
 ///
 /// `out[i]` is the value at input column `i + 1`; `out.len()` must be `r1.len() - 2`.
+/// Runs the AVX2 build of [`sobel_row_scalar`] when the CPU has it.
 #[inline]
-pub fn sobel_row(r0: &[u8], r1: &[u8], r2: &[u8], out: &mut [u32]) {
+pub fn sobel_row(r0: &[u8], r1: &[u8], r2: &[u8], out: &mut [i32]) {
+    crate::dispatch::sobel_row(r0, r1, r2, out)
+}
+
+/// The scalar kernel behind [`sobel_row`] (the oracle of its dispatched builds).
+#[inline(always)]
+pub fn sobel_row_scalar(r0: &[u8], r1: &[u8], r2: &[u8], out: &mut [i32]) {
     let n = out.len();
-    let (r0, r1, r2) = (&r0[..n + 2], &r1[..n + 2], &r2[..n + 2]);
+    // Slices of exactly n values, so that indexing by i < n needs no bounds check.
+    let (a0, a1, a2) = (&r0[..n], &r0[1..n + 1], &r0[2..n + 2]);
+    let (b0, b2) = (&r1[..n], &r1[2..n + 2]);
+    let (c0, c1, c2) = (&r2[..n], &r2[1..n + 1], &r2[2..n + 2]);
     for i in 0..n {
-        let (a0, a1, a2) = (r0[i] as i32, r0[i + 1] as i32, r0[i + 2] as i32);
-        let (b0, b2) = (r1[i] as i32, r1[i + 2] as i32);
-        let (c0, c1, c2) = (r2[i] as i32, r2[i + 1] as i32, r2[i + 2] as i32);
-        let gx = (a2 + 2 * b2 + c2) - (a0 + 2 * b0 + c0);
-        let gy = (c0 + 2 * c1 + c2) - (a0 + 2 * a1 + a2);
-        out[i] = (gx * gx + gy * gy) as u32;
+        // |gx|, |gy| <= 4 * 255 fit in i16 (twice the lanes of i32); the squares need i32.
+        let (a0, a1, a2) = (a0[i] as i16, a1[i] as i16, a2[i] as i16);
+        let (b0, b2) = (b0[i] as i16, b2[i] as i16);
+        let (c0, c1, c2) = (c0[i] as i16, c1[i] as i16, c2[i] as i16);
+        let gx = ((a2 + 2 * b2 + c2) - (a0 + 2 * b0 + c0)) as i32;
+        let gy = ((c0 + 2 * c1 + c2) - (a0 + 2 * a1 + a2)) as i32;
+        out[i] = gx * gx + gy * gy;
     }
 }
 
 /// The squared Sobel magnitude image: `(width - 2, height - 2, values)`, or an empty result
 /// for images narrower or shorter than 3 pixels.
-pub fn sobel_magnitude_sq(img: &GrayImage) -> (usize, usize, Vec<u32>) {
+pub fn sobel_magnitude_sq(img: &GrayImage) -> (usize, usize, Vec<i32>) {
     let (w, h) = (img.width(), img.height());
     if w < 3 || h < 3 {
         return (0, 0, Vec::new());
     }
     let (gw, gh) = (w - 2, h - 2);
-    let mut out = vec![0u32; gw * gh];
+    let mut out = vec![0i32; gw * gh];
     for (j, row) in out.chunks_exact_mut(gw).enumerate() {
         sobel_row(img.row(j), img.row(j + 1), img.row(j + 2), row);
     }
