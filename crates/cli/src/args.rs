@@ -72,10 +72,11 @@ pub struct ModelArgs {
     /// Class prior of naive Bayes.
     #[arg(long, value_enum, default_value_t = PriorArg::Uniform)]
     pub prior: PriorArg,
-    /// Bayesian filter: probability of staying in the same class between frames (VPC: 0.99).
-    #[arg(long, default_value_t = 0.99)]
-    pub p_stay: f64,
-    /// Save the model without a temporal filter.
+    /// Bayesian filter: probability of staying in the same class between frames [default:
+    /// 0.99, VPC]. With `eval --model`, overrides the model's value.
+    #[arg(long)]
+    pub p_stay: Option<f64>,
+    /// No temporal filter (in the saved model, or when evaluating one).
     #[arg(long)]
     pub no_filter: bool,
     /// Resize images to this width (bilinear, aspect kept) before describing them.
@@ -125,12 +126,14 @@ pub struct EvalCmd {
     #[arg(long, conflicts_with = "protocol")]
     pub model: Option<PathBuf>,
     /// Test images (DIR/test/<class>/* or DIR/<class>/*), or the protocol's data.
-    #[arg(long, required_unless_present = "sequence")]
+    #[arg(long)]
     pub data: Option<PathBuf>,
     /// A labelled sequence (CSV path,label[,segment]; VPC label.txt; COLD places.lst):
-    /// per-frame accuracy with and without the filter.
+    /// per-frame accuracy with and without the filter. Repeat it for several sequences (one
+    /// per home): category accuracies are then averaged per sequence, sequences averaged,
+    /// as in the VPC paper's Tables II and III.
     #[arg(long, conflicts_with = "data")]
-    pub sequence: Option<PathBuf>,
+    pub sequence: Vec<PathBuf>,
     /// Train and test per fold with this protocol.
     #[arg(long, value_enum)]
     pub protocol: Option<ProtocolArg>,
@@ -144,7 +147,8 @@ pub struct EvalCmd {
     /// Also write the results as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
-    /// With --sequence: draw the timeline (.png or .svg).
+    /// With --sequence: draw the timeline (.png or .svg); with several sequences, one file
+    /// per sequence named FILE-1.png, FILE-2.png, ...
     #[arg(long)]
     pub plot: Option<PathBuf>,
     /// Print the confusion matrix too.

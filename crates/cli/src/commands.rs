@@ -8,6 +8,7 @@ use placekit::eval::dataset::folder::list_images;
 use placekit::eval::dataset::tour::{build_tour, TourParams};
 use placekit::eval::dataset::{Frame, ImageSet, Sequence};
 use placekit::eval::plot::{timeline, Track};
+use placekit::eval::protocol::aggregate_groups;
 use placekit::experiment::{evaluate_images, leave_one_group_out, run_sequence};
 use placekit::learn::kmeans::KMeansParams;
 use placekit::learn::naive_bayes::{NaiveBayesParams, Prior};
@@ -75,7 +76,9 @@ fn train_params(m: &ModelArgs) -> TrainParams {
         temporal: if m.no_filter {
             TemporalModel::None
         } else {
-            TemporalModel::BayesFilter(BayesFilterParams { p_stay: m.p_stay })
+            TemporalModel::BayesFilter(BayesFilterParams {
+                p_stay: m.p_stay.unwrap_or(BayesFilterParams::default().p_stay),
+            })
         },
     }
 }
@@ -180,13 +183,59 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
         .model
         .as_ref()
         .ok_or_else(|| usage("eval needs --model (or --protocol to train per fold)"))?;
-    let model = model_file::load(model_path)?;
-    if let Some(seq_path) = &c.sequence {
+    let mut model = model_file::load(model_path)?;
+    apply_filter_options(&mut model, c.train.no_filter, c.train.p_stay)?;
+    if !c.sequence.is_empty() {
+        return eval_sequences(&model, &c, bars);
+    }
+    let data = c
+        .data
+        .as_ref()
+        .ok_or_else(|| usage("eval needs --data or --sequence"))?;
+    let test = restrict(ImageSet::test_folder(data)?, &c.classes)?;
+    let confusion = evaluate_images(&model, &test, bars)?;
+    bars.finish();
+    println!("{} test images:", test.items.len());
+    print_report(&confusion.report(), c.confusion, c.json.as_deref())
+}
+
+fn eval_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
+    let scored = c.classes.classes.as_deref();
+    let mut filtered = Vec::new();
+    let mut unfiltered = Vec::new();
+    for (i, seq_path) in c.sequence.iter().enumerate() {
         let seq = Sequence::read(seq_path)?;
-        let run = run_sequence(&model, &seq, c.classes.classes.as_deref(), bars)?;
+        let run = run_sequence(model, &seq, scored, bars)?;
         bars.finish();
-        let (f, u) = (run.filtered.report(), run.unfiltered.report());
-        println!("{} frames, {} scored", seq.len(), f.frames);
+        if let Some(p) = &c.plot {
+            let p = if c.sequence.len() > 1 {
+                numbered(p, i + 1)
+            } else {
+                p.clone()
+            };
+            let title = format!("{}: ground truth and predictions", seq_path.display());
+            timeline(
+                &p,
+                model.classes().names(),
+                &tracks(Some(&run.truth), &run.outputs),
+                &title,
+            )?;
+        }
+        let stem = seq_path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let name = if filtered.iter().any(|(n, _)| *n == stem) {
+            format!("{stem}-{}", i + 1)
+        } else {
+            stem
+        };
+        filtered.push((name.clone(), run.filtered));
+        unfiltered.push((name, run.unfiltered));
+    }
+    if let ([(name, f)], [(_, u)]) = (filtered.as_slice(), unfiltered.as_slice()) {
+        let (f, u) = (f.report(), u.report());
+        println!("{name}: {} scored frames", f.frames);
         println!("without the filter:");
         print!("{}", u.table());
         println!("with the filter:");
@@ -203,22 +252,34 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                 },
             )?;
         }
-        if let Some(p) = &c.plot {
-            let tracks = tracks(Some(&run.truth), &run.outputs);
-            let title = format!("{}: ground truth and predictions", seq_path.display());
-            timeline(p, model.classes().names(), &tracks, &title)?;
-        }
         return Ok(());
     }
-    let data = c
-        .data
-        .as_ref()
-        .ok_or_else(|| usage("eval needs --data or --sequence"))?;
-    let test = restrict(ImageSet::test_folder(data)?, &c.classes)?;
-    let confusion = evaluate_images(&model, &test, bars)?;
-    bars.finish();
-    println!("{} test images:", test.items.len());
-    print_report(&confusion.report(), c.confusion, c.json.as_deref())
+    let (f, u) = (aggregate_groups(&filtered)?, aggregate_groups(&unfiltered)?);
+    println!(
+        "{} sequences; accuracy in %, category x sequence",
+        c.sequence.len()
+    );
+    println!("without the filter:");
+    print!("{}", u.table());
+    println!("with the filter:");
+    print!("{}", f.table());
+    if let Some(j) = &c.json {
+        write_json(j, &serde_json::json!({ "filtered": f, "unfiltered": u }))?;
+    }
+    Ok(())
+}
+
+/// `dir/name.png` -> `dir/name-3.png`.
+fn numbered(p: &Path, k: usize) -> PathBuf {
+    let stem = p
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let ext = p
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
+    p.with_file_name(format!("{stem}-{k}{ext}"))
 }
 
 fn print_report(

@@ -235,3 +235,52 @@ fn corrupt_image_and_empty_class_are_clear_errors() {
     // Nothing was written under the model's name.
     assert!(!d.path().join("m").exists());
 }
+
+#[test]
+fn leave_one_group_out_protocol_on_synthetic_homes() {
+    let d = tempfile::tempdir().unwrap();
+    demo_into(d.path());
+    // Three "homes": the demo's training images dealt round-robin.
+    let homes = d.path().join("homes");
+    for class in std::fs::read_dir(d.path().join("train")).unwrap() {
+        let class = class.unwrap().path();
+        let name = class.file_name().unwrap().to_owned();
+        let mut files: Vec<_> = std::fs::read_dir(&class)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        files.sort();
+        for (i, f) in files.iter().enumerate() {
+            let dst = homes.join(format!("home{}", i % 3 + 1)).join(&name);
+            std::fs::create_dir_all(&dst).unwrap();
+            std::fs::copy(f, dst.join(f.file_name().unwrap())).unwrap();
+        }
+    }
+    let json = d.path().join("logo.json");
+    let out = placekit(&[
+        "eval",
+        "--protocol",
+        "leave-one-group-out",
+        "--data",
+        homes.to_str().unwrap(),
+        "--k",
+        "8",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("home3"));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let groups = r["groups"].as_object().unwrap();
+    assert_eq!(groups.len(), 3);
+    // The protocol's figure is the mean of the homes' mean class accuracies.
+    let mean: f64 = groups
+        .values()
+        .map(|g| g["mean_class_accuracy"].as_f64().unwrap())
+        .sum::<f64>()
+        / 3.0;
+    assert!((mean - r["mean_class_accuracy"].as_f64().unwrap()).abs() < 1e-12);
+    // Four synthetic rooms, chance 25 %: the held-out homes are recognised far above it.
+    assert!(mean > 0.5, "leave-one-home-out mean class accuracy {mean}");
+}

@@ -187,7 +187,7 @@ impl Report {
 
     /// The confusion matrix as text (rows truth, columns prediction).
     pub fn confusion_table(&self) -> String {
-        let width = self.classes.iter().map(|c| c.len()).max().unwrap_or(5);
+        let width = (self.classes.iter().map(|c| c.len()).max().unwrap_or(5) + 4).max(18);
         let mut s = String::new();
         let _ = write!(s, "{:<width$}", "truth \\ predicted");
         for (i, _) in self.classes.iter().enumerate() {

@@ -101,9 +101,16 @@ impl GroupedReport {
             .max()
             .unwrap_or(5)
             .max(20);
+        let col = self
+            .groups
+            .keys()
+            .map(|g| g.len())
+            .max()
+            .unwrap_or(0)
+            .max(9);
         let _ = write!(s, "{:<width$}", "class");
         for g in self.groups.keys() {
-            let _ = write!(s, " {g:>9}");
+            let _ = write!(s, " {g:>col$}");
         }
         let _ = writeln!(s, " {:>9}", "average");
         let pct = |a: Option<f64>| {
@@ -115,7 +122,7 @@ impl GroupedReport {
             for r in self.groups.values() {
                 let _ = write!(
                     s,
-                    " {:>9}",
+                    " {:>col$}",
                     pct(r.per_class.get(c).and_then(|x| x.accuracy))
                 );
             }
@@ -123,7 +130,7 @@ impl GroupedReport {
         }
         let _ = write!(s, "{:<width$}", "mean class accuracy");
         for r in self.groups.values() {
-            let _ = write!(s, " {:>9}", pct(Some(r.mean_class_accuracy)));
+            let _ = write!(s, " {:>col$}", pct(Some(r.mean_class_accuracy)));
         }
         let _ = writeln!(s, " {:>9}", pct(Some(self.mean_class_accuracy)));
         s
