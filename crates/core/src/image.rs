@@ -52,6 +52,17 @@ impl GrayImage {
         GrayImage::new(width, height, data)
     }
 
+    /// A deterministic test pattern (checkerboard of 37x23 cells, a horizontal ramp, noise from
+    /// `seed`) for benchmarks and tests that need a realistic mix of edges and flat areas.
+    pub fn test_pattern(width: usize, height: usize, seed: u64) -> Result<Self> {
+        let mut g = crate::SplitMix64::new(seed);
+        let w = width.max(1) as u64;
+        GrayImage::from_fn(width, height, |x, y| {
+            let structure = ((x / 37 + y / 23) % 2) as u64 * 90 + (x as u64 * 255 / w) / 3;
+            (structure + g.below(30) as u64).min(255) as u8
+        })
+    }
+
     /// Width in pixels.
     pub fn width(&self) -> usize {
         self.width

@@ -14,15 +14,11 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use placekit::eval::dataset::synthetic::SyntheticWorld;
 use placekit::vision::centrist::CentristExtractor;
 use placekit::{Model, NoProgress, TrainParams};
-use placekit_core::{GrayImage, SplitMix64};
+use placekit_core::GrayImage;
 
+/// The 1280x720 test frame.
 fn frame() -> GrayImage {
-    let mut g = SplitMix64::new(720);
-    GrayImage::from_fn(1280, 720, |x, y| {
-        let structure = ((x / 37 + y / 23) % 2) as u64 * 90 + (x as u64 * 255 / 1280) / 3;
-        (structure + g.below(30) as u64).min(255) as u8
-    })
-    .unwrap_or_else(|e| panic!("{e}"))
+    GrayImage::test_pattern(1280, 720, 720).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn bench(c: &mut Criterion) {
