@@ -94,6 +94,63 @@ impl GrayImage {
     }
 }
 
+/// A row-major 8-bit RGB image (interleaved R, G, B).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RgbImage {
+    width: usize,
+    height: usize,
+    data: Vec<u8>,
+}
+
+impl RgbImage {
+    /// Wraps `data` (row-major, `3 * width * height` bytes) as an image.
+    pub fn new(width: usize, height: usize, data: Vec<u8>) -> Result<Self> {
+        if width == 0
+            || height == 0
+            || width.checked_mul(height).and_then(|n| n.checked_mul(3)) != Some(data.len())
+        {
+            return Err(Error::InvalidData(format!(
+                "RGB image of {width}x{height} pixels cannot hold {} bytes",
+                data.len()
+            )));
+        }
+        Ok(RgbImage {
+            width,
+            height,
+            data,
+        })
+    }
+
+    /// A grey image seen as RGB (R = G = B).
+    pub fn from_gray(g: &GrayImage) -> Self {
+        RgbImage {
+            width: g.width(),
+            height: g.height(),
+            data: g.as_slice().iter().flat_map(|&v| [v, v, v]).collect(),
+        }
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// The interleaved bytes.
+    pub fn as_slice(&self) -> &[u8] {
+        &self.data
+    }
+
+    /// Channel `c` (0 = R, 1 = G, 2 = B) as a plane.
+    pub fn channel(&self, c: usize) -> Vec<u8> {
+        self.data.iter().skip(c).step_by(3).copied().collect()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

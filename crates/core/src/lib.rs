@@ -18,5 +18,5 @@ mod rng;
 
 pub use classes::ClassSet;
 pub use error::{Error, Result};
-pub use image::GrayImage;
+pub use image::{GrayImage, RgbImage};
 pub use rng::SplitMix64;

@@ -11,7 +11,7 @@ use std::io::Cursor;
 use std::path::Path;
 
 use image::{DynamicImage, ImageReader};
-use placekit_core::{Error, GrayImage, Result};
+use placekit_core::{Error, GrayImage, Result, RgbImage};
 
 use crate::resize::resize_to_width;
 
@@ -68,6 +68,22 @@ impl ImageLoader {
     pub fn load_gray(&self, path: &Path) -> Result<GrayImage> {
         let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
         self.decode_gray(&bytes, path)
+    }
+
+    /// Reads the file at `path` as RGB (grey images give R = G = B), resized to the configured
+    /// width if set.
+    pub fn load_rgb(&self, path: &Path) -> Result<RgbImage> {
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        let img = self.decode(&bytes, path)?;
+        let (w, h) = (img.width() as usize, img.height() as usize);
+        let rgb = RgbImage::new(w, h, img.to_rgb8().into_raw()).map_err(|e| Error::Decode {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        match self.width {
+            Some(nw) if nw != w => crate::resize::resize_rgb_to_width(&rgb, nw),
+            _ => Ok(rgb),
+        }
     }
 
     /// Decodes in-memory file bytes as grey; `path` is only used in error messages.

@@ -5,6 +5,7 @@
 //! - [`decode`]: JPEG / PNG / PPM / PGM to 8-bit grey (ITU-R BT.601 weights, OpenCV's rounding),
 //!   with a pixel limit checked before the pixels are allocated;
 //! - [`resize`]: bilinear resampling to a fixed width;
+//! - [`gist`]: the GIST descriptor as the LEAR C code computes it (with [`fft2`]);
 //! - [`sobel`], [`census`]: the two image transforms behind CENTRIST;
 //! - [`centrist`]: census-transform histograms over the whole image and over a grid of
 //!   sub-windows (Wu, Christensen & Rehg, IROS 2009, Sec. IV-A).
@@ -26,5 +27,7 @@ pub mod census;
 pub mod centrist;
 pub mod decode;
 pub mod dispatch;
+pub mod fft2;
+pub mod gist;
 pub mod resize;
 pub mod sobel;

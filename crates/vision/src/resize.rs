@@ -5,7 +5,7 @@
 //! four neighbours, rounded to nearest. (For strong down-scaling bilinear aliases; CENTRIST
 //! pipelines resize by modest factors.)
 
-use placekit_core::{Error, GrayImage, Result};
+use placekit_core::{Error, GrayImage, Result, RgbImage};
 
 /// Resizes `img` to `width` x `height` pixels.
 pub fn resize_bilinear(img: &GrayImage, width: usize, height: usize) -> Result<GrayImage> {
@@ -52,6 +52,28 @@ pub fn resize_to_width(img: &GrayImage, width: usize) -> Result<GrayImage> {
     let height =
         ((img.height() as f64 * width as f64 / img.width() as f64).round() as usize).max(1);
     resize_bilinear(img, width, height)
+}
+
+/// Resizes each channel of `img` to `width` pixels wide, keeping the aspect ratio.
+pub fn resize_rgb_to_width(img: &RgbImage, width: usize) -> Result<RgbImage> {
+    let height =
+        ((img.height() as f64 * width as f64 / img.width() as f64).round() as usize).max(1);
+    let planes: Vec<GrayImage> = (0..3)
+        .map(|c| {
+            GrayImage::new(img.width(), img.height(), img.channel(c))
+                .and_then(|p| resize_bilinear(&p, width, height))
+        })
+        .collect::<Result<_>>()?;
+    let data = (0..width * height)
+        .flat_map(|i| {
+            [
+                planes[0].as_slice()[i],
+                planes[1].as_slice()[i],
+                planes[2].as_slice()[i],
+            ]
+        })
+        .collect();
+    RgbImage::new(width, height, data)
 }
 
 #[cfg(test)]

@@ -1,0 +1,479 @@
+//! GIST (Oliva & Torralba 2001), as computed by the LEAR C implementation (Douze, Jégou,
+//! Sandhawalia, Amsaleg & Schmid, CIVR 2009) that Temporal Bag-of-Words used (Guillaume et al.,
+//! VISAPP 2011, Sec. 3.1).
+//!
+//! For each channel (R, G, B for colour; one for grey), values in 0..255:
+//!
+//! 1. **prefiltering**: `ln(1 + x)`; 5-pixel symmetric (mirror, edge repeated) padding;
+//!    whitening, `x - lowpass(x)` with the Gaussian transfer function
+//!    `exp(-(fx² + fy²) / s1²)`, `s1 = 4 / sqrt(ln 2)` (fc = 4); local contrast
+//!    normalisation, `x / (0.2 + sqrt(|lowpass(m²)|))` with `m` the channel mean of the
+//!    whitened channels (colour) or the whitened channel itself (grey); padding removed;
+//! 2. **Gabor bank** in the frequency domain, per scale s = 0.. and orientation k of n_s:
+//!    `exp(-10 a (fr/H/b - 1)(fr/W/b - 1) - 2 c π t²)` with `a = 0.35`, `b = 0.3 / 1.85^s`,
+//!    `c = 16 n_s² / 32²`, `t` = the frequency angle plus `π k / n_s`, wrapped to [-π, π];
+//! 3. the magnitude of each filtered image (inverse FFT, divided by the pixel count) averaged
+//!    over an N x N grid of blocks with edges at `i * W / N`, `i * H / N`.
+//!
+//! Output order: [channel][filter, scale-major][block], blocks column-major (block (bx, by)
+//! at `bx * N + by`), exactly LEAR's layout. Defaults: orientations 8, 8, 4 (LEAR), 4 x 4
+//! blocks; the Temporal Bag-of-Words paper used 4 scales of 6 orientations.
+//!
+//! **Non-square images**: LEAR hands FFTW its width and height swapped
+//! (`fftwf_plan_dft_2d(width, height, ...)` on row-major data of `height` rows), which is the
+//! transform of the transposed array with the wrong strides. placekit computes the correct
+//! 2-D transform, so on non-square images its output differs from LEAR's (on square images,
+//! where both are the same, it matches LEAR's to the printed precision). The filter bank and
+//! the FFT plans are built once per image size and reused.
+
+use rustfft::num_complex::Complex32;
+use serde::{Deserialize, Serialize};
+
+use placekit_core::{Error, GrayImage, Result, RgbImage};
+
+use crate::fft2::Fft2;
+use crate::resize::resize_bilinear;
+
+/// Padding of the prefilter (LEAR: 5 pixels).
+const PAD: usize = 5;
+/// Prefilter cut-off (LEAR: fc = 4 cycles per image).
+const FC: f32 = 4.0;
+/// Added to the local standard deviation before dividing (LEAR: 0.2).
+const CONTRAST_EPS: f32 = 0.2;
+/// Smallest side LEAR accepts.
+const MIN_SIDE: usize = 8;
+
+/// GIST settings.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct GistParams {
+    /// Orientations per scale, finest scale first. By default, [8, 8, 4] (LEAR).
+    pub orientations: Vec<usize>,
+    /// Blocks per side. By default, 4.
+    pub blocks: usize,
+    /// One descriptor per colour channel (R, G, B) instead of grey. By default, enabled.
+    pub color: bool,
+    /// Images are first resized (bilinear) to `size x size`; `None` keeps their size.
+    /// By default, 128.
+    pub size: Option<usize>,
+}
+
+impl Default for GistParams {
+    fn default() -> Self {
+        GistParams {
+            orientations: vec![8, 8, 4],
+            blocks: 4,
+            color: true,
+            size: Some(128),
+        }
+    }
+}
+
+impl GistParams {
+    /// Checks the settings.
+    pub fn check(&self) -> Result<()> {
+        if self.orientations.is_empty() || self.orientations.contains(&0) {
+            return Err(Error::param(
+                "gist-orientations",
+                "give at least one scale, each with at least one orientation",
+            ));
+        }
+        if self.blocks == 0 {
+            return Err(Error::param("gist-blocks", "at least one block per side"));
+        }
+        if matches!(self.size, Some(s) if s < MIN_SIDE) {
+            return Err(Error::param(
+                "gist-size",
+                format!("images must be at least {MIN_SIDE} pixels wide"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Number of Gabor filters.
+    pub fn filters(&self) -> usize {
+        self.orientations.iter().sum()
+    }
+
+    /// Descriptor length: channels x filters x blocks².
+    pub fn len(&self) -> usize {
+        (if self.color { 3 } else { 1 }) * self.filters() * self.blocks * self.blocks
+    }
+
+    /// Always false for valid settings.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// LEAR's fftshift: the value at (i, j) moves to ((i + w/2) mod w, (j + h/2) mod h).
+fn shifted(w: usize, h: usize, f: impl Fn(f32, f32) -> f32) -> Vec<f32> {
+    let mut out = vec![0f32; w * h];
+    for j in 0..h {
+        for i in 0..w {
+            let fx = i as f32 - w as f32 / 2.0;
+            let fy = j as f32 - h as f32 / 2.0;
+            out[((j + h / 2) % h) * w + (i + w / 2) % w] = f(fx, fy);
+        }
+    }
+    out
+}
+
+/// Row-major [v][u] -> the FFT's transposed spectrum layout [u][v].
+fn to_spectrum_layout(g: &[f32], w: usize, h: usize) -> Vec<f32> {
+    let mut t = vec![0f32; w * h];
+    for v in 0..h {
+        for u in 0..w {
+            t[u * h + v] = g[v * w + u];
+        }
+    }
+    t
+}
+
+/// The Gabor transfer functions for a `w x h` image, in the spectrum layout.
+fn gabor_bank(orientations: &[usize], w: usize, h: usize) -> Vec<Vec<f32>> {
+    let fr = shifted(w, h, |fx, fy| (fx * fx + fy * fy).sqrt());
+    let angle = shifted(w, h, |fx, fy| fy.atan2(fx));
+    let pi = std::f32::consts::PI;
+    let mut bank = Vec::new();
+    for (s, &n) in orientations.iter().enumerate() {
+        let a = 0.35f32;
+        let b = 0.3f32 / 1.85f32.powi(s as i32);
+        let c = 16.0 * (n * n) as f32 / (32.0 * 32.0);
+        for k in 0..n {
+            let theta = pi / n as f32 * k as f32;
+            let g: Vec<f32> = fr
+                .iter()
+                .zip(&angle)
+                .map(|(&r, &f)| {
+                    let mut t = f + theta;
+                    if t < -pi {
+                        t += 2.0 * pi;
+                    } else if t > pi {
+                        t -= 2.0 * pi;
+                    }
+                    (-10.0 * a * (r / h as f32 / b - 1.0) * (r / w as f32 / b - 1.0)
+                        - 2.0 * c * pi * t * t)
+                        .exp()
+                })
+                .collect();
+            bank.push(to_spectrum_layout(&g, w, h));
+        }
+    }
+    bank
+}
+
+/// Everything that depends only on the image size.
+struct Bank {
+    width: usize,
+    height: usize,
+    gabor: Vec<Vec<f32>>,
+    lowpass: Vec<f32>,
+    fft: Fft2,
+    fft_padded: Fft2,
+}
+
+impl Bank {
+    fn new(orientations: &[usize], width: usize, height: usize) -> Bank {
+        let (pw, ph) = (width + 2 * PAD, height + 2 * PAD);
+        let s1 = FC / 2f32.ln().sqrt();
+        let lowpass = shifted(pw, ph, |fx, fy| (-(fx * fx + fy * fy) / (s1 * s1)).exp());
+        Bank {
+            width,
+            height,
+            gabor: gabor_bank(orientations, width, height),
+            lowpass: to_spectrum_layout(&lowpass, pw, ph),
+            fft: Fft2::new(width, height),
+            fft_padded: Fft2::new(pw, ph),
+        }
+    }
+}
+
+/// Computes GIST descriptors, keeping the filter bank and FFT plans of the last image size.
+pub struct GistExtractor {
+    params: GistParams,
+    bank: Option<Bank>,
+    buf: Vec<Complex32>,
+}
+
+impl std::fmt::Debug for GistExtractor {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("GistExtractor")
+            .field("params", &self.params)
+            .finish()
+    }
+}
+
+/// Symmetric padding of a `w x h` plane by `PAD` (MATLAB's 'symmetric': the edge repeats).
+fn pad_symmetric(src: &[f32], w: usize, h: usize) -> Vec<f32> {
+    let (pw, ph) = (w + 2 * PAD, h + 2 * PAD);
+    let mirror = |i: isize, n: usize| -> usize {
+        let n = n as isize;
+        let i = if i < 0 {
+            -i - 1
+        } else if i >= n {
+            2 * n - i - 1
+        } else {
+            i
+        };
+        i.clamp(0, n - 1) as usize
+    };
+    let mut out = vec![0f32; pw * ph];
+    for y in 0..ph {
+        let sy = mirror(y as isize - PAD as isize, h);
+        for x in 0..pw {
+            out[y * pw + x] = src[sy * w + mirror(x as isize - PAD as isize, w)];
+        }
+    }
+    out
+}
+
+impl GistExtractor {
+    /// An extractor with the given settings.
+    pub fn new(params: GistParams) -> Result<Self> {
+        params.check()?;
+        Ok(GistExtractor {
+            params,
+            bank: None,
+            buf: Vec::new(),
+        })
+    }
+
+    /// The settings.
+    pub fn params(&self) -> &GistParams {
+        &self.params
+    }
+
+    /// GIST of a colour image (grey settings use its BT.601 grey), resized as configured.
+    pub fn describe_rgb(&mut self, img: &RgbImage) -> Result<Vec<f32>> {
+        let planes: Vec<GrayImage> = if self.params.color {
+            (0..3)
+                .map(|c| GrayImage::new(img.width(), img.height(), img.channel(c)))
+                .collect::<Result<_>>()?
+        } else {
+            vec![crate::decode::gray_from_rgb(
+                img.width(),
+                img.height(),
+                img.as_slice(),
+            )?]
+        };
+        self.describe_planes(&planes)
+    }
+
+    /// GIST of a grey image (colour settings see it as R = G = B), resized as configured.
+    pub fn describe_gray(&mut self, img: &GrayImage) -> Result<Vec<f32>> {
+        let n = if self.params.color { 3 } else { 1 };
+        self.describe_planes(&vec![img.clone(); n])
+    }
+
+    fn describe_planes(&mut self, planes: &[GrayImage]) -> Result<Vec<f32>> {
+        let resized: Vec<GrayImage>;
+        let planes = match self.params.size {
+            Some(s) if planes[0].width() != s || planes[0].height() != s => {
+                resized = planes
+                    .iter()
+                    .map(|p| resize_bilinear(p, s, s))
+                    .collect::<Result<_>>()?;
+                &resized
+            }
+            _ => planes,
+        };
+        let (w, h) = (planes[0].width(), planes[0].height());
+        let values: Vec<Vec<f32>> = planes
+            .iter()
+            .map(|p| p.as_slice().iter().map(|&v| v as f32).collect())
+            .collect();
+        self.describe_float(&values, w, h)
+    }
+
+    /// GIST of float planes (one for grey, three for colour) of `w x h` values in 0..255, at
+    /// their own size (no resizing): the function the LEAR reference vectors test.
+    pub fn describe_float(&mut self, planes: &[Vec<f32>], w: usize, h: usize) -> Result<Vec<f32>> {
+        let channels = if self.params.color { 3 } else { 1 };
+        if planes.len() != channels || planes.iter().any(|p| p.len() != w * h) {
+            return Err(Error::InvalidData(format!(
+                "GIST expects {channels} planes of {w}x{h} values"
+            )));
+        }
+        if w < MIN_SIDE || h < MIN_SIDE {
+            return Err(Error::InvalidData(format!(
+                "image of {w}x{h} pixels is too small for GIST (at least {MIN_SIDE}x{MIN_SIDE})"
+            )));
+        }
+        if self
+            .bank
+            .as_ref()
+            .is_none_or(|b| b.width != w || b.height != h)
+        {
+            self.bank = Some(Bank::new(&self.params.orientations, w, h));
+        }
+        let bank = self
+            .bank
+            .as_mut()
+            .ok_or_else(|| Error::InvalidData("no filter bank".into()))?;
+        let pre = prefilter(bank, &mut self.buf, planes, w, h);
+        let n = self.params.blocks;
+        let filters = bank.gabor.len();
+        let mut out = vec![0f32; channels * filters * n * n];
+        let norm = 1.0 / (w * h) as f32;
+        let mut spec = vec![Complex32::new(0.0, 0.0); w * h];
+        let mut mag = vec![0f32; w * h];
+        for (c, plane) in pre.iter().enumerate() {
+            for (s, &v) in spec.iter_mut().zip(plane) {
+                *s = Complex32::new(v, 0.0);
+            }
+            bank.fft.forward(&mut spec);
+            for (k, g) in bank.gabor.iter().enumerate() {
+                self.buf.clear();
+                self.buf.extend(spec.iter().zip(g).map(|(s, &g)| s * g));
+                bank.fft.inverse(&mut self.buf);
+                for (m, z) in mag.iter_mut().zip(&self.buf) {
+                    *m = z.norm() * norm;
+                }
+                block_means(
+                    &mag,
+                    w,
+                    h,
+                    n,
+                    &mut out[(c * filters + k) * n * n..(c * filters + k + 1) * n * n],
+                );
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// Means over an n x n grid (edges at i*w/n), written column-major: block (bx, by) at bx*n+by.
+fn block_means(mag: &[f32], w: usize, h: usize, n: usize, out: &mut [f32]) {
+    for by in 0..n {
+        let (y0, y1) = (by * h / n, (by + 1) * h / n);
+        for bx in 0..n {
+            let (x0, x1) = (bx * w / n, (bx + 1) * w / n);
+            let mut sum = 0f64;
+            for y in y0..y1 {
+                sum += mag[y * w + x0..y * w + x1]
+                    .iter()
+                    .map(|&v| v as f64)
+                    .sum::<f64>();
+            }
+            let count = ((y1 - y0) * (x1 - x0)).max(1);
+            out[bx * n + by] = (sum / count as f64) as f32;
+        }
+    }
+}
+
+/// LEAR's prefilter: log, pad, whiten, normalise local contrast, crop. Returns the planes.
+fn prefilter(
+    bank: &mut Bank,
+    buf: &mut Vec<Complex32>,
+    planes: &[Vec<f32>],
+    w: usize,
+    h: usize,
+) -> Vec<Vec<f32>> {
+    let (pw, ph) = (w + 2 * PAD, h + 2 * PAD);
+    let np = (pw * ph) as f32;
+    let mut whitened: Vec<Vec<f32>> = Vec::with_capacity(planes.len());
+    for p in planes {
+        let logged: Vec<f32> = p.iter().map(|&v| (v + 1.0).ln()).collect();
+        let padded = pad_symmetric(&logged, w, h);
+        buf.clear();
+        buf.extend(padded.iter().map(|&v| Complex32::new(v, 0.0)));
+        bank.fft_padded.forward(buf);
+        for (z, &g) in buf.iter_mut().zip(&bank.lowpass) {
+            *z *= g;
+        }
+        bank.fft_padded.inverse(buf);
+        whitened.push(
+            padded
+                .iter()
+                .zip(buf.iter())
+                .map(|(&x, z)| x - z.re / np)
+                .collect(),
+        );
+    }
+    // Local contrast from the channel mean (colour) or the channel (grey).
+    let k = whitened.len() as f32;
+    buf.clear();
+    buf.extend((0..pw * ph).map(|i| {
+        let m = whitened.iter().map(|c| c[i]).sum::<f32>() / k;
+        Complex32::new(m * m, 0.0)
+    }));
+    bank.fft_padded.forward(buf);
+    for (z, &g) in buf.iter_mut().zip(&bank.lowpass) {
+        *z *= g;
+    }
+    bank.fft_padded.inverse(buf);
+    let scale: Vec<f32> = buf
+        .iter()
+        .map(|z| 1.0 / (CONTRAST_EPS + (z.norm() / np).sqrt()))
+        .collect();
+    whitened
+        .iter()
+        .map(|c| {
+            let mut out = Vec::with_capacity(w * h);
+            for y in 0..h {
+                let row = (y + PAD) * pw + PAD;
+                out.extend((row..row + w).map(|i| c[i] * scale[i]));
+            }
+            out
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn symmetric_padding_repeats_the_edge() {
+        let src: Vec<f32> = (0..8 * 8).map(|i| i as f32).collect();
+        let p = pad_symmetric(&src, 8, 8);
+        let pw = 8 + 2 * PAD;
+        // Row 0 of the padded image is source row 4 (mirror with the edge repeated).
+        assert_eq!(p[PAD], src[4 * 8]);
+        assert_eq!(p[(PAD - 1) * pw + PAD], src[0]);
+        assert_eq!(p[(PAD + 8) * pw + PAD], src[7 * 8]);
+        assert_eq!(p[PAD * pw], src[4]);
+    }
+
+    #[test]
+    fn shape_and_settings() {
+        let p = GistParams::default();
+        assert_eq!(p.len(), 3 * 20 * 16);
+        let mut g = GistExtractor::new(GistParams {
+            size: Some(64),
+            ..GistParams::default()
+        })
+        .unwrap();
+        let img = GrayImage::test_pattern(100, 80, 1).unwrap();
+        let d = g.describe_gray(&img).unwrap();
+        assert_eq!(d.len(), 960);
+        assert!(d.iter().all(|v| v.is_finite() && *v >= 0.0));
+        assert!(GistExtractor::new(GistParams {
+            orientations: vec![],
+            ..GistParams::default()
+        })
+        .is_err());
+        let mut tiny = GistExtractor::new(GistParams {
+            size: None,
+            ..GistParams::default()
+        })
+        .unwrap();
+        assert!(tiny
+            .describe_gray(&GrayImage::test_pattern(5, 5, 1).unwrap())
+            .is_err());
+    }
+
+    #[test]
+    fn the_bank_is_reused_and_results_repeat() {
+        let mut g = GistExtractor::new(GistParams {
+            size: Some(32),
+            color: false,
+            ..GistParams::default()
+        })
+        .unwrap();
+        let img = GrayImage::test_pattern(40, 40, 3).unwrap();
+        let a = g.describe_gray(&img).unwrap();
+        let b = g.describe_gray(&img).unwrap();
+        assert_eq!(a, b);
+    }
+}
