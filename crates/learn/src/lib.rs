@@ -4,7 +4,9 @@
 //!
 //! - [`kmeans`]: k-means with k-means++ seeding (Arthur & Vassilvitskii 2007), the VPC
 //!   paper's per-sub-window codebooks (Wu et al. 2009, Sec. V-C: K = 50);
-//! - [`naive_bayes`]: naive Bayes over codeword indices with additive smoothing (VPC Eq. 3).
+//! - [`naive_bayes`]: naive Bayes over codeword indices with additive smoothing (VPC Eq. 3);
+//! - [`pca`]: principal component analysis (GIST to 80 dimensions, Guillaume et al. 2011);
+//! - [`som`]: toroidal self-organizing maps, the Temporal Bag-of-Words vocabulary.
 //!
 //! Every model is plain data (serde), every fit takes a `seed` and gives the same model
 //! whatever the number of threads.
@@ -12,3 +14,5 @@
 
 pub mod kmeans;
 pub mod naive_bayes;
+pub mod pca;
+pub mod som;

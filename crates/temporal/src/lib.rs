@@ -8,8 +8,10 @@
 #![deny(missing_docs)]
 
 mod bayes_filter;
+mod window;
 
 pub use bayes_filter::{BayesFilter, BayesFilterParams};
+pub use window::{ChangePointParams, ResetMode, WindowIntegrator, WindowParams};
 
 /// A frame-by-frame integrator of per-class evidence.
 pub trait TemporalIntegrator {
