@@ -45,18 +45,12 @@ pub enum PriorArg {
     Empirical,
 }
 
-/// Descriptor, codebook, classifier and filter settings.
+/// Which descriptor and its settings.
 #[derive(Args, Debug, Clone)]
-pub struct ModelArgs {
-    /// Codewords per sub-window (VPC: 50).
-    #[arg(long, default_value_t = 50)]
-    pub k: usize,
-    /// Cap on Lloyd iterations of k-means.
-    #[arg(long, default_value_t = 100)]
-    pub max_iter: usize,
-    /// Random seed (k-means++ seeding, splits).
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+pub struct DescriptorArgs {
+    /// Frame descriptor: spatial-centrist (VPC), global-centrist or gist (Temporal Bag-of-Words).
+    #[arg(long, value_enum, default_value_t = DescriptorArg::SpatialCentrist)]
+    pub descriptor: DescriptorArg,
     /// Sub-windows per side of the CENTRIST grid (VPC: 4, i.e. 16 sub-windows).
     #[arg(long, default_value_t = 4)]
     pub grid: usize,
@@ -66,19 +60,111 @@ pub struct ModelArgs {
     /// Drop census bins 0 and 255 (CENTRIST journal paper).
     #[arg(long)]
     pub drop_extremes: bool,
+    /// GIST orientations per scale (LEAR default 8,8,4; the TBoW paper 6,6,6,6).
+    #[arg(long, value_delimiter = ',', default_value = "8,8,4")]
+    pub gist_orientations: Vec<usize>,
+    /// GIST blocks per side.
+    #[arg(long, default_value_t = 4)]
+    pub gist_blocks: usize,
+    /// GIST input size (square, bilinear), or `none` to keep the image size.
+    #[arg(long, default_value = "128")]
+    pub gist_size: String,
+    /// Grey GIST instead of one per colour channel.
+    #[arg(long)]
+    pub gist_grey: bool,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum DescriptorArg {
+    /// 4x4 sub-window census histograms of the Sobel image (VPC).
+    SpatialCentrist,
+    /// One census histogram of the whole image.
+    GlobalCentrist,
+    /// GIST, LEAR's algorithm.
+    Gist,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum SomTrainingArg {
+    /// Sample by sample.
+    Online,
+    /// Epoch by epoch.
+    Batch,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum SomInitArg {
+    /// Random training samples.
+    Samples,
+    /// The plane of the first two principal components.
+    Pca,
+}
+
+/// How frames are integrated over time (also overrides a loaded model's setting in `eval`
+/// and `classify`).
+#[derive(Args, Debug, Clone)]
+pub struct TemporalArgs {
+    /// bayes (VPC filter), window:L or window:inf (TBoW sum over the last L frames), none.
+    /// [default: bayes]
+    #[arg(long)]
+    pub integrate: Option<String>,
+    /// Bayesian filter: probability of staying in the same class between frames [default: 0.99].
+    #[arg(long)]
+    pub p_stay: Option<f64>,
+    /// Window reset: none, oracle (at true place changes; evaluation only) or auto (CUSUM).
+    /// [default: none]
+    #[arg(long)]
+    pub reset: Option<String>,
+    /// Automatic reset: evidence per frame (nats) absorbed as noise.
+    #[arg(long, default_value_t = 2.0)]
+    pub cusum_drift: f64,
+    /// Automatic reset: accumulated evidence (nats) that calls a change.
+    #[arg(long, default_value_t = 30.0)]
+    pub cusum_threshold: f64,
+    /// No temporal integration (same as --integrate none).
+    #[arg(long)]
+    pub no_filter: bool,
+}
+
+/// Descriptor, codebook, classifier and temporal settings.
+#[derive(Args, Debug, Clone)]
+pub struct ModelArgs {
+    #[command(flatten)]
+    pub descriptor: DescriptorArgs,
+    /// Codebook: kmeans (one per sub-window, VPC) or som:SxS (toroidal map, TBoW).
+    /// [default: kmeans for spatial CENTRIST, som:10x10 otherwise]
+    #[arg(long)]
+    pub codebook: Option<String>,
+    /// Codewords per sub-window (VPC: 50).
+    #[arg(long, default_value_t = 50)]
+    pub k: usize,
+    /// Cap on Lloyd iterations of k-means.
+    #[arg(long, default_value_t = 100)]
+    pub max_iter: usize,
+    /// Random seed (k-means++ seeding, SOM, splits).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// PCA before the SOM: a number of components, a variance fraction (0..1) or `none`.
+    /// [default: 80 for GIST, none for global CENTRIST]
+    #[arg(long)]
+    pub pca: Option<String>,
+    /// SOM training epochs.
+    #[arg(long, default_value_t = 20)]
+    pub som_epochs: usize,
+    /// SOM training rule.
+    #[arg(long, value_enum, default_value_t = SomTrainingArg::Online)]
+    pub som_training: SomTrainingArg,
+    /// SOM initialisation.
+    #[arg(long, value_enum, default_value_t = SomInitArg::Samples)]
+    pub som_init: SomInitArg,
     /// Naive Bayes additive smoothing (1 = Laplace).
     #[arg(long, default_value_t = 1.0)]
     pub alpha: f64,
     /// Class prior of naive Bayes.
     #[arg(long, value_enum, default_value_t = PriorArg::Uniform)]
     pub prior: PriorArg,
-    /// Bayesian filter: probability of staying in the same class between frames [default:
-    /// 0.99, VPC]. With `eval --model`, overrides the model's value.
-    #[arg(long)]
-    pub p_stay: Option<f64>,
-    /// No temporal filter (in the saved model, or when evaluating one).
-    #[arg(long)]
-    pub no_filter: bool,
+    #[command(flatten)]
+    pub temporal: TemporalArgs,
     /// Resize images to this width (bilinear, aspect kept) before describing them.
     #[arg(long)]
     pub width: Option<usize>,
@@ -180,12 +266,8 @@ pub struct ClassifyCmd {
     /// Output format.
     #[arg(long, value_enum, default_value_t = FrameFormat::Csv)]
     pub format: FrameFormat,
-    /// Ignore the model's temporal filter.
-    #[arg(long)]
-    pub no_filter: bool,
-    /// Override the filter's probability of staying in the same class.
-    #[arg(long)]
-    pub p_stay: Option<f64>,
+    #[command(flatten)]
+    pub temporal: TemporalArgs,
     /// Draw the timeline of the classified frames (.png or .svg).
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -199,18 +281,9 @@ pub struct DescribeCmd {
     /// Use a model's descriptor settings and also print the codewords.
     #[arg(long)]
     pub model: Option<PathBuf>,
-    /// Print only the global (whole-image) histogram.
-    #[arg(long)]
-    pub global: bool,
-    /// Sub-windows per side (without --model).
-    #[arg(long, default_value_t = 4)]
-    pub grid: usize,
-    /// Census of the intensity image (without --model).
-    #[arg(long)]
-    pub no_sobel: bool,
-    /// Drop bins 0 and 255 (without --model).
-    #[arg(long)]
-    pub drop_extremes: bool,
+    /// Descriptor settings (without --model).
+    #[command(flatten)]
+    pub descriptor: DescriptorArgs,
     /// Output format.
     #[arg(long, value_enum, default_value_t = VectorFormat::Json)]
     pub format: VectorFormat,
@@ -228,6 +301,9 @@ pub enum VectorFormat {
 pub struct DescribeModelCmd {
     /// The model file.
     pub model: PathBuf,
+    /// Draw the SOM's U-matrix (mean distance of each unit to its neighbours) as a PNG.
+    #[arg(long)]
+    pub umatrix: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]

@@ -12,10 +12,13 @@ use placekit::eval::protocol::aggregate_groups;
 use placekit::experiment::{evaluate_images, leave_one_group_out, run_sequence};
 use placekit::learn::kmeans::KMeansParams;
 use placekit::learn::naive_bayes::{NaiveBayesParams, Prior};
-use placekit::temporal::BayesFilterParams;
-use placekit::vision::centrist::{CentristExtractor, CentristParams};
+use placekit::learn::pca::Components;
+use placekit::learn::som::{SomInit, SomParams, SomTraining};
+use placekit::temporal::{BayesFilterParams, ChangePointParams, ResetMode, WindowParams};
+use placekit::vision::centrist::CentristParams;
 use placekit::vision::decode::ImageLoader;
-use placekit::{model_file, Model, TemporalModel, TrainParams};
+use placekit::vision::gist::GistParams;
+use placekit::{model_file, CodebookSpec, Describer, Description, Descriptor, Model, TemporalModel, TrainParams};
 
 use crate::args::*;
 use crate::output::{write_json, FrameWriter, SequenceReport};
@@ -50,22 +53,129 @@ pub fn run(cli: Cli) -> Result<()> {
     }
 }
 
-fn train_params(m: &ModelArgs) -> TrainParams {
-    TrainParams {
+fn descriptor(d: &DescriptorArgs) -> Result<Descriptor> {
+    let centrist = CentristParams {
+        sobel: !d.no_sobel,
+        grid: d.grid,
+        drop_extremes: d.drop_extremes,
+    };
+    Ok(match d.descriptor {
+        DescriptorArg::SpatialCentrist => Descriptor::SpatialCentrist(centrist),
+        DescriptorArg::GlobalCentrist => Descriptor::GlobalCentrist(centrist),
+        DescriptorArg::Gist => Descriptor::Gist(GistParams {
+            orientations: d.gist_orientations.clone(),
+            blocks: d.gist_blocks,
+            color: !d.gist_grey,
+            size: match d.gist_size.as_str() {
+                "none" => None,
+                s => Some(
+                    s.parse()
+                        .map_err(|_| usage(format!("--gist-size `{s}`: expected a number of pixels or `none`")))?,
+                ),
+            },
+        }),
+    })
+}
+
+/// `som:15x15` (or `som:15`) -> 15.
+fn som_side(spec: &str) -> Result<usize> {
+    let rest = spec.strip_prefix("som:").unwrap_or("10x10");
+    let (a, b) = rest.split_once('x').unwrap_or((rest, rest));
+    match (a.parse::<usize>(), b.parse::<usize>()) {
+        (Ok(a), Ok(b)) if a == b && a > 0 => Ok(a),
+        _ => Err(usage(format!("--codebook `{spec}`: expected kmeans or som:SxS with a square map, e.g. som:15x15"))),
+    }
+}
+
+fn temporal(t: &TemporalArgs) -> Result<Option<TemporalModel>> {
+    if t.no_filter {
+        return Ok(Some(TemporalModel::None));
+    }
+    let reset = match t.reset.as_deref() {
+        None | Some("none") => ResetMode::None,
+        Some("oracle") => ResetMode::Oracle,
+        Some("auto") | Some("automatic") => ResetMode::Automatic(ChangePointParams {
+            drift: t.cusum_drift,
+            threshold: t.cusum_threshold,
+        }),
+        Some(other) => return Err(usage(format!("--reset `{other}`: expected none, oracle or auto"))),
+    };
+    let bayes = || {
+        TemporalModel::BayesFilter(BayesFilterParams {
+            p_stay: t.p_stay.unwrap_or(BayesFilterParams::default().p_stay),
+        })
+    };
+    Ok(match t.integrate.as_deref() {
+        None if t.p_stay.is_some() => Some(bayes()),
+        None if t.reset.is_some() => {
+            return Err(usage("--reset applies to a window: add --integrate window:L or window:inf"))
+        }
+        None => None,
+        Some("bayes") => Some(bayes()),
+        Some("none") => Some(TemporalModel::None),
+        Some(w) if w.starts_with("window:") => {
+            let l = &w["window:".len()..];
+            let length = match l {
+                "inf" | "infinity" => None,
+                n => Some(n.parse().map_err(|_| usage(format!("--integrate `{w}`: expected window:L or window:inf")))?),
+            };
+            Some(TemporalModel::Window(WindowParams { length, reset }))
+        }
+        Some(other) => return Err(usage(format!("--integrate `{other}`: expected bayes, window:L, window:inf or none"))),
+    })
+}
+
+fn train_params(m: &ModelArgs) -> Result<TrainParams> {
+    let descriptor = descriptor(&m.descriptor)?;
+    let spatial = matches!(descriptor, Descriptor::SpatialCentrist(_));
+    let codebook = match m.codebook.as_deref() {
+        Some("kmeans") => CodebookSpec::PerWindowKMeans(KMeansParams {
+            k: m.k,
+            max_iter: m.max_iter,
+            seed: m.seed,
+        }),
+        None if spatial => CodebookSpec::PerWindowKMeans(KMeansParams {
+            k: m.k,
+            max_iter: m.max_iter,
+            seed: m.seed,
+        }),
+        spec => {
+            let side = som_side(spec.unwrap_or("som:10x10"))?;
+            let pca = match m.pca.as_deref() {
+                Some("none") => None,
+                Some(v) => {
+                    let x: f64 = v.parse().map_err(|_| usage(format!("--pca `{v}`: expected a count, a fraction or none")))?;
+                    Some(if x < 1.0 { Components::VarianceFraction(x) } else { Components::Count(x as usize) })
+                }
+                None if matches!(descriptor, Descriptor::Gist(_)) => Some(Components::Count(80)),
+                None => None,
+            };
+            CodebookSpec::Som {
+                som: SomParams {
+                    side,
+                    epochs: m.som_epochs,
+                    training: match m.som_training {
+                        SomTrainingArg::Online => SomTraining::Online,
+                        SomTrainingArg::Batch => SomTraining::Batch,
+                    },
+                    init: match m.som_init {
+                        SomInitArg::Samples => SomInit::Samples,
+                        SomInitArg::Pca => SomInit::Pca,
+                    },
+                    seed: m.seed,
+                    ..SomParams::default()
+                },
+                pca,
+            }
+        }
+    };
+    Ok(TrainParams {
         image: ImageLoader {
             max_pixels: m.max_pixels,
             width: m.width,
         },
-        centrist: CentristParams {
-            sobel: !m.no_sobel,
-            grid: m.grid,
-            drop_extremes: m.drop_extremes,
-        },
-        kmeans: KMeansParams {
-            k: m.k,
-            max_iter: m.max_iter,
-            seed: m.seed,
-        },
+        descriptor,
+        codebook,
         naive_bayes: NaiveBayesParams {
             alpha: m.alpha,
             prior: match m.prior {
@@ -73,14 +183,8 @@ fn train_params(m: &ModelArgs) -> TrainParams {
                 PriorArg::Empirical => Prior::Empirical,
             },
         },
-        temporal: if m.no_filter {
-            TemporalModel::None
-        } else {
-            TemporalModel::BayesFilter(BayesFilterParams {
-                p_stay: m.p_stay.unwrap_or(BayesFilterParams::default().p_stay),
-            })
-        },
-    }
+        temporal: temporal(&m.temporal)?.unwrap_or_default(),
+    })
 }
 
 fn restrict(set: ImageSet, classes: &ClassArgs) -> Result<ImageSet> {
@@ -101,7 +205,7 @@ fn class_summary(set: &ImageSet) -> String {
 }
 
 fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
-    let params = train_params(&c.model);
+    let params = train_params(&c.model)?;
     let set = restrict(ImageSet::training_folder(&c.data)?, &c.classes)?;
     let (set, held_out) = match c.holdout {
         Some(f) => {
@@ -114,11 +218,11 @@ fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
     model_file::save(&model, &c.out)?;
     bars.finish();
     println!(
-        "trained on {} images ({}); {} sub-windows x {} codewords; wrote {}",
+        "trained on {} images ({}); {}; {}; wrote {}",
         set.items.len(),
         class_summary(&set),
-        params.centrist.windows(),
-        params.kmeans.k,
+        model.descriptor().summary(),
+        quantizer_summary(&model),
         c.out.display()
     );
     if let Some(test) = held_out {
@@ -136,7 +240,7 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             .data
             .as_ref()
             .ok_or_else(|| usage("--protocol needs --data"))?;
-        let params = train_params(&c.train);
+        let params = train_params(&c.train)?;
         return match protocol {
             ProtocolArg::LeaveOneGroupOut => {
                 let mut groups = ImageSet::groups(data)?;
@@ -184,7 +288,7 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
         .as_ref()
         .ok_or_else(|| usage("eval needs --model (or --protocol to train per fold)"))?;
     let mut model = model_file::load(model_path)?;
-    apply_filter_options(&mut model, c.train.no_filter, c.train.p_stay)?;
+    apply_temporal(&mut model, &c.train.temporal)?;
     if !c.sequence.is_empty() {
         return eval_sequences(&model, &c, bars);
     }
@@ -316,13 +420,40 @@ fn tracks(truth: Option<&[Option<usize>]>, outputs: &[placekit::FrameOutput]) ->
     t
 }
 
-fn apply_filter_options(model: &mut Model, no_filter: bool, p_stay: Option<f64>) -> Result<()> {
-    if no_filter {
-        model.set_temporal(TemporalModel::None)?;
-    } else if let Some(p) = p_stay {
-        model.set_temporal(TemporalModel::BayesFilter(BayesFilterParams { p_stay: p }))?;
+fn apply_temporal(model: &mut Model, t: &TemporalArgs) -> Result<()> {
+    if let Some(tm) = temporal(t)? {
+        model.set_temporal(tm)?;
     }
     Ok(())
+}
+
+fn quantizer_summary(m: &Model) -> String {
+    match m.quantizer() {
+        placekit::Quantizer::PerWindowKMeans(cb) => {
+            let iters: Vec<usize> = cb.iter().map(|k| k.iterations).collect();
+            format!(
+                "k-means++ per sub-window: {} codebooks of K = {}, Lloyd iterations {}..{}",
+                cb.len(),
+                cb.first().map(|k| k.k()).unwrap_or(0),
+                iters.iter().min().unwrap_or(&0),
+                iters.iter().max().unwrap_or(&0)
+            )
+        }
+        placekit::Quantizer::Som { pca, som } => format!(
+            "{}toroidal SOM {s}x{s}: quantization error {:.4}, topographic error {:.4}",
+            pca.as_ref()
+                .map(|p| format!(
+                    "PCA {} -> {} ({:.1}% of the variance), ",
+                    p.dim(),
+                    p.k(),
+                    100.0 * p.explained_variance.iter().sum::<f64>() / p.total_variance.max(f64::MIN_POSITIVE)
+                ))
+                .unwrap_or_default(),
+            som.quantization_error,
+            som.topographic_error,
+            s = som.side()
+        ),
+    }
 }
 
 fn frames_from_inputs(inputs: &[PathBuf]) -> Result<Sequence> {
@@ -347,7 +478,7 @@ fn frames_from_inputs(inputs: &[PathBuf]) -> Result<Sequence> {
 
 fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
     let mut model = model_file::load(&c.model)?;
-    apply_filter_options(&mut model, c.no_filter, c.p_stay)?;
+    apply_temporal(&mut model, &c.temporal)?;
     let sources = [!c.inputs.is_empty(), c.sequence.is_some(), c.list.is_some()];
     if sources.iter().filter(|&&s| s).count() != 1 {
         return Err(usage("give exactly one of: image files/folders, --sequence FILE, --list FILE (or `-` for stdin)"));
@@ -437,34 +568,25 @@ fn classify_stdin<W: Write>(
 
 fn describe(c: DescribeCmd) -> Result<()> {
     let model = c.model.as_deref().map(model_file::load).transpose()?;
-    let (loader, mut extractor) = match &model {
-        Some(m) => (m.image_loader().clone(), m.extractor()?),
-        None => (
-            ImageLoader::default(),
-            CentristExtractor::new(CentristParams {
-                sobel: !c.no_sobel,
-                grid: c.grid,
-                drop_extremes: c.drop_extremes,
-            })?,
-        ),
+    let (loader, mut describer) = match &model {
+        Some(m) => (m.image_loader().clone(), m.describer()?),
+        None => (ImageLoader::default(), Describer::new(&descriptor(&c.descriptor)?)?),
     };
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     for path in &c.images {
-        let img = loader.load_gray(path)?;
-        let d = extractor
-            .describe(&img)
-            .with_context(|| format!("{}", path.display()))?;
+        let d = describer.describe_file(&loader, path)?;
         let codewords = model.as_ref().map(|m| m.encode(&d)).transpose()?;
-        let values: &[f32] = if c.global { d.global() } else { d.as_slice() };
+        let (windows, bins, values): (usize, usize, &[f32]) = match &d {
+            Description::Spatial(s) => (s.windows(), s.bins(), s.as_slice()),
+            Description::Global(v) => (1, v.len(), v.as_slice()),
+        };
         match c.format {
             VectorFormat::Json => {
                 let v = serde_json::json!({
                     "path": path.to_string_lossy(),
-                    "width": img.width(),
-                    "height": img.height(),
-                    "windows": if c.global { 1 } else { d.windows() },
-                    "bins": d.bins(),
+                    "windows": windows,
+                    "bins": bins,
                     "values": values,
                     "codewords": codewords,
                 });
@@ -487,12 +609,7 @@ fn describe(c: DescribeCmd) -> Result<()> {
 fn describe_model(c: DescribeModelCmd) -> Result<()> {
     let m = model_file::load(&c.model)?;
     let size = std::fs::metadata(&c.model).map(|m| m.len()).unwrap_or(0);
-    println!(
-        "model file      {} ({} bytes, format version {})",
-        c.model.display(),
-        size,
-        model_file::FORMAT_VERSION
-    );
+    println!("model file      {} ({} bytes, format version {})", c.model.display(), size, model_file::FORMAT_VERSION);
     let p = m.provenance();
     println!("trained by      placekit {}", p.placekit_version);
     println!("classes         {}", m.classes().names().join(", "));
@@ -506,46 +623,39 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    let placekit::Descriptor::SpatialCentrist(d) = m.descriptor();
-    println!(
-        "descriptor      spatial CENTRIST: {}x{} sub-windows, {} bins, census of the {} image",
-        d.grid,
-        d.grid,
-        d.bins(),
-        if d.sobel {
-            "Sobel gradient"
-        } else {
-            "intensity"
-        }
-    );
-    let placekit::Quantizer::PerWindowKMeans(cb) = m.quantizer();
-    let iters: Vec<usize> = cb.iter().map(|k| k.iterations).collect();
-    println!(
-        "codebooks       k-means++ per sub-window: K = {} (seed {}), Lloyd iterations {}..{}",
-        p.kmeans.k,
-        p.kmeans.seed,
-        iters.iter().min().unwrap_or(&0),
-        iters.iter().max().unwrap_or(&0)
-    );
-    println!(
-        "classifier      naive Bayes over codewords, alpha = {}, {:?} prior",
-        p.naive_bayes.alpha, p.naive_bayes.prior
-    );
+    println!("descriptor      {}", m.descriptor().summary());
+    println!("codebook        {} (seed {})", quantizer_summary(&m), seed_of(&p.codebook));
+    println!("classifier      naive Bayes over codewords, alpha = {}, {:?} prior", p.naive_bayes.alpha, p.naive_bayes.prior);
     match m.temporal() {
         TemporalModel::None => println!("temporal        none"),
-        TemporalModel::BayesFilter(f) => {
-            println!("temporal        Bayesian filter, p_stay = {}", f.p_stay)
-        }
+        TemporalModel::BayesFilter(f) => println!("temporal        Bayesian filter, p_stay = {}", f.p_stay),
+        TemporalModel::Window(w) => println!(
+            "temporal        window of {} frames, reset {:?}",
+            w.length.map(|l| l.to_string()).unwrap_or_else(|| "all (L = inf)".into()),
+            w.reset
+        ),
     }
     let l = m.image_loader();
     println!(
         "images          {}, at most {} pixels",
-        l.width
-            .map(|w| format!("resized to width {w}"))
-            .unwrap_or_else(|| "full size".into()),
+        l.width.map(|w| format!("resized to width {w}")).unwrap_or_else(|| "full size".into()),
         l.max_pixels
     );
+    if let Some(path) = &c.umatrix {
+        let placekit::Quantizer::Som { som, .. } = m.quantizer() else {
+            return Err(usage("--umatrix needs a model with a SOM codebook"));
+        };
+        placekit::eval::plot::heatmap(path, som.side(), som.side(), &som.u_matrix())?;
+        println!("U-matrix        written to {}", path.display());
+    }
     Ok(())
+}
+
+fn seed_of(c: &CodebookSpec) -> u64 {
+    match c {
+        CodebookSpec::PerWindowKMeans(k) => k.seed,
+        CodebookSpec::Som { som, .. } => som.seed,
+    }
 }
 
 fn make_tour(c: MakeTourCmd) -> Result<()> {

@@ -196,6 +196,35 @@ pub fn timeline(path: &Path, classes: &[String], tracks: &[Track], title: &str) 
     }
 }
 
+/// Writes a `cols x rows` grid of values as a grey PNG (dark = low, light = high), each cell
+/// drawn as a square of 24 pixels: the SOM's U-matrix, for instance.
+pub fn heatmap(path: &Path, cols: usize, rows: usize, values: &[f32]) -> Result<()> {
+    let err = |message: String| Error::Plot {
+        path: path.to_path_buf(),
+        message,
+    };
+    if values.len() != cols * rows || values.is_empty() {
+        return Err(err(format!("{} values for a {cols}x{rows} grid", values.len())));
+    }
+    const CELL: usize = 24;
+    let (lo, hi) = values.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    let (w, h) = (cols * CELL, rows * CELL);
+    let mut buf = vec![0u8; w * h * 3];
+    for y in 0..h {
+        for x in 0..w {
+            let v = values[(y / CELL) * cols + x / CELL];
+            let g = (255.0 * (v - lo) / span).round() as u8;
+            buf[(y * w + x) * 3..(y * w + x) * 3 + 3].copy_from_slice(&[g, g, g]);
+        }
+    }
+    let mut png = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut png)
+        .write_image_checked(&buf, w as u32, h as u32)
+        .map_err(|e| err(e.to_string()))?;
+    write_atomic(path, &png)
+}
+
 trait WriteChecked {
     fn write_image_checked(self, buf: &[u8], w: u32, h: u32) -> image::ImageResult<()>;
 }

@@ -12,7 +12,6 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use placekit::eval::dataset::synthetic::SyntheticWorld;
-use placekit::vision::centrist::CentristExtractor;
 use placekit::{Model, NoProgress, TrainParams};
 use placekit_core::GrayImage;
 
@@ -46,7 +45,7 @@ fn bench(c: &mut Criterion) {
     });
     let mut ll = vec![0.0; model.classes().len()];
     let words = model
-        .encode(&ex.describe(&img).unwrap_or_else(|e| panic!("{e}")))
+        .encode(&ex.describe_gray(&img).unwrap_or_else(|e| panic!("{e}")))
         .unwrap_or_else(|e| panic!("{e}"));
     group.bench_function("evidence_step", |b| {
         b.iter(|| {

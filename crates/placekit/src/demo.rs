@@ -19,7 +19,8 @@ use placekit_eval::dataset::{Frame, Sequence};
 use placekit_eval::metrics::{Confusion, Report};
 use placekit_eval::plot::{timeline, Track};
 
-use crate::pipeline::{Model, TrainParams};
+use crate::pipeline::{CodebookSpec, Model, TrainParams};
+use placekit_learn::kmeans::KMeansParams;
 use crate::progress::Progress;
 
 /// Demo settings.
@@ -78,9 +79,14 @@ pub fn run(params: &DemoParams, out: Option<&Path>, progress: &dyn Progress) -> 
     let world = SyntheticWorld::new(params.seed);
     let classes = world.classes();
     let train = world.training_set(params.train_per_class, params.uninformative)?;
-    let mut tp = TrainParams::default();
-    tp.kmeans.k = params.k;
-    tp.kmeans.seed = params.seed;
+    let tp = TrainParams {
+        codebook: CodebookSpec::PerWindowKMeans(KMeansParams {
+            k: params.k,
+            seed: params.seed,
+            ..KMeansParams::default()
+        }),
+        ..TrainParams::default()
+    };
     let model = Model::train_images(&tp, classes.clone(), &train, progress)?;
     let tour = world.tour(params.visits, params.uninformative)?;
     progress.stage("running the tour", tour.len());

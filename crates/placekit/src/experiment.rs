@@ -13,10 +13,9 @@ use placekit_core::{Error, Result};
 use placekit_eval::dataset::{ImageSet, Sequence};
 use placekit_eval::metrics::Confusion;
 use placekit_eval::protocol::{aggregate_groups, GroupedReport};
-use placekit_vision::centrist::{CentristExtractor, SpatialCentrist};
 use rayon::prelude::*;
 
-use crate::pipeline::{describe_file, Model, TrainParams};
+use crate::pipeline::{describe_files, Description, Model, TrainParams};
 use crate::progress::Progress;
 use crate::stream::FrameOutput;
 
@@ -60,24 +59,11 @@ pub fn evaluate_images(
 }
 
 /// ln P(Z | c) for each file, in parallel.
-fn file_log_likelihoods(
-    model: &Model,
-    paths: Vec<PathBuf>,
-    progress: &dyn Progress,
-) -> Result<Vec<Vec<f64>>> {
+fn file_log_likelihoods(model: &Model, paths: Vec<PathBuf>, progress: &dyn Progress) -> Result<Vec<Vec<f64>>> {
     progress.stage("classifying images", paths.len());
-    paths
-        .par_iter()
-        .map_init(
-            || model.extractor(),
-            |ex, path| {
-                let ex = ex.as_mut().map_err(|e| Error::InvalidData(e.to_string()))?;
-                let ll = model.file_log_likelihood(ex, path);
-                progress.advance(1);
-                ll
-            },
-        )
-        .collect()
+    let refs: Vec<&std::path::Path> = paths.iter().map(|p| p.as_path()).collect();
+    let descriptions = describe_files(model.descriptor(), model.image_loader(), &refs, progress)?;
+    descriptions.par_iter().map(|d| model.description_log_likelihood(d)).collect()
 }
 
 /// The outcome of running a model over a labelled sequence.
@@ -93,8 +79,9 @@ pub struct SequenceRun {
     pub unfiltered: Confusion,
 }
 
-/// Runs `model` over `sequence`, restarting the filter at each new segment. A frame is scored
-/// when its label is a model class and, if `scored` is given, among those names.
+/// Runs `model` over `sequence`, restarting the integrator at each new segment (and, for a
+/// window with oracle reset, wherever the frame label changes). A frame is scored when its
+/// label is a model class and, if `scored` is given, among those names.
 pub fn run_sequence(
     model: &Model,
     sequence: &Sequence,
@@ -133,13 +120,17 @@ pub fn run_sequence(
                 .and_then(|l| model.classes().index_of(l))
         })
         .collect();
+    let oracle = model.temporal().wants_oracle_reset();
     let mut stream = model.stream()?;
     let mut outputs = Vec::with_capacity(sequence.len());
     let mut filtered = Confusion::new(model.classes().clone());
     let mut unfiltered = Confusion::new(model.classes().clone());
     for (i, f) in sequence.frames.iter().enumerate() {
-        if i > 0 && f.segment != sequence.frames[i - 1].segment {
-            stream.reset();
+        if i > 0 {
+            let prev = &sequence.frames[i - 1];
+            if f.segment != prev.segment || (oracle && f.label != prev.label) {
+                stream.reset();
+            }
         }
         let out = stream.push_log_likelihood(&lls[frame_image[i]])?;
         if let Some(t) = truth[i] {
@@ -172,37 +163,25 @@ pub fn leave_one_group_out(
             "all groups must share one class set".into(),
         ));
     }
-    // Describe every image once; each fold reuses the descriptors.
+    // Describe every image once; each fold reuses the descriptions.
     let all: Vec<(usize, PathBuf, usize)> = groups
         .iter()
         .enumerate()
         .flat_map(|(g, (_, set))| set.items.iter().map(move |i| (g, i.path.clone(), i.class)))
         .collect();
     progress.stage("describing images", all.len());
-    let descriptors: Vec<SpatialCentrist> = all
-        .par_iter()
-        .map_init(
-            || CentristExtractor::new(params.centrist.clone()),
-            |ex, (_, path, _)| {
-                let ex = ex.as_mut().map_err(|e| Error::InvalidData(e.to_string()))?;
-                let d = describe_file(&params.image, ex, path);
-                progress.advance(1);
-                d
-            },
-        )
-        .collect::<Result<_>>()?;
+    let paths: Vec<&std::path::Path> = all.iter().map(|(_, p, _)| p.as_path()).collect();
+    let descriptors: Vec<Description> = describe_files(&params.descriptor, &params.image, &paths, progress)?;
     let mut results = Vec::with_capacity(groups.len());
     for (g, (name, _)) in groups.iter().enumerate() {
         let (train, test): (Vec<usize>, Vec<usize>) = (0..all.len()).partition(|&i| all[i].0 != g);
-        let train_d: Vec<SpatialCentrist> = train.iter().map(|&i| descriptors[i].clone()).collect();
+        let train_d: Vec<Description> = train.iter().map(|&i| descriptors[i].clone()).collect();
         let train_l: Vec<usize> = train.iter().map(|&i| all[i].2).collect();
-        let model = Model::train_descriptors(params, classes.clone(), &train_d, &train_l, progress)
+        let model = Model::train_descriptions(params, classes.clone(), &train_d, &train_l, progress)
             .map_err(|e| Error::InvalidData(format!("fold holding out `{name}`: {e}")))?;
         let mut confusion = Confusion::new(classes.clone());
         for &i in &test {
-            let words = model.encode(&descriptors[i])?;
-            let mut ll = vec![0.0; classes.len()];
-            model.log_likelihood(&words, &mut ll)?;
+            let ll = model.description_log_likelihood(&descriptors[i])?;
             confusion.add(all[i].2, arg_max(&model.log_posterior(&ll)));
         }
         results.push((name.clone(), confusion));

@@ -23,7 +23,7 @@
 //! let world = SyntheticWorld::new(7);
 //! let train = world.training_set(30, 0.0).unwrap();
 //! let mut params = TrainParams::default();
-//! params.kmeans.k = 8;
+//! params.kmeans_mut().unwrap().k = 8;
 //! let model = Model::train_images(&params, world.classes(), &train, &placekit::NoProgress).unwrap();
 //! let mut stream = model.stream().unwrap();
 //! let frame = world.image(2, 999).unwrap();
@@ -33,6 +33,7 @@
 #![deny(missing_docs)]
 
 pub mod demo;
+mod describe;
 pub mod experiment;
 pub mod model_file;
 mod pipeline;
@@ -40,7 +41,8 @@ mod progress;
 mod stream;
 
 pub use pipeline::{
-    Classifier, Descriptor, Model, Provenance, Quantizer, TemporalModel, TrainParams,
+    Classifier, CodebookSpec, Describer, Description, Descriptor, Model, Provenance, Quantizer, TemporalModel,
+    TrainParams,
 };
 pub use progress::{NoProgress, Progress};
 pub use stream::{FrameOutput, Stream};

@@ -124,8 +124,13 @@ mod tests {
 
     fn model() -> Model {
         let w = SyntheticWorld::new(3);
-        let mut p = TrainParams::default();
-        p.kmeans.k = 5;
+        let p = TrainParams {
+            codebook: crate::CodebookSpec::PerWindowKMeans(placekit_learn::kmeans::KMeansParams {
+                k: 5,
+                ..Default::default()
+            }),
+            ..TrainParams::default()
+        };
         Model::train_images(
             &p,
             w.classes(),

@@ -1,61 +1,143 @@
-//! The trained VPC pipeline (Wu, Christensen & Rehg, IROS 2009, Sec. IV) and its training.
+//! The trained pipeline and its training: descriptor -> codebook -> naive Bayes -> temporal
+//! integration, in the two configurations of the papers and any mix of their parts.
 //!
-//! grey image -> spatial CENTRIST (Sobel, census, 4x4 sub-windows, 256 bins each)
-//!            -> one k-means++ codebook per sub-window (K = 50): 16 codeword indices
-//!            -> naive Bayes over the 16 codewords (Laplace, uniform prior): ln P(Z | X)
-//!            -> Bayesian filter over time (p_e = 0.99), see [`crate::Stream`].
+//! - **VPC** (Wu, Christensen & Rehg, IROS 2009, Sec. IV), the default: spatial CENTRIST of
+//!   the Sobel image (4x4 sub-windows, 256 bins), one k-means++ codebook per sub-window
+//!   (K = 50), naive Bayes over the 16 codewords (Laplace, uniform prior), Bayesian filter
+//!   (p_e = 0.99).
+//! - **Temporal Bag-of-Words** (Guillaume et al., VISAPP 2011, Sec. 3): one global signature
+//!   per frame (GIST, reduced by PCA to 80 dimensions, or global CENTRIST), quantized by a
+//!   toroidal self-organizing map into one word, naive Bayes (Laplace) per place, and the sum
+//!   of log-likelihoods over the last L frames with reset.
 //!
-//! Every stage is an enum of one variant today, so that later systems (GIST + SOM, CRFH +
-//! SVM) extend the model file instead of replacing it. Training is deterministic for a given
-//! seed whatever the thread count: descriptors are pure functions of the images, sub-window
-//! codebooks are seeded by (seed, window index), sums run in a fixed order.
+//! Every stage is an enum, so later systems (CRFH + SVM) extend the model file instead of
+//! replacing it. Training is deterministic for a given seed whatever the thread count:
+//! descriptors are pure functions of the images, codebooks are seeded from the seed (and the
+//! sub-window index), sums run in a fixed order.
 
-use placekit_core::{ClassSet, Error, GrayImage, Result};
+use placekit_core::{ClassSet, Error, GrayImage, Result, SplitMix64};
 use placekit_eval::dataset::ImageSet;
 use placekit_learn::kmeans::{KMeans, KMeansParams};
 use placekit_learn::naive_bayes::{CodewordNaiveBayes, NaiveBayesParams};
-use placekit_temporal::BayesFilterParams;
-use placekit_vision::centrist::{CentristExtractor, CentristParams, SpatialCentrist};
+use placekit_learn::pca::{Components, Pca};
+use placekit_learn::som::{Som, SomParams};
+use placekit_temporal::{BayesFilterParams, WindowParams};
+use placekit_vision::centrist::CentristParams;
 use placekit_vision::decode::ImageLoader;
+use placekit_vision::gist::GistParams;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+pub use crate::describe::{Describer, Description, Descriptor};
 use crate::progress::Progress;
 use crate::stream::Stream;
 
-/// Everything training needs, with the paper's defaults.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+/// Which codebook turns a description into words.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum CodebookSpec {
+    /// One k-means++ codebook per sub-window (needs spatial CENTRIST).
+    PerWindowKMeans(KMeansParams),
+    /// Optional PCA, then a self-organizing map: one word per frame (needs a global descriptor).
+    Som {
+        /// Map settings.
+        som: SomParams,
+        /// PCA before the map (`None`: the descriptor as it is).
+        pca: Option<Components>,
+    },
+}
+
+impl Default for CodebookSpec {
+    fn default() -> Self {
+        CodebookSpec::PerWindowKMeans(KMeansParams::default())
+    }
+}
+
+/// Everything training needs, with the VPC paper's defaults.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrainParams {
     /// How images are read (pixel limit, optional resize). By default, full size, 100 Mpixel limit.
     pub image: ImageLoader,
-    /// CENTRIST settings. By default, Sobel on, 4x4 grid, 256 bins.
-    pub centrist: CentristParams,
-    /// Codebook settings (per sub-window). By default, K = 50, 100 iterations, seed 0.
-    pub kmeans: KMeansParams,
+    /// The descriptor. By default, spatial CENTRIST (Sobel, 4x4 grid, 256 bins).
+    pub descriptor: Descriptor,
+    /// The codebook. By default, k-means++ per sub-window, K = 50.
+    pub codebook: CodebookSpec,
     /// Classifier settings. By default, α = 1, uniform prior.
     pub naive_bayes: NaiveBayesParams,
-    /// Temporal filter saved with the model. By default, the Bayesian filter with p_e = 0.99.
+    /// Temporal integration saved with the model. By default, the Bayesian filter, p_e = 0.99.
     pub temporal: TemporalModel,
 }
 
-/// The frame descriptor.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum Descriptor {
-    /// Spatial CENTRIST (VPC Sec. IV-A).
-    SpatialCentrist(CentristParams),
+impl Default for TrainParams {
+    fn default() -> Self {
+        TrainParams {
+            image: ImageLoader::default(),
+            descriptor: Descriptor::SpatialCentrist(CentristParams::default()),
+            codebook: CodebookSpec::default(),
+            naive_bayes: NaiveBayesParams::default(),
+            temporal: TemporalModel::default(),
+        }
+    }
 }
 
-/// The codebooks turning a descriptor into codeword indices.
+impl TrainParams {
+    /// The Temporal Bag-of-Words configuration: colour GIST with 4 scales of 6 orientations,
+    /// PCA to 80, a `side x side` toroidal SOM, and a window of `window` frames (`None` = ∞).
+    pub fn temporal_bag_of_words(side: usize, window: Option<usize>) -> Self {
+        TrainParams {
+            descriptor: Descriptor::Gist(GistParams {
+                orientations: vec![6, 6, 6, 6],
+                ..GistParams::default()
+            }),
+            codebook: CodebookSpec::Som {
+                som: SomParams {
+                    side,
+                    ..SomParams::default()
+                },
+                pca: Some(Components::Count(80)),
+            },
+            temporal: TemporalModel::Window(WindowParams {
+                length: window,
+                ..WindowParams::default()
+            }),
+            ..TrainParams::default()
+        }
+    }
+
+    /// The k-means settings, if the codebook is per-window k-means.
+    pub fn kmeans_mut(&mut self) -> Option<&mut KMeansParams> {
+        match &mut self.codebook {
+            CodebookSpec::PerWindowKMeans(k) => Some(k),
+            CodebookSpec::Som { .. } => None,
+        }
+    }
+
+    /// The seed of the codebook.
+    pub fn seed(&self) -> u64 {
+        match &self.codebook {
+            CodebookSpec::PerWindowKMeans(k) => k.seed,
+            CodebookSpec::Som { som, .. } => som.seed,
+        }
+    }
+}
+
+/// The trained codebooks.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Quantizer {
     /// One k-means codebook per sub-window position (VPC Sec. IV-A).
     PerWindowKMeans(Vec<KMeans>),
+    /// PCA (optional) then a SOM; the word is the best-matching unit (TBoW Sec. 3.2).
+    Som {
+        /// The projection, if any.
+        pca: Option<Pca>,
+        /// The map.
+        som: Som,
+    },
 }
 
 /// The per-frame classifier.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Classifier {
-    /// Naive Bayes over codewords (VPC Eq. 3).
+    /// Naive Bayes over codewords (VPC Eq. 3; TBoW Eq. 2 with one word per frame).
     NaiveBayes(CodewordNaiveBayes),
 }
 
@@ -66,11 +148,29 @@ pub enum TemporalModel {
     None,
     /// The VPC Bayesian filter (Sec. IV-B).
     BayesFilter(BayesFilterParams),
+    /// The TBoW window of summed log-likelihoods with reset (Eq. 4).
+    Window(WindowParams),
 }
 
 impl Default for TemporalModel {
     fn default() -> Self {
         TemporalModel::BayesFilter(BayesFilterParams::default())
+    }
+}
+
+impl TemporalModel {
+    /// Checks the settings.
+    pub fn check(&self) -> Result<()> {
+        match self {
+            TemporalModel::None => Ok(()),
+            TemporalModel::BayesFilter(f) => f.check(),
+            TemporalModel::Window(w) => w.check(),
+        }
+    }
+
+    /// True when the evaluator must reset the integrator at true place changes.
+    pub fn wants_oracle_reset(&self) -> bool {
+        matches!(self, TemporalModel::Window(WindowParams { reset: placekit_temporal::ResetMode::Oracle, .. }))
     }
 }
 
@@ -80,14 +180,14 @@ pub struct Provenance {
     /// The placekit version that trained it.
     pub placekit_version: String,
     /// Codebook settings used.
-    pub kmeans: KMeansParams,
+    pub codebook: CodebookSpec,
     /// Classifier settings used.
     pub naive_bayes: NaiveBayesParams,
     /// Training images per class, in class order.
     pub images_per_class: Vec<usize>,
 }
 
-/// A trained place categorizer: descriptor, codebooks, classifier, class names, filter.
+/// A trained place model: descriptor, codebooks, classifier, class names, temporal settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Model {
     pub(crate) classes: ClassSet,
@@ -99,45 +199,36 @@ pub struct Model {
     pub(crate) provenance: Provenance,
 }
 
-/// Reads and describes one image file with the given settings.
-pub(crate) fn describe_file(
+/// Describes every file of `paths` in parallel (one describer per worker).
+pub(crate) fn describe_files(
+    descriptor: &Descriptor,
     loader: &ImageLoader,
-    extractor: &mut CentristExtractor,
-    path: &std::path::Path,
-) -> Result<SpatialCentrist> {
-    let img = loader.load_gray(path)?;
-    extractor.describe(&img).map_err(|e| Error::Decode {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })
+    paths: &[&std::path::Path],
+    progress: &dyn Progress,
+) -> Result<Vec<Description>> {
+    descriptor.check()?;
+    paths
+        .par_iter()
+        .map_init(
+            || Describer::new(descriptor),
+            |d, path| {
+                let d = d.as_mut().map_err(|e| Error::InvalidData(e.to_string()))?;
+                let out = d.describe_file(loader, path);
+                progress.advance(1);
+                out
+            },
+        )
+        .collect()
 }
 
 impl Model {
     /// Trains on an image set read from disk (images are read and described in parallel).
-    pub fn train_set(
-        params: &TrainParams,
-        set: &ImageSet,
-        progress: &dyn Progress,
-    ) -> Result<Model> {
-        params.centrist.check()?;
+    pub fn train_set(params: &TrainParams, set: &ImageSet, progress: &dyn Progress) -> Result<Model> {
         progress.stage("describing training images", set.items.len());
-        let descriptors: Vec<SpatialCentrist> = set
-            .items
-            .par_iter()
-            .map_init(
-                || CentristExtractor::new(params.centrist.clone()),
-                |ex, item| {
-                    let ex = ex
-                        .as_mut()
-                        .map_err(|e| Error::param("grid", e.to_string()))?;
-                    let d = describe_file(&params.image, ex, &item.path);
-                    progress.advance(1);
-                    d
-                },
-            )
-            .collect::<Result<_>>()?;
+        let paths: Vec<&std::path::Path> = set.items.iter().map(|i| i.path.as_path()).collect();
+        let descriptions = describe_files(&params.descriptor, &params.image, &paths, progress)?;
         let labels: Vec<usize> = set.items.iter().map(|i| i.class).collect();
-        Model::train_descriptors(params, set.classes.clone(), &descriptors, &labels, progress)
+        Model::train_descriptions(params, set.classes.clone(), &descriptions, &labels, progress)
     }
 
     /// Trains on in-memory grey images with their class indices.
@@ -147,117 +238,83 @@ impl Model {
         images: &[(GrayImage, usize)],
         progress: &dyn Progress,
     ) -> Result<Model> {
-        params.centrist.check()?;
+        params.descriptor.check()?;
         progress.stage("describing training images", images.len());
-        let descriptors: Vec<SpatialCentrist> = images
+        let descriptions: Vec<Description> = images
             .par_iter()
             .map_init(
-                || CentristExtractor::new(params.centrist.clone()),
-                |ex, (img, _)| {
-                    let ex = ex
-                        .as_mut()
-                        .map_err(|e| Error::param("grid", e.to_string()))?;
-                    let d = ex.describe(img);
+                || Describer::new(&params.descriptor),
+                |d, (img, _)| {
+                    let d = d.as_mut().map_err(|e| Error::InvalidData(e.to_string()))?;
+                    let out = d.describe_gray(img);
                     progress.advance(1);
-                    d
+                    out
                 },
             )
             .collect::<Result<_>>()?;
         let labels: Vec<usize> = images.iter().map(|(_, c)| *c).collect();
-        Model::train_descriptors(params, classes, &descriptors, &labels, progress)
+        Model::train_descriptions(params, classes, &descriptions, &labels, progress)
     }
 
-    /// Trains from descriptors already computed with `params.centrist`.
-    pub fn train_descriptors(
+    /// Trains from descriptions already computed with `params.descriptor`.
+    pub fn train_descriptions(
         params: &TrainParams,
         classes: ClassSet,
-        descriptors: &[SpatialCentrist],
+        descriptions: &[Description],
         labels: &[usize],
         progress: &dyn Progress,
     ) -> Result<Model> {
-        if descriptors.len() != labels.len() {
-            return Err(Error::InvalidData(
-                "one label per descriptor is needed".into(),
-            ));
+        if descriptions.len() != labels.len() {
+            return Err(Error::InvalidData("one label per description is needed".into()));
         }
         if let Some(&bad) = labels.iter().find(|&&l| l >= classes.len()) {
-            return Err(Error::InvalidData(format!(
-                "label {bad} outside {} classes",
-                classes.len()
-            )));
+            return Err(Error::InvalidData(format!("label {bad} outside {} classes", classes.len())));
         }
         let mut images_per_class = vec![0usize; classes.len()];
         for &l in labels {
             images_per_class[l] += 1;
         }
         if let Some(c) = images_per_class.iter().position(|&n| n == 0) {
-            return Err(Error::InvalidData(format!(
-                "class `{}` has no training images",
-                classes.name(c)
-            )));
+            return Err(Error::InvalidData(format!("class `{}` has no training images", classes.name(c))));
         }
-        if let TemporalModel::BayesFilter(f) = &params.temporal {
-            f.check()?;
-        }
-        let windows = params.centrist.windows();
-        let bins = params.centrist.bins();
-        if descriptors
-            .iter()
-            .any(|d| d.windows() != windows || d.bins() != bins)
-        {
-            return Err(Error::InvalidData(
-                "descriptors were computed with other CENTRIST settings".into(),
-            ));
-        }
-        if descriptors.len() < params.kmeans.k {
-            return Err(Error::param(
-                "k",
-                format!(
-                    "{} codewords per sub-window but only {} training images; use --k {} or fewer",
-                    params.kmeans.k,
-                    descriptors.len(),
-                    descriptors.len()
-                ),
-            ));
-        }
-        progress.stage("clustering sub-window codebooks", windows);
-        let codebooks: Vec<KMeans> = (0..windows)
-            .into_par_iter()
-            .map(|w| {
-                let data: Vec<f32> = descriptors
-                    .iter()
-                    .flat_map(|d| d.window(w).iter().copied())
-                    .collect();
-                let p = KMeansParams {
-                    seed: placekit_core::SplitMix64::derive(params.kmeans.seed, w as u64)
-                        .next_u64(),
-                    ..params.kmeans.clone()
-                };
-                let km = KMeans::fit(&p, &data, bins);
-                progress.advance(1);
-                km
-            })
-            .collect::<Result<_>>()?;
-        let quantizer = Quantizer::PerWindowKMeans(codebooks);
-        let words: Vec<u32> = descriptors
-            .iter()
-            .flat_map(|d| quantize(&quantizer, d))
-            .collect();
-        let codewords: Vec<usize> = match &quantizer {
-            Quantizer::PerWindowKMeans(cb) => cb.iter().map(KMeans::k).collect(),
+        params.temporal.check()?;
+        params.descriptor.check()?;
+        let quantizer = match (&params.descriptor, &params.codebook) {
+            (Descriptor::SpatialCentrist(cp), CodebookSpec::PerWindowKMeans(kp)) => {
+                train_per_window(cp, kp, descriptions, progress)?
+            }
+            (Descriptor::GlobalCentrist(_) | Descriptor::Gist(_), CodebookSpec::Som { som, pca }) => {
+                train_som(som, *pca, descriptions, progress)?
+            }
+            (Descriptor::SpatialCentrist(_), CodebookSpec::Som { .. }) => {
+                return Err(Error::param(
+                    "codebook",
+                    "a SOM quantizes one global signature per frame: use --descriptor gist or global-centrist",
+                ))
+            }
+            (_, CodebookSpec::PerWindowKMeans(_)) => {
+                return Err(Error::param(
+                    "codebook",
+                    "per-window k-means needs spatial CENTRIST: use --descriptor spatial-centrist or --codebook som:SxS",
+                ))
+            }
         };
-        let nb =
-            CodewordNaiveBayes::fit(&params.naive_bayes, &classes, &codewords, &words, labels)?;
+        let words: Vec<u32> = descriptions
+            .iter()
+            .map(|d| quantize(&quantizer, d))
+            .collect::<Result<Vec<Vec<u32>>>>()?
+            .concat();
+        let nb = CodewordNaiveBayes::fit(&params.naive_bayes, &classes, &codewords(&quantizer), &words, labels)?;
         Ok(Model {
             classes,
             image: params.image.clone(),
-            descriptor: Descriptor::SpatialCentrist(params.centrist.clone()),
+            descriptor: params.descriptor.clone(),
             quantizer,
             classifier: Classifier::NaiveBayes(nb),
             temporal: params.temporal.clone(),
             provenance: Provenance {
                 placekit_version: env!("CARGO_PKG_VERSION").to_string(),
-                kmeans: params.kmeans.clone(),
+                codebook: params.codebook.clone(),
                 naive_bayes: params.naive_bayes.clone(),
                 images_per_class,
             },
@@ -299,11 +356,9 @@ impl Model {
         &self.temporal
     }
 
-    /// Replaces the temporal integration (e.g. another p_e, or none).
+    /// Replaces the temporal integration (another p_e, a window, none).
     pub fn set_temporal(&mut self, temporal: TemporalModel) -> Result<()> {
-        if let TemporalModel::BayesFilter(f) = &temporal {
-            f.check()?;
-        }
+        temporal.check()?;
         self.temporal = temporal;
         Ok(())
     }
@@ -313,35 +368,14 @@ impl Model {
         &self.provenance
     }
 
-    /// A fresh descriptor extractor for this model.
-    pub fn extractor(&self) -> Result<CentristExtractor> {
-        match &self.descriptor {
-            Descriptor::SpatialCentrist(p) => CentristExtractor::new(p.clone()),
-        }
+    /// A fresh describer for this model.
+    pub fn describer(&self) -> Result<Describer> {
+        Describer::new(&self.descriptor)
     }
 
-    /// Reads and describes an image file with this model's settings.
-    pub fn describe_file(
-        &self,
-        extractor: &mut CentristExtractor,
-        path: &std::path::Path,
-    ) -> Result<SpatialCentrist> {
-        describe_file(&self.image, extractor, path)
-    }
-
-    /// Codeword indices of a descriptor (one per sub-window).
-    pub fn encode(&self, descriptor: &SpatialCentrist) -> Result<Vec<u32>> {
-        let Descriptor::SpatialCentrist(p) = &self.descriptor;
-        if descriptor.windows() != p.windows() || descriptor.bins() != p.bins() {
-            return Err(Error::InvalidData(format!(
-                "descriptor of {} windows x {} bins; the model expects {} x {}",
-                descriptor.windows(),
-                descriptor.bins(),
-                p.windows(),
-                p.bins()
-            )));
-        }
-        Ok(quantize(&self.quantizer, descriptor))
+    /// Codeword indices of a description (16 for spatial CENTRIST, 1 for a SOM).
+    pub fn encode(&self, description: &Description) -> Result<Vec<u32>> {
+        quantize(&self.quantizer, description)
     }
 
     /// ln P(Z | c) for every class, from codeword indices.
@@ -360,23 +394,14 @@ impl Model {
 
     /// The normalised log-posterior ln P(c | Z) from the log-likelihoods (prior included).
     pub fn log_posterior(&self, log_likelihood: &[f64]) -> Vec<f64> {
-        let mut post: Vec<f64> = log_likelihood
-            .iter()
-            .zip(self.log_prior())
-            .map(|(l, p)| l + p)
-            .collect();
+        let mut post: Vec<f64> = log_likelihood.iter().zip(self.log_prior()).map(|(l, p)| l + p).collect();
         placekit_core::logspace::normalise_log(&mut post);
         post
     }
 
-    /// ln P(Z | c) for every class, from a file.
-    pub fn file_log_likelihood(
-        &self,
-        extractor: &mut CentristExtractor,
-        path: &std::path::Path,
-    ) -> Result<Vec<f64>> {
-        let d = self.describe_file(extractor, path)?;
-        let words = self.encode(&d)?;
+    /// ln P(Z | c) for every class, of a description.
+    pub fn description_log_likelihood(&self, description: &Description) -> Result<Vec<f64>> {
+        let words = self.encode(description)?;
         let mut ll = vec![0.0; self.classes.len()];
         self.log_likelihood(&words, &mut ll)?;
         Ok(ll)
@@ -389,41 +414,135 @@ impl Model {
 
     /// Checks internal consistency (used after loading a file).
     pub fn validate(&self) -> Result<()> {
-        let Descriptor::SpatialCentrist(p) = &self.descriptor;
-        p.check()?;
-        let Quantizer::PerWindowKMeans(cb) = &self.quantizer;
-        if cb.len() != p.windows() {
-            return Err(Error::InvalidData(format!(
-                "{} codebooks for {} sub-windows",
-                cb.len(),
-                p.windows()
-            )));
-        }
-        if cb.iter().any(|k| k.dim() != p.bins() || k.k() == 0) {
-            return Err(Error::InvalidData(
-                "a codebook's dimension does not match the descriptor".into(),
-            ));
+        self.descriptor.check()?;
+        self.temporal.check()?;
+        match (&self.descriptor, &self.quantizer) {
+            (Descriptor::SpatialCentrist(p), Quantizer::PerWindowKMeans(cb)) => {
+                if cb.len() != p.windows() || cb.iter().any(|k| k.dim() != p.bins() || k.k() == 0) {
+                    return Err(Error::InvalidData("the codebooks do not match the descriptor".into()));
+                }
+            }
+            (d @ (Descriptor::GlobalCentrist(_) | Descriptor::Gist(_)), Quantizer::Som { pca, som }) => {
+                let len = match d {
+                    Descriptor::GlobalCentrist(p) => p.bins(),
+                    Descriptor::Gist(p) => p.len(),
+                    Descriptor::SpatialCentrist(_) => 0,
+                };
+                let into_som = match pca {
+                    Some(p) if p.dim() != len => return Err(Error::InvalidData("the PCA does not match the descriptor".into())),
+                    Some(p) => p.k(),
+                    None => len,
+                };
+                if som.dim() != into_som {
+                    return Err(Error::InvalidData("the SOM does not match the descriptor".into()));
+                }
+            }
+            _ => return Err(Error::InvalidData("the codebook does not fit the descriptor".into())),
         }
         let Classifier::NaiveBayes(nb) = &self.classifier;
-        let expected: Vec<usize> = cb.iter().map(KMeans::k).collect();
-        if nb.codewords() != expected.as_slice() || nb.classes() != self.classes.len() {
-            return Err(Error::InvalidData(
-                "the classifier does not match the codebooks or classes".into(),
-            ));
-        }
-        if let TemporalModel::BayesFilter(f) = &self.temporal {
-            f.check()?;
+        if nb.codewords() != codewords(&self.quantizer).as_slice() || nb.classes() != self.classes.len() {
+            return Err(Error::InvalidData("the classifier does not match the codebooks or classes".into()));
         }
         Ok(())
     }
 }
 
-fn quantize(q: &Quantizer, d: &SpatialCentrist) -> Vec<u32> {
+fn train_per_window(
+    cp: &CentristParams,
+    kp: &KMeansParams,
+    descriptions: &[Description],
+    progress: &dyn Progress,
+) -> Result<Quantizer> {
+    let spatial: Vec<&placekit_vision::centrist::SpatialCentrist> = descriptions
+        .iter()
+        .map(|d| match d {
+            Description::Spatial(s) if s.windows() == cp.windows() && s.bins() == cp.bins() => Ok(s),
+            _ => Err(Error::InvalidData("descriptions were computed with other settings".into())),
+        })
+        .collect::<Result<_>>()?;
+    if spatial.len() < kp.k {
+        return Err(Error::param(
+            "k",
+            format!(
+                "{} codewords per sub-window but only {} training images; use --k {} or fewer",
+                kp.k,
+                spatial.len(),
+                spatial.len()
+            ),
+        ));
+    }
+    let (windows, bins) = (cp.windows(), cp.bins());
+    progress.stage("clustering sub-window codebooks", windows);
+    let codebooks: Vec<KMeans> = (0..windows)
+        .into_par_iter()
+        .map(|w| {
+            let data: Vec<f32> = spatial.iter().flat_map(|d| d.window(w).iter().copied()).collect();
+            let p = KMeansParams {
+                seed: SplitMix64::derive(kp.seed, w as u64).next_u64(),
+                ..kp.clone()
+            };
+            let km = KMeans::fit(&p, &data, bins);
+            progress.advance(1);
+            km
+        })
+        .collect::<Result<_>>()?;
+    Ok(Quantizer::PerWindowKMeans(codebooks))
+}
+
+fn train_som(som: &SomParams, pca: Option<Components>, descriptions: &[Description], progress: &dyn Progress) -> Result<Quantizer> {
+    let rows: Vec<&[f32]> = descriptions
+        .iter()
+        .map(|d| match d {
+            Description::Global(v) => Ok(v.as_slice()),
+            Description::Spatial(_) => Err(Error::InvalidData("a SOM needs global descriptions".into())),
+        })
+        .collect::<Result<_>>()?;
+    let dim = rows.first().map(|r| r.len()).unwrap_or(0);
+    let data: Vec<f32> = rows.concat();
+    progress.stage("fitting PCA and the self-organizing map", 2);
+    let pca = pca.map(|c| Pca::fit(c, &data, dim)).transpose()?;
+    progress.advance(1);
+    let (data, dim) = match &pca {
+        Some(p) => {
+            let projected: Vec<Vec<f32>> = rows.par_iter().map(|r| p.transform(r)).collect::<Result<_>>()?;
+            (projected.concat(), p.k())
+        }
+        None => (data, dim),
+    };
+    let som = Som::fit(som, &data, dim)?;
+    progress.advance(1);
+    Ok(Quantizer::Som { pca, som })
+}
+
+fn codewords(q: &Quantizer) -> Vec<usize> {
     match q {
-        Quantizer::PerWindowKMeans(cb) => cb
-            .iter()
-            .enumerate()
-            .map(|(w, km)| km.nearest(d.window(w)).0 as u32)
-            .collect(),
+        Quantizer::PerWindowKMeans(cb) => cb.iter().map(KMeans::k).collect(),
+        Quantizer::Som { som, .. } => vec![som.units()],
+    }
+}
+
+fn quantize(q: &Quantizer, d: &Description) -> Result<Vec<u32>> {
+    match (q, d) {
+        (Quantizer::PerWindowKMeans(cb), Description::Spatial(s)) => {
+            if s.windows() != cb.len() || cb.first().is_some_and(|k| k.dim() != s.bins()) {
+                return Err(Error::InvalidData(format!(
+                    "descriptor of {} windows x {} bins does not fit the model's codebooks",
+                    s.windows(),
+                    s.bins()
+                )));
+            }
+            Ok(cb.iter().enumerate().map(|(w, km)| km.nearest(s.window(w)).0 as u32).collect())
+        }
+        (Quantizer::Som { pca, som }, Description::Global(v)) => {
+            let x = match pca {
+                Some(p) => p.transform(v)?,
+                None => v.clone(),
+            };
+            if x.len() != som.dim() {
+                return Err(Error::InvalidData(format!("signature of {} values; the SOM expects {}", x.len(), som.dim())));
+            }
+            Ok(vec![som.bmu(&x).0 as u32])
+        }
+        _ => Err(Error::InvalidData("the description does not fit the model's codebook".into())),
     }
 }

@@ -1,22 +1,22 @@
-//! A trained model run over a stream of frames: per-frame evidence from the classifier, and
+//! A trained model run over a stream of frames: per-frame evidence from the classifier and
 //! the temporal integrator's belief on top (VPC Sec. IV-B: "a frame t is then classified as
-//! arg max P(X_t | Z_1:t); when Bayesian filtering is not used, we use Eq. 3").
+//! arg max P(X_t | Z_1:t); when Bayesian filtering is not used, we use Eq. 3"; TBoW Eq. 4).
 
 use placekit_core::logspace::arg_max;
 use placekit_core::{GrayImage, Result};
-use placekit_temporal::{BayesFilter, TemporalIntegrator};
-use placekit_vision::centrist::CentristExtractor;
+use placekit_temporal::{BayesFilter, TemporalIntegrator, WindowIntegrator};
 
+use crate::describe::Describer;
 use crate::pipeline::{Model, TemporalModel};
 
 /// The answer for one frame.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FrameOutput {
-    /// The frame classifier's decision (Eq. 3, no temporal integration).
+    /// The frame classifier's decision (no temporal integration).
     pub predicted: usize,
     /// Its normalised log-posterior per class.
     pub log_posterior: Vec<f64>,
-    /// The temporally integrated decision (equal to `predicted` without a filter).
+    /// The temporally integrated decision (equal to `predicted` without integration).
     pub filtered: usize,
     /// The integrator's normalised log-belief per class.
     pub filtered_log_posterior: Vec<f64>,
@@ -25,51 +25,57 @@ pub struct FrameOutput {
 /// A model running over a sequence of frames.
 pub struct Stream<'m> {
     model: &'m Model,
-    extractor: CentristExtractor,
+    describer: Describer,
     ll: Vec<f64>,
-    filter: Option<BayesFilter>,
+    integrator: Option<Box<dyn TemporalIntegrator + Send>>,
+}
+
+/// The integrator a temporal model asks for.
+pub(crate) fn integrator(model: &Model) -> Result<Option<Box<dyn TemporalIntegrator + Send>>> {
+    let n = model.classes.len();
+    Ok(match &model.temporal {
+        TemporalModel::None => None,
+        TemporalModel::BayesFilter(p) => Some(Box::new(BayesFilter::new(p, n)?)),
+        TemporalModel::Window(p) => Some(Box::new(WindowIntegrator::new(p, n)?)),
+    })
 }
 
 impl<'m> Stream<'m> {
     pub(crate) fn new(model: &'m Model) -> Result<Self> {
-        let filter = match &model.temporal {
-            TemporalModel::None => None,
-            TemporalModel::BayesFilter(p) => Some(BayesFilter::new(p, model.classes.len())?),
-        };
         Ok(Stream {
             model,
-            extractor: model.extractor()?,
+            describer: model.describer()?,
             ll: vec![0.0; model.classes.len()],
-            filter,
+            integrator: integrator(model)?,
         })
     }
 
     /// Processes one grey frame.
     pub fn push(&mut self, frame: &GrayImage) -> Result<FrameOutput> {
-        let d = self.extractor.describe(frame)?;
+        let d = self.describer.describe_gray(frame)?;
         let words = self.model.encode(&d)?;
         self.model.log_likelihood(&words, &mut self.ll)?;
-        integrate(self.model, &mut self.filter, &self.ll)
+        integrate(self.model, &mut self.integrator, &self.ll)
     }
 
     /// Processes one frame given its classifier log-likelihoods ln P(Z_t | c) (for callers
     /// that cache evidence, e.g. tours that revisit the same image).
     pub fn push_log_likelihood(&mut self, ll: &[f64]) -> Result<FrameOutput> {
-        integrate(self.model, &mut self.filter, ll)
+        integrate(self.model, &mut self.integrator, ll)
     }
 
     /// Forgets the temporal evidence (a new recording, a known room change).
     pub fn reset(&mut self) {
-        if let Some(f) = &mut self.filter {
+        if let Some(f) = &mut self.integrator {
             f.reset();
         }
     }
 }
 
-fn integrate(model: &Model, filter: &mut Option<BayesFilter>, ll: &[f64]) -> Result<FrameOutput> {
+fn integrate(model: &Model, integrator: &mut Option<Box<dyn TemporalIntegrator + Send>>, ll: &[f64]) -> Result<FrameOutput> {
     let post = model.log_posterior(ll);
     let predicted = arg_max(&post);
-    let (filtered, filtered_log_posterior) = match filter {
+    let (filtered, filtered_log_posterior) = match integrator {
         Some(f) => {
             let b = f.update(ll)?.to_vec();
             (arg_max(&b), b)

@@ -120,8 +120,8 @@ fn training_is_bit_identical_whatever_the_thread_count() {
     // 40 images per class keep this quick; K = 20 codewords.
     let small = set.split(0.0, Some(40), 3).unwrap().train;
     let mut p = TrainParams::default();
-    p.kmeans.k = 20;
-    p.kmeans.seed = 42;
+    p.kmeans_mut().unwrap().k = 20;
+    p.kmeans_mut().unwrap().seed = 42;
     let train_with = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -135,7 +135,7 @@ fn training_is_bit_identical_whatever_the_thread_count() {
     assert_eq!(one, train_with(2));
     assert_eq!(one, train_with(3));
     // A different seed gives a different model.
-    p.kmeans.seed = 43;
+    p.kmeans_mut().unwrap().seed = 43;
     let other = model_file::to_bytes(&Model::train_set(&p, &small, &NoProgress).unwrap()).unwrap();
     assert_ne!(one, other);
 }
