@@ -116,10 +116,10 @@ pub struct TemporalArgs {
     #[arg(long)]
     pub reset: Option<String>,
     /// Automatic reset: evidence per frame (nats) absorbed as noise.
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = 0.5)]
     pub cusum_drift: f64,
     /// Automatic reset: accumulated evidence (nats) that calls a change.
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = 10.0)]
     pub cusum_threshold: f64,
     /// No temporal integration (same as --integrate none).
     #[arg(long)]
@@ -240,6 +240,14 @@ pub struct EvalCmd {
     /// Print the confusion matrix too.
     #[arg(long)]
     pub confusion: bool,
+    /// With --sequence: evaluate windows of these lengths (e.g. 1,5,10,20,50,100,inf) on one
+    /// pass of evidence, for each --sweep-reset, plus the Bayesian filter for comparison;
+    /// the table (and --plot) shows accuracy against L (TBoW Fig. 2 and 4).
+    #[arg(long, value_delimiter = ',')]
+    pub sweep_window: Vec<String>,
+    /// Reset modes of the sweep.
+    #[arg(long, value_delimiter = ',', default_value = "none,oracle,auto")]
+    pub sweep_reset: Vec<String>,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]

@@ -9,7 +9,9 @@ use placekit::eval::dataset::tour::{build_tour, TourParams};
 use placekit::eval::dataset::{Frame, ImageSet, Sequence};
 use placekit::eval::plot::{timeline, Track};
 use placekit::eval::protocol::aggregate_groups;
-use placekit::experiment::{evaluate_images, leave_one_group_out, run_sequence};
+use placekit::experiment::{
+    evaluate_images, integrate_sequence, leave_one_group_out, run_sequence, sequence_log_likelihoods,
+};
 use placekit::learn::kmeans::KMeansParams;
 use placekit::learn::naive_bayes::{NaiveBayesParams, Prior};
 use placekit::learn::pca::Components;
@@ -289,6 +291,9 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
         .ok_or_else(|| usage("eval needs --model (or --protocol to train per fold)"))?;
     let mut model = model_file::load(model_path)?;
     apply_temporal(&mut model, &c.train.temporal)?;
+    if !c.sequence.is_empty() && !c.sweep_window.is_empty() {
+        return sweep_sequences(&model, &c, bars);
+    }
     if !c.sequence.is_empty() {
         return eval_sequences(&model, &c, bars);
     }
@@ -370,6 +375,98 @@ fn eval_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
     if let Some(j) = &c.json {
         write_json(j, &serde_json::json!({ "filtered": f, "unfiltered": u }))?;
     }
+    Ok(())
+}
+
+/// Accuracy against the window length for each reset mode, on one evidence pass per sequence.
+fn sweep_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
+    let scored = c.classes.classes.as_deref();
+    let mut evidence = Vec::new();
+    for p in &c.sequence {
+        let seq = Sequence::read(p)?;
+        let lls = sequence_log_likelihoods(model, &seq, bars)?;
+        bars.finish();
+        evidence.push((seq, lls));
+    }
+    // Mean over sequences of each sequence's mean class accuracy (filtered decisions).
+    let score = |tm: TemporalModel| -> Result<f64> {
+        let mut m = model.clone();
+        m.set_temporal(tm)?;
+        let mut total = 0.0;
+        for (seq, lls) in &evidence {
+            total += integrate_sequence(&m, seq, lls, scored)?.filtered.mean_class_accuracy();
+        }
+        Ok(total / evidence.len() as f64)
+    };
+    let mut resets = Vec::new();
+    for r in &c.sweep_reset {
+        let t = TemporalArgs {
+            integrate: Some("window:inf".into()),
+            reset: Some(r.clone()),
+            ..c.train.temporal.clone()
+        };
+        match temporal(&t)? {
+            Some(TemporalModel::Window(w)) => resets.push((r.clone(), w.reset)),
+            _ => return Err(usage(format!("--sweep-reset `{r}`"))),
+        }
+    }
+    let lengths: Vec<Option<usize>> = c
+        .sweep_window
+        .iter()
+        .map(|l| match l.as_str() {
+            "inf" | "infinity" => Ok(None),
+            n => n.parse().map(Some).map_err(|_| usage(format!("--sweep-window `{n}`: expected numbers or inf"))),
+        })
+        .collect::<Result<_>>()?;
+    let ticks: Vec<String> = lengths.iter().map(|l| l.map(|v| v.to_string()).unwrap_or_else(|| "inf".into())).collect();
+    let mut series = Vec::new();
+    for (name, reset) in &resets {
+        let ys = lengths
+            .iter()
+            .map(|&length| score(TemporalModel::Window(WindowParams { length, reset: reset.clone() })))
+            .collect::<Result<Vec<f64>>>()?;
+        series.push((format!("window, reset {name}"), ys));
+    }
+    let bayes = score(TemporalModel::BayesFilter(BayesFilterParams::default()))?;
+    let single = score(TemporalModel::None)?;
+    println!(
+        "{} sequences; mean over sequences of the mean class accuracy (%), filtered decisions",
+        evidence.len()
+    );
+    print!("{:<22}", "L");
+    for t in &ticks {
+        print!(" {t:>7}");
+    }
+    println!();
+    for (name, ys) in &series {
+        print!("{name:<22}");
+        for y in ys {
+            print!(" {:>7.2}", 100.0 * y);
+        }
+        println!();
+    }
+    println!("{:<22} {:>7.2}", "Bayes filter p=0.99", 100.0 * bayes);
+    println!("{:<22} {:>7.2}", "single frames", 100.0 * single);
+    if let Some(p) = &c.plot {
+        let mut all = series.clone();
+        all.push(("Bayes filter (p_stay 0.99)".into(), vec![bayes; ticks.len()]));
+        timeline_free_lines(p, &ticks, &all)?;
+    }
+    if let Some(j) = &c.json {
+        let rows: Vec<serde_json::Value> = series
+            .iter()
+            .map(|(n, ys)| serde_json::json!({ "integrator": n, "window": ticks, "mean_class_accuracy": ys }))
+            .collect();
+        write_json(
+            j,
+            &serde_json::json!({ "sweep": rows, "bayes_filter": bayes, "single_frames": single, "sequences": c.sequence }),
+        )?;
+    }
+    Ok(())
+}
+
+fn timeline_free_lines(p: &Path, ticks: &[String], series: &[(String, Vec<f64>)]) -> Result<()> {
+    placekit::eval::plot::lines(p, "accuracy against the integration window L", "window length L (frames)", ticks, series)?;
     Ok(())
 }
 

@@ -196,6 +196,97 @@ pub fn timeline(path: &Path, classes: &[String], tracks: &[Track], title: &str) 
     }
 }
 
+/// A line chart of accuracy against a categorical x axis (e.g. the window length L = 1, 5,
+/// ..., ∞), one line per series: the layout of the Temporal Bag-of-Words paper's Fig. 2 and 4.
+/// Values are fractions (0..1) and drawn as percentages.
+pub fn lines(path: &Path, title: &str, x_label: &str, x_ticks: &[String], series: &[(String, Vec<f64>)]) -> Result<()> {
+    let err = |message: String| Error::Plot {
+        path: path.to_path_buf(),
+        message,
+    };
+    if !register_font() {
+        return Err(err("the bundled font could not be loaded".into()));
+    }
+    let (w, h) = (900u32, 560u32);
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    match ext.as_str() {
+        "png" => {
+            let mut buf = vec![0u8; (w * h * 3) as usize];
+            draw_lines(BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area(), title, x_label, x_ticks, series)
+                .map_err(err)?;
+            let mut png = Vec::new();
+            image::codecs::png::PngEncoder::new(&mut png)
+                .write_image_checked(&buf, w, h)
+                .map_err(|e| err(e.to_string()))?;
+            write_atomic(path, &png)
+        }
+        "svg" => {
+            let mut s = String::new();
+            draw_lines(SVGBackend::with_string(&mut s, (w, h)).into_drawing_area(), title, x_label, x_ticks, series)
+                .map_err(err)?;
+            write_atomic(path, s.as_bytes())
+        }
+        _ => Err(err(format!("unknown plot format `.{ext}` (use .png or .svg)"))),
+    }
+}
+
+fn draw_lines<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    title: &str,
+    x_label: &str,
+    x_ticks: &[String],
+    series: &[(String, Vec<f64>)],
+) -> std::result::Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let n = x_ticks.len().max(1);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT, 18))
+        .margin(15)
+        .x_label_area_size(40)
+        .y_label_area_size(55)
+        .build_cartesian_2d(-0.3f64..(n as f64 - 0.7), 0f64..100f64)
+        .map_err(e)?;
+    let ticks = x_ticks.to_vec();
+    chart
+        .configure_mesh()
+        .x_labels(n)
+        .x_label_formatter(&|x| {
+            let k = x.round();
+            if (x - k).abs() < 1e-6 && k >= 0.0 && (k as usize) < ticks.len() {
+                ticks[k as usize].clone()
+            } else {
+                String::new()
+            }
+        })
+        .x_desc(x_label)
+        .y_desc("accuracy (%)")
+        .label_style((FONT, 14))
+        .draw()
+        .map_err(e)?;
+    for (i, (name, ys)) in series.iter().enumerate() {
+        let c = colour(Some(i));
+        chart
+            .draw_series(LineSeries::new(ys.iter().enumerate().map(|(k, &y)| (k as f64, 100.0 * y)), c.stroke_width(2)))
+            .map_err(e)?
+            .label(name.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+        chart
+            .draw_series(ys.iter().enumerate().map(|(k, &y)| Circle::new((k as f64, 100.0 * y), 3, c.filled())))
+            .map_err(e)?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font((FONT, 14))
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(e)?;
+    root.present().map_err(e)?;
+    Ok(())
+}
+
 /// Writes a `cols x rows` grid of values as a grey PNG (dark = low, light = high), each cell
 /// drawn as a square of 24 pixels: the SOM's U-matrix, for instance.
 pub fn heatmap(path: &Path, cols: usize, rows: usize, values: &[f32]) -> Result<()> {

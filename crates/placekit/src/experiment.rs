@@ -79,6 +79,27 @@ pub struct SequenceRun {
     pub unfiltered: Confusion,
 }
 
+/// Per-frame evidence of a sequence: ln P(Z_t | c) for every frame, each distinct image
+/// described once, in parallel.
+pub fn sequence_log_likelihoods(model: &Model, sequence: &Sequence, progress: &dyn Progress) -> Result<Vec<Vec<f64>>> {
+    let mut unique: Vec<PathBuf> = Vec::new();
+    let mut index: HashMap<&std::path::Path, usize> = HashMap::new();
+    let mut frame_image = Vec::with_capacity(sequence.len());
+    for (i, f) in sequence.frames.iter().enumerate() {
+        let p = f
+            .path
+            .as_deref()
+            .ok_or_else(|| Error::InvalidData(format!("frame {i} of the sequence has no image path")))?;
+        let k = *index.entry(p).or_insert_with(|| {
+            unique.push(p.to_path_buf());
+            unique.len() - 1
+        });
+        frame_image.push(k);
+    }
+    let lls = file_log_likelihoods(model, unique, progress)?;
+    Ok(frame_image.iter().map(|&k| lls[k].clone()).collect())
+}
+
 /// Runs `model` over `sequence`, restarting the integrator at each new segment (and, for a
 /// window with oracle reset, wherever the frame label changes). A frame is scored when its
 /// label is a model class and, if `scored` is given, among those names.
@@ -88,28 +109,32 @@ pub fn run_sequence(
     scored: Option<&[String]>,
     progress: &dyn Progress,
 ) -> Result<SequenceRun> {
+    check_scored(model, scored)?;
+    let lls = sequence_log_likelihoods(model, sequence, progress)?;
+    integrate_sequence(model, sequence, &lls, scored)
+}
+
+fn check_scored(model: &Model, scored: Option<&[String]>) -> Result<()> {
     if let Some(names) = scored {
         if let Some(n) = names.iter().find(|n| model.classes().index_of(n).is_none()) {
-            return Err(Error::param(
-                "classes",
-                format!("`{n}` is not a class of the model"),
-            ));
+            return Err(Error::param("classes", format!("`{n}` is not a class of the model")));
         }
     }
-    let mut unique: Vec<PathBuf> = Vec::new();
-    let mut index: HashMap<&std::path::Path, usize> = HashMap::new();
-    let mut frame_image = Vec::with_capacity(sequence.len());
-    for (i, f) in sequence.frames.iter().enumerate() {
-        let p = f.path.as_deref().ok_or_else(|| {
-            Error::InvalidData(format!("frame {i} of the sequence has no image path"))
-        })?;
-        let k = *index.entry(p).or_insert_with(|| {
-            unique.push(p.to_path_buf());
-            unique.len() - 1
-        });
-        frame_image.push(k);
+    Ok(())
+}
+
+/// The temporal part of [`run_sequence`], on evidence already computed (by
+/// [`sequence_log_likelihoods`]): cheap, so one evidence pass can serve many integrators.
+pub fn integrate_sequence(
+    model: &Model,
+    sequence: &Sequence,
+    lls: &[Vec<f64>],
+    scored: Option<&[String]>,
+) -> Result<SequenceRun> {
+    check_scored(model, scored)?;
+    if lls.len() != sequence.len() {
+        return Err(Error::InvalidData(format!("{} evidence rows for {} frames", lls.len(), sequence.len())));
     }
-    let lls = file_log_likelihoods(model, unique, progress)?;
     let truth: Vec<Option<usize>> = sequence
         .frames
         .iter()
@@ -132,7 +157,7 @@ pub fn run_sequence(
                 stream.reset();
             }
         }
-        let out = stream.push_log_likelihood(&lls[frame_image[i]])?;
+        let out = stream.push_log_likelihood(&lls[i])?;
         if let Some(t) = truth[i] {
             filtered.add(t, out.filtered);
             unfiltered.add(t, out.predicted);

@@ -18,7 +18,10 @@
 //!   evidence per frame tolerated as noise, `threshold` the accumulated evidence that calls a
 //!   change; a switch with a mean advantage of δ nats per frame is detected after about
 //!   `threshold / (δ - drift)` frames, and a run where the decision is right rarely lets S
-//!   grow, since r_t is then mostly 0.
+//!   grow, since r_t is then mostly 0. The defaults (drift 0.5, threshold 10 nats) were chosen
+//!   on the Temporal Bag-of-Words model, one SOM word per frame, whose per-frame evidence is a
+//!   few nats (`docs/experiments.md`); naive Bayes over 16 sub-window codewords gives tens of
+//!   nats per frame and wants both scaled up accordingly.
 
 use std::collections::VecDeque;
 
@@ -31,17 +34,17 @@ use crate::TemporalIntegrator;
 /// Settings of the CUSUM change-point test.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ChangePointParams {
-    /// Evidence per frame (nats) absorbed as noise. By default, 2.
+    /// Evidence per frame (nats) absorbed as noise. By default, 0.5.
     pub drift: f64,
-    /// Accumulated evidence (nats) that triggers a restart. By default, 30.
+    /// Accumulated evidence (nats) that triggers a restart. By default, 10.
     pub threshold: f64,
 }
 
 impl Default for ChangePointParams {
     fn default() -> Self {
         ChangePointParams {
-            drift: 2.0,
-            threshold: 30.0,
+            drift: 0.5,
+            threshold: 10.0,
         }
     }
 }
@@ -149,11 +152,15 @@ impl WindowIntegrator {
         if let Some(l) = self.params.length {
             self.window.push_back(ll.to_vec());
             if self.window.len() > l {
-                if let Some(old) = self.window.pop_front() {
-                    for (s, v) in self.sum.iter_mut().zip(old) {
-                        *s -= v;
+                self.window.pop_front();
+                self.frames -= 1;
+                // Re-sum rather than subtract: a running add/subtract drifts by rounding over
+                // long sequences (and breaks near-ties differently from a fresh sum).
+                self.sum.iter_mut().for_each(|s| *s = 0.0);
+                for f in &self.window {
+                    for (s, &v) in self.sum.iter_mut().zip(f) {
+                        *s += v;
                     }
-                    self.frames -= 1;
                 }
             }
         }
@@ -307,7 +314,7 @@ mod tests {
             w.detections
         );
         // Then class 1, ahead by δ = 3 nats a frame: the documented delay is about
-        // threshold / (δ - drift) = 30 frames; allow twice that. The decision follows at once.
+        // threshold / (δ - drift) = 4 frames; allow twice that plus noise. The decision follows.
         let mut switched_at = None;
         for t in 0..200 {
             let b = w.update(&noisy_frame(&mut g, 1, 2, 3.0)).unwrap();
