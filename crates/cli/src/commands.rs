@@ -10,7 +10,8 @@ use placekit::eval::dataset::{Frame, ImageSet, Sequence};
 use placekit::eval::plot::{timeline, Track};
 use placekit::eval::protocol::aggregate_groups;
 use placekit::experiment::{
-    evaluate_images, integrate_sequence, leave_one_group_out, run_sequence, sequence_log_likelihoods,
+    evaluate_images, integrate_sequence, leave_one_group_out, run_sequence,
+    sequence_log_likelihoods,
 };
 use placekit::learn::kmeans::KMeansParams;
 use placekit::learn::naive_bayes::{NaiveBayesParams, Prior};
@@ -20,7 +21,9 @@ use placekit::temporal::{BayesFilterParams, ChangePointParams, ResetMode, Window
 use placekit::vision::centrist::CentristParams;
 use placekit::vision::decode::ImageLoader;
 use placekit::vision::gist::GistParams;
-use placekit::{model_file, CodebookSpec, Describer, Description, Descriptor, Model, TemporalModel, TrainParams};
+use placekit::{
+    model_file, CodebookSpec, Describer, Description, Descriptor, Model, TemporalModel, TrainParams,
+};
 
 use crate::args::*;
 use crate::output::{write_json, FrameWriter, SequenceReport};
@@ -70,10 +73,11 @@ fn descriptor(d: &DescriptorArgs) -> Result<Descriptor> {
             color: !d.gist_grey,
             size: match d.gist_size.as_str() {
                 "none" => None,
-                s => Some(
-                    s.parse()
-                        .map_err(|_| usage(format!("--gist-size `{s}`: expected a number of pixels or `none`")))?,
-                ),
+                s => Some(s.parse().map_err(|_| {
+                    usage(format!(
+                        "--gist-size `{s}`: expected a number of pixels or `none`"
+                    ))
+                })?),
             },
         }),
     })
@@ -85,7 +89,9 @@ fn som_side(spec: &str) -> Result<usize> {
     let (a, b) = rest.split_once('x').unwrap_or((rest, rest));
     match (a.parse::<usize>(), b.parse::<usize>()) {
         (Ok(a), Ok(b)) if a == b && a > 0 => Ok(a),
-        _ => Err(usage(format!("--codebook `{spec}`: expected kmeans or som:SxS with a square map, e.g. som:15x15"))),
+        _ => Err(usage(format!(
+            "--codebook `{spec}`: expected kmeans or som:SxS with a square map, e.g. som:15x15"
+        ))),
     }
 }
 
@@ -100,7 +106,11 @@ fn temporal(t: &TemporalArgs) -> Result<Option<TemporalModel>> {
             drift: t.cusum_drift,
             threshold: t.cusum_threshold,
         }),
-        Some(other) => return Err(usage(format!("--reset `{other}`: expected none, oracle or auto"))),
+        Some(other) => {
+            return Err(usage(format!(
+                "--reset `{other}`: expected none, oracle or auto"
+            )))
+        }
     };
     let bayes = || {
         TemporalModel::BayesFilter(BayesFilterParams {
@@ -110,7 +120,9 @@ fn temporal(t: &TemporalArgs) -> Result<Option<TemporalModel>> {
     Ok(match t.integrate.as_deref() {
         None if t.p_stay.is_some() => Some(bayes()),
         None if t.reset.is_some() => {
-            return Err(usage("--reset applies to a window: add --integrate window:L or window:inf"))
+            return Err(usage(
+                "--reset applies to a window: add --integrate window:L or window:inf",
+            ))
         }
         None => None,
         Some("bayes") => Some(bayes()),
@@ -119,11 +131,19 @@ fn temporal(t: &TemporalArgs) -> Result<Option<TemporalModel>> {
             let l = &w["window:".len()..];
             let length = match l {
                 "inf" | "infinity" => None,
-                n => Some(n.parse().map_err(|_| usage(format!("--integrate `{w}`: expected window:L or window:inf")))?),
+                n => Some(n.parse().map_err(|_| {
+                    usage(format!(
+                        "--integrate `{w}`: expected window:L or window:inf"
+                    ))
+                })?),
             };
             Some(TemporalModel::Window(WindowParams { length, reset }))
         }
-        Some(other) => return Err(usage(format!("--integrate `{other}`: expected bayes, window:L, window:inf or none"))),
+        Some(other) => {
+            return Err(usage(format!(
+                "--integrate `{other}`: expected bayes, window:L, window:inf or none"
+            )))
+        }
     })
 }
 
@@ -146,8 +166,14 @@ fn train_params(m: &ModelArgs) -> Result<TrainParams> {
             let pca = match m.pca.as_deref() {
                 Some("none") => None,
                 Some(v) => {
-                    let x: f64 = v.parse().map_err(|_| usage(format!("--pca `{v}`: expected a count, a fraction or none")))?;
-                    Some(if x < 1.0 { Components::VarianceFraction(x) } else { Components::Count(x as usize) })
+                    let x: f64 = v.parse().map_err(|_| {
+                        usage(format!("--pca `{v}`: expected a count, a fraction or none"))
+                    })?;
+                    Some(if x < 1.0 {
+                        Components::VarianceFraction(x)
+                    } else {
+                        Components::Count(x as usize)
+                    })
                 }
                 None if matches!(descriptor, Descriptor::Gist(_)) => Some(Components::Count(80)),
                 None => None,
@@ -394,7 +420,9 @@ fn sweep_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
         m.set_temporal(tm)?;
         let mut total = 0.0;
         for (seq, lls) in &evidence {
-            total += integrate_sequence(&m, seq, lls, scored)?.filtered.mean_class_accuracy();
+            total += integrate_sequence(&m, seq, lls, scored)?
+                .filtered
+                .mean_class_accuracy();
         }
         Ok(total / evidence.len() as f64)
     };
@@ -415,15 +443,26 @@ fn sweep_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
         .iter()
         .map(|l| match l.as_str() {
             "inf" | "infinity" => Ok(None),
-            n => n.parse().map(Some).map_err(|_| usage(format!("--sweep-window `{n}`: expected numbers or inf"))),
+            n => n
+                .parse()
+                .map(Some)
+                .map_err(|_| usage(format!("--sweep-window `{n}`: expected numbers or inf"))),
         })
         .collect::<Result<_>>()?;
-    let ticks: Vec<String> = lengths.iter().map(|l| l.map(|v| v.to_string()).unwrap_or_else(|| "inf".into())).collect();
+    let ticks: Vec<String> = lengths
+        .iter()
+        .map(|l| l.map(|v| v.to_string()).unwrap_or_else(|| "inf".into()))
+        .collect();
     let mut series = Vec::new();
     for (name, reset) in &resets {
         let ys = lengths
             .iter()
-            .map(|&length| score(TemporalModel::Window(WindowParams { length, reset: reset.clone() })))
+            .map(|&length| {
+                score(TemporalModel::Window(WindowParams {
+                    length,
+                    reset: reset.clone(),
+                }))
+            })
             .collect::<Result<Vec<f64>>>()?;
         series.push((format!("window, reset {name}"), ys));
     }
@@ -449,7 +488,10 @@ fn sweep_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
     println!("{:<22} {:>7.2}", "single frames", 100.0 * single);
     if let Some(p) = &c.plot {
         let mut all = series.clone();
-        all.push(("Bayes filter (p_stay 0.99)".into(), vec![bayes; ticks.len()]));
+        all.push((
+            "Bayes filter (p_stay 0.99)".into(),
+            vec![bayes; ticks.len()],
+        ));
         timeline_free_lines(p, &ticks, &all)?;
     }
     if let Some(j) = &c.json {
@@ -466,7 +508,13 @@ fn sweep_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
 }
 
 fn timeline_free_lines(p: &Path, ticks: &[String], series: &[(String, Vec<f64>)]) -> Result<()> {
-    placekit::eval::plot::lines(p, "accuracy against the integration window L", "window length L (frames)", ticks, series)?;
+    placekit::eval::plot::lines(
+        p,
+        "accuracy against the integration window L",
+        "window length L (frames)",
+        ticks,
+        series,
+    )?;
     Ok(())
 }
 
@@ -543,7 +591,8 @@ fn quantizer_summary(m: &Model) -> String {
                     "PCA {} -> {} ({:.1}% of the variance), ",
                     p.dim(),
                     p.k(),
-                    100.0 * p.explained_variance.iter().sum::<f64>() / p.total_variance.max(f64::MIN_POSITIVE)
+                    100.0 * p.explained_variance.iter().sum::<f64>()
+                        / p.total_variance.max(f64::MIN_POSITIVE)
                 ))
                 .unwrap_or_default(),
             som.quantization_error,
@@ -667,7 +716,10 @@ fn describe(c: DescribeCmd) -> Result<()> {
     let model = c.model.as_deref().map(model_file::load).transpose()?;
     let (loader, mut describer) = match &model {
         Some(m) => (m.image_loader().clone(), m.describer()?),
-        None => (ImageLoader::default(), Describer::new(&descriptor(&c.descriptor)?)?),
+        None => (
+            ImageLoader::default(),
+            Describer::new(&descriptor(&c.descriptor)?)?,
+        ),
     };
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
@@ -706,7 +758,12 @@ fn describe(c: DescribeCmd) -> Result<()> {
 fn describe_model(c: DescribeModelCmd) -> Result<()> {
     let m = model_file::load(&c.model)?;
     let size = std::fs::metadata(&c.model).map(|m| m.len()).unwrap_or(0);
-    println!("model file      {} ({} bytes, format version {})", c.model.display(), size, model_file::FORMAT_VERSION);
+    println!(
+        "model file      {} ({} bytes, format version {})",
+        c.model.display(),
+        size,
+        model_file::FORMAT_VERSION
+    );
     let p = m.provenance();
     println!("trained by      placekit {}", p.placekit_version);
     println!("classes         {}", m.classes().names().join(", "));
@@ -721,21 +778,34 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
             .join(", ")
     );
     println!("descriptor      {}", m.descriptor().summary());
-    println!("codebook        {} (seed {})", quantizer_summary(&m), seed_of(&p.codebook));
-    println!("classifier      naive Bayes over codewords, alpha = {}, {:?} prior", p.naive_bayes.alpha, p.naive_bayes.prior);
+    println!(
+        "codebook        {} (seed {})",
+        quantizer_summary(&m),
+        seed_of(&p.codebook)
+    );
+    println!(
+        "classifier      naive Bayes over codewords, alpha = {}, {:?} prior",
+        p.naive_bayes.alpha, p.naive_bayes.prior
+    );
     match m.temporal() {
         TemporalModel::None => println!("temporal        none"),
-        TemporalModel::BayesFilter(f) => println!("temporal        Bayesian filter, p_stay = {}", f.p_stay),
+        TemporalModel::BayesFilter(f) => {
+            println!("temporal        Bayesian filter, p_stay = {}", f.p_stay)
+        }
         TemporalModel::Window(w) => println!(
             "temporal        window of {} frames, reset {:?}",
-            w.length.map(|l| l.to_string()).unwrap_or_else(|| "all (L = inf)".into()),
+            w.length
+                .map(|l| l.to_string())
+                .unwrap_or_else(|| "all (L = inf)".into()),
             w.reset
         ),
     }
     let l = m.image_loader();
     println!(
         "images          {}, at most {} pixels",
-        l.width.map(|w| format!("resized to width {w}")).unwrap_or_else(|| "full size".into()),
+        l.width
+            .map(|w| format!("resized to width {w}"))
+            .unwrap_or_else(|| "full size".into()),
         l.max_pixels
     );
     if let Some(path) = &c.umatrix {

@@ -199,7 +199,13 @@ pub fn timeline(path: &Path, classes: &[String], tracks: &[Track], title: &str) 
 /// A line chart of accuracy against a categorical x axis (e.g. the window length L = 1, 5,
 /// ..., ∞), one line per series: the layout of the Temporal Bag-of-Words paper's Fig. 2 and 4.
 /// Values are fractions (0..1) and drawn as percentages.
-pub fn lines(path: &Path, title: &str, x_label: &str, x_ticks: &[String], series: &[(String, Vec<f64>)]) -> Result<()> {
+pub fn lines(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    x_ticks: &[String],
+    series: &[(String, Vec<f64>)],
+) -> Result<()> {
     let err = |message: String| Error::Plot {
         path: path.to_path_buf(),
         message,
@@ -208,12 +214,22 @@ pub fn lines(path: &Path, title: &str, x_label: &str, x_ticks: &[String], series
         return Err(err("the bundled font could not be loaded".into()));
     }
     let (w, h) = (900u32, 560u32);
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
     match ext.as_str() {
         "png" => {
             let mut buf = vec![0u8; (w * h * 3) as usize];
-            draw_lines(BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area(), title, x_label, x_ticks, series)
-                .map_err(err)?;
+            draw_lines(
+                BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area(),
+                title,
+                x_label,
+                x_ticks,
+                series,
+            )
+            .map_err(err)?;
             let mut png = Vec::new();
             image::codecs::png::PngEncoder::new(&mut png)
                 .write_image_checked(&buf, w, h)
@@ -222,11 +238,19 @@ pub fn lines(path: &Path, title: &str, x_label: &str, x_ticks: &[String], series
         }
         "svg" => {
             let mut s = String::new();
-            draw_lines(SVGBackend::with_string(&mut s, (w, h)).into_drawing_area(), title, x_label, x_ticks, series)
-                .map_err(err)?;
+            draw_lines(
+                SVGBackend::with_string(&mut s, (w, h)).into_drawing_area(),
+                title,
+                x_label,
+                x_ticks,
+                series,
+            )
+            .map_err(err)?;
             write_atomic(path, s.as_bytes())
         }
-        _ => Err(err(format!("unknown plot format `.{ext}` (use .png or .svg)"))),
+        _ => Err(err(format!(
+            "unknown plot format `.{ext}` (use .png or .svg)"
+        ))),
     }
 }
 
@@ -267,12 +291,19 @@ fn draw_lines<DB: DrawingBackend>(
     for (i, (name, ys)) in series.iter().enumerate() {
         let c = colour(Some(i));
         chart
-            .draw_series(LineSeries::new(ys.iter().enumerate().map(|(k, &y)| (k as f64, 100.0 * y)), c.stroke_width(2)))
+            .draw_series(LineSeries::new(
+                ys.iter().enumerate().map(|(k, &y)| (k as f64, 100.0 * y)),
+                c.stroke_width(2),
+            ))
             .map_err(e)?
             .label(name.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
         chart
-            .draw_series(ys.iter().enumerate().map(|(k, &y)| Circle::new((k as f64, 100.0 * y), 3, c.filled())))
+            .draw_series(
+                ys.iter()
+                    .enumerate()
+                    .map(|(k, &y)| Circle::new((k as f64, 100.0 * y), 3, c.filled())),
+            )
             .map_err(e)?;
     }
     chart
@@ -295,10 +326,17 @@ pub fn heatmap(path: &Path, cols: usize, rows: usize, values: &[f32]) -> Result<
         message,
     };
     if values.len() != cols * rows || values.is_empty() {
-        return Err(err(format!("{} values for a {cols}x{rows} grid", values.len())));
+        return Err(err(format!(
+            "{} values for a {cols}x{rows} grid",
+            values.len()
+        )));
     }
     const CELL: usize = 24;
-    let (lo, hi) = values.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let (lo, hi) = values
+        .iter()
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
     let span = if hi > lo { hi - lo } else { 1.0 };
     let (w, h) = (cols * CELL, rows * CELL);
     let mut buf = vec![0u8; w * h * 3];

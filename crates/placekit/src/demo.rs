@@ -20,8 +20,8 @@ use placekit_eval::metrics::{Confusion, Report};
 use placekit_eval::plot::{timeline, Track};
 
 use crate::pipeline::{CodebookSpec, Model, TrainParams};
-use placekit_learn::kmeans::KMeansParams;
 use crate::progress::Progress;
+use placekit_learn::kmeans::KMeansParams;
 
 /// Demo settings.
 #[derive(Clone, Debug)]

@@ -35,20 +35,30 @@ impl Descriptor {
             Descriptor::SpatialCentrist(p) => format!(
                 "spatial CENTRIST: {g}x{g} sub-windows, {} bins, census of the {} image",
                 p.bins(),
-                if p.sobel { "Sobel gradient" } else { "intensity" },
+                if p.sobel {
+                    "Sobel gradient"
+                } else {
+                    "intensity"
+                },
                 g = p.grid
             ),
             Descriptor::GlobalCentrist(p) => format!(
                 "global CENTRIST: {} bins, census of the {} image",
                 p.bins(),
-                if p.sobel { "Sobel gradient" } else { "intensity" }
+                if p.sobel {
+                    "Sobel gradient"
+                } else {
+                    "intensity"
+                }
             ),
             Descriptor::Gist(p) => format!(
                 "GIST ({}): orientations {:?}, {b}x{b} blocks, {} values, images resized to {}",
                 if p.color { "colour" } else { "grey" },
                 p.orientations,
                 p.len(),
-                p.size.map(|s| format!("{s}x{s}")).unwrap_or_else(|| "(kept)".into()),
+                p.size
+                    .map(|s| format!("{s}x{s}"))
+                    .unwrap_or_else(|| "(kept)".into()),
                 b = p.blocks
             ),
         }
@@ -99,7 +109,11 @@ impl Describer {
         match self {
             Describer::Centrist { extractor, spatial } => {
                 let d = extractor.describe(img)?;
-                Ok(if *spatial { Description::Spatial(d) } else { Description::Global(d.global().to_vec()) })
+                Ok(if *spatial {
+                    Description::Spatial(d)
+                } else {
+                    Description::Global(d.global().to_vec())
+                })
             }
             Describer::Gist(g) => Ok(Description::Global(g.describe_gray(img)?)),
         }

@@ -59,11 +59,18 @@ pub fn evaluate_images(
 }
 
 /// ln P(Z | c) for each file, in parallel.
-fn file_log_likelihoods(model: &Model, paths: Vec<PathBuf>, progress: &dyn Progress) -> Result<Vec<Vec<f64>>> {
+fn file_log_likelihoods(
+    model: &Model,
+    paths: Vec<PathBuf>,
+    progress: &dyn Progress,
+) -> Result<Vec<Vec<f64>>> {
     progress.stage("classifying images", paths.len());
     let refs: Vec<&std::path::Path> = paths.iter().map(|p| p.as_path()).collect();
     let descriptions = describe_files(model.descriptor(), model.image_loader(), &refs, progress)?;
-    descriptions.par_iter().map(|d| model.description_log_likelihood(d)).collect()
+    descriptions
+        .par_iter()
+        .map(|d| model.description_log_likelihood(d))
+        .collect()
 }
 
 /// The outcome of running a model over a labelled sequence.
@@ -81,15 +88,18 @@ pub struct SequenceRun {
 
 /// Per-frame evidence of a sequence: ln P(Z_t | c) for every frame, each distinct image
 /// described once, in parallel.
-pub fn sequence_log_likelihoods(model: &Model, sequence: &Sequence, progress: &dyn Progress) -> Result<Vec<Vec<f64>>> {
+pub fn sequence_log_likelihoods(
+    model: &Model,
+    sequence: &Sequence,
+    progress: &dyn Progress,
+) -> Result<Vec<Vec<f64>>> {
     let mut unique: Vec<PathBuf> = Vec::new();
     let mut index: HashMap<&std::path::Path, usize> = HashMap::new();
     let mut frame_image = Vec::with_capacity(sequence.len());
     for (i, f) in sequence.frames.iter().enumerate() {
-        let p = f
-            .path
-            .as_deref()
-            .ok_or_else(|| Error::InvalidData(format!("frame {i} of the sequence has no image path")))?;
+        let p = f.path.as_deref().ok_or_else(|| {
+            Error::InvalidData(format!("frame {i} of the sequence has no image path"))
+        })?;
         let k = *index.entry(p).or_insert_with(|| {
             unique.push(p.to_path_buf());
             unique.len() - 1
@@ -117,7 +127,10 @@ pub fn run_sequence(
 fn check_scored(model: &Model, scored: Option<&[String]>) -> Result<()> {
     if let Some(names) = scored {
         if let Some(n) = names.iter().find(|n| model.classes().index_of(n).is_none()) {
-            return Err(Error::param("classes", format!("`{n}` is not a class of the model")));
+            return Err(Error::param(
+                "classes",
+                format!("`{n}` is not a class of the model"),
+            ));
         }
     }
     Ok(())
@@ -133,7 +146,11 @@ pub fn integrate_sequence(
 ) -> Result<SequenceRun> {
     check_scored(model, scored)?;
     if lls.len() != sequence.len() {
-        return Err(Error::InvalidData(format!("{} evidence rows for {} frames", lls.len(), sequence.len())));
+        return Err(Error::InvalidData(format!(
+            "{} evidence rows for {} frames",
+            lls.len(),
+            sequence.len()
+        )));
     }
     let truth: Vec<Option<usize>> = sequence
         .frames
@@ -196,14 +213,16 @@ pub fn leave_one_group_out(
         .collect();
     progress.stage("describing images", all.len());
     let paths: Vec<&std::path::Path> = all.iter().map(|(_, p, _)| p.as_path()).collect();
-    let descriptors: Vec<Description> = describe_files(&params.descriptor, &params.image, &paths, progress)?;
+    let descriptors: Vec<Description> =
+        describe_files(&params.descriptor, &params.image, &paths, progress)?;
     let mut results = Vec::with_capacity(groups.len());
     for (g, (name, _)) in groups.iter().enumerate() {
         let (train, test): (Vec<usize>, Vec<usize>) = (0..all.len()).partition(|&i| all[i].0 != g);
         let train_d: Vec<Description> = train.iter().map(|&i| descriptors[i].clone()).collect();
         let train_l: Vec<usize> = train.iter().map(|&i| all[i].2).collect();
-        let model = Model::train_descriptions(params, classes.clone(), &train_d, &train_l, progress)
-            .map_err(|e| Error::InvalidData(format!("fold holding out `{name}`: {e}")))?;
+        let model =
+            Model::train_descriptions(params, classes.clone(), &train_d, &train_l, progress)
+                .map_err(|e| Error::InvalidData(format!("fold holding out `{name}`: {e}")))?;
         let mut confusion = Confusion::new(classes.clone());
         for &i in &test {
             let ll = model.description_log_likelihood(&descriptors[i])?;

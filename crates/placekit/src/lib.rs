@@ -41,8 +41,8 @@ mod progress;
 mod stream;
 
 pub use pipeline::{
-    Classifier, CodebookSpec, Describer, Description, Descriptor, Model, Provenance, Quantizer, TemporalModel,
-    TrainParams,
+    Classifier, CodebookSpec, Describer, Description, Descriptor, Model, Provenance, Quantizer,
+    TemporalModel, TrainParams,
 };
 pub use progress::{NoProgress, Progress};
 pub use stream::{FrameOutput, Stream};

@@ -152,6 +152,30 @@ mod tests {
     }
 
     #[test]
+    fn temporal_bag_of_words_model_round_trips() {
+        let w = SyntheticWorld::new(5);
+        let mut p = TrainParams::temporal_bag_of_words(4, Some(20));
+        if let crate::CodebookSpec::Som { som, pca } = &mut p.codebook {
+            som.epochs = 3;
+            *pca = Some(placekit_learn::pca::Components::Count(10));
+        }
+        let m = Model::train_images(
+            &p,
+            w.classes(),
+            &w.training_set(12, 0.0).unwrap(),
+            &NoProgress,
+        )
+        .unwrap();
+        assert!(matches!(m.quantizer(), crate::Quantizer::Som { .. }));
+        let back = from_bytes(&to_bytes(&m).unwrap(), Path::new("tbow")).unwrap();
+        assert_eq!(back, m);
+        // The loaded model classifies exactly as the trained one.
+        let frame = w.image(1, 77).unwrap();
+        let (mut a, mut b) = (m.stream().unwrap(), back.stream().unwrap());
+        assert_eq!(a.push(&frame).unwrap(), b.push(&frame).unwrap());
+    }
+
+    #[test]
     fn every_kind_of_bad_file_has_its_own_error() {
         let bytes = to_bytes(&model()).unwrap();
         let path = Path::new("robot.model");

@@ -170,7 +170,13 @@ impl TemporalModel {
 
     /// True when the evaluator must reset the integrator at true place changes.
     pub fn wants_oracle_reset(&self) -> bool {
-        matches!(self, TemporalModel::Window(WindowParams { reset: placekit_temporal::ResetMode::Oracle, .. }))
+        matches!(
+            self,
+            TemporalModel::Window(WindowParams {
+                reset: placekit_temporal::ResetMode::Oracle,
+                ..
+            })
+        )
     }
 }
 
@@ -223,12 +229,22 @@ pub(crate) fn describe_files(
 
 impl Model {
     /// Trains on an image set read from disk (images are read and described in parallel).
-    pub fn train_set(params: &TrainParams, set: &ImageSet, progress: &dyn Progress) -> Result<Model> {
+    pub fn train_set(
+        params: &TrainParams,
+        set: &ImageSet,
+        progress: &dyn Progress,
+    ) -> Result<Model> {
         progress.stage("describing training images", set.items.len());
         let paths: Vec<&std::path::Path> = set.items.iter().map(|i| i.path.as_path()).collect();
         let descriptions = describe_files(&params.descriptor, &params.image, &paths, progress)?;
         let labels: Vec<usize> = set.items.iter().map(|i| i.class).collect();
-        Model::train_descriptions(params, set.classes.clone(), &descriptions, &labels, progress)
+        Model::train_descriptions(
+            params,
+            set.classes.clone(),
+            &descriptions,
+            &labels,
+            progress,
+        )
     }
 
     /// Trains on in-memory grey images with their class indices.
@@ -265,17 +281,25 @@ impl Model {
         progress: &dyn Progress,
     ) -> Result<Model> {
         if descriptions.len() != labels.len() {
-            return Err(Error::InvalidData("one label per description is needed".into()));
+            return Err(Error::InvalidData(
+                "one label per description is needed".into(),
+            ));
         }
         if let Some(&bad) = labels.iter().find(|&&l| l >= classes.len()) {
-            return Err(Error::InvalidData(format!("label {bad} outside {} classes", classes.len())));
+            return Err(Error::InvalidData(format!(
+                "label {bad} outside {} classes",
+                classes.len()
+            )));
         }
         let mut images_per_class = vec![0usize; classes.len()];
         for &l in labels {
             images_per_class[l] += 1;
         }
         if let Some(c) = images_per_class.iter().position(|&n| n == 0) {
-            return Err(Error::InvalidData(format!("class `{}` has no training images", classes.name(c))));
+            return Err(Error::InvalidData(format!(
+                "class `{}` has no training images",
+                classes.name(c)
+            )));
         }
         params.temporal.check()?;
         params.descriptor.check()?;
@@ -304,7 +328,13 @@ impl Model {
             .map(|d| quantize(&quantizer, d))
             .collect::<Result<Vec<Vec<u32>>>>()?
             .concat();
-        let nb = CodewordNaiveBayes::fit(&params.naive_bayes, &classes, &codewords(&quantizer), &words, labels)?;
+        let nb = CodewordNaiveBayes::fit(
+            &params.naive_bayes,
+            &classes,
+            &codewords(&quantizer),
+            &words,
+            labels,
+        )?;
         Ok(Model {
             classes,
             image: params.image.clone(),
@@ -394,7 +424,11 @@ impl Model {
 
     /// The normalised log-posterior ln P(c | Z) from the log-likelihoods (prior included).
     pub fn log_posterior(&self, log_likelihood: &[f64]) -> Vec<f64> {
-        let mut post: Vec<f64> = log_likelihood.iter().zip(self.log_prior()).map(|(l, p)| l + p).collect();
+        let mut post: Vec<f64> = log_likelihood
+            .iter()
+            .zip(self.log_prior())
+            .map(|(l, p)| l + p)
+            .collect();
         placekit_core::logspace::normalise_log(&mut post);
         post
     }
@@ -419,29 +453,48 @@ impl Model {
         match (&self.descriptor, &self.quantizer) {
             (Descriptor::SpatialCentrist(p), Quantizer::PerWindowKMeans(cb)) => {
                 if cb.len() != p.windows() || cb.iter().any(|k| k.dim() != p.bins() || k.k() == 0) {
-                    return Err(Error::InvalidData("the codebooks do not match the descriptor".into()));
+                    return Err(Error::InvalidData(
+                        "the codebooks do not match the descriptor".into(),
+                    ));
                 }
             }
-            (d @ (Descriptor::GlobalCentrist(_) | Descriptor::Gist(_)), Quantizer::Som { pca, som }) => {
+            (
+                d @ (Descriptor::GlobalCentrist(_) | Descriptor::Gist(_)),
+                Quantizer::Som { pca, som },
+            ) => {
                 let len = match d {
                     Descriptor::GlobalCentrist(p) => p.bins(),
                     Descriptor::Gist(p) => p.len(),
                     Descriptor::SpatialCentrist(_) => 0,
                 };
                 let into_som = match pca {
-                    Some(p) if p.dim() != len => return Err(Error::InvalidData("the PCA does not match the descriptor".into())),
+                    Some(p) if p.dim() != len => {
+                        return Err(Error::InvalidData(
+                            "the PCA does not match the descriptor".into(),
+                        ))
+                    }
                     Some(p) => p.k(),
                     None => len,
                 };
                 if som.dim() != into_som {
-                    return Err(Error::InvalidData("the SOM does not match the descriptor".into()));
+                    return Err(Error::InvalidData(
+                        "the SOM does not match the descriptor".into(),
+                    ));
                 }
             }
-            _ => return Err(Error::InvalidData("the codebook does not fit the descriptor".into())),
+            _ => {
+                return Err(Error::InvalidData(
+                    "the codebook does not fit the descriptor".into(),
+                ))
+            }
         }
         let Classifier::NaiveBayes(nb) = &self.classifier;
-        if nb.codewords() != codewords(&self.quantizer).as_slice() || nb.classes() != self.classes.len() {
-            return Err(Error::InvalidData("the classifier does not match the codebooks or classes".into()));
+        if nb.codewords() != codewords(&self.quantizer).as_slice()
+            || nb.classes() != self.classes.len()
+        {
+            return Err(Error::InvalidData(
+                "the classifier does not match the codebooks or classes".into(),
+            ));
         }
         Ok(())
     }
@@ -456,8 +509,12 @@ fn train_per_window(
     let spatial: Vec<&placekit_vision::centrist::SpatialCentrist> = descriptions
         .iter()
         .map(|d| match d {
-            Description::Spatial(s) if s.windows() == cp.windows() && s.bins() == cp.bins() => Ok(s),
-            _ => Err(Error::InvalidData("descriptions were computed with other settings".into())),
+            Description::Spatial(s) if s.windows() == cp.windows() && s.bins() == cp.bins() => {
+                Ok(s)
+            }
+            _ => Err(Error::InvalidData(
+                "descriptions were computed with other settings".into(),
+            )),
         })
         .collect::<Result<_>>()?;
     if spatial.len() < kp.k {
@@ -476,7 +533,10 @@ fn train_per_window(
     let codebooks: Vec<KMeans> = (0..windows)
         .into_par_iter()
         .map(|w| {
-            let data: Vec<f32> = spatial.iter().flat_map(|d| d.window(w).iter().copied()).collect();
+            let data: Vec<f32> = spatial
+                .iter()
+                .flat_map(|d| d.window(w).iter().copied())
+                .collect();
             let p = KMeansParams {
                 seed: SplitMix64::derive(kp.seed, w as u64).next_u64(),
                 ..kp.clone()
@@ -489,12 +549,19 @@ fn train_per_window(
     Ok(Quantizer::PerWindowKMeans(codebooks))
 }
 
-fn train_som(som: &SomParams, pca: Option<Components>, descriptions: &[Description], progress: &dyn Progress) -> Result<Quantizer> {
+fn train_som(
+    som: &SomParams,
+    pca: Option<Components>,
+    descriptions: &[Description],
+    progress: &dyn Progress,
+) -> Result<Quantizer> {
     let rows: Vec<&[f32]> = descriptions
         .iter()
         .map(|d| match d {
             Description::Global(v) => Ok(v.as_slice()),
-            Description::Spatial(_) => Err(Error::InvalidData("a SOM needs global descriptions".into())),
+            Description::Spatial(_) => {
+                Err(Error::InvalidData("a SOM needs global descriptions".into()))
+            }
         })
         .collect::<Result<_>>()?;
     let dim = rows.first().map(|r| r.len()).unwrap_or(0);
@@ -504,7 +571,10 @@ fn train_som(som: &SomParams, pca: Option<Components>, descriptions: &[Descripti
     progress.advance(1);
     let (data, dim) = match &pca {
         Some(p) => {
-            let projected: Vec<Vec<f32>> = rows.par_iter().map(|r| p.transform(r)).collect::<Result<_>>()?;
+            let projected: Vec<Vec<f32>> = rows
+                .par_iter()
+                .map(|r| p.transform(r))
+                .collect::<Result<_>>()?;
             (projected.concat(), p.k())
         }
         None => (data, dim),
@@ -531,7 +601,11 @@ fn quantize(q: &Quantizer, d: &Description) -> Result<Vec<u32>> {
                     s.bins()
                 )));
             }
-            Ok(cb.iter().enumerate().map(|(w, km)| km.nearest(s.window(w)).0 as u32).collect())
+            Ok(cb
+                .iter()
+                .enumerate()
+                .map(|(w, km)| km.nearest(s.window(w)).0 as u32)
+                .collect())
         }
         (Quantizer::Som { pca, som }, Description::Global(v)) => {
             let x = match pca {
@@ -539,10 +613,16 @@ fn quantize(q: &Quantizer, d: &Description) -> Result<Vec<u32>> {
                 None => v.clone(),
             };
             if x.len() != som.dim() {
-                return Err(Error::InvalidData(format!("signature of {} values; the SOM expects {}", x.len(), som.dim())));
+                return Err(Error::InvalidData(format!(
+                    "signature of {} values; the SOM expects {}",
+                    x.len(),
+                    som.dim()
+                )));
             }
             Ok(vec![som.bmu(&x).0 as u32])
         }
-        _ => Err(Error::InvalidData("the description does not fit the model's codebook".into())),
+        _ => Err(Error::InvalidData(
+            "the description does not fit the model's codebook".into(),
+        )),
     }
 }

@@ -72,7 +72,11 @@ impl<'m> Stream<'m> {
     }
 }
 
-fn integrate(model: &Model, integrator: &mut Option<Box<dyn TemporalIntegrator + Send>>, ll: &[f64]) -> Result<FrameOutput> {
+fn integrate(
+    model: &Model,
+    integrator: &mut Option<Box<dyn TemporalIntegrator + Send>>,
+    ll: &[f64],
+) -> Result<FrameOutput> {
     let post = model.log_posterior(ll);
     let predicted = arg_max(&post);
     let (filtered, filtered_log_posterior) = match integrator {

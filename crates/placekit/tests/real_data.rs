@@ -204,3 +204,76 @@ fn real_jpegs_decode_to_the_documented_sizes() {
     };
     assert!(distinct > 50);
 }
+
+/// Temporal Bag-of-Words on real photographs: colour GIST (4 scales x 6 orientations) ->
+/// PCA 80 -> 10x10 toroidal SOM -> naive Bayes, then the window on the Home1 tour.
+#[test]
+fn temporal_bag_of_words_on_rooms_and_the_home1_tour() {
+    let Some(data) = common::data_dir() else {
+        return;
+    };
+    let rooms6 = data.join("rooms6");
+    let train = ImageSet::from_class_folders(&rooms6.join("train"))
+        .unwrap()
+        .restrict(&vpc_classes())
+        .unwrap();
+    let test = ImageSet::from_class_folders(&rooms6.join("test"))
+        .unwrap()
+        .restrict(&vpc_classes())
+        .unwrap();
+    let params = TrainParams::temporal_bag_of_words(10, None);
+    let model = Model::train_set(&params, &train, &NoProgress).unwrap();
+    let single = evaluate_images(&model, &test, &NoProgress)
+        .unwrap()
+        .report();
+    // Measured 35.0 % on these 5 classes (chance 20 %).
+    assert!(
+        single.mean_class_accuracy > 0.30,
+        "single frames {:.4}\n{}",
+        single.mean_class_accuracy,
+        single.table()
+    );
+    // Round trip with PCA and SOM inside.
+    let bytes = model_file::to_bytes(&model).unwrap();
+    assert_eq!(
+        model_file::from_bytes(&bytes, std::path::Path::new("m")).unwrap(),
+        model
+    );
+
+    let timeline = Sequence::read(&data.join("sequences/vpc-labels/Home1/label.txt")).unwrap();
+    let images = ImageSet::from_class_folders(&rooms6.join("test")).unwrap();
+    let tour = build_tour(
+        &timeline,
+        &images,
+        &TourParams {
+            seed: 1,
+            ..TourParams::default()
+        },
+    )
+    .unwrap();
+    let lls = placekit::experiment::sequence_log_likelihoods(&model, &tour, &NoProgress).unwrap();
+    let score = |t: placekit::TemporalModel| {
+        let mut m = model.clone();
+        m.set_temporal(t).unwrap();
+        placekit::experiment::integrate_sequence(&m, &tour, &lls, None)
+            .unwrap()
+            .filtered
+            .mean_class_accuracy()
+    };
+    use placekit::temporal::{ResetMode, WindowParams};
+    let window = |length, reset| placekit::TemporalModel::Window(WindowParams { length, reset });
+    let l1 = score(window(Some(1), ResetMode::None));
+    let l50 = score(window(Some(50), ResetMode::None));
+    let inf_none = score(window(None, ResetMode::None));
+    let inf_oracle = score(window(None, ResetMode::Oracle));
+    let inf_auto = score(window(None, ResetMode::Automatic(Default::default())));
+    eprintln!(
+        "TBoW Home1 tour: L=1 {l1:.4}, L=50 {l50:.4}, L=inf none {inf_none:.4}, oracle {inf_oracle:.4}, auto {inf_auto:.4}"
+    );
+    assert!(l50 > l1 + 0.3, "L=50 {l50:.4} vs L=1 {l1:.4}");
+    assert!(inf_oracle > 0.85, "oracle reset {inf_oracle:.4}");
+    assert!(
+        inf_auto > inf_none + 0.3,
+        "automatic reset {inf_auto:.4} vs none {inf_none:.4}"
+    );
+}

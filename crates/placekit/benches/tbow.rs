@@ -1,0 +1,87 @@
+//! Temporal Bag-of-Words speed, single thread: GIST per image (128x128 and 256x256, grey and
+//! colour, LEAR's default 8,8,4 orientations and the paper's 6,6,6,6), SOM training (20x20 on
+//! 10 000 vectors of 80 dimensions, 1 epoch online and batch), and the per-frame TBoW step
+//! (GIST -> PCA -> SOM -> naive Bayes -> window) on a 128x128 frame.
+//!
+//! Run: `cargo bench -p placekit --bench tbow`.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use placekit::eval::dataset::synthetic::SyntheticWorld;
+use placekit::learn::som::{Som, SomParams, SomTraining};
+use placekit::vision::gist::{GistExtractor, GistParams};
+use placekit::{Model, NoProgress, TrainParams};
+use placekit_core::{GrayImage, SplitMix64};
+
+fn bench_gist(c: &mut Criterion) {
+    let mut group = c.benchmark_group("gist");
+    group.throughput(Throughput::Elements(1));
+    group.sample_size(20);
+    for size in [128usize, 256] {
+        let img = GrayImage::test_pattern(size, size, 5).unwrap();
+        for (name, orientations) in [("884", vec![8, 8, 4]), ("6666", vec![6, 6, 6, 6])] {
+            for color in [false, true] {
+                let mut g = GistExtractor::new(GistParams {
+                    orientations: orientations.clone(),
+                    color,
+                    size: None,
+                    ..GistParams::default()
+                })
+                .unwrap();
+                let id = format!(
+                    "{size}x{size}_{}_{name}",
+                    if color { "colour" } else { "grey" }
+                );
+                group.bench_function(id, |b| {
+                    b.iter(|| g.describe_gray(black_box(&img)).unwrap().len())
+                });
+            }
+        }
+    }
+    group.finish();
+}
+
+fn bench_som(c: &mut Criterion) {
+    let mut g = SplitMix64::new(3);
+    let data: Vec<f32> = (0..10_000 * 80).map(|_| g.next_f64() as f32).collect();
+    let mut group = c.benchmark_group("som_20x20_10000x80_one_epoch");
+    group.sample_size(10);
+    for training in [SomTraining::Online, SomTraining::Batch] {
+        let p = SomParams {
+            side: 20,
+            epochs: 1,
+            training,
+            ..SomParams::default()
+        };
+        group.bench_function(format!("{training:?}"), |b| {
+            b.iter(|| Som::fit(&p, black_box(&data), 80).unwrap().units())
+        });
+    }
+    group.finish();
+}
+
+fn bench_step(c: &mut Criterion) {
+    let world = SyntheticWorld::new(2);
+    let train = world.training_set(40, 0.3).unwrap();
+    let model = Model::train_images(
+        &TrainParams::temporal_bag_of_words(10, Some(50)),
+        world.classes(),
+        &train,
+        &NoProgress,
+    )
+    .unwrap();
+    let frame = GrayImage::test_pattern(128, 128, 9).unwrap();
+    let mut stream = model.stream().unwrap();
+    let mut group = c.benchmark_group("tbow_frame_128x128");
+    group.throughput(Throughput::Elements(1));
+    group.bench_function("frame_step", |b| {
+        b.iter(|| stream.push(black_box(&frame)).unwrap().filtered)
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_gist, bench_som, bench_step);
+criterion_main!(benches);
