@@ -35,9 +35,9 @@ fn bench(c: &mut Criterion) {
     let img = frame();
     let mut group = c.benchmark_group("vpc_frame_1280x720");
     group.throughput(Throughput::Elements(1));
-    let mut ex: CentristExtractor = model.extractor().unwrap_or_else(|e| panic!("{e}"));
+    let mut ex = model.describer().unwrap_or_else(|e| panic!("{e}"));
     group.bench_function("descriptor_only", |b| {
-        b.iter(|| ex.describe(black_box(&img)))
+        b.iter(|| ex.describe_gray(black_box(&img)))
     });
     let mut stream = model.stream().unwrap_or_else(|e| panic!("{e}"));
     group.bench_function("frame_step", |b| {

@@ -85,7 +85,7 @@ pub enum Describer {
         spatial: bool,
     },
     /// GIST.
-    Gist(GistExtractor),
+    Gist(Box<GistExtractor>),
 }
 
 impl Describer {
@@ -100,7 +100,7 @@ impl Describer {
                 extractor: CentristExtractor::new(p.clone())?,
                 spatial: false,
             },
-            Descriptor::Gist(p) => Describer::Gist(GistExtractor::new(p.clone())?),
+            Descriptor::Gist(p) => Describer::Gist(Box::new(GistExtractor::new(p.clone())?)),
         })
     }
 

@@ -226,7 +226,7 @@ fn temporal_bag_of_words_on_rooms_and_the_home1_tour() {
     let single = evaluate_images(&model, &test, &NoProgress)
         .unwrap()
         .report();
-    // Measured 35.0 % on these 5 classes (chance 20 %).
+    // Measured 37.00 % on these 5 classes (chance 20 %).
     assert!(
         single.mean_class_accuracy > 0.30,
         "single frames {:.4}\n{}",
@@ -267,8 +267,11 @@ fn temporal_bag_of_words_on_rooms_and_the_home1_tour() {
     let inf_none = score(window(None, ResetMode::None));
     let inf_oracle = score(window(None, ResetMode::Oracle));
     let inf_auto = score(window(None, ResetMode::Automatic(Default::default())));
+    // Measured: L=1 37.24 %, L=50 84.58 %, L=inf 33.73 % without reset, 93.25 % with the oracle
+    // reset, 78.06 % with the automatic one (docs/experiments.md has all homes and map sizes).
     eprintln!(
-        "TBoW Home1 tour: L=1 {l1:.4}, L=50 {l50:.4}, L=inf none {inf_none:.4}, oracle {inf_oracle:.4}, auto {inf_auto:.4}"
+        "TBoW rooms6 single frames {:.4}; Home1 tour: L=1 {l1:.4}, L=50 {l50:.4}, L=inf none {inf_none:.4}, oracle {inf_oracle:.4}, auto {inf_auto:.4}",
+        single.mean_class_accuracy
     );
     assert!(l50 > l1 + 0.3, "L=50 {l50:.4} vs L=1 {l1:.4}");
     assert!(inf_oracle > 0.85, "oracle reset {inf_oracle:.4}");
