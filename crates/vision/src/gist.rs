@@ -15,7 +15,7 @@
 //! 3. the magnitude of each filtered image (inverse FFT, divided by the pixel count) averaged
 //!    over an N x N grid of blocks with edges at `i * W / N`, `i * H / N`.
 //!
-//! Output order: [channel][filter, scale-major][block], blocks column-major (block (bx, by)
+//! Output order: `[channel][filter, scale-major][block]`, blocks column-major (block (bx, by)
 //! at `bx * N + by`), exactly LEAR's layout. Defaults: orientations 8, 8, 4 (LEAR), 4 x 4
 //! blocks; the Temporal Bag-of-Words paper used 4 scales of 6 orientations.
 //!
