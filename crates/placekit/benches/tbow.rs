@@ -44,6 +44,23 @@ fn bench_gist(c: &mut Criterion) {
     group.finish();
 }
 
+/// The 2-D transforms GIST is made of: the Gabor stage's size and the padded prefilter size.
+fn bench_fft(c: &mut Criterion) {
+    use placekit::vision::fft2::Fft2;
+    use rustfft::num_complex::Complex32;
+    let mut group = c.benchmark_group("fft2");
+    for n in [128usize, 138] {
+        let mut f = Fft2::new(n, n);
+        let mut data: Vec<Complex32> = (0..n * n)
+            .map(|i| Complex32::new((i % 7) as f32, 0.0))
+            .collect();
+        group.bench_function(format!("inverse_{n}x{n}"), |b| {
+            b.iter(|| f.inverse(black_box(&mut data)))
+        });
+    }
+    group.finish();
+}
+
 fn bench_som(c: &mut Criterion) {
     let mut g = SplitMix64::new(3);
     let data: Vec<f32> = (0..10_000 * 80).map(|_| g.next_f64() as f32).collect();
@@ -83,5 +100,5 @@ fn bench_step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_gist, bench_som, bench_step);
+criterion_group!(benches, bench_fft, bench_gist, bench_som, bench_step);
 criterion_main!(benches);

@@ -316,24 +316,23 @@ impl GistExtractor {
         let mut out = vec![0f32; channels * filters * n * n];
         let norm = 1.0 / (w * h) as f32;
         let mut spec = vec![Complex32::new(0.0, 0.0); w * h];
-        let mut mag = vec![0f32; w * h];
+        self.buf.resize(w * h, Complex32::new(0.0, 0.0));
         for (c, plane) in pre.iter().enumerate() {
             for (s, &v) in spec.iter_mut().zip(plane) {
                 *s = Complex32::new(v, 0.0);
             }
             bank.fft.forward(&mut spec);
             for (k, g) in bank.gabor.iter().enumerate() {
-                self.buf.clear();
-                self.buf.extend(spec.iter().zip(g).map(|(s, &g)| s * g));
-                bank.fft.inverse(&mut self.buf);
-                for (m, z) in mag.iter_mut().zip(&self.buf) {
-                    *m = z.norm() * norm;
+                for ((b, s), &g) in self.buf.iter_mut().zip(&spec).zip(g) {
+                    *b = s * g;
                 }
-                block_means(
-                    &mag,
+                bank.fft.inverse(&mut self.buf);
+                block_magnitude_means(
+                    &self.buf,
                     w,
                     h,
                     n,
+                    norm,
                     &mut out[(c * filters + k) * n * n..(c * filters + k + 1) * n * n],
                 );
             }
@@ -342,23 +341,60 @@ impl GistExtractor {
     }
 }
 
-/// Means over an n x n grid (edges at i*w/n), written column-major: block (bx, by) at bx*n+by.
-fn block_means(mag: &[f32], w: usize, h: usize, n: usize, out: &mut [f32]) {
-    for by in 0..n {
-        let (y0, y1) = (by * h / n, (by + 1) * h / n);
+/// Means of `|z| * norm` over an n x n grid (edges at i*w/n), written column-major: block
+/// (bx, by) at bx*n+by. `|z|` is `sqrt(re² + im²)`, not `hypot` (several times slower, and
+/// the values here are far from overflow).
+fn block_magnitude_means(
+    z: &[Complex32],
+    w: usize,
+    h: usize,
+    n: usize,
+    norm: f32,
+    out: &mut [f32],
+) {
+    let mut sums = vec![0f64; n * n];
+    let edges: Vec<usize> = (0..=n).map(|i| i * w / n).collect();
+    for y in 0..h {
+        let by = (y * n / h).min(n - 1);
+        // Row y belongs to block row by when by*h/n <= y < (by+1)*h/n; fix the rounding.
+        let by = if y < by * h / n {
+            by - 1
+        } else if y >= (by + 1) * h / n {
+            by + 1
+        } else {
+            by
+        };
+        let row = &z[y * w..(y + 1) * w];
         for bx in 0..n {
-            let (x0, x1) = (bx * w / n, (bx + 1) * w / n);
-            let mut sum = 0f64;
-            for y in y0..y1 {
-                sum += mag[y * w + x0..y * w + x1]
-                    .iter()
-                    .map(|&v| v as f64)
-                    .sum::<f64>();
-            }
-            let count = ((y1 - y0) * (x1 - x0)).max(1);
-            out[bx * n + by] = (sum / count as f64) as f32;
+            sums[bx * n + by] += magnitude_sum(&row[edges[bx]..edges[bx + 1]]) as f64;
         }
     }
+    for by in 0..n {
+        let rows = (by + 1) * h / n - by * h / n;
+        for bx in 0..n {
+            let count = (rows * (edges[bx + 1] - edges[bx])).max(1);
+            out[bx * n + by] = (sums[bx * n + by] / count as f64) as f32 * norm;
+        }
+    }
+}
+
+/// Σ |z| over a slice, with eight independent accumulators: a single float accumulator is a
+/// serial dependency chain the compiler may not reorder (no fast-math), eight let it vectorise.
+#[inline]
+fn magnitude_sum(z: &[Complex32]) -> f32 {
+    let mut acc = [0f32; 8];
+    let chunks = z.chunks_exact(8);
+    let tail: f32 = chunks
+        .remainder()
+        .iter()
+        .map(|c| (c.re * c.re + c.im * c.im).sqrt())
+        .sum();
+    for ch in chunks {
+        for (a, c) in acc.iter_mut().zip(ch) {
+            *a += (c.re * c.re + c.im * c.im).sqrt();
+        }
+    }
+    acc.iter().sum::<f32>() + tail
 }
 
 /// LEAR's prefilter: log, pad, whiten, normalise local contrast, crop. Returns the planes.
