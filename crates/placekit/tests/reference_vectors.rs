@@ -152,3 +152,46 @@ fn gist_matches_lear_on_grey_images() {
         false,
     );
 }
+
+/// `index:value` pairs as libCRFH prints them.
+fn read_crfh(path: &Path) -> Vec<(u64, f64)> {
+    std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .split_whitespace()
+        .map(|t| {
+            let (i, v) = t.split_once(':').unwrap();
+            (i.parse().unwrap(), v.parse().unwrap())
+        })
+        .collect()
+}
+
+/// Same cells, values equal to the 6 significant digits libCRFH prints.
+fn check_crfh(dir: &Path, image: &str, reference: &str) {
+    use placekit::vision::crfh::{CrfhExtractor, CrfhParams};
+    let expected = read_crfh(&dir.join(reference));
+    let rgb = ImageLoader::default().load_rgb(&dir.join(image)).unwrap();
+    let got = CrfhExtractor::new(CrfhParams::parse("Lxx(8,28)").unwrap())
+        .unwrap()
+        .describe(&rgb)
+        .unwrap();
+    let got_idx: Vec<u64> = got.cells.iter().map(|c| c.0).collect();
+    let exp_idx: Vec<u64> = expected.iter().map(|c| c.0).collect();
+    assert_eq!(got_idx, exp_idx, "{reference}: occupied cells");
+    for (&(i, a), &(_, b)) in got.cells.iter().zip(&expected) {
+        let unit = 10f64.powf(b.abs().log10().floor() - 5.0);
+        assert!(
+            (a - b).abs() <= 0.5 * unit * (1.0 + 1e-9),
+            "{reference}: cell {i} is {a}, libCRFH {b}"
+        );
+    }
+}
+
+#[test]
+fn crfh_matches_libcrfh() {
+    let Some(data) = common::data_dir() else {
+        return;
+    };
+    let dir = data.join("reference-vectors/crfh");
+    check_crfh(&dir, "Coffee_nb.ppm", "Coffee_nb_Lxx(8,28).crfh");
+    check_crfh(&dir, "box.ppm", "box_Lxx(8,28).crfh");
+}

@@ -5,6 +5,7 @@
 //! - [`decode`]: JPEG / PNG / PPM / PGM to 8-bit grey (ITU-R BT.601 weights, OpenCV's rounding),
 //!   with a pixel limit checked before the pixels are allocated;
 //! - [`resize`]: bilinear resampling to a fixed width;
+//! - [`crfh`]: composed receptive-field histograms (Pronobis et al. 2006, libCRFH);
 //! - [`gist`]: the GIST descriptor as the LEAR C code computes it (with [`fft2`]);
 //! - [`sobel`], [`census`]: the two image transforms behind CENTRIST;
 //! - [`centrist`]: census-transform histograms over the whole image and over a grid of
@@ -25,6 +26,7 @@
 
 pub mod census;
 pub mod centrist;
+pub mod crfh;
 pub mod decode;
 pub mod dispatch;
 pub mod fft2;

@@ -1,0 +1,35 @@
+//! CRFH of a 320x240 frame (the IROS 2006 robots' resolution), single thread: the 1-D
+//! `Lxx(8,28)` and the paper's 6-D descriptor. The paper's system took 350 ms per frame.
+//!
+//! Run: `cargo bench -p placekit-vision --bench crfh`.
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use placekit_core::{GrayImage, RgbImage};
+use placekit_vision::crfh::{CrfhExtractor, CrfhParams};
+
+fn bench(c: &mut Criterion) {
+    let img = RgbImage::from_gray(
+        &GrayImage::test_pattern(320, 240, 4).unwrap_or_else(|e| panic!("{e}")),
+    );
+    let mut group = c.benchmark_group("crfh_320x240");
+    group.throughput(Throughput::Elements(1));
+    for (name, spec) in [
+        ("Lxx_8_28", "Lxx(8,28)"),
+        (
+            "paper_6d",
+            "Lxx(8,28)+Lxy(8,28)+Lyy(8,28)+Lxx(2,28)+Lxy(2,28)+Lyy(2,28)",
+        ),
+    ] {
+        let e = CrfhExtractor::new(CrfhParams::parse(spec).unwrap_or_else(|e| panic!("{e}")))
+            .unwrap_or_else(|e| panic!("{e}"));
+        group.bench_function(name, |b| {
+            b.iter(|| e.describe(black_box(&img)).map(|h| h.cells.len()))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

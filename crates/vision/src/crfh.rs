@@ -1,0 +1,460 @@
+//! Composed receptive-field histograms (CRFH; Linde & Lindeberg, ICPR 2004), as Pronobis et
+//! al. (IROS 2006, Sec. III-A) computed them with libCRFH.
+//!
+//! - Channels of the image: luminance `L = (R + G + B) / 3`, chromatic `C1 = (R - G) / 2`,
+//!   `C2 = (R + G) / 2 - B`.
+//! - Gaussian scale space: separable convolution (vertical, then horizontal) with a kernel of
+//!   radius `max(ceil(3 σ), 1)`, normalised to sum 1, values outside the image taken as zero;
+//!   scale `t = σ²`.
+//! - Derivatives by central differences (`[-1/2, 0, 1/2]`, `[1, -2, 1]`, applied as
+//!   correlations, so `Lx` is positive where intensity grows to the right), scale-normalised:
+//!   `Lx, Ly` times `sqrt(t)`, `Lxx, Lxy, Lyy` times `t`.
+//! - Differential invariants (Linde & Lindeberg): the normalised gradient magnitude
+//!   `Lw = sqrt(Lx² + Ly²)`, the Laplacian `Lap = Lxx + Lyy` and the determinant of the Hessian
+//!   `Det = Lxx Lyy - Lxy²` (all from the normalised derivatives).
+//! - A multi-dimensional histogram: each channel has a fixed value range (libCRFH: `L` in
+//!   [0, 255], derivatives in [-128, 128]; placekit's: `C1` [-128, 128], `C2` [-255, 255],
+//!   `Lw` [0, 182], `Lap` [-256, 256], `Det` [-16384, 16384]), its bin is
+//!   `trunc((v - min) (bins - ε) / (max - min))`, and the cell index is
+//!   `Σ_k bin_k Π_{j<k} bins_j` (the first channel varies fastest). Pixels within
+//!   `skip_border` (default 15) of an edge are skipped, counts are divided by the number of
+//!   pixels counted, and the histogram is kept sparse and sorted (28^6 = 481 million cells,
+//!   only a few thousand occupied).
+//! - Values outside a channel's range are **saturated** into its edge bins; libCRFH lets them
+//!   produce negative or overflowing bins, which corrupts the cell index.
+//!
+//! Descriptor strings name the dimensions: `Lxx(8,28)+Lxy(8,28)+Lyy(8,28)` is channel(scale t,
+//! bins), the paper's 6-D histogram adding the same at t = 2.
+
+use serde::{Deserialize, Serialize};
+
+use placekit_core::{Error, Result, RgbImage};
+
+/// Gaussian kernel radius in standard deviations (libCRFH: 3).
+const GAUSSIAN_SIGMAS: f64 = 3.0;
+
+/// A filtered channel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum CrfhChannel {
+    /// Smoothed luminance.
+    L,
+    /// First derivative along x.
+    Lx,
+    /// First derivative along y.
+    Ly,
+    /// Second derivative along x.
+    Lxx,
+    /// Mixed second derivative.
+    Lxy,
+    /// Second derivative along y.
+    Lyy,
+    /// Normalised gradient magnitude.
+    Lw,
+    /// Laplacian.
+    Lap,
+    /// Determinant of the Hessian.
+    Det,
+    /// Smoothed chromatic channel (R - G) / 2.
+    C1,
+    /// Smoothed chromatic channel (R + G) / 2 - B.
+    C2,
+}
+
+impl CrfhChannel {
+    fn parse(name: &str) -> Option<Self> {
+        Some(match name {
+            "L" => CrfhChannel::L,
+            "Lx" => CrfhChannel::Lx,
+            "Ly" => CrfhChannel::Ly,
+            "Lxx" => CrfhChannel::Lxx,
+            "Lxy" => CrfhChannel::Lxy,
+            "Lyy" => CrfhChannel::Lyy,
+            "Lw" => CrfhChannel::Lw,
+            "Lap" => CrfhChannel::Lap,
+            "Det" => CrfhChannel::Det,
+            "C1" => CrfhChannel::C1,
+            "C2" => CrfhChannel::C2,
+            _ => return None,
+        })
+    }
+
+    /// The fixed value range of the channel's histogram axis.
+    pub fn range(self) -> (f64, f64) {
+        match self {
+            CrfhChannel::L => (0.0, 255.0),
+            CrfhChannel::Lx
+            | CrfhChannel::Ly
+            | CrfhChannel::Lxx
+            | CrfhChannel::Lxy
+            | CrfhChannel::Lyy
+            | CrfhChannel::C1 => (-128.0, 128.0),
+            CrfhChannel::C2 => (-255.0, 255.0),
+            CrfhChannel::Lw => (0.0, 182.0),
+            CrfhChannel::Lap => (-256.0, 256.0),
+            CrfhChannel::Det => (-16384.0, 16384.0),
+        }
+    }
+}
+
+/// One histogram dimension: a channel at a scale with a number of bins.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CrfhDimension {
+    /// The channel.
+    pub channel: CrfhChannel,
+    /// Scale t = σ².
+    pub scale: f64,
+    /// Bins along this axis.
+    pub bins: usize,
+}
+
+/// CRFH settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CrfhParams {
+    /// The dimensions, first varying fastest in the cell index.
+    pub dimensions: Vec<CrfhDimension>,
+    /// Pixels skipped at each border. By default, 15 (libCRFH).
+    pub skip_border: usize,
+    /// Cells with a normalised value below this are dropped (minimum-value filtering).
+    /// By default, none.
+    pub min_value: Option<f64>,
+}
+
+impl CrfhParams {
+    /// Parses a descriptor string such as `Lxx(8,28)+Lxy(8,28)`.
+    pub fn parse(spec: &str) -> Result<Self> {
+        let bad = |m: String| Error::param("crfh", m);
+        let mut dimensions = Vec::new();
+        for part in spec.split('+').map(str::trim) {
+            let (name, rest) = part.split_once('(').ok_or_else(|| {
+                bad(format!(
+                    "`{part}`: expected CHANNEL(SCALE,BINS), e.g. Lxx(8,28)"
+                ))
+            })?;
+            let args = rest
+                .strip_suffix(')')
+                .ok_or_else(|| bad(format!("`{part}`: missing `)`")))?;
+            let (s, b) = args
+                .split_once(',')
+                .ok_or_else(|| bad(format!("`{part}`: expected two numbers, scale and bins")))?;
+            let channel = CrfhChannel::parse(name.trim()).ok_or_else(|| {
+                bad(format!(
+                    "`{name}`: channels are L, Lx, Ly, Lxx, Lxy, Lyy, Lw, Lap, Det, C1, C2"
+                ))
+            })?;
+            let scale: f64 = s
+                .trim()
+                .parse()
+                .map_err(|_| bad(format!("`{part}`: bad scale `{s}`")))?;
+            let bins: usize = b
+                .trim()
+                .parse()
+                .map_err(|_| bad(format!("`{part}`: bad bin count `{b}`")))?;
+            if !(scale >= 0.0 && scale.is_finite()) || bins == 0 {
+                return Err(bad(format!(
+                    "`{part}`: the scale must be >= 0 and the bins >= 1"
+                )));
+            }
+            dimensions.push(CrfhDimension {
+                channel,
+                scale,
+                bins,
+            });
+        }
+        let cells: f64 = dimensions.iter().map(|d| d.bins as f64).product();
+        if dimensions.is_empty() || cells > 2f64.powi(62) {
+            return Err(bad(format!("`{spec}`: between 1 dimension and 2^62 cells")));
+        }
+        Ok(CrfhParams {
+            dimensions,
+            skip_border: 15,
+            min_value: None,
+        })
+    }
+}
+
+/// A sparse, sorted, normalised histogram: (cell index, value) pairs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub struct Crfh {
+    /// Occupied cells in increasing index order.
+    pub cells: Vec<(u64, f64)>,
+}
+
+/// The normalised Gaussian kernel of scale t (radius max(ceil(3σ), 1); a unit impulse at t = 0).
+fn gaussian_kernel(t: f64) -> Vec<f64> {
+    let radius = ((t.sqrt() * GAUSSIAN_SIGMAS).ceil() as usize).max(1);
+    if t == 0.0 {
+        return (0..=2 * radius)
+            .map(|i| if i == radius { 1.0 } else { 0.0 })
+            .collect();
+    }
+    let k: Vec<f64> = (0..=2 * radius)
+        .map(|i| {
+            let d = i as f64 - radius as f64;
+            (-(d * d) / (2.0 * t)).exp()
+        })
+        .collect();
+    let s: f64 = k.iter().sum();
+    k.iter().map(|v| v / s).collect()
+}
+
+/// Correlates each line of `n` values (`stride` apart, `count` lines `step` apart) with
+/// `kernel`, zero outside: the interior without bounds tests, the borders with them.
+fn convolve_lines(
+    src: &[f64],
+    dst: &mut [f64],
+    n: usize,
+    stride: usize,
+    count: usize,
+    step: usize,
+    kernel: &[f64],
+) {
+    let r = kernel.len() / 2;
+    for line in 0..count {
+        let base = line * step;
+        let at = |i: usize| src[base + i * stride];
+        for i in 0..n {
+            let mut acc = 0.0;
+            if i >= r && i + r < n {
+                for (k, &w) in kernel.iter().enumerate() {
+                    acc += w * at(i + k - r);
+                }
+            } else {
+                for (k, &w) in kernel.iter().enumerate() {
+                    let j = i as isize + k as isize - r as isize;
+                    if j >= 0 && (j as usize) < n {
+                        acc += w * at(j as usize);
+                    }
+                }
+            }
+            dst[base + i * stride] = acc;
+        }
+    }
+}
+
+/// Separable Gaussian smoothing with zero outside the image (libCRFH's scale space:
+/// vertical pass, then horizontal).
+fn gaussian(src: &[f64], w: usize, h: usize, t: f64) -> Vec<f64> {
+    let kernel = gaussian_kernel(t);
+    let mut tmp = vec![0f64; w * h];
+    convolve_lines(src, &mut tmp, h, w, w, 1, &kernel);
+    let mut out = vec![0f64; w * h];
+    convolve_lines(&tmp, &mut out, w, 1, h, w, &kernel);
+    out
+}
+
+/// Correlation with a 3-tap kernel along x (`dx`) or y, zero outside the image.
+fn three_tap(src: &[f64], w: usize, h: usize, k: [f64; 3], along_x: bool) -> Vec<f64> {
+    let at = |x: isize, y: isize| -> f64 {
+        if x < 0 || y < 0 || x >= w as isize || y >= h as isize {
+            0.0
+        } else {
+            src[y as usize * w + x as usize]
+        }
+    };
+    let mut out = vec![0f64; w * h];
+    for y in 0..h as isize {
+        for x in 0..w as isize {
+            out[y as usize * w + x as usize] = if along_x {
+                k[0] * at(x - 1, y) + k[1] * at(x, y) + k[2] * at(x + 1, y)
+            } else {
+                k[0] * at(x, y - 1) + k[1] * at(x, y) + k[2] * at(x, y + 1)
+            };
+        }
+    }
+    out
+}
+
+const D1: [f64; 3] = [-0.5, 0.0, 0.5];
+const D2: [f64; 3] = [1.0, -2.0, 1.0];
+
+/// libCRFH's quantization, `trunc((v - min) (bins - ε) / (max - min))`, saturated into
+/// `0..bins` (libCRFH lets an out-of-range value give a negative or too large bin).
+#[inline]
+pub fn bin_of(v: f64, (lo, hi): (f64, f64), bins: usize) -> u64 {
+    let factor = (bins as f64 - f64::EPSILON) / (hi - lo);
+    let bin = ((v - lo) * factor).trunc();
+    if bin.is_nan() {
+        return 0;
+    }
+    bin.clamp(0.0, (bins - 1) as f64) as u64
+}
+
+/// Computes CRFH descriptors.
+#[derive(Clone, Debug)]
+pub struct CrfhExtractor {
+    params: CrfhParams,
+}
+
+impl CrfhExtractor {
+    /// An extractor with the given settings.
+    pub fn new(params: CrfhParams) -> Result<Self> {
+        if params.dimensions.is_empty() {
+            return Err(Error::param("crfh", "at least one dimension"));
+        }
+        Ok(CrfhExtractor { params })
+    }
+
+    /// The settings.
+    pub fn params(&self) -> &CrfhParams {
+        &self.params
+    }
+
+    /// The filter response of one dimension over the whole image.
+    fn response(&self, img: &RgbImage, d: &CrfhDimension) -> Vec<f64> {
+        let (w, h) = (img.width(), img.height());
+        let px = img.as_slice();
+        let base: Vec<f64> = match d.channel {
+            CrfhChannel::C1 => px
+                .chunks_exact(3)
+                .map(|p| (p[0] as f64 - p[1] as f64) / 2.0)
+                .collect(),
+            CrfhChannel::C2 => px
+                .chunks_exact(3)
+                .map(|p| (p[0] as f64 + p[1] as f64) / 2.0 - p[2] as f64)
+                .collect(),
+            _ => px
+                .chunks_exact(3)
+                .map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0)
+                .collect(),
+        };
+        let s = gaussian(&base, w, h, d.scale);
+        let t = d.scale;
+        let scaled = |v: Vec<f64>, f: f64| v.into_iter().map(|x| x * f).collect::<Vec<f64>>();
+        let lx = || scaled(three_tap(&s, w, h, D1, true), t.sqrt());
+        let ly = || scaled(three_tap(&s, w, h, D1, false), t.sqrt());
+        let lxx = || scaled(three_tap(&s, w, h, D2, true), t);
+        let lyy = || scaled(three_tap(&s, w, h, D2, false), t);
+        let lxy = || {
+            scaled(
+                three_tap(&three_tap(&s, w, h, D1, true), w, h, D1, false),
+                t,
+            )
+        };
+        match d.channel {
+            CrfhChannel::L | CrfhChannel::C1 | CrfhChannel::C2 => s,
+            CrfhChannel::Lx => lx(),
+            CrfhChannel::Ly => ly(),
+            CrfhChannel::Lxx => lxx(),
+            CrfhChannel::Lyy => lyy(),
+            CrfhChannel::Lxy => lxy(),
+            CrfhChannel::Lw => lx()
+                .iter()
+                .zip(ly())
+                .map(|(a, b)| (a * a + b * b).sqrt())
+                .collect(),
+            CrfhChannel::Lap => lxx().iter().zip(lyy()).map(|(a, b)| a + b).collect(),
+            CrfhChannel::Det => {
+                let (a, b, c) = (lxx(), lyy(), lxy());
+                a.iter()
+                    .zip(&b)
+                    .zip(&c)
+                    .map(|((a, b), c)| a * b - c * c)
+                    .collect()
+            }
+        }
+    }
+
+    /// The CRFH of an RGB image.
+    pub fn describe(&self, img: &RgbImage) -> Result<Crfh> {
+        let (w, h) = (img.width(), img.height());
+        let skip = self.params.skip_border;
+        if w <= 2 * skip || h <= 2 * skip {
+            return Err(Error::InvalidData(format!(
+                "image of {w}x{h} pixels has no pixel left after skipping {skip} at each border"
+            )));
+        }
+        let responses: Vec<Vec<f64>> = self
+            .params
+            .dimensions
+            .iter()
+            .map(|d| self.response(img, d))
+            .collect();
+        let mut indices = Vec::with_capacity((w - 2 * skip) * (h - 2 * skip));
+        for y in skip..h - skip {
+            for x in skip..w - skip {
+                let mut index = 0u64;
+                for (d, r) in self.params.dimensions.iter().zip(&responses).rev() {
+                    index = index * d.bins as u64 + bin_of(r[y * w + x], d.channel.range(), d.bins);
+                }
+                indices.push(index);
+            }
+        }
+        indices.sort_unstable();
+        let total = indices.len() as f64;
+        let mut cells: Vec<(u64, f64)> = Vec::new();
+        for i in indices {
+            match cells.last_mut() {
+                Some((last, count)) if *last == i => *count += 1.0,
+                _ => cells.push((i, 1.0)),
+            }
+        }
+        for c in &mut cells {
+            c.1 /= total;
+        }
+        if let Some(m) = self.params.min_value {
+            cells.retain(|c| c.1 >= m);
+        }
+        Ok(Crfh { cells })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_the_papers_descriptor() {
+        let p = CrfhParams::parse("Lxx(8,28)+Lxy(8,28)+Lyy(8,28)+Lxx(2,28)+Lxy(2,28)+Lyy(2,28)")
+            .unwrap();
+        assert_eq!(p.dimensions.len(), 6);
+        assert_eq!(p.dimensions[3].scale, 2.0);
+        assert!(CrfhParams::parse("Lzz(8,28)").is_err());
+        assert!(CrfhParams::parse("Lxx(8)").is_err());
+        assert!(CrfhParams::parse("Lxx(8,0)").is_err());
+    }
+
+    #[test]
+    fn histogram_is_normalised_and_sorted() {
+        let img = RgbImage::from_gray(&placekit_core::GrayImage::test_pattern(64, 48, 2).unwrap());
+        let e = CrfhExtractor::new(CrfhParams::parse("Lx(2,10)+Ly(2,10)").unwrap()).unwrap();
+        let h = e.describe(&img).unwrap();
+        let s: f64 = h.cells.iter().map(|c| c.1).sum();
+        assert!((s - 1.0).abs() < 1e-12);
+        assert!(h.cells.windows(2).all(|w| w[0].0 < w[1].0));
+        assert!(h.cells.iter().all(|c| c.0 < 100));
+    }
+
+    #[test]
+    fn out_of_range_values_saturate_into_the_edge_bins() {
+        let r = (-128.0, 128.0);
+        assert_eq!(bin_of(-128.0, r, 28), 0);
+        assert_eq!(bin_of(127.99, r, 28), 27);
+        assert_eq!(bin_of(128.0, r, 28), 27);
+        assert_eq!(bin_of(0.0, r, 28), 14);
+        // libCRFH would give bin -1 and bin 29 here, and corrupt the cell index.
+        assert_eq!(bin_of(-140.0, r, 28), 0);
+        assert_eq!(bin_of(1e6, r, 28), 27);
+        assert_eq!(bin_of(f64::NAN, r, 28), 0);
+        // End to end on a steep one-pixel checkerboard: every index addresses a real cell.
+        let mut px = Vec::new();
+        for y in 0..40 {
+            for x in 0..40 {
+                let v = if (x + y) % 2 == 0 { 255 } else { 0 };
+                px.extend([v, v, v]);
+            }
+        }
+        let img = RgbImage::new(40, 40, px).unwrap();
+        let mut p = CrfhParams::parse("Det(0.5,4)+Lap(0.5,4)").unwrap();
+        p.skip_border = 2;
+        let h = CrfhExtractor::new(p).unwrap().describe(&img).unwrap();
+        assert!(h.cells.iter().all(|c| c.0 < 16), "{:?}", h.cells);
+    }
+
+    #[test]
+    fn gaussian_keeps_a_constant_interior_and_zero_pads() {
+        let img = vec![10.0; 30 * 30];
+        let g = gaussian(&img, 30, 30, 4.0);
+        assert!((g[15 * 30 + 15] - 10.0).abs() < 1e-9);
+        assert!(g[0] < 10.0);
+    }
+}
