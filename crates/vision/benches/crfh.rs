@@ -3,6 +3,8 @@
 //!
 //! Run: `cargo bench -p placekit-vision --bench crfh`.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
