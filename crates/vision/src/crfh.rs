@@ -197,68 +197,72 @@ fn gaussian_kernel(t: f64) -> Vec<f64> {
     k.iter().map(|v| v / s).collect()
 }
 
-/// Correlates each line of `n` values (`stride` apart, `count` lines `step` apart) with
-/// `kernel`, zero outside: the interior without bounds tests, the borders with them.
-fn convolve_lines(
-    src: &[f64],
-    dst: &mut [f64],
-    n: usize,
-    stride: usize,
-    count: usize,
-    step: usize,
-    kernel: &[f64],
-) {
-    let r = kernel.len() / 2;
-    for line in 0..count {
-        let base = line * step;
-        let at = |i: usize| src[base + i * stride];
-        for i in 0..n {
-            let mut acc = 0.0;
-            if i >= r && i + r < n {
-                for (k, &w) in kernel.iter().enumerate() {
-                    acc += w * at(i + k - r);
-                }
-            } else {
-                for (k, &w) in kernel.iter().enumerate() {
-                    let j = i as isize + k as isize - r as isize;
-                    if j >= 0 && (j as usize) < n {
-                        acc += w * at(j as usize);
-                    }
-                }
-            }
-            dst[base + i * stride] = acc;
-        }
-    }
-}
-
 /// Separable Gaussian smoothing with zero outside the image (libCRFH's scale space:
-/// vertical pass, then horizontal).
+/// vertical pass, then horizontal). Both passes run along rows, so the inner loops are
+/// contiguous and vectorise.
 fn gaussian(src: &[f64], w: usize, h: usize, t: f64) -> Vec<f64> {
     let kernel = gaussian_kernel(t);
+    let r = kernel.len() / 2;
+    // Vertical: out row y = Σ_k w_k src row (y + k - r); rows outside the image are zero.
     let mut tmp = vec![0f64; w * h];
-    convolve_lines(src, &mut tmp, h, w, w, 1, &kernel);
+    for y in 0..h {
+        let out = &mut tmp[y * w..(y + 1) * w];
+        for (k, &wk) in kernel.iter().enumerate() {
+            let sy = y as isize + k as isize - r as isize;
+            if sy < 0 || sy >= h as isize {
+                continue;
+            }
+            let row = &src[sy as usize * w..(sy as usize + 1) * w];
+            for (o, &v) in out.iter_mut().zip(row) {
+                *o += wk * v;
+            }
+        }
+    }
+    // Horizontal: dst[x] += w_k row[x + k - r] where that column exists.
     let mut out = vec![0f64; w * h];
-    convolve_lines(&tmp, &mut out, w, 1, h, w, &kernel);
+    for y in 0..h {
+        let row = &tmp[y * w..(y + 1) * w];
+        let dst = &mut out[y * w..(y + 1) * w];
+        for (k, &wk) in kernel.iter().enumerate() {
+            let shift = k as isize - r as isize;
+            let x0 = (-shift).max(0) as usize;
+            let x1 = (w as isize - shift.max(0)).max(0) as usize;
+            if x0 >= x1 {
+                continue;
+            }
+            let s0 = (x0 as isize + shift) as usize;
+            for (d, &v) in dst[x0..x1].iter_mut().zip(&row[s0..s0 + (x1 - x0)]) {
+                *d += wk * v;
+            }
+        }
+    }
     out
 }
 
-/// Correlation with a 3-tap kernel along x (`dx`) or y, zero outside the image.
-fn three_tap(src: &[f64], w: usize, h: usize, k: [f64; 3], along_x: bool) -> Vec<f64> {
-    let at = |x: isize, y: isize| -> f64 {
-        if x < 0 || y < 0 || x >= w as isize || y >= h as isize {
-            0.0
-        } else {
-            src[y as usize * w + x as usize]
-        }
-    };
+/// `factor` times the correlation with a 3-tap kernel along x or y, zero outside the image.
+fn three_tap(src: &[f64], w: usize, h: usize, k: [f64; 3], along_x: bool, factor: f64) -> Vec<f64> {
+    let k = [k[0] * factor, k[1] * factor, k[2] * factor];
     let mut out = vec![0f64; w * h];
-    for y in 0..h as isize {
-        for x in 0..w as isize {
-            out[y as usize * w + x as usize] = if along_x {
-                k[0] * at(x - 1, y) + k[1] * at(x, y) + k[2] * at(x + 1, y)
-            } else {
-                k[0] * at(x, y - 1) + k[1] * at(x, y) + k[2] * at(x, y + 1)
-            };
+    for y in 0..h {
+        let dst = &mut out[y * w..(y + 1) * w];
+        if along_x {
+            let row = &src[y * w..(y + 1) * w];
+            for (x, d) in dst.iter_mut().enumerate() {
+                let left = if x > 0 { row[x - 1] } else { 0.0 };
+                let right = if x + 1 < w { row[x + 1] } else { 0.0 };
+                *d = k[0] * left + k[1] * row[x] + k[2] * right;
+            }
+        } else {
+            for (tap, dy) in [(0usize, -1isize), (1, 0), (2, 1)] {
+                let sy = y as isize + dy;
+                if sy < 0 || sy >= h as isize {
+                    continue;
+                }
+                let row = &src[sy as usize * w..(sy as usize + 1) * w];
+                for (d, &v) in dst.iter_mut().zip(row) {
+                    *d += k[tap] * v;
+                }
+            }
         }
     }
     out
@@ -299,39 +303,49 @@ impl CrfhExtractor {
         &self.params
     }
 
-    /// The filter response of one dimension over the whole image.
-    fn response(&self, img: &RgbImage, d: &CrfhDimension) -> Vec<f64> {
+    /// The filter response of one dimension over the whole image; `cache` keeps the smoothed
+    /// channels already computed, by (base channel, scale), as libCRFH's scale-space cache.
+    fn response(
+        &self,
+        img: &RgbImage,
+        d: &CrfhDimension,
+        cache: &mut Vec<(u8, f64, Vec<f64>)>,
+    ) -> Vec<f64> {
         let (w, h) = (img.width(), img.height());
-        let px = img.as_slice();
-        let base: Vec<f64> = match d.channel {
-            CrfhChannel::C1 => px
-                .chunks_exact(3)
-                .map(|p| (p[0] as f64 - p[1] as f64) / 2.0)
-                .collect(),
-            CrfhChannel::C2 => px
-                .chunks_exact(3)
-                .map(|p| (p[0] as f64 + p[1] as f64) / 2.0 - p[2] as f64)
-                .collect(),
-            _ => px
-                .chunks_exact(3)
-                .map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0)
-                .collect(),
+        let which: u8 = match d.channel {
+            CrfhChannel::C1 => 1,
+            CrfhChannel::C2 => 2,
+            _ => 0,
         };
-        let s = gaussian(&base, w, h, d.scale);
+        let pos = match cache
+            .iter()
+            .position(|(c, t, _)| *c == which && *t == d.scale)
+        {
+            Some(p) => p,
+            None => {
+                let px = img.as_slice().chunks_exact(3);
+                let base: Vec<f64> = match which {
+                    1 => px.map(|p| (p[0] as f64 - p[1] as f64) / 2.0).collect(),
+                    2 => px
+                        .map(|p| (p[0] as f64 + p[1] as f64) / 2.0 - p[2] as f64)
+                        .collect(),
+                    _ => px
+                        .map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0)
+                        .collect(),
+                };
+                cache.push((which, d.scale, gaussian(&base, w, h, d.scale)));
+                cache.len() - 1
+            }
+        };
+        let s = &cache[pos].2;
         let t = d.scale;
-        let scaled = |v: Vec<f64>, f: f64| v.into_iter().map(|x| x * f).collect::<Vec<f64>>();
-        let lx = || scaled(three_tap(&s, w, h, D1, true), t.sqrt());
-        let ly = || scaled(three_tap(&s, w, h, D1, false), t.sqrt());
-        let lxx = || scaled(three_tap(&s, w, h, D2, true), t);
-        let lyy = || scaled(three_tap(&s, w, h, D2, false), t);
-        let lxy = || {
-            scaled(
-                three_tap(&three_tap(&s, w, h, D1, true), w, h, D1, false),
-                t,
-            )
-        };
+        let lx = || three_tap(s, w, h, D1, true, t.sqrt());
+        let ly = || three_tap(s, w, h, D1, false, t.sqrt());
+        let lxx = || three_tap(s, w, h, D2, true, t);
+        let lyy = || three_tap(s, w, h, D2, false, t);
+        let lxy = || three_tap(&three_tap(s, w, h, D1, true, 1.0), w, h, D1, false, t);
         match d.channel {
-            CrfhChannel::L | CrfhChannel::C1 | CrfhChannel::C2 => s,
+            CrfhChannel::L | CrfhChannel::C1 | CrfhChannel::C2 => s.clone(),
             CrfhChannel::Lx => lx(),
             CrfhChannel::Ly => ly(),
             CrfhChannel::Lxx => lxx(),
@@ -363,11 +377,12 @@ impl CrfhExtractor {
                 "image of {w}x{h} pixels has no pixel left after skipping {skip} at each border"
             )));
         }
+        let mut cache = Vec::new();
         let responses: Vec<Vec<f64>> = self
             .params
             .dimensions
             .iter()
-            .map(|d| self.response(img, d))
+            .map(|d| self.response(img, d, &mut cache))
             .collect();
         let mut indices = Vec::with_capacity((w - 2 * skip) * (h - 2 * skip));
         for y in skip..h - skip {
