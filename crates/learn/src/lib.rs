@@ -6,7 +6,8 @@
 //!   paper's per-sub-window codebooks (Wu et al. 2009, Sec. V-C: K = 50);
 //! - [`naive_bayes`]: naive Bayes over codeword indices with additive smoothing (VPC Eq. 3);
 //! - [`pca`]: principal component analysis (GIST to 80 dimensions, Guillaume et al. 2011);
-//! - [`som`]: toroidal self-organizing maps, the Temporal Bag-of-Words vocabulary.
+//! - [`som`]: toroidal self-organizing maps, the Temporal Bag-of-Words vocabulary;
+//! - [`svm`]: C-SVC by SMO (Fan-Chen-Lin working sets) with χ² and other kernels (in progress).
 //!
 //! Every model is plain data (serde), every fit takes a `seed` and gives the same model
 //! whatever the number of threads.
@@ -16,3 +17,4 @@ pub mod kmeans;
 pub mod naive_bayes;
 pub mod pca;
 pub mod som;
+pub mod svm;
