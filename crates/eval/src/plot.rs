@@ -153,8 +153,17 @@ fn draw<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Draws the timeline to `path` (`.png` or `.svg`).
-pub fn timeline(path: &Path, classes: &[String], tracks: &[Track], title: &str) -> Result<()> {
+/// Something drawable on any plotters backend.
+trait Figure {
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, Shift>,
+    ) -> std::result::Result<(), String>;
+}
+
+/// Draws `figure` to `path` (`.png` through the bitmap backend and the `image` encoder, or
+/// `.svg`), written atomically.
+fn render(path: &Path, (w, h): (u32, u32), figure: &impl Figure) -> Result<()> {
     let err = |message: String| Error::Plot {
         path: path.to_path_buf(),
         message,
@@ -162,7 +171,6 @@ pub fn timeline(path: &Path, classes: &[String], tracks: &[Track], title: &str) 
     if !register_font() {
         return Err(err("the bundled font could not be loaded".into()));
     }
-    let height = 80 + 50 + TRACK_HEIGHT * tracks.len().max(1) as u32;
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -170,29 +178,67 @@ pub fn timeline(path: &Path, classes: &[String], tracks: &[Track], title: &str) 
         .to_ascii_lowercase();
     match ext.as_str() {
         "png" => {
-            let mut buf = vec![0u8; (WIDTH * height * 3) as usize];
-            {
-                let root =
-                    BitMapBackend::with_buffer(&mut buf, (WIDTH, height)).into_drawing_area();
-                draw(root, classes, tracks, title).map_err(err)?;
-            }
-            let mut png = Vec::new();
-            image::codecs::png::PngEncoder::new(&mut png)
-                .write_image_checked(&buf, WIDTH, height)
-                .map_err(|e| err(e.to_string()))?;
-            write_atomic(path, &png)
+            let mut buf = vec![0u8; (w * h * 3) as usize];
+            figure
+                .draw_on(BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area())
+                .map_err(err)?;
+            write_png(path, &buf, w, h)
         }
         "svg" => {
             let mut s = String::new();
-            {
-                let root = SVGBackend::with_string(&mut s, (WIDTH, height)).into_drawing_area();
-                draw(root, classes, tracks, title).map_err(err)?;
-            }
+            figure
+                .draw_on(SVGBackend::with_string(&mut s, (w, h)).into_drawing_area())
+                .map_err(err)?;
             write_atomic(path, s.as_bytes())
         }
         _ => Err(err(format!(
             "unknown plot format `.{ext}` (use .png or .svg)"
         ))),
+    }
+}
+
+struct TimelineFigure<'a> {
+    classes: &'a [String],
+    tracks: &'a [Track],
+    title: &'a str,
+}
+
+impl Figure for TimelineFigure<'_> {
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, Shift>,
+    ) -> std::result::Result<(), String> {
+        draw(root, self.classes, self.tracks, self.title)
+    }
+}
+
+/// Draws the timeline to `path` (`.png` or `.svg`).
+pub fn timeline(path: &Path, classes: &[String], tracks: &[Track], title: &str) -> Result<()> {
+    let height = 80 + 50 + TRACK_HEIGHT * tracks.len().max(1) as u32;
+    render(
+        path,
+        (WIDTH, height),
+        &TimelineFigure {
+            classes,
+            tracks,
+            title,
+        },
+    )
+}
+
+struct LinesFigure<'a> {
+    title: &'a str,
+    x_label: &'a str,
+    x_ticks: &'a [String],
+    series: &'a [(String, Vec<f64>)],
+}
+
+impl Figure for LinesFigure<'_> {
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, Shift>,
+    ) -> std::result::Result<(), String> {
+        draw_lines(root, self.title, self.x_label, self.x_ticks, self.series)
     }
 }
 
@@ -206,52 +252,16 @@ pub fn lines(
     x_ticks: &[String],
     series: &[(String, Vec<f64>)],
 ) -> Result<()> {
-    let err = |message: String| Error::Plot {
-        path: path.to_path_buf(),
-        message,
-    };
-    if !register_font() {
-        return Err(err("the bundled font could not be loaded".into()));
-    }
-    let (w, h) = (900u32, 560u32);
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    match ext.as_str() {
-        "png" => {
-            let mut buf = vec![0u8; (w * h * 3) as usize];
-            draw_lines(
-                BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area(),
-                title,
-                x_label,
-                x_ticks,
-                series,
-            )
-            .map_err(err)?;
-            let mut png = Vec::new();
-            image::codecs::png::PngEncoder::new(&mut png)
-                .write_image_checked(&buf, w, h)
-                .map_err(|e| err(e.to_string()))?;
-            write_atomic(path, &png)
-        }
-        "svg" => {
-            let mut s = String::new();
-            draw_lines(
-                SVGBackend::with_string(&mut s, (w, h)).into_drawing_area(),
-                title,
-                x_label,
-                x_ticks,
-                series,
-            )
-            .map_err(err)?;
-            write_atomic(path, s.as_bytes())
-        }
-        _ => Err(err(format!(
-            "unknown plot format `.{ext}` (use .png or .svg)"
-        ))),
-    }
+    render(
+        path,
+        (900, 560),
+        &LinesFigure {
+            title,
+            x_label,
+            x_ticks,
+            series,
+        },
+    )
 }
 
 fn draw_lines<DB: DrawingBackend>(
@@ -347,10 +357,18 @@ pub fn heatmap(path: &Path, cols: usize, rows: usize, values: &[f32]) -> Result<
             buf[(y * w + x) * 3..(y * w + x) * 3 + 3].copy_from_slice(&[g, g, g]);
         }
     }
+    write_png(path, &buf, w as u32, h as u32)
+}
+
+/// Encodes an RGB buffer as PNG and writes it atomically.
+fn write_png(path: &Path, rgb: &[u8], w: u32, h: u32) -> Result<()> {
     let mut png = Vec::new();
     image::codecs::png::PngEncoder::new(&mut png)
-        .write_image_checked(&buf, w as u32, h as u32)
-        .map_err(|e| err(e.to_string()))?;
+        .write_image_checked(rgb, w, h)
+        .map_err(|e| Error::Plot {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
     write_atomic(path, &png)
 }
 

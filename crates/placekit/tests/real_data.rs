@@ -23,6 +23,30 @@ fn vpc_classes() -> Vec<String> {
     VPC_CLASSES.iter().map(|s| s.to_string()).collect()
 }
 
+/// `rooms6/<split>` restricted to the five VPC categories.
+fn rooms5(data: &std::path::Path, split: &str) -> ImageSet {
+    ImageSet::from_class_folders(&data.join("rooms6").join(split))
+        .unwrap()
+        .restrict(&vpc_classes())
+        .unwrap()
+}
+
+/// The Home1 virtual tour: its real timeline filled with `rooms6/test` photographs (seed 1).
+fn home1_tour(data: &std::path::Path) -> Sequence {
+    let timeline = Sequence::read(&data.join("sequences/vpc-labels/Home1/label.txt")).unwrap();
+    assert_eq!(timeline.len(), 5925 + 1677 + 2391);
+    let images = ImageSet::from_class_folders(&data.join("rooms6/test")).unwrap();
+    build_tour(
+        &timeline,
+        &images,
+        &TourParams {
+            seed: 1,
+            ..TourParams::default()
+        },
+    )
+    .unwrap()
+}
+
 #[test]
 fn scene15_spatial_centrist_naive_bayes_beats_floor() {
     let Some(data) = common::data_dir() else {
@@ -75,24 +99,13 @@ fn bayesian_filter_improves_the_home1_virtual_tour() {
     let Some(data) = common::data_dir() else {
         return;
     };
-    let rooms6 = data.join("rooms6");
-    let train = ImageSet::from_class_folders(&rooms6.join("train"))
-        .unwrap()
-        .restrict(&vpc_classes())
-        .unwrap();
-    let model = Model::train_set(&TrainParams::default(), &train, &NoProgress).unwrap();
-    let timeline = Sequence::read(&data.join("sequences/vpc-labels/Home1/label.txt")).unwrap();
-    assert_eq!(timeline.len(), 5925 + 1677 + 2391);
-    let images = ImageSet::from_class_folders(&rooms6.join("test")).unwrap();
-    let tour = build_tour(
-        &timeline,
-        &images,
-        &TourParams {
-            seed: 1,
-            ..TourParams::default()
-        },
+    let model = Model::train_set(
+        &TrainParams::default(),
+        &rooms5(&data, "train"),
+        &NoProgress,
     )
     .unwrap();
+    let tour = home1_tour(&data);
     let run = run_sequence(&model, &tour, None, &NoProgress).unwrap();
     let (u, f) = (run.unfiltered.report(), run.filtered.report());
     // Scored frames: the five VPC categories of Home1's timeline.
@@ -212,15 +225,7 @@ fn temporal_bag_of_words_on_rooms_and_the_home1_tour() {
     let Some(data) = common::data_dir() else {
         return;
     };
-    let rooms6 = data.join("rooms6");
-    let train = ImageSet::from_class_folders(&rooms6.join("train"))
-        .unwrap()
-        .restrict(&vpc_classes())
-        .unwrap();
-    let test = ImageSet::from_class_folders(&rooms6.join("test"))
-        .unwrap()
-        .restrict(&vpc_classes())
-        .unwrap();
+    let (train, test) = (rooms5(&data, "train"), rooms5(&data, "test"));
     let params = TrainParams::temporal_bag_of_words(10, None);
     let model = Model::train_set(&params, &train, &NoProgress).unwrap();
     let single = evaluate_images(&model, &test, &NoProgress)
@@ -240,17 +245,7 @@ fn temporal_bag_of_words_on_rooms_and_the_home1_tour() {
         model
     );
 
-    let timeline = Sequence::read(&data.join("sequences/vpc-labels/Home1/label.txt")).unwrap();
-    let images = ImageSet::from_class_folders(&rooms6.join("test")).unwrap();
-    let tour = build_tour(
-        &timeline,
-        &images,
-        &TourParams {
-            seed: 1,
-            ..TourParams::default()
-        },
-    )
-    .unwrap();
+    let tour = home1_tour(&data);
     let lls = placekit::experiment::sequence_log_likelihoods(&model, &tour, &NoProgress).unwrap();
     let score = |t: placekit::TemporalModel| {
         let mut m = model.clone();
