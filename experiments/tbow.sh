@@ -37,13 +37,13 @@ for S in 5 10 15 20; do
     for sig in gist gcen; do
         if [ $sig = gist ]; then args=("${GIST[@]}"); else args=("${GCEN[@]}"); fi
         pk train --data "$DATA/rooms6" --classes $VPC5 "${args[@]}" --codebook som:${S}x${S} \
-            --integrate window:inf --out "$OUT/tbow-$sig-$S.placekit" > /dev/null
+            --integrate window:inf --out "$OUT/tbow-$sig-$S.placekit"    # prints PCA variance, SOM errors
         echo "### $sig, SOM ${S}x${S}"
         pk eval --model "$OUT/tbow-$sig-$S.placekit" "${tours[@]}" --sweep-window 1,5,10,20,50,100,inf \
             --json "$OUT/sweep-vpc-$sig-$S.json" --plot "$OUT/sweep-vpc-$sig-$S.png"
     done
 done
-pk describe-model "$OUT/tbow-gist-15.placekit" --umatrix "$OUT/umatrix-gist-15.png" | tail -1
+pk describe-model "$OUT/tbow-gist-15.placekit" --umatrix "$OUT/umatrix-gist-15.png" | grep -E "codebook|U-matrix"
 
 echo "## COLD virtual tours (9 cloudy sequences): offices -> Office, kitchens -> Kitchen (15-scene photographs)"
 MAP=1PO-A=Office,1PO-B=Office,2PO-A=Office,2PO-B=Office,2PO=Office,2PO1-A=Office,2PO2-A=Office,LO-A=Office,KT=Kitchen,KT-B=Kitchen

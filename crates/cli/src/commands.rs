@@ -492,7 +492,13 @@ fn sweep_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
             "Bayes filter (p_stay 0.99)".into(),
             vec![bayes; ticks.len()],
         ));
-        timeline_free_lines(p, &ticks, &all)?;
+        placekit::eval::plot::lines(
+            p,
+            "accuracy against the integration window L",
+            "window length L (frames)",
+            &ticks,
+            &all,
+        )?;
     }
     if let Some(j) = &c.json {
         let rows: Vec<serde_json::Value> = series
@@ -504,17 +510,6 @@ fn sweep_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
             &serde_json::json!({ "sweep": rows, "bayes_filter": bayes, "single_frames": single, "sequences": c.sequence }),
         )?;
     }
-    Ok(())
-}
-
-fn timeline_free_lines(p: &Path, ticks: &[String], series: &[(String, Vec<f64>)]) -> Result<()> {
-    placekit::eval::plot::lines(
-        p,
-        "accuracy against the integration window L",
-        "window length L (frames)",
-        ticks,
-        series,
-    )?;
     Ok(())
 }
 
@@ -781,7 +776,7 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
     println!(
         "codebook        {} (seed {})",
         quantizer_summary(&m),
-        seed_of(&p.codebook)
+        p.codebook.seed()
     );
     println!(
         "classifier      naive Bayes over codewords, alpha = {}, {:?} prior",
@@ -816,13 +811,6 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
         println!("U-matrix        written to {}", path.display());
     }
     Ok(())
-}
-
-fn seed_of(c: &CodebookSpec) -> u64 {
-    match c {
-        CodebookSpec::PerWindowKMeans(k) => k.seed,
-        CodebookSpec::Som { som, .. } => som.seed,
-    }
 }
 
 fn make_tour(c: MakeTourCmd) -> Result<()> {

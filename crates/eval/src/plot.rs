@@ -362,25 +362,15 @@ pub fn heatmap(path: &Path, cols: usize, rows: usize, values: &[f32]) -> Result<
 
 /// Encodes an RGB buffer as PNG and writes it atomically.
 fn write_png(path: &Path, rgb: &[u8], w: u32, h: u32) -> Result<()> {
+    use image::ImageEncoder;
     let mut png = Vec::new();
     image::codecs::png::PngEncoder::new(&mut png)
-        .write_image_checked(rgb, w, h)
+        .write_image(rgb, w, h, image::ExtendedColorType::Rgb8)
         .map_err(|e| Error::Plot {
             path: path.to_path_buf(),
             message: e.to_string(),
         })?;
     write_atomic(path, &png)
-}
-
-trait WriteChecked {
-    fn write_image_checked(self, buf: &[u8], w: u32, h: u32) -> image::ImageResult<()>;
-}
-
-impl<W: std::io::Write> WriteChecked for image::codecs::png::PngEncoder<W> {
-    fn write_image_checked(self, buf: &[u8], w: u32, h: u32) -> image::ImageResult<()> {
-        use image::ImageEncoder;
-        self.write_image(buf, w, h, image::ExtendedColorType::Rgb8)
-    }
 }
 
 #[cfg(test)]

@@ -46,6 +46,16 @@ pub enum CodebookSpec {
     },
 }
 
+impl CodebookSpec {
+    /// The random seed of the codebook's training.
+    pub fn seed(&self) -> u64 {
+        match self {
+            CodebookSpec::PerWindowKMeans(k) => k.seed,
+            CodebookSpec::Som { som, .. } => som.seed,
+        }
+    }
+}
+
 impl Default for CodebookSpec {
     fn default() -> Self {
         CodebookSpec::PerWindowKMeans(KMeansParams::default())
@@ -108,14 +118,6 @@ impl TrainParams {
         match &mut self.codebook {
             CodebookSpec::PerWindowKMeans(k) => Some(k),
             CodebookSpec::Som { .. } => None,
-        }
-    }
-
-    /// The seed of the codebook.
-    pub fn seed(&self) -> u64 {
-        match &self.codebook {
-            CodebookSpec::PerWindowKMeans(k) => k.seed,
-            CodebookSpec::Som { som, .. } => som.seed,
         }
     }
 }
@@ -608,9 +610,10 @@ fn quantize(q: &Quantizer, d: &Description) -> Result<Vec<u32>> {
                 .collect())
         }
         (Quantizer::Som { pca, som }, Description::Global(v)) => {
-            let x = match pca {
-                Some(p) => p.transform(v)?,
-                None => v.clone(),
+            // Borrow the signature when there is no PCA: no copy per frame.
+            let x: std::borrow::Cow<[f32]> = match pca {
+                Some(p) => p.transform(v)?.into(),
+                None => v.as_slice().into(),
             };
             if x.len() != som.dim() {
                 return Err(Error::InvalidData(format!(

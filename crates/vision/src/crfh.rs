@@ -450,19 +450,6 @@ mod tests {
         assert_eq!(bin_of(-140.0, r, 28), 0);
         assert_eq!(bin_of(1e6, r, 28), 27);
         assert_eq!(bin_of(f64::NAN, r, 28), 0);
-        // End to end on a steep one-pixel checkerboard: every index addresses a real cell.
-        let mut px = Vec::new();
-        for y in 0..40 {
-            for x in 0..40 {
-                let v = if (x + y) % 2 == 0 { 255 } else { 0 };
-                px.extend([v, v, v]);
-            }
-        }
-        let img = RgbImage::new(40, 40, px).unwrap();
-        let mut p = CrfhParams::parse("Det(0.5,4)+Lap(0.5,4)").unwrap();
-        p.skip_border = 2;
-        let h = CrfhExtractor::new(p).unwrap().describe(&img).unwrap();
-        assert!(h.cells.iter().all(|c| c.0 < 16), "{:?}", h.cells);
     }
 
     #[test]

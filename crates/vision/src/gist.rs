@@ -500,7 +500,7 @@ mod tests {
     }
 
     #[test]
-    fn the_bank_is_reused_and_results_repeat() {
+    fn repeated_calls_on_one_extractor_give_identical_descriptors() {
         let mut g = GistExtractor::new(GistParams {
             size: Some(32),
             color: false,
