@@ -7,7 +7,9 @@
 //! - [`naive_bayes`]: naive Bayes over codeword indices with additive smoothing (VPC Eq. 3);
 //! - [`pca`]: principal component analysis (GIST to 80 dimensions, Guillaume et al. 2011);
 //! - [`som`]: toroidal self-organizing maps, the Temporal Bag-of-Words vocabulary;
-//! - [`svm`]: C-SVC by SMO (Fan-Chen-Lin working sets) with χ² and other kernels (in progress).
+//! - [`svm`]: C-SVC by SMO (Fan-Chen-Lin working sets, shrinking) with χ² and other kernels on
+//!   dense or sparse vectors, probability outputs, per-class weights, cross-validated grid
+//!   search and a linear coordinate-descent path (Pronobis et al. 2006).
 //!
 //! Every model is plain data (serde), every fit takes a `seed` and gives the same model
 //! whatever the number of threads.

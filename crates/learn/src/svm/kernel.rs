@@ -1,10 +1,16 @@
-//! Kernels on dense `f32` vectors, evaluated in `f64`.
+//! Kernels on dense or sparse `f32` vectors, summed in eight `f32` lanes and finished in `f64`
+//! (the lanes let the compiler vectorise the dense loops; the order is fixed, so results do
+//! not depend on the thread count).
 //!
 //! χ² follows Pronobis et al. (2006): `K(x, y) = exp(-γ Σ_i (x_i - y_i)² / (x_i + y_i))`,
 //! terms with `x_i + y_i = 0` contributing 0 (histograms are non-negative). Histogram
-//! intersection is `Σ_i min(x_i, y_i)`.
+//! intersection is `Σ_i min(x_i, y_i)`. On sparse vectors an index stored in one vector only
+//! contributes the term with 0 for the other, so dense and sparse give the same value.
 
+use placekit_core::{Error, Result};
 use serde::{Deserialize, Serialize};
+
+use super::vectors::VectorRef;
 
 /// A kernel and its parameter.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -25,35 +31,141 @@ pub enum Kernel {
     Intersection,
 }
 
+/// The per-coordinate term each kernel sums.
+#[derive(Clone, Copy)]
+enum Term {
+    Product,
+    SquaredDifference,
+    ChiSquare,
+    Minimum,
+}
+
+impl Term {
+    #[inline(always)]
+    fn of(self, a: f32, b: f32) -> f32 {
+        match self {
+            Term::Product => a * b,
+            Term::SquaredDifference => (a - b) * (a - b),
+            Term::ChiSquare => {
+                let s = a + b;
+                if s > 0.0 {
+                    (a - b) * (a - b) / s
+                } else {
+                    0.0
+                }
+            }
+            Term::Minimum => a.min(b),
+        }
+    }
+}
+
+#[inline(always)]
+fn dense_sum(term: Term, x: &[f32], y: &[f32]) -> f64 {
+    let mut lanes = [0f32; 8];
+    let (xc, yc) = (x.chunks_exact(8), y.chunks_exact(8));
+    let (xr, yr) = (xc.remainder(), yc.remainder());
+    for (a, b) in xc.zip(yc) {
+        for l in 0..8 {
+            lanes[l] += term.of(a[l], b[l]);
+        }
+    }
+    let tail: f64 = xr.iter().zip(yr).map(|(&a, &b)| term.of(a, b) as f64).sum();
+    lanes.iter().map(|&v| v as f64).sum::<f64>() + tail
+}
+
+/// Sums the terms over the union of two sorted index lists.
+fn merged_sum(term: Term, (xi, xv): (&[u32], &[f32]), (yi, yv): (&[u32], &[f32])) -> f64 {
+    let (mut p, mut q, mut s) = (0, 0, 0f64);
+    while p < xi.len() && q < yi.len() {
+        let t = match xi[p].cmp(&yi[q]) {
+            std::cmp::Ordering::Equal => {
+                let t = term.of(xv[p], yv[q]);
+                p += 1;
+                q += 1;
+                t
+            }
+            std::cmp::Ordering::Less => {
+                p += 1;
+                term.of(xv[p - 1], 0.0)
+            }
+            std::cmp::Ordering::Greater => {
+                q += 1;
+                term.of(0.0, yv[q - 1])
+            }
+        };
+        s += t as f64;
+    }
+    s += xv[p..].iter().map(|&a| term.of(a, 0.0) as f64).sum::<f64>();
+    s += yv[q..].iter().map(|&b| term.of(0.0, b) as f64).sum::<f64>();
+    s
+}
+
+fn sum(term: Term, x: VectorRef, y: VectorRef) -> f64 {
+    match (x, y) {
+        (VectorRef::Dense(a), VectorRef::Dense(b)) => dense_sum(term, a, b),
+        (
+            VectorRef::Sparse { indices, values },
+            VectorRef::Sparse {
+                indices: i2,
+                values: v2,
+            },
+        ) => merged_sum(term, (indices, values), (i2, v2)),
+        (VectorRef::Dense(d), VectorRef::Sparse { indices, values })
+        | (VectorRef::Sparse { indices, values }, VectorRef::Dense(d)) => {
+            // Symmetric terms only, so the order of the two arguments does not matter.
+            let all: Vec<u32> = (0..d.len() as u32).collect();
+            merged_sum(term, (&all, d), (indices, values))
+        }
+    }
+}
+
 impl Kernel {
     /// K(x, y).
-    pub fn eval(&self, x: &[f32], y: &[f32]) -> f64 {
+    pub fn eval(&self, x: VectorRef, y: VectorRef) -> f64 {
         match *self {
-            Kernel::Linear => x.iter().zip(y).map(|(&a, &b)| a as f64 * b as f64).sum(),
-            Kernel::Rbf { gamma } => {
-                let d: f64 = x
-                    .iter()
-                    .zip(y)
-                    .map(|(&a, &b)| (a as f64 - b as f64).powi(2))
-                    .sum();
-                (-gamma * d).exp()
+            Kernel::Linear => sum(Term::Product, x, y),
+            Kernel::Rbf { gamma } => (-gamma * sum(Term::SquaredDifference, x, y)).exp(),
+            Kernel::ChiSquare { gamma } => (-gamma * sum(Term::ChiSquare, x, y)).exp(),
+            Kernel::Intersection => sum(Term::Minimum, x, y),
+        }
+    }
+
+    /// K(x, y) on dense slices.
+    pub fn eval_dense(&self, x: &[f32], y: &[f32]) -> f64 {
+        self.eval(VectorRef::Dense(x), VectorRef::Dense(y))
+    }
+
+    /// Checks γ.
+    pub fn check(&self) -> Result<()> {
+        match *self {
+            Kernel::Rbf { gamma } | Kernel::ChiSquare { gamma }
+                if !(gamma > 0.0 && gamma.is_finite()) =>
+            {
+                Err(Error::param("gamma", "γ must be positive and finite"))
             }
-            Kernel::ChiSquare { gamma } => {
-                let d: f64 = x
-                    .iter()
-                    .zip(y)
-                    .map(|(&a, &b)| {
-                        let s = a as f64 + b as f64;
-                        if s > 0.0 {
-                            (a as f64 - b as f64).powi(2) / s
-                        } else {
-                            0.0
-                        }
-                    })
-                    .sum();
-                (-gamma * d).exp()
-            }
-            Kernel::Intersection => x.iter().zip(y).map(|(&a, &b)| (a.min(b)) as f64).sum(),
+            _ => Ok(()),
+        }
+    }
+
+    /// True for the kernels defined on histograms (χ², intersection).
+    pub fn needs_non_negative(&self) -> bool {
+        matches!(self, Kernel::ChiSquare { .. } | Kernel::Intersection)
+    }
+
+    /// The same kernel with another γ (kernels without γ are returned unchanged).
+    pub fn with_gamma(&self, gamma: f64) -> Kernel {
+        match self {
+            Kernel::Rbf { .. } => Kernel::Rbf { gamma },
+            Kernel::ChiSquare { .. } => Kernel::ChiSquare { gamma },
+            k => *k,
+        }
+    }
+
+    /// γ, for the kernels that have one.
+    pub fn gamma(&self) -> Option<f64> {
+        match *self {
+            Kernel::Rbf { gamma } | Kernel::ChiSquare { gamma } => Some(gamma),
+            _ => None,
         }
     }
 }
@@ -63,32 +175,98 @@ mod tests {
     use super::*;
     use placekit_core::SplitMix64;
 
-    #[test]
-    fn kernels_are_symmetric_with_the_right_diagonal() {
-        let mut g = SplitMix64::new(2);
-        let v: Vec<Vec<f32>> = (0..6)
-            .map(|_| (0..9).map(|_| g.next_f64() as f32).collect())
-            .collect();
-        for k in [
+    fn kernels() -> [Kernel; 4] {
+        [
             Kernel::Linear,
             Kernel::Rbf { gamma: 0.7 },
             Kernel::ChiSquare { gamma: 1.3 },
             Kernel::Intersection,
-        ] {
+        ]
+    }
+
+    #[test]
+    fn kernels_are_symmetric_with_the_right_diagonal() {
+        let mut g = SplitMix64::new(2);
+        let v: Vec<Vec<f32>> = (0..6)
+            .map(|_| (0..19).map(|_| g.next_f64() as f32).collect())
+            .collect();
+        for k in kernels() {
             for a in &v {
                 for b in &v {
-                    assert!((k.eval(a, b) - k.eval(b, a)).abs() < 1e-12);
+                    assert!((k.eval_dense(a, b) - k.eval_dense(b, a)).abs() < 1e-12);
                 }
-                assert!(k.eval(a, a) > 0.0);
+                assert!(k.eval_dense(a, a) > 0.0);
             }
         }
         // exp-kernels are 1 on the diagonal; intersection gives the L1 mass.
-        assert!((Kernel::ChiSquare { gamma: 2.0 }.eval(&v[0], &v[0]) - 1.0).abs() < 1e-12);
+        assert!((Kernel::ChiSquare { gamma: 2.0 }.eval_dense(&v[0], &v[0]) - 1.0).abs() < 1e-12);
         let s: f64 = v[1].iter().map(|&x| x as f64).sum();
-        assert!((Kernel::Intersection.eval(&v[1], &v[1]) - s).abs() < 1e-6);
+        assert!((Kernel::Intersection.eval_dense(&v[1], &v[1]) - s).abs() < 1e-5);
         assert_eq!(
-            Kernel::ChiSquare { gamma: 1.0 }.eval(&[0.0, 1.0], &[0.0, 1.0]),
+            Kernel::ChiSquare { gamma: 1.0 }.eval_dense(&[0.0, 1.0], &[0.0, 1.0]),
             1.0
+        );
+        // χ² by hand: (0.5-0.1)²/0.6 + (0.5-0.9)²/1.4.
+        let chi = (0.4f64 * 0.4 / 0.6) + (0.4 * 0.4 / 1.4);
+        let k = Kernel::ChiSquare { gamma: 1.0 }.eval_dense(&[0.5, 0.5], &[0.1, 0.9]);
+        assert!((k - (-chi).exp()).abs() < 1e-6);
+    }
+
+    #[test]
+    fn sparse_and_mixed_vectors_give_the_dense_values() {
+        let mut g = SplitMix64::new(9);
+        let dense: Vec<Vec<f32>> = (0..5)
+            .map(|_| {
+                (0..23)
+                    .map(|_| {
+                        if g.next_f64() < 0.6 {
+                            0.0
+                        } else {
+                            g.next_f64() as f32
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let sparse: Vec<(Vec<u32>, Vec<f32>)> = dense
+            .iter()
+            .map(|d| {
+                let nz: Vec<usize> = (0..d.len()).filter(|&i| d[i] != 0.0).collect();
+                (
+                    nz.iter().map(|&i| i as u32).collect(),
+                    nz.iter().map(|&i| d[i]).collect(),
+                )
+            })
+            .collect();
+        for k in kernels() {
+            for a in 0..5 {
+                for b in 0..5 {
+                    let want = k.eval_dense(&dense[a], &dense[b]);
+                    let sa = VectorRef::Sparse {
+                        indices: &sparse[a].0,
+                        values: &sparse[a].1,
+                    };
+                    let sb = VectorRef::Sparse {
+                        indices: &sparse[b].0,
+                        values: &sparse[b].1,
+                    };
+                    assert!((k.eval(sa, sb) - want).abs() < 1e-6, "{k:?}");
+                    assert!((k.eval(VectorRef::Dense(&dense[a]), sb) - want).abs() < 1e-6);
+                    assert!((k.eval(sa, VectorRef::Dense(&dense[b])) - want).abs() < 1e-6);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn gamma_is_checked() {
+        assert!(Kernel::Rbf { gamma: 0.0 }.check().is_err());
+        assert!(Kernel::ChiSquare { gamma: f64::NAN }.check().is_err());
+        assert!(Kernel::Linear.check().is_ok());
+        assert_eq!(Kernel::Linear.with_gamma(3.0), Kernel::Linear);
+        assert_eq!(
+            Kernel::Rbf { gamma: 1.0 }.with_gamma(3.0).gamma(),
+            Some(3.0)
         );
     }
 }

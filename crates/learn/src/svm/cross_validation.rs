@@ -1,0 +1,171 @@
+//! Stratified k-fold cross-validation of an SVM and the grid search of C and γ on it (the
+//! "γ by cross-validation" of Pronobis et al. 2006; libsvm's `grid.py` does the same with
+//! powers of two). Folds deal each class's shuffled members in turn, so every fold keeps
+//! the class proportions; every (C, γ, fold) trains in parallel, and the result does not
+//! depend on the thread count. Ties go to the first grid point (smallest C, then smallest γ,
+//! when the grids are increasing).
+
+use placekit_core::{ClassSet, Error, Result, SplitMix64};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::{Svm, SvmParams, Vectors};
+
+/// Fold index of every sample: class members shuffled with `seed`, dealt round-robin.
+pub fn stratified_folds(labels: &[usize], folds: usize, seed: u64) -> Vec<usize> {
+    let k = labels.iter().max().map_or(0, |&m| m + 1);
+    let mut out = vec![0; labels.len()];
+    let mut next = 0;
+    for c in 0..k {
+        let mut members: Vec<usize> = (0..labels.len()).filter(|&i| labels[i] == c).collect();
+        SplitMix64::derive(seed, c as u64).shuffle(&mut members);
+        for i in members {
+            out[i] = next % folds;
+            next += 1;
+        }
+    }
+    out
+}
+
+/// One point of the grid.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GridPoint {
+    /// C.
+    pub c: f64,
+    /// γ (unused by kernels without one).
+    pub gamma: f64,
+    /// Cross-validated accuracy, 0..1.
+    pub accuracy: f64,
+}
+
+/// The cross-validated accuracy of `params` with `folds` folds.
+pub fn cross_validate(
+    params: &SvmParams,
+    classes: &ClassSet,
+    x: &Vectors,
+    labels: &[usize],
+    folds: usize,
+    seed: u64,
+) -> Result<f64> {
+    let g = grid_search(
+        params,
+        &[params.smo.c],
+        &[params.smo.kernel.gamma().unwrap_or(1.0)],
+        classes,
+        x,
+        labels,
+        folds,
+        seed,
+    )?;
+    Ok(g[0].accuracy)
+}
+
+/// Cross-validated accuracy at every (C, γ) of the grids, in grid order (C outer).
+#[allow(clippy::too_many_arguments)]
+pub fn grid_search(
+    params: &SvmParams,
+    cs: &[f64],
+    gammas: &[f64],
+    classes: &ClassSet,
+    x: &Vectors,
+    labels: &[usize],
+    folds: usize,
+    seed: u64,
+) -> Result<Vec<GridPoint>> {
+    if folds < 2 || folds > labels.len() {
+        return Err(Error::param(
+            "folds",
+            format!("{folds} folds for {} samples", labels.len()),
+        ));
+    }
+    if cs.is_empty() || gammas.is_empty() {
+        return Err(Error::param("grid", "the C and γ grids must not be empty"));
+    }
+    let fold_of = stratified_folds(labels, folds, seed);
+    let jobs: Vec<(usize, usize, usize)> = (0..cs.len())
+        .flat_map(|ci| (0..gammas.len()).flat_map(move |gi| (0..folds).map(move |f| (ci, gi, f))))
+        .collect();
+    let correct: Vec<usize> = jobs
+        .par_iter()
+        .map(|&(ci, gi, f)| -> Result<usize> {
+            let mut p = params.clone();
+            p.smo.c = cs[ci];
+            p.smo.kernel = p.smo.kernel.with_gamma(gammas[gi]);
+            p.probability = false;
+            let train: Vec<usize> = (0..labels.len()).filter(|&i| fold_of[i] != f).collect();
+            let test: Vec<usize> = (0..labels.len()).filter(|&i| fold_of[i] == f).collect();
+            let tl: Vec<usize> = train.iter().map(|&i| labels[i]).collect();
+            let svm = Svm::fit(&p, classes, &x.select(&train), &tl)?;
+            Ok(test
+                .iter()
+                .filter(|&&i| svm.predict(x.row(i)) == labels[i])
+                .count())
+        })
+        .collect::<Result<_>>()?;
+    Ok((0..cs.len())
+        .flat_map(|ci| (0..gammas.len()).map(move |gi| (ci, gi)))
+        .map(|(ci, gi)| {
+            let base = (ci * gammas.len() + gi) * folds;
+            let right: usize = correct[base..base + folds].iter().sum();
+            GridPoint {
+                c: cs[ci],
+                gamma: gammas[gi],
+                accuracy: right as f64 / labels.len() as f64,
+            }
+        })
+        .collect())
+}
+
+/// The best point of a grid (the first on ties).
+pub fn best(grid: &[GridPoint]) -> Option<GridPoint> {
+    grid.iter()
+        .copied()
+        .fold(None, |b: Option<GridPoint>, p| match b {
+            Some(b) if b.accuracy >= p.accuracy => Some(b),
+            _ => Some(p),
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::svm::{Kernel, SmoParams};
+
+    #[test]
+    fn folds_are_stratified_and_the_grid_prefers_a_sensible_gamma() {
+        let labels: Vec<usize> = (0..60).map(|i| i % 3).collect();
+        let f = stratified_folds(&labels, 5, 1);
+        for fold in 0..5 {
+            for c in 0..3 {
+                let n = (0..60).filter(|&i| f[i] == fold && labels[i] == c).count();
+                assert_eq!(n, 4);
+            }
+        }
+        let classes = ClassSet::new(vec!["a".into(), "b".into(), "c".into()]).unwrap();
+        let mut g = SplitMix64::new(3);
+        let x: Vec<f32> = labels
+            .iter()
+            .flat_map(|&c| {
+                let mut v = [0.1f32; 3];
+                v[c] = 0.6;
+                v.map(|t| t + (g.next_f64() as f32 - 0.5) * 0.3)
+            })
+            .collect();
+        let x = Vectors::dense(3, x).unwrap();
+        let p = SvmParams {
+            smo: SmoParams {
+                kernel: Kernel::Rbf { gamma: 1.0 },
+                ..SmoParams::default()
+            },
+            ..SvmParams::default()
+        };
+        let grid =
+            grid_search(&p, &[1.0, 100.0], &[1.0, 1e4], &classes, &x, &labels, 5, 7).unwrap();
+        assert_eq!(grid.len(), 4);
+        let b = best(&grid).unwrap();
+        assert!(b.gamma == 1.0 && b.c == 1.0 && b.accuracy > 0.8, "{grid:?}");
+        // A γ so large that every test point is far from all training points cannot generalise.
+        assert!(grid[1].accuracy < 0.6 && grid[3].accuracy < 0.6, "{grid:?}");
+        assert!(grid_search(&p, &[1.0], &[1.0], &classes, &x, &labels, 1, 7).is_err());
+    }
+}
