@@ -48,7 +48,8 @@ pub enum PriorArg {
 /// Which descriptor and its settings.
 #[derive(Args, Debug, Clone)]
 pub struct DescriptorArgs {
-    /// Frame descriptor: spatial-centrist (VPC), global-centrist or gist (Temporal Bag-of-Words).
+    /// Frame descriptor: spatial-centrist (VPC), global-centrist or gist (Temporal
+    /// Bag-of-Words), pyramid-centrist or crfh (for --classifier svm:...).
     #[arg(long, value_enum, default_value_t = DescriptorArg::SpatialCentrist)]
     pub descriptor: DescriptorArg,
     /// Sub-windows per side of the CENTRIST grid (VPC: 4, i.e. 16 sub-windows).
@@ -72,6 +73,27 @@ pub struct DescriptorArgs {
     /// Grey GIST instead of one per colour channel.
     #[arg(long)]
     pub gist_grey: bool,
+    /// Spatial-pyramid CENTRIST levels (3: 1 + 5 + 25 = 31 blocks).
+    #[arg(long, default_value_t = 3)]
+    pub pyramid_levels: usize,
+    /// Spatial-pyramid CENTRIST of the Sobel image (default: the intensity image).
+    #[arg(long)]
+    pub pyramid_sobel: bool,
+    /// Spatial-pyramid CENTRIST: keep census bins 0 and 255 (default: dropped).
+    #[arg(long)]
+    pub pyramid_keep_extremes: bool,
+    /// CRFH dimensions, CHANNEL(SCALE,BINS) joined by `+` (default: the paper's 6-D histogram).
+    #[arg(
+        long,
+        default_value = "Lxx(8,28)+Lxy(8,28)+Lyy(8,28)+Lxx(2,28)+Lxy(2,28)+Lyy(2,28)"
+    )]
+    pub crfh: String,
+    /// CRFH: pixels skipped at each border.
+    #[arg(long, default_value_t = 15)]
+    pub crfh_border: usize,
+    /// CRFH: drop cells whose normalised value is below this.
+    #[arg(long)]
+    pub crfh_min_value: Option<f64>,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
@@ -82,6 +104,10 @@ pub enum DescriptorArg {
     GlobalCentrist,
     /// GIST, LEAR's algorithm.
     Gist,
+    /// Census histograms over a spatial pyramid with shifted blocks (CENTRIST journal paper).
+    PyramidCentrist,
+    /// Composed receptive-field histogram (Pronobis et al. 2006), sparse.
+    Crfh,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
@@ -131,10 +157,61 @@ pub struct TemporalArgs {
 pub struct ModelArgs {
     #[command(flatten)]
     pub descriptor: DescriptorArgs,
-    /// Codebook: kmeans (one per sub-window, VPC) or som:SxS (toroidal map, TBoW).
-    /// [default: kmeans for spatial CENTRIST, som:10x10 otherwise]
+    /// Codebook: kmeans (one per sub-window, VPC), som:SxS (toroidal map, TBoW) or none (the
+    /// SVM reads the descriptor itself). [default: none with an SVM, kmeans for spatial
+    /// CENTRIST, som:10x10 otherwise]
     #[arg(long)]
     pub codebook: Option<String>,
+    /// Classifier: nb (naive Bayes over codewords) or svm:KERNEL with KERNEL one of chi2,
+    /// rbf, linear, intersection (one-vs-one SVM with probability outputs).
+    #[arg(long, default_value = "nb")]
+    pub classifier: String,
+    /// SVM: the box constraint C (Pronobis et al.: 100).
+    #[arg(long = "C", alias = "c", default_value_t = 100.0)]
+    pub svm_c: f64,
+    /// SVM: γ of the χ² / RBF kernel, or `cv`: 5-fold cross-validation over 2^-4..2^4 / d̄
+    /// (d̄ the mean kernel distance of the training vectors).
+    #[arg(long, default_value = "cv")]
+    pub gamma: String,
+    /// SVM: cross-validate over these γ values instead (absolute).
+    #[arg(long, value_delimiter = ',')]
+    pub gamma_grid: Vec<f64>,
+    /// SVM: cross-validate over these C values too.
+    #[arg(long, value_delimiter = ',')]
+    pub c_grid: Vec<f64>,
+    /// SVM: folds of the cross-validation.
+    #[arg(long, default_value_t = 5)]
+    pub folds: usize,
+    /// SVM: per-class weights on C, in class order (libsvm's -wi).
+    #[arg(long, value_delimiter = ',')]
+    pub class_weights: Vec<f64>,
+    /// SVM: solver, smo (any kernel) or cd (dual coordinate descent, linear kernel only).
+    #[arg(long, default_value = "smo")]
+    pub svm_solver: String,
+    /// SVM: stopping tolerance of SMO (libsvm's -e).
+    #[arg(long, default_value_t = 1e-3)]
+    pub svm_eps: f64,
+    /// SVM: kernel-row cache in MB per binary machine (libsvm's -m).
+    #[arg(long, default_value_t = 100.0)]
+    pub svm_cache_mb: f64,
+    /// SVM: turn off shrinking (libsvm's -h 0).
+    #[arg(long)]
+    pub no_shrinking: bool,
+    /// SVM features: principal components per block (the CENTRIST journal paper: 40), or none.
+    /// [default: 40 for pyramid-centrist, none otherwise]
+    #[arg(long)]
+    pub block_pca: Option<String>,
+    /// SVM features: each block to zero mean and unit norm after the PCA.
+    /// [default: on for pyramid-centrist]
+    #[arg(long)]
+    pub standardise: Option<bool>,
+    /// SVM features: each block to zero mean and unit norm before the PCA.
+    /// [default: on for pyramid-centrist]
+    #[arg(long)]
+    pub standardise_input: Option<bool>,
+    /// SVM features: finally map every dimension to [-1, 1] over the training set (svm-scale).
+    #[arg(long)]
+    pub scale: bool,
     /// Codewords per sub-window (VPC: 50).
     #[arg(long, default_value_t = 50)]
     pub k: usize,

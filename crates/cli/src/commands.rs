@@ -17,12 +17,16 @@ use placekit::learn::kmeans::KMeansParams;
 use placekit::learn::naive_bayes::{NaiveBayesParams, Prior};
 use placekit::learn::pca::Components;
 use placekit::learn::som::{SomInit, SomParams, SomTraining};
+use placekit::learn::svm::{Kernel, SmoParams, Solver, SvmParams};
 use placekit::temporal::{BayesFilterParams, ChangePointParams, ResetMode, WindowParams};
 use placekit::vision::centrist::CentristParams;
+use placekit::vision::crfh::CrfhParams;
 use placekit::vision::decode::ImageLoader;
 use placekit::vision::gist::GistParams;
+use placekit::vision::pyramid::PyramidParams;
 use placekit::{
-    model_file, CodebookSpec, Describer, Description, Descriptor, Model, TemporalModel, TrainParams,
+    model_file, ClassifierSpec, CodebookSpec, Describer, Description, Descriptor, FeatureSpec,
+    GridSpec, Model, SvmSpec, TemporalModel, TrainParams,
 };
 
 use crate::args::*;
@@ -80,7 +84,103 @@ fn descriptor(d: &DescriptorArgs) -> Result<Descriptor> {
                 })?),
             },
         }),
+        DescriptorArg::PyramidCentrist => Descriptor::PyramidCentrist(PyramidParams {
+            levels: d.pyramid_levels,
+            sobel: d.pyramid_sobel,
+            drop_extremes: !d.pyramid_keep_extremes,
+        }),
+        DescriptorArg::Crfh => {
+            let mut p = CrfhParams::parse(&d.crfh).map_err(|e| usage(format!("--crfh: {e}")))?;
+            p.skip_border = d.crfh_border;
+            p.min_value = d.crfh_min_value;
+            Descriptor::Crfh(p)
+        }
     })
+}
+
+/// `--classifier` and the SVM options.
+fn classifier(m: &ModelArgs) -> Result<ClassifierSpec> {
+    let kernel_name = match m.classifier.as_str() {
+        "nb" | "naive-bayes" => {
+            return Ok(ClassifierSpec::NaiveBayes(NaiveBayesParams {
+                alpha: m.alpha,
+                prior: match m.prior {
+                    PriorArg::Uniform => Prior::Uniform,
+                    PriorArg::Empirical => Prior::Empirical,
+                },
+            }))
+        }
+        s => s
+            .strip_prefix("svm:")
+            .unwrap_or(if s == "svm" { "chi2" } else { "" }),
+    };
+    let gamma = match m.gamma.as_str() {
+        "cv" => 1.0,
+        g => g
+            .parse()
+            .map_err(|_| usage(format!("--gamma `{g}`: expected a number or cv")))?,
+    };
+    let kernel = match kernel_name {
+        "chi2" | "chi-square" => Kernel::ChiSquare { gamma },
+        "rbf" => Kernel::Rbf { gamma },
+        "linear" => Kernel::Linear,
+        "intersection" | "hik" => Kernel::Intersection,
+        _ => {
+            return Err(usage(format!(
+                "--classifier `{}`: expected nb or svm:chi2, svm:rbf, svm:linear, svm:intersection",
+                m.classifier
+            )))
+        }
+    };
+    let solver = match m.svm_solver.as_str() {
+        "smo" => Solver::Smo,
+        "cd" => Solver::LinearDualCd {
+            eps: 0.1,
+            max_epochs: 1000,
+        },
+        s => return Err(usage(format!("--svm-solver `{s}`: expected smo or cd"))),
+    };
+    let has_gamma = kernel.gamma().is_some();
+    let search = if !m.gamma_grid.is_empty() || !m.c_grid.is_empty() {
+        Some(GridSpec {
+            cs: if m.c_grid.is_empty() {
+                vec![m.svm_c]
+            } else {
+                m.c_grid.clone()
+            },
+            gammas: if m.gamma_grid.is_empty() || !has_gamma {
+                vec![gamma]
+            } else {
+                m.gamma_grid.clone()
+            },
+            relative_gamma: m.gamma_grid.is_empty() && m.gamma == "cv" && has_gamma,
+            folds: m.folds,
+        })
+    } else if m.gamma == "cv" && has_gamma {
+        Some(GridSpec {
+            folds: m.folds,
+            ..GridSpec::relative_gamma(m.svm_c)
+        })
+    } else {
+        None
+    };
+    Ok(ClassifierSpec::Svm(SvmSpec {
+        svm: SvmParams {
+            smo: SmoParams {
+                kernel,
+                c: m.svm_c,
+                eps: m.svm_eps,
+                cache_mb: m.svm_cache_mb,
+                shrinking: !m.no_shrinking,
+                ..SmoParams::default()
+            },
+            solver,
+            class_weights: m.class_weights.clone(),
+            probability: true,
+            seed: m.seed,
+        },
+        search,
+    }))
 }
 
 /// `som:15x15` (or `som:15`) -> 15.
@@ -150,7 +250,12 @@ fn temporal(t: &TemporalArgs) -> Result<Option<TemporalModel>> {
 fn train_params(m: &ModelArgs) -> Result<TrainParams> {
     let descriptor = descriptor(&m.descriptor)?;
     let spatial = matches!(descriptor, Descriptor::SpatialCentrist(_));
+    let classifier = classifier(m)?;
+    let svm = matches!(classifier, ClassifierSpec::Svm(_));
+    let pyramid = matches!(descriptor, Descriptor::PyramidCentrist(_));
     let codebook = match m.codebook.as_deref() {
+        Some("none") => features(m, pyramid)?,
+        None if svm => features(m, pyramid)?,
         Some("kmeans") => CodebookSpec::PerWindowKMeans(KMeansParams {
             k: m.k,
             max_iter: m.max_iter,
@@ -204,15 +309,28 @@ fn train_params(m: &ModelArgs) -> Result<TrainParams> {
         },
         descriptor,
         codebook,
-        naive_bayes: NaiveBayesParams {
-            alpha: m.alpha,
-            prior: match m.prior {
-                PriorArg::Uniform => Prior::Uniform,
-                PriorArg::Empirical => Prior::Empirical,
-            },
-        },
+        classifier,
         temporal: temporal(&m.temporal)?.unwrap_or_default(),
     })
+}
+
+/// `--codebook none`: the SVM's feature settings.
+fn features(m: &ModelArgs, pyramid: bool) -> Result<CodebookSpec> {
+    let block_pca = match m.block_pca.as_deref() {
+        None if pyramid => Some(40),
+        None | Some("none") => None,
+        Some(k) => Some(k.parse().map_err(|_| {
+            usage(format!(
+                "--block-pca `{k}`: expected a number of components or none"
+            ))
+        })?),
+    };
+    Ok(CodebookSpec::Features(FeatureSpec {
+        block_pca,
+        standardise: m.standardise.unwrap_or(pyramid),
+        standardise_input: m.standardise_input.unwrap_or(pyramid),
+        scale: m.scale,
+    }))
 }
 
 fn restrict(set: ImageSet, classes: &ClassArgs) -> Result<ImageSet> {
@@ -246,11 +364,12 @@ fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
     model_file::save(&model, &c.out)?;
     bars.finish();
     println!(
-        "trained on {} images ({}); {}; {}; wrote {}",
+        "trained on {} images ({}); {}; {}; {}; wrote {}",
         set.items.len(),
         class_summary(&set),
         model.descriptor().summary(),
         quantizer_summary(&model),
+        classifier_summary(&model),
         c.out.display()
     );
     if let Some(test) = held_out {
@@ -594,6 +713,48 @@ fn quantizer_summary(m: &Model) -> String {
             som.topographic_error,
             s = som.side()
         ),
+        placekit::Quantizer::Features(fm) => format!(
+            "no codebook: {} feature vectors of {} values{}{}",
+            if fm.is_sparse() { "sparse" } else { "dense" },
+            fm.dim(),
+            fm.spec()
+                .block_pca
+                .map(|k| format!(", PCA to {k} per block"))
+                .unwrap_or_default(),
+            if fm.spec().standardise {
+                ", blocks standardised"
+            } else {
+                ""
+            }
+        ),
+    }
+}
+
+fn classifier_summary(m: &Model) -> String {
+    match (m.classifier(), &m.provenance().classifier) {
+        (placekit::Classifier::Svm(svm), ClassifierSpec::Svm(spec)) => {
+            let iters: usize = svm.machines().iter().map(|x| x.iterations).sum();
+            format!(
+                "one-vs-one SVM, {:?}, C = {}, {} machines, {} support vectors, {} solver iterations, Platt + pairwise coupling{}",
+                svm.kernel(),
+                spec.svm.smo.c,
+                svm.machines().len(),
+                svm.support_vectors(),
+                iters,
+                placekit::learn::svm::cross_validation::best(&m.provenance().grid)
+                    .map(|b| format!(
+                        "; {}-fold CV accuracy {:.2}% at the chosen point",
+                        spec.search.as_ref().map_or(0, |s| s.folds),
+                        100.0 * b.accuracy
+                    ))
+                    .unwrap_or_default()
+            )
+        }
+        (_, ClassifierSpec::NaiveBayes(nb)) => format!(
+            "naive Bayes over codewords, alpha = {}, {:?} prior",
+            nb.alpha, nb.prior
+        ),
+        _ => "inconsistent classifier".into(),
     }
 }
 
@@ -720,10 +881,24 @@ fn describe(c: DescribeCmd) -> Result<()> {
     let mut out = std::io::BufWriter::new(stdout.lock());
     for path in &c.images {
         let d = describer.describe_file(&loader, path)?;
-        let codewords = model.as_ref().map(|m| m.encode(&d)).transpose()?;
+        let codewords = match &model {
+            Some(m) if !matches!(m.quantizer(), placekit::Quantizer::Features(_)) => {
+                Some(m.encode(&d)?)
+            }
+            _ => None,
+        };
+        let sparse_values: Vec<f32>;
         let (windows, bins, values): (usize, usize, &[f32]) = match &d {
             Description::Spatial(s) => (s.windows(), s.bins(), s.as_slice()),
             Description::Global(v) => (1, v.len(), v.as_slice()),
+            Description::Sparse(cells) => {
+                sparse_values = cells.iter().map(|&(_, v)| v).collect();
+                (1, cells.len(), &sparse_values)
+            }
+        };
+        let cells: Option<Vec<u32>> = match &d {
+            Description::Sparse(c) => Some(c.iter().map(|&(i, _)| i).collect()),
+            _ => None,
         };
         match c.format {
             VectorFormat::Json => {
@@ -732,6 +907,7 @@ fn describe(c: DescribeCmd) -> Result<()> {
                     "windows": windows,
                     "bins": bins,
                     "values": values,
+                    "cells": cells,
                     "codewords": codewords,
                 });
                 serde_json::to_writer(&mut out, &v)?;
@@ -778,10 +954,15 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
         quantizer_summary(&m),
         p.codebook.seed()
     );
-    println!(
-        "classifier      naive Bayes over codewords, alpha = {}, {:?} prior",
-        p.naive_bayes.alpha, p.naive_bayes.prior
-    );
+    println!("classifier      {}", classifier_summary(&m));
+    for g in &p.grid {
+        println!(
+            "  grid          C = {}, gamma = {:.6}: {:.2}% cross-validated",
+            g.c,
+            g.gamma,
+            100.0 * g.accuracy
+        );
+    }
     match m.temporal() {
         TemporalModel::None => println!("temporal        none"),
         TemporalModel::BayesFilter(f) => {

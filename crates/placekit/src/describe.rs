@@ -1,12 +1,16 @@
 //! The frame descriptors a model can use, behind one type: spatial CENTRIST (the VPC system),
-//! global CENTRIST and GIST (the two signatures of Temporal Bag-of-Words).
+//! global CENTRIST and GIST (the two signatures of Temporal Bag-of-Words), spatial-pyramid
+//! CENTRIST (Wu & Rehg, PAMI 2011) and composed receptive-field histograms (Pronobis et al.
+//! 2006), the last two for the SVM.
 
 use std::path::Path;
 
-use placekit_core::{Error, GrayImage, Result};
+use placekit_core::{Error, GrayImage, Result, RgbImage};
 use placekit_vision::centrist::{CentristExtractor, CentristParams, SpatialCentrist};
+use placekit_vision::crfh::{CrfhExtractor, CrfhParams};
 use placekit_vision::decode::ImageLoader;
 use placekit_vision::gist::{GistExtractor, GistParams};
+use placekit_vision::pyramid::{PyramidExtractor, PyramidParams};
 use serde::{Deserialize, Serialize};
 
 /// Which descriptor, with its settings.
@@ -18,6 +22,10 @@ pub enum Descriptor {
     GlobalCentrist(CentristParams),
     /// GIST as the LEAR code computes it (TBoW, Sec. 3.1).
     Gist(GistParams),
+    /// Spatial-pyramid CENTRIST: 31 block histograms (CENTRIST journal paper, Sec. 4.3).
+    PyramidCentrist(PyramidParams),
+    /// A composed receptive-field histogram, sparse (Pronobis et al. 2006, Sec. III-A).
+    Crfh(CrfhParams),
 }
 
 impl Descriptor {
@@ -26,6 +34,42 @@ impl Descriptor {
         match self {
             Descriptor::SpatialCentrist(p) | Descriptor::GlobalCentrist(p) => p.check(),
             Descriptor::Gist(p) => p.check(),
+            Descriptor::PyramidCentrist(p) => p.check(),
+            Descriptor::Crfh(p) => {
+                if p.cells() > u32::MAX as u64 {
+                    return Err(Error::param(
+                        "crfh",
+                        format!("{} cells; at most 2^32 are supported", p.cells()),
+                    ));
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// The length of the descriptor's vector (cells of a CRFH).
+    pub fn len(&self) -> usize {
+        match self {
+            Descriptor::SpatialCentrist(p) => p.windows() * p.bins(),
+            Descriptor::GlobalCentrist(p) => p.bins(),
+            Descriptor::Gist(p) => p.len(),
+            Descriptor::PyramidCentrist(p) => p.len(),
+            Descriptor::Crfh(p) => p.cells() as usize,
+        }
+    }
+
+    /// Always false: every descriptor has values.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// The descriptor as equal blocks, (blocks, values per block): the sub-windows of spatial
+    /// CENTRIST, the pyramid's blocks, one block for the global descriptors.
+    pub fn blocks(&self) -> (usize, usize) {
+        match self {
+            Descriptor::SpatialCentrist(p) => (p.windows(), p.bins()),
+            Descriptor::PyramidCentrist(p) => (p.blocks(), p.bins()),
+            d => (1, d.len()),
         }
     }
 
@@ -61,6 +105,23 @@ impl Descriptor {
                     .unwrap_or_else(|| "(kept)".into()),
                 b = p.blocks
             ),
+            Descriptor::PyramidCentrist(p) => format!(
+                "spatial-pyramid CENTRIST: {} levels, {} blocks of {} bins, census of the {} image",
+                p.levels,
+                p.blocks(),
+                p.bins(),
+                if p.sobel {
+                    "Sobel gradient"
+                } else {
+                    "intensity"
+                }
+            ),
+            Descriptor::Crfh(p) => format!(
+                "CRFH {} ({} cells, sparse), border {}",
+                p.spec(),
+                p.cells(),
+                p.skip_border
+            ),
         }
     }
 }
@@ -70,8 +131,21 @@ impl Descriptor {
 pub enum Description {
     /// Per-sub-window histograms.
     Spatial(SpatialCentrist),
-    /// One vector for the whole frame.
+    /// One vector for the whole frame (the pyramid's blocks concatenated).
     Global(Vec<f32>),
+    /// A sparse histogram: (cell, value) pairs in increasing cell order.
+    Sparse(Vec<(u32, f32)>),
+}
+
+impl Description {
+    /// The values of a dense description, all sub-windows concatenated.
+    pub fn dense(&self) -> Option<&[f32]> {
+        match self {
+            Description::Spatial(s) => Some(s.as_slice()),
+            Description::Global(v) => Some(v),
+            Description::Sparse(_) => None,
+        }
+    }
 }
 
 /// Computes a [`Descriptor`], keeping scratch (and GIST filter banks) between frames.
@@ -86,6 +160,10 @@ pub enum Describer {
     },
     /// GIST.
     Gist(Box<GistExtractor>),
+    /// Spatial-pyramid CENTRIST.
+    Pyramid(PyramidExtractor),
+    /// CRFH.
+    Crfh(CrfhExtractor),
 }
 
 impl Describer {
@@ -101,10 +179,15 @@ impl Describer {
                 spatial: false,
             },
             Descriptor::Gist(p) => Describer::Gist(Box::new(GistExtractor::new(p.clone())?)),
+            Descriptor::PyramidCentrist(p) => Describer::Pyramid(PyramidExtractor::new(p.clone())?),
+            Descriptor::Crfh(p) => {
+                descriptor.check()?;
+                Describer::Crfh(CrfhExtractor::new(p.clone())?)
+            }
         })
     }
 
-    /// Describes a grey frame (colour GIST sees it as R = G = B).
+    /// Describes a grey frame (colour GIST and CRFH see it as R = G = B).
     pub fn describe_gray(&mut self, img: &GrayImage) -> Result<Description> {
         match self {
             Describer::Centrist { extractor, spatial } => {
@@ -116,10 +199,12 @@ impl Describer {
                 })
             }
             Describer::Gist(g) => Ok(Description::Global(g.describe_gray(img)?)),
+            Describer::Pyramid(p) => Ok(Description::Global(p.describe(img)?)),
+            Describer::Crfh(c) => describe_crfh(c, &RgbImage::from_gray(img)),
         }
     }
 
-    /// Reads and describes an image file (colour GIST reads the colour channels).
+    /// Reads and describes an image file (colour GIST and CRFH read the colour channels).
     pub fn describe_file(&mut self, loader: &ImageLoader, path: &Path) -> Result<Description> {
         let named = |e: Error| match e {
             e @ (Error::Io { .. } | Error::Decode { .. } | Error::ImageTooLarge { .. }) => e,
@@ -133,10 +218,21 @@ impl Describer {
                 let rgb = loader.load_rgb(path)?;
                 g.describe_rgb(&rgb).map(Description::Global).map_err(named)
             }
+            Describer::Crfh(c) => {
+                let rgb = loader.load_rgb(path)?;
+                describe_crfh(c, &rgb).map_err(named)
+            }
             _ => {
                 let img = loader.load_gray(path)?;
                 self.describe_gray(&img).map_err(named)
             }
         }
     }
+}
+
+fn describe_crfh(c: &CrfhExtractor, img: &RgbImage) -> Result<Description> {
+    let h = c.describe(img)?;
+    Ok(Description::Sparse(
+        h.cells.iter().map(|&(i, v)| (i as u32, v as f32)).collect(),
+    ))
 }

@@ -35,14 +35,15 @@
 pub mod demo;
 mod describe;
 pub mod experiment;
+mod features;
 pub mod model_file;
 mod pipeline;
 mod progress;
 mod stream;
 
 pub use pipeline::{
-    Classifier, CodebookSpec, Describer, Description, Descriptor, Model, Provenance, Quantizer,
-    TemporalModel, TrainParams,
+    Classifier, ClassifierSpec, CodebookSpec, Describer, Description, Descriptor, FeatureMap,
+    FeatureSpec, GridSpec, Model, Provenance, Quantizer, SvmSpec, TemporalModel, TrainParams,
 };
 pub use progress::{NoProgress, Progress};
 pub use stream::{FrameOutput, Stream};

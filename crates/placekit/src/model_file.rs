@@ -25,7 +25,7 @@ use crate::pipeline::Model;
 /// The file's first eight bytes.
 pub const MAGIC: &[u8; 8] = b"PLACEKIT";
 /// The format version this build writes and the newest it reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 const HEADER: usize = 8 + 4 + 8 + 8;
 
 /// FNV-1a, 64 bits: cheap, and enough to catch truncation and bit rot (not an adversary).
@@ -79,6 +79,11 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Model> {
     }
     if version == 0 {
         return Err(err("model format version 0 is not a valid version".into()));
+    }
+    if version < FORMAT_VERSION {
+        return Err(err(format!(
+            "model format version {version} was written by an older placekit (before SVMs); retrain the model with this build (format {FORMAT_VERSION})"
+        )));
     }
     let len = word(12, 8);
     let payload = &bytes[HEADER..];
@@ -176,6 +181,56 @@ mod tests {
     }
 
     #[test]
+    fn svm_models_round_trip_and_classify_identically() {
+        use crate::{Descriptor, FeatureSpec, GridSpec};
+        use placekit_learn::svm::Kernel;
+        use placekit_vision::pyramid::PyramidParams;
+        let w = SyntheticWorld::new(6);
+        let train = w.training_set(10, 0.0).unwrap();
+        let pyramid = TrainParams::svm(
+            Descriptor::PyramidCentrist(PyramidParams::default()),
+            FeatureSpec {
+                block_pca: Some(5),
+                standardise: true,
+                standardise_input: true,
+                scale: true,
+            },
+            Kernel::Rbf { gamma: 1.0 },
+            10.0,
+            Some(GridSpec {
+                folds: 3,
+                ..GridSpec::relative_gamma(10.0)
+            }),
+        );
+        let crfh = TrainParams::svm(
+            Descriptor::Crfh(
+                placekit_vision::crfh::CrfhParams::parse("Lxx(2,16)+Lyy(2,16)").unwrap(),
+            ),
+            FeatureSpec::default(),
+            Kernel::ChiSquare { gamma: 1.0 },
+            100.0,
+            None,
+        );
+        for p in [pyramid, crfh] {
+            let m = Model::train_images(&p, w.classes(), &train, &NoProgress).unwrap();
+            assert!(matches!(m.classifier(), crate::Classifier::Svm(_)));
+            let back = from_bytes(&to_bytes(&m).unwrap(), Path::new("svm")).unwrap();
+            assert_eq!(back, m);
+            let (mut a, mut b) = (m.stream().unwrap(), back.stream().unwrap());
+            let mut right = 0;
+            for class in 0..w.classes().len() {
+                let frame = w.image(class, 500 + class as u64).unwrap();
+                let out = a.push(&frame).unwrap();
+                assert_eq!(out, b.push(&frame).unwrap());
+                let p: f64 = out.log_posterior.iter().map(|l| l.exp()).sum();
+                assert!((p - 1.0).abs() < 1e-9);
+                right += usize::from(out.predicted == class);
+            }
+            assert!(right >= w.classes().len() - 1, "{right}");
+        }
+    }
+
+    #[test]
     fn every_kind_of_bad_file_has_its_own_error() {
         let bytes = to_bytes(&model()).unwrap();
         let path = Path::new("robot.model");
@@ -184,8 +239,11 @@ mod tests {
         assert!(msg(&bytes[..20]).contains("truncated"));
         assert!(msg(&bytes[..bytes.len() - 10]).contains("truncated"));
         let mut newer = bytes.clone();
-        newer[8..12].copy_from_slice(&2u32.to_le_bytes());
+        newer[8..12].copy_from_slice(&(FORMAT_VERSION + 1).to_le_bytes());
         assert!(msg(&newer).contains("newer placekit"));
+        let mut older = bytes.clone();
+        older[8..12].copy_from_slice(&1u32.to_le_bytes());
+        assert!(msg(&older).contains("retrain"));
         let mut flipped = bytes.clone();
         let mid = HEADER + (bytes.len() - HEADER) / 2;
         flipped[mid] ^= 0x40;

@@ -10,8 +10,12 @@
 //!   toroidal self-organizing map into one word, naive Bayes (Laplace) per place, and the sum
 //!   of log-likelihoods over the last L frames with reset.
 //!
-//! Every stage is an enum, so later systems (CRFH + SVM) extend the model file instead of
-//! replacing it. Training is deterministic for a given seed whatever the thread count:
+//! - **Discriminative** (Pronobis et al., IROS 2006; Wu & Rehg, PAMI 2011): a descriptor
+//!   (CRFH, spatial-pyramid CENTRIST, or any other) as one feature vector, optionally PCA per
+//!   block, classified by a one-vs-one SVM whose coupled probabilities feed the same temporal
+//!   integrators (their logarithms stand in for the log-likelihoods, with a uniform prior).
+//!
+//! Every stage is an enum, so each system extends the model file instead of replacing it. Training is deterministic for a given seed whatever the thread count:
 //! descriptors are pure functions of the images, codebooks are seeded from the seed (and the
 //! sub-window index), sums run in a fixed order.
 
@@ -21,14 +25,18 @@ use placekit_learn::kmeans::{KMeans, KMeansParams};
 use placekit_learn::naive_bayes::{CodewordNaiveBayes, NaiveBayesParams};
 use placekit_learn::pca::{Components, Pca};
 use placekit_learn::som::{Som, SomParams};
+use placekit_learn::svm::cross_validation::{best, grid_search, GridPoint};
+use placekit_learn::svm::{Kernel, SmoParams, Svm, SvmParams, Vectors};
 use placekit_temporal::{BayesFilterParams, WindowParams};
 use placekit_vision::centrist::CentristParams;
 use placekit_vision::decode::ImageLoader;
 use placekit_vision::gist::GistParams;
+use placekit_vision::pyramid::PyramidParams;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 pub use crate::describe::{Describer, Description, Descriptor};
+pub use crate::features::{FeatureMap, FeatureSpec};
 use crate::progress::Progress;
 use crate::stream::Stream;
 
@@ -44,6 +52,8 @@ pub enum CodebookSpec {
         /// PCA before the map (`None`: the descriptor as it is).
         pca: Option<Components>,
     },
+    /// No codebook: the description is one feature vector (for the SVM).
+    Features(FeatureSpec),
 }
 
 impl CodebookSpec {
@@ -52,8 +62,77 @@ impl CodebookSpec {
         match self {
             CodebookSpec::PerWindowKMeans(k) => k.seed,
             CodebookSpec::Som { som, .. } => som.seed,
+            CodebookSpec::Features(_) => 0,
         }
     }
+}
+
+/// Which classifier, with its training settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum ClassifierSpec {
+    /// Naive Bayes over codewords (needs a codebook).
+    NaiveBayes(NaiveBayesParams),
+    /// A one-vs-one SVM on feature vectors (needs `CodebookSpec::Features`).
+    Svm(SvmSpec),
+}
+
+impl Default for ClassifierSpec {
+    fn default() -> Self {
+        ClassifierSpec::NaiveBayes(NaiveBayesParams::default())
+    }
+}
+
+/// SVM training: the machine's settings and, optionally, a cross-validated grid for C and γ.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SvmSpec {
+    /// Kernel, C, tolerance, weights, probability outputs (on: the temporal integrators
+    /// need them).
+    pub svm: SvmParams,
+    /// Choose C and γ by k-fold cross-validation over this grid first.
+    pub search: Option<GridSpec>,
+}
+
+/// A grid of C and γ values searched by stratified k-fold cross-validation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GridSpec {
+    /// C values (the paper's C = 100 alone, by default).
+    pub cs: Vec<f64>,
+    /// γ values (ignored by the linear and intersection kernels).
+    pub gammas: Vec<f64>,
+    /// γ values are multiples of 1 / d̄, d̄ the mean kernel distance (χ² or squared
+    /// Euclidean) between training vectors, measured on up to 2 000 seeded pairs.
+    pub relative_gamma: bool,
+    /// Folds. By default, 5.
+    pub folds: usize,
+}
+
+impl GridSpec {
+    /// C fixed, γ = 2^-4 .. 2^4 / d̄ (nine values around the mean distance).
+    pub fn relative_gamma(c: f64) -> GridSpec {
+        GridSpec {
+            cs: vec![c],
+            gammas: (-4..=4).map(|e| 2f64.powi(e)).collect(),
+            relative_gamma: true,
+            folds: 5,
+        }
+    }
+}
+
+/// The mean kernel distance between training vectors (`None` for kernels without γ).
+fn mean_distance(kernel: Kernel, x: &Vectors, seed: u64) -> Option<f64> {
+    let n = x.len();
+    if n < 2 {
+        return None;
+    }
+    let mut g = SplitMix64::new(seed);
+    let pairs = 2000.min(n * (n - 1) / 2);
+    let mut sum = 0.0;
+    for _ in 0..pairs {
+        let a = g.below(n);
+        let b = (a + 1 + g.below(n - 1)) % n;
+        sum += kernel.distance(x.row(a), x.row(b))?;
+    }
+    Some(sum / pairs as f64).filter(|d| *d > 0.0)
 }
 
 impl Default for CodebookSpec {
@@ -71,8 +150,8 @@ pub struct TrainParams {
     pub descriptor: Descriptor,
     /// The codebook. By default, k-means++ per sub-window, K = 50.
     pub codebook: CodebookSpec,
-    /// Classifier settings. By default, α = 1, uniform prior.
-    pub naive_bayes: NaiveBayesParams,
+    /// The classifier. By default, naive Bayes with α = 1 and a uniform prior.
+    pub classifier: ClassifierSpec,
     /// Temporal integration saved with the model. By default, the Bayesian filter, p_e = 0.99.
     pub temporal: TemporalModel,
 }
@@ -83,7 +162,7 @@ impl Default for TrainParams {
             image: ImageLoader::default(),
             descriptor: Descriptor::SpatialCentrist(CentristParams::default()),
             codebook: CodebookSpec::default(),
-            naive_bayes: NaiveBayesParams::default(),
+            classifier: ClassifierSpec::default(),
             temporal: TemporalModel::default(),
         }
     }
@@ -113,11 +192,56 @@ impl TrainParams {
         }
     }
 
+    /// The discriminative configuration: `descriptor` as one feature vector (with `features`),
+    /// a one-vs-one SVM with `kernel` and C, γ chosen by 5-fold cross-validation over
+    /// `search` when given, probability outputs for the Bayesian filter.
+    pub fn svm(
+        descriptor: Descriptor,
+        features: FeatureSpec,
+        kernel: Kernel,
+        c: f64,
+        search: Option<GridSpec>,
+    ) -> Self {
+        TrainParams {
+            descriptor,
+            codebook: CodebookSpec::Features(features),
+            classifier: ClassifierSpec::Svm(SvmSpec {
+                svm: SvmParams {
+                    smo: SmoParams {
+                        kernel,
+                        c,
+                        ..SmoParams::default()
+                    },
+                    ..SvmParams::default()
+                },
+                search,
+            }),
+            ..TrainParams::default()
+        }
+    }
+
+    /// Spatial-pyramid CENTRIST (31 blocks, 40 principal components each, standardised) with
+    /// an RBF SVM, C = 100 and γ by 5-fold cross-validation over 2^-4..2^4 / d̄.
+    pub fn pyramid_centrist_svm() -> Self {
+        TrainParams::svm(
+            Descriptor::PyramidCentrist(PyramidParams::default()),
+            FeatureSpec {
+                block_pca: Some(40),
+                standardise: true,
+                standardise_input: true,
+                scale: false,
+            },
+            Kernel::Rbf { gamma: 1.0 },
+            100.0,
+            Some(GridSpec::relative_gamma(100.0)),
+        )
+    }
+
     /// The k-means settings, if the codebook is per-window k-means.
     pub fn kmeans_mut(&mut self) -> Option<&mut KMeansParams> {
         match &mut self.codebook {
             CodebookSpec::PerWindowKMeans(k) => Some(k),
-            CodebookSpec::Som { .. } => None,
+            CodebookSpec::Som { .. } | CodebookSpec::Features(_) => None,
         }
     }
 }
@@ -134,6 +258,8 @@ pub enum Quantizer {
         /// The map.
         som: Som,
     },
+    /// No codewords: the feature vector an SVM reads.
+    Features(FeatureMap),
 }
 
 /// The per-frame classifier.
@@ -141,6 +267,8 @@ pub enum Quantizer {
 pub enum Classifier {
     /// Naive Bayes over codewords (VPC Eq. 3; TBoW Eq. 2 with one word per frame).
     NaiveBayes(CodewordNaiveBayes),
+    /// A one-vs-one SVM with probability outputs (Pronobis et al. 2006).
+    Svm(Svm),
 }
 
 /// How frames are integrated over time.
@@ -189,10 +317,12 @@ pub struct Provenance {
     pub placekit_version: String,
     /// Codebook settings used.
     pub codebook: CodebookSpec,
-    /// Classifier settings used.
-    pub naive_bayes: NaiveBayesParams,
+    /// Classifier settings used (for an SVM, with the C and γ chosen).
+    pub classifier: ClassifierSpec,
     /// Training images per class, in class order.
     pub images_per_class: Vec<usize>,
+    /// The cross-validated accuracy at each grid point, when C and γ were searched.
+    pub grid: Vec<GridPoint>,
 }
 
 /// A trained place model: descriptor, codebooks, classifier, class names, temporal settings.
@@ -305,7 +435,39 @@ impl Model {
         }
         params.temporal.check()?;
         params.descriptor.check()?;
+        if let (CodebookSpec::Features(spec), ClassifierSpec::Svm(svm)) =
+            (&params.codebook, &params.classifier)
+        {
+            return train_svm(
+                params,
+                spec,
+                svm,
+                classes,
+                descriptions,
+                labels,
+                images_per_class,
+                progress,
+            );
+        }
+        let ClassifierSpec::NaiveBayes(nb_params) = &params.classifier else {
+            return Err(Error::param(
+                "classifier",
+                "an SVM reads feature vectors: use --codebook none (no codebook)",
+            ));
+        };
         let quantizer = match (&params.descriptor, &params.codebook) {
+            (_, CodebookSpec::Features(_)) => {
+                return Err(Error::param(
+                    "codebook",
+                    "naive Bayes needs codewords: use a codebook (kmeans or som:SxS) or --classifier svm",
+                ))
+            }
+            (Descriptor::PyramidCentrist(_) | Descriptor::Crfh(_), _) => {
+                return Err(Error::param(
+                    "descriptor",
+                    "spatial-pyramid CENTRIST and CRFH are SVM descriptors: add --classifier svm:KERNEL",
+                ))
+            }
             (Descriptor::SpatialCentrist(cp), CodebookSpec::PerWindowKMeans(kp)) => {
                 train_per_window(cp, kp, descriptions, progress)?
             }
@@ -330,13 +492,8 @@ impl Model {
             .map(|d| quantize(&quantizer, d))
             .collect::<Result<Vec<Vec<u32>>>>()?
             .concat();
-        let nb = CodewordNaiveBayes::fit(
-            &params.naive_bayes,
-            &classes,
-            &codewords(&quantizer),
-            &words,
-            labels,
-        )?;
+        let nb =
+            CodewordNaiveBayes::fit(nb_params, &classes, &codewords(&quantizer), &words, labels)?;
         Ok(Model {
             classes,
             image: params.image.clone(),
@@ -347,8 +504,9 @@ impl Model {
             provenance: Provenance {
                 placekit_version: env!("CARGO_PKG_VERSION").to_string(),
                 codebook: params.codebook.clone(),
-                naive_bayes: params.naive_bayes.clone(),
+                classifier: params.classifier.clone(),
                 images_per_class,
+                grid: Vec::new(),
             },
         })
     }
@@ -405,22 +563,28 @@ impl Model {
         Describer::new(&self.descriptor)
     }
 
-    /// Codeword indices of a description (16 for spatial CENTRIST, 1 for a SOM).
+    /// Codeword indices of a description (16 for spatial CENTRIST, 1 for a SOM; an error for
+    /// an SVM model, which has no codewords).
     pub fn encode(&self, description: &Description) -> Result<Vec<u32>> {
         quantize(&self.quantizer, description)
     }
 
-    /// ln P(Z | c) for every class, from codeword indices.
+    /// ln P(Z | c) for every class, from codeword indices (naive Bayes models).
     pub fn log_likelihood(&self, words: &[u32], out: &mut [f64]) -> Result<()> {
         match &self.classifier {
             Classifier::NaiveBayes(nb) => nb.log_likelihood(words, out),
+            Classifier::Svm(_) => Err(Error::InvalidData(
+                "an SVM model has no codewords: use description_log_likelihood".into(),
+            )),
         }
     }
 
-    /// ln P(c), the classifier's class prior.
-    pub fn log_prior(&self) -> &[f64] {
+    /// ln P(c), the classifier's class prior (uniform for an SVM, whose coupled
+    /// probabilities already carry the training set's class frequencies).
+    pub fn log_prior(&self) -> std::borrow::Cow<'_, [f64]> {
         match &self.classifier {
-            Classifier::NaiveBayes(nb) => nb.log_prior(),
+            Classifier::NaiveBayes(nb) => nb.log_prior().into(),
+            Classifier::Svm(s) => vec![-(s.classes() as f64).ln(); s.classes()].into(),
         }
     }
 
@@ -428,19 +592,52 @@ impl Model {
     pub fn log_posterior(&self, log_likelihood: &[f64]) -> Vec<f64> {
         let mut post: Vec<f64> = log_likelihood
             .iter()
-            .zip(self.log_prior())
+            .zip(self.log_prior().iter())
             .map(|(l, p)| l + p)
             .collect();
         placekit_core::logspace::normalise_log(&mut post);
         post
     }
 
-    /// ln P(Z | c) for every class, of a description.
+    /// ln P(Z | c) for every class, of a description. For an SVM: the logarithms of its
+    /// coupled class probabilities (floored at 1e-12), which the temporal integrators then
+    /// treat as likelihoods under a uniform prior.
     pub fn description_log_likelihood(&self, description: &Description) -> Result<Vec<f64>> {
-        let words = self.encode(description)?;
         let mut ll = vec![0.0; self.classes.len()];
-        self.log_likelihood(&words, &mut ll)?;
+        self.description_log_likelihood_into(description, &mut ll)?;
         Ok(ll)
+    }
+
+    /// [`Model::description_log_likelihood`] into a buffer of one value per class.
+    pub fn description_log_likelihood_into(
+        &self,
+        description: &Description,
+        out: &mut [f64],
+    ) -> Result<()> {
+        match (&self.quantizer, &self.classifier) {
+            (Quantizer::Features(fm), Classifier::Svm(svm)) => {
+                let p = fm.with_vector(description, |v| svm.probabilities(v))??;
+                out.iter_mut()
+                    .zip(p)
+                    .for_each(|(o, p)| *o = p.max(1e-12).ln());
+                Ok(())
+            }
+            _ => {
+                let words = self.encode(description)?;
+                self.log_likelihood(&words, out)
+            }
+        }
+    }
+
+    /// The SVM's one-vs-one vote winner for a description (libsvm's prediction without
+    /// probabilities), or `None` for a naive Bayes model.
+    pub fn svm_vote(&self, description: &Description) -> Result<Option<usize>> {
+        match (&self.quantizer, &self.classifier) {
+            (Quantizer::Features(fm), Classifier::Svm(svm)) => {
+                Ok(Some(fm.with_vector(description, |v| svm.predict(v))?))
+            }
+            _ => Ok(None),
+        }
     }
 
     /// A stream over frames with this model's temporal integration.
@@ -464,11 +661,7 @@ impl Model {
                 d @ (Descriptor::GlobalCentrist(_) | Descriptor::Gist(_)),
                 Quantizer::Som { pca, som },
             ) => {
-                let len = match d {
-                    Descriptor::GlobalCentrist(p) => p.bins(),
-                    Descriptor::Gist(p) => p.len(),
-                    Descriptor::SpatialCentrist(_) => 0,
-                };
+                let len = d.len();
                 let into_som = match pca {
                     Some(p) if p.dim() != len => {
                         return Err(Error::InvalidData(
@@ -484,19 +677,43 @@ impl Model {
                     ));
                 }
             }
+            (d, Quantizer::Features(fm)) => {
+                if fm.input_len() != d.len() || fm.is_sparse() != matches!(d, Descriptor::Crfh(_)) {
+                    return Err(Error::InvalidData(
+                        "the feature map does not match the descriptor".into(),
+                    ));
+                }
+            }
             _ => {
                 return Err(Error::InvalidData(
                     "the codebook does not fit the descriptor".into(),
                 ))
             }
         }
-        let Classifier::NaiveBayes(nb) = &self.classifier;
-        if nb.codewords() != codewords(&self.quantizer).as_slice()
-            || nb.classes() != self.classes.len()
-        {
-            return Err(Error::InvalidData(
-                "the classifier does not match the codebooks or classes".into(),
-            ));
+        match (&self.classifier, &self.quantizer) {
+            (Classifier::NaiveBayes(nb), q) if !matches!(q, Quantizer::Features(_)) => {
+                if nb.codewords() != codewords(q).as_slice() || nb.classes() != self.classes.len() {
+                    return Err(Error::InvalidData(
+                        "the classifier does not match the codebooks or classes".into(),
+                    ));
+                }
+            }
+            (Classifier::Svm(svm), Quantizer::Features(fm)) => {
+                svm.validate()?;
+                if svm.classes() != self.classes.len()
+                    || svm.dim() != fm.dim()
+                    || !svm.has_probabilities()
+                {
+                    return Err(Error::InvalidData(
+                        "the SVM does not match the features or classes".into(),
+                    ));
+                }
+            }
+            _ => {
+                return Err(Error::InvalidData(
+                    "the classifier does not fit the codebook".into(),
+                ))
+            }
         }
         Ok(())
     }
@@ -561,7 +778,7 @@ fn train_som(
         .iter()
         .map(|d| match d {
             Description::Global(v) => Ok(v.as_slice()),
-            Description::Spatial(_) => {
+            Description::Spatial(_) | Description::Sparse(_) => {
                 Err(Error::InvalidData("a SOM needs global descriptions".into()))
             }
         })
@@ -590,6 +807,7 @@ fn codewords(q: &Quantizer) -> Vec<usize> {
     match q {
         Quantizer::PerWindowKMeans(cb) => cb.iter().map(KMeans::k).collect(),
         Quantizer::Som { som, .. } => vec![som.units()],
+        Quantizer::Features(_) => Vec::new(),
     }
 }
 
@@ -624,8 +842,75 @@ fn quantize(q: &Quantizer, d: &Description) -> Result<Vec<u32>> {
             }
             Ok(vec![som.bmu(&x).0 as u32])
         }
+        (Quantizer::Features(_), _) => {
+            Err(Error::InvalidData("an SVM model has no codewords".into()))
+        }
         _ => Err(Error::InvalidData(
             "the description does not fit the model's codebook".into(),
         )),
     }
+}
+
+/// Feature map, optional grid search of C and γ, then the SVM with probability outputs.
+#[allow(clippy::too_many_arguments)]
+fn train_svm(
+    params: &TrainParams,
+    spec: &FeatureSpec,
+    svm: &SvmSpec,
+    classes: ClassSet,
+    descriptions: &[Description],
+    labels: &[usize],
+    images_per_class: Vec<usize>,
+    progress: &dyn Progress,
+) -> Result<Model> {
+    let steps = 2 + usize::from(svm.search.is_some());
+    progress.stage("fitting features and the SVM", steps);
+    let fm = FeatureMap::fit(spec, &params.descriptor, descriptions)?;
+    let x = fm.vectors(descriptions)?;
+    progress.advance(1);
+    let mut chosen = svm.svm.clone();
+    chosen.probability = true;
+    let mut grid = Vec::new();
+    if let Some(g) = &svm.search {
+        let scale = match g.relative_gamma {
+            true => mean_distance(chosen.smo.kernel, &x, chosen.seed).map_or(1.0, |d| 1.0 / d),
+            false => 1.0,
+        };
+        let gammas: Vec<f64> = g.gammas.iter().map(|&v| v * scale).collect();
+        grid = grid_search(
+            &chosen,
+            &g.cs,
+            &gammas,
+            &classes,
+            &x,
+            labels,
+            g.folds,
+            chosen.seed,
+        )?;
+        if let Some(b) = best(&grid) {
+            chosen.smo.c = b.c;
+            chosen.smo.kernel = chosen.smo.kernel.with_gamma(b.gamma);
+        }
+        progress.advance(1);
+    }
+    let model = Svm::fit(&chosen, &classes, &x, labels)?;
+    progress.advance(1);
+    Ok(Model {
+        classes,
+        image: params.image.clone(),
+        descriptor: params.descriptor.clone(),
+        quantizer: Quantizer::Features(fm),
+        classifier: Classifier::Svm(model),
+        temporal: params.temporal.clone(),
+        provenance: Provenance {
+            placekit_version: env!("CARGO_PKG_VERSION").to_string(),
+            codebook: params.codebook.clone(),
+            classifier: ClassifierSpec::Svm(SvmSpec {
+                svm: chosen,
+                search: svm.search.clone(),
+            }),
+            images_per_class,
+            grid,
+        },
+    })
 }

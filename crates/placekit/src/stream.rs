@@ -53,8 +53,8 @@ impl<'m> Stream<'m> {
     /// Processes one grey frame.
     pub fn push(&mut self, frame: &GrayImage) -> Result<FrameOutput> {
         let d = self.describer.describe_gray(frame)?;
-        let words = self.model.encode(&d)?;
-        self.model.log_likelihood(&words, &mut self.ll)?;
+        self.model
+            .description_log_likelihood_into(&d, &mut self.ll)?;
         integrate(self.model, &mut self.integrator, &self.ll)
     }
 

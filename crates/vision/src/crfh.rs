@@ -120,6 +120,20 @@ pub struct CrfhParams {
 }
 
 impl CrfhParams {
+    /// The number of histogram cells: the product of the bins.
+    pub fn cells(&self) -> u64 {
+        self.dimensions.iter().map(|d| d.bins as u64).product()
+    }
+
+    /// The descriptor string (`Lxx(8,28)+...`), which [`CrfhParams::parse`] reads back.
+    pub fn spec(&self) -> String {
+        self.dimensions
+            .iter()
+            .map(|d| format!("{:?}({},{})", d.channel, d.scale, d.bins))
+            .collect::<Vec<_>>()
+            .join("+")
+    }
+
     /// Parses a descriptor string such as `Lxx(8,28)+Lxy(8,28)`.
     pub fn parse(spec: &str) -> Result<Self> {
         let bad = |m: String| Error::param("crfh", m);
@@ -423,6 +437,8 @@ mod tests {
             .unwrap();
         assert_eq!(p.dimensions.len(), 6);
         assert_eq!(p.dimensions[3].scale, 2.0);
+        assert_eq!(p.cells(), 28u64.pow(6));
+        assert_eq!(CrfhParams::parse(&p.spec()).unwrap(), p);
         assert!(CrfhParams::parse("Lzz(8,28)").is_err());
         assert!(CrfhParams::parse("Lxx(8)").is_err());
         assert!(CrfhParams::parse("Lxx(8,0)").is_err());

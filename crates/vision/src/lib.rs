@@ -8,6 +8,7 @@
 //! - [`crfh`]: composed receptive-field histograms (Pronobis et al. 2006, libCRFH);
 //! - [`gist`]: the GIST descriptor as the LEAR C code computes it (with [`fft2`]);
 //! - [`sobel`], [`census`]: the two image transforms behind CENTRIST;
+//! - [`pyramid`]: spatial-pyramid CENTRIST with shifted blocks (Wu & Rehg, PAMI 2011);
 //! - [`centrist`]: census-transform histograms over the whole image and over a grid of
 //!   sub-windows (Wu, Christensen & Rehg, IROS 2009, Sec. IV-A).
 //!
@@ -31,5 +32,6 @@ pub mod decode;
 pub mod dispatch;
 pub mod fft2;
 pub mod gist;
+pub mod pyramid;
 pub mod resize;
 pub mod sobel;

@@ -9,7 +9,8 @@ use placekit_core::{ClassSet, Error, Result, SplitMix64};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::{Svm, SvmParams, Vectors};
+use super::gram::Source;
+use super::{distances, Svm, SvmParams, Vectors};
 
 /// Fold index of every sample: class members shuffled with `seed`, dealt round-robin.
 pub fn stratified_folds(labels: &[usize], folds: usize, seed: u64) -> Vec<usize> {
@@ -82,6 +83,11 @@ pub fn grid_search(
         return Err(Error::param("grid", "the C and γ grids must not be empty"));
     }
     let fold_of = stratified_folds(labels, folds, seed);
+    let dm = distances(params, x);
+    let source = match &dm {
+        Some(d) => Source::Distances(d),
+        None => Source::Vectors(x),
+    };
     let jobs: Vec<(usize, usize, usize)> = (0..cs.len())
         .flat_map(|ci| (0..gammas.len()).flat_map(move |gi| (0..folds).map(move |f| (ci, gi, f))))
         .collect();
@@ -93,12 +99,13 @@ pub fn grid_search(
             p.smo.kernel = p.smo.kernel.with_gamma(gammas[gi]);
             p.probability = false;
             let train: Vec<usize> = (0..labels.len()).filter(|&i| fold_of[i] != f).collect();
-            let test: Vec<usize> = (0..labels.len()).filter(|&i| fold_of[i] == f).collect();
-            let tl: Vec<usize> = train.iter().map(|&i| labels[i]).collect();
-            let svm = Svm::fit(&p, classes, &x.select(&train), &tl)?;
-            Ok(test
-                .iter()
-                .filter(|&&i| svm.predict(x.row(i)) == labels[i])
+            let (svm, sv) = Svm::fit_rows(&p, classes, x, &source, &train, labels)?;
+            Ok((0..labels.len())
+                .filter(|&i| fold_of[i] == f)
+                .filter(|&i| {
+                    let kv: Vec<f64> = sv.iter().map(|&s| source.k(p.smo.kernel, s, i)).collect();
+                    svm.winner(&svm.decision_values_from(&kv, x.row(i))) == labels[i]
+                })
                 .count())
         })
         .collect::<Result<_>>()?;

@@ -130,6 +130,16 @@ impl Kernel {
         }
     }
 
+    /// The distance inside an exponential kernel (χ² or squared Euclidean), `None` for the
+    /// others: a scale for γ (γ ≈ 1 / the mean distance is a good centre for a grid).
+    pub fn distance(&self, x: VectorRef, y: VectorRef) -> Option<f64> {
+        match self {
+            Kernel::Rbf { .. } => Some(sum(Term::SquaredDifference, x, y)),
+            Kernel::ChiSquare { .. } => Some(sum(Term::ChiSquare, x, y)),
+            _ => None,
+        }
+    }
+
     /// K(x, y) on dense slices.
     pub fn eval_dense(&self, x: &[f32], y: &[f32]) -> f64 {
         self.eval(VectorRef::Dense(x), VectorRef::Dense(y))

@@ -19,6 +19,7 @@
 //! so the model is the same whatever the thread count.
 
 pub mod cross_validation;
+pub mod gram;
 pub mod kernel;
 pub mod linear;
 pub mod probability;
@@ -29,6 +30,7 @@ use placekit_core::{ClassSet, Error, Result, SplitMix64};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use gram::{DistanceMatrix, Source, SubsetGram};
 pub use kernel::Kernel;
 pub use probability::Sigmoid;
 pub use smo::SmoParams;
@@ -121,78 +123,108 @@ pub struct Svm {
     machines: Vec<Machine>,
 }
 
-/// Decision values of one binary problem for its own training data, for the sigmoid fit.
-fn binary_fit(
-    params: &SvmParams,
-    x: &Vectors,
-    y: &[f64],
-    upper: &[f64],
-    seed: u64,
-) -> Result<(Decision, f64, usize, Vec<f64>)> {
-    match params.solver {
-        Solver::Smo => {
-            let s = smo::solve(&params.smo, x, y, upper)?;
-            // Local support-vector indices for now; `fit` maps them into the shared set.
-            let sv: Vec<u32> = (0..y.len())
-                .filter(|&t| s.alpha[t] > 0.0)
-                .map(|t| t as u32)
-                .collect();
-            let coef = sv
-                .iter()
-                .map(|&t| s.alpha[t as usize] * y[t as usize])
-                .collect();
-            Ok((Decision::Kernel { sv, coef }, s.rho, s.iterations, s.alpha))
+/// One binary problem: rows `idx` of the training set, labels `y`, bounds `upper`.
+struct Binary<'a> {
+    x: &'a Vectors,
+    source: &'a Source<'a>,
+    idx: &'a [usize],
+    y: &'a [f64],
+    upper: &'a [f64],
+}
+
+impl Binary<'_> {
+    /// Trains: the decision (support vectors as positions in `idx`), rho, iterations.
+    fn fit(&self, params: &SvmParams, seed: u64) -> Result<(Decision, f64, usize)> {
+        match params.solver {
+            Solver::Smo => {
+                let gram = SubsetGram {
+                    source: self.source,
+                    kernel: params.smo.kernel,
+                    idx: self.idx,
+                };
+                let s = smo::solve_gram(&params.smo, &gram, self.y, self.upper)?;
+                let sv: Vec<u32> = (0..self.y.len())
+                    .filter(|&t| s.alpha[t] > 0.0)
+                    .map(|t| t as u32)
+                    .collect();
+                let coef = sv
+                    .iter()
+                    .map(|&t| s.alpha[t as usize] * self.y[t as usize])
+                    .collect();
+                Ok((Decision::Kernel { sv, coef }, s.rho, s.iterations))
+            }
+            Solver::LinearDualCd { eps, max_epochs } => {
+                let s = linear::solve(
+                    &self.x.select(self.idx),
+                    self.y,
+                    self.upper,
+                    eps,
+                    max_epochs,
+                    seed,
+                )?;
+                Ok((Decision::Linear { w: s.w }, -s.bias, s.epochs))
+            }
         }
-        Solver::LinearDualCd { eps, max_epochs } => {
-            let s = linear::solve(x, y, upper, eps, max_epochs, seed)?;
-            Ok((Decision::Linear { w: s.w }, -s.bias, s.epochs, Vec::new()))
+    }
+
+    /// The decision value at vector `t` of the set of a machine trained on `self`.
+    fn decision_at(&self, params: &SvmParams, d: &Decision, rho: f64, t: usize) -> f64 {
+        match d {
+            Decision::Kernel { sv, coef } => {
+                sv.iter()
+                    .zip(coef)
+                    .map(|(&s, &c)| c * self.source.k(params.smo.kernel, self.idx[s as usize], t))
+                    .sum::<f64>()
+                    - rho
+            }
+            Decision::Linear { w } => linear::linear_decision(w, -rho, self.x.row(t)),
         }
+    }
+
+    /// Decision values from an internal 5-fold cross-validation, for the Platt fit (libsvm's
+    /// `svm_binary_svc_probability`; the folds come from `seed`).
+    fn held_out_decisions(&self, params: &SvmParams, seed: u64) -> Result<Vec<f64>> {
+        let n = self.y.len();
+        let mut perm: Vec<usize> = (0..n).collect();
+        SplitMix64::new(seed).shuffle(&mut perm);
+        let folds = 5.min(n);
+        let mut out = vec![0.0; n];
+        for f in 0..folds {
+            let (lo, hi) = (f * n / folds, (f + 1) * n / folds);
+            let test = &perm[lo..hi];
+            let train: Vec<usize> = perm[..lo].iter().chain(&perm[hi..]).copied().collect();
+            let ty: Vec<f64> = train.iter().map(|&t| self.y[t]).collect();
+            let (has_pos, has_neg) = (ty.contains(&1.0), ty.contains(&-1.0));
+            if !(has_pos && has_neg) {
+                // libsvm's rule for a one-class fold: the constant decision of that class.
+                let v = if has_pos { 1.0 } else { -1.0 };
+                test.iter().for_each(|&t| out[t] = v);
+                continue;
+            }
+            let idx: Vec<usize> = train.iter().map(|&t| self.idx[t]).collect();
+            let tu: Vec<f64> = train.iter().map(|&t| self.upper[t]).collect();
+            let sub = Binary {
+                x: self.x,
+                source: self.source,
+                idx: &idx,
+                y: &ty,
+                upper: &tu,
+            };
+            let (decision, rho, _) = sub.fit(params, seed ^ f as u64)?;
+            for &t in test {
+                out[t] = sub.decision_at(params, &decision, rho, self.idx[t]);
+            }
+        }
+        Ok(out)
     }
 }
 
-/// Decision values of a binary problem trained on `train` for the rows `test` (the internal
-/// cross-validation of the probability fit).
-fn held_out_decisions(
-    params: &SvmParams,
-    x: &Vectors,
-    y: &[f64],
-    upper: &[f64],
-    seed: u64,
-) -> Result<Vec<f64>> {
-    let n = y.len();
-    let mut perm: Vec<usize> = (0..n).collect();
-    SplitMix64::new(seed).shuffle(&mut perm);
-    let folds = 5.min(n);
-    let mut out = vec![0.0; n];
-    for f in 0..folds {
-        let (lo, hi) = (f * n / folds, (f + 1) * n / folds);
-        let test = &perm[lo..hi];
-        let train: Vec<usize> = perm[..lo].iter().chain(&perm[hi..]).copied().collect();
-        let ty: Vec<f64> = train.iter().map(|&t| y[t]).collect();
-        let (has_pos, has_neg) = (ty.contains(&1.0), ty.contains(&-1.0));
-        if !(has_pos && has_neg) {
-            // libsvm's rule for a one-class fold: the constant decision of that class.
-            let v = if has_pos { 1.0 } else { -1.0 };
-            test.iter().for_each(|&t| out[t] = v);
-            continue;
-        }
-        let tx = x.select(&train);
-        let tu: Vec<f64> = train.iter().map(|&t| upper[t]).collect();
-        let (decision, rho, _, _) = binary_fit(params, &tx, &ty, &tu, seed ^ f as u64)?;
-        for &t in test {
-            out[t] = match &decision {
-                Decision::Kernel { sv, coef } => {
-                    sv.iter()
-                        .zip(coef)
-                        .map(|(&s, &c)| c * params.smo.kernel.eval(tx.row(s as usize), x.row(t)))
-                        .sum::<f64>()
-                        - rho
-                }
-                Decision::Linear { w } => linear::linear_decision(w, -rho, x.row(t)),
-            };
-        }
+/// The distance matrix of `x` when the kernel has one and it fits in the cache budget.
+pub(crate) fn distances(params: &SvmParams, x: &Vectors) -> Option<DistanceMatrix> {
+    match params.solver {
+        Solver::Smo => DistanceMatrix::new(params.smo.kernel, x, params.smo.cache_mb),
+        Solver::LinearDualCd { .. } => None,
     }
-    Ok(out)
 }
 
 impl SvmParams {
@@ -242,15 +274,34 @@ impl Svm {
         x: &Vectors,
         labels: &[usize],
     ) -> Result<Svm> {
-        let k = classes.len();
-        params.check(k)?;
-        let n = labels.len();
-        if x.len() != n {
+        if x.len() != labels.len() {
             return Err(Error::InvalidData(format!(
-                "{} vectors for {n} labels",
-                x.len()
+                "{} vectors for {} labels",
+                x.len(),
+                labels.len()
             )));
         }
+        let dm = distances(params, x);
+        let source = match &dm {
+            Some(d) => Source::Distances(d),
+            None => Source::Vectors(x),
+        };
+        let rows: Vec<usize> = (0..x.len()).collect();
+        Ok(Svm::fit_rows(params, classes, x, &source, &rows, labels)?.0)
+    }
+
+    /// Trains on the rows `rows` of `x` (labels indexed like `x`), with kernel values from
+    /// `source`; also returns the support vectors' indices in `x`.
+    pub(crate) fn fit_rows(
+        params: &SvmParams,
+        classes: &ClassSet,
+        x: &Vectors,
+        source: &Source,
+        rows: &[usize],
+        labels: &[usize],
+    ) -> Result<(Svm, Vec<usize>)> {
+        let k = classes.len();
+        params.check(k)?;
         if params.smo.kernel.needs_non_negative() && !x.is_non_negative() {
             return Err(Error::InvalidData(format!(
                 "the {:?} kernel needs non-negative features (histograms); use RBF or linear for \
@@ -259,7 +310,8 @@ impl Svm {
             )));
         }
         let mut members: Vec<Vec<usize>> = vec![Vec::new(); k];
-        for (i, &l) in labels.iter().enumerate() {
+        for &i in rows {
+            let l = labels[i];
             if l >= k {
                 return Err(Error::InvalidData(format!("label {l} outside {k} classes")));
             }
@@ -279,29 +331,34 @@ impl Svm {
             .enumerate()
             .map(|(p, &(a, b))| -> Result<(Machine, Vec<usize>)> {
                 let idx: Vec<usize> = members[a].iter().chain(&members[b]).copied().collect();
-                let px = x.select(&idx);
                 let y: Vec<f64> = idx
                     .iter()
                     .map(|&i| if labels[i] == a { 1.0 } else { -1.0 })
                     .collect();
-                let c = params.smo.c;
-                let upper: Vec<f64> = idx.iter().map(|&i| c * params.weight(labels[i])).collect();
+                let upper: Vec<f64> = idx
+                    .iter()
+                    .map(|&i| params.smo.c * params.weight(labels[i]))
+                    .collect();
+                let problem = Binary {
+                    x,
+                    source,
+                    idx: &idx,
+                    y: &y,
+                    upper: &upper,
+                };
                 let seed = SplitMix64::derive(params.seed, p as u64).next_u64();
-                let (decision, rho, iterations, _) = binary_fit(params, &px, &y, &upper, seed)?;
+                let (decision, rho, iterations) = problem.fit(params, seed)?;
                 let sigmoid = if params.probability {
-                    let f = held_out_decisions(params, &px, &y, &upper, seed)?;
+                    let f = problem.held_out_decisions(params, seed)?;
                     let pos: Vec<bool> = y.iter().map(|&v| v > 0.0).collect();
                     Some(Sigmoid::fit(&f, &pos))
                 } else {
                     None
                 };
                 // Map local support vectors to training indices.
-                let (decision, global) = match decision {
-                    Decision::Kernel { sv, coef } => {
-                        let global: Vec<usize> = sv.iter().map(|&s| idx[s as usize]).collect();
-                        (Decision::Kernel { sv, coef }, global)
-                    }
-                    d => (d, Vec::new()),
+                let global = match &decision {
+                    Decision::Kernel { sv, .. } => sv.iter().map(|&s| idx[s as usize]).collect(),
+                    Decision::Linear { .. } => Vec::new(),
                 };
                 Ok((
                     Machine {
@@ -317,6 +374,7 @@ impl Svm {
             })
             .collect::<Result<_>>()?;
         // One shared, sorted set of support vectors.
+        let n = x.len();
         let mut used = vec![false; n];
         trained
             .iter()
@@ -337,12 +395,15 @@ impl Svm {
                 m
             })
             .collect();
-        Ok(Svm {
-            classes: k,
-            kernel: params.smo.kernel,
-            sv: x.select(&shared),
-            machines,
-        })
+        Ok((
+            Svm {
+                classes: k,
+                kernel: params.smo.kernel,
+                sv: x.select(&shared),
+                machines,
+            },
+            shared,
+        ))
     }
 
     /// The number of classes.
@@ -392,6 +453,12 @@ impl Svm {
         } else {
             Vec::new()
         };
+        self.decision_values_from(&kv, x)
+    }
+
+    /// Decision values given K(sv_s, x) for every support vector (`kv`) and x itself (for the
+    /// linear machines).
+    pub(crate) fn decision_values_from(&self, kv: &[f64], x: VectorRef) -> Vec<f64> {
         self.machines
             .iter()
             .map(|m| match &m.decision {
@@ -405,6 +472,18 @@ impl Svm {
                 Decision::Linear { w } => linear::linear_decision(w, -m.rho, x),
             })
             .collect()
+    }
+
+    /// The vote winner from decision values (the lowest index on ties, as libsvm).
+    pub fn winner(&self, decision_values: &[f64]) -> usize {
+        let v = self.votes(decision_values);
+        let mut best = 0;
+        for (c, &n) in v.iter().enumerate() {
+            if n > v[best] {
+                best = c;
+            }
+        }
+        best
     }
 
     /// Votes of each class (one per pairwise machine won) from decision values.
@@ -422,14 +501,7 @@ impl Svm {
 
     /// The class with the most votes (the lowest index on ties, as libsvm).
     pub fn predict(&self, x: VectorRef) -> usize {
-        let v = self.votes(&self.decision_values(x));
-        let mut best = 0;
-        for (c, &n) in v.iter().enumerate() {
-            if n > v[best] {
-                best = c;
-            }
-        }
-        best
+        self.winner(&self.decision_values(x))
     }
 
     /// Class probabilities (Platt sigmoids, then pairwise coupling), summing to 1. Errors when

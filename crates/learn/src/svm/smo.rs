@@ -18,6 +18,7 @@
 use placekit_core::{Error, Result};
 use serde::{Deserialize, Serialize};
 
+use super::gram::{Gram, Source, SubsetGram};
 use super::kernel::Kernel;
 use super::vectors::Vectors;
 
@@ -86,9 +87,8 @@ pub struct Solution {
 /// Kernel rows Q_i = y_i y_j K(x_i, x_j), filled lazily (NaN = not computed yet) and cached
 /// up to a row budget, the least recently used row dropped first.
 struct RowCache<'a> {
-    x: &'a Vectors,
+    gram: &'a dyn Gram,
     y: &'a [f64],
-    kernel: Kernel,
     capacity: usize,
     rows: Vec<Option<Vec<f32>>>,
     last_used: Vec<u64>,
@@ -97,14 +97,13 @@ struct RowCache<'a> {
 }
 
 impl<'a> RowCache<'a> {
-    fn new(x: &'a Vectors, y: &'a [f64], kernel: Kernel, cache_mb: f64) -> Self {
+    fn new(gram: &'a dyn Gram, y: &'a [f64], cache_mb: f64) -> Self {
         let n = y.len();
         let row_bytes = (4 * n).max(1) as f64;
         let capacity = ((cache_mb * 1024.0 * 1024.0 / row_bytes) as usize).max(2);
         RowCache {
-            x,
+            gram,
             y,
-            kernel,
             capacity,
             rows: vec![None; n],
             last_used: vec![0; n],
@@ -130,12 +129,11 @@ impl<'a> RowCache<'a> {
             self.rows[i] = Some(vec![f32::NAN; self.y.len()]);
             self.held += 1;
         }
-        let (x, y, kernel) = (self.x, self.y, self.kernel);
-        let xi = x.row(i);
+        let (gram, y) = (self.gram, self.y);
         let row = self.rows[i].get_or_insert_with(Vec::new);
         for &j in at {
             if row[j].is_nan() {
-                row[j] = (y[i] * y[j] * kernel.eval(xi, x.row(j))) as f32;
+                row[j] = (y[i] * y[j] * gram.k(i, j)) as f32;
             }
         }
         row
@@ -404,12 +402,29 @@ impl Solver<'_> {
 
 /// Solves the dual for `x` with labels `y` in {+1, -1} and per-sample bounds `upper` (C_i).
 pub fn solve(params: &SmoParams, x: &Vectors, y: &[f64], upper: &[f64]) -> Result<Solution> {
+    let idx: Vec<usize> = (0..x.len()).collect();
+    let source = Source::Vectors(x);
+    let gram = SubsetGram {
+        source: &source,
+        kernel: params.kernel,
+        idx: &idx,
+    };
+    solve_gram(params, &gram, y, upper)
+}
+
+/// [`solve`] with the kernel values from `gram` (its kernel is used; `params.kernel` is not).
+pub fn solve_gram(
+    params: &SmoParams,
+    gram: &dyn Gram,
+    y: &[f64],
+    upper: &[f64],
+) -> Result<Solution> {
     params.check()?;
     let n = y.len();
-    if x.len() != n || upper.len() != n {
+    if gram.len() != n || upper.len() != n {
         return Err(Error::InvalidData(format!(
             "{} vectors, {n} labels and {} bounds",
-            x.len(),
+            gram.len(),
             upper.len()
         )));
     }
@@ -421,9 +436,7 @@ pub fn solve(params: &SmoParams, x: &Vectors, y: &[f64], upper: &[f64]) -> Resul
     if upper.iter().any(|&c| !(c > 0.0 && c.is_finite())) {
         return Err(Error::param("C", "every bound C_i must be positive"));
     }
-    let qd: Vec<f64> = (0..n)
-        .map(|i| params.kernel.eval(x.row(i), x.row(i)))
-        .collect();
+    let qd: Vec<f64> = (0..n).map(|i| gram.k(i, i)).collect();
     let mut s = Solver {
         y,
         upper,
@@ -433,7 +446,7 @@ pub fn solve(params: &SmoParams, x: &Vectors, y: &[f64], upper: &[f64]) -> Resul
         g_bar: vec![0.0; n],
         active: (0..n).collect(),
         all: (0..n).collect(),
-        cache: RowCache::new(x, y, params.kernel, params.cache_mb),
+        cache: RowCache::new(gram, y, params.cache_mb),
         eps: params.eps,
         unshrink: false,
     };

@@ -1,0 +1,310 @@
+//! The feature vector a discriminative classifier sees: a description, optionally reduced by
+//! PCA block by block and standardised, as the CENTRIST journal paper prepares spatial-pyramid
+//! CENTRIST for its SVM (Wu & Rehg, PAMI 2011, Sec. 4.3: 40 principal components per block;
+//! each block's vector to zero mean and unit norm).
+//!
+//! Blocks are the descriptor's own (the pyramid's 31 blocks, spatial CENTRIST's sub-windows,
+//! one block for a global descriptor); PCA is fitted per block position on the training
+//! descriptions. A sparse description (CRFH) passes through unchanged: it is a histogram
+//! for the χ² kernel, with nothing to project.
+
+use placekit_core::{Error, Result};
+use placekit_learn::pca::{Components, Pca};
+use placekit_learn::svm::{VectorRef, Vectors};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::describe::{Description, Descriptor};
+
+/// How descriptions become feature vectors.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub struct FeatureSpec {
+    /// Principal components kept per block (the journal paper: 40). By default, none.
+    pub block_pca: Option<usize>,
+    /// Each block to zero mean and unit L2 norm before the PCA. By default, off.
+    pub standardise_input: bool,
+    /// Each block to zero mean and unit L2 norm (after the PCA). By default, off.
+    pub standardise: bool,
+    /// Finally, every dimension mapped linearly to [-1, 1] over the training set (libsvm's
+    /// `svm-scale`, Hsu, Chang & Lin's practical guide). By default, off.
+    pub scale: bool,
+}
+
+/// The fitted transform.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FeatureMap {
+    spec: FeatureSpec,
+    blocks: usize,
+    block_len: usize,
+    /// One projection per block position (empty without PCA).
+    pcas: Vec<Pca>,
+    /// The dimension of a sparse description (0 for dense ones).
+    sparse_dim: usize,
+    /// Per dimension (offset, factor): x' = (x - offset) * factor (empty without scaling).
+    scaling: Vec<(f32, f32)>,
+}
+
+fn standardise(v: &mut [f32]) {
+    let mean = v.iter().map(|&x| x as f64).sum::<f64>() / v.len() as f64;
+    v.iter_mut().for_each(|x| *x -= mean as f32);
+    let norm = v.iter().map(|&x| (x as f64).powi(2)).sum::<f64>().sqrt();
+    if norm > 0.0 {
+        v.iter_mut().for_each(|x| *x = (*x as f64 / norm) as f32);
+    }
+}
+
+impl FeatureMap {
+    /// Fits the per-block projections on training descriptions.
+    pub fn fit(
+        spec: &FeatureSpec,
+        descriptor: &Descriptor,
+        descriptions: &[Description],
+    ) -> Result<FeatureMap> {
+        let (blocks, block_len) = descriptor.blocks();
+        if let Descriptor::Crfh(_) = descriptor {
+            if spec.block_pca.is_some() || spec.standardise || spec.standardise_input || spec.scale
+            {
+                return Err(Error::param(
+                    "features",
+                    "a CRFH is a sparse histogram for the χ² kernel: no PCA or standardisation",
+                ));
+            }
+            return Ok(FeatureMap {
+                spec: spec.clone(),
+                blocks: 1,
+                block_len: 0,
+                pcas: Vec::new(),
+                sparse_dim: descriptor.len(),
+                scaling: Vec::new(),
+            });
+        }
+        let rows: Vec<&[f32]> = descriptions
+            .iter()
+            .map(|d| match d.dense() {
+                Some(v) if v.len() == blocks * block_len => Ok(v),
+                _ => Err(Error::InvalidData(
+                    "descriptions were computed with other settings".into(),
+                )),
+            })
+            .collect::<Result<_>>()?;
+        let pcas = match spec.block_pca {
+            None => Vec::new(),
+            Some(k) => (0..blocks)
+                .into_par_iter()
+                .map(|b| {
+                    let mut data: Vec<f32> = rows
+                        .iter()
+                        .flat_map(|r| r[b * block_len..(b + 1) * block_len].iter().copied())
+                        .collect();
+                    if spec.standardise_input {
+                        data.chunks_exact_mut(block_len).for_each(standardise);
+                    }
+                    Pca::fit(Components::Count(k.min(block_len)), &data, block_len)
+                })
+                .collect::<Result<_>>()?,
+        };
+        let mut fm = FeatureMap {
+            spec: spec.clone(),
+            blocks,
+            block_len,
+            pcas,
+            sparse_dim: 0,
+            scaling: Vec::new(),
+        };
+        if spec.scale {
+            let rows: Vec<Vec<f32>> = descriptions
+                .par_iter()
+                .map(|d| fm.dense(d))
+                .collect::<Result<_>>()?;
+            fm.scaling = (0..fm.dim())
+                .map(|j| {
+                    let (lo, hi) = rows
+                        .iter()
+                        .fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), r| {
+                            (l.min(r[j]), h.max(r[j]))
+                        });
+                    let mid = (lo + hi) / 2.0;
+                    let factor = if hi > lo { 2.0 / (hi - lo) } else { 0.0 };
+                    (mid, factor)
+                })
+                .collect();
+        }
+        Ok(fm)
+    }
+
+    /// The settings.
+    pub fn spec(&self) -> &FeatureSpec {
+        &self.spec
+    }
+
+    /// True for sparse feature vectors.
+    pub fn is_sparse(&self) -> bool {
+        self.sparse_dim > 0
+    }
+
+    /// The length of a feature vector.
+    pub fn dim(&self) -> usize {
+        if self.is_sparse() {
+            self.sparse_dim
+        } else if self.pcas.is_empty() {
+            self.blocks * self.block_len
+        } else {
+            self.pcas.iter().map(Pca::k).sum()
+        }
+    }
+
+    /// The length of the description it expects (dense) or its dimension (sparse).
+    pub fn input_len(&self) -> usize {
+        if self.is_sparse() {
+            self.sparse_dim
+        } else {
+            self.blocks * self.block_len
+        }
+    }
+
+    /// The projections, one per block (empty without PCA).
+    pub fn pcas(&self) -> &[Pca] {
+        &self.pcas
+    }
+
+    /// A dense description's feature vector.
+    pub fn dense(&self, d: &Description) -> Result<Vec<f32>> {
+        let v = match d.dense() {
+            Some(v) if !self.is_sparse() && v.len() == self.input_len() => v,
+            _ => {
+                return Err(Error::InvalidData(format!(
+                    "the description does not fit the model's features ({} values expected)",
+                    self.input_len()
+                )))
+            }
+        };
+        let mut out = Vec::with_capacity(self.dim());
+        for b in 0..self.blocks {
+            let block = &v[b * self.block_len..(b + 1) * self.block_len];
+            let start = out.len();
+            let standardised: Vec<f32>;
+            let block = if self.spec.standardise_input {
+                standardised = {
+                    let mut s = block.to_vec();
+                    standardise(&mut s);
+                    s
+                };
+                &standardised[..]
+            } else {
+                block
+            };
+            match self.pcas.get(b) {
+                Some(p) => out.extend(p.transform(block)?),
+                None => out.extend_from_slice(block),
+            }
+            if self.spec.standardise {
+                standardise(&mut out[start..]);
+            }
+        }
+        for (v, &(offset, factor)) in out.iter_mut().zip(&self.scaling) {
+            *v = (*v - offset) * factor;
+        }
+        Ok(out)
+    }
+
+    /// Runs `f` on the feature vector of `d` (borrowed when no transform is needed).
+    pub fn with_vector<T>(&self, d: &Description, f: impl FnOnce(VectorRef) -> T) -> Result<T> {
+        match d {
+            Description::Sparse(cells) if self.is_sparse() => {
+                if cells
+                    .last()
+                    .is_some_and(|&(i, _)| i as usize >= self.sparse_dim)
+                {
+                    return Err(Error::InvalidData(
+                        "a CRFH cell lies outside the model's histogram".into(),
+                    ));
+                }
+                let (indices, values): (Vec<u32>, Vec<f32>) = cells.iter().copied().unzip();
+                Ok(f(VectorRef::Sparse {
+                    indices: &indices,
+                    values: &values,
+                }))
+            }
+            _ if self.pcas.is_empty()
+                && !self.spec.standardise
+                && !self.spec.standardise_input
+                && self.scaling.is_empty()
+                && !self.is_sparse() =>
+            {
+                match d.dense() {
+                    Some(v) if v.len() == self.input_len() => Ok(f(VectorRef::Dense(v))),
+                    _ => Err(Error::InvalidData(format!(
+                        "the description does not fit the model's features ({} values expected)",
+                        self.input_len()
+                    ))),
+                }
+            }
+            _ => {
+                let v = self.dense(d)?;
+                Ok(f(VectorRef::Dense(&v)))
+            }
+        }
+    }
+
+    /// The feature vectors of many descriptions, for training.
+    pub fn vectors(&self, descriptions: &[Description]) -> Result<Vectors> {
+        if self.is_sparse() {
+            let rows: Vec<&[(u32, f32)]> = descriptions
+                .iter()
+                .map(|d| match d {
+                    Description::Sparse(c) => Ok(c.as_slice()),
+                    _ => Err(Error::InvalidData(
+                        "expected sparse CRFH descriptions".into(),
+                    )),
+                })
+                .collect::<Result<_>>()?;
+            return Vectors::sparse(self.sparse_dim, rows);
+        }
+        let rows: Vec<Vec<f32>> = descriptions
+            .par_iter()
+            .map(|d| self.dense(d))
+            .collect::<Result<_>>()?;
+        Vectors::dense(self.dim(), rows.concat())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use placekit_core::SplitMix64;
+    use placekit_vision::pyramid::PyramidParams;
+
+    #[test]
+    fn per_block_pca_and_standardisation() {
+        let p = PyramidParams::default();
+        let desc = Descriptor::PyramidCentrist(p.clone());
+        let mut g = SplitMix64::new(1);
+        let ds: Vec<Description> = (0..50)
+            .map(|_| Description::Global((0..p.len()).map(|_| g.next_f64() as f32).collect()))
+            .collect();
+        let spec = FeatureSpec {
+            block_pca: Some(40),
+            standardise: true,
+            standardise_input: true,
+            scale: false,
+        };
+        let fm = FeatureMap::fit(&spec, &desc, &ds).unwrap();
+        assert_eq!(fm.pcas().len(), 31);
+        assert_eq!(fm.dim(), 31 * 40);
+        let v = fm.dense(&ds[3]).unwrap();
+        for b in v.chunks_exact(40) {
+            let mean: f32 = b.iter().sum::<f32>() / 40.0;
+            let norm: f32 = b.iter().map(|x| x * x).sum::<f32>().sqrt();
+            assert!(mean.abs() < 1e-5 && (norm - 1.0).abs() < 1e-4);
+        }
+        let x = fm.vectors(&ds).unwrap();
+        assert_eq!((x.len(), x.dim()), (50, 1240));
+        assert!(fm.dense(&Description::Global(vec![0.0; 10])).is_err());
+        // Without a transform the vector is the description itself.
+        let raw = FeatureMap::fit(&FeatureSpec::default(), &desc, &ds).unwrap();
+        let same = raw
+            .with_vector(&ds[0], |v| v == VectorRef::Dense(ds[0].dense().unwrap()))
+            .unwrap();
+        assert!(same);
+    }
+}
