@@ -94,6 +94,10 @@ pub struct DescriptorArgs {
     /// CRFH: drop cells whose normalised value is below this.
     #[arg(long)]
     pub crfh_min_value: Option<f64>,
+    /// With --descriptor combination: the parts, e.g. pyramid-centrist,crfh,gist (each with
+    /// the settings above).
+    #[arg(long, value_delimiter = ',')]
+    pub combine: Vec<DescriptorArg>,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
@@ -108,6 +112,10 @@ pub enum DescriptorArg {
     PyramidCentrist,
     /// Composed receptive-field histogram (Pronobis et al. 2006), sparse.
     Crfh,
+    /// One SIFT descriptor per sub-window of the --grid (the VPC paper's comparison).
+    SpatialSift,
+    /// Several descriptors together (--combine), for an SVM.
+    Combination,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
@@ -212,6 +220,14 @@ pub struct ModelArgs {
     /// SVM features: finally map every dimension to [-1, 1] over the training set (svm-scale).
     #[arg(long)]
     pub scale: bool,
+    /// With --descriptor combination: one kernel per part (rbf, chi2, linear, intersection),
+    /// summed; without it the parts are concatenated and --classifier's kernel reads them.
+    #[arg(long, value_delimiter = ',')]
+    pub combine_kernels: Vec<String>,
+    /// With --descriptor combination: per-part weights (of the kernels in a sum, else of the
+    /// concatenated values).
+    #[arg(long, value_delimiter = ',')]
+    pub combine_weights: Vec<f64>,
     /// Codewords per sub-window (VPC: 50).
     #[arg(long, default_value_t = 50)]
     pub k: usize,
@@ -281,6 +297,10 @@ pub enum ProtocolArg {
     LeaveOneGroupOut,
     /// DIR/train and DIR/test (or a seeded split of DIR): train, then test.
     TrainTest,
+    /// The scene benchmarks' protocol: --splits random splits of all images (DIR/train and
+    /// DIR/test pooled) with --train-per-class training images per class, the rest tested;
+    /// mean and standard deviation over the splits.
+    RandomSplits,
 }
 
 #[derive(Args, Debug)]
@@ -303,6 +323,12 @@ pub struct EvalCmd {
     /// With train-test on a folder that is not pre-split: the held-out fraction per class.
     #[arg(long, default_value_t = 0.3)]
     pub holdout: f64,
+    /// With random-splits: how many splits (seeds --seed, --seed + 1, ...).
+    #[arg(long, default_value_t = 5)]
+    pub splits: usize,
+    /// With random-splits: training images per class (15-scene: 100).
+    #[arg(long, default_value_t = 100)]
+    pub train_per_class: usize,
     #[command(flatten)]
     pub classes: ClassArgs,
     #[command(flatten)]

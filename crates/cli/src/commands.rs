@@ -10,20 +10,21 @@ use placekit::eval::dataset::{Frame, ImageSet, Sequence};
 use placekit::eval::plot::{timeline, Track};
 use placekit::eval::protocol::aggregate_groups;
 use placekit::experiment::{
-    evaluate_images, integrate_sequence, leave_one_group_out, run_sequence,
+    evaluate_images, integrate_sequence, leave_one_group_out, random_splits, run_sequence,
     sequence_log_likelihoods,
 };
 use placekit::learn::kmeans::KMeansParams;
 use placekit::learn::naive_bayes::{NaiveBayesParams, Prior};
 use placekit::learn::pca::Components;
 use placekit::learn::som::{SomInit, SomParams, SomTraining};
-use placekit::learn::svm::{Kernel, SmoParams, Solver, SvmParams};
+use placekit::learn::svm::{Kernel, PartKernel, SmoParams, Solver, SvmParams};
 use placekit::temporal::{BayesFilterParams, ChangePointParams, ResetMode, WindowParams};
 use placekit::vision::centrist::CentristParams;
 use placekit::vision::crfh::CrfhParams;
 use placekit::vision::decode::ImageLoader;
 use placekit::vision::gist::GistParams;
 use placekit::vision::pyramid::PyramidParams;
+use placekit::vision::sift::SiftParams;
 use placekit::{
     model_file, ClassifierSpec, CodebookSpec, Describer, Description, Descriptor, FeatureSpec,
     GridSpec, Model, SvmSpec, TemporalModel, TrainParams,
@@ -89,6 +90,25 @@ fn descriptor(d: &DescriptorArgs) -> Result<Descriptor> {
             sobel: d.pyramid_sobel,
             drop_extremes: !d.pyramid_keep_extremes,
         }),
+        DescriptorArg::SpatialSift => Descriptor::SpatialSift(SiftParams { grid: d.grid }),
+        DescriptorArg::Combination => {
+            if d.combine.is_empty() || d.combine.contains(&DescriptorArg::Combination) {
+                return Err(usage(
+                    "--descriptor combination needs --combine with 1 to 4 other descriptors",
+                ));
+            }
+            Descriptor::Combination(
+                d.combine
+                    .iter()
+                    .map(|&part| {
+                        descriptor(&DescriptorArgs {
+                            descriptor: part,
+                            ..d.clone()
+                        })
+                    })
+                    .collect::<Result<_>>()?,
+            )
+        }
         DescriptorArg::Crfh => {
             let mut p = CrfhParams::parse(&d.crfh).map_err(|e| usage(format!("--crfh: {e}")))?;
             p.skip_border = d.crfh_border;
@@ -99,6 +119,25 @@ fn descriptor(d: &DescriptorArgs) -> Result<Descriptor> {
 }
 
 /// `--classifier` and the SVM options.
+fn kernel_by_name(name: &str, gamma: f64) -> Option<Kernel> {
+    Some(match name {
+        "chi2" | "chi-square" => Kernel::ChiSquare { gamma },
+        "rbf" => Kernel::Rbf { gamma },
+        "linear" => Kernel::Linear,
+        "intersection" | "hik" => Kernel::Intersection,
+        _ => return None,
+    })
+}
+
+fn part_kernel(k: Kernel) -> PartKernel {
+    match k {
+        Kernel::Rbf { .. } => PartKernel::Rbf,
+        Kernel::ChiSquare { .. } => PartKernel::ChiSquare,
+        Kernel::Intersection => PartKernel::Intersection,
+        _ => PartKernel::Linear,
+    }
+}
+
 fn classifier(m: &ModelArgs) -> Result<ClassifierSpec> {
     let kernel_name = match m.classifier.as_str() {
         "nb" | "naive-bayes" => {
@@ -120,18 +159,29 @@ fn classifier(m: &ModelArgs) -> Result<ClassifierSpec> {
             .parse()
             .map_err(|_| usage(format!("--gamma `{g}`: expected a number or cv")))?,
     };
-    let kernel = match kernel_name {
-        "chi2" | "chi-square" => Kernel::ChiSquare { gamma },
-        "rbf" => Kernel::Rbf { gamma },
-        "linear" => Kernel::Linear,
-        "intersection" | "hik" => Kernel::Intersection,
-        _ => {
-            return Err(usage(format!(
-                "--classifier `{}`: expected nb or svm:chi2, svm:rbf, svm:linear, svm:intersection",
-                m.classifier
-            )))
-        }
-    };
+    let kernel = kernel_by_name(kernel_name, gamma).ok_or_else(|| {
+        usage(format!(
+            "--classifier `{}`: expected nb or svm:chi2, svm:rbf, svm:linear, svm:intersection",
+            m.classifier
+        ))
+    })?;
+    let part_kernels = m
+        .combine_kernels
+        .iter()
+        .enumerate()
+        .map(|(i, name)| {
+            let k = kernel_by_name(name, 1.0).ok_or_else(|| {
+                usage(format!(
+                    "--combine-kernels `{name}`: expected rbf, chi2, linear or intersection"
+                ))
+            })?;
+            Ok((
+                part_kernel(k),
+                m.combine_weights.get(i).copied().unwrap_or(1.0),
+            ))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let has_gamma = kernel.gamma().is_some() || !part_kernels.is_empty();
     let solver = match m.svm_solver.as_str() {
         "smo" => Solver::Smo,
         "cd" => Solver::LinearDualCd {
@@ -140,7 +190,6 @@ fn classifier(m: &ModelArgs) -> Result<ClassifierSpec> {
         },
         s => return Err(usage(format!("--svm-solver `{s}`: expected smo or cd"))),
     };
-    let has_gamma = kernel.gamma().is_some();
     let search = if !m.gamma_grid.is_empty() || !m.c_grid.is_empty() {
         Some(GridSpec {
             cs: if m.c_grid.is_empty() {
@@ -153,12 +202,17 @@ fn classifier(m: &ModelArgs) -> Result<ClassifierSpec> {
             } else {
                 m.gamma_grid.clone()
             },
-            relative_gamma: m.gamma_grid.is_empty() && m.gamma == "cv" && has_gamma,
+            relative_gamma: m.gamma_grid.is_empty()
+                && m.gamma == "cv"
+                && has_gamma
+                && part_kernels.is_empty(),
             folds: m.folds,
         })
     } else if m.gamma == "cv" && has_gamma {
+        // A kernel sum already normalises each part's γ; the grid searches the shared factor.
         Some(GridSpec {
             folds: m.folds,
+            relative_gamma: part_kernels.is_empty(),
             ..GridSpec::relative_gamma(m.svm_c)
         })
     } else {
@@ -180,6 +234,7 @@ fn classifier(m: &ModelArgs) -> Result<ClassifierSpec> {
             seed: m.seed,
         },
         search,
+        part_kernels,
     }))
 }
 
@@ -249,13 +304,15 @@ fn temporal(t: &TemporalArgs) -> Result<Option<TemporalModel>> {
 
 fn train_params(m: &ModelArgs) -> Result<TrainParams> {
     let descriptor = descriptor(&m.descriptor)?;
-    let spatial = matches!(descriptor, Descriptor::SpatialCentrist(_));
+    let spatial = matches!(
+        descriptor,
+        Descriptor::SpatialCentrist(_) | Descriptor::SpatialSift(_)
+    );
     let classifier = classifier(m)?;
     let svm = matches!(classifier, ClassifierSpec::Svm(_));
-    let pyramid = matches!(descriptor, Descriptor::PyramidCentrist(_));
     let codebook = match m.codebook.as_deref() {
-        Some("none") => features(m, pyramid)?,
-        None if svm => features(m, pyramid)?,
+        Some("none") => features(m, &descriptor, &classifier)?,
+        None if svm => features(m, &descriptor, &classifier)?,
         Some("kmeans") => CodebookSpec::PerWindowKMeans(KMeansParams {
             k: m.k,
             max_iter: m.max_iter,
@@ -314,8 +371,61 @@ fn train_params(m: &ModelArgs) -> Result<TrainParams> {
     })
 }
 
+/// The feature settings a part of a combination gets: for RBF / linear kernels PCA 40 per
+/// block and standardisation for spatial-pyramid CENTRIST, and [-1, 1] scaling for every
+/// dense descriptor; histogram kernels read the raw histograms.
+fn part_features(d: &Descriptor, kernel: PartKernel) -> FeatureSpec {
+    let histogram = matches!(kernel, PartKernel::ChiSquare | PartKernel::Intersection);
+    match d {
+        _ if histogram || d.is_sparse() => FeatureSpec::default(),
+        Descriptor::PyramidCentrist(_) => FeatureSpec {
+            block_pca: Some(40),
+            standardise: true,
+            standardise_input: true,
+            scale: true,
+            ..FeatureSpec::default()
+        },
+        _ => FeatureSpec {
+            scale: true,
+            ..FeatureSpec::default()
+        },
+    }
+}
+
 /// `--codebook none`: the SVM's feature settings.
-fn features(m: &ModelArgs, pyramid: bool) -> Result<CodebookSpec> {
+fn features(
+    m: &ModelArgs,
+    descriptor: &Descriptor,
+    classifier: &ClassifierSpec,
+) -> Result<CodebookSpec> {
+    if let (Descriptor::Combination(parts), ClassifierSpec::Svm(svm)) = (descriptor, classifier) {
+        let kernels: Vec<PartKernel> = if svm.part_kernels.is_empty() {
+            vec![part_kernel(svm.svm.smo.kernel); parts.len()]
+        } else {
+            svm.part_kernels.iter().map(|k| k.0).collect()
+        };
+        if kernels.len() != parts.len() {
+            return Err(usage(format!(
+                "--combine-kernels: {} kernels for {} parts",
+                kernels.len(),
+                parts.len()
+            )));
+        }
+        return Ok(CodebookSpec::Features(FeatureSpec {
+            parts: parts
+                .iter()
+                .zip(&kernels)
+                .map(|(d, &k)| part_features(d, k))
+                .collect(),
+            part_weights: if svm.part_kernels.is_empty() {
+                m.combine_weights.iter().map(|&w| w as f32).collect()
+            } else {
+                Vec::new()
+            },
+            ..FeatureSpec::default()
+        }));
+    }
+    let pyramid = matches!(descriptor, Descriptor::PyramidCentrist(_));
     let block_pca = match m.block_pca.as_deref() {
         None if pyramid => Some(40),
         None | Some("none") => None,
@@ -330,6 +440,7 @@ fn features(m: &ModelArgs, pyramid: bool) -> Result<CodebookSpec> {
         standardise: m.standardise.unwrap_or(pyramid),
         standardise_input: m.standardise_input.unwrap_or(pyramid),
         scale: m.scale,
+        ..FeatureSpec::default()
     }))
 }
 
@@ -405,6 +516,73 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                 print!("{}", report.table());
                 if let Some(j) = &c.json {
                     write_json(j, &report)?;
+                }
+                Ok(())
+            }
+            ProtocolArg::RandomSplits => {
+                let all = match ImageSet::presplit(data)? {
+                    Some(s) if s.train.classes == s.test.classes => ImageSet {
+                        classes: s.train.classes,
+                        items: s.train.items.into_iter().chain(s.test.items).collect(),
+                    },
+                    Some(_) => {
+                        return Err(usage(format!(
+                            "{}: train/ and test/ have different classes",
+                            data.display()
+                        )))
+                    }
+                    None => ImageSet::from_class_folders(data)?,
+                };
+                let all = restrict(all, &c.classes)?;
+                let confusions = random_splits(
+                    &params,
+                    &all,
+                    c.splits,
+                    c.train_per_class,
+                    c.train.seed,
+                    bars,
+                )?;
+                bars.finish();
+                println!(
+                    "{} random splits of {} images, {} training images per class ({} classes):",
+                    c.splits,
+                    all.items.len(),
+                    c.train_per_class,
+                    all.classes.len()
+                );
+                println!("split   seed   mean class accuracy   overall accuracy");
+                let mut means = Vec::new();
+                let mut overall = Vec::new();
+                for (s, cm) in confusions.iter().enumerate() {
+                    let (m, o) = (
+                        100.0 * cm.mean_class_accuracy(),
+                        100.0 * cm.overall_accuracy(),
+                    );
+                    println!(
+                        "{:>5} {:>6} {m:>20.2}% {o:>17.2}%",
+                        s + 1,
+                        c.train.seed + s as u64
+                    );
+                    means.push(m);
+                    overall.push(o);
+                }
+                let stats = |v: &[f64]| {
+                    let mean = v.iter().sum::<f64>() / v.len() as f64;
+                    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>()
+                        / (v.len().max(2) - 1) as f64;
+                    (mean, var.sqrt())
+                };
+                let ((mm, ms), (om, os)) = (stats(&means), stats(&overall));
+                println!("mean ± sd    {mm:>14.2} ± {ms:.2}% {om:>11.2} ± {os:.2}%");
+                if let Some(j) = &c.json {
+                    write_json(
+                        j,
+                        &serde_json::json!({
+                            "splits": confusions.iter().map(|cm| cm.report()).collect::<Vec<_>>(),
+                            "mean_class_accuracy": {"mean": mm, "sd": ms},
+                            "overall_accuracy": {"mean": om, "sd": os},
+                        }),
+                    )?;
                 }
                 Ok(())
             }
@@ -894,6 +1072,11 @@ fn describe(c: DescribeCmd) -> Result<()> {
             Description::Sparse(cells) => {
                 sparse_values = cells.iter().map(|&(_, v)| v).collect();
                 (1, cells.len(), &sparse_values)
+            }
+            Description::Parts(_) => {
+                return Err(usage(
+                    "describe prints one descriptor: describe each part of the combination",
+                ))
             }
         };
         let cells: Option<Vec<u32>> = match &d {

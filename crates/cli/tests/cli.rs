@@ -284,3 +284,159 @@ fn leave_one_group_out_protocol_on_synthetic_homes() {
     // Four synthetic rooms, chance 25 %: the held-out homes are recognised far above it.
     assert!(mean > 0.5, "leave-one-home-out mean class accuracy {mean}");
 }
+
+#[test]
+fn svm_models_train_classify_and_run_the_random_split_protocol() {
+    let d = tempfile::tempdir().unwrap();
+    demo_into(d.path());
+    let train = d.path().join("train");
+    let model = d.path().join("svm.placekit");
+    let out = placekit(&[
+        "train",
+        "--quiet",
+        "--data",
+        train.to_str().unwrap(),
+        "--out",
+        model.to_str().unwrap(),
+        "--descriptor",
+        "pyramid-centrist",
+        "--classifier",
+        "svm:rbf",
+        "--C",
+        "10",
+        "--block-pca",
+        "8",
+        "--folds",
+        "3",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).contains("one-vs-one SVM"),
+        "{}",
+        text(&out.stdout)
+    );
+    let out = placekit(&["describe-model", model.to_str().unwrap()]);
+    assert!(out.status.success());
+    let s = text(&out.stdout);
+    assert!(
+        s.contains("spatial-pyramid CENTRIST") && s.contains("cross-validated"),
+        "{s}"
+    );
+    // The SVM's probabilities feed the Bayesian filter.
+    let out = placekit(&[
+        "classify",
+        "--model",
+        model.to_str().unwrap(),
+        "--sequence",
+        d.path().join("tour.csv").to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let lines: Vec<String> = text(&out.stdout).lines().map(str::to_string).collect();
+    let right = lines[1..]
+        .iter()
+        .filter(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            f[2] == f[5]
+        })
+        .count();
+    assert!(right * 2 > lines.len(), "{right} of {}", lines.len() - 1);
+    // A CRFH with the χ² kernel, and the random-split protocol with its mean ± sd line.
+    let json = d.path().join("splits.json");
+    let out = placekit(&[
+        "eval",
+        "--quiet",
+        "--protocol",
+        "random-splits",
+        "--data",
+        train.to_str().unwrap(),
+        "--splits",
+        "2",
+        "--train-per-class",
+        "10",
+        "--descriptor",
+        "crfh",
+        "--crfh",
+        "Lxx(2,12)+Lyy(2,12)",
+        "--crfh-border",
+        "4",
+        "--classifier",
+        "svm:chi2",
+        "--gamma",
+        "1",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).contains("mean ± sd"),
+        "{}",
+        text(&out.stdout)
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(r["splits"].as_array().unwrap().len(), 2);
+    assert!(r["mean_class_accuracy"]["mean"].as_f64().unwrap() > 40.0);
+    // A sum of kernels over two descriptors: RBF on the pyramid, χ² on a CRFH.
+    let combo = d.path().join("combo.placekit");
+    let out = placekit(&[
+        "train",
+        "--quiet",
+        "--data",
+        train.to_str().unwrap(),
+        "--out",
+        combo.to_str().unwrap(),
+        "--descriptor",
+        "combination",
+        "--combine",
+        "pyramid-centrist,crfh",
+        "--crfh",
+        "Lxx(2,12)+Lyy(2,12)",
+        "--crfh-border",
+        "4",
+        "--classifier",
+        "svm:rbf",
+        "--combine-kernels",
+        "rbf,chi2",
+        "--combine-weights",
+        "1,0.5",
+        "--folds",
+        "3",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let s = text(&placekit(&["describe-model", combo.to_str().unwrap()]).stdout);
+    assert!(s.contains("combination of") && s.contains("Sum"), "{s}");
+    let out = placekit(&[
+        "classify",
+        "--model",
+        combo.to_str().unwrap(),
+        "--no-filter",
+        "--sequence",
+        d.path().join("tour.csv").to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let lines: Vec<String> = text(&out.stdout).lines().map(str::to_string).collect();
+    let right = lines[1..]
+        .iter()
+        .filter(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            f[2] == f[3]
+        })
+        .count();
+    assert!(
+        right * 2 > lines.len(),
+        "combination: {right} of {}",
+        lines.len() - 1
+    );
+    // Nonsense classifier names and a PCA on a sparse histogram are usage errors.
+    let bad = placekit(&[
+        "train",
+        "--data",
+        train.to_str().unwrap(),
+        "--out",
+        model.to_str().unwrap(),
+        "--classifier",
+        "svm:poly",
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(text(&bad.stderr).contains("svm:chi2"));
+}

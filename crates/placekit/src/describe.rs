@@ -11,6 +11,7 @@ use placekit_vision::crfh::{CrfhExtractor, CrfhParams};
 use placekit_vision::decode::ImageLoader;
 use placekit_vision::gist::{GistExtractor, GistParams};
 use placekit_vision::pyramid::{PyramidExtractor, PyramidParams};
+use placekit_vision::sift::{SiftParams, SIFT_LEN};
 use serde::{Deserialize, Serialize};
 
 /// Which descriptor, with its settings.
@@ -26,6 +27,11 @@ pub enum Descriptor {
     PyramidCentrist(PyramidParams),
     /// A composed receptive-field histogram, sparse (Pronobis et al. 2006, Sec. III-A).
     Crfh(CrfhParams),
+    /// One SIFT descriptor per sub-window, in place of CENTRIST (VPC, Table IV).
+    SpatialSift(SiftParams),
+    /// Several descriptors of the same frame, for an SVM: concatenated (with weights) or
+    /// each with its own kernel in a sum of kernels (at most four, none a combination).
+    Combination(Vec<Descriptor>),
 }
 
 impl Descriptor {
@@ -35,6 +41,21 @@ impl Descriptor {
             Descriptor::SpatialCentrist(p) | Descriptor::GlobalCentrist(p) => p.check(),
             Descriptor::Gist(p) => p.check(),
             Descriptor::PyramidCentrist(p) => p.check(),
+            Descriptor::SpatialSift(p) => p.check(),
+            Descriptor::Combination(parts) => {
+                if parts.is_empty()
+                    || parts.len() > placekit_learn::svm::kernel::MAX_SUM_PARTS
+                    || parts
+                        .iter()
+                        .any(|p| matches!(p, Descriptor::Combination(_)))
+                {
+                    return Err(Error::param(
+                        "combine",
+                        "a combination has 1 to 4 descriptors, none itself a combination",
+                    ));
+                }
+                parts.iter().try_for_each(Descriptor::check)
+            }
             Descriptor::Crfh(p) => {
                 if p.cells() > u32::MAX as u64 {
                     return Err(Error::param(
@@ -55,6 +76,17 @@ impl Descriptor {
             Descriptor::Gist(p) => p.len(),
             Descriptor::PyramidCentrist(p) => p.len(),
             Descriptor::Crfh(p) => p.cells() as usize,
+            Descriptor::SpatialSift(p) => p.windows() * SIFT_LEN,
+            Descriptor::Combination(parts) => parts.iter().map(Descriptor::len).sum(),
+        }
+    }
+
+    /// True when the descriptor (or a part of it) is a sparse histogram.
+    pub fn is_sparse(&self) -> bool {
+        match self {
+            Descriptor::Crfh(_) => true,
+            Descriptor::Combination(parts) => parts.iter().any(Descriptor::is_sparse),
+            _ => false,
         }
     }
 
@@ -69,6 +101,7 @@ impl Descriptor {
         match self {
             Descriptor::SpatialCentrist(p) => (p.windows(), p.bins()),
             Descriptor::PyramidCentrist(p) => (p.blocks(), p.bins()),
+            Descriptor::SpatialSift(p) => (p.windows(), SIFT_LEN),
             d => (1, d.len()),
         }
     }
@@ -116,6 +149,18 @@ impl Descriptor {
                     "intensity"
                 }
             ),
+            Descriptor::SpatialSift(p) => format!(
+                "SIFT per sub-window: {g}x{g} sub-windows, 128 values each",
+                g = p.grid
+            ),
+            Descriptor::Combination(parts) => format!(
+                "combination of [{}]",
+                parts
+                    .iter()
+                    .map(Descriptor::summary)
+                    .collect::<Vec<_>>()
+                    .join("] + [")
+            ),
             Descriptor::Crfh(p) => format!(
                 "CRFH {} ({} cells, sparse), border {}",
                 p.spec(),
@@ -135,6 +180,8 @@ pub enum Description {
     Global(Vec<f32>),
     /// A sparse histogram: (cell, value) pairs in increasing cell order.
     Sparse(Vec<(u32, f32)>),
+    /// One description per part of a combination.
+    Parts(Vec<Description>),
 }
 
 impl Description {
@@ -143,7 +190,7 @@ impl Description {
         match self {
             Description::Spatial(s) => Some(s.as_slice()),
             Description::Global(v) => Some(v),
-            Description::Sparse(_) => None,
+            Description::Sparse(_) | Description::Parts(_) => None,
         }
     }
 }
@@ -164,6 +211,10 @@ pub enum Describer {
     Pyramid(PyramidExtractor),
     /// CRFH.
     Crfh(CrfhExtractor),
+    /// SIFT per sub-window.
+    Sift(SiftParams),
+    /// One describer per part of a combination.
+    Parts(Vec<Describer>),
 }
 
 impl Describer {
@@ -184,6 +235,14 @@ impl Describer {
                 descriptor.check()?;
                 Describer::Crfh(CrfhExtractor::new(p.clone())?)
             }
+            Descriptor::SpatialSift(p) => {
+                p.check()?;
+                Describer::Sift(p.clone())
+            }
+            Descriptor::Combination(parts) => {
+                descriptor.check()?;
+                Describer::Parts(parts.iter().map(Describer::new).collect::<Result<_>>()?)
+            }
         })
     }
 
@@ -201,6 +260,15 @@ impl Describer {
             Describer::Gist(g) => Ok(Description::Global(g.describe_gray(img)?)),
             Describer::Pyramid(p) => Ok(Description::Global(p.describe(img)?)),
             Describer::Crfh(c) => describe_crfh(c, &RgbImage::from_gray(img)),
+            Describer::Sift(p) => Ok(Description::Spatial(placekit_vision::sift::describe(
+                p, img,
+            )?)),
+            Describer::Parts(parts) => Ok(Description::Parts(
+                parts
+                    .iter_mut()
+                    .map(|d| d.describe_gray(img))
+                    .collect::<Result<_>>()?,
+            )),
         }
     }
 
@@ -222,6 +290,13 @@ impl Describer {
                 let rgb = loader.load_rgb(path)?;
                 describe_crfh(c, &rgb).map_err(named)
             }
+            // Each part reads the file as it needs it (grey or colour).
+            Describer::Parts(parts) => Ok(Description::Parts(
+                parts
+                    .iter_mut()
+                    .map(|d| d.describe_file(loader, path))
+                    .collect::<Result<_>>()?,
+            )),
             _ => {
                 let img = loader.load_gray(path)?;
                 self.describe_gray(&img).map_err(named)

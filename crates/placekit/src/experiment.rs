@@ -215,20 +215,109 @@ pub fn leave_one_group_out(
     let paths: Vec<&std::path::Path> = all.iter().map(|(_, p, _)| p.as_path()).collect();
     let descriptors: Vec<Description> =
         describe_files(&params.descriptor, &params.image, &paths, progress)?;
-    let mut results = Vec::with_capacity(groups.len());
-    for (g, (name, _)) in groups.iter().enumerate() {
-        let (train, test): (Vec<usize>, Vec<usize>) = (0..all.len()).partition(|&i| all[i].0 != g);
-        let train_d: Vec<Description> = train.iter().map(|&i| descriptors[i].clone()).collect();
-        let train_l: Vec<usize> = train.iter().map(|&i| all[i].2).collect();
-        let model =
-            Model::train_descriptions(params, classes.clone(), &train_d, &train_l, progress)
-                .map_err(|e| Error::InvalidData(format!("fold holding out `{name}`: {e}")))?;
-        let mut confusion = Confusion::new(classes.clone());
-        for &i in &test {
-            let ll = model.description_log_likelihood(&descriptors[i])?;
-            confusion.add(all[i].2, arg_max(&model.log_posterior(&ll)));
-        }
-        results.push((name.clone(), confusion));
-    }
+    let labels: Vec<usize> = all.iter().map(|a| a.2).collect();
+    let folds: Vec<Fold> = groups
+        .iter()
+        .enumerate()
+        .map(|(g, (name, _))| {
+            let (train, test) = (0..all.len()).partition(|&i| all[i].0 != g);
+            Fold {
+                name: format!("fold holding out `{name}`"),
+                train,
+                test,
+            }
+        })
+        .collect();
+    let confusions = run_folds(params, &classes, &descriptors, &labels, &folds, progress)?;
+    let results: Vec<(String, Confusion)> = groups
+        .iter()
+        .map(|(n, _)| n.clone())
+        .zip(confusions)
+        .collect();
     aggregate_groups(&results)
+}
+
+/// One train/test partition of described images.
+struct Fold {
+    name: String,
+    train: Vec<usize>,
+    test: Vec<usize>,
+}
+
+/// Trains on each fold's training descriptions and classifies its test descriptions.
+fn run_folds(
+    params: &TrainParams,
+    classes: &placekit_core::ClassSet,
+    descriptors: &[Description],
+    labels: &[usize],
+    folds: &[Fold],
+    progress: &dyn Progress,
+) -> Result<Vec<Confusion>> {
+    folds
+        .iter()
+        .map(|f| {
+            let train_d: Vec<Description> =
+                f.train.iter().map(|&i| descriptors[i].clone()).collect();
+            let train_l: Vec<usize> = f.train.iter().map(|&i| labels[i]).collect();
+            let model =
+                Model::train_descriptions(params, classes.clone(), &train_d, &train_l, progress)
+                    .map_err(|e| Error::InvalidData(format!("{}: {e}", f.name)))?;
+            let decisions: Vec<usize> = f
+                .test
+                .par_iter()
+                .map(|&i| {
+                    let ll = model.description_log_likelihood(&descriptors[i])?;
+                    Ok(arg_max(&model.log_posterior(&ll)))
+                })
+                .collect::<Result<_>>()?;
+            let mut confusion = Confusion::new(classes.clone());
+            for (&i, &d) in f.test.iter().zip(&decisions) {
+                confusion.add(labels[i], d);
+            }
+            Ok(confusion)
+        })
+        .collect()
+}
+
+/// The standard scene-benchmark protocol (Lazebnik et al. 2006; Wu & Rehg 2011): `splits`
+/// random stratified splits of `set` with `train_per_class` training images per class and
+/// the rest for testing (split `s` uses seed `seed + s`). Every image is described once.
+pub fn random_splits(
+    params: &TrainParams,
+    set: &ImageSet,
+    splits: usize,
+    train_per_class: usize,
+    seed: u64,
+    progress: &dyn Progress,
+) -> Result<Vec<Confusion>> {
+    if splits == 0 {
+        return Err(Error::param("splits", "at least one split"));
+    }
+    progress.stage("describing images", set.items.len());
+    let paths: Vec<&std::path::Path> = set.items.iter().map(|i| i.path.as_path()).collect();
+    let descriptors = describe_files(&params.descriptor, &params.image, &paths, progress)?;
+    let labels: Vec<usize> = set.items.iter().map(|i| i.class).collect();
+    let position: HashMap<&std::path::Path, usize> =
+        paths.iter().enumerate().map(|(i, &p)| (p, i)).collect();
+    let folds: Vec<Fold> = (0..splits as u64)
+        .map(|s| -> Result<Fold> {
+            let split = set.split(0.0, Some(train_per_class), seed + s)?;
+            let at = |items: &[placekit_eval::dataset::LabelledImage]| -> Vec<usize> {
+                items.iter().map(|i| position[i.path.as_path()]).collect()
+            };
+            Ok(Fold {
+                name: format!("split {}", s + 1),
+                train: at(&split.train.items),
+                test: at(&split.test.items),
+            })
+        })
+        .collect::<Result<_>>()?;
+    run_folds(
+        params,
+        &set.classes,
+        &descriptors,
+        &labels,
+        &folds,
+        progress,
+    )
 }

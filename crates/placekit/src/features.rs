@@ -6,7 +6,9 @@
 //! Blocks are the descriptor's own (the pyramid's 31 blocks, spatial CENTRIST's sub-windows,
 //! one block for a global descriptor); PCA is fitted per block position on the training
 //! descriptions. A sparse description (CRFH) passes through unchanged: it is a histogram
-//! for the χ² kernel, with nothing to project.
+//! for the χ² kernel, with nothing to project. A combination maps each part with its own
+//! settings and concatenates the results (each part times its weight; sparse if any part
+//! is), so that one kernel reads them all or a sum of kernels reads each part's range.
 
 use placekit_core::{Error, Result};
 use placekit_learn::pca::{Components, Pca};
@@ -28,6 +30,10 @@ pub struct FeatureSpec {
     /// Finally, every dimension mapped linearly to [-1, 1] over the training set (libsvm's
     /// `svm-scale`, Hsu, Chang & Lin's practical guide). By default, off.
     pub scale: bool,
+    /// A combination's per-part settings, in part order (missing ones: the defaults).
+    pub parts: Vec<FeatureSpec>,
+    /// A combination's per-part weights on the concatenated values (missing ones: 1).
+    pub part_weights: Vec<f32>,
 }
 
 /// The fitted transform.
@@ -42,6 +48,16 @@ pub struct FeatureMap {
     sparse_dim: usize,
     /// Per dimension (offset, factor): x' = (x - offset) * factor (empty without scaling).
     scaling: Vec<(f32, f32)>,
+    /// A combination's parts.
+    parts: Vec<FeatureMap>,
+    /// Their weights.
+    weights: Vec<f32>,
+}
+
+/// A combination's feature vector.
+enum Combined {
+    Dense(Vec<f32>),
+    Sparse(Vec<u32>, Vec<f32>),
 }
 
 fn standardise(v: &mut [f32]) {
@@ -61,6 +77,37 @@ impl FeatureMap {
         descriptions: &[Description],
     ) -> Result<FeatureMap> {
         let (blocks, block_len) = descriptor.blocks();
+        if let Descriptor::Combination(parts) = descriptor {
+            let maps = parts
+                .iter()
+                .enumerate()
+                .map(|(i, part)| {
+                    let own: Vec<Description> = descriptions
+                        .iter()
+                        .map(|d| match d {
+                            Description::Parts(p) if p.len() == parts.len() => Ok(p[i].clone()),
+                            _ => Err(Error::InvalidData(
+                                "descriptions were computed with other settings".into(),
+                            )),
+                        })
+                        .collect::<Result<_>>()?;
+                    FeatureMap::fit(&spec.parts.get(i).cloned().unwrap_or_default(), part, &own)
+                })
+                .collect::<Result<Vec<_>>>()?;
+            let weights = (0..parts.len())
+                .map(|i| spec.part_weights.get(i).copied().unwrap_or(1.0))
+                .collect();
+            return Ok(FeatureMap {
+                spec: spec.clone(),
+                blocks: 0,
+                block_len: 0,
+                pcas: Vec::new(),
+                sparse_dim: 0,
+                scaling: Vec::new(),
+                parts: maps,
+                weights,
+            });
+        }
         if let Descriptor::Crfh(_) = descriptor {
             if spec.block_pca.is_some() || spec.standardise || spec.standardise_input || spec.scale
             {
@@ -76,6 +123,8 @@ impl FeatureMap {
                 pcas: Vec::new(),
                 sparse_dim: descriptor.len(),
                 scaling: Vec::new(),
+                parts: Vec::new(),
+                weights: Vec::new(),
             });
         }
         let rows: Vec<&[f32]> = descriptions
@@ -110,6 +159,8 @@ impl FeatureMap {
             pcas,
             sparse_dim: 0,
             scaling: Vec::new(),
+            parts: Vec::new(),
+            weights: Vec::new(),
         };
         if spec.scale {
             let rows: Vec<Vec<f32>> = descriptions
@@ -139,12 +190,27 @@ impl FeatureMap {
 
     /// True for sparse feature vectors.
     pub fn is_sparse(&self) -> bool {
-        self.sparse_dim > 0
+        self.sparse_dim > 0 || self.parts.iter().any(FeatureMap::is_sparse)
+    }
+
+    /// A combination's parts, with their coordinate ranges [start, end) in the feature vector
+    /// (empty for a single descriptor).
+    pub fn part_ranges(&self) -> Vec<(usize, usize)> {
+        let mut at = 0;
+        self.parts
+            .iter()
+            .map(|p| {
+                at += p.dim();
+                (at - p.dim(), at)
+            })
+            .collect()
     }
 
     /// The length of a feature vector.
     pub fn dim(&self) -> usize {
-        if self.is_sparse() {
+        if !self.parts.is_empty() {
+            self.parts.iter().map(FeatureMap::dim).sum()
+        } else if self.sparse_dim > 0 {
             self.sparse_dim
         } else if self.pcas.is_empty() {
             self.blocks * self.block_len
@@ -155,7 +221,9 @@ impl FeatureMap {
 
     /// The length of the description it expects (dense) or its dimension (sparse).
     pub fn input_len(&self) -> usize {
-        if self.is_sparse() {
+        if !self.parts.is_empty() {
+            self.parts.iter().map(FeatureMap::input_len).sum()
+        } else if self.sparse_dim > 0 {
             self.sparse_dim
         } else {
             self.blocks * self.block_len
@@ -167,8 +235,53 @@ impl FeatureMap {
         &self.pcas
     }
 
+    /// A combination's vector: the parts' vectors, weighted, one after the other.
+    fn combined(&self, d: &Description) -> Result<Combined> {
+        let parts = match d {
+            Description::Parts(p) if p.len() == self.parts.len() => p,
+            _ => {
+                return Err(Error::InvalidData(
+                    "the description does not fit the model's combination".into(),
+                ))
+            }
+        };
+        let sparse = self.is_sparse();
+        let (mut indices, mut values) = (Vec::new(), Vec::new());
+        let mut offset = 0u32;
+        for ((map, part), &w) in self.parts.iter().zip(parts).zip(&self.weights) {
+            map.with_vector(part, |v| match v {
+                VectorRef::Dense(v) => {
+                    for (i, &x) in v.iter().enumerate() {
+                        if !sparse || x != 0.0 {
+                            indices.push(offset + i as u32);
+                            values.push(x * w);
+                        }
+                    }
+                }
+                VectorRef::Sparse {
+                    indices: ix,
+                    values: vs,
+                } => {
+                    indices.extend(ix.iter().map(|&i| offset + i));
+                    values.extend(vs.iter().map(|&x| x * w));
+                }
+            })?;
+            offset += map.dim() as u32;
+        }
+        Ok(if sparse {
+            Combined::Sparse(indices, values)
+        } else {
+            Combined::Dense(values)
+        })
+    }
+
     /// A dense description's feature vector.
     pub fn dense(&self, d: &Description) -> Result<Vec<f32>> {
+        if !self.parts.is_empty() && !self.is_sparse() {
+            if let Combined::Dense(v) = self.combined(d)? {
+                return Ok(v);
+            }
+        }
         let v = match d.dense() {
             Some(v) if !self.is_sparse() && v.len() == self.input_len() => v,
             _ => {
@@ -209,6 +322,15 @@ impl FeatureMap {
 
     /// Runs `f` on the feature vector of `d` (borrowed when no transform is needed).
     pub fn with_vector<T>(&self, d: &Description, f: impl FnOnce(VectorRef) -> T) -> Result<T> {
+        if !self.parts.is_empty() {
+            return Ok(match self.combined(d)? {
+                Combined::Dense(v) => f(VectorRef::Dense(&v)),
+                Combined::Sparse(indices, values) => f(VectorRef::Sparse {
+                    indices: &indices,
+                    values: &values,
+                }),
+            });
+        }
         match d {
             Description::Sparse(cells) if self.is_sparse() => {
                 if cells
@@ -248,6 +370,18 @@ impl FeatureMap {
 
     /// The feature vectors of many descriptions, for training.
     pub fn vectors(&self, descriptions: &[Description]) -> Result<Vectors> {
+        if !self.parts.is_empty() && self.is_sparse() {
+            let rows: Vec<Vec<(u32, f32)>> = descriptions
+                .par_iter()
+                .map(|d| match self.combined(d)? {
+                    Combined::Sparse(i, v) => Ok(i.into_iter().zip(v).collect()),
+                    Combined::Dense(_) => {
+                        Err(Error::InvalidData("expected a sparse vector".into()))
+                    }
+                })
+                .collect::<Result<_>>()?;
+            return Vectors::sparse(self.dim(), rows.iter().map(Vec::as_slice));
+        }
         if self.is_sparse() {
             let rows: Vec<&[(u32, f32)]> = descriptions
                 .iter()
@@ -287,6 +421,7 @@ mod tests {
             standardise: true,
             standardise_input: true,
             scale: false,
+            ..FeatureSpec::default()
         };
         let fm = FeatureMap::fit(&spec, &desc, &ds).unwrap();
         assert_eq!(fm.pcas().len(), 31);

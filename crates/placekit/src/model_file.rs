@@ -194,6 +194,7 @@ mod tests {
                 standardise: true,
                 standardise_input: true,
                 scale: true,
+                ..FeatureSpec::default()
             },
             Kernel::Rbf { gamma: 1.0 },
             10.0,

@@ -26,7 +26,10 @@ use placekit_learn::naive_bayes::{CodewordNaiveBayes, NaiveBayesParams};
 use placekit_learn::pca::{Components, Pca};
 use placekit_learn::som::{Som, SomParams};
 use placekit_learn::svm::cross_validation::{best, grid_search, GridPoint};
-use placekit_learn::svm::{Kernel, SmoParams, Svm, SvmParams, Vectors};
+use placekit_learn::svm::kernel::MAX_SUM_PARTS;
+use placekit_learn::svm::{
+    Kernel, PartKernel, SmoParams, SumPart, Svm, SvmParams, VectorRef, Vectors,
+};
 use placekit_temporal::{BayesFilterParams, WindowParams};
 use placekit_vision::centrist::CentristParams;
 use placekit_vision::decode::ImageLoader;
@@ -90,6 +93,10 @@ pub struct SvmSpec {
     pub svm: SvmParams,
     /// Choose C and γ by k-fold cross-validation over this grid first.
     pub search: Option<GridSpec>,
+    /// With a combination descriptor: one (kernel, weight) per part, for a sum of kernels
+    /// (each part's γ normalised by its mean distance; the grid then searches one shared
+    /// factor). Empty: the parts are concatenated and `svm`'s kernel reads them all.
+    pub part_kernels: Vec<(PartKernel, f64)>,
 }
 
 /// A grid of C and γ values searched by stratified k-fold cross-validation.
@@ -118,8 +125,13 @@ impl GridSpec {
     }
 }
 
-/// The mean kernel distance between training vectors (`None` for kernels without γ).
-fn mean_distance(kernel: Kernel, x: &Vectors, seed: u64) -> Option<f64> {
+/// The mean of `distance` over up to 2 000 seeded pairs of distinct training vectors
+/// (`None` when it has no value or is 0).
+fn mean_distance(
+    x: &Vectors,
+    seed: u64,
+    distance: impl Fn(VectorRef, VectorRef) -> Option<f64>,
+) -> Option<f64> {
     let n = x.len();
     if n < 2 {
         return None;
@@ -130,7 +142,7 @@ fn mean_distance(kernel: Kernel, x: &Vectors, seed: u64) -> Option<f64> {
     for _ in 0..pairs {
         let a = g.below(n);
         let b = (a + 1 + g.below(n - 1)) % n;
-        sum += kernel.distance(x.row(a), x.row(b))?;
+        sum += distance(x.row(a), x.row(b))?;
     }
     Some(sum / pairs as f64).filter(|d| *d > 0.0)
 }
@@ -215,6 +227,7 @@ impl TrainParams {
                     ..SvmParams::default()
                 },
                 search,
+                part_kernels: Vec::new(),
             }),
             ..TrainParams::default()
         }
@@ -230,6 +243,7 @@ impl TrainParams {
                 standardise: true,
                 standardise_input: true,
                 scale: false,
+                ..FeatureSpec::default()
             },
             Kernel::Rbf { gamma: 1.0 },
             100.0,
@@ -462,19 +476,23 @@ impl Model {
                     "naive Bayes needs codewords: use a codebook (kmeans or som:SxS) or --classifier svm",
                 ))
             }
-            (Descriptor::PyramidCentrist(_) | Descriptor::Crfh(_), _) => {
+            (
+                Descriptor::PyramidCentrist(_) | Descriptor::Crfh(_) | Descriptor::Combination(_),
+                _,
+            ) => {
                 return Err(Error::param(
                     "descriptor",
-                    "spatial-pyramid CENTRIST and CRFH are SVM descriptors: add --classifier svm:KERNEL",
+                    "spatial-pyramid CENTRIST, CRFH and combinations are SVM descriptors: add --classifier svm:KERNEL",
                 ))
             }
-            (Descriptor::SpatialCentrist(cp), CodebookSpec::PerWindowKMeans(kp)) => {
-                train_per_window(cp, kp, descriptions, progress)?
-            }
+            (
+                d @ (Descriptor::SpatialCentrist(_) | Descriptor::SpatialSift(_)),
+                CodebookSpec::PerWindowKMeans(kp),
+            ) => train_per_window(d.blocks(), kp, descriptions, progress)?,
             (Descriptor::GlobalCentrist(_) | Descriptor::Gist(_), CodebookSpec::Som { som, pca }) => {
                 train_som(som, *pca, descriptions, progress)?
             }
-            (Descriptor::SpatialCentrist(_), CodebookSpec::Som { .. }) => {
+            (Descriptor::SpatialCentrist(_) | Descriptor::SpatialSift(_), CodebookSpec::Som { .. }) => {
                 return Err(Error::param(
                     "codebook",
                     "a SOM quantizes one global signature per frame: use --descriptor gist or global-centrist",
@@ -650,8 +668,12 @@ impl Model {
         self.descriptor.check()?;
         self.temporal.check()?;
         match (&self.descriptor, &self.quantizer) {
-            (Descriptor::SpatialCentrist(p), Quantizer::PerWindowKMeans(cb)) => {
-                if cb.len() != p.windows() || cb.iter().any(|k| k.dim() != p.bins() || k.k() == 0) {
+            (
+                d @ (Descriptor::SpatialCentrist(_) | Descriptor::SpatialSift(_)),
+                Quantizer::PerWindowKMeans(cb),
+            ) => {
+                let (windows, bins) = d.blocks();
+                if cb.len() != windows || cb.iter().any(|k| k.dim() != bins || k.k() == 0) {
                     return Err(Error::InvalidData(
                         "the codebooks do not match the descriptor".into(),
                     ));
@@ -678,7 +700,7 @@ impl Model {
                 }
             }
             (d, Quantizer::Features(fm)) => {
-                if fm.input_len() != d.len() || fm.is_sparse() != matches!(d, Descriptor::Crfh(_)) {
+                if fm.input_len() != d.len() || fm.is_sparse() != d.is_sparse() {
                     return Err(Error::InvalidData(
                         "the feature map does not match the descriptor".into(),
                     ));
@@ -720,7 +742,7 @@ impl Model {
 }
 
 fn train_per_window(
-    cp: &CentristParams,
+    (windows, bins): (usize, usize),
     kp: &KMeansParams,
     descriptions: &[Description],
     progress: &dyn Progress,
@@ -728,9 +750,7 @@ fn train_per_window(
     let spatial: Vec<&placekit_vision::centrist::SpatialCentrist> = descriptions
         .iter()
         .map(|d| match d {
-            Description::Spatial(s) if s.windows() == cp.windows() && s.bins() == cp.bins() => {
-                Ok(s)
-            }
+            Description::Spatial(s) if s.windows() == windows && s.bins() == bins => Ok(s),
             _ => Err(Error::InvalidData(
                 "descriptions were computed with other settings".into(),
             )),
@@ -747,7 +767,6 @@ fn train_per_window(
             ),
         ));
     }
-    let (windows, bins) = (cp.windows(), cp.bins());
     progress.stage("clustering sub-window codebooks", windows);
     let codebooks: Vec<KMeans> = (0..windows)
         .into_par_iter()
@@ -778,7 +797,7 @@ fn train_som(
         .iter()
         .map(|d| match d {
             Description::Global(v) => Ok(v.as_slice()),
-            Description::Spatial(_) | Description::Sparse(_) => {
+            Description::Spatial(_) | Description::Sparse(_) | Description::Parts(_) => {
                 Err(Error::InvalidData("a SOM needs global descriptions".into()))
             }
         })
@@ -851,6 +870,44 @@ fn quantize(q: &Quantizer, d: &Description) -> Result<Vec<u32>> {
     }
 }
 
+/// The sum of one kernel per part of a combination, each exponential kernel's γ set to
+/// 1 / its mean distance on the training vectors.
+fn kernel_sum(
+    kernels: &[(PartKernel, f64)],
+    fm: &FeatureMap,
+    x: &Vectors,
+    seed: u64,
+) -> Result<Kernel> {
+    let ranges = fm.part_ranges();
+    if ranges.len() != kernels.len() || ranges.len() > MAX_SUM_PARTS {
+        return Err(Error::param(
+            "combine-kernels",
+            format!(
+                "{} kernels for a combination of {} descriptors",
+                kernels.len(),
+                ranges.len()
+            ),
+        ));
+    }
+    let mut parts = [None; MAX_SUM_PARTS];
+    for (i, (&(kernel, weight), &(start, end))) in kernels.iter().zip(&ranges).enumerate() {
+        let mut part = SumPart {
+            kernel,
+            weight,
+            base_gamma: 1.0,
+            start: start as u32,
+            end: end as u32,
+        };
+        if let Some(d) = mean_distance(x, seed, |a, b| part.distance(a, b)) {
+            part.base_gamma = 1.0 / d;
+        }
+        parts[i] = Some(part);
+    }
+    let k = Kernel::Sum { parts, gamma: 1.0 };
+    k.check()?;
+    Ok(k)
+}
+
 /// Feature map, optional grid search of C and γ, then the SVM with probability outputs.
 #[allow(clippy::too_many_arguments)]
 fn train_svm(
@@ -870,10 +927,14 @@ fn train_svm(
     progress.advance(1);
     let mut chosen = svm.svm.clone();
     chosen.probability = true;
+    if !svm.part_kernels.is_empty() {
+        chosen.smo.kernel = kernel_sum(&svm.part_kernels, &fm, &x, chosen.seed)?;
+    }
     let mut grid = Vec::new();
     if let Some(g) = &svm.search {
         let scale = match g.relative_gamma {
-            true => mean_distance(chosen.smo.kernel, &x, chosen.seed).map_or(1.0, |d| 1.0 / d),
+            true => mean_distance(&x, chosen.seed, |a, b| chosen.smo.kernel.distance(a, b))
+                .map_or(1.0, |d| 1.0 / d),
             false => 1.0,
         };
         let gammas: Vec<f64> = g.gammas.iter().map(|&v| v * scale).collect();
@@ -908,6 +969,7 @@ fn train_svm(
             classifier: ClassifierSpec::Svm(SvmSpec {
                 svm: chosen,
                 search: svm.search.clone(),
+                part_kernels: svm.part_kernels.clone(),
             }),
             images_per_class,
             grid,

@@ -87,6 +87,29 @@ pub struct SpatialCentrist {
 }
 
 impl SpatialCentrist {
+    /// Per-window vectors built elsewhere (e.g. SIFT per sub-window): `grid² x bins` values
+    /// row-major by window, and a whole-image vector of `bins`.
+    pub fn from_parts(
+        grid: usize,
+        bins: usize,
+        values: Vec<f32>,
+        global: Vec<f32>,
+    ) -> Result<Self> {
+        if grid == 0 || bins == 0 || values.len() != grid * grid * bins || global.len() != bins {
+            return Err(Error::InvalidData(format!(
+                "{} window values and {} global values for a {grid}x{grid} grid of {bins}",
+                values.len(),
+                global.len()
+            )));
+        }
+        Ok(SpatialCentrist {
+            grid,
+            bins,
+            values,
+            global,
+        })
+    }
+
     /// Number of sub-windows.
     pub fn windows(&self) -> usize {
         self.grid * self.grid

@@ -9,6 +9,7 @@
 //! - [`gist`]: the GIST descriptor as the LEAR C code computes it (with [`fft2`]);
 //! - [`sobel`], [`census`]: the two image transforms behind CENTRIST;
 //! - [`pyramid`]: spatial-pyramid CENTRIST with shifted blocks (Wu & Rehg, PAMI 2011);
+//! - [`sift`]: one SIFT descriptor per sub-window (the VPC paper's comparison, Table IV);
 //! - [`centrist`]: census-transform histograms over the whole image and over a grid of
 //!   sub-windows (Wu, Christensen & Rehg, IROS 2009, Sec. IV-A).
 //!
@@ -34,4 +35,5 @@ pub mod fft2;
 pub mod gist;
 pub mod pyramid;
 pub mod resize;
+pub mod sift;
 pub mod sobel;

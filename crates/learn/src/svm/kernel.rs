@@ -10,7 +10,55 @@
 use placekit_core::{Error, Result};
 use serde::{Deserialize, Serialize};
 
-use super::vectors::VectorRef;
+use super::vectors::{VectorRef, Vectors};
+
+/// The kernel of one part of a [`Kernel::Sum`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PartKernel {
+    /// `x · y`.
+    Linear,
+    /// `exp(-γ |x - y|²)`.
+    Rbf,
+    /// `exp(-γ χ²(x, y))`.
+    ChiSquare,
+    /// `Σ min(x_i, y_i)`.
+    Intersection,
+}
+
+/// One term of a sum of kernels: `weight K(x[start..end], y[start..end])`, with the exponential
+/// kernels at γ = `base_gamma` times the sum's γ.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SumPart {
+    /// The kernel.
+    pub kernel: PartKernel,
+    /// Its weight in the sum.
+    pub weight: f64,
+    /// Its γ before the sum's shared factor (typically 1 / the part's mean distance).
+    pub base_gamma: f64,
+    /// First coordinate of the part.
+    pub start: u32,
+    /// One past its last coordinate.
+    pub end: u32,
+}
+
+impl SumPart {
+    /// The distance inside the part's exponential kernel (χ² or squared Euclidean) on its
+    /// coordinates, `None` for the linear and intersection parts.
+    pub fn distance(&self, x: VectorRef, y: VectorRef) -> Option<f64> {
+        let (a, b) = (
+            segment(x, self.start, self.end),
+            segment(y, self.start, self.end),
+        );
+        match self.kernel {
+            PartKernel::Rbf => Some(sum(Term::SquaredDifference, a, b)),
+            PartKernel::ChiSquare => Some(sum(Term::ChiSquare, a, b)),
+            _ => None,
+        }
+    }
+}
+
+/// Up to this many parts in a sum (fixed, so that kernels stay `Copy`).
+pub const MAX_SUM_PARTS: usize = 4;
 
 /// A kernel and its parameter.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -29,6 +77,29 @@ pub enum Kernel {
     },
     /// `Σ min(x_i, y_i)`.
     Intersection,
+    /// `Σ_d w_d K_d(x_d, y_d)` over coordinate ranges: one kernel per concatenated descriptor
+    /// (Pronobis et al. combine cues this way in later work; a sum of kernels is a kernel).
+    Sum {
+        /// The parts (the first `Some` ones are used).
+        parts: [Option<SumPart>; MAX_SUM_PARTS],
+        /// The shared factor on every part's γ (what a γ grid searches).
+        gamma: f64,
+    },
+}
+
+/// The coordinates [start, end) of a vector.
+fn segment(x: VectorRef<'_>, start: u32, end: u32) -> VectorRef<'_> {
+    match x {
+        VectorRef::Dense(v) => VectorRef::Dense(&v[start as usize..end as usize]),
+        VectorRef::Sparse { indices, values } => {
+            let a = indices.partition_point(|&i| i < start);
+            let b = indices.partition_point(|&i| i < end);
+            VectorRef::Sparse {
+                indices: &indices[a..b],
+                values: &values[a..b],
+            }
+        }
+    }
 }
 
 /// The per-coordinate term each kernel sums.
@@ -127,6 +198,22 @@ impl Kernel {
             Kernel::Rbf { gamma } => (-gamma * sum(Term::SquaredDifference, x, y)).exp(),
             Kernel::ChiSquare { gamma } => (-gamma * sum(Term::ChiSquare, x, y)).exp(),
             Kernel::Intersection => sum(Term::Minimum, x, y),
+            Kernel::Sum { parts, gamma } => parts
+                .iter()
+                .flatten()
+                .map(|p| {
+                    let (a, b) = (segment(x, p.start, p.end), segment(y, p.start, p.end));
+                    // Sparse indices keep their global numbering; the terms do not care.
+                    let g = gamma * p.base_gamma;
+                    p.weight
+                        * match p.kernel {
+                            PartKernel::Linear => sum(Term::Product, a, b),
+                            PartKernel::Rbf => (-g * sum(Term::SquaredDifference, a, b)).exp(),
+                            PartKernel::ChiSquare => (-g * sum(Term::ChiSquare, a, b)).exp(),
+                            PartKernel::Intersection => sum(Term::Minimum, a, b),
+                        }
+                })
+                .sum(),
         }
     }
 
@@ -145,13 +232,26 @@ impl Kernel {
         self.eval(VectorRef::Dense(x), VectorRef::Dense(y))
     }
 
-    /// Checks γ.
+    /// Checks γ (and a sum's parts).
     pub fn check(&self) -> Result<()> {
+        let bad_gamma = |g: f64| !(g > 0.0 && g.is_finite());
         match *self {
-            Kernel::Rbf { gamma } | Kernel::ChiSquare { gamma }
-                if !(gamma > 0.0 && gamma.is_finite()) =>
-            {
+            Kernel::Rbf { gamma } | Kernel::ChiSquare { gamma } if bad_gamma(gamma) => {
                 Err(Error::param("gamma", "γ must be positive and finite"))
+            }
+            Kernel::Sum { parts, gamma } => {
+                if bad_gamma(gamma) || parts.iter().flatten().next().is_none() {
+                    return Err(Error::param("kernel", "a sum needs parts and a positive γ"));
+                }
+                for p in parts.iter().flatten() {
+                    if bad_gamma(p.base_gamma) || !(p.weight > 0.0) || p.start >= p.end {
+                        return Err(Error::param(
+                            "kernel",
+                            "every part of a sum needs a positive weight and γ, and coordinates",
+                        ));
+                    }
+                }
+                Ok(())
             }
             _ => Ok(()),
         }
@@ -162,19 +262,58 @@ impl Kernel {
         matches!(self, Kernel::ChiSquare { .. } | Kernel::Intersection)
     }
 
+    /// Checks that `x` suits the kernel: histogram kernels (or parts) need non-negative values
+    /// in their coordinates, a sum's parts must lie within the dimension.
+    pub fn check_input(&self, x: &Vectors) -> Result<()> {
+        let histogram =
+            |k: PartKernel| matches!(k, PartKernel::ChiSquare | PartKernel::Intersection);
+        let ranges: Vec<(u32, u32)> = match self {
+            Kernel::ChiSquare { .. } | Kernel::Intersection => vec![(0, x.dim() as u32)],
+            Kernel::Sum { parts, .. } => {
+                if parts.iter().flatten().any(|p| p.end as usize > x.dim()) {
+                    return Err(Error::InvalidData(format!(
+                        "a part of the kernel sum lies beyond the {} features",
+                        x.dim()
+                    )));
+                }
+                parts
+                    .iter()
+                    .flatten()
+                    .filter(|p| histogram(p.kernel))
+                    .map(|p| (p.start, p.end))
+                    .collect()
+            }
+            _ => Vec::new(),
+        };
+        for i in 0..x.len() {
+            for &(a, b) in &ranges {
+                if segment(x.row(i), a, b).values().iter().any(|&v| v < 0.0) {
+                    return Err(Error::InvalidData(format!(
+                        "feature vector {i} has negative values where a histogram kernel (χ², \
+                         intersection) reads: use RBF or linear for PCA-projected descriptors"
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The same kernel with another γ (kernels without γ are returned unchanged).
     pub fn with_gamma(&self, gamma: f64) -> Kernel {
-        match self {
+        match *self {
             Kernel::Rbf { .. } => Kernel::Rbf { gamma },
             Kernel::ChiSquare { .. } => Kernel::ChiSquare { gamma },
-            k => *k,
+            Kernel::Sum { parts, .. } => Kernel::Sum { parts, gamma },
+            k => k,
         }
     }
 
-    /// γ, for the kernels that have one.
+    /// γ, for the kernels that have one (a sum's shared factor).
     pub fn gamma(&self) -> Option<f64> {
         match *self {
-            Kernel::Rbf { gamma } | Kernel::ChiSquare { gamma } => Some(gamma),
+            Kernel::Rbf { gamma } | Kernel::ChiSquare { gamma } | Kernel::Sum { gamma, .. } => {
+                Some(gamma)
+            }
             _ => None,
         }
     }
@@ -266,6 +405,54 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_sum_of_kernels_adds_the_parts_on_their_coordinates() {
+        let x = [0.2f32, 0.8, 1.0, -2.0, 0.5];
+        let y = [0.6f32, 0.4, 0.0, 1.0, 0.5];
+        let part = |kernel, weight, base_gamma, start, end| {
+            Some(SumPart {
+                kernel,
+                weight,
+                base_gamma,
+                start,
+                end,
+            })
+        };
+        let k = Kernel::Sum {
+            parts: [
+                part(PartKernel::ChiSquare, 2.0, 0.5, 0, 2),
+                part(PartKernel::Rbf, 1.0, 1.0, 2, 5),
+                None,
+                None,
+            ],
+            gamma: 2.0,
+        };
+        let want = 2.0 * Kernel::ChiSquare { gamma: 1.0 }.eval_dense(&x[..2], &y[..2])
+            + Kernel::Rbf { gamma: 2.0 }.eval_dense(&x[2..], &y[2..]);
+        assert!((k.eval_dense(&x, &y) - want).abs() < 1e-9);
+        assert_eq!(k.with_gamma(1.0).gamma(), Some(1.0));
+        k.check().unwrap();
+        // The χ² part reads coordinates 0..2 only: the negative value at 3 is fine there.
+        let v = Vectors::dense(5, [x, y].concat()).unwrap();
+        k.check_input(&v).unwrap();
+        assert!(Kernel::ChiSquare { gamma: 1.0 }.check_input(&v).is_err());
+        // The same on sparse vectors.
+        let sx = VectorRef::Sparse {
+            indices: &[0, 1, 2, 3, 4],
+            values: &x,
+        };
+        let sy = VectorRef::Sparse {
+            indices: &[0, 1, 3, 4],
+            values: &[0.6, 0.4, 1.0, 0.5],
+        };
+        assert!((k.eval(sx, sy) - want).abs() < 1e-6);
+        let empty = Kernel::Sum {
+            parts: [None; MAX_SUM_PARTS],
+            gamma: 1.0,
+        };
+        assert!(empty.check().is_err());
     }
 
     #[test]

@@ -31,7 +31,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use gram::{DistanceMatrix, Source, SubsetGram};
-pub use kernel::Kernel;
+pub use kernel::{Kernel, PartKernel, SumPart};
 pub use probability::Sigmoid;
 pub use smo::SmoParams;
 pub use vectors::{VectorRef, Vectors};
@@ -302,13 +302,7 @@ impl Svm {
     ) -> Result<(Svm, Vec<usize>)> {
         let k = classes.len();
         params.check(k)?;
-        if params.smo.kernel.needs_non_negative() && !x.is_non_negative() {
-            return Err(Error::InvalidData(format!(
-                "the {:?} kernel needs non-negative features (histograms); use RBF or linear for \
-                 PCA-projected descriptors",
-                params.smo.kernel
-            )));
-        }
+        params.smo.kernel.check_input(x)?;
         let mut members: Vec<Vec<usize>> = vec![Vec::new(); k];
         for &i in rows {
             let l = labels[i];

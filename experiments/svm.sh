@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Regenerates the discriminative-recognition figures of docs/experiments.md (section 4):
+# SVMs on spatial-pyramid CENTRIST, CRFH and GIST, the VPC pipeline with SIFT in place of
+# CENTRIST, and SVM probabilities through the Bayesian filter on the VPC virtual tours.
+#
+#   experiments/svm.sh [OUT_DIR]      (default: /tmp/placekit-experiments)
+#
+# Reads ../shared/data (or $PLACEKIT_DATA), writes models, tours and JSON reports to OUT_DIR
+# (never into the repository), and prints the tables. About 40 minutes on 2 cores.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+DATA=$(realpath "${PLACEKIT_DATA:-../shared/data}")
+OUT=${1:-/tmp/placekit-experiments}
+mkdir -p "$OUT"
+cargo build --release --locked -q
+pk() { ./target/release/placekit --quiet "$@"; }
+mean() { awk '/mean class/ {print $4}'; }
+VPC5=bedroom,bathroom,kitchen,living_room,dining_room
+SP="--descriptor pyramid-centrist --classifier svm:rbf --scale"
+CRFH="--descriptor crfh --classifier svm:chi2"
+GIST="--descriptor gist --gist-grey --classifier svm:rbf --block-pca none --scale"
+
+for set in scene15 rooms6; do
+    echo "## $set, fixed split: mean class accuracy"
+    echo "spatial-pyramid CENTRIST + RBF SVM: $(pk eval --protocol train-test --data "$DATA/$set" $SP --json "$OUT/$set-sp.json" | mean)"
+    echo "CRFH (6-D) + chi2 SVM:              $(pk eval --protocol train-test --data "$DATA/$set" $CRFH --json "$OUT/$set-crfh.json" | mean)"
+    echo "GIST (grey 8,8,4) + RBF SVM:        $(pk eval --protocol train-test --data "$DATA/$set" $GIST --json "$OUT/$set-gist.json" | mean)"
+    echo "VPC pipeline, CENTRIST (NB):        $(pk eval --protocol train-test --data "$DATA/$set" | mean)"
+    echo "VPC pipeline, SIFT (NB):            $(pk eval --protocol train-test --data "$DATA/$set" --descriptor spatial-sift | mean)"
+done
+
+echo "## 15-scene, 5 random splits of 100 training images per class"
+pk eval --protocol random-splits --data "$DATA/scene15" $SP --json "$OUT/scene15-sp-splits.json"
+pk eval --protocol random-splits --data "$DATA/scene15" $CRFH --json "$OUT/scene15-crfh-splits.json"
+
+echo "## VPC virtual tours (rooms6/test photographs on the six homes' timelines)"
+tours=()
+for h in 1 2 3 4 5 6; do
+    pk make-tour --labels "$DATA/sequences/vpc-labels/Home$h/label.txt" --images "$DATA/rooms6/test" \
+        --out "$OUT/home$h.csv" --seed $h
+    tours+=(--sequence "$OUT/home$h.csv")
+done
+for name in centrist-nb sift-nb sp-svm crfh-svm; do
+    case $name in
+        centrist-nb) opts="" ;;
+        sift-nb) opts="--descriptor spatial-sift" ;;
+        sp-svm) opts="$SP" ;;
+        crfh-svm) opts="$CRFH" ;;
+    esac
+    pk train --data "$DATA/rooms6" --classes $VPC5 --out "$OUT/rooms5-$name.placekit" $opts >/dev/null
+    echo "### $name: per frame, then with the Bayesian filter (p_stay 0.99)"
+    pk eval --model "$OUT/rooms5-$name.placekit" "${tours[@]}" --json "$OUT/tours-$name.json" | tail -4
+done
+echo "outputs in $OUT"
