@@ -218,7 +218,7 @@ fn classifier(m: &ModelArgs) -> Result<ClassifierSpec> {
     } else {
         None
     };
-    Ok(ClassifierSpec::Svm(SvmSpec {
+    Ok(ClassifierSpec::Svm(Box::new(SvmSpec {
         svm: SvmParams {
             smo: SmoParams {
                 kernel,
@@ -235,7 +235,7 @@ fn classifier(m: &ModelArgs) -> Result<ClassifierSpec> {
         },
         search,
         part_kernels,
-    }))
+    })))
 }
 
 /// `som:15x15` (or `som:15`) -> 15.

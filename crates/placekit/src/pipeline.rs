@@ -76,7 +76,7 @@ pub enum ClassifierSpec {
     /// Naive Bayes over codewords (needs a codebook).
     NaiveBayes(NaiveBayesParams),
     /// A one-vs-one SVM on feature vectors (needs `CodebookSpec::Features`).
-    Svm(SvmSpec),
+    Svm(Box<SvmSpec>),
 }
 
 impl Default for ClassifierSpec {
@@ -217,7 +217,7 @@ impl TrainParams {
         TrainParams {
             descriptor,
             codebook: CodebookSpec::Features(features),
-            classifier: ClassifierSpec::Svm(SvmSpec {
+            classifier: ClassifierSpec::Svm(Box::new(SvmSpec {
                 svm: SvmParams {
                     smo: SmoParams {
                         kernel,
@@ -228,7 +228,7 @@ impl TrainParams {
                 },
                 search,
                 part_kernels: Vec::new(),
-            }),
+            })),
             ..TrainParams::default()
         }
     }
@@ -966,11 +966,11 @@ fn train_svm(
         provenance: Provenance {
             placekit_version: env!("CARGO_PKG_VERSION").to_string(),
             codebook: params.codebook.clone(),
-            classifier: ClassifierSpec::Svm(SvmSpec {
+            classifier: ClassifierSpec::Svm(Box::new(SvmSpec {
                 svm: chosen,
                 search: svm.search.clone(),
                 part_kernels: svm.part_kernels.clone(),
-            }),
+            })),
             images_per_class,
             grid,
         },

@@ -289,12 +289,34 @@ const D2: [f64; 3] = [1.0, -2.0, 1.0];
 /// `0..bins` (libCRFH lets an out-of-range value give a negative or too large bin).
 #[inline]
 pub fn bin_of(v: f64, (lo, hi): (f64, f64), bins: usize) -> u64 {
-    let factor = (bins as f64 - f64::EPSILON) / (hi - lo);
-    let bin = ((v - lo) * factor).trunc();
-    if bin.is_nan() {
-        return 0;
+    Quantizer::new((lo, hi), bins).bin(v)
+}
+
+/// [`bin_of`] with its factor computed once per channel.
+#[derive(Clone, Copy)]
+struct Quantizer {
+    lo: f64,
+    factor: f64,
+    top: f64,
+}
+
+impl Quantizer {
+    fn new((lo, hi): (f64, f64), bins: usize) -> Self {
+        Quantizer {
+            lo,
+            factor: (bins as f64 - f64::EPSILON) / (hi - lo),
+            top: (bins - 1) as f64,
+        }
     }
-    bin.clamp(0.0, (bins - 1) as f64) as u64
+
+    #[inline(always)]
+    fn bin(&self, v: f64) -> u64 {
+        let bin = ((v - self.lo) * self.factor).trunc();
+        if bin.is_nan() {
+            return 0;
+        }
+        bin.clamp(0.0, self.top) as u64
+    }
 }
 
 /// Computes CRFH descriptors.
@@ -398,15 +420,16 @@ impl CrfhExtractor {
             .iter()
             .map(|d| self.response(img, d, &mut cache))
             .collect();
-        let mut indices = Vec::with_capacity((w - 2 * skip) * (h - 2 * skip));
-        for y in skip..h - skip {
-            for x in skip..w - skip {
-                let mut index = 0u64;
-                for (d, r) in self.params.dimensions.iter().zip(&responses).rev() {
-                    index = index * d.bins as u64 + bin_of(r[y * w + x], d.channel.range(), d.bins);
-                }
-                indices.push(index);
+        // Cell index Σ_k bin_k Π_{j<k} bins_j, one channel at a time over the interior.
+        let mut indices = vec![0u64; (w - 2 * skip) * (h - 2 * skip)];
+        let mut stride = 1u64;
+        for (d, r) in self.params.dimensions.iter().zip(&responses) {
+            let q = Quantizer::new(d.channel.range(), d.bins);
+            let rows = (skip..h - skip).flat_map(|y| &r[y * w + skip..y * w + w - skip]);
+            for (index, &v) in indices.iter_mut().zip(rows) {
+                *index += q.bin(v) * stride;
             }
+            stride *= d.bins as u64;
         }
         indices.sort_unstable();
         let total = indices.len() as f64;

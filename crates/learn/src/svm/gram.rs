@@ -1,8 +1,9 @@
 //! Where the solver's kernel values come from: K(x_i, x_j) for the training vectors of one
 //! binary problem, given as indices into the whole training set.
 //!
-//! Either straight from the vectors, or from a precomputed matrix of kernel *distances*
-//! (χ² or squared Euclidean) of the whole training set, from which K = exp(-γ d) for any γ.
+//! Either straight from the vectors, or from precomputed matrices of the whole training set:
+//! kernel *distances* (χ² or squared Euclidean), from which K = exp(-γ d) for any γ, or the
+//! kernel values of the kernels without γ; a sum of kernels keeps one matrix per part.
 //! The one-vs-one machines, the folds of the probability fit and every point of a γ grid
 //! then share one pass of distance evaluations: with sparse 6-D receptive-field histograms a
 //! distance costs tens of thousands of operations, and a 15-class, 5-fold, 9-γ search would
@@ -11,8 +12,8 @@
 
 use rayon::prelude::*;
 
-use super::kernel::Kernel;
-use super::vectors::Vectors;
+use super::kernel::{Kernel, PartKernel, SumPart};
+use super::vectors::{VectorRef, Vectors};
 
 /// Kernel values of a training set.
 pub trait Gram: Sync {
@@ -26,43 +27,136 @@ pub trait Gram: Sync {
     fn k(&self, i: usize, j: usize) -> f64;
 }
 
-/// The whole training set's kernel distances, n x n, symmetric.
+/// The whole training set's pairwise values, n x n, symmetric: per kernel part, the distance
+/// (exponential kernels) or the kernel value (linear, intersection).
 #[derive(Clone, Debug, PartialEq)]
 pub struct DistanceMatrix {
     n: usize,
-    d: Vec<f32>,
+    parts: Vec<Vec<f32>>,
+    how: Vec<Stored>,
+}
+
+/// What one matrix holds and how it becomes a kernel value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Stored {
+    /// d, with K = weight exp(-γ d).
+    Distance { weight: f64, gamma_factor: f64 },
+    /// K itself, times the weight.
+    Value { weight: f64 },
+}
+
+/// The parts of `kernel`: (the single-part kernel that computes the stored value, how).
+fn stored_parts(kernel: Kernel) -> Vec<(Kernel, Stored)> {
+    let one = |k: PartKernel, start: u32, end: u32| Kernel::Sum {
+        parts: [
+            Some(SumPart {
+                kernel: k,
+                weight: 1.0,
+                base_gamma: 1.0,
+                start,
+                end,
+            }),
+            None,
+            None,
+            None,
+        ],
+        gamma: 1.0,
+    };
+    match kernel {
+        Kernel::Rbf { .. } | Kernel::ChiSquare { .. } => vec![(
+            kernel,
+            Stored::Distance {
+                weight: 1.0,
+                gamma_factor: 1.0,
+            },
+        )],
+        Kernel::Linear | Kernel::Intersection => vec![(kernel, Stored::Value { weight: 1.0 })],
+        Kernel::Sum { parts, .. } => parts
+            .iter()
+            .flatten()
+            .map(|p| match p.kernel {
+                PartKernel::Rbf | PartKernel::ChiSquare => (
+                    one(p.kernel, p.start, p.end),
+                    Stored::Distance {
+                        weight: p.weight,
+                        gamma_factor: p.base_gamma,
+                    },
+                ),
+                _ => (
+                    one(p.kernel, p.start, p.end),
+                    Stored::Value { weight: p.weight },
+                ),
+            })
+            .collect(),
+    }
+}
+
+/// The value to store for one part: its distance, or its kernel value.
+fn raw(kernel: Kernel, how: Stored, a: VectorRef, b: VectorRef) -> f64 {
+    match (how, kernel) {
+        (Stored::Distance { .. }, Kernel::Sum { parts, .. }) => {
+            parts[0].and_then(|p| p.distance(a, b)).unwrap_or(0.0)
+        }
+        (Stored::Distance { .. }, k) => k.distance(a, b).unwrap_or(0.0),
+        (Stored::Value { .. }, k) => k.eval(a, b),
+    }
 }
 
 impl DistanceMatrix {
-    /// All pairwise distances of `x` (in parallel, by rows), or `None` for a kernel without a
-    /// distance (linear, intersection) or when n² `f32` exceed `max_mb`.
+    /// All pairwise values of `x` (in parallel, by rows), or `None` when the matrices
+    /// (n² `f32` per kernel part) exceed `max_mb`.
     pub fn new(kernel: Kernel, x: &Vectors, max_mb: f64) -> Option<DistanceMatrix> {
         let n = x.len();
-        if (n * n * 4) as f64 > max_mb * 1024.0 * 1024.0 {
+        let parts = stored_parts(kernel);
+        if (n * n * 4 * parts.len()) as f64 > max_mb * 1024.0 * 1024.0 || n == 0 {
             return None;
         }
-        kernel.distance(x.row(0), x.row(0))?;
-        let rows: Vec<Vec<f32>> = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                (0..i)
-                    .map(|j| kernel.distance(x.row(i), x.row(j)).unwrap_or(0.0) as f32)
-                    .collect()
+        let matrices = parts
+            .iter()
+            .map(|&(k, how)| {
+                let rows: Vec<Vec<f32>> = (0..n)
+                    .into_par_iter()
+                    .map(|i| {
+                        (0..=i)
+                            .map(|j| raw(k, how, x.row(i), x.row(j)) as f32)
+                            .collect()
+                    })
+                    .collect();
+                let mut d = vec![0f32; n * n];
+                for (i, row) in rows.iter().enumerate() {
+                    for (j, &v) in row.iter().enumerate() {
+                        d[i * n + j] = v;
+                        d[j * n + i] = v;
+                    }
+                }
+                d
             })
             .collect();
-        let mut d = vec![0f32; n * n];
-        for (i, row) in rows.iter().enumerate() {
-            for (j, &v) in row.iter().enumerate() {
-                d[i * n + j] = v;
-                d[j * n + i] = v;
-            }
-        }
-        Some(DistanceMatrix { n, d })
+        Some(DistanceMatrix {
+            n,
+            parts: matrices,
+            how: parts.iter().map(|p| p.1).collect(),
+        })
     }
 
-    /// The distance of vectors i and j.
-    pub fn get(&self, i: usize, j: usize) -> f32 {
-        self.d[i * self.n + j]
+    /// K(x_i, x_j) for `kernel`: the kernel the matrix was built for, with any γ (the parts'
+    /// weights and γ factors are those it was built with).
+    pub fn kernel(&self, kernel: Kernel, i: usize, j: usize) -> f64 {
+        let gamma = kernel.gamma().unwrap_or(1.0);
+        self.how
+            .iter()
+            .zip(&self.parts)
+            .map(|(&how, m)| {
+                let v = m[i * self.n + j] as f64;
+                match how {
+                    Stored::Distance {
+                        weight,
+                        gamma_factor,
+                    } => weight * (-gamma * gamma_factor * v).exp(),
+                    Stored::Value { weight } => weight * v,
+                }
+            })
+            .sum()
     }
 }
 
@@ -79,7 +173,7 @@ impl Source<'_> {
     pub fn k(&self, kernel: Kernel, a: usize, b: usize) -> f64 {
         match self {
             Source::Vectors(x) => kernel.eval(x.row(a), x.row(b)),
-            Source::Distances(d) => (-kernel.gamma().unwrap_or(1.0) * d.get(a, b) as f64).exp(),
+            Source::Distances(d) => d.kernel(kernel, a, b),
         }
     }
 }
@@ -133,7 +227,37 @@ mod tests {
                 }
             }
         }
-        assert!(DistanceMatrix::new(Kernel::Linear, &x, 1.0).is_none());
         assert!(DistanceMatrix::new(Kernel::Rbf { gamma: 1.0 }, &x, 1e-6).is_none());
+        // Kernels without γ store their values; a sum stores one matrix per part.
+        let part = |kernel, weight, base_gamma, start, end| {
+            Some(SumPart {
+                kernel,
+                weight,
+                base_gamma,
+                start,
+                end,
+            })
+        };
+        let sum = Kernel::Sum {
+            parts: [
+                part(PartKernel::ChiSquare, 2.0, 0.5, 0, 3),
+                part(PartKernel::Intersection, 1.0, 1.0, 3, 5),
+                part(PartKernel::Rbf, 0.5, 3.0, 5, 7),
+                None,
+            ],
+            gamma: 1.5,
+        };
+        for kernel in [Kernel::Linear, Kernel::Intersection, sum] {
+            let d = DistanceMatrix::new(kernel, &x, 1.0).unwrap();
+            for i in 0..10 {
+                for j in 0..10 {
+                    let want = kernel.eval(x.row(i), x.row(j));
+                    assert!((d.kernel(kernel, i, j) - want).abs() < 1e-5, "{kernel:?}");
+                }
+            }
+            // Another γ for the sum: the same matrices.
+            let other = kernel.with_gamma(0.3);
+            assert!((d.kernel(other, 2, 7) - other.eval(x.row(2), x.row(7))).abs() < 1e-5);
+        }
     }
 }

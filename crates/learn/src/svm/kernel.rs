@@ -244,7 +244,7 @@ impl Kernel {
                     return Err(Error::param("kernel", "a sum needs parts and a positive γ"));
                 }
                 for p in parts.iter().flatten() {
-                    if bad_gamma(p.base_gamma) || !(p.weight > 0.0) || p.start >= p.end {
+                    if bad_gamma(p.base_gamma) || bad_gamma(p.weight) || p.start >= p.end {
                         return Err(Error::param(
                             "kernel",
                             "every part of a sum needs a positive weight and γ, and coordinates",
