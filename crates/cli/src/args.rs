@@ -261,6 +261,10 @@ pub struct ModelArgs {
     /// Resize images to this width (bilinear, aspect kept) before describing them.
     #[arg(long)]
     pub width: Option<usize>,
+    /// Also train on each training image mirrored left to right (augmentation; doubles the
+    /// training set).
+    #[arg(long)]
+    pub mirror_training: bool,
     /// Refuse images with more pixels than this.
     #[arg(long, default_value_t = 100_000_000)]
     pub max_pixels: u64,

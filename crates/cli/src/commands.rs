@@ -368,6 +368,7 @@ fn train_params(m: &ModelArgs) -> Result<TrainParams> {
         codebook,
         classifier,
         temporal: temporal(&m.temporal)?.unwrap_or_default(),
+        mirror_training: m.mirror_training,
     })
 }
 

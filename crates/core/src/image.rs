@@ -92,6 +92,16 @@ impl GrayImage {
     pub fn into_vec(self) -> Vec<u8> {
         self.data
     }
+
+    /// The image mirrored left to right.
+    pub fn mirrored(&self) -> GrayImage {
+        let data = self
+            .data
+            .chunks_exact(self.width)
+            .flat_map(|row| row.iter().rev().copied())
+            .collect();
+        GrayImage { data, ..*self }
+    }
 }
 
 /// A row-major 8-bit RGB image (interleaved R, G, B).
@@ -145,6 +155,16 @@ impl RgbImage {
         &self.data
     }
 
+    /// The image mirrored left to right.
+    pub fn mirrored(&self) -> RgbImage {
+        let data = self
+            .data
+            .chunks_exact(3 * self.width)
+            .flat_map(|row| row.chunks_exact(3).rev().flatten().copied())
+            .collect();
+        RgbImage { data, ..*self }
+    }
+
     /// Channel `c` (0 = R, 1 = G, 2 = B) as a plane.
     pub fn channel(&self, c: usize) -> Vec<u8> {
         self.data.iter().skip(c).step_by(3).copied().collect()
@@ -154,6 +174,15 @@ impl RgbImage {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mirroring_reverses_rows_and_twice_is_identity() {
+        let g = GrayImage::new(3, 2, vec![1, 2, 3, 4, 5, 6]).unwrap();
+        assert_eq!(g.mirrored().as_slice(), &[3, 2, 1, 6, 5, 4]);
+        assert_eq!(g.mirrored().mirrored(), g);
+        let c = RgbImage::new(2, 1, vec![1, 2, 3, 4, 5, 6]).unwrap();
+        assert_eq!(c.mirrored().as_slice(), &[4, 5, 6, 1, 2, 3]);
+    }
 
     #[test]
     fn constructor_checks_length_and_sides() {

@@ -274,6 +274,19 @@ impl Describer {
 
     /// Reads and describes an image file (colour GIST and CRFH read the colour channels).
     pub fn describe_file(&mut self, loader: &ImageLoader, path: &Path) -> Result<Description> {
+        self.describe_file_as(loader, path, false)
+    }
+
+    /// [`Describer::describe_file`] of the image or of its left-right mirror (training-set
+    /// augmentation).
+    pub fn describe_file_as(
+        &mut self,
+        loader: &ImageLoader,
+        path: &Path,
+        mirror: bool,
+    ) -> Result<Description> {
+        let flip_rgb = |i: RgbImage| if mirror { i.mirrored() } else { i };
+        let flip_gray = |i: GrayImage| if mirror { i.mirrored() } else { i };
         let named = |e: Error| match e {
             e @ (Error::Io { .. } | Error::Decode { .. } | Error::ImageTooLarge { .. }) => e,
             other => Error::Decode {
@@ -283,22 +296,22 @@ impl Describer {
         };
         match self {
             Describer::Gist(g) if g.params().color => {
-                let rgb = loader.load_rgb(path)?;
+                let rgb = flip_rgb(loader.load_rgb(path)?);
                 g.describe_rgb(&rgb).map(Description::Global).map_err(named)
             }
             Describer::Crfh(c) => {
-                let rgb = loader.load_rgb(path)?;
+                let rgb = flip_rgb(loader.load_rgb(path)?);
                 describe_crfh(c, &rgb).map_err(named)
             }
             // Each part reads the file as it needs it (grey or colour).
             Describer::Parts(parts) => Ok(Description::Parts(
                 parts
                     .iter_mut()
-                    .map(|d| d.describe_file(loader, path))
+                    .map(|d| d.describe_file_as(loader, path, mirror))
                     .collect::<Result<_>>()?,
             )),
             _ => {
-                let img = loader.load_gray(path)?;
+                let img = flip_gray(loader.load_gray(path)?);
                 self.describe_gray(&img).map_err(named)
             }
         }

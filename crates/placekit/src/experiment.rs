@@ -15,7 +15,7 @@ use placekit_eval::metrics::Confusion;
 use placekit_eval::protocol::{aggregate_groups, GroupedReport};
 use rayon::prelude::*;
 
-use crate::pipeline::{describe_files, Description, Model, TrainParams};
+use crate::pipeline::{describe_files, describe_files_as, Description, Model, TrainParams};
 use crate::progress::Progress;
 use crate::stream::FrameOutput;
 
@@ -228,7 +228,15 @@ pub fn leave_one_group_out(
             }
         })
         .collect();
-    let confusions = run_folds(params, &classes, &descriptors, &labels, &folds, progress)?;
+    let mirrored = mirrored_descriptions(params, &paths, progress)?;
+    let confusions = run_folds(
+        params,
+        &classes,
+        (&descriptors, mirrored.as_deref()),
+        &labels,
+        &folds,
+        progress,
+    )?;
     let results: Vec<(String, Confusion)> = groups
         .iter()
         .map(|(n, _)| n.clone())
@@ -244,11 +252,25 @@ struct Fold {
     test: Vec<usize>,
 }
 
-/// Trains on each fold's training descriptions and classifies its test descriptions.
+/// The mirrored images' descriptions, when the parameters ask for mirrored training images.
+fn mirrored_descriptions(
+    params: &TrainParams,
+    paths: &[&std::path::Path],
+    progress: &dyn Progress,
+) -> Result<Option<Vec<Description>>> {
+    if !params.mirror_training {
+        return Ok(None);
+    }
+    progress.stage("describing mirrored images", paths.len());
+    describe_files_as(&params.descriptor, &params.image, paths, true, progress).map(Some)
+}
+
+/// Trains on each fold's training descriptions (and their mirrors, if given) and classifies
+/// its test descriptions.
 fn run_folds(
     params: &TrainParams,
     classes: &placekit_core::ClassSet,
-    descriptors: &[Description],
+    (descriptors, mirrored): (&[Description], Option<&[Description]>),
     labels: &[usize],
     folds: &[Fold],
     progress: &dyn Progress,
@@ -256,9 +278,13 @@ fn run_folds(
     folds
         .iter()
         .map(|f| {
-            let train_d: Vec<Description> =
+            let mut train_d: Vec<Description> =
                 f.train.iter().map(|&i| descriptors[i].clone()).collect();
-            let train_l: Vec<usize> = f.train.iter().map(|&i| labels[i]).collect();
+            let mut train_l: Vec<usize> = f.train.iter().map(|&i| labels[i]).collect();
+            if let Some(m) = mirrored {
+                train_d.extend(f.train.iter().map(|&i| m[i].clone()));
+                train_l.extend_from_within(..);
+            }
             let model =
                 Model::train_descriptions(params, classes.clone(), &train_d, &train_l, progress)
                     .map_err(|e| Error::InvalidData(format!("{}: {e}", f.name)))?;
@@ -312,10 +338,11 @@ pub fn random_splits(
             })
         })
         .collect::<Result<_>>()?;
+    let mirrored = mirrored_descriptions(params, &paths, progress)?;
     run_folds(
         params,
         &set.classes,
-        &descriptors,
+        (&descriptors, mirrored.as_deref()),
         &labels,
         &folds,
         progress,

@@ -166,6 +166,9 @@ pub struct TrainParams {
     pub classifier: ClassifierSpec,
     /// Temporal integration saved with the model. By default, the Bayesian filter, p_e = 0.99.
     pub temporal: TemporalModel,
+    /// Also train on every training image mirrored left to right (placekit's augmentation,
+    /// not the papers'; doubles the training set). By default, off.
+    pub mirror_training: bool,
 }
 
 impl Default for TrainParams {
@@ -176,6 +179,7 @@ impl Default for TrainParams {
             codebook: CodebookSpec::default(),
             classifier: ClassifierSpec::default(),
             temporal: TemporalModel::default(),
+            mirror_training: false,
         }
     }
 }
@@ -358,6 +362,17 @@ pub(crate) fn describe_files(
     paths: &[&std::path::Path],
     progress: &dyn Progress,
 ) -> Result<Vec<Description>> {
+    describe_files_as(descriptor, loader, paths, false, progress)
+}
+
+/// [`describe_files`] of the images or of their mirrors.
+pub(crate) fn describe_files_as(
+    descriptor: &Descriptor,
+    loader: &ImageLoader,
+    paths: &[&std::path::Path],
+    mirror: bool,
+    progress: &dyn Progress,
+) -> Result<Vec<Description>> {
     descriptor.check()?;
     paths
         .par_iter()
@@ -365,7 +380,7 @@ pub(crate) fn describe_files(
             || Describer::new(descriptor),
             |d, path| {
                 let d = d.as_mut().map_err(|e| Error::InvalidData(e.to_string()))?;
-                let out = d.describe_file(loader, path);
+                let out = d.describe_file_as(loader, path, mirror);
                 progress.advance(1);
                 out
             },
@@ -382,8 +397,20 @@ impl Model {
     ) -> Result<Model> {
         progress.stage("describing training images", set.items.len());
         let paths: Vec<&std::path::Path> = set.items.iter().map(|i| i.path.as_path()).collect();
-        let descriptions = describe_files(&params.descriptor, &params.image, &paths, progress)?;
-        let labels: Vec<usize> = set.items.iter().map(|i| i.class).collect();
+        let mut descriptions =
+            describe_files(&params.descriptor, &params.image, &paths, progress)?;
+        let mut labels: Vec<usize> = set.items.iter().map(|i| i.class).collect();
+        if params.mirror_training {
+            progress.stage("describing mirrored training images", set.items.len());
+            descriptions.extend(describe_files_as(
+                &params.descriptor,
+                &params.image,
+                &paths,
+                true,
+                progress,
+            )?);
+            labels.extend_from_within(..);
+        }
         Model::train_descriptions(
             params,
             set.classes.clone(),
