@@ -285,6 +285,19 @@ fn leave_one_group_out_protocol_on_synthetic_homes() {
     assert!(mean > 0.5, "leave-one-home-out mean class accuracy {mean}");
 }
 
+/// Of `classify`'s CSV rows, how many have the label equal to column `column` (3: the frame's
+/// decision, 5: the filtered one), and how many rows there are.
+fn agreeing_frames(out: &Output, column: usize) -> (usize, usize) {
+    let stdout = text(&out.stdout);
+    let rows: Vec<Vec<&str>> = stdout
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    let right = rows.iter().filter(|f| f[2] == f[column]).count();
+    (right, rows.len())
+}
+
 #[test]
 fn svm_models_train_classify_and_run_the_random_split_protocol() {
     let d = tempfile::tempdir().unwrap();
@@ -331,15 +344,8 @@ fn svm_models_train_classify_and_run_the_random_split_protocol() {
         d.path().join("tour.csv").to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
-    let lines: Vec<String> = text(&out.stdout).lines().map(str::to_string).collect();
-    let right = lines[1..]
-        .iter()
-        .filter(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            f[2] == f[5]
-        })
-        .count();
-    assert!(right * 2 > lines.len(), "{right} of {}", lines.len() - 1);
+    let (right, frames) = agreeing_frames(&out, 5);
+    assert!(right * 2 > frames, "{right} of {frames}");
     // A CRFH with the χ² kernel, and the random-split protocol with its mean ± sd line.
     let json = d.path().join("splits.json");
     let out = placekit(&[
@@ -414,19 +420,8 @@ fn svm_models_train_classify_and_run_the_random_split_protocol() {
         d.path().join("tour.csv").to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
-    let lines: Vec<String> = text(&out.stdout).lines().map(str::to_string).collect();
-    let right = lines[1..]
-        .iter()
-        .filter(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            f[2] == f[3]
-        })
-        .count();
-    assert!(
-        right * 2 > lines.len(),
-        "combination: {right} of {}",
-        lines.len() - 1
-    );
+    let (right, frames) = agreeing_frames(&out, 3);
+    assert!(right * 2 > frames, "combination: {right} of {frames}");
     // Nonsense classifier names and a PCA on a sparse histogram are usage errors.
     let bad = placekit(&[
         "train",

@@ -397,8 +397,7 @@ impl Model {
     ) -> Result<Model> {
         progress.stage("describing training images", set.items.len());
         let paths: Vec<&std::path::Path> = set.items.iter().map(|i| i.path.as_path()).collect();
-        let mut descriptions =
-            describe_files(&params.descriptor, &params.image, &paths, progress)?;
+        let mut descriptions = describe_files(&params.descriptor, &params.image, &paths, progress)?;
         let mut labels: Vec<usize> = set.items.iter().map(|i| i.class).collect();
         if params.mirror_training {
             progress.stage("describing mirrored training images", set.items.len());
@@ -918,13 +917,7 @@ fn kernel_sum(
     }
     let mut parts = [None; MAX_SUM_PARTS];
     for (i, (&(kernel, weight), &(start, end))) in kernels.iter().zip(&ranges).enumerate() {
-        let mut part = SumPart {
-            kernel,
-            weight,
-            base_gamma: 1.0,
-            start: start as u32,
-            end: end as u32,
-        };
+        let mut part = SumPart::new(kernel, weight, 1.0, start as u32, end as u32);
         if let Some(d) = mean_distance(x, seed, |a, b| part.distance(a, b)) {
             part.base_gamma = 1.0 / d;
         }

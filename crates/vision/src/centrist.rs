@@ -48,25 +48,35 @@ impl Default for CentristParams {
     }
 }
 
+/// Checks a number of sub-windows per side (1..=64), shared by the grid descriptors.
+pub fn check_grid(grid: usize) -> Result<()> {
+    if grid == 0 || grid > 64 {
+        return Err(Error::param(
+            "grid",
+            format!("{grid} sub-windows per side; use 1..=64"),
+        ));
+    }
+    Ok(())
+}
+
+/// Census histogram length: 256, or 254 when bins 0 and 255 are dropped.
+pub fn census_bins(drop_extremes: bool) -> usize {
+    if drop_extremes {
+        CENSUS_CODES - 2
+    } else {
+        CENSUS_CODES
+    }
+}
+
 impl CentristParams {
     /// Checks the settings.
     pub fn check(&self) -> Result<()> {
-        if self.grid == 0 || self.grid > 64 {
-            return Err(Error::param(
-                "grid",
-                format!("{} sub-windows per side; use 1..=64", self.grid),
-            ));
-        }
-        Ok(())
+        check_grid(self.grid)
     }
 
     /// Histogram length: 256, or 254 with `drop_extremes`.
     pub fn bins(&self) -> usize {
-        if self.drop_extremes {
-            CENSUS_CODES - 2
-        } else {
-            CENSUS_CODES
-        }
+        census_bins(self.drop_extremes)
     }
 
     /// Number of sub-windows (grid^2).

@@ -17,7 +17,7 @@
 use placekit_core::{Error, GrayImage, Result};
 use serde::{Deserialize, Serialize};
 
-use crate::centrist::{CentristExtractor, CentristParams, CENSUS_CODES};
+use crate::centrist::{census_bins, CentristExtractor, CentristParams, CENSUS_CODES};
 
 /// Spatial-pyramid CENTRIST settings.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -54,11 +54,7 @@ impl PyramidParams {
 
     /// Bins per block: 256, or 254 without the extremes.
     pub fn bins(&self) -> usize {
-        if self.drop_extremes {
-            CENSUS_CODES - 2
-        } else {
-            CENSUS_CODES
-        }
+        census_bins(self.drop_extremes)
     }
 
     /// The number of blocks: Σ_l 4^l + (2^l - 1)².

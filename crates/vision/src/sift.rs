@@ -46,13 +46,7 @@ impl Default for SiftParams {
 impl SiftParams {
     /// Checks the settings.
     pub fn check(&self) -> Result<()> {
-        if self.grid == 0 || self.grid > 64 {
-            return Err(Error::param(
-                "grid",
-                format!("{} sub-windows per side; use 1..=64", self.grid),
-            ));
-        }
-        Ok(())
+        crate::centrist::check_grid(self.grid)
     }
 
     /// Number of sub-windows.

@@ -49,13 +49,7 @@ enum Stored {
 fn stored_parts(kernel: Kernel) -> Vec<(Kernel, Stored)> {
     let one = |k: PartKernel, start: u32, end: u32| Kernel::Sum {
         parts: [
-            Some(SumPart {
-                kernel: k,
-                weight: 1.0,
-                base_gamma: 1.0,
-                start,
-                end,
-            }),
+            Some(SumPart::new(k, 1.0, 1.0, start, end)),
             None,
             None,
             None,
@@ -229,15 +223,7 @@ mod tests {
         }
         assert!(DistanceMatrix::new(Kernel::Rbf { gamma: 1.0 }, &x, 1e-6).is_none());
         // Kernels without γ store their values; a sum stores one matrix per part.
-        let part = |kernel, weight, base_gamma, start, end| {
-            Some(SumPart {
-                kernel,
-                weight,
-                base_gamma,
-                start,
-                end,
-            })
-        };
+        let part = |k, w, g, a, b| Some(SumPart::new(k, w, g, a, b));
         let sum = Kernel::Sum {
             parts: [
                 part(PartKernel::ChiSquare, 2.0, 0.5, 0, 3),

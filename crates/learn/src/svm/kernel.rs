@@ -42,6 +42,17 @@ pub struct SumPart {
 }
 
 impl SumPart {
+    /// A part on coordinates [start, end).
+    pub fn new(kernel: PartKernel, weight: f64, base_gamma: f64, start: u32, end: u32) -> Self {
+        SumPart {
+            kernel,
+            weight,
+            base_gamma,
+            start,
+            end,
+        }
+    }
+
     /// The distance inside the part's exponential kernel (χ² or squared Euclidean) on its
     /// coordinates, `None` for the linear and intersection parts.
     pub fn distance(&self, x: VectorRef, y: VectorRef) -> Option<f64> {
@@ -411,15 +422,7 @@ mod tests {
     fn a_sum_of_kernels_adds_the_parts_on_their_coordinates() {
         let x = [0.2f32, 0.8, 1.0, -2.0, 0.5];
         let y = [0.6f32, 0.4, 0.0, 1.0, 0.5];
-        let part = |kernel, weight, base_gamma, start, end| {
-            Some(SumPart {
-                kernel,
-                weight,
-                base_gamma,
-                start,
-                end,
-            })
-        };
+        let part = |k, w, g, a, b| Some(SumPart::new(k, w, g, a, b));
         let k = Kernel::Sum {
             parts: [
                 part(PartKernel::ChiSquare, 2.0, 0.5, 0, 2),
