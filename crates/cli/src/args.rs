@@ -305,6 +305,9 @@ pub enum ProtocolArg {
     /// DIR/test pooled) with --train-per-class training images per class, the rest tested;
     /// mean and standard deviation over the splits.
     RandomSplits,
+    /// Pronobis et al.: with two or more --sequence, train on each and test on every other
+    /// (all ordered pairs); per-room averaged rates, per frame and with temporal integration.
+    SequencePairs,
 }
 
 #[derive(Args, Debug)]

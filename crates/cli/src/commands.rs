@@ -11,7 +11,7 @@ use placekit::eval::plot::{timeline, Track};
 use placekit::eval::protocol::aggregate_groups;
 use placekit::experiment::{
     evaluate_images, integrate_sequence, leave_one_group_out, random_splits, run_sequence,
-    sequence_log_likelihoods,
+    sequence_log_likelihoods, sequence_pairs,
 };
 use placekit::learn::kmeans::KMeansParams;
 use placekit::learn::naive_bayes::{NaiveBayesParams, Prior};
@@ -493,7 +493,71 @@ fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
     Ok(())
 }
 
+/// `eval --protocol sequence-pairs`: the matrix of per-room averaged rates.
+fn eval_sequence_pairs(c: &EvalCmd, bars: &Bars) -> Result<()> {
+    if c.sequence.len() < 2 {
+        return Err(usage(
+            "--protocol sequence-pairs needs two --sequence or more",
+        ));
+    }
+    let params = train_params(&c.train)?;
+    let sequences: Vec<Sequence> = c
+        .sequence
+        .iter()
+        .map(|p| Sequence::read(p))
+        .collect::<placekit::core::Result<_>>()?;
+    let pairs = sequence_pairs(&params, &sequences, bars)?;
+    bars.finish();
+    println!(
+        "train on one sequence, test on another: per-room averaged rate, per frame (with temporal integration)"
+    );
+    for p in &pairs {
+        println!(
+            "train {} -> test {}: {:.2}% ({:.2}%), {} frames",
+            c.sequence[p.train].display(),
+            c.sequence[p.test].display(),
+            100.0 * p.unfiltered.mean_class_accuracy(),
+            100.0 * p.filtered.mean_class_accuracy(),
+            p.unfiltered.total()
+        );
+    }
+    let mean = |f: &dyn Fn(&placekit::experiment::SequencePair) -> f64| {
+        pairs.iter().map(f).sum::<f64>() / pairs.len() as f64
+    };
+    let (u, f) = (
+        mean(&|p| p.unfiltered.mean_class_accuracy()),
+        mean(&|p| p.filtered.mean_class_accuracy()),
+    );
+    println!(
+        "mean over {} ordered pairs: {:.2}% ({:.2}%)",
+        pairs.len(),
+        100.0 * u,
+        100.0 * f
+    );
+    if let Some(j) = &c.json {
+        let rows: Vec<serde_json::Value> = pairs
+            .iter()
+            .map(|p| {
+                serde_json::json!({
+                    "train": c.sequence[p.train].to_string_lossy(),
+                    "test": c.sequence[p.test].to_string_lossy(),
+                    "unfiltered": p.unfiltered.report(),
+                    "filtered": p.filtered.report(),
+                })
+            })
+            .collect();
+        write_json(
+            j,
+            &serde_json::json!({"pairs": rows, "mean_unfiltered": u, "mean_filtered": f}),
+        )?;
+    }
+    Ok(())
+}
+
 fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
+    if c.protocol == Some(ProtocolArg::SequencePairs) {
+        return eval_sequence_pairs(&c, bars);
+    }
     if let Some(protocol) = c.protocol {
         let data = c
             .data
@@ -501,6 +565,7 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             .ok_or_else(|| usage("--protocol needs --data"))?;
         let params = train_params(&c.train)?;
         return match protocol {
+            ProtocolArg::SequencePairs => unreachable!("handled above"),
             ProtocolArg::LeaveOneGroupOut => {
                 let mut groups = ImageSet::groups(data)?;
                 if let Some(names) = &c.classes.classes {

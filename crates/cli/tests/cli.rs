@@ -435,3 +435,70 @@ fn svm_models_train_classify_and_run_the_random_split_protocol() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(text(&bad.stderr).contains("svm:chi2"));
 }
+
+#[test]
+fn sequence_pair_protocol_trains_on_each_and_tests_on_the_others() {
+    let d = tempfile::tempdir().unwrap();
+    demo_into(d.path());
+    // Two "recordings": the demo's training images dealt alternately, as path,label CSVs.
+    let mut csv = [String::from("path,label\n"), String::from("path,label\n")];
+    let mut n = 0;
+    let mut classes: Vec<_> = std::fs::read_dir(d.path().join("train"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    classes.sort();
+    for class in classes {
+        let label = class.file_name().unwrap().to_string_lossy().into_owned();
+        let mut files: Vec<_> = std::fs::read_dir(&class)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        files.sort();
+        for f in files {
+            csv[n % 2].push_str(&format!("{},{label}\n", f.display()));
+            n += 1;
+        }
+    }
+    let (a, b) = (d.path().join("a.csv"), d.path().join("b.csv"));
+    std::fs::write(&a, &csv[0]).unwrap();
+    std::fs::write(&b, &csv[1]).unwrap();
+    let json = d.path().join("pairs.json");
+    let out = placekit(&[
+        "eval",
+        "--quiet",
+        "--protocol",
+        "sequence-pairs",
+        "--sequence",
+        a.to_str().unwrap(),
+        "--sequence",
+        b.to_str().unwrap(),
+        "--k",
+        "8",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("mean over 2 ordered pairs"));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let pairs = r["pairs"].as_array().unwrap();
+    assert_eq!(pairs.len(), 2);
+    assert_ne!(pairs[0]["train"], pairs[0]["test"]);
+    // Four synthetic rooms (chance 25 %): each half recognises the other's images.
+    for p in pairs {
+        assert!(
+            p["unfiltered"]["mean_class_accuracy"].as_f64().unwrap() > 0.5,
+            "{p}"
+        );
+    }
+    // One sequence is a usage error.
+    let one = placekit(&[
+        "eval",
+        "--protocol",
+        "sequence-pairs",
+        "--sequence",
+        a.to_str().unwrap(),
+    ]);
+    assert_eq!(one.status.code(), Some(2));
+}

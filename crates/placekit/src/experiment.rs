@@ -1,6 +1,8 @@
 //! Evaluation runs: a model on a test folder, a model over a labelled sequence (with and
-//! without its temporal filter), and the VPC leave-one-group-out protocol (Wu et al. 2009,
-//! Sec. V), which trains one model per fold.
+//! without its temporal filter), the VPC leave-one-group-out protocol (Wu et al. 2009,
+//! Sec. V), the scene benchmarks' random splits, and the sequence-pair protocol of Pronobis
+//! et al. (2006, Sec. IV: train on one sequence, test on another recorded under other
+//! illumination or by another platform), which train one model per fold.
 //!
 //! Images are read and described in parallel; a sequence that shows the same image more than
 //! once (a virtual tour) describes it once. Results do not depend on the thread count.
@@ -347,4 +349,80 @@ pub fn random_splits(
         &folds,
         progress,
     )
+}
+
+/// One ordered pair of the sequence-pair protocol.
+#[derive(Clone, Debug)]
+pub struct SequencePair {
+    /// Index of the training sequence.
+    pub train: usize,
+    /// Index of the test sequence.
+    pub test: usize,
+    /// Per-frame decisions on the test sequence's labelled frames of the model's classes.
+    pub unfiltered: Confusion,
+    /// With the model's temporal integration.
+    pub filtered: Confusion,
+}
+
+/// The labelled images of a sequence as a training set (classes in sorted order; frames
+/// without an image or a label left out).
+pub fn sequence_training_set(sequence: &Sequence) -> Result<ImageSet> {
+    let mut names: Vec<String> = sequence
+        .frames
+        .iter()
+        .filter(|f| f.path.is_some())
+        .filter_map(|f| f.label.clone())
+        .collect();
+    names.sort();
+    names.dedup();
+    let classes = placekit_core::ClassSet::new(names)?;
+    let items = sequence
+        .frames
+        .iter()
+        .filter_map(|f| match (&f.path, &f.label) {
+            (Some(p), Some(l)) => {
+                classes
+                    .index_of(l)
+                    .map(|c| placekit_eval::dataset::LabelledImage {
+                        path: p.clone(),
+                        class: c,
+                    })
+            }
+            _ => None,
+        })
+        .collect();
+    Ok(ImageSet { classes, items })
+}
+
+/// Pronobis et al.'s protocol over a set of sequences: for every ordered pair (i, j), i != j,
+/// train on sequence i's labelled frames and run the model over sequence j, scoring the frames
+/// whose label is one of the training classes. The paper's figure is the per-room averaged
+/// rate, i.e. each confusion's mean class accuracy.
+pub fn sequence_pairs(
+    params: &TrainParams,
+    sequences: &[Sequence],
+    progress: &dyn Progress,
+) -> Result<Vec<SequencePair>> {
+    if sequences.len() < 2 {
+        return Err(Error::param(
+            "sequence",
+            "the protocol needs two sequences or more",
+        ));
+    }
+    let mut out = Vec::new();
+    for (i, train) in sequences.iter().enumerate() {
+        let set = sequence_training_set(train)?;
+        let model = Model::train_set(params, &set, progress)
+            .map_err(|e| Error::InvalidData(format!("training on sequence {}: {e}", i + 1)))?;
+        for (j, test) in sequences.iter().enumerate().filter(|&(j, _)| j != i) {
+            let run = run_sequence(&model, test, None, progress)?;
+            out.push(SequencePair {
+                train: i,
+                test: j,
+                unfiltered: run.unfiltered,
+                filtered: run.filtered,
+            });
+        }
+    }
+    Ok(out)
 }

@@ -431,15 +431,8 @@ impl CrfhExtractor {
             }
             stride *= d.bins as u64;
         }
-        indices.sort_unstable();
         let total = indices.len() as f64;
-        let mut cells: Vec<(u64, f64)> = Vec::new();
-        for i in indices {
-            match cells.last_mut() {
-                Some((last, count)) if *last == i => *count += 1.0,
-                _ => cells.push((i, 1.0)),
-            }
-        }
+        let mut cells = count_cells(indices, self.params.cells());
         for c in &mut cells {
             c.1 /= total;
         }
@@ -450,9 +443,58 @@ impl CrfhExtractor {
     }
 }
 
+/// Occupied cells and their counts, in increasing cell order: a dense count when the
+/// histogram is small, else a sort (of 32-bit keys when they fit: half the memory traffic).
+fn count_cells(indices: Vec<u64>, cells: u64) -> Vec<(u64, f64)> {
+    if cells <= 1 << 16 {
+        let mut counts = vec![0u32; cells as usize];
+        for &i in &indices {
+            counts[i as usize] += 1;
+        }
+        return counts
+            .iter()
+            .enumerate()
+            .filter(|(_, &c)| c > 0)
+            .map(|(i, &c)| (i as u64, c as f64))
+            .collect();
+    }
+    let runs = |sorted: &mut dyn Iterator<Item = u64>| {
+        let mut out: Vec<(u64, f64)> = Vec::new();
+        for i in sorted {
+            match out.last_mut() {
+                Some((last, count)) if *last == i => *count += 1.0,
+                _ => out.push((i, 1.0)),
+            }
+        }
+        out
+    };
+    if cells <= 1 << 32 {
+        let mut narrow: Vec<u32> = indices.iter().map(|&i| i as u32).collect();
+        narrow.sort_unstable();
+        runs(&mut narrow.into_iter().map(u64::from))
+    } else {
+        let mut wide = indices;
+        wide.sort_unstable();
+        runs(&mut wide.into_iter())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_three_ways_of_counting_cells_agree() {
+        let mut g = placekit_core::SplitMix64::new(3);
+        let idx: Vec<u64> = (0..5000).map(|_| g.below(300) as u64).collect();
+        let dense = count_cells(idx.clone(), 300);
+        let narrow = count_cells(idx.clone(), 1 << 20);
+        let wide = count_cells(idx, 1 << 40);
+        assert_eq!(dense, narrow);
+        assert_eq!(dense, wide);
+        assert!(dense.windows(2).all(|w| w[0].0 < w[1].0));
+        assert_eq!(dense.iter().map(|c| c.1).sum::<f64>(), 5000.0);
+    }
 
     #[test]
     fn parses_the_papers_descriptor() {
