@@ -6,7 +6,7 @@
 #   experiments/svm.sh [OUT_DIR]      (default: /tmp/placekit-experiments)
 #
 # Reads ../shared/data (or $PLACEKIT_DATA), writes models, tours and JSON reports to OUT_DIR
-# (never into the repository), and prints the tables. About 40 minutes on 2 cores.
+# (never into the repository), and prints the tables. About 90 minutes on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DATA=$(realpath "${PLACEKIT_DATA:-../shared/data}")
@@ -51,4 +51,24 @@ for name in centrist-nb sift-nb sp-svm crfh-svm; do
     echo "### $name: per frame, then with the Bayesian filter (p_stay 0.99)"
     pk eval --model "$OUT/rooms5-$name.placekit" "${tours[@]}" --json "$OUT/tours-$name.json" | tail -4
 done
+echo "## cross-condition place recognition: VPR-Bench corridor, ref and query (12-frame places)"
+for s in ref query; do
+    (echo "path,label"; ls "$DATA/vpr/corridor/$s" | sort |
+        awk -v d="$DATA/vpr/corridor/$s" '{printf "%s/%s,place%02d\n", d, $0, int((NR-1)/12)}') > "$OUT/corridor-$s.csv"
+done
+pairs=(--protocol sequence-pairs --sequence "$OUT/corridor-ref.csv" --sequence "$OUT/corridor-query.csv" --folds 3)
+for opts in "--descriptor crfh --classifier svm:chi2" "--descriptor crfh --crfh-border 5 --classifier svm:chi2" \
+            "--descriptor pyramid-centrist --classifier svm:rbf --scale" "--descriptor spatial-centrist --k 10"; do
+    for p in 0.99 0.9; do
+        echo "[$opts --p-stay $p] $(pk eval "${pairs[@]}" $opts --p-stay $p | tail -1)"
+    done
+done
+
+echo "## combinations on 15-scene (fixed split): one kernel per descriptor, summed"
+COMBO="--descriptor combination --combine pyramid-centrist,crfh,gist --gist-grey --classifier svm:rbf --combine-kernels rbf,chi2,rbf"
+echo "SP-CENTRIST + CRFH + GIST:                  $(pk eval --protocol train-test --data "$DATA/scene15" $COMBO | mean)"
+echo "the same with mirrored training images:     $(pk eval --protocol train-test --data "$DATA/scene15" $COMBO --mirror-training | mean)"
+echo "## SP-CENTRIST with mirrored training images: fixed split, then 5 random splits"
+echo "fixed split: $(pk eval --protocol train-test --data "$DATA/scene15" $SP --mirror-training | mean)"
+pk eval --protocol random-splits --data "$DATA/scene15" $SP --mirror-training
 echo "outputs in $OUT"

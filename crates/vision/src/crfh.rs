@@ -309,13 +309,11 @@ impl Quantizer {
         }
     }
 
+    /// The bin of v: clamping before the truncating cast gives trunc-then-clamp's result, and
+    /// `max` maps NaN to bin 0.
     #[inline(always)]
     fn bin(&self, v: f64) -> u64 {
-        let bin = ((v - self.lo) * self.factor).trunc();
-        if bin.is_nan() {
-            return 0;
-        }
-        bin.clamp(0.0, self.top) as u64
+        ((v - self.lo) * self.factor).max(0.0).min(self.top) as u64
     }
 }
 
@@ -425,9 +423,10 @@ impl CrfhExtractor {
         let mut stride = 1u64;
         for (d, r) in self.params.dimensions.iter().zip(&responses) {
             let q = Quantizer::new(d.channel.range(), d.bins);
-            let rows = (skip..h - skip).flat_map(|y| &r[y * w + skip..y * w + w - skip]);
-            for (index, &v) in indices.iter_mut().zip(rows) {
-                *index += q.bin(v) * stride;
+            for (y, out) in (skip..h - skip).zip(indices.chunks_exact_mut(w - 2 * skip)) {
+                for (index, &v) in out.iter_mut().zip(&r[y * w + skip..y * w + w - skip]) {
+                    *index += q.bin(v) * stride;
+                }
             }
             stride *= d.bins as u64;
         }
@@ -444,7 +443,7 @@ impl CrfhExtractor {
 }
 
 /// Occupied cells and their counts, in increasing cell order: a dense count when the
-/// histogram is small, else a sort (of 32-bit keys when they fit: half the memory traffic).
+/// histogram is small, a hash count when the cell index fits 32 bits, else a sort.
 fn count_cells(indices: Vec<u64>, cells: u64) -> Vec<(u64, f64)> {
     if cells <= 1 << 16 {
         let mut counts = vec![0u32; cells as usize];
@@ -469,14 +468,46 @@ fn count_cells(indices: Vec<u64>, cells: u64) -> Vec<(u64, f64)> {
         out
     };
     if cells <= 1 << 32 {
-        let mut narrow: Vec<u32> = indices.iter().map(|&i| i as u32).collect();
-        narrow.sort_unstable();
-        runs(&mut narrow.into_iter().map(u64::from))
+        hashed_counts(&indices)
     } else {
         let mut wide = indices;
         wide.sort_unstable();
         runs(&mut wide.into_iter())
     }
+}
+
+/// Counts by an open-addressing hash table (multiplicative hashing, linear probing), then
+/// sorts only the distinct cells: natural images fill a few thousand cells with tens of
+/// thousands of pixels, so this sorts far fewer keys than the pixels.
+fn hashed_counts(indices: &[u64]) -> Vec<(u64, f64)> {
+    const EMPTY: u64 = u64::MAX;
+    let capacity = (2 * indices.len()).next_power_of_two().max(16);
+    let shift = 64 - capacity.trailing_zeros();
+    let mut keys = vec![EMPTY; capacity];
+    let mut counts = vec![0u32; capacity];
+    for &i in indices {
+        let mut slot = (i.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> shift) as usize;
+        loop {
+            if keys[slot] == i {
+                counts[slot] += 1;
+                break;
+            }
+            if keys[slot] == EMPTY {
+                keys[slot] = i;
+                counts[slot] = 1;
+                break;
+            }
+            slot = (slot + 1) & (capacity - 1);
+        }
+    }
+    let mut out: Vec<(u64, f64)> = keys
+        .iter()
+        .zip(&counts)
+        .filter(|(&k, _)| k != EMPTY)
+        .map(|(&k, &c)| (k, c as f64))
+        .collect();
+    out.sort_unstable_by_key(|c| c.0);
+    out
 }
 
 #[cfg(test)]
@@ -489,7 +520,8 @@ mod tests {
         let idx: Vec<u64> = (0..5000).map(|_| g.below(300) as u64).collect();
         let dense = count_cells(idx.clone(), 300);
         let narrow = count_cells(idx.clone(), 1 << 20);
-        let wide = count_cells(idx, 1 << 40);
+        let wide = count_cells(idx.clone(), 1 << 40);
+        assert_eq!(hashed_counts(&idx), dense);
         assert_eq!(dense, narrow);
         assert_eq!(dense, wide);
         assert!(dense.windows(2).all(|w| w[0].0 < w[1].0));
