@@ -218,36 +218,63 @@ fn gaussian(src: &[f64], w: usize, h: usize, t: f64) -> Vec<f64> {
     let kernel = gaussian_kernel(t);
     let r = kernel.len() / 2;
     // Vertical: out row y = Σ_k w_k src row (y + k - r); rows outside the image are zero.
+    // The kernel is symmetric: rows y - d and y + d share w_{r+d}, one multiply for both.
     let mut tmp = vec![0f64; w * h];
+    let row_of = |sy: isize| {
+        (0..h as isize)
+            .contains(&sy)
+            .then(|| &src[sy as usize * w..][..w])
+    };
     for y in 0..h {
         let out = &mut tmp[y * w..(y + 1) * w];
-        for (k, &wk) in kernel.iter().enumerate() {
-            let sy = y as isize + k as isize - r as isize;
-            if sy < 0 || sy >= h as isize {
-                continue;
-            }
-            let row = &src[sy as usize * w..(sy as usize + 1) * w];
-            for (o, &v) in out.iter_mut().zip(row) {
-                *o += wk * v;
+        if let Some(c) = row_of(y as isize) {
+            out.iter_mut().zip(c).for_each(|(o, &v)| *o = kernel[r] * v);
+        }
+        for d in 1..=r {
+            let wk = kernel[r + d];
+            match (row_of(y as isize - d as isize), row_of((y + d) as isize)) {
+                (Some(a), Some(b)) => {
+                    for ((o, &u), &v) in out.iter_mut().zip(a).zip(b) {
+                        *o += wk * (u + v);
+                    }
+                }
+                (Some(a), None) | (None, Some(a)) => {
+                    out.iter_mut().zip(a).for_each(|(o, &u)| *o += wk * u);
+                }
+                (None, None) => {}
             }
         }
     }
-    // Horizontal: dst[x] += w_k row[x + k - r] where that column exists.
+    // Horizontal: dst[x] = w_r row[x] + Σ_d w_{r+d} (row[x - d] + row[x + d]), a missing
+    // column counting as zero.
     let mut out = vec![0f64; w * h];
     for y in 0..h {
         let row = &tmp[y * w..(y + 1) * w];
         let dst = &mut out[y * w..(y + 1) * w];
-        for (k, &wk) in kernel.iter().enumerate() {
-            let shift = k as isize - r as isize;
-            let x0 = (-shift).max(0) as usize;
-            let x1 = (w as isize - shift.max(0)).max(0) as usize;
-            if x0 >= x1 {
-                continue;
+        dst.iter_mut()
+            .zip(row)
+            .for_each(|(o, &v)| *o = kernel[r] * v);
+        for d in 1..=r.min(w.saturating_sub(1)) {
+            let wk = kernel[r + d];
+            // Both neighbours: x in [d, w - d).
+            if 2 * d < w {
+                for ((o, &a), &b) in dst[d..w - d]
+                    .iter_mut()
+                    .zip(&row[..w - 2 * d])
+                    .zip(&row[2 * d..])
+                {
+                    *o += wk * (a + b);
+                }
             }
-            let s0 = (x0 as isize + shift) as usize;
-            for (d, &v) in dst[x0..x1].iter_mut().zip(&row[s0..s0 + (x1 - x0)]) {
-                *d += wk * v;
+            // Only the right one (x < d) or only the left one (x >= w - d).
+            let left_only_from = (w - d).max(d.min(w));
+            for x in 0..d.min(w - d) {
+                dst[x] += wk * row[x + d];
             }
+            for x in left_only_from..w {
+                dst[x] += wk * row[x - d];
+            }
+            // Columns with neither neighbour (x < d and x >= w - d) get nothing.
         }
     }
     out
@@ -513,6 +540,42 @@ fn hashed_counts(indices: &[u64]) -> Vec<(u64, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn separable_smoothing_equals_the_direct_sum_with_zero_outside() {
+        let mut g = placekit_core::SplitMix64::new(8);
+        for (w, h, t) in [
+            (9usize, 7usize, 2.0),
+            (4, 13, 8.0),
+            (3, 3, 8.0),
+            (1, 5, 2.0),
+        ] {
+            let src: Vec<f64> = (0..w * h).map(|_| g.next_f64() * 255.0).collect();
+            let k = gaussian_kernel(t);
+            let r = (k.len() / 2) as isize;
+            let got = gaussian(&src, w, h, t);
+            for y in 0..h as isize {
+                for x in 0..w as isize {
+                    let mut want = 0.0;
+                    for dy in -r..=r {
+                        for dx in -r..=r {
+                            let (sx, sy) = (x + dx, y + dy);
+                            if (0..w as isize).contains(&sx) && (0..h as isize).contains(&sy) {
+                                want += k[(dy + r) as usize]
+                                    * k[(dx + r) as usize]
+                                    * src[sy as usize * w + sx as usize];
+                            }
+                        }
+                    }
+                    let v = got[y as usize * w + x as usize];
+                    assert!(
+                        (v - want).abs() < 1e-9,
+                        "{w}x{h} t={t} at ({x},{y}): {v} vs {want}"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn the_three_ways_of_counting_cells_agree() {
