@@ -65,7 +65,7 @@ for opts in "--descriptor crfh --classifier svm:chi2" "--descriptor crfh --crfh-
 done
 
 echo "## combinations on 15-scene (fixed split): one kernel per descriptor, summed"
-COMBO="--descriptor combination --combine pyramid-centrist,crfh,gist --gist-grey --classifier svm:rbf --combine-kernels rbf,chi2,rbf"
+COMBO="--descriptor combination --combine pyramid-centrist,crfh,gist --gist-grey --classifier svm:rbf --combine-kernels rbf,chi2,rbf --svm-cache-mb 200"
 echo "SP-CENTRIST + CRFH + GIST:                  $(pk eval --protocol train-test --data "$DATA/scene15" $COMBO | mean)"
 echo "the same with mirrored training images:     $(pk eval --protocol train-test --data "$DATA/scene15" $COMBO --mirror-training | mean)"
 echo "## SP-CENTRIST with mirrored training images: fixed split, then 5 random splits"
