@@ -44,6 +44,52 @@ fn bench_gist(c: &mut Criterion) {
     group.finish();
 }
 
+/// GIST of the two real grey test images of the LEAR reference vectors (128x128 and 256x256,
+/// `../shared/data/reference-vectors/gist`), grey and as colour (R = G = B), 8,8,4: the same
+/// images and settings `experiments/gist_vs_lear.sh` times LEAR's C code on.
+fn bench_gist_photo(c: &mut Criterion) {
+    let dir = std::env::var_os("PLACEKIT_DATA")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data")
+        })
+        .join("reference-vectors/gist");
+    let mut group = c.benchmark_group("gist_photo");
+    group.sample_size(20);
+    for name in ["box_crop128", "coffee_crop256"] {
+        let Ok(img) = placekit::vision::decode::ImageLoader::default()
+            .load_gray(&dir.join(format!("{name}.pgm")))
+        else {
+            eprintln!(
+                "SKIPPED gist_photo/{name}: no reference image in {}",
+                dir.display()
+            );
+            continue;
+        };
+        let rgb = placekit_core::RgbImage::from_gray(&img);
+        for color in [false, true] {
+            let mut g = GistExtractor::new(GistParams {
+                orientations: vec![8, 8, 4],
+                color,
+                size: None,
+                ..GistParams::default()
+            })
+            .unwrap();
+            let id = format!("{name}_{}_884", if color { "colour" } else { "grey" });
+            group.bench_function(id, |b| {
+                b.iter(|| {
+                    if color {
+                        g.describe_rgb(black_box(&rgb)).unwrap().len()
+                    } else {
+                        g.describe_gray(black_box(&img)).unwrap().len()
+                    }
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
 /// The 2-D transforms GIST is made of: the Gabor stage's size and the padded prefilter size.
 fn bench_fft(c: &mut Criterion) {
     use placekit::vision::fft2::Fft2;
@@ -100,5 +146,12 @@ fn bench_step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_fft, bench_gist, bench_som, bench_step);
+criterion_group!(
+    benches,
+    bench_fft,
+    bench_gist,
+    bench_gist_photo,
+    bench_som,
+    bench_step
+);
 criterion_main!(benches);

@@ -1,5 +1,7 @@
 //! CRFH of a 320x240 frame (the IROS 2006 robots' resolution), single thread: the 1-D
-//! `Lxx(8,28)` and the paper's 6-D descriptor. The paper's system took 350 ms per frame.
+//! `Lxx(8,28)` and the paper's 6-D descriptor, on the synthetic test pattern and on a real
+//! photograph at width 320 (when ../shared/data is there). The paper's system took 350 ms
+//! per frame.
 //!
 //! Run: `cargo bench -p placekit-vision --bench crfh`.
 
@@ -15,6 +17,18 @@ fn bench(c: &mut Criterion) {
     let img = RgbImage::from_gray(
         &GrayImage::test_pattern(320, 240, 4).unwrap_or_else(|e| panic!("{e}")),
     );
+    let photo = std::env::var_os("PLACEKIT_DATA")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data")
+        })
+        .join("reference-vectors/crfh/Coffee_nb.ppm");
+    let photo = placekit_vision::decode::ImageLoader {
+        width: Some(320),
+        ..Default::default()
+    }
+    .load_rgb(&photo)
+    .ok();
     let mut group = c.benchmark_group("crfh_320x240");
     group.throughput(Throughput::Elements(1));
     for (name, spec) in [
@@ -29,6 +43,12 @@ fn bench(c: &mut Criterion) {
         group.bench_function(name, |b| {
             b.iter(|| e.describe(black_box(&img)).map(|h| h.cells.len()))
         });
+        // A real photograph (libCRFH's Coffee_nb.ppm, at width 320), when ../shared is there.
+        if let Some(photo) = &photo {
+            group.bench_function(format!("{name}_photo"), |b| {
+                b.iter(|| e.describe(black_box(photo)).map(|h| h.cells.len()))
+            });
+        }
     }
     group.finish();
 }
