@@ -5,13 +5,15 @@
 //! time.
 //!
 //! This crate is the facade. It re-exports the pipeline's crates —
-//! [`core`] (types, errors), [`vision`] (decoding, CENTRIST), [`learn`] (k-means++, naive
-//! Bayes), [`temporal`] (the Bayesian filter), [`eval`] (datasets, metrics, plots) — and
-//! composes them:
+//! [`core`] (types, errors), [`vision`] (decoding, CENTRIST, GIST, CRFH, SIFT), [`learn`]
+//! (k-means++, naive Bayes, PCA, SOMs, SVMs), [`temporal`] (the Bayesian filter, windowed
+//! integration), [`eval`] (datasets, metrics, plots) — and composes them:
 //!
-//! - [`Model`]: the whole trained pipeline of the Visual Place Categorization system (Wu,
-//!   Christensen & Rehg, IROS 2009): spatial CENTRIST of the Sobel image, one k-means++
-//!   codebook per sub-window, naive Bayes over the 16 codewords, Bayesian filter settings;
+//! - [`Model`]: the whole trained pipeline: by default the Visual Place Categorization system
+//!   (Wu, Christensen & Rehg, IROS 2009: spatial CENTRIST of the Sobel image, one k-means++
+//!   codebook per sub-window, naive Bayes over the 16 codewords, Bayesian filter settings),
+//!   or Temporal Bag-of-Words (GIST, SOM, windowed integration), or a discriminative model
+//!   (CRFH, spatial-pyramid CENTRIST or a combination, one-vs-one SVM with probabilities);
 //! - [`model_file`]: the versioned, checksummed model file;
 //! - [`Stream`]: a model run over a sequence of frames, with and without the filter;
 //! - [`experiment`]: the evaluation protocols (test folder, leave one group out, sequences).
