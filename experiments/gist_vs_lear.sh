@@ -15,8 +15,8 @@ DATA=$(realpath "${PLACEKIT_DATA:-../shared/data}")
 WORK=${1:-/tmp/placekit-lear}
 mkdir -p "$WORK"
 if [ ! -d "$WORK/pyleargist-2.0.5" ]; then
-    url=$(curl -s https://pypi.org/pypi/pyleargist/2.0.5/json |
-        python3 -c 'import json,sys; print([u["url"] for u in json.load(sys.stdin)["urls"] if u["url"].endswith(".tar.gz")][0])')
+    url=$(curl -sL https://pypi.org/pypi/pyleargist/json |
+        python3 -c 'import json,sys; print([u["url"] for u in json.load(sys.stdin)["releases"]["2.0.5"] if u["url"].endswith(".tar.gz")][0])')
     curl -s "$url" | tar xz -C "$WORK"
 fi
 if ! [ -e /usr/include/fftw3.h ]; then

@@ -1,6 +1,6 @@
 //! CRFH of a 320x240 frame (the IROS 2006 robots' resolution), single thread: the 1-D
 //! `Lxx(8,28)` and the paper's 6-D descriptor, on the synthetic test pattern and on a real
-//! photograph at width 320 (when ../shared/data is there). The paper's system took 350 ms
+//! photograph (its top 320x240 at width 320, when ../shared/data is there). The paper's system took 350 ms
 //! per frame.
 //!
 //! Run: `cargo bench -p placekit-vision --bench crfh`.
@@ -28,7 +28,9 @@ fn bench(c: &mut Criterion) {
         ..Default::default()
     }
     .load_rgb(&photo)
-    .ok();
+    .ok()
+    // The top 320x240 of it: a robot-sized frame.
+    .and_then(|p| RgbImage::new(320, 240, p.as_slice()[..320 * 240 * 3].to_vec()).ok());
     let mut group = c.benchmark_group("crfh_320x240");
     group.throughput(Throughput::Elements(1));
     for (name, spec) in [
@@ -43,7 +45,8 @@ fn bench(c: &mut Criterion) {
         group.bench_function(name, |b| {
             b.iter(|| e.describe(black_box(&img)).map(|h| h.cells.len()))
         });
-        // A real photograph (libCRFH's Coffee_nb.ppm, at width 320), when ../shared is there.
+        // A real photograph (libCRFH's Coffee_nb.ppm at width 320, its top 240 rows), when
+        // ../shared is there.
         if let Some(photo) = &photo {
             group.bench_function(format!("{name}_photo"), |b| {
                 b.iter(|| e.describe(black_box(photo)).map(|h| h.cells.len()))
