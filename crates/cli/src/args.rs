@@ -199,7 +199,10 @@ pub struct ModelArgs {
     /// SVM: stopping tolerance of SMO (libsvm's -e).
     #[arg(long, default_value_t = 1e-3)]
     pub svm_eps: f64,
-    /// SVM: kernel-row cache in MB per binary machine (libsvm's -m).
+    /// SVM: memory budget in MB (libsvm's -m): the kernel-row cache of each binary machine,
+    /// and the training set's precomputed kernel matrices (n² floats per kernel part, shared by
+    /// all machines, folds and γ values). Above it kernels are evaluated on the fly, which is
+    /// slow for sparse CRFH: raise it for large training sets.
     #[arg(long, default_value_t = 100.0)]
     pub svm_cache_mb: f64,
     /// SVM: turn off shrinking (libsvm's -h 0).
