@@ -462,6 +462,18 @@ fn class_summary(set: &ImageSet) -> String {
         .join(", ")
 }
 
+/// Says on stderr when an SVM's kernel matrices will not fit the memory budget.
+fn warn_matrix_budget(params: &TrainParams, images: usize) {
+    if let Some((need, budget)) = params.svm_matrix_budget(images) {
+        if need > budget {
+            eprintln!(
+                "placekit: note: the kernel matrices of {images} training images need {need:.0} MB, over --svm-cache-mb {budget}: kernels will be evaluated on the fly (much slower); raise --svm-cache-mb to {:.0} or more",
+                need.ceil() + 1.0
+            );
+        }
+    }
+}
+
 fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
     let params = train_params(&c.model)?;
     let set = restrict(ImageSet::training_folder(&c.data)?, &c.classes)?;
@@ -472,6 +484,7 @@ fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
         }
         None => (set, None),
     };
+    warn_matrix_budget(&params, set.items.len());
     let model = Model::train_set(&params, &set, bars)?;
     model_file::save(&model, &c.out)?;
     bars.finish();
@@ -600,6 +613,7 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                     None => ImageSet::from_class_folders(data)?,
                 };
                 let all = restrict(all, &c.classes)?;
+                warn_matrix_budget(&params, c.train_per_class * all.classes.len());
                 let confusions = random_splits(
                     &params,
                     &all,
@@ -661,6 +675,7 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                 };
                 let train = restrict(split.train, &c.classes)?;
                 let test = restrict(split.test, &c.classes)?;
+                warn_matrix_budget(&params, train.items.len());
                 let model = Model::train_set(&params, &train, bars)?;
                 let confusion = evaluate_images(&model, &test, bars)?;
                 bars.finish();

@@ -422,6 +422,25 @@ fn svm_models_train_classify_and_run_the_random_split_protocol() {
     assert!(out.status.success(), "{}", text(&out.stderr));
     let (right, frames) = agreeing_frames(&out, 3);
     assert!(right * 2 > frames, "combination: {right} of {frames}");
+    // A budget too small for the kernel matrices is said, and training still works.
+    let small = placekit(&[
+        "train",
+        "--quiet",
+        "--data",
+        train.to_str().unwrap(),
+        "--out",
+        d.path().join("small.placekit").to_str().unwrap(),
+        "--descriptor",
+        "global-centrist",
+        "--classifier",
+        "svm:chi2",
+        "--gamma",
+        "1",
+        "--svm-cache-mb",
+        "0.001",
+    ]);
+    assert!(small.status.success(), "{}", text(&small.stderr));
+    assert!(text(&small.stderr).contains("kernels will be evaluated on the fly"));
     // Nonsense classifier names and a PCA on a sparse histogram are usage errors.
     let bad = placekit(&[
         "train",

@@ -255,6 +255,22 @@ impl TrainParams {
         )
     }
 
+    /// For an SVM trained by SMO on `images` training images: (MB the precomputed kernel
+    /// matrices need, the budget `--svm-cache-mb` allows). Above the budget the kernels are
+    /// evaluated on the fly, correct but far slower; callers may warn.
+    pub fn svm_matrix_budget(&self, images: usize) -> Option<(f64, f64)> {
+        let ClassifierSpec::Svm(spec) = &self.classifier else {
+            return None;
+        };
+        if !matches!(spec.svm.solver, placekit_learn::svm::Solver::Smo) {
+            return None;
+        }
+        let n = images * if self.mirror_training { 2 } else { 1 };
+        let parts = spec.part_kernels.len().max(1);
+        let mb = (parts * n * n * 4) as f64 / (1024.0 * 1024.0);
+        Some((mb, spec.svm.smo.cache_mb))
+    }
+
     /// The k-means settings, if the codebook is per-window k-means.
     pub fn kmeans_mut(&mut self) -> Option<&mut KMeansParams> {
         match &mut self.codebook {
