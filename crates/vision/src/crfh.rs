@@ -214,7 +214,10 @@ fn gaussian_kernel(t: f64) -> Vec<f64> {
 /// Separable Gaussian smoothing with zero outside the image (libCRFH's scale space:
 /// vertical pass, then horizontal). Both passes run along rows, so the inner loops are
 /// contiguous and vectorise.
-fn gaussian(src: &[f64], w: usize, h: usize, t: f64) -> Vec<f64> {
+///
+/// Only the rows `rows` are computed (the others stay zero): a row of the output depends on
+/// `src` and on the vertical pass at that row only, so the result there is exact.
+fn gaussian(src: &[f64], w: usize, h: usize, t: f64, rows: std::ops::Range<usize>) -> Vec<f64> {
     let kernel = gaussian_kernel(t);
     let r = kernel.len() / 2;
     // Vertical: out row y = Σ_k w_k src row (y + k - r); rows outside the image are zero.
@@ -225,7 +228,7 @@ fn gaussian(src: &[f64], w: usize, h: usize, t: f64) -> Vec<f64> {
             .contains(&sy)
             .then(|| &src[sy as usize * w..][..w])
     };
-    for y in 0..h {
+    for y in rows.clone() {
         let out = &mut tmp[y * w..(y + 1) * w];
         if let Some(c) = row_of(y as isize) {
             out.iter_mut().zip(c).for_each(|(o, &v)| *o = kernel[r] * v);
@@ -248,7 +251,7 @@ fn gaussian(src: &[f64], w: usize, h: usize, t: f64) -> Vec<f64> {
     // Horizontal: dst[x] = w_r row[x] + Σ_d w_{r+d} (row[x - d] + row[x + d]), a missing
     // column counting as zero.
     let mut out = vec![0f64; w * h];
-    for y in 0..h {
+    for y in rows {
         let row = &tmp[y * w..(y + 1) * w];
         let dst = &mut out[y * w..(y + 1) * w];
         dst.iter_mut()
@@ -281,10 +284,18 @@ fn gaussian(src: &[f64], w: usize, h: usize, t: f64) -> Vec<f64> {
 }
 
 /// `factor` times the correlation with a 3-tap kernel along x or y, zero outside the image.
-fn three_tap(src: &[f64], w: usize, h: usize, k: [f64; 3], along_x: bool, factor: f64) -> Vec<f64> {
+/// Only the rows `rows` are computed (reading `src` at rows y - 1 ..= y + 1 along y).
+fn three_tap(
+    src: &[f64],
+    (w, h): (usize, usize),
+    k: [f64; 3],
+    along_x: bool,
+    factor: f64,
+    rows: std::ops::Range<usize>,
+) -> Vec<f64> {
     let k = [k[0] * factor, k[1] * factor, k[2] * factor];
     let mut out = vec![0f64; w * h];
-    for y in 0..h {
+    for y in rows {
         let dst = &mut out[y * w..(y + 1) * w];
         if along_x {
             let row = &src[y * w..(y + 1) * w];
@@ -373,6 +384,10 @@ impl CrfhExtractor {
         cache: &mut Vec<(u8, f64, Vec<f64>)>,
     ) -> Vec<f64> {
         let (w, h) = (img.width(), img.height());
+        // Only the interior is binned; the y-derivatives read one row more on each side.
+        let skip = self.params.skip_border.min(h / 2);
+        let inner = skip..h - skip;
+        let outer = skip.saturating_sub(1)..(h - skip + 1).min(h);
         let which: u8 = match d.channel {
             CrfhChannel::C1 => 1,
             CrfhChannel::C2 => 2,
@@ -394,17 +409,24 @@ impl CrfhExtractor {
                         .map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0)
                         .collect(),
                 };
-                cache.push((which, d.scale, gaussian(&base, w, h, d.scale)));
+                cache.push((
+                    which,
+                    d.scale,
+                    gaussian(&base, w, h, d.scale, outer.clone()),
+                ));
                 cache.len() - 1
             }
         };
         let s = &cache[pos].2;
         let t = d.scale;
-        let lx = || three_tap(s, w, h, D1, true, t.sqrt());
-        let ly = || three_tap(s, w, h, D1, false, t.sqrt());
-        let lxx = || three_tap(s, w, h, D2, true, t);
-        let lyy = || three_tap(s, w, h, D2, false, t);
-        let lxy = || three_tap(&three_tap(s, w, h, D1, true, 1.0), w, h, D1, false, t);
+        let lx = || three_tap(s, (w, h), D1, true, t.sqrt(), inner.clone());
+        let ly = || three_tap(s, (w, h), D1, false, t.sqrt(), inner.clone());
+        let lxx = || three_tap(s, (w, h), D2, true, t, inner.clone());
+        let lyy = || three_tap(s, (w, h), D2, false, t, inner.clone());
+        let lxy = || {
+            let dx = three_tap(s, (w, h), D1, true, 1.0, outer.clone());
+            three_tap(&dx, (w, h), D1, false, t, inner.clone())
+        };
         match d.channel {
             CrfhChannel::L | CrfhChannel::C1 | CrfhChannel::C2 => s.clone(),
             CrfhChannel::Lx => lx(),
@@ -553,7 +575,7 @@ mod tests {
             let src: Vec<f64> = (0..w * h).map(|_| g.next_f64() * 255.0).collect();
             let k = gaussian_kernel(t);
             let r = (k.len() / 2) as isize;
-            let got = gaussian(&src, w, h, t);
+            let got = gaussian(&src, w, h, t, 0..h);
             for y in 0..h as isize {
                 for x in 0..w as isize {
                     let mut want = 0.0;
@@ -631,7 +653,7 @@ mod tests {
     #[test]
     fn gaussian_keeps_a_constant_interior_and_zero_pads() {
         let img = vec![10.0; 30 * 30];
-        let g = gaussian(&img, 30, 30, 4.0);
+        let g = gaussian(&img, 30, 30, 4.0, 0..30);
         assert!((g[15 * 30 + 15] - 10.0).abs() < 1e-9);
         assert!(g[0] < 10.0);
     }
