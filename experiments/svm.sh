@@ -7,15 +7,8 @@
 #
 # Reads ../shared/data (or $PLACEKIT_DATA), writes models, tours and JSON reports to OUT_DIR
 # (never into the repository), and prints the tables. About 90 minutes on 2 cores.
-set -euo pipefail
-cd "$(dirname "$0")/.."
-DATA=$(realpath "${PLACEKIT_DATA:-../shared/data}")
-OUT=${1:-/tmp/placekit-experiments}
-mkdir -p "$OUT"
-cargo build --release --locked -q
-pk() { ./target/release/placekit --quiet "$@"; }
+source "$(dirname "$0")/common.sh"
 mean() { awk '/mean class/ {print $4}'; }
-VPC5=bedroom,bathroom,kitchen,living_room,dining_room
 SP="--descriptor pyramid-centrist --classifier svm:rbf --scale"
 CRFH="--descriptor crfh --classifier svm:chi2"
 GIST="--descriptor gist --gist-grey --classifier svm:rbf --block-pca none --scale"
@@ -27,6 +20,19 @@ for set in scene15 rooms6; do
     echo "GIST (grey 8,8,4) + RBF SVM:        $(pk eval --protocol train-test --data "$DATA/$set" $GIST --json "$OUT/$set-gist.json" | mean)"
     echo "VPC pipeline, CENTRIST (NB):        $(pk eval --protocol train-test --data "$DATA/$set" | mean)"
     echo "VPC pipeline, SIFT (NB):            $(pk eval --protocol train-test --data "$DATA/$set" --descriptor spatial-sift | mean)"
+done
+
+echo "## SP-CENTRIST variants on the 15-scene fixed split (mean class accuracy)"
+for o in "--classifier svm:rbf --standardise-input false" "--classifier svm:rbf" "--classifier svm:rbf --scale" \
+         "--classifier svm:rbf --scale --c-grid 1,10,100,1000" "--classifier svm:rbf --scale --block-pca 60" \
+         "--classifier svm:rbf --scale --block-pca none --standardise false --standardise-input false" \
+         "--classifier svm:chi2 --block-pca none --standardise false --standardise-input false" \
+         "--classifier svm:intersection --block-pca none --standardise false --standardise-input false --c-grid 0.1,1,10,100" \
+         "--classifier svm:linear --scale --svm-solver cd --C 0.1 --gamma 1" \
+         "--classifier svm:rbf --scale --mirror-training" "--classifier svm:rbf --scale --mirror-training --c-grid 10,100,1000" \
+         "--classifier svm:rbf --scale --mirror-training --block-pca 60" "--classifier svm:rbf --scale --mirror-training --block-pca 80" \
+         "--classifier svm:rbf --scale --mirror-training --pyramid-levels 4"; do
+    echo "[$o] $(pk eval --protocol train-test --data "$DATA/scene15" --descriptor pyramid-centrist $o | mean)"
 done
 
 echo "## 15-scene, 5 random splits of 100 training images per class"

@@ -5,14 +5,7 @@
 #                                      or let this script build the VPC tours itself)
 #
 # Reads ../shared/data (or $PLACEKIT_DATA); writes models, tours, JSON and plots to OUT_DIR.
-set -euo pipefail
-cd "$(dirname "$0")/.."
-DATA=$(realpath "${PLACEKIT_DATA:-../shared/data}")
-OUT=${1:-/tmp/placekit-experiments}
-mkdir -p "$OUT"
-cargo build --release --locked -q
-pk() { ./target/release/placekit --quiet "$@"; }
-VPC5=bedroom,bathroom,kitchen,living_room,dining_room
+source "$(dirname "$0")/common.sh"
 GIST=(--descriptor gist --gist-orientations 6,6,6,6)     # the paper: 4 scales x 6 orientations, colour
 GCEN=(--descriptor global-centrist)
 

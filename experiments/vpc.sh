@@ -5,14 +5,7 @@
 #
 # Reads ../shared/data (or $PLACEKIT_DATA), writes models, tours, JSON reports and timeline
 # plots to OUT_DIR (never into the repository), and prints the tables.
-set -euo pipefail
-cd "$(dirname "$0")/.."
-DATA=$(realpath "${PLACEKIT_DATA:-../shared/data}")
-OUT=${1:-/tmp/placekit-experiments}
-mkdir -p "$OUT"
-cargo build --release --locked -q
-pk() { ./target/release/placekit --quiet "$@"; }
-VPC5=bedroom,bathroom,kitchen,living_room,dining_room
+source "$(dirname "$0")/common.sh"
 
 echo "## 15-scene: spatial CENTRIST + per-window k-means (K=50) + naive Bayes, fixed split"
 pk eval --protocol train-test --data "$DATA/scene15" --json "$OUT/scene15.json" --confusion

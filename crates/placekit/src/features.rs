@@ -76,6 +76,30 @@ impl FeatureMap {
         descriptor: &Descriptor,
         descriptions: &[Description],
     ) -> Result<FeatureMap> {
+        Ok(FeatureMap::fit_inner(spec, descriptor, descriptions)?.0)
+    }
+
+    /// [`FeatureMap::fit`], and the training descriptions' feature vectors (computed once:
+    /// scaling already maps every training description to fit its ranges).
+    pub fn fit_vectors(
+        spec: &FeatureSpec,
+        descriptor: &Descriptor,
+        descriptions: &[Description],
+    ) -> Result<(FeatureMap, Vectors)> {
+        let (fm, scaled) = FeatureMap::fit_inner(spec, descriptor, descriptions)?;
+        let x = match scaled {
+            Some(rows) => Vectors::dense(fm.dim(), rows)?,
+            None => fm.vectors(descriptions)?,
+        };
+        Ok((fm, x))
+    }
+
+    /// The fit, and with scaling the scaled training vectors (row-major).
+    fn fit_inner(
+        spec: &FeatureSpec,
+        descriptor: &Descriptor,
+        descriptions: &[Description],
+    ) -> Result<(FeatureMap, Option<Vec<f32>>)> {
         let (blocks, block_len) = descriptor.blocks();
         if let Descriptor::Combination(parts) = descriptor {
             let maps = parts
@@ -97,16 +121,19 @@ impl FeatureMap {
             let weights = (0..parts.len())
                 .map(|i| spec.part_weights.get(i).copied().unwrap_or(1.0))
                 .collect();
-            return Ok(FeatureMap {
-                spec: spec.clone(),
-                blocks: 0,
-                block_len: 0,
-                pcas: Vec::new(),
-                sparse_dim: 0,
-                scaling: Vec::new(),
-                parts: maps,
-                weights,
-            });
+            return Ok((
+                FeatureMap {
+                    spec: spec.clone(),
+                    blocks: 0,
+                    block_len: 0,
+                    pcas: Vec::new(),
+                    sparse_dim: 0,
+                    scaling: Vec::new(),
+                    parts: maps,
+                    weights,
+                },
+                None,
+            ));
         }
         if let Descriptor::Crfh(_) = descriptor {
             if spec.block_pca.is_some() || spec.standardise || spec.standardise_input || spec.scale
@@ -116,16 +143,19 @@ impl FeatureMap {
                     "a CRFH is a sparse histogram for the χ² kernel: no PCA or standardisation",
                 ));
             }
-            return Ok(FeatureMap {
-                spec: spec.clone(),
-                blocks: 1,
-                block_len: 0,
-                pcas: Vec::new(),
-                sparse_dim: descriptor.len(),
-                scaling: Vec::new(),
-                parts: Vec::new(),
-                weights: Vec::new(),
-            });
+            return Ok((
+                FeatureMap {
+                    spec: spec.clone(),
+                    blocks: 1,
+                    block_len: 0,
+                    pcas: Vec::new(),
+                    sparse_dim: descriptor.len(),
+                    scaling: Vec::new(),
+                    parts: Vec::new(),
+                    weights: Vec::new(),
+                },
+                None,
+            ));
         }
         let rows: Vec<&[f32]> = descriptions
             .iter()
@@ -162,6 +192,7 @@ impl FeatureMap {
             parts: Vec::new(),
             weights: Vec::new(),
         };
+        let mut scaled = None;
         if spec.scale {
             let rows: Vec<Vec<f32>> = descriptions
                 .par_iter()
@@ -179,8 +210,19 @@ impl FeatureMap {
                     (mid, factor)
                 })
                 .collect();
+            let mut rows = rows.concat();
+            rows.chunks_exact_mut(fm.dim())
+                .for_each(|row| fm.apply_scaling(row));
+            scaled = Some(rows);
         }
-        Ok(fm)
+        Ok((fm, scaled))
+    }
+
+    /// x' = (x - offset) * factor per dimension (nothing without scaling).
+    fn apply_scaling(&self, row: &mut [f32]) {
+        for (v, &(offset, factor)) in row.iter_mut().zip(&self.scaling) {
+            *v = (*v - offset) * factor;
+        }
     }
 
     /// The settings.
@@ -314,9 +356,7 @@ impl FeatureMap {
                 standardise(&mut out[start..]);
             }
         }
-        for (v, &(offset, factor)) in out.iter_mut().zip(&self.scaling) {
-            *v = (*v - offset) * factor;
-        }
+        self.apply_scaling(&mut out);
         Ok(out)
     }
 
@@ -434,6 +474,14 @@ mod tests {
         }
         let x = fm.vectors(&ds).unwrap();
         assert_eq!((x.len(), x.dim()), (50, 1240));
+        // With scaling, the vectors computed during the fit are the ones computed after it.
+        let scaled = FeatureSpec {
+            scale: true,
+            ..spec.clone()
+        };
+        let (sm, sx) = FeatureMap::fit_vectors(&scaled, &desc, &ds).unwrap();
+        assert_eq!(sx, sm.vectors(&ds).unwrap());
+        assert_eq!(sm, FeatureMap::fit(&scaled, &desc, &ds).unwrap());
         assert!(fm.dense(&Description::Global(vec![0.0; 10])).is_err());
         // Without a transform the vector is the description itself.
         let raw = FeatureMap::fit(&FeatureSpec::default(), &desc, &ds).unwrap();

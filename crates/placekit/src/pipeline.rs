@@ -958,8 +958,7 @@ fn train_svm(
 ) -> Result<Model> {
     let steps = 2 + usize::from(svm.search.is_some());
     progress.stage("fitting features and the SVM", steps);
-    let fm = FeatureMap::fit(spec, &params.descriptor, descriptions)?;
-    let x = fm.vectors(descriptions)?;
+    let (fm, x) = FeatureMap::fit_vectors(spec, &params.descriptor, descriptions)?;
     progress.advance(1);
     let mut chosen = svm.svm.clone();
     chosen.probability = true;

@@ -12,8 +12,8 @@
 
 use rayon::prelude::*;
 
-use super::kernel::{Kernel, PartKernel, SumPart};
-use super::vectors::{VectorRef, Vectors};
+use super::kernel::{Kernel, SumPart};
+use super::vectors::Vectors;
 
 /// Kernel values of a training set.
 pub trait Gram: Sync {
@@ -32,68 +32,8 @@ pub trait Gram: Sync {
 #[derive(Clone, Debug, PartialEq)]
 pub struct DistanceMatrix {
     n: usize,
-    parts: Vec<Vec<f32>>,
-    how: Vec<Stored>,
-}
-
-/// What one matrix holds and how it becomes a kernel value.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Stored {
-    /// d, with K = weight exp(-γ d).
-    Distance { weight: f64, gamma_factor: f64 },
-    /// K itself, times the weight.
-    Value { weight: f64 },
-}
-
-/// The parts of `kernel`: (the single-part kernel that computes the stored value, how).
-fn stored_parts(kernel: Kernel) -> Vec<(Kernel, Stored)> {
-    let one = |k: PartKernel, start: u32, end: u32| Kernel::Sum {
-        parts: [
-            Some(SumPart::new(k, 1.0, 1.0, start, end)),
-            None,
-            None,
-            None,
-        ],
-        gamma: 1.0,
-    };
-    match kernel {
-        Kernel::Rbf { .. } | Kernel::ChiSquare { .. } => vec![(
-            kernel,
-            Stored::Distance {
-                weight: 1.0,
-                gamma_factor: 1.0,
-            },
-        )],
-        Kernel::Linear | Kernel::Intersection => vec![(kernel, Stored::Value { weight: 1.0 })],
-        Kernel::Sum { parts, .. } => parts
-            .iter()
-            .flatten()
-            .map(|p| match p.kernel {
-                PartKernel::Rbf | PartKernel::ChiSquare => (
-                    one(p.kernel, p.start, p.end),
-                    Stored::Distance {
-                        weight: p.weight,
-                        gamma_factor: p.base_gamma,
-                    },
-                ),
-                _ => (
-                    one(p.kernel, p.start, p.end),
-                    Stored::Value { weight: p.weight },
-                ),
-            })
-            .collect(),
-    }
-}
-
-/// The value to store for one part: its distance, or its kernel value.
-fn raw(kernel: Kernel, how: Stored, a: VectorRef, b: VectorRef) -> f64 {
-    match (how, kernel) {
-        (Stored::Distance { .. }, Kernel::Sum { parts, .. }) => {
-            parts[0].and_then(|p| p.distance(a, b)).unwrap_or(0.0)
-        }
-        (Stored::Distance { .. }, k) => k.distance(a, b).unwrap_or(0.0),
-        (Stored::Value { .. }, k) => k.eval(a, b),
-    }
+    /// The kernel's parts (one for a single kernel) and the matrix of each.
+    parts: Vec<(SumPart, Vec<f32>)>,
 }
 
 impl DistanceMatrix {
@@ -101,18 +41,22 @@ impl DistanceMatrix {
     /// (n² `f32` per kernel part) exceed `max_mb`.
     pub fn new(kernel: Kernel, x: &Vectors, max_mb: f64) -> Option<DistanceMatrix> {
         let n = x.len();
-        let parts = stored_parts(kernel);
+        let parts = kernel.as_parts(x.dim());
         if (n * n * 4 * parts.len()) as f64 > max_mb * 1024.0 * 1024.0 || n == 0 {
             return None;
         }
-        let matrices = parts
-            .iter()
-            .map(|&(k, how)| {
+        let stored = |p: &SumPart, a, b| match p.distance(a, b) {
+            Some(d) => d,
+            None => p.value(a, b, 1.0),
+        };
+        let parts = parts
+            .into_iter()
+            .map(|p| {
                 let rows: Vec<Vec<f32>> = (0..n)
                     .into_par_iter()
                     .map(|i| {
                         (0..=i)
-                            .map(|j| raw(k, how, x.row(i), x.row(j)) as f32)
+                            .map(|j| stored(&p, x.row(i), x.row(j)) as f32)
                             .collect()
                     })
                     .collect();
@@ -123,32 +67,26 @@ impl DistanceMatrix {
                         d[j * n + i] = v;
                     }
                 }
-                d
+                (p, d)
             })
             .collect();
-        Some(DistanceMatrix {
-            n,
-            parts: matrices,
-            how: parts.iter().map(|p| p.1).collect(),
-        })
+        Some(DistanceMatrix { n, parts })
     }
 
     /// K(x_i, x_j) for `kernel`: the kernel the matrix was built for, with any γ (the parts'
     /// weights and γ factors are those it was built with).
     pub fn kernel(&self, kernel: Kernel, i: usize, j: usize) -> f64 {
         let gamma = kernel.gamma().unwrap_or(1.0);
-        self.how
+        self.parts
             .iter()
-            .zip(&self.parts)
-            .map(|(&how, m)| {
+            .map(|(p, m)| {
                 let v = m[i * self.n + j] as f64;
-                match how {
-                    Stored::Distance {
-                        weight,
-                        gamma_factor,
-                    } => weight * (-gamma * gamma_factor * v).exp(),
-                    Stored::Value { weight } => weight * v,
-                }
+                p.weight
+                    * if p.is_exponential() {
+                        (-gamma * p.base_gamma * v).exp()
+                    } else {
+                        v
+                    }
             })
             .sum()
     }
@@ -195,6 +133,7 @@ impl Gram for SubsetGram<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::svm::kernel::PartKernel;
     use placekit_core::SplitMix64;
 
     #[test]

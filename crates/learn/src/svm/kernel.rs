@@ -53,6 +53,27 @@ impl SumPart {
         }
     }
 
+    /// True for the parts whose kernel is exp(-γ d) (RBF, χ²).
+    pub fn is_exponential(&self) -> bool {
+        matches!(self.kernel, PartKernel::Rbf | PartKernel::ChiSquare)
+    }
+
+    /// The part's kernel value on its coordinates, unweighted, its γ being `base_gamma` times
+    /// the sum's `gamma`.
+    pub fn value(&self, x: VectorRef, y: VectorRef, gamma: f64) -> f64 {
+        let (a, b) = (
+            segment(x, self.start, self.end),
+            segment(y, self.start, self.end),
+        );
+        let g = gamma * self.base_gamma;
+        match self.kernel {
+            PartKernel::Linear => sum(Term::Product, a, b),
+            PartKernel::Rbf => (-g * sum(Term::SquaredDifference, a, b)).exp(),
+            PartKernel::ChiSquare => (-g * sum(Term::ChiSquare, a, b)).exp(),
+            PartKernel::Intersection => sum(Term::Minimum, a, b),
+        }
+    }
+
     /// The distance inside the part's exponential kernel (χ² or squared Euclidean) on its
     /// coordinates, `None` for the linear and intersection parts.
     pub fn distance(&self, x: VectorRef, y: VectorRef) -> Option<f64> {
@@ -212,19 +233,29 @@ impl Kernel {
             Kernel::Sum { parts, gamma } => parts
                 .iter()
                 .flatten()
-                .map(|p| {
-                    let (a, b) = (segment(x, p.start, p.end), segment(y, p.start, p.end));
-                    // Sparse indices keep their global numbering; the terms do not care.
-                    let g = gamma * p.base_gamma;
-                    p.weight
-                        * match p.kernel {
-                            PartKernel::Linear => sum(Term::Product, a, b),
-                            PartKernel::Rbf => (-g * sum(Term::SquaredDifference, a, b)).exp(),
-                            PartKernel::ChiSquare => (-g * sum(Term::ChiSquare, a, b)).exp(),
-                            PartKernel::Intersection => sum(Term::Minimum, a, b),
-                        }
-                })
+                .map(|p| p.weight * p.value(x, y, gamma))
                 .sum(),
+        }
+    }
+
+    /// The kernel as parts over coordinate ranges: a sum's parts, or one part covering all
+    /// `dim` coordinates with weight 1 and base γ 1 (γ itself stays the kernel's).
+    pub fn as_parts(&self, dim: usize) -> Vec<SumPart> {
+        let whole = |k| {
+            vec![SumPart::new(
+                k,
+                1.0,
+                1.0,
+                0,
+                u32::try_from(dim).unwrap_or(u32::MAX),
+            )]
+        };
+        match *self {
+            Kernel::Linear => whole(PartKernel::Linear),
+            Kernel::Rbf { .. } => whole(PartKernel::Rbf),
+            Kernel::ChiSquare { .. } => whole(PartKernel::ChiSquare),
+            Kernel::Intersection => whole(PartKernel::Intersection),
+            Kernel::Sum { parts, .. } => parts.iter().flatten().copied().collect(),
         }
     }
 
@@ -266,11 +297,6 @@ impl Kernel {
             }
             _ => Ok(()),
         }
-    }
-
-    /// True for the kernels defined on histograms (χ², intersection).
-    pub fn needs_non_negative(&self) -> bool {
-        matches!(self, Kernel::ChiSquare { .. } | Kernel::Intersection)
     }
 
     /// Checks that `x` suits the kernel: histogram kernels (or parts) need non-negative values

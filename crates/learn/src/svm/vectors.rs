@@ -186,15 +186,6 @@ impl Vectors {
             }
         }
     }
-
-    /// True when no stored value is negative (χ² and intersection kernels need histograms).
-    pub fn is_non_negative(&self) -> bool {
-        match self {
-            Vectors::Dense { values, .. } | Vectors::Sparse { values, .. } => {
-                values.iter().all(|&v| v >= 0.0)
-            }
-        }
-    }
 }
 
 #[cfg(test)]
