@@ -95,13 +95,18 @@ impl GrayImage {
 
     /// The image mirrored left to right.
     pub fn mirrored(&self) -> GrayImage {
-        let data = self
-            .data
-            .chunks_exact(self.width)
-            .flat_map(|row| row.iter().rev().copied())
-            .collect();
-        GrayImage { data, ..*self }
+        GrayImage {
+            data: mirror_rows(&self.data, self.width, 1),
+            ..*self
+        }
     }
+}
+
+/// Row-major interleaved pixels of `channels` bytes, each row reversed pixel by pixel.
+fn mirror_rows(data: &[u8], width: usize, channels: usize) -> Vec<u8> {
+    data.chunks_exact(width * channels)
+        .flat_map(|row| row.chunks_exact(channels).rev().flatten().copied())
+        .collect()
 }
 
 /// A row-major 8-bit RGB image (interleaved R, G, B).
@@ -157,12 +162,10 @@ impl RgbImage {
 
     /// The image mirrored left to right.
     pub fn mirrored(&self) -> RgbImage {
-        let data = self
-            .data
-            .chunks_exact(3 * self.width)
-            .flat_map(|row| row.chunks_exact(3).rev().flatten().copied())
-            .collect();
-        RgbImage { data, ..*self }
+        RgbImage {
+            data: mirror_rows(&self.data, self.width, 3),
+            ..*self
+        }
     }
 
     /// Channel `c` (0 = R, 1 = G, 2 = B) as a plane.
