@@ -1,13 +1,16 @@
-//! Runtime CPU dispatch for the hot row kernels (Sobel, census).
+//! Runtime CPU dispatch for the hot row kernels (Sobel, census, GIST's prefilter taps and
+//! magnitude sums).
 //!
 //! The kernels are written once, as plain scalar Rust (`#[inline(always)]` bodies in
-//! [`crate::sobel`] and [`crate::census`]). Built for baseline x86-64 (SSE2) they vectorise
-//! poorly: SSE2 has no 32-bit multiply-low and no unsigned 32-bit compare. Here the same
+//! [`crate::sobel`], [`crate::census`], [`crate::circular_filter`] and [`crate::gist`]).
+//! Built for baseline x86-64 (SSE2) they vectorise poorly: SSE2 has no 32-bit multiply-low
+//! and no unsigned 32-bit compare, and its float lanes are half as wide. Here the same
 //! bodies are inlined into functions compiled with AVX2 enabled, so the same source
 //! auto-vectorises to 8 x 32-bit (or 32 x 8-bit) lanes; they run only when the CPU reports
 //! AVX2 at run time, and the baseline build runs otherwise (and on other architectures).
-//! Results are identical by construction (the same integer operations) and the tests compare
-//! both builds on random rows. This file holds placekit's only `unsafe`: the calls into the
+//! Results are identical by construction: the same integer operations, and for the float
+//! kernels the same IEEE operations in the same order in each lane (FMA is not enabled, so
+//! nothing is fused); the tests compare both builds. This file holds placekit's only `unsafe`: the calls into the
 //! AVX2 builds after the feature check.
 
 use crate::census::CensusValue;
@@ -49,8 +52,67 @@ pub fn census_row<T: CensusValue>(r0: &[T], r1: &[T], r2: &[T], out: &mut [u8]) 
     crate::census::census_row_scalar(r0, r1, r2, out)
 }
 
+/// [`crate::circular_filter::symmetric_taps_scalar`], in its fastest build for this CPU.
+#[inline]
+pub fn symmetric_taps(dst: &mut [f32], lines: &[&[f32]], taps: &[f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2_available() {
+        // SAFETY: as above.
+        #[allow(unsafe_code)]
+        return unsafe { avx2::symmetric_taps(dst, lines, taps) };
+    }
+    crate::circular_filter::symmetric_taps_scalar(dst, lines, taps)
+}
+
+/// [`crate::gist::add_magnitudes_scalar`], in its fastest build for this CPU.
+#[inline]
+pub fn add_magnitudes(z: &[rustfft::num_complex::Complex32], acc: &mut [f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2_available() {
+        // SAFETY: as above.
+        #[allow(unsafe_code)]
+        return unsafe { avx2::add_magnitudes(z, acc) };
+    }
+    crate::gist::add_magnitudes_scalar(z, acc)
+}
+
+/// [`crate::fft2::multiply_real_scalar`], in its fastest build for this CPU.
+#[inline]
+pub fn multiply_real(
+    dst: &mut [rustfft::num_complex::Complex32],
+    src: &[rustfft::num_complex::Complex32],
+    g: &[f32],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2_available() {
+        // SAFETY: as above.
+        #[allow(unsafe_code)]
+        return unsafe { avx2::multiply_real(dst, src, g) };
+    }
+    crate::fft2::multiply_real_scalar(dst, src, g)
+}
+
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
+    #[target_feature(enable = "avx2")]
+    pub fn multiply_real(
+        dst: &mut [rustfft::num_complex::Complex32],
+        src: &[rustfft::num_complex::Complex32],
+        g: &[f32],
+    ) {
+        crate::fft2::multiply_real_scalar(dst, src, g)
+    }
+
+    #[target_feature(enable = "avx2")]
+    pub fn symmetric_taps(dst: &mut [f32], lines: &[&[f32]], taps: &[f32]) {
+        crate::circular_filter::symmetric_taps_scalar(dst, lines, taps)
+    }
+
+    #[target_feature(enable = "avx2")]
+    pub fn add_magnitudes(z: &[rustfft::num_complex::Complex32], acc: &mut [f32]) {
+        crate::gist::add_magnitudes_scalar(z, acc)
+    }
+
     use crate::census::CensusValue;
 
     #[target_feature(enable = "avx2")]
@@ -61,5 +123,36 @@ mod avx2 {
     #[target_feature(enable = "avx2")]
     pub fn census_row<T: CensusValue>(r0: &[T], r1: &[T], r2: &[T], out: &mut [u8]) {
         crate::census::census_row_scalar(r0, r1, r2, out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rustfft::num_complex::Complex32;
+
+    #[test]
+    fn float_kernels_match_their_scalar_builds_bit_for_bit() {
+        let mut g = placekit_core::SplitMix64::new(7);
+        let mut f = || (g.next_f64() * 4.0 - 2.0) as f32;
+        for n in [1usize, 7, 16, 17, 138, 266] {
+            let lines: Vec<Vec<f32>> = (0..9).map(|_| (0..n).map(|_| f()).collect()).collect();
+            let refs: Vec<&[f32]> = lines.iter().map(|l| l.as_slice()).collect();
+            let taps = [0.4f32, 0.2, 0.07, 0.01, 0.001];
+            let (mut a, mut b) = (vec![0f32; n], vec![0f32; n]);
+            symmetric_taps(&mut a, &refs, &taps);
+            crate::circular_filter::symmetric_taps_scalar(&mut b, &refs, &taps);
+            assert_eq!(a, b, "taps, n = {n}");
+            let z: Vec<Complex32> = (0..n).map(|_| Complex32::new(f(), f())).collect();
+            let gains: Vec<f32> = (0..n).map(|_| f()).collect();
+            let (mut za, mut zb) = (z.clone(), z.clone());
+            multiply_real(&mut za, &z, &gains);
+            crate::fft2::multiply_real_scalar(&mut zb, &z, &gains);
+            assert_eq!(za, zb, "multiply, n = {n}");
+            let (mut ma, mut mb) = (lines[0].clone(), lines[0].clone());
+            add_magnitudes(&z, &mut ma);
+            crate::gist::add_magnitudes_scalar(&z, &mut mb);
+            assert_eq!(ma, mb, "magnitudes, n = {n}");
+        }
     }
 }

@@ -22,6 +22,95 @@ pub struct Fft2 {
     col_inv: Arc<dyn Fft<f32>>,
     scratch: Vec<Complex32>,
     tmp: Vec<Complex32>,
+    work: Vec<Complex32>,
+}
+
+/// How a filtered image comes out of [`Fft2::filter_inverse`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layout {
+    /// `out[y * width + x]`.
+    RowMajor,
+    /// `out[x * height + y]`.
+    ColumnMajor,
+}
+
+/// A real transfer function (in the spectrum layout, `g[u * height + v]`) kept only on the
+/// lines where it is not negligible, along the axis that has fewer of them.
+///
+/// Band-pass filters (GIST's Gabor bank) vanish on a large part of the spectrum: a line of
+/// the spectrum on which the transfer function is zero gives a zero line after the first
+/// pass of the inverse transform, so that 1-D transform is skipped. Lines where every value
+/// is at most `tolerance` are dropped; the others keep all their values.
+#[derive(Clone, Debug)]
+pub struct LineTransfer {
+    /// Lines are fixed horizontal frequencies u (length height) when true, fixed vertical
+    /// frequencies v (length width) when false.
+    along_u: bool,
+    lines: Vec<usize>,
+    /// The ranges of the other axis between the kept lines.
+    gaps: Vec<(usize, usize)>,
+    values: Vec<f32>,
+}
+
+/// The ranges of `0..n` not in the sorted `lines`.
+fn gaps(lines: &[usize], n: usize) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut next = 0;
+    for &l in lines.iter().chain(std::iter::once(&n)) {
+        if l > next {
+            out.push((next, l));
+        }
+        next = l + 1;
+    }
+    out
+}
+
+impl LineTransfer {
+    /// Keeps the lines of the `width x height` transfer function `g` (spectrum layout) that
+    /// have a value above `tolerance` in magnitude.
+    pub fn new(g: &[f32], width: usize, height: usize, tolerance: f32) -> Self {
+        let big = |u: usize, v: usize| g[u * height + v].abs() > tolerance;
+        let u_lines: Vec<usize> = (0..width)
+            .filter(|&u| (0..height).any(|v| big(u, v)))
+            .collect();
+        let v_lines: Vec<usize> = (0..height)
+            .filter(|&v| (0..width).any(|u| big(u, v)))
+            .collect();
+        // Cost of the first pass: lines x length.
+        if u_lines.len() * height <= v_lines.len() * width {
+            let values = u_lines
+                .iter()
+                .flat_map(|&u| g[u * height..(u + 1) * height].iter().copied())
+                .collect();
+            LineTransfer {
+                along_u: true,
+                gaps: gaps(&u_lines, width),
+                lines: u_lines,
+                values,
+            }
+        } else {
+            let values = v_lines
+                .iter()
+                .flat_map(|&v| (0..width).map(move |u| g[u * height + v]))
+                .collect();
+            LineTransfer {
+                along_u: false,
+                gaps: gaps(&v_lines, height),
+                lines: v_lines,
+                values,
+            }
+        }
+    }
+
+    /// Whether [`Fft2::filter_inverse`] reads the row-major spectrum (`spec[v * width + u]`).
+    pub fn needs_row_major_spectrum(&self) -> bool {
+        !self.along_u
+    }
+
+    /// Fraction of the first-pass 1-D transforms that are kept.
+    pub fn kept_fraction(&self, width: usize, height: usize) -> f64 {
+        self.lines.len() as f64 / if self.along_u { width } else { height } as f64
+    }
 }
 
 impl std::fmt::Debug for Fft2 {
@@ -41,6 +130,45 @@ fn transpose(src: &[Complex32], dst: &mut [Complex32], rows: usize, cols: usize)
                 }
             }
         }
+    }
+}
+
+/// `out[y * across + lines[i]] = work[i * len + y]`: the kept lines of a first pass,
+/// transposed into place. Runs of four consecutive lines are written four values at a time.
+fn scatter_lines(
+    work: &[Complex32],
+    len: usize,
+    lines: &[usize],
+    out: &mut [Complex32],
+    across: usize,
+) {
+    let mut i = 0;
+    while i < lines.len() {
+        let base = lines[i];
+        if i + 4 <= lines.len() && lines[i + 3] == base + 3 {
+            let s: [&[Complex32]; 4] =
+                std::array::from_fn(|k| &work[(i + k) * len..(i + k + 1) * len]);
+            for (y, row) in out.chunks_exact_mut(across).enumerate().take(len) {
+                if let Some(dst) = row[base..].first_chunk_mut::<4>() {
+                    *dst = [s[0][y], s[1][y], s[2][y], s[3][y]];
+                }
+            }
+            i += 4;
+        } else {
+            for (y, row) in out.chunks_exact_mut(across).enumerate().take(len) {
+                row[base] = work[i * len + y];
+            }
+            i += 1;
+        }
+    }
+}
+
+/// `dst[i] = src[i] * g[i]` (complex times real): the scalar reference of the AVX2 build in
+/// [`crate::dispatch`].
+#[inline(always)]
+pub fn multiply_real_scalar(dst: &mut [Complex32], src: &[Complex32], g: &[f32]) {
+    for ((d, s), &g) in dst.iter_mut().zip(src).zip(g) {
+        *d = Complex32::new(s.re * g, s.im * g);
     }
 }
 
@@ -66,6 +194,7 @@ impl Fft2 {
             col_inv,
             scratch: vec![Complex32::new(0.0, 0.0); scratch_len],
             tmp: vec![Complex32::new(0.0, 0.0); width * height],
+            work: vec![Complex32::new(0.0, 0.0); width * height],
         }
     }
 
@@ -96,6 +225,61 @@ impl Fft2 {
         self.row_inv
             .process_with_scratch(&mut self.tmp, &mut self.scratch);
         spec.copy_from_slice(&self.tmp);
+    }
+
+    /// The transposed spectrum layout to row-major (`out[v * width + u]`), the second input
+    /// of [`Fft2::filter_inverse`] for transfer functions kept along v.
+    pub fn row_major_spectrum(&self, spec: &[Complex32], out: &mut Vec<Complex32>) {
+        out.resize(self.width * self.height, Complex32::new(0.0, 0.0));
+        transpose(spec, out, self.width, self.height);
+    }
+
+    /// Unnormalised inverse transform of `spec * t` into `out`, skipping the first-pass
+    /// transforms of the lines `t` dropped. `spec` is the transposed spectrum
+    /// ([`Fft2::forward`]'s output); `spec_rows` the same in row-major layout
+    /// ([`Fft2::row_major_spectrum`]), read only when
+    /// [`LineTransfer::needs_row_major_spectrum`]. Returns the layout of `out`.
+    pub fn filter_inverse(
+        &mut self,
+        spec: &[Complex32],
+        spec_rows: &[Complex32],
+        t: &LineTransfer,
+        out: &mut Vec<Complex32>,
+    ) -> Layout {
+        let (w, h) = (self.width, self.height);
+        // Line length, number of lines of the full second pass, and the source layout.
+        let (len, across, src, first, second) = if t.along_u {
+            (h, w, spec, &self.col_inv, &self.row_inv)
+        } else {
+            (w, h, spec_rows, &self.row_inv, &self.col_inv)
+        };
+        let m = t.lines.len();
+        let work = &mut self.work[..m * len];
+        for ((dst, &line), g) in work
+            .chunks_exact_mut(len)
+            .zip(&t.lines)
+            .zip(t.values.chunks_exact(len))
+        {
+            crate::dispatch::multiply_real(dst, &src[line * len..(line + 1) * len], g);
+        }
+        if m > 0 {
+            first.process_with_scratch(work, &mut self.scratch);
+        }
+        // Transpose the kept lines into place, zeros between them.
+        out.resize(w * h, Complex32::new(0.0, 0.0));
+        let zero = Complex32::new(0.0, 0.0);
+        for row in out.chunks_exact_mut(across) {
+            for &(a, b) in &t.gaps {
+                row[a..b].fill(zero);
+            }
+        }
+        scatter_lines(work, len, &t.lines, out, across);
+        second.process_with_scratch(out, &mut self.scratch);
+        if t.along_u {
+            Layout::RowMajor
+        } else {
+            Layout::ColumnMajor
+        }
     }
 }
 
@@ -131,6 +315,56 @@ mod tests {
         f.inverse(&mut data);
         for (a, &b) in data.iter().zip(&img) {
             assert!((a.re / (w * h) as f32 - b).abs() < 1e-4 && a.im.abs() < 1e-3);
+        }
+    }
+
+    #[test]
+    fn filter_inverse_equals_the_full_inverse_of_the_product() {
+        let (w, h) = (12usize, 8usize);
+        let img: Vec<f32> = (0..w * h).map(|i| ((i * 5) % 13) as f32 - 6.0).collect();
+        let mut f = Fft2::new(w, h);
+        let mut spec: Vec<Complex32> = img.iter().map(|&v| Complex32::new(v, 0.0)).collect();
+        f.forward(&mut spec);
+        let mut rows = Vec::new();
+        f.row_major_spectrum(&spec, &mut rows);
+        // A transfer function that vanishes on most u lines, one on most v lines, and a
+        // dense one.
+        let bands: [Box<dyn Fn(usize, usize) -> f32>; 3] = [
+            Box::new(|u, v| {
+                if (2..5).contains(&u) {
+                    1.0 + v as f32
+                } else {
+                    0.0
+                }
+            }),
+            Box::new(|u, v| {
+                if v == 3 || v == 6 {
+                    0.5 + u as f32
+                } else {
+                    0.0
+                }
+            }),
+            Box::new(|u, v| (u * 3 + v) as f32 * 0.1 - 0.7),
+        ];
+        for (b, band) in bands.iter().enumerate() {
+            let g: Vec<f32> = (0..w * h).map(|i| band(i / h, i % h)).collect();
+            let t = LineTransfer::new(&g, w, h, 0.0);
+            let mut out = Vec::new();
+            let layout = f.filter_inverse(&spec, &rows, &t, &mut out);
+            let mut full: Vec<Complex32> = spec.iter().zip(&g).map(|(s, &g)| s * g).collect();
+            f.inverse(&mut full);
+            for y in 0..h {
+                for x in 0..w {
+                    let got = match layout {
+                        Layout::RowMajor => out[y * w + x],
+                        Layout::ColumnMajor => out[x * h + y],
+                    };
+                    let want = full[y * w + x];
+                    assert!((got - want).norm() < 1e-3, "transfer {b} at ({x},{y})");
+                }
+            }
+            let expected_layout = [Layout::RowMajor, Layout::ColumnMajor, Layout::RowMajor][b];
+            assert_eq!(layout, expected_layout, "transfer {b}");
         }
     }
 }

@@ -31,7 +31,8 @@ use serde::{Deserialize, Serialize};
 
 use placekit_core::{Error, GrayImage, Result, RgbImage};
 
-use crate::fft2::Fft2;
+use crate::circular_filter::SeparableCircularFilter;
+use crate::fft2::{Fft2, Layout, LineTransfer};
 use crate::resize::resize_bilinear;
 
 /// Padding of the prefilter (LEAR: 5 pixels).
@@ -162,28 +163,112 @@ fn gabor_bank(orientations: &[usize], w: usize, h: usize) -> Vec<Vec<f32>> {
     bank
 }
 
+/// Gabor transfer values at most this (the peak is 1) are left out with the whole spectrum
+/// line they are on when the line has nothing larger ([`LineTransfer`]): their share of a
+/// block's mean magnitude is far below `f32` resolution.
+const GABOR_TOLERANCE: f32 = 1e-8;
+
+/// Largest kernel radius for which the prefilter convolves directly. The kernel's width grows
+/// with the image (σ is about a 21st of the padded side), so the direct convolution costs
+/// about n³ against the FFTs' n² log n: on this project's benchmark machine the direct one
+/// is much faster at 128x128 (radius 37) and slower at 256x256 (radius 73).
+const MAX_SPATIAL_RADIUS: usize = 48;
+
+/// The prefilter's Gaussian low-pass on the padded plane.
+enum Lowpass {
+    /// Even padded sides: LEAR's frequency grid is symmetric, the transfer function is real,
+    /// even and separable, and the filter is a direct circular convolution.
+    Spatial {
+        filter: SeparableCircularFilter,
+        rows: Vec<f32>,
+    },
+    /// Large images, and odd sides (LEAR evaluates the Gaussian at half-integer frequencies
+    /// there, which has no real kernel): 2-D FFTs, as LEAR does.
+    Fft { fft: Fft2, transfer: Vec<f32> },
+}
+
+impl Lowpass {
+    fn new(pw: usize, ph: usize) -> Lowpass {
+        let s1 = FC / 2f32.ln().sqrt();
+        let gauss = |f: f32| (-(f * f) / (s1 * s1)).exp();
+        // One axis of `shifted`: frequency i - n/2 stored at (i + n/2) mod n.
+        let axis = |n: usize| {
+            let mut k = vec![0f32; n];
+            for i in 0..n {
+                k[(i + n / 2) % n] = gauss(i as f32 - n as f32 / 2.0);
+            }
+            k
+        };
+        let spatial = SeparableCircularFilter::from_transfer(&axis(pw), &axis(ph))
+            .filter(|f| f.radii().0.max(f.radii().1) <= MAX_SPATIAL_RADIUS);
+        match spatial {
+            Some(filter) => Lowpass::Spatial {
+                filter,
+                rows: Vec::new(),
+            },
+            None => Lowpass::Fft {
+                fft: Fft2::new(pw, ph),
+                transfer: to_spectrum_layout(
+                    &shifted(pw, ph, |fx, fy| gauss((fx * fx + fy * fy).sqrt())),
+                    pw,
+                    ph,
+                ),
+            },
+        }
+    }
+
+    /// The low-passed `src` (normalised like LEAR's `ifft / n`) into `out`: its real part,
+    /// or its modulus when `modulus` is set (what LEAR takes of each of its two uses).
+    fn apply(&mut self, src: &[f32], out: &mut Vec<f32>, buf: &mut Vec<Complex32>, modulus: bool) {
+        out.resize(src.len(), 0.0);
+        match self {
+            Lowpass::Spatial { filter, rows } => {
+                filter.apply(src, out, rows);
+                if modulus {
+                    out.iter_mut().for_each(|v| *v = v.abs());
+                }
+            }
+            Lowpass::Fft { fft, transfer } => {
+                let np = src.len() as f32;
+                buf.clear();
+                buf.extend(src.iter().map(|&v| Complex32::new(v, 0.0)));
+                fft.forward(buf);
+                for (z, &g) in buf.iter_mut().zip(transfer.iter()) {
+                    *z *= g;
+                }
+                fft.inverse(buf);
+                for (o, z) in out.iter_mut().zip(buf.iter()) {
+                    *o = if modulus { z.norm() } else { z.re } / np;
+                }
+            }
+        }
+    }
+}
+
 /// Everything that depends only on the image size.
 struct Bank {
     width: usize,
     height: usize,
-    gabor: Vec<Vec<f32>>,
-    lowpass: Vec<f32>,
+    gabor: Vec<LineTransfer>,
+    /// Whether some filter reads the row-major spectrum.
+    needs_row_major: bool,
+    lowpass: Lowpass,
     fft: Fft2,
-    fft_padded: Fft2,
 }
 
 impl Bank {
     fn new(orientations: &[usize], width: usize, height: usize) -> Bank {
-        let (pw, ph) = (width + 2 * PAD, height + 2 * PAD);
-        let s1 = FC / 2f32.ln().sqrt();
-        let lowpass = shifted(pw, ph, |fx, fy| (-(fx * fx + fy * fy) / (s1 * s1)).exp());
+        let gabor: Vec<LineTransfer> = gabor_bank(orientations, width, height)
+            .iter()
+            .map(|g| LineTransfer::new(g, width, height, GABOR_TOLERANCE))
+            .collect();
         Bank {
             width,
             height,
-            gabor: gabor_bank(orientations, width, height),
-            lowpass: to_spectrum_layout(&lowpass, pw, ph),
+            needs_row_major: gabor.iter().any(LineTransfer::needs_row_major_spectrum),
+            gabor,
+            lowpass: Lowpass::new(width + 2 * PAD, height + 2 * PAD),
             fft: Fft2::new(width, height),
-            fft_padded: Fft2::new(pw, ph),
         }
     }
 }
@@ -316,19 +401,20 @@ impl GistExtractor {
         let mut out = vec![0f32; channels * filters * n * n];
         let norm = 1.0 / (w * h) as f32;
         let mut spec = vec![Complex32::new(0.0, 0.0); w * h];
-        self.buf.resize(w * h, Complex32::new(0.0, 0.0));
+        let mut spec_rows = Vec::new();
         for (c, plane) in pre.iter().enumerate() {
             for (s, &v) in spec.iter_mut().zip(plane) {
                 *s = Complex32::new(v, 0.0);
             }
             bank.fft.forward(&mut spec);
+            if bank.needs_row_major {
+                bank.fft.row_major_spectrum(&spec, &mut spec_rows);
+            }
             for (k, g) in bank.gabor.iter().enumerate() {
-                for ((b, s), &g) in self.buf.iter_mut().zip(&spec).zip(g) {
-                    *b = s * g;
-                }
-                bank.fft.inverse(&mut self.buf);
+                let layout = bank.fft.filter_inverse(&spec, &spec_rows, g, &mut self.buf);
                 block_magnitude_means(
                     &self.buf,
+                    layout,
                     w,
                     h,
                     n,
@@ -341,10 +427,36 @@ impl GistExtractor {
     }
 }
 
-/// Means of `|z| * norm` over an n x n grid (edges at i*w/n), written column-major: block
-/// (bx, by) at bx*n+by. `|z|` is `sqrt(re² + im²)`, not `hypot` (several times slower, and
-/// the values here are far from overflow).
+/// Means of `|z| * norm` over an n x n grid of the `w x h` image `z` (stored as `layout`
+/// says), written column-major: block (bx, by) at bx*n+by.
 fn block_magnitude_means(
+    z: &[Complex32],
+    layout: Layout,
+    w: usize,
+    h: usize,
+    n: usize,
+    norm: f32,
+    out: &mut [f32],
+) {
+    match layout {
+        Layout::RowMajor => row_major_block_means(z, w, h, n, norm, out),
+        Layout::ColumnMajor => {
+            // The row-major image of the transpose: its blocks come out transposed.
+            let mut t = vec![0f32; n * n];
+            row_major_block_means(z, h, w, n, norm, &mut t);
+            for bx in 0..n {
+                for by in 0..n {
+                    out[bx * n + by] = t[by * n + bx];
+                }
+            }
+        }
+    }
+}
+
+/// [`block_magnitude_means`] of a row-major image: per block row, the magnitudes are summed
+/// down each column (in `f32`, at most `h / n` rows), then the column sums across each block
+/// (in `f64`).
+fn row_major_block_means(
     z: &[Complex32],
     w: usize,
     h: usize,
@@ -352,49 +464,30 @@ fn block_magnitude_means(
     norm: f32,
     out: &mut [f32],
 ) {
-    let mut sums = vec![0f64; n * n];
-    let edges: Vec<usize> = (0..=n).map(|i| i * w / n).collect();
-    for y in 0..h {
-        let by = (y * n / h).min(n - 1);
-        // Row y belongs to block row by when by*h/n <= y < (by+1)*h/n; fix the rounding.
-        let by = if y < by * h / n {
-            by - 1
-        } else if y >= (by + 1) * h / n {
-            by + 1
-        } else {
-            by
-        };
-        let row = &z[y * w..(y + 1) * w];
-        for bx in 0..n {
-            sums[bx * n + by] += magnitude_sum(&row[edges[bx]..edges[bx + 1]]) as f64;
-        }
-    }
+    let mut columns = vec![0f32; w];
     for by in 0..n {
-        let rows = (by + 1) * h / n - by * h / n;
+        let (y0, y1) = (by * h / n, (by + 1) * h / n);
+        columns.fill(0.0);
+        for row in z[y0 * w..y1 * w].chunks_exact(w) {
+            crate::dispatch::add_magnitudes(row, &mut columns);
+        }
         for bx in 0..n {
-            let count = (rows * (edges[bx + 1] - edges[bx])).max(1);
-            out[bx * n + by] = (sums[bx * n + by] / count as f64) as f32 * norm;
+            let (x0, x1) = (bx * w / n, (bx + 1) * w / n);
+            let sum: f64 = columns[x0..x1].iter().map(|&v| f64::from(v)).sum();
+            let count = ((y1 - y0) * (x1 - x0)).max(1);
+            out[bx * n + by] = (sum / count as f64) as f32 * norm;
         }
     }
 }
 
-/// Σ |z| over a slice, with eight independent accumulators: a single float accumulator is a
-/// serial dependency chain the compiler may not reorder (no fast-math), eight let it vectorise.
-#[inline]
-fn magnitude_sum(z: &[Complex32]) -> f32 {
-    let mut acc = [0f32; 8];
-    let chunks = z.chunks_exact(8);
-    let tail: f32 = chunks
-        .remainder()
-        .iter()
-        .map(|c| (c.re * c.re + c.im * c.im).sqrt())
-        .sum();
-    for ch in chunks {
-        for (a, c) in acc.iter_mut().zip(ch) {
-            *a += (c.re * c.re + c.im * c.im).sqrt();
-        }
+/// `acc[i] += |z[i]|`. `|z|` is `sqrt(re² + im²)`, not `hypot` (several times slower, and
+/// the values here are far from overflow). The scalar reference of the AVX2 build in
+/// [`crate::dispatch`].
+#[inline(always)]
+pub fn add_magnitudes_scalar(z: &[Complex32], acc: &mut [f32]) {
+    for (a, c) in acc.iter_mut().zip(z) {
+        *a += (c.re * c.re + c.im * c.im).sqrt();
     }
-    acc.iter().sum::<f32>() + tail
 }
 
 /// LEAR's prefilter: log, pad, whiten, normalise local contrast, crop. Returns the planes.
@@ -405,42 +498,30 @@ fn prefilter(
     w: usize,
     h: usize,
 ) -> Vec<Vec<f32>> {
-    let (pw, ph) = (w + 2 * PAD, h + 2 * PAD);
-    let np = (pw * ph) as f32;
+    let pw = w + 2 * PAD;
+    let mut low = Vec::new();
     let mut whitened: Vec<Vec<f32>> = Vec::with_capacity(planes.len());
     for p in planes {
         let logged: Vec<f32> = p.iter().map(|&v| (v + 1.0).ln()).collect();
-        let padded = pad_symmetric(&logged, w, h);
-        buf.clear();
-        buf.extend(padded.iter().map(|&v| Complex32::new(v, 0.0)));
-        bank.fft_padded.forward(buf);
-        for (z, &g) in buf.iter_mut().zip(&bank.lowpass) {
-            *z *= g;
+        let mut padded = pad_symmetric(&logged, w, h);
+        bank.lowpass.apply(&padded, &mut low, buf, false);
+        for (x, &l) in padded.iter_mut().zip(&low) {
+            *x -= l;
         }
-        bank.fft_padded.inverse(buf);
-        whitened.push(
-            padded
-                .iter()
-                .zip(buf.iter())
-                .map(|(&x, z)| x - z.re / np)
-                .collect(),
-        );
+        whitened.push(padded);
     }
     // Local contrast from the channel mean (colour) or the channel (grey).
     let k = whitened.len() as f32;
-    buf.clear();
-    buf.extend((0..pw * ph).map(|i| {
-        let m = whitened.iter().map(|c| c[i]).sum::<f32>() / k;
-        Complex32::new(m * m, 0.0)
-    }));
-    bank.fft_padded.forward(buf);
-    for (z, &g) in buf.iter_mut().zip(&bank.lowpass) {
-        *z *= g;
-    }
-    bank.fft_padded.inverse(buf);
-    let scale: Vec<f32> = buf
+    let squared: Vec<f32> = (0..whitened[0].len())
+        .map(|i| {
+            let m = whitened.iter().map(|c| c[i]).sum::<f32>() / k;
+            m * m
+        })
+        .collect();
+    bank.lowpass.apply(&squared, &mut low, buf, true);
+    let scale: Vec<f32> = low
         .iter()
-        .map(|z| 1.0 / (CONTRAST_EPS + (z.norm() / np).sqrt()))
+        .map(|&v| 1.0 / (CONTRAST_EPS + v.sqrt()))
         .collect();
     whitened
         .iter()

@@ -28,6 +28,7 @@
 
 pub mod census;
 pub mod centrist;
+pub mod circular_filter;
 pub mod crfh;
 pub mod decode;
 pub mod dispatch;
