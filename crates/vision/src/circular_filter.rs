@@ -93,53 +93,63 @@ impl SeparableCircularFilter {
     /// Filters the row-major `width x height` plane `src` into `out` (same size);
     /// `rows` is scratch, resized as needed.
     pub fn apply(&self, src: &[f32], out: &mut [f32], rows: &mut Vec<f32>) {
+        self.apply_inner(src, 0, out, rows)
+    }
+
+    /// Like [`SeparableCircularFilter::apply`], but computes only the inner part of the
+    /// output, `margin` pixels in from every side: `out` is `(width - 2 margin) x (height -
+    /// 2 margin)`. The input is still the whole plane (the convolution is circular).
+    pub fn apply_inner(&self, src: &[f32], margin: usize, out: &mut [f32], rows: &mut Vec<f32>) {
         let (w, h) = (self.x.n, self.y.n);
-        debug_assert!(src.len() == w * h && out.len() == w * h);
-        // Horizontal pass into `rows`, on a cyclically extended copy of each row.
-        rows.resize(w * h, 0.0);
+        let (iw, ih) = (w - 2 * margin, h - 2 * margin);
+        debug_assert!(src.len() == w * h && out.len() == iw * ih);
+        // Horizontal pass into `rows` (all rows, inner columns), on a cyclically extended
+        // copy of each row.
+        rows.resize(iw * h, 0.0);
         let r = self.x.radius();
         let mut ext = vec![0f32; w + 2 * r];
-        for (row, dst) in src.chunks_exact(w).zip(rows.chunks_exact_mut(w)) {
+        let c = r + margin;
+        for (row, dst) in src.chunks_exact(w).zip(rows.chunks_exact_mut(iw)) {
             ext[..r].copy_from_slice(&row[w - r..]);
             ext[r..r + w].copy_from_slice(row);
             ext[r + w..].copy_from_slice(&row[..r]);
-            let mut lines: Vec<&[f32]> = Vec::with_capacity(2 * r + 1);
-            lines.push(&ext[r..r + w]);
-            for t in 1..=r {
-                lines.push(&ext[r - t..r - t + w]);
-                lines.push(&ext[r + t..r + t + w]);
-            }
-            crate::dispatch::symmetric_taps(dst, &lines, &self.x.taps);
+            let ext = &ext[..];
+            crate::dispatch::symmetric_taps(dst, &self.x.taps, &ext[c..c + iw], |t| {
+                (&ext[c - t..c - t + iw], &ext[c + t..c + t + iw])
+            });
         }
-        // Vertical pass: whole rows at a time (vectorises across x).
+        // Vertical pass (inner rows): whole rows at a time (vectorises across x).
         let rows: &[f32] = rows;
-        let line = |y: usize| &rows[y * w..(y + 1) * w];
-        let mut lines: Vec<&[f32]> = Vec::with_capacity(2 * self.y.radius() + 1);
-        for (y, dst) in out.chunks_exact_mut(w).enumerate() {
-            lines.clear();
-            lines.push(line(y));
+        let line = |y: usize| &rows[y * iw..(y + 1) * iw];
+        for (dst, y) in out.chunks_exact_mut(iw).zip(margin..h - margin) {
             // Neighbours at distance t, wrapped (t <= h / 2, so one wrap at most).
-            for t in 1..self.y.taps.len() {
-                lines.push(line(if y >= t { y - t } else { y + h - t }));
-                lines.push(line(if y + t < h { y + t } else { y + t - h }));
-            }
-            crate::dispatch::symmetric_taps(dst, &lines, &self.y.taps);
+            crate::dispatch::symmetric_taps(dst, &self.y.taps, line(y), |t| {
+                (
+                    line(if y >= t { y - t } else { y + h - t }),
+                    line(if y + t < h { y + t } else { y + t - h }),
+                )
+            });
         }
     }
 }
 
-/// `dst[x] = taps[0] lines[0][x] + Σ_t taps[t] (lines[2t-1][x] + lines[2t][x])`, in that
-/// order for every x: the scalar reference of the kernel [`crate::dispatch`] builds for
-/// AVX2. Sixteen outputs at a time stay in registers while the taps are summed.
+/// `dst[x] = taps[0] centre[x] + Σ_t taps[t] (a_t[x] + b_t[x])` with `(a_t, b_t) = pair(t)`,
+/// in that order for every x: the scalar reference of the kernel [`crate::dispatch`] builds
+/// for AVX2.
 #[inline(always)]
-pub fn symmetric_taps_scalar(dst: &mut [f32], lines: &[&[f32]], taps: &[f32]) {
+pub fn symmetric_taps_scalar<'a>(
+    dst: &mut [f32],
+    taps: &[f32],
+    centre: &[f32],
+    pair: impl Fn(usize) -> (&'a [f32], &'a [f32]),
+) {
     let w = dst.len();
-    for (d, &c) in dst.iter_mut().zip(&lines[0][..w]) {
+    for (d, &c) in dst.iter_mut().zip(&centre[..w]) {
         *d = taps[0] * c;
     }
     for (t, &k) in taps.iter().enumerate().skip(1) {
-        let (a, b) = (&lines[2 * t - 1][..w], &lines[2 * t][..w]);
-        for ((d, &a), &b) in dst.iter_mut().zip(a).zip(b) {
+        let (a, b) = pair(t);
+        for ((d, &a), &b) in dst.iter_mut().zip(&a[..w]).zip(&b[..w]) {
             *d += k * (a + b);
         }
     }
@@ -202,6 +212,28 @@ mod tests {
         .unwrap();
         let (rx, ry) = f.radii();
         assert!(rx == ry && (30..50).contains(&rx), "radius {rx}");
+    }
+
+    #[test]
+    fn the_inner_part_is_the_inner_part_of_the_whole() {
+        let s1 = 4.0 / 2f32.ln().sqrt();
+        let (w, h) = (46usize, 30usize);
+        let f = SeparableCircularFilter::from_transfer(
+            &gaussian_transfer(w, s1),
+            &gaussian_transfer(h, s1),
+        )
+        .unwrap();
+        let src: Vec<f32> = (0..w * h).map(|i| ((i * 13) % 29) as f32).collect();
+        let mut whole = vec![0f32; w * h];
+        f.apply(&src, &mut whole, &mut Vec::new());
+        let m = 5;
+        let mut inner = vec![0f32; (w - 2 * m) * (h - 2 * m)];
+        f.apply_inner(&src, m, &mut inner, &mut Vec::new());
+        for y in 0..h - 2 * m {
+            for x in 0..w - 2 * m {
+                assert_eq!(inner[y * (w - 2 * m) + x], whole[(y + m) * w + x + m]);
+            }
+        }
     }
 
     #[test]

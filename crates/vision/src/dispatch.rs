@@ -54,14 +54,19 @@ pub fn census_row<T: CensusValue>(r0: &[T], r1: &[T], r2: &[T], out: &mut [u8]) 
 
 /// [`crate::circular_filter::symmetric_taps_scalar`], in its fastest build for this CPU.
 #[inline]
-pub fn symmetric_taps(dst: &mut [f32], lines: &[&[f32]], taps: &[f32]) {
+pub fn symmetric_taps<'a>(
+    dst: &mut [f32],
+    taps: &[f32],
+    centre: &[f32],
+    pair: impl Fn(usize) -> (&'a [f32], &'a [f32]),
+) {
     #[cfg(target_arch = "x86_64")]
     if avx2_available() {
         // SAFETY: as above.
         #[allow(unsafe_code)]
-        return unsafe { avx2::symmetric_taps(dst, lines, taps) };
+        return unsafe { avx2::symmetric_taps(dst, taps, centre, pair) };
     }
-    crate::circular_filter::symmetric_taps_scalar(dst, lines, taps)
+    crate::circular_filter::symmetric_taps_scalar(dst, taps, centre, pair)
 }
 
 /// [`crate::gist::add_magnitudes_scalar`], in its fastest build for this CPU.
@@ -104,8 +109,13 @@ mod avx2 {
     }
 
     #[target_feature(enable = "avx2")]
-    pub fn symmetric_taps(dst: &mut [f32], lines: &[&[f32]], taps: &[f32]) {
-        crate::circular_filter::symmetric_taps_scalar(dst, lines, taps)
+    pub fn symmetric_taps<'a>(
+        dst: &mut [f32],
+        taps: &[f32],
+        centre: &[f32],
+        pair: impl Fn(usize) -> (&'a [f32], &'a [f32]),
+    ) {
+        crate::circular_filter::symmetric_taps_scalar(dst, taps, centre, pair)
     }
 
     #[target_feature(enable = "avx2")]
@@ -140,8 +150,9 @@ mod tests {
             let refs: Vec<&[f32]> = lines.iter().map(|l| l.as_slice()).collect();
             let taps = [0.4f32, 0.2, 0.07, 0.01, 0.001];
             let (mut a, mut b) = (vec![0f32; n], vec![0f32; n]);
-            symmetric_taps(&mut a, &refs, &taps);
-            crate::circular_filter::symmetric_taps_scalar(&mut b, &refs, &taps);
+            let pair = |t: usize| (refs[2 * t - 1], refs[2 * t]);
+            symmetric_taps(&mut a, &taps, refs[0], pair);
+            crate::circular_filter::symmetric_taps_scalar(&mut b, &taps, refs[0], pair);
             assert_eq!(a, b, "taps, n = {n}");
             let z: Vec<Complex32> = (0..n).map(|_| Complex32::new(f(), f())).collect();
             let gains: Vec<f32> = (0..n).map(|_| f()).collect();

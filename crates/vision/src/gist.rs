@@ -25,6 +25,12 @@
 //! 2-D transform, so on non-square images its output differs from LEAR's (on square images,
 //! where both are the same, it matches LEAR's to the printed precision). The filter bank and
 //! the FFT plans are built once per image size and reused.
+//!
+//! **Speed, same results**: for even padded sides up to a kernel radius of 48 (128x128 images)
+//! the prefilter's Gaussian is applied as the equivalent direct circular convolution
+//! ([`crate::circular_filter`]) instead of two padded FFTs; each Gabor inverse skips the 1-D
+//! transforms of the spectrum lines its transfer function leaves below 1e-8
+//! ([`crate::fft2::LineTransfer`]).
 
 use rustfft::num_complex::Complex32;
 use serde::{Deserialize, Serialize};
@@ -217,13 +223,23 @@ impl Lowpass {
         }
     }
 
-    /// The low-passed `src` (normalised like LEAR's `ifft / n`) into `out`: its real part,
-    /// or its modulus when `modulus` is set (what LEAR takes of each of its two uses).
-    fn apply(&mut self, src: &[f32], out: &mut Vec<f32>, buf: &mut Vec<Complex32>, modulus: bool) {
-        out.resize(src.len(), 0.0);
+    /// The low-passed `pw x ph` plane `src` (normalised like LEAR's `ifft / n`) into `out`,
+    /// `margin` pixels in from every side: its real part, or its modulus when `modulus` is
+    /// set (what LEAR takes of each of its two uses).
+    fn apply(
+        &mut self,
+        src: &[f32],
+        (pw, ph): (usize, usize),
+        margin: usize,
+        out: &mut Vec<f32>,
+        buf: &mut Vec<Complex32>,
+        modulus: bool,
+    ) {
+        let iw = pw - 2 * margin;
+        out.resize(iw * (ph - 2 * margin), 0.0);
         match self {
             Lowpass::Spatial { filter, rows } => {
-                filter.apply(src, out, rows);
+                filter.apply_inner(src, margin, out, rows);
                 if modulus {
                     out.iter_mut().for_each(|v| *v = v.abs());
                 }
@@ -237,8 +253,13 @@ impl Lowpass {
                     *z *= g;
                 }
                 fft.inverse(buf);
-                for (o, z) in out.iter_mut().zip(buf.iter()) {
-                    *o = if modulus { z.norm() } else { z.re } / np;
+                for (dst, row) in out
+                    .chunks_exact_mut(iw)
+                    .zip(buf.chunks_exact(pw).skip(margin))
+                {
+                    for (o, z) in dst.iter_mut().zip(&row[margin..]) {
+                        *o = if modulus { z.norm() } else { z.re } / np;
+                    }
                 }
             }
         }
@@ -363,16 +384,27 @@ impl GistExtractor {
             _ => planes,
         };
         let (w, h) = (planes[0].width(), planes[0].height());
-        let values: Vec<Vec<f32>> = planes
+        // ln(1 + v) of 8-bit values, from a table (the same values as computing them).
+        let table: [f32; 256] = std::array::from_fn(|v| (v as f32 + 1.0).ln());
+        let logged: Vec<Vec<f32>> = planes
             .iter()
-            .map(|p| p.as_slice().iter().map(|&v| v as f32).collect())
+            .map(|p| p.as_slice().iter().map(|&v| table[v as usize]).collect())
             .collect();
-        self.describe_float(&values, w, h)
+        self.describe_logged(&logged, w, h)
     }
 
     /// GIST of float planes (one for grey, three for colour) of `w x h` values in 0..255, at
     /// their own size (no resizing): the function the LEAR reference vectors test.
     pub fn describe_float(&mut self, planes: &[Vec<f32>], w: usize, h: usize) -> Result<Vec<f32>> {
+        let logged: Vec<Vec<f32>> = planes
+            .iter()
+            .map(|p| p.iter().map(|&v| (v + 1.0).ln()).collect())
+            .collect();
+        self.describe_logged(&logged, w, h)
+    }
+
+    /// GIST of planes already through the prefilter's `ln(1 + x)`.
+    fn describe_logged(&mut self, planes: &[Vec<f32>], w: usize, h: usize) -> Result<Vec<f32>> {
         let channels = if self.params.color { 3 } else { 1 };
         if planes.len() != channels || planes.iter().any(|p| p.len() != w * h) {
             return Err(Error::InvalidData(format!(
@@ -490,7 +522,8 @@ pub fn add_magnitudes_scalar(z: &[Complex32], acc: &mut [f32]) {
     }
 }
 
-/// LEAR's prefilter: log, pad, whiten, normalise local contrast, crop. Returns the planes.
+/// LEAR's prefilter after the log: pad, whiten, normalise local contrast, crop. Returns the
+/// planes.
 fn prefilter(
     bank: &mut Bank,
     buf: &mut Vec<Complex32>,
@@ -498,19 +531,20 @@ fn prefilter(
     w: usize,
     h: usize,
 ) -> Vec<Vec<f32>> {
-    let pw = w + 2 * PAD;
+    let (pw, ph) = (w + 2 * PAD, h + 2 * PAD);
     let mut low = Vec::new();
     let mut whitened: Vec<Vec<f32>> = Vec::with_capacity(planes.len());
     for p in planes {
-        let logged: Vec<f32> = p.iter().map(|&v| (v + 1.0).ln()).collect();
-        let mut padded = pad_symmetric(&logged, w, h);
-        bank.lowpass.apply(&padded, &mut low, buf, false);
+        let mut padded = pad_symmetric(p, w, h);
+        bank.lowpass
+            .apply(&padded, (pw, ph), 0, &mut low, buf, false);
         for (x, &l) in padded.iter_mut().zip(&low) {
             *x -= l;
         }
         whitened.push(padded);
     }
-    // Local contrast from the channel mean (colour) or the channel (grey).
+    // Local contrast from the channel mean (colour) or the channel (grey), needed only
+    // inside the padding.
     let k = whitened.len() as f32;
     let squared: Vec<f32> = (0..whitened[0].len())
         .map(|i| {
@@ -518,18 +552,19 @@ fn prefilter(
             m * m
         })
         .collect();
-    bank.lowpass.apply(&squared, &mut low, buf, true);
-    let scale: Vec<f32> = low
-        .iter()
-        .map(|&v| 1.0 / (CONTRAST_EPS + v.sqrt()))
-        .collect();
+    bank.lowpass
+        .apply(&squared, (pw, ph), PAD, &mut low, buf, true);
     whitened
         .iter()
         .map(|c| {
             let mut out = Vec::with_capacity(w * h);
-            for y in 0..h {
-                let row = (y + PAD) * pw + PAD;
-                out.extend((row..row + w).map(|i| c[i] * scale[i]));
+            for (y, contrast) in low.chunks_exact(w).enumerate() {
+                let row = &c[(y + PAD) * pw + PAD..(y + PAD) * pw + PAD + w];
+                out.extend(
+                    row.iter()
+                        .zip(contrast)
+                        .map(|(&v, &l)| v / (CONTRAST_EPS + l.sqrt())),
+                );
             }
             out
         })

@@ -6,7 +6,8 @@
 //!   with a pixel limit checked before the pixels are allocated;
 //! - [`resize`]: bilinear resampling to a fixed width;
 //! - [`crfh`]: composed receptive-field histograms (Pronobis et al. 2006, libCRFH);
-//! - [`gist`]: the GIST descriptor as the LEAR C code computes it (with [`fft2`]);
+//! - [`gist`]: the GIST descriptor as the LEAR C code computes it (with [`fft2`] and
+//!   [`circular_filter`]);
 //! - [`sobel`], [`census`]: the two image transforms behind CENTRIST;
 //! - [`pyramid`]: spatial-pyramid CENTRIST with shifted blocks (Wu & Rehg, PAMI 2011);
 //! - [`sift`]: one SIFT descriptor per sub-window (the VPC paper's comparison, Table IV);
