@@ -133,15 +133,23 @@ impl SeparableCircularFilter {
     }
 }
 
+/// The float types the tap kernel runs on (`f32` here, `f64` for CRFH's scale space).
+pub trait Sample:
+    Copy + std::ops::Add<Output = Self> + std::ops::Mul<Output = Self> + std::ops::AddAssign + 'static
+{
+}
+impl Sample for f32 {}
+impl Sample for f64 {}
+
 /// `dst[x] = taps[0] centre[x] + Σ_t taps[t] (a_t[x] + b_t[x])` with `(a_t, b_t) = pair(t)`,
 /// in that order for every x: the scalar reference of the kernel [`crate::dispatch`] builds
 /// for AVX2.
 #[inline(always)]
-pub fn symmetric_taps_scalar<'a>(
-    dst: &mut [f32],
-    taps: &[f32],
-    centre: &[f32],
-    pair: impl Fn(usize) -> (&'a [f32], &'a [f32]),
+pub fn symmetric_taps_scalar<'a, T: Sample>(
+    dst: &mut [T],
+    taps: &[T],
+    centre: &[T],
+    pair: impl Fn(usize) -> (&'a [T], &'a [T]),
 ) {
     let w = dst.len();
     for (d, &c) in dst.iter_mut().zip(&centre[..w]) {

@@ -212,112 +212,71 @@ fn gaussian_kernel(t: f64) -> Vec<f64> {
 }
 
 /// Separable Gaussian smoothing with zero outside the image (libCRFH's scale space:
-/// vertical pass, then horizontal). Both passes run along rows, so the inner loops are
-/// contiguous and vectorise.
+/// vertical pass, then horizontal), one row at a time: output row y needs the vertical pass
+/// at row y only, so the intermediate is a single row.
 ///
-/// Only the rows `rows` are computed (the others stay zero): a row of the output depends on
-/// `src` and on the vertical pass at that row only, so the result there is exact.
+/// Only the rows `rows` are computed (the others stay zero): the result there is exact.
 fn gaussian(src: &[f64], w: usize, h: usize, t: f64, rows: std::ops::Range<usize>) -> Vec<f64> {
     let kernel = gaussian_kernel(t);
     let r = kernel.len() / 2;
-    // Vertical: out row y = Σ_k w_k src row (y + k - r); rows outside the image are zero.
-    // The kernel is symmetric: rows y - d and y + d share w_{r+d}, one multiply for both.
-    let mut tmp = vec![0f64; w * h];
+    // The taps from the centre out: rows (columns) y - d and y + d share w_{r+d}.
+    let taps = &kernel[r..];
+    let zero = vec![0f64; w];
+    // Rows outside the image read as zero.
     let row_of = |sy: isize| {
-        (0..h as isize)
-            .contains(&sy)
-            .then(|| &src[sy as usize * w..][..w])
+        if (0..h as isize).contains(&sy) {
+            &src[sy as usize * w..][..w]
+        } else {
+            &zero[..]
+        }
     };
-    for y in rows.clone() {
-        let out = &mut tmp[y * w..(y + 1) * w];
-        if let Some(c) = row_of(y as isize) {
-            out.iter_mut().zip(c).for_each(|(o, &v)| *o = kernel[r] * v);
-        }
-        for d in 1..=r {
-            let wk = kernel[r + d];
-            match (row_of(y as isize - d as isize), row_of((y + d) as isize)) {
-                (Some(a), Some(b)) => {
-                    for ((o, &u), &v) in out.iter_mut().zip(a).zip(b) {
-                        *o += wk * (u + v);
-                    }
-                }
-                (Some(a), None) | (None, Some(a)) => {
-                    out.iter_mut().zip(a).for_each(|(o, &u)| *o += wk * u);
-                }
-                (None, None) => {}
-            }
-        }
-    }
-    // Horizontal: dst[x] = w_r row[x] + Σ_d w_{r+d} (row[x - d] + row[x + d]), a missing
-    // column counting as zero.
+    // The vertical pass's row, with r zero columns on each side for the horizontal one.
+    let mut ext = vec![0f64; w + 2 * r];
     let mut out = vec![0f64; w * h];
     for y in rows {
-        let row = &tmp[y * w..(y + 1) * w];
-        let dst = &mut out[y * w..(y + 1) * w];
-        dst.iter_mut()
-            .zip(row)
-            .for_each(|(o, &v)| *o = kernel[r] * v);
-        for d in 1..=r.min(w.saturating_sub(1)) {
-            let wk = kernel[r + d];
-            // Both neighbours: x in [d, w - d).
-            if 2 * d < w {
-                for ((o, &a), &b) in dst[d..w - d]
-                    .iter_mut()
-                    .zip(&row[..w - 2 * d])
-                    .zip(&row[2 * d..])
-                {
-                    *o += wk * (a + b);
-                }
-            }
-            // Only the right one (x < d) or only the left one (x >= w - d).
-            let left_only_from = (w - d).max(d.min(w));
-            for x in 0..d.min(w - d) {
-                dst[x] += wk * row[x + d];
-            }
-            for x in left_only_from..w {
-                dst[x] += wk * row[x - d];
-            }
-            // Columns with neither neighbour (x < d and x >= w - d) get nothing.
-        }
+        let yi = y as isize;
+        crate::dispatch::symmetric_taps(&mut ext[r..r + w], taps, row_of(yi), |d| {
+            (row_of(yi - d as isize), row_of(yi + d as isize))
+        });
+        let ext = &ext[..];
+        crate::dispatch::symmetric_taps(&mut out[y * w..(y + 1) * w], taps, &ext[r..], |d| {
+            (&ext[r - d..], &ext[r + d..])
+        });
     }
     out
 }
 
-/// `factor` times the correlation with a 3-tap kernel along x or y, zero outside the image.
-/// Only the rows `rows` are computed (reading `src` at rows y - 1 ..= y + 1 along y).
-fn three_tap(
-    src: &[f64],
-    (w, h): (usize, usize),
-    k: [f64; 3],
-    along_x: bool,
-    factor: f64,
-    rows: std::ops::Range<usize>,
-) -> Vec<f64> {
-    let k = [k[0] * factor, k[1] * factor, k[2] * factor];
-    let mut out = vec![0f64; w * h];
-    for y in rows {
-        let dst = &mut out[y * w..(y + 1) * w];
-        if along_x {
-            let row = &src[y * w..(y + 1) * w];
-            for (x, d) in dst.iter_mut().enumerate() {
-                let left = if x > 0 { row[x - 1] } else { 0.0 };
-                let right = if x + 1 < w { row[x + 1] } else { 0.0 };
-                *d = k[0] * left + k[1] * row[x] + k[2] * right;
-            }
-        } else {
-            for (tap, dy) in [(0usize, -1isize), (1, 0), (2, 1)] {
-                let sy = y as isize + dy;
-                if sy < 0 || sy >= h as isize {
-                    continue;
-                }
-                let row = &src[sy as usize * w..(sy as usize + 1) * w];
-                for (d, &v) in dst.iter_mut().zip(row) {
-                    *d += k[tap] * v;
-                }
-            }
-        }
+/// `k[0] a + k[1] b + k[2] c` for every x of `out`: the correlation with a 3-tap kernel of
+/// three rows (a row and its neighbours along y), or of a row and itself shifted.
+#[inline(always)]
+fn three_taps(out: &mut [f64], k: [f64; 3], a: &[f64], b: &[f64], c: &[f64]) {
+    for (((o, &a), &b), &c) in out.iter_mut().zip(a).zip(b).zip(c) {
+        *o = k[0] * a + k[1] * b + k[2] * c;
     }
-    out
+}
+
+/// The 3-tap correlation along x of row `row` (zero outside), over the columns `cols`.
+fn along_x(out: &mut [f64], k: [f64; 3], row: &[f64], cols: &std::ops::Range<usize>) {
+    let (x0, x1) = (cols.start, cols.end);
+    // Interior columns with both neighbours, then the image edges.
+    let (lo, hi) = (
+        x0.max(1),
+        x1.min(row.len().saturating_sub(1)).max(x0.max(1)),
+    );
+    if lo < hi {
+        three_taps(
+            &mut out[lo - x0..hi - x0],
+            k,
+            &row[lo - 1..hi - 1],
+            &row[lo..hi],
+            &row[lo + 1..hi + 1],
+        );
+    }
+    for x in (x0..lo).chain(hi.max(lo)..x1) {
+        let left = if x > 0 { row[x - 1] } else { 0.0 };
+        let right = if x + 1 < row.len() { row[x + 1] } else { 0.0 };
+        out[x - x0] = k[0] * left + k[1] * row[x] + k[2] * right;
+    }
 }
 
 const D1: [f64; 3] = [-0.5, 0.0, 0.5];
@@ -348,10 +307,11 @@ impl Quantizer {
     }
 
     /// The bin of v: clamping before the truncating cast gives trunc-then-clamp's result, and
-    /// `max` maps NaN to bin 0.
+    /// `max` maps NaN to bin 0. The clamped value is below 2^62 (the cell count's limit), so
+    /// the cast through `i64` is exact, and a single instruction where `as u64` is five.
     #[inline(always)]
     fn bin(&self, v: f64) -> u64 {
-        ((v - self.lo) * self.factor).max(0.0).min(self.top) as u64
+        ((v - self.lo) * self.factor).max(0.0).min(self.top) as i64 as u64
     }
 }
 
@@ -375,83 +335,11 @@ impl CrfhExtractor {
         &self.params
     }
 
-    /// The filter response of one dimension over the whole image; `cache` keeps the smoothed
-    /// channels already computed, by (base channel, scale), as libCRFH's scale-space cache.
-    fn response(
-        &self,
-        img: &RgbImage,
-        d: &CrfhDimension,
-        cache: &mut Vec<(u8, f64, Vec<f64>)>,
-    ) -> Vec<f64> {
-        let (w, h) = (img.width(), img.height());
-        // Only the interior is binned; the y-derivatives read one row more on each side.
-        let skip = self.params.skip_border.min(h / 2);
-        let inner = skip..h - skip;
-        let outer = skip.saturating_sub(1)..(h - skip + 1).min(h);
-        let which: u8 = match d.channel {
-            CrfhChannel::C1 => 1,
-            CrfhChannel::C2 => 2,
-            _ => 0,
-        };
-        let pos = match cache
-            .iter()
-            .position(|(c, t, _)| *c == which && *t == d.scale)
-        {
-            Some(p) => p,
-            None => {
-                let px = img.as_slice().chunks_exact(3);
-                let base: Vec<f64> = match which {
-                    1 => px.map(|p| (p[0] as f64 - p[1] as f64) / 2.0).collect(),
-                    2 => px
-                        .map(|p| (p[0] as f64 + p[1] as f64) / 2.0 - p[2] as f64)
-                        .collect(),
-                    _ => px
-                        .map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0)
-                        .collect(),
-                };
-                cache.push((
-                    which,
-                    d.scale,
-                    gaussian(&base, w, h, d.scale, outer.clone()),
-                ));
-                cache.len() - 1
-            }
-        };
-        let s = &cache[pos].2;
-        let t = d.scale;
-        let lx = || three_tap(s, (w, h), D1, true, t.sqrt(), inner.clone());
-        let ly = || three_tap(s, (w, h), D1, false, t.sqrt(), inner.clone());
-        let lxx = || three_tap(s, (w, h), D2, true, t, inner.clone());
-        let lyy = || three_tap(s, (w, h), D2, false, t, inner.clone());
-        let lxy = || {
-            let dx = three_tap(s, (w, h), D1, true, 1.0, outer.clone());
-            three_tap(&dx, (w, h), D1, false, t, inner.clone())
-        };
-        match d.channel {
-            CrfhChannel::L | CrfhChannel::C1 | CrfhChannel::C2 => s.clone(),
-            CrfhChannel::Lx => lx(),
-            CrfhChannel::Ly => ly(),
-            CrfhChannel::Lxx => lxx(),
-            CrfhChannel::Lyy => lyy(),
-            CrfhChannel::Lxy => lxy(),
-            CrfhChannel::Lw => lx()
-                .iter()
-                .zip(ly())
-                .map(|(a, b)| (a * a + b * b).sqrt())
-                .collect(),
-            CrfhChannel::Lap => lxx().iter().zip(lyy()).map(|(a, b)| a + b).collect(),
-            CrfhChannel::Det => {
-                let (a, b, c) = (lxx(), lyy(), lxy());
-                a.iter()
-                    .zip(&b)
-                    .zip(&c)
-                    .map(|((a, b), c)| a * b - c * c)
-                    .collect()
-            }
-        }
-    }
-
     /// The CRFH of an RGB image.
+    ///
+    /// The smoothed channels (one per base channel and scale, as libCRFH's scale-space cache)
+    /// are computed once; the derivatives are then computed row by row over the interior and
+    /// binned straight into the row's cell indices, so no derivative image is stored.
     pub fn describe(&self, img: &RgbImage) -> Result<Crfh> {
         let (w, h) = (img.width(), img.height());
         let skip = self.params.skip_border;
@@ -460,24 +348,50 @@ impl CrfhExtractor {
                 "image of {w}x{h} pixels has no pixel left after skipping {skip} at each border"
             )));
         }
-        let mut cache = Vec::new();
-        let responses: Vec<Vec<f64>> = self
-            .params
-            .dimensions
-            .iter()
-            .map(|d| self.response(img, d, &mut cache))
-            .collect();
-        // Cell index Σ_k bin_k Π_{j<k} bins_j, one channel at a time over the interior.
-        let mut indices = vec![0u64; (w - 2 * skip) * (h - 2 * skip)];
+        // The y-derivatives read one row more on each side of the interior.
+        let outer = skip.saturating_sub(1)..(h - skip + 1).min(h);
+        let mut bases: Vec<(u8, Vec<f64>)> = Vec::new();
+        let mut smoothed: Vec<(u8, f64, Vec<f64>)> = Vec::new();
+        let mut plan = Vec::with_capacity(self.params.dimensions.len());
         let mut stride = 1u64;
-        for (d, r) in self.params.dimensions.iter().zip(&responses) {
-            let q = Quantizer::new(d.channel.range(), d.bins);
-            for (y, out) in (skip..h - skip).zip(indices.chunks_exact_mut(w - 2 * skip)) {
-                for (index, &v) in out.iter_mut().zip(&r[y * w + skip..y * w + w - skip]) {
+        for d in &self.params.dimensions {
+            let which: u8 = match d.channel {
+                CrfhChannel::C1 => 1,
+                CrfhChannel::C2 => 2,
+                _ => 0,
+            };
+            let pos = match smoothed
+                .iter()
+                .position(|(c, t, _)| *c == which && *t == d.scale)
+            {
+                Some(p) => p,
+                None => {
+                    if !bases.iter().any(|(c, _)| *c == which) {
+                        bases.push((which, base_channel(img, which)));
+                    }
+                    let base = bases
+                        .iter()
+                        .find(|(c, _)| *c == which)
+                        .map(|(_, b)| b)
+                        .ok_or_else(|| Error::InvalidData("no base channel".into()))?;
+                    smoothed.push((which, d.scale, gaussian(base, w, h, d.scale, outer.clone())));
+                    smoothed.len() - 1
+                }
+            };
+            plan.push((pos, d, Quantizer::new(d.channel.range(), d.bins), stride));
+            stride *= d.bins as u64;
+        }
+        let cols = skip..w - skip;
+        let iw = cols.len();
+        let mut indices = vec![0u64; iw * (h - 2 * skip)];
+        let mut rows = ResponseRows::new(iw);
+        for (y, out) in (skip..h - skip).zip(indices.chunks_exact_mut(iw)) {
+            for &(pos, d, q, stride) in &plan {
+                let v = rows.response(&smoothed[pos].2, (w, h), y, &cols, d);
+                for (index, &v) in out.iter_mut().zip(v) {
                     *index += q.bin(v) * stride;
                 }
             }
-            stride *= d.bins as u64;
         }
         let total = indices.len() as f64;
         let mut cells = count_cells(indices, self.params.cells());
@@ -488,6 +402,169 @@ impl CrfhExtractor {
             cells.retain(|c| c.1 >= m);
         }
         Ok(Crfh { cells })
+    }
+}
+
+/// The base channel `which` (0: L = (R+G+B)/3, 1: C1 = (R-G)/2, 2: C2 = (R+G)/2 - B).
+fn base_channel(img: &RgbImage, which: u8) -> Vec<f64> {
+    let px = img.as_slice().chunks_exact(3);
+    match which {
+        1 => px.map(|p| (p[0] as f64 - p[1] as f64) / 2.0).collect(),
+        2 => px
+            .map(|p| (p[0] as f64 + p[1] as f64) / 2.0 - p[2] as f64)
+            .collect(),
+        _ => px
+            .map(|p| (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0)
+            .collect(),
+    }
+}
+
+/// Row buffers for the filter responses of one interior row.
+struct ResponseRows {
+    out: Vec<f64>,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    zero: Vec<f64>,
+}
+
+impl ResponseRows {
+    fn new(len: usize) -> Self {
+        let v = || vec![0f64; len];
+        ResponseRows {
+            out: v(),
+            a: v(),
+            b: v(),
+            c: v(),
+            zero: Vec::new(),
+        }
+    }
+
+    /// The response of dimension `d` at row `y` over the columns `cols`, from the smoothed
+    /// channel `s` (correlations with zero outside the image, scale-normalised).
+    fn response(
+        &mut self,
+        s: &[f64],
+        (w, h): (usize, usize),
+        y: usize,
+        cols: &std::ops::Range<usize>,
+        d: &CrfhDimension,
+    ) -> &[f64] {
+        let t = d.scale;
+        let scaled = |k: [f64; 3], f: f64| [k[0] * f, k[1] * f, k[2] * f];
+        self.zero.resize(w, 0.0);
+        let zero = &self.zero[..];
+        let row = |r: isize| {
+            if (0..h as isize).contains(&r) {
+                &s[r as usize * w..(r as usize + 1) * w]
+            } else {
+                zero
+            }
+        };
+        let yi = y as isize;
+        fn window<'b>(r: &'b [f64], cols: &std::ops::Range<usize>) -> &'b [f64] {
+            &r[cols.start..cols.end]
+        }
+        // Along y: the sum starts from zero and skips rows outside the image, as a
+        // correlation with zero padding would add nothing for them.
+        let along_y = |out: &mut [f64], k: [f64; 3], rows: [Option<&[f64]>; 3]| {
+            out.fill(0.0);
+            for (tap, r) in rows.iter().enumerate() {
+                if let Some(r) = r {
+                    for (o, &v) in out.iter_mut().zip(*r) {
+                        *o += k[tap] * v;
+                    }
+                }
+            }
+        };
+        let in_image = |r: isize| (0..h as isize).contains(&r);
+        let three = [yi - 1, yi, yi + 1].map(|r| in_image(r).then(|| window(row(r), cols)));
+        match d.channel {
+            CrfhChannel::L | CrfhChannel::C1 | CrfhChannel::C2 => {
+                self.out.copy_from_slice(window(row(yi), cols));
+            }
+            CrfhChannel::Lx => along_x(&mut self.out, scaled(D1, t.sqrt()), row(yi), cols),
+            CrfhChannel::Lxx => along_x(&mut self.out, scaled(D2, t), row(yi), cols),
+            CrfhChannel::Ly => along_y(&mut self.out, scaled(D1, t.sqrt()), three),
+            CrfhChannel::Lyy => along_y(&mut self.out, scaled(D2, t), three),
+            CrfhChannel::Lxy => lxy(
+                &mut self.out,
+                [&mut self.a, &mut self.b, &mut self.c],
+                row,
+                yi,
+                h,
+                cols,
+                t,
+            ),
+            CrfhChannel::Lw => {
+                along_x(&mut self.a, scaled(D1, t.sqrt()), row(yi), cols);
+                along_y(&mut self.b, scaled(D1, t.sqrt()), three);
+                for ((o, &a), &b) in self.out.iter_mut().zip(&self.a).zip(&self.b) {
+                    *o = (a * a + b * b).sqrt();
+                }
+            }
+            CrfhChannel::Lap => {
+                along_x(&mut self.a, scaled(D2, t), row(yi), cols);
+                along_y(&mut self.b, scaled(D2, t), three);
+                for ((o, &a), &b) in self.out.iter_mut().zip(&self.a).zip(&self.b) {
+                    *o = a + b;
+                }
+            }
+            CrfhChannel::Det => {
+                // Lxy first (it uses all three buffers), kept in `out`.
+                lxy(
+                    &mut self.out,
+                    [&mut self.a, &mut self.b, &mut self.c],
+                    row,
+                    yi,
+                    h,
+                    cols,
+                    t,
+                );
+                along_x(&mut self.a, scaled(D2, t), row(yi), cols);
+                along_y(&mut self.b, scaled(D2, t), three);
+                for ((o, &a), &b) in self.out.iter_mut().zip(&self.a).zip(&self.b) {
+                    let c = *o;
+                    *o = a * b - c * c;
+                }
+            }
+        }
+        &self.out
+    }
+}
+
+/// `Lxy` at row `yi`: the x-derivative (unscaled) of the rows above, at and below, then
+/// their y-derivative scaled by t.
+fn lxy<'a>(
+    out: &mut [f64],
+    [a, b, c]: [&mut Vec<f64>; 3],
+    row: impl Fn(isize) -> &'a [f64],
+    yi: isize,
+    h: usize,
+    cols: &std::ops::Range<usize>,
+    t: f64,
+) {
+    let in_image = |r: isize| (0..h as isize).contains(&r);
+    for (buf, r) in [&mut *a, &mut *b, &mut *c]
+        .into_iter()
+        .zip([yi - 1, yi, yi + 1])
+    {
+        if in_image(r) {
+            along_x(buf, D1, row(r), cols);
+        }
+    }
+    let k = [D1[0] * t, D1[1] * t, D1[2] * t];
+    out.fill(0.0);
+    for (tap, (buf, r)) in [&*a, &*b, &*c]
+        .into_iter()
+        .zip([yi - 1, yi, yi + 1])
+        .enumerate()
+    {
+        if in_image(r) {
+            for (o, &v) in out.iter_mut().zip(buf.iter()) {
+                *o += k[tap] * v;
+            }
+        }
     }
 }
 
@@ -527,33 +604,49 @@ fn count_cells(indices: Vec<u64>, cells: u64) -> Vec<(u64, f64)> {
 
 /// Counts by an open-addressing hash table (multiplicative hashing, linear probing), then
 /// sorts only the distinct cells: natural images fill a few thousand cells with tens of
-/// thousands of pixels, so this sorts far fewer keys than the pixels.
+/// thousands of pixels, so this sorts far fewer keys than the pixels. The table starts small
+/// (it stays in cache) and doubles when half full; keys and counts sit side by side, one
+/// cache line per probe.
 fn hashed_counts(indices: &[u64]) -> Vec<(u64, f64)> {
     const EMPTY: u64 = u64::MAX;
-    let capacity = (2 * indices.len()).next_power_of_two().max(16);
-    let shift = 64 - capacity.trailing_zeros();
-    let mut keys = vec![EMPTY; capacity];
-    let mut counts = vec![0u32; capacity];
+    const FIRST_CAPACITY: usize = 4096;
+    let hash = |key: u64, shift: u32| (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> shift) as usize;
+    let mut capacity = FIRST_CAPACITY;
+    let mut table = vec![(EMPTY, 0u32); capacity];
+    let mut used = 0usize;
     for &i in indices {
-        let mut slot = (i.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> shift) as usize;
+        if 2 * (used + 1) > capacity {
+            capacity *= 2;
+            let shift = 64 - capacity.trailing_zeros();
+            let old = std::mem::replace(&mut table, vec![(EMPTY, 0u32); capacity]);
+            for (key, count) in old.into_iter().filter(|e| e.0 != EMPTY) {
+                let mut slot = hash(key, shift);
+                while table[slot].0 != EMPTY {
+                    slot = (slot + 1) & (capacity - 1);
+                }
+                table[slot] = (key, count);
+            }
+        }
+        let shift = 64 - capacity.trailing_zeros();
+        let mut slot = hash(i, shift);
         loop {
-            if keys[slot] == i {
-                counts[slot] += 1;
+            let entry = &mut table[slot];
+            if entry.0 == i {
+                entry.1 += 1;
                 break;
             }
-            if keys[slot] == EMPTY {
-                keys[slot] = i;
-                counts[slot] = 1;
+            if entry.0 == EMPTY {
+                *entry = (i, 1);
+                used += 1;
                 break;
             }
             slot = (slot + 1) & (capacity - 1);
         }
     }
-    let mut out: Vec<(u64, f64)> = keys
-        .iter()
-        .zip(&counts)
-        .filter(|(&k, _)| k != EMPTY)
-        .map(|(&k, &c)| (k, c as f64))
+    let mut out: Vec<(u64, f64)> = table
+        .into_iter()
+        .filter(|e| e.0 != EMPTY)
+        .map(|(k, c)| (k, c as f64))
         .collect();
     out.sort_unstable_by_key(|c| c.0);
     out
@@ -611,6 +704,14 @@ mod tests {
         assert_eq!(dense, wide);
         assert!(dense.windows(2).all(|w| w[0].0 < w[1].0));
         assert_eq!(dense.iter().map(|c| c.1).sum::<f64>(), 5000.0);
+        // Enough distinct cells to make the hash table grow several times.
+        let many: Vec<u64> = (0..60_000).map(|_| g.below(20_000) as u64 * 7919).collect();
+        let hashed = count_cells(many.clone(), 1 << 30);
+        let mut sorted = many.clone();
+        sorted.sort_unstable();
+        assert!(hashed.len() > 10_000);
+        assert_eq!(hashed, count_cells(sorted, 1 << 40));
+        assert_eq!(hashed.iter().map(|c| c.1).sum::<f64>(), 60_000.0);
     }
 
     #[test]

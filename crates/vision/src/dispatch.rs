@@ -1,5 +1,5 @@
 //! Runtime CPU dispatch for the hot row kernels (Sobel, census, GIST's prefilter taps and
-//! magnitude sums).
+//! magnitude sums, CRFH's scale space).
 //!
 //! The kernels are written once, as plain scalar Rust (`#[inline(always)]` bodies in
 //! [`crate::sobel`], [`crate::census`], [`crate::circular_filter`] and [`crate::gist`]).
@@ -14,6 +14,7 @@
 //! AVX2 builds after the feature check.
 
 use crate::census::CensusValue;
+use crate::circular_filter::Sample;
 
 /// True when the AVX2 builds can be used on this CPU (checked once, cached by `std`).
 #[inline]
@@ -54,11 +55,11 @@ pub fn census_row<T: CensusValue>(r0: &[T], r1: &[T], r2: &[T], out: &mut [u8]) 
 
 /// [`crate::circular_filter::symmetric_taps_scalar`], in its fastest build for this CPU.
 #[inline]
-pub fn symmetric_taps<'a>(
-    dst: &mut [f32],
-    taps: &[f32],
-    centre: &[f32],
-    pair: impl Fn(usize) -> (&'a [f32], &'a [f32]),
+pub fn symmetric_taps<'a, T: Sample>(
+    dst: &mut [T],
+    taps: &[T],
+    centre: &[T],
+    pair: impl Fn(usize) -> (&'a [T], &'a [T]),
 ) {
     #[cfg(target_arch = "x86_64")]
     if avx2_available() {
@@ -108,12 +109,14 @@ mod avx2 {
         crate::fft2::multiply_real_scalar(dst, src, g)
     }
 
+    use crate::circular_filter::Sample;
+
     #[target_feature(enable = "avx2")]
-    pub fn symmetric_taps<'a>(
-        dst: &mut [f32],
-        taps: &[f32],
-        centre: &[f32],
-        pair: impl Fn(usize) -> (&'a [f32], &'a [f32]),
+    pub fn symmetric_taps<'a, T: Sample>(
+        dst: &mut [T],
+        taps: &[T],
+        centre: &[T],
+        pair: impl Fn(usize) -> (&'a [T], &'a [T]),
     ) {
         crate::circular_filter::symmetric_taps_scalar(dst, taps, centre, pair)
     }
