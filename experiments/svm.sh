@@ -23,7 +23,7 @@ for set in scene15 rooms6; do
 done
 
 echo "## SP-CENTRIST variants on the 15-scene fixed split (mean class accuracy)"
-for o in "--classifier svm:rbf --standardise-input false" "--classifier svm:rbf" "--classifier svm:rbf --scale" \
+for o in "--classifier svm:rbf --standardise-input false --scale false" "--classifier svm:rbf --scale false" "--classifier svm:rbf --scale" \
          "--classifier svm:rbf --scale --c-grid 1,10,100,1000" "--classifier svm:rbf --scale --block-pca 60" \
          "--classifier svm:rbf --scale --block-pca none --standardise false --standardise-input false" \
          "--classifier svm:chi2 --block-pca none --standardise false --standardise-input false" \

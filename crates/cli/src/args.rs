@@ -220,9 +220,11 @@ pub struct ModelArgs {
     /// [default: on for pyramid-centrist]
     #[arg(long)]
     pub standardise_input: Option<bool>,
-    /// SVM features: finally map every dimension to [-1, 1] over the training set (svm-scale).
-    #[arg(long)]
-    pub scale: bool,
+    /// SVM features: finally map every dimension to [-1, 1] over the training set (svm-scale);
+    /// `--scale` alone means true.
+    /// [default: on for pyramid-centrist with an RBF or linear kernel]
+    #[arg(long, num_args = 0..=1, default_missing_value = "true")]
+    pub scale: Option<bool>,
     /// With --descriptor combination: one kernel per part (rbf, chi2, linear, intersection),
     /// summed; without it the parts are concatenated and --classifier's kernel reads them.
     #[arg(long, value_delimiter = ',')]

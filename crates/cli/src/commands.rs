@@ -427,6 +427,14 @@ fn features(
         }));
     }
     let pyramid = matches!(descriptor, Descriptor::PyramidCentrist(_));
+    // Histogram kernels (χ², intersection) need the raw non-negative values.
+    let histogram_kernel = matches!(
+        classifier,
+        ClassifierSpec::Svm(svm) if matches!(
+            part_kernel(svm.svm.smo.kernel),
+            PartKernel::ChiSquare | PartKernel::Intersection
+        )
+    );
     let block_pca = match m.block_pca.as_deref() {
         None if pyramid => Some(40),
         None | Some("none") => None,
@@ -440,7 +448,7 @@ fn features(
         block_pca,
         standardise: m.standardise.unwrap_or(pyramid),
         standardise_input: m.standardise_input.unwrap_or(pyramid),
-        scale: m.scale,
+        scale: m.scale.unwrap_or(pyramid && !histogram_kernel),
         ..FeatureSpec::default()
     }))
 }
@@ -973,7 +981,7 @@ fn quantizer_summary(m: &Model) -> String {
             s = som.side()
         ),
         placekit::Quantizer::Features(fm) => format!(
-            "no codebook: {} feature vectors of {} values{}{}",
+            "no codebook: {} feature vectors of {} values{}{}{}",
             if fm.is_sparse() { "sparse" } else { "dense" },
             fm.dim(),
             fm.spec()
@@ -982,6 +990,11 @@ fn quantizer_summary(m: &Model) -> String {
                 .unwrap_or_default(),
             if fm.spec().standardise {
                 ", blocks standardised"
+            } else {
+                ""
+            },
+            if fm.spec().scale {
+                ", scaled to [-1, 1]"
             } else {
                 ""
             }

@@ -331,8 +331,37 @@ fn svm_models_train_classify_and_run_the_random_split_protocol() {
     let out = placekit(&["describe-model", model.to_str().unwrap()]);
     assert!(out.status.success());
     let s = text(&out.stdout);
+    // Scaling to [-1, 1] is the default for pyramid-centrist with an RBF kernel.
     assert!(
-        s.contains("spatial-pyramid CENTRIST") && s.contains("cross-validated"),
+        s.contains("spatial-pyramid CENTRIST")
+            && s.contains("cross-validated")
+            && s.contains("scaled to [-1, 1]"),
+        "{s}"
+    );
+    let unscaled = d.path().join("unscaled.placekit");
+    let out = placekit(&[
+        "train",
+        "--quiet",
+        "--data",
+        train.to_str().unwrap(),
+        "--out",
+        unscaled.to_str().unwrap(),
+        "--descriptor",
+        "pyramid-centrist",
+        "--classifier",
+        "svm:rbf",
+        "--gamma",
+        "1",
+        "--block-pca",
+        "8",
+        "--scale",
+        "false",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let out = placekit(&["describe-model", unscaled.to_str().unwrap()]);
+    let s = text(&out.stdout);
+    assert!(
+        s.contains("PCA to 8") && !s.contains("scaled to [-1, 1]"),
         "{s}"
     );
     // The SVM's probabilities feed the Bayesian filter.

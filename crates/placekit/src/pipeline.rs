@@ -237,8 +237,10 @@ impl TrainParams {
         }
     }
 
-    /// Spatial-pyramid CENTRIST (31 blocks, 40 principal components each, standardised) with
-    /// an RBF SVM, C = 100 and γ by 5-fold cross-validation over 2^-4..2^4 / d̄.
+    /// Spatial-pyramid CENTRIST (31 blocks, 40 principal components each, standardised, then
+    /// every dimension scaled to [-1, 1]) with an RBF SVM, C = 100 and γ by 5-fold
+    /// cross-validation over 2^-4..2^4 / d̄: the best single-descriptor configuration of
+    /// `docs/experiments.md` (80.66 % on the 15-scene fixed split).
     pub fn pyramid_centrist_svm() -> Self {
         TrainParams::svm(
             Descriptor::PyramidCentrist(PyramidParams::default()),
@@ -246,7 +248,7 @@ impl TrainParams {
                 block_pca: Some(40),
                 standardise: true,
                 standardise_input: true,
-                scale: false,
+                scale: true,
                 ..FeatureSpec::default()
             },
             Kernel::Rbf { gamma: 1.0 },

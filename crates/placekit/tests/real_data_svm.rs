@@ -19,10 +19,7 @@ fn scene15_spatial_pyramid_centrist_svm_beats_floor() {
         return;
     };
     let split = ImageSet::presplit(&data.join("scene15")).unwrap().unwrap();
-    let mut params = TrainParams::pyramid_centrist_svm();
-    if let placekit::CodebookSpec::Features(f) = &mut params.codebook {
-        f.scale = true;
-    }
+    let params = TrainParams::pyramid_centrist_svm();
     let model = Model::train_set(&params, &split.train, &NoProgress).unwrap();
     let r = evaluate_images(&model, &split.test, &NoProgress)
         .unwrap()
