@@ -21,9 +21,26 @@ pub struct LinearSolution {
     pub epochs: usize,
 }
 
+/// w · x. Dense vectors use eight independent accumulators: one is a serial chain of
+/// dependent additions (the compiler may not reorder float sums), eight let it vectorise.
 fn dot(w: &[f64], x: VectorRef) -> f64 {
     match x {
-        VectorRef::Dense(v) => v.iter().zip(w).map(|(&a, &b)| a as f64 * b).sum(),
+        VectorRef::Dense(v) => {
+            let n = v.len().min(w.len());
+            let (v, w) = (&v[..n], &w[..n]);
+            let mut acc = [0f64; 8];
+            for (vc, wc) in v.chunks_exact(8).zip(w.chunks_exact(8)) {
+                for ((a, &x), &y) in acc.iter_mut().zip(vc).zip(wc) {
+                    *a += x as f64 * y;
+                }
+            }
+            let tail: f64 = v[n / 8 * 8..]
+                .iter()
+                .zip(&w[n / 8 * 8..])
+                .map(|(&a, &b)| a as f64 * b)
+                .sum();
+            acc.iter().sum::<f64>() + tail
+        }
         VectorRef::Sparse { indices, values } => indices
             .iter()
             .zip(values)
@@ -32,7 +49,8 @@ fn dot(w: &[f64], x: VectorRef) -> f64 {
     }
 }
 
-fn axpy(w: &mut [f64], d: f64, x: VectorRef) {
+/// `w += d x`.
+pub(crate) fn axpy(w: &mut [f64], d: f64, x: VectorRef) {
     match x {
         VectorRef::Dense(v) => w.iter_mut().zip(v).for_each(|(w, &a)| *w += d * a as f64),
         VectorRef::Sparse { indices, values } => {

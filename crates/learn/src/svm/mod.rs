@@ -78,6 +78,9 @@ impl Default for SvmParams {
     }
 }
 
+/// Largest dimension for which a linear-kernel model stores each machine as dense weights.
+const MAX_COLLAPSED_DIM: usize = 1 << 20;
+
 /// One pairwise machine: f(x) = Σ coef_s K(sv_s, x) - rho, class `a` where f > 0.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Machine {
@@ -380,11 +383,28 @@ impl Svm {
             .iter()
             .enumerate()
             .for_each(|(p, &i)| position[i] = p as u32);
+        let sv = x.select(&shared);
+        // A linear kernel's machine is w · x - rho with w = Σ coef_s sv_s: one dot product
+        // per machine at prediction instead of one per support vector (dense weights, so only
+        // for dimensions that fit).
+        let collapse = params.smo.kernel == Kernel::Linear && sv.dim() <= MAX_COLLAPSED_DIM;
         let machines = trained
             .into_iter()
             .map(|(mut m, global)| {
-                if let Decision::Kernel { sv, .. } = &mut m.decision {
-                    *sv = global.iter().map(|&i| position[i]).collect();
+                let mut weights = None;
+                if let Decision::Kernel { sv: local, coef } = &mut m.decision {
+                    if collapse {
+                        let mut w = vec![0f64; sv.dim()];
+                        for (&i, &c) in global.iter().zip(coef.iter()) {
+                            linear::axpy(&mut w, c, x.row(i));
+                        }
+                        weights = Some(w);
+                    } else {
+                        *local = global.iter().map(|&i| position[i]).collect();
+                    }
+                }
+                if let Some(w) = weights {
+                    m.decision = Decision::Linear { w };
                 }
                 m
             })
@@ -393,7 +413,7 @@ impl Svm {
             Svm {
                 classes: k,
                 kernel: params.smo.kernel,
-                sv: x.select(&shared),
+                sv,
                 machines,
             },
             shared,
@@ -550,6 +570,49 @@ impl Svm {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_linear_kernel_model_is_collapsed_to_weights_with_the_same_decisions() {
+        let (classes, x, l) = three_classes();
+        let fit = |kernel| {
+            let params = SvmParams {
+                smo: SmoParams {
+                    kernel,
+                    c: 10.0,
+                    ..SmoParams::default()
+                },
+                probability: false,
+                ..SvmParams::default()
+            };
+            Svm::fit(&params, &classes, &x, &l).unwrap()
+        };
+        let linear = fit(Kernel::Linear);
+        // The same kernel as a one-part sum is not collapsed: it keeps its support vectors.
+        let mut parts = [None; kernel::MAX_SUM_PARTS];
+        parts[0] = Some(SumPart::new(PartKernel::Linear, 1.0, 1.0, 0, 3));
+        let sum = fit(Kernel::Sum { parts, gamma: 1.0 });
+        assert!(linear
+            .machines()
+            .iter()
+            .all(|m| matches!(m.decision, Decision::Linear { .. })));
+        assert!(sum
+            .machines()
+            .iter()
+            .all(|m| matches!(m.decision, Decision::Kernel { .. })));
+        assert_eq!(linear.support_vectors(), sum.support_vectors());
+        linear.validate().unwrap();
+        for i in 0..x.len() {
+            let (a, b) = (
+                linear.decision_values(x.row(i)),
+                sum.decision_values(x.row(i)),
+            );
+            // The two kernels round differently (f32 sums in the one-part sum): equal to
+            // about 1e-7.
+            for (a, b) in a.iter().zip(&b) {
+                assert!((a - b).abs() < 1e-5, "{a} vs {b}");
+            }
+        }
+    }
 
     fn three_classes() -> (ClassSet, Vectors, Vec<usize>) {
         let classes = ClassSet::new(vec!["a".into(), "b".into(), "c".into()]).unwrap();
