@@ -201,8 +201,9 @@ pub struct ModelArgs {
     pub svm_eps: f64,
     /// SVM: memory budget in MB (libsvm's -m): the kernel-row cache of each binary machine,
     /// and the training set's precomputed kernel matrices (n² floats per kernel part, shared by
-    /// all machines, folds and γ values). Above it kernels are evaluated on the fly, which is
-    /// slow for sparse CRFH: raise it for large training sets.
+    /// all machines, folds and γ values). Parts that do not fit (the cheapest to evaluate
+    /// first) are evaluated on the fly, which is slow for sparse CRFH: raise it for large
+    /// training sets.
     #[arg(long, default_value_t = 100.0)]
     pub svm_cache_mb: f64,
     /// SVM: turn off shrinking (libsvm's -h 0).

@@ -469,7 +469,7 @@ fn svm_models_train_classify_and_run_the_random_split_protocol() {
         "0.001",
     ]);
     assert!(small.status.success(), "{}", text(&small.stderr));
-    assert!(text(&small.stderr).contains("kernels will be evaluated on the fly"));
+    assert!(text(&small.stderr).contains("will be evaluated on the fly"));
     // Nonsense classifier names and a PCA on a sparse histogram are usage errors.
     let bad = placekit(&[
         "train",

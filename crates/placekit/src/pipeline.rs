@@ -258,8 +258,8 @@ impl TrainParams {
     }
 
     /// For an SVM trained by SMO on `images` training images: (MB the precomputed kernel
-    /// matrices need, the budget `--svm-cache-mb` allows). Above the budget the kernels are
-    /// evaluated on the fly, correct but far slower; callers may warn.
+    /// matrices need, the budget `--svm-cache-mb` allows). Above the budget the parts without
+    /// a matrix are evaluated on the fly, correct but slower; callers may warn.
     pub fn svm_matrix_budget(&self, images: usize) -> Option<(f64, f64)> {
         let ClassifierSpec::Svm(spec) = &self.classifier else {
             return None;

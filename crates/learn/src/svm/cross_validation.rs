@@ -85,7 +85,7 @@ pub fn grid_search(
     let fold_of = stratified_folds(labels, folds, seed);
     let dm = distances(params, x);
     let source = match &dm {
-        Some(d) => Source::Distances(d),
+        Some(d) => Source::Distances(d, x),
         None => Source::Vectors(x),
     };
     let jobs: Vec<(usize, usize, usize)> = (0..cs.len())

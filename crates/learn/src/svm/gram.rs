@@ -7,8 +7,9 @@
 //! The one-vs-one machines, the folds of the probability fit and every point of a γ grid
 //! then share one pass of distance evaluations: with sparse 6-D receptive-field histograms a
 //! distance costs tens of thousands of operations, and a 15-class, 5-fold, 9-γ search would
-//! otherwise evaluate each pair hundreds of times. The matrix is only built when it fits the
-//! memory budget (n² `f32`).
+//! otherwise evaluate each pair hundreds of times. Matrices are only built within the memory
+//! budget (n² `f32` each); a sum of kernels that does not fit keeps matrices for its most
+//! expensive parts and evaluates the others.
 
 use rayon::prelude::*;
 
@@ -28,59 +29,69 @@ pub trait Gram: Sync {
 }
 
 /// The whole training set's pairwise values, n x n, symmetric: per kernel part, the distance
-/// (exponential kernels) or the kernel value (linear, intersection).
+/// (exponential kernels) or the kernel value (linear, intersection). When the budget does not
+/// hold every part's matrix, the most expensive parts to evaluate (the most stored values per
+/// vector in their coordinates: a sparse histogram's thousands of cells before a 320-value
+/// dense part) get matrices and the others are evaluated on the vectors.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DistanceMatrix {
     n: usize,
-    /// The kernel's parts (one for a single kernel) and the matrix of each.
-    parts: Vec<(SumPart, Vec<f32>)>,
+    /// The kernel's parts (one for a single kernel), each with its matrix when it has one.
+    parts: Vec<(SumPart, Option<Vec<f32>>)>,
 }
 
+/// Rows sampled to estimate a part's evaluation cost.
+const COST_SAMPLE: usize = 64;
+
 impl DistanceMatrix {
-    /// All pairwise values of `x` (in parallel, by rows), or `None` when the matrices
-    /// (n² `f32` per kernel part) exceed `max_mb`.
+    /// Pairwise values of `x` (in parallel, by rows) for as many kernel parts as `max_mb`
+    /// holds (n² `f32` each), the most expensive parts first; `None` when not even one fits.
     pub fn new(kernel: Kernel, x: &Vectors, max_mb: f64) -> Option<DistanceMatrix> {
         let n = x.len();
         let parts = kernel.as_parts(x.dim());
-        if (n * n * 4 * parts.len()) as f64 > max_mb * 1024.0 * 1024.0 || n == 0 {
+        let fits = (max_mb * 1024.0 * 1024.0 / (n * n * 4).max(1) as f64).floor() as usize;
+        if fits == 0 || n == 0 {
             return None;
         }
-        let stored = |p: &SumPart, a, b| match p.distance(a, b) {
-            Some(d) => d,
-            None => p.value(a, b, 1.0),
+        // Parts by decreasing cost (stored values per sampled row), ties in part order.
+        let cost = |p: &SumPart| -> usize {
+            (0..n.min(COST_SAMPLE))
+                .map(|i| p.stored_values(x.row(i)))
+                .sum()
         };
+        let mut order: Vec<usize> = (0..parts.len()).collect();
+        let costs: Vec<usize> = parts.iter().map(cost).collect();
+        order.sort_by_key(|&i| std::cmp::Reverse(costs[i]));
+        let mut stored_parts = vec![false; parts.len()];
+        order
+            .iter()
+            .take(fits)
+            .for_each(|&i| stored_parts[i] = true);
         let parts = parts
             .into_iter()
-            .map(|p| {
-                let rows: Vec<Vec<f32>> = (0..n)
-                    .into_par_iter()
-                    .map(|i| {
-                        (0..=i)
-                            .map(|j| stored(&p, x.row(i), x.row(j)) as f32)
-                            .collect()
-                    })
-                    .collect();
-                let mut d = vec![0f32; n * n];
-                for (i, row) in rows.iter().enumerate() {
-                    for (j, &v) in row.iter().enumerate() {
-                        d[i * n + j] = v;
-                        d[j * n + i] = v;
-                    }
-                }
-                (p, d)
-            })
+            .zip(stored_parts)
+            .map(|(p, keep)| (p, keep.then(|| matrix(&p, x))))
             .collect();
         Some(DistanceMatrix { n, parts })
     }
 
+    /// How many of the kernel's parts have a matrix.
+    pub fn stored_parts(&self) -> usize {
+        self.parts.iter().filter(|(_, m)| m.is_some()).count()
+    }
+
     /// K(x_i, x_j) for `kernel`: the kernel the matrix was built for, with any γ (the parts'
-    /// weights and γ factors are those it was built with).
-    pub fn kernel(&self, kernel: Kernel, i: usize, j: usize) -> f64 {
+    /// weights and γ factors are those it was built with); `x` is the training set, read for
+    /// the parts without a matrix.
+    pub fn kernel(&self, kernel: Kernel, x: &Vectors, i: usize, j: usize) -> f64 {
         let gamma = kernel.gamma().unwrap_or(1.0);
         self.parts
             .iter()
             .map(|(p, m)| {
-                let v = m[i * self.n + j] as f64;
+                let v = match m {
+                    Some(m) => m[i * self.n + j] as f64,
+                    None => stored_value(p, x.row(i), x.row(j)),
+                };
                 p.weight
                     * if p.is_exponential() {
                         (-gamma * p.base_gamma * v).exp()
@@ -92,12 +103,41 @@ impl DistanceMatrix {
     }
 }
 
+/// What a matrix holds for part `p`: the distance, or the kernel value of a kernel without γ.
+fn stored_value(p: &SumPart, a: super::vectors::VectorRef, b: super::vectors::VectorRef) -> f64 {
+    match p.distance(a, b) {
+        Some(d) => d,
+        None => p.value(a, b, 1.0),
+    }
+}
+
+/// The n x n matrix of part `p` over `x`.
+fn matrix(p: &SumPart, x: &Vectors) -> Vec<f32> {
+    let n = x.len();
+    let rows: Vec<Vec<f32>> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            (0..=i)
+                .map(|j| stored_value(p, x.row(i), x.row(j)) as f32)
+                .collect()
+        })
+        .collect();
+    let mut d = vec![0f32; n * n];
+    for (i, row) in rows.iter().enumerate() {
+        for (j, &v) in row.iter().enumerate() {
+            d[i * n + j] = v;
+            d[j * n + i] = v;
+        }
+    }
+    d
+}
+
 /// The training set seen by one binary problem.
 pub enum Source<'a> {
     /// Evaluate the kernel on the vectors.
     Vectors(&'a Vectors),
-    /// Look the distance up.
-    Distances(&'a DistanceMatrix),
+    /// Look the distances up (the vectors serve the parts without a matrix).
+    Distances(&'a DistanceMatrix, &'a Vectors),
 }
 
 impl Source<'_> {
@@ -105,7 +145,7 @@ impl Source<'_> {
     pub fn k(&self, kernel: Kernel, a: usize, b: usize) -> f64 {
         match self {
             Source::Vectors(x) => kernel.eval(x.row(a), x.row(b)),
-            Source::Distances(d) => d.kernel(kernel, a, b),
+            Source::Distances(d, x) => d.kernel(kernel, x, a, b),
         }
     }
 }
@@ -143,7 +183,7 @@ mod tests {
         let idx: Vec<usize> = vec![9, 2, 4, 4];
         for kernel in [Kernel::ChiSquare { gamma: 0.7 }, Kernel::Rbf { gamma: 2.0 }] {
             let d = DistanceMatrix::new(kernel, &x, 1.0).unwrap();
-            let (sv, sd) = (Source::Vectors(&x), Source::Distances(&d));
+            let (sv, sd) = (Source::Vectors(&x), Source::Distances(&d, &x));
             let a = SubsetGram {
                 source: &sv,
                 kernel,
@@ -177,12 +217,30 @@ mod tests {
             for i in 0..10 {
                 for j in 0..10 {
                     let want = kernel.eval(x.row(i), x.row(j));
-                    assert!((d.kernel(kernel, i, j) - want).abs() < 1e-5, "{kernel:?}");
+                    assert!(
+                        (d.kernel(kernel, &x, i, j) - want).abs() < 1e-5,
+                        "{kernel:?}"
+                    );
                 }
+            }
+            // A budget for one matrix: the sum keeps the part with the most values per
+            // vector (the χ² part, 3 coordinates) and evaluates the others.
+            if let Kernel::Sum { .. } = kernel {
+                let one = (10 * 10 * 4) as f64 / (1024.0 * 1024.0);
+                let partial = DistanceMatrix::new(kernel, &x, one * 1.5).unwrap();
+                assert_eq!(partial.stored_parts(), 1);
+                assert!(partial.parts[0].1.is_some());
+                for i in 0..10 {
+                    for j in 0..10 {
+                        let want = kernel.eval(x.row(i), x.row(j));
+                        assert!((partial.kernel(kernel, &x, i, j) - want).abs() < 1e-5);
+                    }
+                }
+                assert_eq!(d.stored_parts(), 3);
             }
             // Another γ for the sum: the same matrices.
             let other = kernel.with_gamma(0.3);
-            assert!((d.kernel(other, 2, 7) - other.eval(x.row(2), x.row(7))).abs() < 1e-5);
+            assert!((d.kernel(other, &x, 2, 7) - other.eval(x.row(2), x.row(7))).abs() < 1e-5);
         }
     }
 }

@@ -58,6 +58,11 @@ impl SumPart {
         matches!(self.kernel, PartKernel::Rbf | PartKernel::ChiSquare)
     }
 
+    /// How many values of `x` lie in the part's coordinates (its cost to evaluate).
+    pub fn stored_values(&self, x: VectorRef) -> usize {
+        segment(x, self.start, self.end).values().len()
+    }
+
     /// The part's kernel value on its coordinates, unweighted, its γ being `base_gamma` times
     /// the sum's `gamma`.
     pub fn value(&self, x: VectorRef, y: VectorRef, gamma: f64) -> f64 {

@@ -286,7 +286,7 @@ impl Svm {
         }
         let dm = distances(params, x);
         let source = match &dm {
-            Some(d) => Source::Distances(d),
+            Some(d) => Source::Distances(d, x),
             None => Source::Vectors(x),
         };
         let rows: Vec<usize> = (0..x.len()).collect();
