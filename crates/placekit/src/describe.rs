@@ -8,7 +8,7 @@ use std::path::Path;
 use placekit_core::{Error, GrayImage, Result, RgbImage};
 use placekit_vision::centrist::{CentristExtractor, CentristParams, SpatialCentrist};
 use placekit_vision::crfh::{CrfhExtractor, CrfhParams};
-use placekit_vision::decode::ImageLoader;
+use placekit_vision::decode::{Decoded, ImageLoader};
 use placekit_vision::gist::{GistExtractor, GistParams};
 use placekit_vision::pyramid::{PyramidExtractor, PyramidParams};
 use placekit_vision::sift::{SiftParams, SIFT_LEN};
@@ -285,6 +285,17 @@ impl Describer {
         path: &Path,
         mirror: bool,
     ) -> Result<Description> {
+        self.describe_decoded(&loader.load(path)?, path, mirror)
+    }
+
+    /// Describes a decoded file (a combination's parts share one decoding, each reading it
+    /// grey or colour as it needs).
+    fn describe_decoded(
+        &mut self,
+        decoded: &Decoded,
+        path: &Path,
+        mirror: bool,
+    ) -> Result<Description> {
         let flip_rgb = |i: RgbImage| if mirror { i.mirrored() } else { i };
         let flip_gray = |i: GrayImage| if mirror { i.mirrored() } else { i };
         let named = |e: Error| match e {
@@ -296,22 +307,21 @@ impl Describer {
         };
         match self {
             Describer::Gist(g) if g.params().color => {
-                let rgb = flip_rgb(loader.load_rgb(path)?);
+                let rgb = flip_rgb(decoded.rgb()?);
                 g.describe_rgb(&rgb).map(Description::Global).map_err(named)
             }
             Describer::Crfh(c) => {
-                let rgb = flip_rgb(loader.load_rgb(path)?);
+                let rgb = flip_rgb(decoded.rgb()?);
                 describe_crfh(c, &rgb).map_err(named)
             }
-            // Each part reads the file as it needs it (grey or colour).
             Describer::Parts(parts) => Ok(Description::Parts(
                 parts
                     .iter_mut()
-                    .map(|d| d.describe_file_as(loader, path, mirror))
+                    .map(|d| d.describe_decoded(decoded, path, mirror))
                     .collect::<Result<_>>()?,
             )),
             _ => {
-                let img = flip_gray(loader.load_gray(path)?);
+                let img = flip_gray(decoded.gray()?);
                 self.describe_gray(&img).map_err(named)
             }
         }

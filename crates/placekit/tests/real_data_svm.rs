@@ -93,3 +93,37 @@ fn centrist_beats_sift_in_the_vpc_pipeline_on_scene15() {
         "CENTRIST {centrist:.4} vs SIFT {sift:.4}"
     );
 }
+
+#[test]
+fn a_combination_decodes_once_and_describes_each_part_as_the_part_alone() {
+    let Some(data) = common::data_dir() else {
+        return;
+    };
+    // A colour JPEG (rooms6), so grey and colour readings differ.
+    let file = data.join("rooms6/train/kitchen/00000001.jpg");
+    let loader = placekit::vision::decode::ImageLoader {
+        width: Some(160),
+        ..Default::default()
+    };
+    let parts = vec![
+        Descriptor::PyramidCentrist(placekit::vision::pyramid::PyramidParams::default()),
+        Descriptor::Crfh(CrfhParams::parse("Lxx(2,12)+Lyy(2,12)+C1(2,6)").unwrap()),
+        Descriptor::Gist(placekit::vision::gist::GistParams::default()),
+    ];
+    for mirror in [false, true] {
+        let combined = placekit::Describer::new(&Descriptor::Combination(parts.clone()))
+            .unwrap()
+            .describe_file_as(&loader, &file, mirror)
+            .unwrap();
+        let placekit::Description::Parts(got) = combined else {
+            panic!("a combination describes into parts");
+        };
+        for (part, got) in parts.iter().zip(&got) {
+            let alone = placekit::Describer::new(part)
+                .unwrap()
+                .describe_file_as(&loader, &file, mirror)
+                .unwrap();
+            assert_eq!(&alone, got, "{part:?}, mirror {mirror}");
+        }
+    }
+}

@@ -5,7 +5,8 @@
 //! OpenCV's fixed-point rounding (`cvtColor(..., COLOR_RGB2GRAY)` on 8-bit input: weights
 //! 4899, 9617, 1868 over 2^14, plus half), so grey values match OpenCV pipelines bit for bit.
 //! The image's dimensions are read from its header and checked against a pixel limit
-//! (default 100 Mpixel) before any pixel buffer is allocated.
+//! (default 100 Mpixel) before any pixel buffer is allocated. [`ImageLoader::load`] decodes
+//! once for readers that need both grey and colour (a combination of descriptors).
 
 use std::io::Cursor;
 use std::path::Path;
@@ -63,37 +64,70 @@ impl Default for ImageLoader {
     }
 }
 
-impl ImageLoader {
-    /// Reads the file at `path` as grey (then resized if configured).
-    pub fn load_gray(&self, path: &Path) -> Result<GrayImage> {
-        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-        self.decode_gray(&bytes, path)
+/// A decoded image file, to be read as grey, as RGB, or both (a combination of descriptors
+/// decodes once): exactly what [`ImageLoader::load_gray`] and [`ImageLoader::load_rgb`] give.
+#[derive(Clone, Debug)]
+pub struct Decoded {
+    img: DynamicImage,
+    path: std::path::PathBuf,
+    width: Option<usize>,
+}
+
+impl Decoded {
+    /// The image as grey (BT.601, OpenCV's rounding), resized to the loader's width if set.
+    pub fn gray(&self) -> Result<GrayImage> {
+        let gray = to_gray(self.img.clone(), &self.path)?;
+        match self.width {
+            Some(w) if w != gray.width() => resize_to_width(&gray, w),
+            _ => Ok(gray),
+        }
     }
 
-    /// Reads the file at `path` as RGB (grey images give R = G = B), resized to the configured
-    /// width if set.
-    pub fn load_rgb(&self, path: &Path) -> Result<RgbImage> {
-        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-        let img = self.decode(&bytes, path)?;
-        let (w, h) = (img.width() as usize, img.height() as usize);
-        let rgb = RgbImage::new(w, h, img.to_rgb8().into_raw()).map_err(|e| Error::Decode {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
+    /// The image as RGB (grey images give R = G = B), resized to the loader's width if set.
+    pub fn rgb(&self) -> Result<RgbImage> {
+        let (w, h) = (self.img.width() as usize, self.img.height() as usize);
+        let rgb =
+            RgbImage::new(w, h, self.img.to_rgb8().into_raw()).map_err(|e| Error::Decode {
+                path: self.path.clone(),
+                message: e.to_string(),
+            })?;
         match self.width {
             Some(nw) if nw != w => crate::resize::resize_rgb_to_width(&rgb, nw),
             _ => Ok(rgb),
         }
     }
+}
+
+impl ImageLoader {
+    /// Reads and decodes the file at `path` once, for [`Decoded::gray`] and [`Decoded::rgb`].
+    pub fn load(&self, path: &Path) -> Result<Decoded> {
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        Ok(Decoded {
+            img: self.decode(&bytes, path)?,
+            path: path.to_path_buf(),
+            width: self.width,
+        })
+    }
+
+    /// Reads the file at `path` as grey (then resized if configured).
+    pub fn load_gray(&self, path: &Path) -> Result<GrayImage> {
+        self.load(path)?.gray()
+    }
+
+    /// Reads the file at `path` as RGB (grey images give R = G = B), resized to the configured
+    /// width if set.
+    pub fn load_rgb(&self, path: &Path) -> Result<RgbImage> {
+        self.load(path)?.rgb()
+    }
 
     /// Decodes in-memory file bytes as grey; `path` is only used in error messages.
     pub fn decode_gray(&self, bytes: &[u8], path: &Path) -> Result<GrayImage> {
-        let img = self.decode(bytes, path)?;
-        let gray = to_gray(img, path)?;
-        match self.width {
-            Some(w) if w != gray.width() => resize_to_width(&gray, w),
-            _ => Ok(gray),
+        Decoded {
+            img: self.decode(bytes, path)?,
+            path: path.to_path_buf(),
+            width: self.width,
         }
+        .gray()
     }
 
     fn decode(&self, bytes: &[u8], path: &Path) -> Result<DynamicImage> {
