@@ -77,4 +77,9 @@ echo "the same with mirrored training images:     $(pk eval --protocol train-tes
 echo "## SP-CENTRIST with mirrored training images: fixed split, then 5 random splits"
 echo "fixed split: $(pk eval --protocol train-test --data "$DATA/scene15" $SP --mirror-training | mean)"
 pk eval --protocol random-splits --data "$DATA/scene15" $SP --mirror-training
+pk eval --protocol random-splits --data "$DATA/scene15" $SP --mirror-training --block-pca 60
+echo "## combination weights on a validation split of the training images (70/30)"
+for w in 1,1,1 2,1,1 3,1,1 4,1,1 2,0.5,1 2,1,0.5 2,1,2; do
+    echo "weights $w: $(pk eval --protocol train-test --data "$DATA/scene15/train" --holdout 0.3 $COMBO --combine-weights $w | mean)"
+done
 echo "outputs in $OUT"
