@@ -195,6 +195,11 @@ enum Lowpass {
 
 impl Lowpass {
     fn new(pw: usize, ph: usize) -> Lowpass {
+        Lowpass::with_max_radius(pw, ph, MAX_SPATIAL_RADIUS)
+    }
+
+    /// The direct convolution when its kernel radius is at most `max_radius`, else FFTs.
+    fn with_max_radius(pw: usize, ph: usize, max_radius: usize) -> Lowpass {
         let s1 = FC / 2f32.ln().sqrt();
         let gauss = |f: f32| (-(f * f) / (s1 * s1)).exp();
         // One axis of `shifted`: frequency i - n/2 stored at (i + n/2) mod n.
@@ -206,7 +211,7 @@ impl Lowpass {
             k
         };
         let spatial = SeparableCircularFilter::from_transfer(&axis(pw), &axis(ph))
-            .filter(|f| f.radii().0.max(f.radii().1) <= MAX_SPATIAL_RADIUS);
+            .filter(|f| f.radii().0.max(f.radii().1) <= max_radius);
         match spatial {
             Some(filter) => Lowpass::Spatial {
                 filter,
@@ -585,6 +590,28 @@ mod tests {
         assert_eq!(p[(PAD - 1) * pw + PAD], src[0]);
         assert_eq!(p[(PAD + 8) * pw + PAD], src[7 * 8]);
         assert_eq!(p[PAD * pw], src[4]);
+    }
+
+    #[test]
+    fn the_direct_low_pass_equals_the_fft_one() {
+        let (pw, ph) = (74usize, 60usize);
+        let mut g = placekit_core::SplitMix64::new(11);
+        let src: Vec<f32> = (0..pw * ph).map(|_| (g.next_f64() * 5.5) as f32).collect();
+        let mut direct = Lowpass::new(pw, ph);
+        let mut fft = Lowpass::with_max_radius(pw, ph, 0);
+        assert!(matches!(direct, Lowpass::Spatial { .. }) && matches!(fft, Lowpass::Fft { .. }));
+        let mut buf = Vec::new();
+        for (margin, modulus) in [(0, false), (PAD, true)] {
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            direct.apply(&src, (pw, ph), margin, &mut a, &mut buf, modulus);
+            fft.apply(&src, (pw, ph), margin, &mut b, &mut buf, modulus);
+            assert_eq!(a.len(), (pw - 2 * margin) * (ph - 2 * margin));
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x - y).abs() < 1e-5, "{x} vs {y}");
+            }
+        }
+        // Odd sides have no real kernel: FFTs.
+        assert!(matches!(Lowpass::new(75, 61), Lowpass::Fft { .. }));
     }
 
     #[test]
