@@ -9,3 +9,18 @@ mkdir -p "$OUT"
 cargo build --release --locked -q
 pk() { ./target/release/placekit --quiet "$@"; }
 VPC5=bedroom,bathroom,kitchen,living_room,dining_room
+
+# vpc_tours VAR [PREFIX [MAKE-TOUR ARGS...]]: the six VPC homes' room timelines filled with
+# rooms6/test photographs (seed = home number), written to $OUT/PREFIXhome1..6.csv; the array
+# VAR gets their --sequence arguments.
+vpc_tours() {
+    local -n list=$1
+    local prefix=${2:-}
+    shift $(( $# < 2 ? $# : 2 ))
+    list=()
+    for h in 1 2 3 4 5 6; do
+        pk make-tour --labels "$DATA/sequences/vpc-labels/Home$h/label.txt" --images "$DATA/rooms6/test" \
+            --out "$OUT/${prefix}home$h.csv" --seed $h "$@"
+        list+=(--sequence "$OUT/${prefix}home$h.csv")
+    done
+}

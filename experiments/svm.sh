@@ -40,12 +40,7 @@ pk eval --protocol random-splits --data "$DATA/scene15" $SP --json "$OUT/scene15
 pk eval --protocol random-splits --data "$DATA/scene15" $CRFH --json "$OUT/scene15-crfh-splits.json"
 
 echo "## VPC virtual tours (rooms6/test photographs on the six homes' timelines)"
-tours=()
-for h in 1 2 3 4 5 6; do
-    pk make-tour --labels "$DATA/sequences/vpc-labels/Home$h/label.txt" --images "$DATA/rooms6/test" \
-        --out "$OUT/home$h.csv" --seed $h
-    tours+=(--sequence "$OUT/home$h.csv")
-done
+vpc_tours tours
 for name in centrist-nb sift-nb sp-svm crfh-svm; do
     case $name in
         centrist-nb) opts="" ;;

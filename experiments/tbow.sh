@@ -20,12 +20,7 @@ for S in 5 10 15 20; do
 done
 
 echo "## VPC virtual tours: accuracy against L, per map size and signature"
-tours=()
-for h in 1 2 3 4 5 6; do
-    [ -f "$OUT/home$h.csv" ] || pk make-tour --labels "$DATA/sequences/vpc-labels/Home$h/label.txt" \
-        --images "$DATA/rooms6/test" --out "$OUT/home$h.csv" --seed $h
-    tours+=(--sequence "$OUT/home$h.csv")
-done
+vpc_tours tours
 for S in 5 10 15 20; do
     for sig in gist gcen; do
         if [ $sig = gist ]; then args=("${GIST[@]}"); else args=("${GCEN[@]}"); fi

@@ -28,21 +28,11 @@ done
 
 echo "## virtual tours: the 6 VPC homes' timelines filled with rooms6/test photographs"
 pk train --data "$DATA/rooms6" --classes $VPC5 --out "$OUT/rooms5.placekit"
-tours=()
-for h in 1 2 3 4 5 6; do
-    pk make-tour --labels "$DATA/sequences/vpc-labels/Home$h/label.txt" --images "$DATA/rooms6/test" \
-        --out "$OUT/home$h.csv" --seed $h
-    tours+=(--sequence "$OUT/home$h.csv")
-done
+vpc_tours tours
 pk eval --model "$OUT/rooms5.placekit" "${tours[@]}" --json "$OUT/tours.json" --plot "$OUT/home.png"
 
 echo "## the same tours, each photograph held for 10 frames (correlated views)"
-dwell=()
-for h in 1 2 3 4 5 6; do
-    pk make-tour --labels "$DATA/sequences/vpc-labels/Home$h/label.txt" --images "$DATA/rooms6/test" \
-        --out "$OUT/dwell10-home$h.csv" --seed $h --dwell 10
-    dwell+=(--sequence "$OUT/dwell10-home$h.csv")
-done
+vpc_tours dwell dwell10- --dwell 10
 pk eval --model "$OUT/rooms5.placekit" "${dwell[@]}" --json "$OUT/tours-dwell10.json"
 
 echo "## filter strength p_stay on the six tours (mean over homes of the mean class accuracy)"

@@ -376,7 +376,7 @@ fn train_params(m: &ModelArgs) -> Result<TrainParams> {
 /// block and standardisation for spatial-pyramid CENTRIST, and [-1, 1] scaling for every
 /// dense descriptor; histogram kernels read the raw histograms.
 fn part_features(d: &Descriptor, kernel: PartKernel) -> FeatureSpec {
-    let histogram = matches!(kernel, PartKernel::ChiSquare | PartKernel::Intersection);
+    let histogram = kernel.is_histogram();
     match d {
         _ if histogram || d.is_sparse() => FeatureSpec::default(),
         Descriptor::PyramidCentrist(_) => FeatureSpec {
@@ -430,10 +430,7 @@ fn features(
     // Histogram kernels (χ², intersection) need the raw non-negative values.
     let histogram_kernel = matches!(
         classifier,
-        ClassifierSpec::Svm(svm) if matches!(
-            part_kernel(svm.svm.smo.kernel),
-            PartKernel::ChiSquare | PartKernel::Intersection
-        )
+        ClassifierSpec::Svm(svm) if part_kernel(svm.svm.smo.kernel).is_histogram()
     );
     let block_pca = match m.block_pca.as_deref() {
         None if pyramid => Some(40),

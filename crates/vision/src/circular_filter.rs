@@ -75,16 +75,6 @@ impl SeparableCircularFilter {
         })
     }
 
-    /// Width of the planes this filter applies to.
-    pub fn width(&self) -> usize {
-        self.x.n
-    }
-
-    /// Height of the planes this filter applies to.
-    pub fn height(&self) -> usize {
-        self.y.n
-    }
-
     /// Taps on each side of the centre, horizontally and vertically.
     pub fn radii(&self) -> (usize, usize) {
         (self.x.radius(), self.y.radius())

@@ -425,7 +425,6 @@ struct ResponseRows {
     a: Vec<f64>,
     b: Vec<f64>,
     c: Vec<f64>,
-    zero: Vec<f64>,
 }
 
 impl ResponseRows {
@@ -436,7 +435,6 @@ impl ResponseRows {
             a: v(),
             b: v(),
             c: v(),
-            zero: Vec::new(),
         }
     }
 
@@ -452,120 +450,79 @@ impl ResponseRows {
     ) -> &[f64] {
         let t = d.scale;
         let scaled = |k: [f64; 3], f: f64| [k[0] * f, k[1] * f, k[2] * f];
-        self.zero.resize(w, 0.0);
-        let zero = &self.zero[..];
-        let row = |r: isize| {
-            if (0..h as isize).contains(&r) {
-                &s[r as usize * w..(r as usize + 1) * w]
-            } else {
-                zero
-            }
-        };
-        let yi = y as isize;
-        fn window<'b>(r: &'b [f64], cols: &std::ops::Range<usize>) -> &'b [f64] {
-            &r[cols.start..cols.end]
-        }
-        // Along y: the sum starts from zero and skips rows outside the image, as a
-        // correlation with zero padding would add nothing for them.
-        let along_y = |out: &mut [f64], k: [f64; 3], rows: [Option<&[f64]>; 3]| {
-            out.fill(0.0);
-            for (tap, r) in rows.iter().enumerate() {
-                if let Some(r) = r {
-                    for (o, &v) in out.iter_mut().zip(*r) {
-                        *o += k[tap] * v;
-                    }
-                }
-            }
-        };
-        let in_image = |r: isize| (0..h as isize).contains(&r);
-        let three = [yi - 1, yi, yi + 1].map(|r| in_image(r).then(|| window(row(r), cols)));
+        // Row r of the smoothed channel, `None` outside the image.
+        let row = |r: usize| (r < h).then(|| &s[r * w..(r + 1) * w]);
+        let neighbours = [y.checked_sub(1).and_then(row), row(y), row(y + 1)];
+        let centre = &s[y * w..(y + 1) * w];
+        let window = neighbours.map(|r| r.map(|r| &r[cols.start..cols.end]));
+        let ResponseRows { out, a, b, c } = self;
         match d.channel {
             CrfhChannel::L | CrfhChannel::C1 | CrfhChannel::C2 => {
-                self.out.copy_from_slice(window(row(yi), cols));
+                out.copy_from_slice(&centre[cols.start..cols.end]);
             }
-            CrfhChannel::Lx => along_x(&mut self.out, scaled(D1, t.sqrt()), row(yi), cols),
-            CrfhChannel::Lxx => along_x(&mut self.out, scaled(D2, t), row(yi), cols),
-            CrfhChannel::Ly => along_y(&mut self.out, scaled(D1, t.sqrt()), three),
-            CrfhChannel::Lyy => along_y(&mut self.out, scaled(D2, t), three),
-            CrfhChannel::Lxy => lxy(
-                &mut self.out,
-                [&mut self.a, &mut self.b, &mut self.c],
-                row,
-                yi,
-                h,
-                cols,
-                t,
-            ),
+            CrfhChannel::Lx => along_x(out, scaled(D1, t.sqrt()), centre, cols),
+            CrfhChannel::Lxx => along_x(out, scaled(D2, t), centre, cols),
+            CrfhChannel::Ly => along_y(out, scaled(D1, t.sqrt()), window),
+            CrfhChannel::Lyy => along_y(out, scaled(D2, t), window),
+            CrfhChannel::Lxy => lxy(out, [a, b, c], neighbours, cols, t),
             CrfhChannel::Lw => {
-                along_x(&mut self.a, scaled(D1, t.sqrt()), row(yi), cols);
-                along_y(&mut self.b, scaled(D1, t.sqrt()), three);
-                for ((o, &a), &b) in self.out.iter_mut().zip(&self.a).zip(&self.b) {
+                along_x(a, scaled(D1, t.sqrt()), centre, cols);
+                along_y(b, scaled(D1, t.sqrt()), window);
+                for ((o, &a), &b) in out.iter_mut().zip(a.iter()).zip(b.iter()) {
                     *o = (a * a + b * b).sqrt();
                 }
             }
             CrfhChannel::Lap => {
-                along_x(&mut self.a, scaled(D2, t), row(yi), cols);
-                along_y(&mut self.b, scaled(D2, t), three);
-                for ((o, &a), &b) in self.out.iter_mut().zip(&self.a).zip(&self.b) {
+                along_x(a, scaled(D2, t), centre, cols);
+                along_y(b, scaled(D2, t), window);
+                for ((o, &a), &b) in out.iter_mut().zip(a.iter()).zip(b.iter()) {
                     *o = a + b;
                 }
             }
             CrfhChannel::Det => {
                 // Lxy first (it uses all three buffers), kept in `out`.
-                lxy(
-                    &mut self.out,
-                    [&mut self.a, &mut self.b, &mut self.c],
-                    row,
-                    yi,
-                    h,
-                    cols,
-                    t,
-                );
-                along_x(&mut self.a, scaled(D2, t), row(yi), cols);
-                along_y(&mut self.b, scaled(D2, t), three);
-                for ((o, &a), &b) in self.out.iter_mut().zip(&self.a).zip(&self.b) {
+                lxy(out, [&mut *a, &mut *b, &mut *c], neighbours, cols, t);
+                along_x(a, scaled(D2, t), centre, cols);
+                along_y(b, scaled(D2, t), window);
+                for ((o, &a), &b) in out.iter_mut().zip(a.iter()).zip(b.iter()) {
                     let c = *o;
                     *o = a * b - c * c;
                 }
             }
         }
-        &self.out
+        out
     }
 }
 
-/// `Lxy` at row `yi`: the x-derivative (unscaled) of the rows above, at and below, then
-/// their y-derivative scaled by t.
-fn lxy<'a>(
-    out: &mut [f64],
-    [a, b, c]: [&mut Vec<f64>; 3],
-    row: impl Fn(isize) -> &'a [f64],
-    yi: isize,
-    h: usize,
-    cols: &std::ops::Range<usize>,
-    t: f64,
-) {
-    let in_image = |r: isize| (0..h as isize).contains(&r);
-    for (buf, r) in [&mut *a, &mut *b, &mut *c]
-        .into_iter()
-        .zip([yi - 1, yi, yi + 1])
-    {
-        if in_image(r) {
-            along_x(buf, D1, row(r), cols);
-        }
-    }
-    let k = [D1[0] * t, D1[1] * t, D1[2] * t];
+/// The 3-tap correlation along y of the rows above, at and below (`None` outside the image):
+/// the sum starts from zero and skips the missing rows, as zero padding would add nothing.
+fn along_y(out: &mut [f64], k: [f64; 3], rows: [Option<&[f64]>; 3]) {
     out.fill(0.0);
-    for (tap, (buf, r)) in [&*a, &*b, &*c]
-        .into_iter()
-        .zip([yi - 1, yi, yi + 1])
-        .enumerate()
-    {
-        if in_image(r) {
-            for (o, &v) in out.iter_mut().zip(buf.iter()) {
-                *o += k[tap] * v;
+    for (&k, r) in k.iter().zip(rows) {
+        if let Some(r) = r {
+            for (o, &v) in out.iter_mut().zip(r) {
+                *o += k * v;
             }
         }
     }
+}
+
+/// `Lxy` at a row: the x-derivative (unscaled) of the rows above, at and below
+/// (`neighbours`, `None` outside the image), then their y-derivative scaled by t.
+fn lxy(
+    out: &mut [f64],
+    mut dx: [&mut Vec<f64>; 3],
+    neighbours: [Option<&[f64]>; 3],
+    cols: &std::ops::Range<usize>,
+    t: f64,
+) {
+    for (buf, r) in dx.iter_mut().zip(neighbours) {
+        if let Some(r) = r {
+            along_x(buf, D1, r, cols);
+        }
+    }
+    let rows = [0, 1, 2].map(|i| neighbours[i].map(|_| &dx[i][..]));
+    along_y(out, [D1[0] * t, D1[1] * t, D1[2] * t], rows);
 }
 
 /// Occupied cells and their counts, in increasing cell order: a dense count when the

@@ -76,7 +76,12 @@ pub struct Decoded {
 impl Decoded {
     /// The image as grey (BT.601, OpenCV's rounding), resized to the loader's width if set.
     pub fn gray(&self) -> Result<GrayImage> {
-        let gray = to_gray(self.img.clone(), &self.path)?;
+        self.clone().into_gray()
+    }
+
+    /// [`Decoded::gray`], consuming the image (no copy of a grey file's pixels).
+    pub fn into_gray(self) -> Result<GrayImage> {
+        let gray = to_gray(self.img, &self.path)?;
         match self.width {
             Some(w) if w != gray.width() => resize_to_width(&gray, w),
             _ => Ok(gray),
@@ -111,7 +116,7 @@ impl ImageLoader {
 
     /// Reads the file at `path` as grey (then resized if configured).
     pub fn load_gray(&self, path: &Path) -> Result<GrayImage> {
-        self.load(path)?.gray()
+        self.load(path)?.into_gray()
     }
 
     /// Reads the file at `path` as RGB (grey images give R = G = B), resized to the configured
@@ -127,7 +132,7 @@ impl ImageLoader {
             path: path.to_path_buf(),
             width: self.width,
         }
-        .gray()
+        .into_gray()
     }
 
     fn decode(&self, bytes: &[u8], path: &Path) -> Result<DynamicImage> {

@@ -202,14 +202,8 @@ impl Lowpass {
     fn with_max_radius(pw: usize, ph: usize, max_radius: usize) -> Lowpass {
         let s1 = FC / 2f32.ln().sqrt();
         let gauss = |f: f32| (-(f * f) / (s1 * s1)).exp();
-        // One axis of `shifted`: frequency i - n/2 stored at (i + n/2) mod n.
-        let axis = |n: usize| {
-            let mut k = vec![0f32; n];
-            for i in 0..n {
-                k[(i + n / 2) % n] = gauss(i as f32 - n as f32 / 2.0);
-            }
-            k
-        };
+        // One axis of the separable transfer function, in `shifted`'s frequency order.
+        let axis = |n: usize| shifted(n, 1, |fx, _| gauss(fx));
         let spatial = SeparableCircularFilter::from_transfer(&axis(pw), &axis(ph))
             .filter(|f| f.radii().0.max(f.radii().1) <= max_radius);
         match spatial {
@@ -590,6 +584,20 @@ mod tests {
         assert_eq!(p[(PAD - 1) * pw + PAD], src[0]);
         assert_eq!(p[(PAD + 8) * pw + PAD], src[7 * 8]);
         assert_eq!(p[PAD * pw], src[4]);
+    }
+
+    #[test]
+    fn gabor_inverses_skip_about_a_third_of_their_first_pass() {
+        // The 8,8,4 bank at 128x128 (the figure docs/benchmarks.md quotes: 64 % kept).
+        let bank = Bank::new(&[8, 8, 4], 128, 128);
+        let kept: Vec<f64> = bank
+            .gabor
+            .iter()
+            .map(|g| g.kept_fraction(128, 128))
+            .collect();
+        let mean = kept.iter().sum::<f64>() / kept.len() as f64;
+        assert!((0.62..0.66).contains(&mean), "mean kept fraction {mean}");
+        assert!(kept.iter().all(|&k| k > 0.4 && k <= 1.0), "{kept:?}");
     }
 
     #[test]

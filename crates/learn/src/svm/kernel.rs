@@ -25,6 +25,13 @@ pub enum PartKernel {
     Intersection,
 }
 
+impl PartKernel {
+    /// The histogram kernels (χ², intersection): they read raw, non-negative values.
+    pub fn is_histogram(self) -> bool {
+        matches!(self, PartKernel::ChiSquare | PartKernel::Intersection)
+    }
+}
+
 /// One term of a sum of kernels: `weight K(x[start..end], y[start..end])`, with the exponential
 /// kernels at γ = `base_gamma` times the sum's γ.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -307,8 +314,6 @@ impl Kernel {
     /// Checks that `x` suits the kernel: histogram kernels (or parts) need non-negative values
     /// in their coordinates, a sum's parts must lie within the dimension.
     pub fn check_input(&self, x: &Vectors) -> Result<()> {
-        let histogram =
-            |k: PartKernel| matches!(k, PartKernel::ChiSquare | PartKernel::Intersection);
         let ranges: Vec<(u32, u32)> = match self {
             Kernel::ChiSquare { .. } | Kernel::Intersection => vec![(0, x.dim() as u32)],
             Kernel::Sum { parts, .. } => {
@@ -321,7 +326,7 @@ impl Kernel {
                 parts
                     .iter()
                     .flatten()
-                    .filter(|p| histogram(p.kernel))
+                    .filter(|p| p.kernel.is_histogram())
                     .map(|p| (p.start, p.end))
                     .collect()
             }
