@@ -1,8 +1,9 @@
-//! Runtime CPU dispatch for the hot row kernels (Sobel, census, GIST's prefilter taps and
-//! magnitude sums, CRFH's scale space).
+//! Runtime CPU dispatch for the hot row kernels (Sobel, census, GIST's prefilter taps, gains,
+//! line placement and magnitude sums, CRFH's scale space).
 //!
 //! The kernels are written once, as plain scalar Rust (`#[inline(always)]` bodies in
-//! [`crate::sobel`], [`crate::census`], [`crate::circular_filter`] and [`crate::gist`]).
+//! [`crate::sobel`], [`crate::census`], [`crate::circular_filter`], [`crate::fft2`] and
+//! [`crate::gist`]).
 //! Built for baseline x86-64 (SSE2) they vectorise poorly: SSE2 has no 32-bit multiply-low
 //! and no unsigned 32-bit compare, and its float lanes are half as wide. Here the same
 //! bodies are inlined into functions compiled with AVX2 enabled, so the same source
@@ -82,34 +83,65 @@ pub fn add_magnitudes(z: &[rustfft::num_complex::Complex32], acc: &mut [f32]) {
     crate::gist::add_magnitudes_scalar(z, acc)
 }
 
-/// [`crate::fft2::multiply_real_scalar`], in its fastest build for this CPU.
+/// [`crate::fft2::multiply_gains_scalar`], in its fastest build for this CPU.
 #[inline]
-pub fn multiply_real(
+pub fn multiply_gains(
     dst: &mut [rustfft::num_complex::Complex32],
     src: &[rustfft::num_complex::Complex32],
-    g: &[f32],
+    g: &[rustfft::num_complex::Complex32],
 ) {
     #[cfg(target_arch = "x86_64")]
     if avx2_available() {
         // SAFETY: as above.
         #[allow(unsafe_code)]
-        return unsafe { avx2::multiply_real(dst, src, g) };
+        return unsafe { avx2::multiply_gains(dst, src, g) };
     }
-    crate::fft2::multiply_real_scalar(dst, src, g)
+    crate::fft2::multiply_gains_scalar(dst, src, g)
+}
+
+/// [`crate::fft2::place_lines_scalar`], in its fastest build for this CPU.
+#[inline]
+pub fn place_lines(
+    work: &[rustfft::num_complex::Complex32],
+    len: usize,
+    lines: &[usize],
+    y0: usize,
+    chunk: &mut [rustfft::num_complex::Complex32],
+    across: usize,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2_available() {
+        // SAFETY: as above.
+        #[allow(unsafe_code)]
+        return unsafe { avx2::place_lines(work, len, lines, y0, chunk, across) };
+    }
+    crate::fft2::place_lines_scalar(work, len, lines, y0, chunk, across)
 }
 
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
+    use crate::circular_filter::Sample;
+
     #[target_feature(enable = "avx2")]
-    pub fn multiply_real(
-        dst: &mut [rustfft::num_complex::Complex32],
-        src: &[rustfft::num_complex::Complex32],
-        g: &[f32],
+    pub fn place_lines(
+        work: &[rustfft::num_complex::Complex32],
+        len: usize,
+        lines: &[usize],
+        y0: usize,
+        chunk: &mut [rustfft::num_complex::Complex32],
+        across: usize,
     ) {
-        crate::fft2::multiply_real_scalar(dst, src, g)
+        crate::fft2::place_lines_scalar(work, len, lines, y0, chunk, across)
     }
 
-    use crate::circular_filter::Sample;
+    #[target_feature(enable = "avx2")]
+    pub fn multiply_gains(
+        dst: &mut [rustfft::num_complex::Complex32],
+        src: &[rustfft::num_complex::Complex32],
+        g: &[rustfft::num_complex::Complex32],
+    ) {
+        crate::fft2::multiply_gains_scalar(dst, src, g)
+    }
 
     #[target_feature(enable = "avx2")]
     pub fn symmetric_taps<'a, T: Sample>(
@@ -158,15 +190,43 @@ mod tests {
             crate::circular_filter::symmetric_taps_scalar(&mut b, &taps, refs[0], pair);
             assert_eq!(a, b, "taps, n = {n}");
             let z: Vec<Complex32> = (0..n).map(|_| Complex32::new(f(), f())).collect();
-            let gains: Vec<f32> = (0..n).map(|_| f()).collect();
+            let gains: Vec<Complex32> = (0..n)
+                .map(|_| {
+                    let g = f();
+                    Complex32::new(g, g)
+                })
+                .collect();
             let (mut za, mut zb) = (z.clone(), z.clone());
-            multiply_real(&mut za, &z, &gains);
-            crate::fft2::multiply_real_scalar(&mut zb, &z, &gains);
+            multiply_gains(&mut za, &z, &gains);
+            crate::fft2::multiply_gains_scalar(&mut zb, &z, &gains);
             assert_eq!(za, zb, "multiply, n = {n}");
             let (mut ma, mut mb) = (lines[0].clone(), lines[0].clone());
             add_magnitudes(&z, &mut ma);
             crate::gist::add_magnitudes_scalar(&z, &mut mb);
             assert_eq!(ma, mb, "magnitudes, n = {n}");
+        }
+    }
+
+    #[test]
+    fn placing_lines_matches_its_scalar_build() {
+        // Kept lines with runs of four and single ones; chunks of 8 and of 3 rows.
+        let (len, across) = (11usize, 19usize);
+        let lines = [0usize, 1, 2, 3, 5, 8, 9, 10, 11, 15, 18];
+        let work: Vec<Complex32> = (0..lines.len() * len)
+            .map(|i| Complex32::new(i as f32, -(i as f32)))
+            .collect();
+        for (y0, rows) in [(0usize, 8usize), (8, 3)] {
+            let mut a = vec![Complex32::new(0.5, 0.5); rows * across];
+            let mut b = a.clone();
+            place_lines(&work, len, &lines, y0, &mut a, across);
+            crate::fft2::place_lines_scalar(&work, len, &lines, y0, &mut b, across);
+            assert_eq!(a, b);
+            for (r, row) in a.chunks_exact(across).enumerate() {
+                for (i, &l) in lines.iter().enumerate() {
+                    assert_eq!(row[l], work[i * len + y0 + r]);
+                }
+                assert_eq!(row[4], Complex32::new(0.5, 0.5), "other columns untouched");
+            }
         }
     }
 }

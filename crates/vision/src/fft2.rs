@@ -49,7 +49,13 @@ pub struct LineTransfer {
     lines: Vec<usize>,
     /// The ranges of the other axis between the kept lines.
     gaps: Vec<(usize, usize)>,
-    values: Vec<f32>,
+    /// The kept values, each as `(g, g)`: the product with a spectrum value is then an
+    /// element-wise product of two `f32` pairs (no shuffles).
+    gains: Vec<Complex32>,
+}
+
+fn pair(g: f32) -> Complex32 {
+    Complex32::new(g, g)
 }
 
 /// The ranges of `0..n` not in the sorted `lines`.
@@ -78,26 +84,26 @@ impl LineTransfer {
             .collect();
         // Cost of the first pass: lines x length.
         if u_lines.len() * height <= v_lines.len() * width {
-            let values = u_lines
+            let gains = u_lines
                 .iter()
-                .flat_map(|&u| g[u * height..(u + 1) * height].iter().copied())
+                .flat_map(|&u| g[u * height..(u + 1) * height].iter().map(|&g| pair(g)))
                 .collect();
             LineTransfer {
                 along_u: true,
                 gaps: gaps(&u_lines, width),
                 lines: u_lines,
-                values,
+                gains,
             }
         } else {
-            let values = v_lines
+            let gains = v_lines
                 .iter()
-                .flat_map(|&v| (0..width).map(move |u| g[u * height + v]))
+                .flat_map(|&v| (0..width).map(move |u| pair(g[u * height + v])))
                 .collect();
             LineTransfer {
                 along_u: false,
                 gaps: gaps(&v_lines, height),
                 lines: v_lines,
-                values,
+                gains,
             }
         }
     }
@@ -133,42 +139,57 @@ fn transpose(src: &[Complex32], dst: &mut [Complex32], rows: usize, cols: usize)
     }
 }
 
-/// `out[y * across + lines[i]] = work[i * len + y]`: the kept lines of a first pass,
-/// transposed into place. Runs of four consecutive lines are written four values at a time.
-fn scatter_lines(
+/// Lines of the second pass of [`Fft2::filter_inverse`] transformed and visited at a time:
+/// few enough that they stay in the L1 cache between their transform and their visit.
+const CHUNK: usize = 8;
+
+/// `chunk[r * across + lines[i]] = work[i * len + y0 + r]` for each row r of `chunk`: the
+/// kept lines of a first pass, transposed into the rows `y0..` of the second. Runs of four
+/// consecutive lines are moved as 4 x 4 blocks. The scalar reference of the AVX2 build in
+/// [`crate::dispatch`].
+#[inline(always)]
+pub fn place_lines_scalar(
     work: &[Complex32],
     len: usize,
     lines: &[usize],
-    out: &mut [Complex32],
+    y0: usize,
+    chunk: &mut [Complex32],
     across: usize,
 ) {
+    let k = chunk.len() / across;
+    let column = |i: usize| &work[i * len + y0..i * len + y0 + k];
     let mut i = 0;
     while i < lines.len() {
         let base = lines[i];
         if i + 4 <= lines.len() && lines[i + 3] == base + 3 {
-            let s: [&[Complex32]; 4] =
-                std::array::from_fn(|k| &work[(i + k) * len..(i + k + 1) * len]);
-            for (y, row) in out.chunks_exact_mut(across).enumerate().take(len) {
+            let c: [&[Complex32]; 4] = std::array::from_fn(|q| column(i + q));
+            for ((((row, &a), &b), &c2), &d) in chunk
+                .chunks_exact_mut(across)
+                .zip(c[0])
+                .zip(c[1])
+                .zip(c[2])
+                .zip(c[3])
+            {
                 if let Some(dst) = row[base..].first_chunk_mut::<4>() {
-                    *dst = [s[0][y], s[1][y], s[2][y], s[3][y]];
+                    *dst = [a, b, c2, d];
                 }
             }
             i += 4;
         } else {
-            for (y, row) in out.chunks_exact_mut(across).enumerate().take(len) {
-                row[base] = work[i * len + y];
+            for (row, &v) in chunk.chunks_exact_mut(across).zip(column(i)) {
+                row[base] = v;
             }
             i += 1;
         }
     }
 }
 
-/// `dst[i] = src[i] * g[i]` (complex times real): the scalar reference of the AVX2 build in
-/// [`crate::dispatch`].
+/// `dst[i] = src[i] * g[i]` with each real gain stored as the pair `(g, g)`: the scalar
+/// reference of the AVX2 build in [`crate::dispatch`].
 #[inline(always)]
-pub fn multiply_real_scalar(dst: &mut [Complex32], src: &[Complex32], g: &[f32]) {
-    for ((d, s), &g) in dst.iter_mut().zip(src).zip(g) {
-        *d = Complex32::new(s.re * g, s.im * g);
+pub fn multiply_gains_scalar(dst: &mut [Complex32], src: &[Complex32], g: &[Complex32]) {
+    for ((d, s), g) in dst.iter_mut().zip(src).zip(g) {
+        *d = Complex32::new(s.re * g.re, s.im * g.im);
     }
 }
 
@@ -234,17 +255,19 @@ impl Fft2 {
         transpose(spec, out, self.width, self.height);
     }
 
-    /// Unnormalised inverse transform of `spec * t` into `out`, skipping the first-pass
-    /// transforms of the lines `t` dropped. `spec` is the transposed spectrum
-    /// ([`Fft2::forward`]'s output); `spec_rows` the same in row-major layout
-    /// ([`Fft2::row_major_spectrum`]), read only when
-    /// [`LineTransfer::needs_row_major_spectrum`]. Returns the layout of `out`.
+    /// Unnormalised inverse transform of `spec * t`, handed to `visit` a few lines at a
+    /// time: `visit(first, lines)` gets lines `first..` of the filtered image, one after
+    /// the other in `lines`, each a whole image row ([`Layout::RowMajor`]) or column
+    /// ([`Layout::ColumnMajor`], the returned layout). The first-pass transforms of the
+    /// lines `t` dropped are skipped. `spec` is the transposed spectrum ([`Fft2::forward`]'s
+    /// output); `spec_rows` the same in row-major layout ([`Fft2::row_major_spectrum`]),
+    /// read only when [`LineTransfer::needs_row_major_spectrum`].
     pub fn filter_inverse(
         &mut self,
         spec: &[Complex32],
         spec_rows: &[Complex32],
         t: &LineTransfer,
-        out: &mut Vec<Complex32>,
+        mut visit: impl FnMut(usize, &[Complex32]),
     ) -> Layout {
         let (w, h) = (self.width, self.height);
         // Line length, number of lines of the full second pass, and the source layout.
@@ -258,23 +281,29 @@ impl Fft2 {
         for ((dst, &line), g) in work
             .chunks_exact_mut(len)
             .zip(&t.lines)
-            .zip(t.values.chunks_exact(len))
+            .zip(t.gains.chunks_exact(len))
         {
-            crate::dispatch::multiply_real(dst, &src[line * len..(line + 1) * len], g);
+            crate::dispatch::multiply_gains(dst, &src[line * len..(line + 1) * len], g);
         }
         if m > 0 {
             first.process_with_scratch(work, &mut self.scratch);
         }
-        // Transpose the kept lines into place, zeros between them.
-        out.resize(w * h, Complex32::new(0.0, 0.0));
+        // Second pass, a chunk of lines at a time: the kept lines' values transposed into
+        // place, zeros between them.
+        let work = &self.work[..m * len];
         let zero = Complex32::new(0.0, 0.0);
-        for row in out.chunks_exact_mut(across) {
-            for &(a, b) in &t.gaps {
-                row[a..b].fill(zero);
+        for y0 in (0..len).step_by(CHUNK) {
+            let k = CHUNK.min(len - y0);
+            let chunk = &mut self.tmp[..k * across];
+            for row in chunk.chunks_exact_mut(across) {
+                for &(a, b) in &t.gaps {
+                    row[a..b].fill(zero);
+                }
             }
+            crate::dispatch::place_lines(work, len, &t.lines, y0, chunk, across);
+            second.process_with_scratch(chunk, &mut self.scratch);
+            visit(y0, chunk);
         }
-        scatter_lines(work, len, &t.lines, out, across);
-        second.process_with_scratch(out, &mut self.scratch);
         if t.along_u {
             Layout::RowMajor
         } else {
@@ -320,7 +349,8 @@ mod tests {
 
     #[test]
     fn filter_inverse_equals_the_full_inverse_of_the_product() {
-        let (w, h) = (12usize, 8usize);
+        // Sides that are not multiples of the chunk of second-pass lines.
+        let (w, h) = (20usize, 13usize);
         let img: Vec<f32> = (0..w * h).map(|i| ((i * 5) % 13) as f32 - 6.0).collect();
         let mut f = Fft2::new(w, h);
         let mut spec: Vec<Complex32> = img.iter().map(|&v| Complex32::new(v, 0.0)).collect();
@@ -349,8 +379,15 @@ mod tests {
         for (b, band) in bands.iter().enumerate() {
             let g: Vec<f32> = (0..w * h).map(|i| band(i / h, i % h)).collect();
             let t = LineTransfer::new(&g, w, h, 0.0);
-            let mut out = Vec::new();
-            let layout = f.filter_inverse(&spec, &rows, &t, &mut out);
+            let mut out = vec![Complex32::new(0.0, 0.0); w * h];
+            let line_len = if t.along_u { w } else { h };
+            let mut next = 0;
+            let layout = f.filter_inverse(&spec, &rows, &t, |first, lines| {
+                assert_eq!(first, next, "lines come in order");
+                next += lines.len() / line_len;
+                out[first * line_len..][..lines.len()].copy_from_slice(lines);
+            });
+            assert_eq!(next, if t.along_u { h } else { w }, "every line visited");
             let mut full: Vec<Complex32> = spec.iter().zip(&g).map(|(s, &g)| s * g).collect();
             f.inverse(&mut full);
             for y in 0..h {

@@ -26,11 +26,13 @@
 //! where both are the same, it matches LEAR's to the printed precision). The filter bank and
 //! the FFT plans are built once per image size and reused.
 //!
-//! **Speed, same results**: for even padded sides up to a kernel radius of 48 (128x128 images)
-//! the prefilter's Gaussian is applied as the equivalent direct circular convolution
-//! ([`crate::circular_filter`]) instead of two padded FFTs; each Gabor inverse skips the 1-D
-//! transforms of the spectrum lines its transfer function leaves below 1e-8
-//! ([`crate::fft2::LineTransfer`]).
+//! **Speed, same results**: for even padded sides the prefilter's Gaussian is applied as the
+//! equivalent separable circular convolution ([`crate::circular_filter`]: direct sums over
+//! the taps up to 128x128 images, 1-D FFTs of a power of two per line beyond) instead of two
+//! 2-D FFTs of the padded size; each
+//! Gabor inverse skips the 1-D transforms of the spectrum lines its transfer function leaves
+//! below 1e-8 ([`crate::fft2::LineTransfer`]), runs its second pass a few lines at a time and
+//! sums their magnitudes while they are in cache.
 
 use rustfft::num_complex::Complex32;
 use serde::{Deserialize, Serialize};
@@ -174,51 +176,42 @@ fn gabor_bank(orientations: &[usize], w: usize, h: usize) -> Vec<Vec<f32>> {
 /// block's mean magnitude is far below `f32` resolution.
 const GABOR_TOLERANCE: f32 = 1e-8;
 
-/// Largest kernel radius for which the prefilter convolves directly. The kernel's width grows
-/// with the image (σ is about a 21st of the padded side), so the direct convolution costs
-/// about n³ against the FFTs' n² log n: on this project's benchmark machine the direct one
-/// is much faster at 128x128 (radius 37) and slower at 256x256 (radius 73).
-const MAX_SPATIAL_RADIUS: usize = 48;
+/// The prefilter's Gaussian transfer function at radial frequency `f` (cycles per image).
+fn lowpass_gain(f: f32) -> f32 {
+    let s1 = FC / 2f32.ln().sqrt();
+    (-(f * f) / (s1 * s1)).exp()
+}
 
 /// The prefilter's Gaussian low-pass on the padded plane.
 enum Lowpass {
     /// Even padded sides: LEAR's frequency grid is symmetric, the transfer function is real,
-    /// even and separable, and the filter is a direct circular convolution.
-    Spatial {
-        filter: SeparableCircularFilter,
-        rows: Vec<f32>,
-    },
-    /// Large images, and odd sides (LEAR evaluates the Gaussian at half-integer frequencies
-    /// there, which has no real kernel): 2-D FFTs, as LEAR does.
+    /// even and separable, and the filter is a separable circular convolution.
+    Separable(SeparableCircularFilter),
+    /// Odd sides (LEAR evaluates the Gaussian at half-integer frequencies there, which has
+    /// no real kernel): 2-D FFTs, as LEAR does.
     Fft { fft: Fft2, transfer: Vec<f32> },
 }
 
 impl Lowpass {
+    /// The separable filter when the sides are even, else FFTs.
     fn new(pw: usize, ph: usize) -> Lowpass {
-        Lowpass::with_max_radius(pw, ph, MAX_SPATIAL_RADIUS)
+        // One axis of the separable transfer function, in `shifted`'s frequency order.
+        let axis = |n: usize| shifted(n, 1, |fx, _| lowpass_gain(fx));
+        match SeparableCircularFilter::from_transfer(&axis(pw), &axis(ph)) {
+            Some(filter) => Lowpass::Separable(filter),
+            None => Lowpass::fft(pw, ph),
+        }
     }
 
-    /// The direct convolution when its kernel radius is at most `max_radius`, else FFTs.
-    fn with_max_radius(pw: usize, ph: usize, max_radius: usize) -> Lowpass {
-        let s1 = FC / 2f32.ln().sqrt();
-        let gauss = |f: f32| (-(f * f) / (s1 * s1)).exp();
-        // One axis of the separable transfer function, in `shifted`'s frequency order.
-        let axis = |n: usize| shifted(n, 1, |fx, _| gauss(fx));
-        let spatial = SeparableCircularFilter::from_transfer(&axis(pw), &axis(ph))
-            .filter(|f| f.radii().0.max(f.radii().1) <= max_radius);
-        match spatial {
-            Some(filter) => Lowpass::Spatial {
-                filter,
-                rows: Vec::new(),
-            },
-            None => Lowpass::Fft {
-                fft: Fft2::new(pw, ph),
-                transfer: to_spectrum_layout(
-                    &shifted(pw, ph, |fx, fy| gauss((fx * fx + fy * fy).sqrt())),
-                    pw,
-                    ph,
-                ),
-            },
+    /// LEAR's way: 2-D FFTs.
+    fn fft(pw: usize, ph: usize) -> Lowpass {
+        Lowpass::Fft {
+            fft: Fft2::new(pw, ph),
+            transfer: to_spectrum_layout(
+                &shifted(pw, ph, |fx, fy| lowpass_gain((fx * fx + fy * fy).sqrt())),
+                pw,
+                ph,
+            ),
         }
     }
 
@@ -237,8 +230,8 @@ impl Lowpass {
         let iw = pw - 2 * margin;
         out.resize(iw * (ph - 2 * margin), 0.0);
         match self {
-            Lowpass::Spatial { filter, rows } => {
-                filter.apply_inner(src, margin, out, rows);
+            Lowpass::Separable(filter) => {
+                filter.apply_inner(src, margin, out);
                 if modulus {
                     out.iter_mut().for_each(|v| *v = v.abs());
                 }
@@ -430,7 +423,7 @@ impl GistExtractor {
         let n = self.params.blocks;
         let filters = bank.gabor.len();
         let mut out = vec![0f32; channels * filters * n * n];
-        let norm = 1.0 / (w * h) as f32;
+        let mut sums = Vec::new();
         let mut spec = vec![Complex32::new(0.0, 0.0); w * h];
         let mut spec_rows = Vec::new();
         for (c, plane) in pre.iter().enumerate() {
@@ -442,15 +435,15 @@ impl GistExtractor {
                 bank.fft.row_major_spectrum(&spec, &mut spec_rows);
             }
             for (k, g) in bank.gabor.iter().enumerate() {
-                let layout = bank.fft.filter_inverse(&spec, &spec_rows, g, &mut self.buf);
+                let o = (c * filters + k) * n * n;
                 block_magnitude_means(
-                    &self.buf,
-                    layout,
-                    w,
-                    h,
+                    &mut bank.fft,
+                    &spec,
+                    &spec_rows,
+                    g,
                     n,
-                    norm,
-                    &mut out[(c * filters + k) * n * n..(c * filters + k + 1) * n * n],
+                    &mut sums,
+                    &mut out[o..o + n * n],
                 );
             }
         }
@@ -458,55 +451,55 @@ impl GistExtractor {
     }
 }
 
-/// Means of `|z| * norm` over an n x n grid of the `w x h` image `z` (stored as `layout`
-/// says), written column-major: block (bx, by) at bx*n+by.
+/// The means of `|z| / (w h)` over an n x n grid of blocks of the image `z` filtered by `g`
+/// (the inverse transform of `spec * g`), written column-major: block (bx, by) at
+/// `bx * n + by`. The magnitudes are summed along each line of a block row of lines (in
+/// `f32`, at most `1 / n` of the lines), as [`Fft2::filter_inverse`] hands them over, then
+/// across each block (in `f64`). `sums` is scratch.
 fn block_magnitude_means(
-    z: &[Complex32],
-    layout: Layout,
-    w: usize,
-    h: usize,
+    fft: &mut Fft2,
+    spec: &[Complex32],
+    spec_rows: &[Complex32],
+    g: &LineTransfer,
     n: usize,
-    norm: f32,
+    sums: &mut Vec<f32>,
     out: &mut [f32],
 ) {
-    match layout {
-        Layout::RowMajor => row_major_block_means(z, w, h, n, norm, out),
-        Layout::ColumnMajor => {
-            // The row-major image of the transpose: its blocks come out transposed.
-            let mut t = vec![0f32; n * n];
-            row_major_block_means(z, h, w, n, norm, &mut t);
-            for bx in 0..n {
-                for by in 0..n {
-                    out[bx * n + by] = t[by * n + bx];
-                }
+    let (w, h) = (fft.width(), fft.height());
+    // Lines and positions along them: (rows, columns) or, column-major, the reverse.
+    let (lines, along) = if g.needs_row_major_spectrum() {
+        (w, h)
+    } else {
+        (h, w)
+    };
+    let block = |i: usize, len: usize| (i * len / n, (i + 1) * len / n);
+    sums.clear();
+    sums.resize(n * along, 0.0);
+    let mut line_block = 0;
+    let layout = fft.filter_inverse(spec, spec_rows, g, |first, chunk| {
+        for (l, line) in (first..).zip(chunk.chunks_exact(along)) {
+            while l >= block(line_block, lines).1 {
+                line_block += 1;
             }
+            let acc = &mut sums[line_block * along..(line_block + 1) * along];
+            crate::dispatch::add_magnitudes(line, acc);
         }
-    }
-}
-
-/// [`block_magnitude_means`] of a row-major image: per block row, the magnitudes are summed
-/// down each column (in `f32`, at most `h / n` rows), then the column sums across each block
-/// (in `f64`).
-fn row_major_block_means(
-    z: &[Complex32],
-    w: usize,
-    h: usize,
-    n: usize,
-    norm: f32,
-    out: &mut [f32],
-) {
-    let mut columns = vec![0f32; w];
-    for by in 0..n {
-        let (y0, y1) = (by * h / n, (by + 1) * h / n);
-        columns.fill(0.0);
-        for row in z[y0 * w..y1 * w].chunks_exact(w) {
-            crate::dispatch::add_magnitudes(row, &mut columns);
-        }
-        for bx in 0..n {
-            let (x0, x1) = (bx * w / n, (bx + 1) * w / n);
-            let sum: f64 = columns[x0..x1].iter().map(|&v| f64::from(v)).sum();
-            let count = ((y1 - y0) * (x1 - x0)).max(1);
-            out[bx * n + by] = (sum / count as f64) as f32 * norm;
+    });
+    let norm = 1.0 / (w * h) as f32;
+    for bl in 0..n {
+        let (l0, l1) = block(bl, lines);
+        for bp in 0..n {
+            let (p0, p1) = block(bp, along);
+            let sum: f64 = sums[bl * along + p0..bl * along + p1]
+                .iter()
+                .map(|&v| f64::from(v))
+                .sum();
+            let count = ((l1 - l0) * (p1 - p0)).max(1);
+            let mean = (sum / count as f64) as f32 * norm;
+            match layout {
+                Layout::RowMajor => out[bp * n + bl] = mean,
+                Layout::ColumnMajor => out[bl * n + bp] = mean,
+            }
         }
     }
 }
@@ -601,17 +594,17 @@ mod tests {
     }
 
     #[test]
-    fn the_direct_low_pass_equals_the_fft_one() {
+    fn the_separable_low_pass_equals_the_fft_one() {
         let (pw, ph) = (74usize, 60usize);
         let mut g = placekit_core::SplitMix64::new(11);
         let src: Vec<f32> = (0..pw * ph).map(|_| (g.next_f64() * 5.5) as f32).collect();
-        let mut direct = Lowpass::new(pw, ph);
-        let mut fft = Lowpass::with_max_radius(pw, ph, 0);
-        assert!(matches!(direct, Lowpass::Spatial { .. }) && matches!(fft, Lowpass::Fft { .. }));
+        let mut separable = Lowpass::new(pw, ph);
+        let mut fft = Lowpass::fft(pw, ph);
+        assert!(matches!(separable, Lowpass::Separable(_)));
         let mut buf = Vec::new();
         for (margin, modulus) in [(0, false), (PAD, true)] {
             let (mut a, mut b) = (Vec::new(), Vec::new());
-            direct.apply(&src, (pw, ph), margin, &mut a, &mut buf, modulus);
+            separable.apply(&src, (pw, ph), margin, &mut a, &mut buf, modulus);
             fft.apply(&src, (pw, ph), margin, &mut b, &mut buf, modulus);
             assert_eq!(a.len(), (pw - 2 * margin) * (ph - 2 * margin));
             for (x, y) in a.iter().zip(&b) {
