@@ -210,15 +210,15 @@ pub struct ModelArgs {
     #[arg(long)]
     pub no_shrinking: bool,
     /// SVM features: principal components per block (the CENTRIST journal paper: 40), or none.
-    /// [default: 40 for pyramid-centrist, none otherwise]
+    /// [default: 40 for pyramid-centrist with an RBF or linear kernel, none otherwise]
     #[arg(long)]
     pub block_pca: Option<String>,
     /// SVM features: each block to zero mean and unit norm after the PCA.
-    /// [default: on for pyramid-centrist]
+    /// [default: on for pyramid-centrist with an RBF or linear kernel]
     #[arg(long)]
     pub standardise: Option<bool>,
     /// SVM features: each block to zero mean and unit norm before the PCA.
-    /// [default: on for pyramid-centrist]
+    /// [default: on for pyramid-centrist with an RBF or linear kernel]
     #[arg(long)]
     pub standardise_input: Option<bool>,
     /// SVM features: finally map every dimension to [-1, 1] over the training set (svm-scale);

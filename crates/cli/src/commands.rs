@@ -432,8 +432,11 @@ fn features(
         classifier,
         ClassifierSpec::Svm(svm) if part_kernel(svm.svm.smo.kernel).is_histogram()
     );
+    // The journal paper's PCA and standardisation for RBF and linear kernels; histogram
+    // kernels read the histograms themselves.
+    let projected = pyramid && !histogram_kernel;
     let block_pca = match m.block_pca.as_deref() {
-        None if pyramid => Some(40),
+        None if projected => Some(40),
         None | Some("none") => None,
         Some(k) => Some(k.parse().map_err(|_| {
             usage(format!(
@@ -443,9 +446,9 @@ fn features(
     };
     Ok(CodebookSpec::Features(FeatureSpec {
         block_pca,
-        standardise: m.standardise.unwrap_or(pyramid),
-        standardise_input: m.standardise_input.unwrap_or(pyramid),
-        scale: m.scale.unwrap_or(pyramid && !histogram_kernel),
+        standardise: m.standardise.unwrap_or(projected),
+        standardise_input: m.standardise_input.unwrap_or(projected),
+        scale: m.scale.unwrap_or(projected),
         ..FeatureSpec::default()
     }))
 }

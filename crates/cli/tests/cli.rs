@@ -364,6 +364,28 @@ fn svm_models_train_classify_and_run_the_random_split_protocol() {
         s.contains("PCA to 8") && !s.contains("scaled to [-1, 1]"),
         "{s}"
     );
+    // A histogram kernel on pyramid-centrist reads the raw histograms by default (no block
+    // PCA, standardisation or scaling, which would make values negative).
+    let histograms = d.path().join("hik.placekit");
+    let out = placekit(&[
+        "train",
+        "--quiet",
+        "--data",
+        train.to_str().unwrap(),
+        "--out",
+        histograms.to_str().unwrap(),
+        "--descriptor",
+        "pyramid-centrist",
+        "--classifier",
+        "svm:intersection",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let out = placekit(&["describe-model", histograms.to_str().unwrap()]);
+    let s = text(&out.stdout);
+    assert!(
+        !s.contains("PCA to") && !s.contains("standardised") && !s.contains("scaled to"),
+        "{s}"
+    );
     // The SVM's probabilities feed the Bayesian filter.
     let out = placekit(&[
         "classify",

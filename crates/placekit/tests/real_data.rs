@@ -220,58 +220,84 @@ fn real_jpegs_decode_to_the_documented_sizes() {
 
 /// Temporal Bag-of-Words on real photographs: colour GIST (4 scales x 6 orientations) ->
 /// PCA 80 -> 10x10 toroidal SOM -> naive Bayes, then the window on the Home1 tour.
+///
+/// The tour figures depend much on the map's seed (on this tour, over SOM seeds 0..7: oracle
+/// reset at L = ∞ from 76 to 93 %, L = 50 from 72 to 83 %; docs/experiments.md has the six
+/// homes), and as much on any change in the descriptors' last bits, which sends the online
+/// training elsewhere: the tour floors hold for the means over seeds 0, 1, 2.
 #[test]
 fn temporal_bag_of_words_on_rooms_and_the_home1_tour() {
     let Some(data) = common::data_dir() else {
         return;
     };
     let (train, test) = (rooms5(&data, "train"), rooms5(&data, "test"));
-    let params = TrainParams::temporal_bag_of_words(10, None);
-    let model = Model::train_set(&params, &train, &NoProgress).unwrap();
-    let single = evaluate_images(&model, &test, &NoProgress)
-        .unwrap()
-        .report();
-    // Measured 37.00 % on these 5 classes (chance 20 %).
-    assert!(
-        single.mean_class_accuracy > 0.30,
-        "single frames {:.4}\n{}",
-        single.mean_class_accuracy,
-        single.table()
-    );
-    // Round trip with PCA and SOM inside.
-    let bytes = model_file::to_bytes(&model).unwrap();
-    assert_eq!(
-        model_file::from_bytes(&bytes, std::path::Path::new("m")).unwrap(),
-        model
-    );
-
     let tour = home1_tour(&data);
-    let lls = placekit::experiment::sequence_log_likelihoods(&model, &tour, &NoProgress).unwrap();
-    let score = |t: placekit::TemporalModel| {
-        let mut m = model.clone();
-        m.set_temporal(t).unwrap();
-        placekit::experiment::integrate_sequence(&m, &tour, &lls, None)
-            .unwrap()
-            .filtered
-            .mean_class_accuracy()
-    };
     use placekit::temporal::{ResetMode, WindowParams};
     let window = |length, reset| placekit::TemporalModel::Window(WindowParams { length, reset });
-    let l1 = score(window(Some(1), ResetMode::None));
-    let l50 = score(window(Some(50), ResetMode::None));
-    let inf_none = score(window(None, ResetMode::None));
-    let inf_oracle = score(window(None, ResetMode::Oracle));
-    let inf_auto = score(window(None, ResetMode::Automatic(Default::default())));
-    // Measured: L=1 37.24 %, L=50 84.58 %, L=inf 33.73 % without reset, 93.25 % with the oracle
-    // reset, 78.06 % with the automatic one (docs/experiments.md has all homes and map sizes).
-    eprintln!(
-        "TBoW rooms6 single frames {:.4}; Home1 tour: L=1 {l1:.4}, L=50 {l50:.4}, L=inf none {inf_none:.4}, oracle {inf_oracle:.4}, auto {inf_auto:.4}",
-        single.mean_class_accuracy
-    );
-    assert!(l50 > l1 + 0.3, "L=50 {l50:.4} vs L=1 {l1:.4}");
-    assert!(inf_oracle > 0.85, "oracle reset {inf_oracle:.4}");
+    let settings = [
+        window(Some(1), ResetMode::None),
+        window(Some(50), ResetMode::None),
+        window(None, ResetMode::None),
+        window(None, ResetMode::Oracle),
+        window(None, ResetMode::Automatic(Default::default())),
+    ];
+    let seeds = [0u64, 1, 2];
+    let mut mean = [0f64; 5];
+    for seed in seeds {
+        let mut params = TrainParams::temporal_bag_of_words(10, None);
+        if let placekit::CodebookSpec::Som { som, .. } = &mut params.codebook {
+            som.seed = seed;
+        }
+        let model = Model::train_set(&params, &train, &NoProgress).unwrap();
+        if seed == 0 {
+            let single = evaluate_images(&model, &test, &NoProgress)
+                .unwrap()
+                .report();
+            // Measured 37.60 % on these 5 classes (chance 20 %; 36.2 to 40.6 % over seeds 0..7).
+            assert!(
+                single.mean_class_accuracy > 0.30,
+                "single frames {:.4}\n{}",
+                single.mean_class_accuracy,
+                single.table()
+            );
+            // Round trip with PCA and SOM inside.
+            let bytes = model_file::to_bytes(&model).unwrap();
+            assert_eq!(
+                model_file::from_bytes(&bytes, std::path::Path::new("m")).unwrap(),
+                model
+            );
+        }
+        let lls =
+            placekit::experiment::sequence_log_likelihoods(&model, &tour, &NoProgress).unwrap();
+        let scores: Vec<f64> = settings
+            .iter()
+            .map(|t| {
+                let mut m = model.clone();
+                m.set_temporal(t.clone()).unwrap();
+                placekit::experiment::integrate_sequence(&m, &tour, &lls, None)
+                    .unwrap()
+                    .filtered
+                    .mean_class_accuracy()
+            })
+            .collect();
+        eprintln!(
+            "TBoW Home1 tour, SOM seed {seed}: L=1 {:.4}, L=50 {:.4}, L=inf none {:.4}, oracle {:.4}, auto {:.4}",
+            scores[0], scores[1], scores[2], scores[3], scores[4]
+        );
+        for (m, s) in mean.iter_mut().zip(&scores) {
+            *m += s / seeds.len() as f64;
+        }
+    }
+    let [l1, l50, inf_none, inf_oracle, inf_auto] = mean;
+    // Measured means over seeds 0, 1, 2: L=1 38.14 %, L=50 81.37 %, L=inf 30.81 % without
+    // reset, 90.74 % with the oracle reset, 78.09 % with the automatic one. The floors hold
+    // for the means of the three worst seeds of 0..7 too, figure by figure (L=50 over L=1 by 0.35, automatic
+    // over no reset by 0.33, oracle 79.4 %); a window that does not integrate, or a reset
+    // that never fires, fails them by far.
+    assert!(l50 > l1 + 0.25, "L=50 {l50:.4} vs L=1 {l1:.4}");
+    assert!(inf_oracle > 0.75, "oracle reset {inf_oracle:.4}");
     assert!(
-        inf_auto > inf_none + 0.3,
+        inf_auto > inf_none + 0.25,
         "automatic reset {inf_auto:.4} vs none {inf_none:.4}"
     );
 }
