@@ -69,6 +69,9 @@ echo "## combinations on 15-scene (fixed split): one kernel per descriptor, summ
 COMBO="--descriptor combination --combine pyramid-centrist,crfh,gist --gist-grey --classifier svm:rbf --combine-kernels rbf,chi2,rbf --svm-cache-mb 200"
 echo "SP-CENTRIST + CRFH + GIST:                  $(pk eval --protocol train-test --data "$DATA/scene15" $COMBO | mean)"
 echo "the same with mirrored training images:     $(pk eval --protocol train-test --data "$DATA/scene15" $COMBO --mirror-training | mean)"
+GIST256="--gist-size 256 --gist-orientations 8,8,8,8"
+echo "GIST 256x256, 8,8,8,8 + RBF SVM:            $(pk eval --protocol train-test --data "$DATA/scene15" $GIST $GIST256 | mean)"
+echo "the mirrored combination with that GIST:    $(pk eval --protocol train-test --data "$DATA/scene15" $COMBO $GIST256 --mirror-training | mean)"
 echo "## SP-CENTRIST with mirrored training images: fixed split, then 5 random splits"
 echo "fixed split: $(pk eval --protocol train-test --data "$DATA/scene15" $SP --mirror-training | mean)"
 pk eval --protocol random-splits --data "$DATA/scene15" $SP --mirror-training
