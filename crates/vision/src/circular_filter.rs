@@ -99,7 +99,7 @@ impl std::fmt::Debug for FftLine {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "Axis(n {}, radius {}, fft {})",
+            "FftLine(n {}, radius {}, fft {})",
             self.n, self.radius, self.m
         )
     }

@@ -26,13 +26,13 @@
 //! where both are the same, it matches LEAR's to the printed precision). The filter bank and
 //! the FFT plans are built once per image size and reused.
 //!
-//! **Speed, same results**: for even padded sides the prefilter's Gaussian is applied as the
-//! equivalent separable circular convolution ([`crate::circular_filter`]: direct sums over
-//! the taps up to 128x128 images, 1-D FFTs of a power of two per line beyond) instead of two
-//! 2-D FFTs of the padded size; each
-//! Gabor inverse skips the 1-D transforms of the spectrum lines its transfer function leaves
-//! below 1e-8 ([`crate::fft2::LineTransfer`]), runs its second pass a few lines at a time and
-//! sums their magnitudes while they are in cache.
+//! **Speed, same results** (to float rounding): for even padded sides the prefilter's
+//! Gaussian is applied as the equivalent separable circular convolution
+//! ([`crate::circular_filter`]: direct sums over the taps up to 128x128 images, 1-D FFTs of a
+//! power of two per line beyond) instead of two 2-D FFTs of the padded size; each Gabor
+//! inverse skips the 1-D transforms of the spectrum lines its transfer function leaves below
+//! 1e-8 ([`crate::fft2::LineTransfer`]), runs its second pass a few lines at a time and sums
+//! their magnitudes while they are in cache.
 
 use rustfft::num_complex::Complex32;
 use serde::{Deserialize, Serialize};
