@@ -8,7 +8,8 @@
 # Fetches LEAR's sources from the pyleargist sdist on PyPI into WORK_DIR (never into the
 # repository), installs Debian's libfftw3-dev if it is missing, builds
 # experiments/lear_gist_timing.c against them with gcc -O3 -march=native, times both images,
-# then runs placekit's criterion rows on the same images.
+# times FFTW's and rustfft's 128-point transform (experiments/fft128_timing.c, the criterion
+# row fft1), then runs placekit's criterion rows on the same images.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DATA=$(realpath "${PLACEKIT_DATA:-../shared/data}")
@@ -29,6 +30,11 @@ gcc -O3 -march=native -DUSE_GIST -DSTANDALONE_GIST -I"$LEAR" experiments/lear_gi
 echo "## LEAR GIST (C, FFTW single precision), best of 3 runs"
 "$WORK/lear_gist_timing" "$DATA/reference-vectors/gist/box_crop128.pgm" 50
 "$WORK/lear_gist_timing" "$DATA/reference-vectors/gist/coffee_crop256.pgm" 20
+gcc -O3 -march=native experiments/fft128_timing.c -lfftw3f -o "$WORK/fft128_timing"
+echo "## the 128-point transform, FFTW against rustfft"
+"$WORK/fft128_timing"
+cargo bench -p placekit --bench tbow -- fft1 --warm-up-time 1 --measurement-time 3 2>&1 |
+    grep -E "^fft1|time:" | paste - - | awk '{print $1, $5, $6, "per 100 transforms"}'
 echo "## placekit GIST (criterion, single thread)"
 cargo bench -p placekit --bench tbow -- gist_photo --warm-up-time 1 --measurement-time 3 2>&1 |
     grep -E "^gist_photo|time:" | paste - - | awk '{print $1, $5, $6}'

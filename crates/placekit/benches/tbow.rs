@@ -105,6 +105,17 @@ fn bench_fft(c: &mut Criterion) {
         });
     }
     group.finish();
+    // The 1-D unit of work: 100 consecutive 128-point transforms in one call, as the Gabor
+    // inverses' passes run them (experiments/fft128_timing.c times FFTW on the same batch).
+    let plan = rustfft::FftPlanner::<f32>::new().plan_fft_inverse(128);
+    let mut lines = vec![Complex32::new(0.3, 0.1); 128 * 100];
+    let mut scratch = vec![Complex32::new(0.0, 0.0); plan.get_inplace_scratch_len()];
+    let mut group = c.benchmark_group("fft1");
+    group.throughput(Throughput::Elements(100));
+    group.bench_function("rustfft_128_x100", |b| {
+        b.iter(|| plan.process_with_scratch(black_box(&mut lines), &mut scratch))
+    });
+    group.finish();
 }
 
 fn bench_som(c: &mut Criterion) {
