@@ -72,6 +72,8 @@ echo "the same with mirrored training images:     $(pk eval --protocol train-tes
 GIST256="--gist-size 256 --gist-orientations 8,8,8,8"
 echo "GIST 256x256, 8,8,8,8 + RBF SVM:            $(pk eval --protocol train-test --data "$DATA/scene15" $GIST $GIST256 | mean)"
 echo "the mirrored combination with that GIST:    $(pk eval --protocol train-test --data "$DATA/scene15" $COMBO $GIST256 --mirror-training | mean)"
+echo "CRFH with 5 border pixels + chi2 SVM:       $(pk eval --protocol train-test --data "$DATA/scene15" $CRFH --crfh-border 5 | mean)"
+echo "and the combination with it too:            $(pk eval --protocol train-test --data "$DATA/scene15" $COMBO $GIST256 --crfh-border 5 --mirror-training | mean)"
 echo "## SP-CENTRIST with mirrored training images: fixed split, then 5 random splits"
 echo "fixed split: $(pk eval --protocol train-test --data "$DATA/scene15" $SP --mirror-training | mean)"
 pk eval --protocol random-splits --data "$DATA/scene15" $SP --mirror-training
