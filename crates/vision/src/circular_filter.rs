@@ -24,8 +24,8 @@ use rustfft::{Fft, FftPlanner};
 const TAP_TOLERANCE: f64 = 1e-7;
 
 /// Widest kernel (taps on each side) filtered directly. Both ways agree to float rounding
-/// (about 1e-6 relative); the FFTs are faster even at GIST's 128x128 size (radius 37: about
-/// 0.15 against 0.31 ms per 138x138 plane on this project's benchmark machine), but the
+/// (about 1e-6 relative); the FFTs are faster even at GIST's 128x128 size (radius 37: the
+/// whole colour descriptor takes 4.72 instead of 5.42 ms, docs/benchmarks.md), but the
 /// direct sums keep the GIST descriptors of 128x128 images, and so every documented
 /// experiment, bit for bit: the Temporal Bag-of-Words tours move by several points under a
 /// 1e-6 change of the descriptors (their self-organizing map is that sensitive), so that
@@ -78,6 +78,13 @@ impl Taps {
     fn radius(&self) -> usize {
         self.taps.len() - 1
     }
+}
+
+/// A line of `n` values cyclically extended by `r <= n` on each side (value j of the
+/// extension is value (j - r) mod n), as three copies: (start in the extension, start in the
+/// line, length).
+fn cyclic_extension(n: usize, r: usize) -> [(usize, usize, usize); 3] {
+    [(0, n - r, r), (r, 0, n), (r + n, 0, r)]
 }
 
 /// One axis of the filter for wide kernels: the truncated kernel's transfer function at an
@@ -158,9 +165,7 @@ impl FftLine {
             .max(self.inverse.get_inplace_scratch_len());
         scratch.resize(len, Complex32::new(0.0, 0.0));
         buf.resize(PAIRS_PER_BATCH * m, Complex32::new(0.0, 0.0));
-        // Cyclic extension (r <= n / 2): value j of the extended line is value (j - r) mod
-        // n, as three runs (start in the extended line, start in the line, length).
-        let runs = [(0, n - r, r), (r, 0, n), (r + n, 0, r)];
+        let runs = cyclic_extension(n, r);
         for p0 in (0..pairs).step_by(PAIRS_PER_BATCH) {
             let batch = PAIRS_PER_BATCH.min(pairs - p0);
             let buf = &mut buf[..batch * m];
@@ -234,8 +239,6 @@ enum Passes {
 /// A separable circular filter with a real even kernel, built from its transfer functions.
 #[derive(Clone, Debug)]
 pub struct SeparableCircularFilter {
-    radii: (usize, usize),
-    size: (usize, usize),
     passes: Passes,
 }
 
@@ -251,9 +254,7 @@ impl SeparableCircularFilter {
     /// `max_direct` and by FFTs beyond.
     pub fn with_max_direct_radius(kx: &[f32], ky: &[f32], max_direct: usize) -> Option<Self> {
         let (x, y) = (Taps::from_transfer(kx)?, Taps::from_transfer(ky)?);
-        let radii = (x.radius(), y.radius());
-        let size = (x.n, y.n);
-        let passes = if radii.0.max(radii.1) <= max_direct {
+        let passes = if x.radius().max(y.radius()) <= max_direct {
             Passes::Direct {
                 x,
                 y,
@@ -269,16 +270,23 @@ impl SeparableCircularFilter {
                 scratch: Vec::new(),
             }
         };
-        Some(SeparableCircularFilter {
-            radii,
-            size,
-            passes,
-        })
+        Some(SeparableCircularFilter { passes })
     }
 
     /// Taps on each side of the centre, horizontally and vertically.
     pub fn radii(&self) -> (usize, usize) {
-        self.radii
+        match &self.passes {
+            Passes::Direct { x, y, .. } => (x.radius(), y.radius()),
+            Passes::Fft { x, y, .. } => (x.radius, y.radius),
+        }
+    }
+
+    /// The plane's width and height.
+    fn size(&self) -> (usize, usize) {
+        match &self.passes {
+            Passes::Direct { x, y, .. } => (x.n, y.n),
+            Passes::Fft { x, y, .. } => (x.n, y.n),
+        }
     }
 
     /// Whether the passes run by FFTs (wide kernels) rather than directly.
@@ -295,7 +303,7 @@ impl SeparableCircularFilter {
     /// output, `margin` pixels in from every side: `out` is `(width - 2 margin) x (height -
     /// 2 margin)`. The input is still the whole plane (the convolution is circular).
     pub fn apply_inner(&mut self, src: &[f32], margin: usize, out: &mut [f32]) {
-        let (w, h) = self.size;
+        let (w, h) = self.size();
         let (iw, ih) = (w - 2 * margin, h - 2 * margin);
         debug_assert!(src.len() == w * h && out.len() == iw * ih);
         match &mut self.passes {
@@ -350,9 +358,9 @@ fn direct_passes(
     let mut ext = vec![0f32; w + 2 * r];
     let c = r + margin;
     for (row, dst) in src.chunks_exact(w).zip(rows.chunks_exact_mut(iw)) {
-        ext[..r].copy_from_slice(&row[w - r..]);
-        ext[r..r + w].copy_from_slice(row);
-        ext[r + w..].copy_from_slice(&row[..r]);
+        for (d, s, l) in cyclic_extension(w, r) {
+            ext[d..d + l].copy_from_slice(&row[s..s + l]);
+        }
         let ext = &ext[..];
         crate::dispatch::symmetric_taps(dst, &x.taps, &ext[c..c + iw], |t| {
             (&ext[c - t..c - t + iw], &ext[c + t..c + t + iw])

@@ -113,6 +113,16 @@ impl LineTransfer {
         !self.along_u
     }
 
+    /// How [`Fft2::filter_inverse`] hands over the filtered image: as rows when the kept
+    /// lines run along u, as columns otherwise.
+    pub fn layout(&self) -> Layout {
+        if self.along_u {
+            Layout::RowMajor
+        } else {
+            Layout::ColumnMajor
+        }
+    }
+
     /// Fraction of the first-pass 1-D transforms that are kept.
     pub fn kept_fraction(&self, width: usize, height: usize) -> f64 {
         self.lines.len() as f64 / if self.along_u { width } else { height } as f64
@@ -258,7 +268,7 @@ impl Fft2 {
     /// Unnormalised inverse transform of `spec * t`, handed to `visit` a few lines at a
     /// time: `visit(first, lines)` gets lines `first..` of the filtered image, one after
     /// the other in `lines`, each a whole image row ([`Layout::RowMajor`]) or column
-    /// ([`Layout::ColumnMajor`], the returned layout). The first-pass transforms of the
+    /// ([`Layout::ColumnMajor`]), as [`LineTransfer::layout`] says. The first-pass transforms of the
     /// lines `t` dropped are skipped. `spec` is the transposed spectrum ([`Fft2::forward`]'s
     /// output); `spec_rows` the same in row-major layout ([`Fft2::row_major_spectrum`]),
     /// read only when [`LineTransfer::needs_row_major_spectrum`].
@@ -268,7 +278,7 @@ impl Fft2 {
         spec_rows: &[Complex32],
         t: &LineTransfer,
         mut visit: impl FnMut(usize, &[Complex32]),
-    ) -> Layout {
+    ) {
         let (w, h) = (self.width, self.height);
         // Line length, number of lines of the full second pass, and the source layout.
         let (len, across, src, first, second) = if t.along_u {
@@ -303,11 +313,6 @@ impl Fft2 {
             crate::dispatch::place_lines(work, len, &t.lines, y0, chunk, across);
             second.process_with_scratch(chunk, &mut self.scratch);
             visit(y0, chunk);
-        }
-        if t.along_u {
-            Layout::RowMajor
-        } else {
-            Layout::ColumnMajor
         }
     }
 }
@@ -380,9 +385,10 @@ mod tests {
             let g: Vec<f32> = (0..w * h).map(|i| band(i / h, i % h)).collect();
             let t = LineTransfer::new(&g, w, h, 0.0);
             let mut out = vec![Complex32::new(0.0, 0.0); w * h];
-            let line_len = if t.along_u { w } else { h };
+            let layout = t.layout();
+            let line_len = if layout == Layout::RowMajor { w } else { h };
             let mut next = 0;
-            let layout = f.filter_inverse(&spec, &rows, &t, |first, lines| {
+            f.filter_inverse(&spec, &rows, &t, |first, lines| {
                 assert_eq!(first, next, "lines come in order");
                 next += lines.len() / line_len;
                 out[first * line_len..][..lines.len()].copy_from_slice(lines);

@@ -291,6 +291,8 @@ pub struct GistExtractor {
     params: GistParams,
     bank: Option<Bank>,
     buf: Vec<Complex32>,
+    /// `ln(1 + v)` of the 8-bit values (the prefilter's log, the same values as computing it).
+    log_table: [f32; 256],
 }
 
 impl std::fmt::Debug for GistExtractor {
@@ -333,6 +335,7 @@ impl GistExtractor {
             params,
             bank: None,
             buf: Vec::new(),
+            log_table: std::array::from_fn(|v| (v as f32 + 1.0).ln()),
         })
     }
 
@@ -376,11 +379,14 @@ impl GistExtractor {
             _ => planes,
         };
         let (w, h) = (planes[0].width(), planes[0].height());
-        // ln(1 + v) of 8-bit values, from a table (the same values as computing them).
-        let table: [f32; 256] = std::array::from_fn(|v| (v as f32 + 1.0).ln());
         let logged: Vec<Vec<f32>> = planes
             .iter()
-            .map(|p| p.as_slice().iter().map(|&v| table[v as usize]).collect())
+            .map(|p| {
+                p.as_slice()
+                    .iter()
+                    .map(|&v| self.log_table[v as usize])
+                    .collect()
+            })
             .collect();
         self.describe_logged(&logged, w, h)
     }
@@ -467,16 +473,16 @@ fn block_magnitude_means(
 ) {
     let (w, h) = (fft.width(), fft.height());
     // Lines and positions along them: (rows, columns) or, column-major, the reverse.
-    let (lines, along) = if g.needs_row_major_spectrum() {
-        (w, h)
-    } else {
-        (h, w)
+    let layout = g.layout();
+    let (lines, along) = match layout {
+        Layout::RowMajor => (h, w),
+        Layout::ColumnMajor => (w, h),
     };
     let block = |i: usize, len: usize| (i * len / n, (i + 1) * len / n);
     sums.clear();
     sums.resize(n * along, 0.0);
     let mut line_block = 0;
-    let layout = fft.filter_inverse(spec, spec_rows, g, |first, chunk| {
+    fft.filter_inverse(spec, spec_rows, g, |first, chunk| {
         for (l, line) in (first..).zip(chunk.chunks_exact(along)) {
             while l >= block(line_block, lines).1 {
                 line_block += 1;
