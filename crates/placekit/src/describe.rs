@@ -3,6 +3,7 @@
 //! CENTRIST (Wu & Rehg, PAMI 2011) and composed receptive-field histograms (Pronobis et al.
 //! 2006), the last two for the SVM.
 
+use std::borrow::Cow;
 use std::path::Path;
 
 use placekit_core::{Error, GrayImage, Result, RgbImage};
@@ -285,14 +286,15 @@ impl Describer {
         path: &Path,
         mirror: bool,
     ) -> Result<Description> {
-        self.describe_decoded(&loader.load(path)?, path, mirror)
+        self.describe_decoded(Cow::Owned(loader.load(path)?), path, mirror)
     }
 
-    /// Describes a decoded file (a combination's parts share one decoding, each reading it
-    /// grey or colour as it needs).
+    /// Describes a decoded file: owned by a single descriptor (a grey reader takes its
+    /// pixels without a copy), shared by a combination's parts (each reads it grey or colour
+    /// as it needs).
     fn describe_decoded(
         &mut self,
-        decoded: &Decoded,
+        decoded: Cow<'_, Decoded>,
         path: &Path,
         mirror: bool,
     ) -> Result<Description> {
@@ -317,11 +319,11 @@ impl Describer {
             Describer::Parts(parts) => Ok(Description::Parts(
                 parts
                     .iter_mut()
-                    .map(|d| d.describe_decoded(decoded, path, mirror))
+                    .map(|d| d.describe_decoded(Cow::Borrowed(&*decoded), path, mirror))
                     .collect::<Result<_>>()?,
             )),
             _ => {
-                let img = flip_gray(decoded.gray()?);
+                let img = flip_gray(decoded.into_owned().into_gray()?);
                 self.describe_gray(&img).map_err(named)
             }
         }
