@@ -209,6 +209,12 @@ pub struct ModelArgs {
     /// SVM: turn off shrinking (libsvm's -h 0).
     #[arg(long)]
     pub no_shrinking: bool,
+    /// SVM features: first raise every value to this power, sign kept (0.5: the Hellinger,
+    /// square-root, map of a histogram; placekit's addition, not the papers'). With
+    /// --descriptor combination: one value per part (1 = unchanged), or one value for every
+    /// part read by an RBF or linear kernel. [default: none]
+    #[arg(long, value_delimiter = ',')]
+    pub power: Vec<f32>,
     /// SVM features: principal components per block (the CENTRIST journal paper: 40), or none.
     /// [default: 40 for pyramid-centrist with an RBF or linear kernel, none otherwise]
     #[arg(long)]

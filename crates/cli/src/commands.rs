@@ -412,11 +412,30 @@ fn features(
                 parts.len()
             )));
         }
+        let powers: Vec<Option<f32>> = match m.power.as_slice() {
+            [] => vec![None; parts.len()],
+            &[p] => kernels
+                .iter()
+                .map(|k| (!k.is_histogram()).then_some(p))
+                .collect(),
+            ps if ps.len() == parts.len() => ps.iter().map(|&p| Some(p)).collect(),
+            ps => {
+                return Err(usage(format!(
+                    "--power: {} values for {} parts (give one, or one per part)",
+                    ps.len(),
+                    parts.len()
+                )))
+            }
+        };
         return Ok(CodebookSpec::Features(FeatureSpec {
             parts: parts
                 .iter()
                 .zip(&kernels)
-                .map(|(d, &k)| part_features(d, k))
+                .zip(powers)
+                .map(|((d, &k), p)| FeatureSpec {
+                    power: p.filter(|&p| p != 1.0),
+                    ..part_features(d, k)
+                })
                 .collect(),
             part_weights: if svm.part_kernels.is_empty() {
                 m.combine_weights.iter().map(|&w| w as f32).collect()
@@ -444,7 +463,17 @@ fn features(
             ))
         })?),
     };
+    let power = match m.power.as_slice() {
+        [] => None,
+        &[p] => Some(p).filter(|&p| p != 1.0),
+        _ => {
+            return Err(usage(
+                "--power: one value (several only with a combination)",
+            ))
+        }
+    };
     Ok(CodebookSpec::Features(FeatureSpec {
+        power,
         block_pca,
         standardise: m.standardise.unwrap_or(projected),
         standardise_input: m.standardise_input.unwrap_or(projected),
@@ -981,9 +1010,13 @@ fn quantizer_summary(m: &Model) -> String {
             s = som.side()
         ),
         placekit::Quantizer::Features(fm) => format!(
-            "no codebook: {} feature vectors of {} values{}{}{}",
+            "no codebook: {} feature vectors of {} values{}{}{}{}",
             if fm.is_sparse() { "sparse" } else { "dense" },
             fm.dim(),
+            fm.spec()
+                .power
+                .map(|p| format!(", values to the power {p}"))
+                .unwrap_or_default(),
             fm.spec()
                 .block_pca
                 .map(|k| format!(", PCA to {k} per block"))
@@ -1204,13 +1237,18 @@ fn describe(c: DescribeCmd) -> Result<()> {
 }
 
 fn describe_model(c: DescribeModelCmd) -> Result<()> {
-    let m = model_file::load(&c.model)?;
-    let size = std::fs::metadata(&c.model).map(|m| m.len()).unwrap_or(0);
+    let bytes = std::fs::read(&c.model).map_err(|e| placekit::core::Error::io(&c.model, e))?;
+    let m = model_file::from_bytes(&bytes, &c.model)?;
+    let version = model_file::format_version(&bytes).unwrap_or(model_file::FORMAT_VERSION);
+    let converted = if version == model_file::FORMAT_VERSION {
+        String::new()
+    } else {
+        format!(", read as {}", model_file::FORMAT_VERSION)
+    };
     println!(
-        "model file      {} ({} bytes, format version {})",
+        "model file      {} ({} bytes, format version {version}{converted})",
         c.model.display(),
-        size,
-        model_file::FORMAT_VERSION
+        bytes.len(),
     );
     let p = m.provenance();
     println!("trained by      placekit {}", p.placekit_version);

@@ -356,13 +356,37 @@ fn svm_models_train_classify_and_run_the_random_split_protocol() {
         "8",
         "--scale",
         "false",
+        "--power",
+        "0.5",
     ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let out = placekit(&["describe-model", unscaled.to_str().unwrap()]);
     let s = text(&out.stdout);
     assert!(
-        s.contains("PCA to 8") && !s.contains("scaled to [-1, 1]"),
+        s.contains("PCA to 8")
+            && !s.contains("scaled to [-1, 1]")
+            && s.contains("values to the power 0.5"),
         "{s}"
+    );
+    // One power per part is for combinations only.
+    let bad = placekit(&[
+        "train",
+        "--data",
+        train.to_str().unwrap(),
+        "--out",
+        unscaled.to_str().unwrap(),
+        "--descriptor",
+        "pyramid-centrist",
+        "--classifier",
+        "svm:rbf",
+        "--power",
+        "0.5,1",
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        text(&bad.stderr).contains("--power"),
+        "{}",
+        text(&bad.stderr)
     );
     // A histogram kernel on pyramid-centrist reads the raw histograms by default (no block
     // PCA, standardisation or scaling, which would make values negative).

@@ -3,6 +3,13 @@
 //! CENTRIST for its SVM (Wu & Rehg, PAMI 2011, Sec. 4.3: 40 principal components per block;
 //! each block's vector to zero mean and unit norm).
 //!
+//! Before all that, each value may be raised to a power with its sign kept, x -> sign(x) |x|^p
+//! (placekit's addition, not the journal paper's): with p = 0.5 on a histogram this is the
+//! Hellinger (square-root) map, under which the Euclidean distance of an RBF or linear kernel
+//! becomes the Hellinger distance (Arandjelović & Zisserman 2012, RootSIFT; Perronnin, Sánchez
+//! & Mensink 2010, power normalisation). It damps the few large bins (flat regions, long
+//! edges) that dominate a census histogram.
+//!
 //! Blocks are the descriptor's own (the pyramid's 31 blocks, spatial CENTRIST's sub-windows,
 //! one block for a global descriptor); PCA is fitted per block position on the training
 //! descriptions. A sparse description (CRFH) passes through unchanged: it is a histogram
@@ -21,6 +28,9 @@ use crate::describe::{Description, Descriptor};
 /// How descriptions become feature vectors.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
 pub struct FeatureSpec {
+    /// First, every value x to sign(x) |x|^p (0.5: the Hellinger map of a histogram). By
+    /// default, none.
+    pub power: Option<f32>,
     /// Principal components kept per block (the journal paper: 40). By default, none.
     pub block_pca: Option<usize>,
     /// Each block to zero mean and unit L2 norm before the PCA. By default, off.
@@ -39,25 +49,30 @@ pub struct FeatureSpec {
 /// The fitted transform.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FeatureMap {
-    spec: FeatureSpec,
-    blocks: usize,
-    block_len: usize,
+    pub(crate) spec: FeatureSpec,
+    pub(crate) blocks: usize,
+    pub(crate) block_len: usize,
     /// One projection per block position (empty without PCA).
-    pcas: Vec<Pca>,
+    pub(crate) pcas: Vec<Pca>,
     /// The dimension of a sparse description (0 for dense ones).
-    sparse_dim: usize,
+    pub(crate) sparse_dim: usize,
     /// Per dimension (offset, factor): x' = (x - offset) * factor (empty without scaling).
-    scaling: Vec<(f32, f32)>,
+    pub(crate) scaling: Vec<(f32, f32)>,
     /// A combination's parts.
-    parts: Vec<FeatureMap>,
+    pub(crate) parts: Vec<FeatureMap>,
     /// Their weights.
-    weights: Vec<f32>,
+    pub(crate) weights: Vec<f32>,
 }
 
 /// A combination's feature vector.
 enum Combined {
     Dense(Vec<f32>),
     Sparse(Vec<u32>, Vec<f32>),
+}
+
+/// x -> sign(x) |x|^p for every value.
+fn signed_power(v: &mut [f32], p: f32) {
+    v.iter_mut().for_each(|x| *x = x.signum() * x.abs().powf(p));
 }
 
 fn standardise(v: &mut [f32]) {
@@ -102,6 +117,12 @@ impl FeatureMap {
     ) -> Result<(FeatureMap, Option<Vec<f32>>)> {
         let (blocks, block_len) = descriptor.blocks();
         if let Descriptor::Combination(parts) = descriptor {
+            if spec.power.is_some() {
+                return Err(Error::param(
+                    "power",
+                    "a combination maps each part with the part's own settings: set the power in `parts`",
+                ));
+            }
             let maps = parts
                 .iter()
                 .enumerate()
@@ -135,12 +156,24 @@ impl FeatureMap {
                 None,
             ));
         }
+        if let Some(p) = spec.power {
+            if !(p.is_finite() && p > 0.0) {
+                return Err(Error::param(
+                    "power",
+                    format!("{p}: the exponent must be finite and above 0"),
+                ));
+            }
+        }
         if let Descriptor::Crfh(_) = descriptor {
-            if spec.block_pca.is_some() || spec.standardise || spec.standardise_input || spec.scale
+            if spec.block_pca.is_some()
+                || spec.standardise
+                || spec.standardise_input
+                || spec.scale
+                || spec.power.is_some()
             {
                 return Err(Error::param(
                     "features",
-                    "a CRFH is a sparse histogram for the χ² kernel: no PCA or standardisation",
+                    "a CRFH is a sparse histogram for the χ² kernel: no power, PCA or standardisation",
                 ));
             }
             return Ok((
@@ -175,6 +208,9 @@ impl FeatureMap {
                         .iter()
                         .flat_map(|r| r[b * block_len..(b + 1) * block_len].iter().copied())
                         .collect();
+                    if let Some(p) = spec.power {
+                        signed_power(&mut data, p);
+                    }
                     if spec.standardise_input {
                         data.chunks_exact_mut(block_len).for_each(standardise);
                     }
@@ -337,14 +373,19 @@ impl FeatureMap {
         for b in 0..self.blocks {
             let block = &v[b * self.block_len..(b + 1) * self.block_len];
             let start = out.len();
-            let standardised: Vec<f32>;
-            let block = if self.spec.standardise_input {
-                standardised = {
+            let prepared: Vec<f32>;
+            let block = if self.spec.standardise_input || self.spec.power.is_some() {
+                prepared = {
                     let mut s = block.to_vec();
-                    standardise(&mut s);
+                    if let Some(p) = self.spec.power {
+                        signed_power(&mut s, p);
+                    }
+                    if self.spec.standardise_input {
+                        standardise(&mut s);
+                    }
                     s
                 };
-                &standardised[..]
+                &prepared[..]
             } else {
                 block
             };
@@ -388,6 +429,7 @@ impl FeatureMap {
                 }))
             }
             _ if self.pcas.is_empty()
+                && self.spec.power.is_none()
                 && !self.spec.standardise
                 && !self.spec.standardise_input
                 && self.scaling.is_empty()
@@ -489,5 +531,54 @@ mod tests {
             .with_vector(&ds[0], |v| v == VectorRef::Dense(ds[0].dense().unwrap()))
             .unwrap();
         assert!(same);
+    }
+
+    #[test]
+    fn power_normalisation_comes_first_and_keeps_signs() {
+        let desc = Descriptor::PyramidCentrist(PyramidParams::default());
+        let len = desc.len();
+        let mut g = SplitMix64::new(2);
+        let ds: Vec<Description> = (0..20)
+            .map(|_| Description::Global((0..len).map(|_| g.next_f64() as f32 - 0.25).collect()))
+            .collect();
+        let root = FeatureSpec {
+            power: Some(0.5),
+            ..FeatureSpec::default()
+        };
+        let fm = FeatureMap::fit(&root, &desc, &ds).unwrap();
+        let x = ds[1].dense().unwrap();
+        let roots: Vec<f32> = x.iter().map(|&v| v.signum() * v.abs().sqrt()).collect();
+        assert!(roots.iter().any(|&v| v < 0.0));
+        let close = |a: &[f32], b: &[f32]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-6)
+        };
+        let want = fm.dense(&ds[1]).unwrap();
+        assert!(close(&want, &roots));
+        fm.with_vector(&ds[1], |v| assert_eq!(v, VectorRef::Dense(&want)))
+            .unwrap();
+        // Then the rest of the chain reads the mapped values: standardising the mapped
+        // blocks equals standardising the square roots by hand.
+        let both = FeatureSpec {
+            standardise_input: true,
+            ..root.clone()
+        };
+        let fm = FeatureMap::fit(&both, &desc, &ds).unwrap();
+        let mut by_hand = roots.clone();
+        by_hand.chunks_exact_mut(254).for_each(standardise);
+        assert!(close(&fm.dense(&ds[1]).unwrap(), &by_hand));
+        for bad in [0.0, -1.0, f32::NAN, f32::INFINITY] {
+            let spec = FeatureSpec {
+                power: Some(bad),
+                ..FeatureSpec::default()
+            };
+            let e = FeatureMap::fit(&spec, &desc, &ds).unwrap_err().to_string();
+            assert!(e.contains("power"), "{e}");
+        }
+        let crfh = Descriptor::Crfh(placekit_vision::crfh::CrfhParams::parse("Lxx(2,8)").unwrap());
+        assert!(FeatureMap::fit(&root, &crfh, &[]).is_err());
+        // A combination takes its parts' powers, not one of its own.
+        let combination = Descriptor::Combination(vec![desc.clone()]);
+        let e = FeatureMap::fit(&root, &combination, &[]).unwrap_err();
+        assert!(e.to_string().contains("parts"), "{e}");
     }
 }

@@ -38,6 +38,7 @@ pub mod demo;
 mod describe;
 pub mod experiment;
 mod features;
+mod format2;
 pub mod model_file;
 mod pipeline;
 mod progress;

@@ -14,18 +14,23 @@
 //! naming the file: a file too short for the header or its payload (truncated), a wrong magic
 //! (not a placekit model), a newer format version, a checksum mismatch (corrupt), a payload
 //! that does not decode or whose parts do not fit together.
+//!
+//! Versions: 1 (naive Bayes models only) is refused with a message to retrain; 2 (SVMs
+//! before power-normalised features) is read through its old layout (`format2`) and
+//! converted; 3 is today's.
 
 use std::path::Path;
 
 use placekit_core::fsio::write_atomic;
 use placekit_core::{Error, Result};
 
+use crate::format2::ModelV2;
 use crate::pipeline::Model;
 
 /// The file's first eight bytes.
 pub const MAGIC: &[u8; 8] = b"PLACEKIT";
 /// The format version this build writes and the newest it reads.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 const HEADER: usize = 8 + 4 + 8 + 8;
 
 /// FNV-1a, 64 bits: cheap, and enough to catch truncation and bit rot (not an adversary).
@@ -42,13 +47,26 @@ fn fnv1a64(bytes: &[u8]) -> u64 {
 pub fn to_bytes(model: &Model) -> Result<Vec<u8>> {
     let payload = postcard::to_stdvec(model)
         .map_err(|e| Error::InvalidData(format!("cannot encode model: {e}")))?;
+    Ok(envelope(FORMAT_VERSION, &payload))
+}
+
+/// The header for `payload` in format `version`, then the payload.
+fn envelope(version: u32, payload: &[u8]) -> Vec<u8> {
     let mut out = Vec::with_capacity(HEADER + payload.len());
     out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    out.extend_from_slice(&version.to_le_bytes());
     out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(&fnv1a64(&payload).to_le_bytes());
-    out.extend_from_slice(&payload);
-    Ok(out)
+    out.extend_from_slice(&fnv1a64(payload).to_le_bytes());
+    out.extend_from_slice(payload);
+    out
+}
+
+/// The format version in a model file's header (`None` if the bytes are not one).
+pub fn format_version(bytes: &[u8]) -> Option<u32> {
+    if bytes.len() < HEADER || &bytes[..MAGIC.len()] != MAGIC {
+        return None;
+    }
+    Some(u32::from_le_bytes(bytes[8..12].try_into().ok()?))
 }
 
 /// Decodes the file's bytes; `path` is only used in error messages.
@@ -80,7 +98,7 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Model> {
     if version == 0 {
         return Err(err("model format version 0 is not a valid version".into()));
     }
-    if version < FORMAT_VERSION {
+    if version < 2 {
         return Err(err(format!(
             "model format version {version} was written by an older placekit (before SVMs); retrain the model with this build (format {FORMAT_VERSION})"
         )));
@@ -102,8 +120,12 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Model> {
     if fnv1a64(payload) != word(20, 8) {
         return Err(err("corrupt model file: checksum mismatch".into()));
     }
-    let model: Model =
-        postcard::from_bytes(payload).map_err(|e| err(format!("corrupt model payload: {e}")))?;
+    let decoded = if version == 2 {
+        postcard::from_bytes::<ModelV2>(payload).map(Model::from)
+    } else {
+        postcard::from_bytes::<Model>(payload)
+    };
+    let model = decoded.map_err(|e| err(format!("corrupt model payload: {e}")))?;
     model
         .validate()
         .map_err(|e| err(format!("inconsistent model: {e}")))?;
@@ -231,6 +253,66 @@ mod tests {
         }
     }
 
+    /// A pyramid-CENTRIST SVM with `power`, and a combination with it in one part.
+    fn svm_models(power: Option<f32>) -> Vec<Model> {
+        use crate::{Descriptor, FeatureSpec};
+        use placekit_learn::svm::Kernel;
+        use placekit_vision::pyramid::PyramidParams;
+        let w = SyntheticWorld::new(6);
+        let train = w.training_set(8, 0.0).unwrap();
+        let features = FeatureSpec {
+            power,
+            block_pca: Some(5),
+            standardise_input: true,
+            scale: true,
+            ..FeatureSpec::default()
+        };
+        let pyramid = Descriptor::PyramidCentrist(PyramidParams::default());
+        let single = TrainParams::svm(
+            pyramid.clone(),
+            features.clone(),
+            Kernel::Rbf { gamma: 0.05 },
+            10.0,
+            None,
+        );
+        let gist = placekit_vision::gist::GistParams {
+            size: Some(32),
+            ..Default::default()
+        };
+        let combination = TrainParams::svm(
+            Descriptor::Combination(vec![pyramid, Descriptor::Gist(gist)]),
+            FeatureSpec {
+                parts: vec![features, FeatureSpec::default()],
+                ..FeatureSpec::default()
+            },
+            Kernel::Rbf { gamma: 0.01 },
+            10.0,
+            None,
+        );
+        [single, combination]
+            .iter()
+            .map(|p| Model::train_images(p, w.classes(), &train, &NoProgress).unwrap())
+            .collect()
+    }
+
+    #[test]
+    fn format_2_files_load_as_models_without_power_normalisation() {
+        for m in svm_models(None).into_iter().chain([model()]) {
+            let old = crate::format2::downgrade(&m).expect("no power: format 2 holds it");
+            let bytes = envelope(2, &postcard::to_stdvec(&old).unwrap());
+            assert_eq!(format_version(&bytes), Some(2));
+            assert_eq!(from_bytes(&bytes, Path::new("v2")).unwrap(), m);
+        }
+        // Format 2 cannot hold power-normalised features; format 3 round-trips them.
+        for m in svm_models(Some(0.5)) {
+            assert!(crate::format2::downgrade(&m).is_none());
+            assert_eq!(
+                from_bytes(&to_bytes(&m).unwrap(), Path::new("v3")).unwrap(),
+                m
+            );
+        }
+    }
+
     #[test]
     fn every_kind_of_bad_file_has_its_own_error() {
         let bytes = to_bytes(&model()).unwrap();
@@ -255,13 +337,8 @@ mod tests {
         assert!(msg(&bytes[..20]).contains("robot.model"));
         // A valid envelope around a payload that is not a model.
         let junk = vec![0xFFu8; 40];
-        let mut fake = Vec::new();
-        fake.extend_from_slice(MAGIC);
-        fake.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-        fake.extend_from_slice(&(junk.len() as u64).to_le_bytes());
-        fake.extend_from_slice(&fnv1a64(&junk).to_le_bytes());
-        fake.extend_from_slice(&junk);
-        assert!(msg(&fake).contains("corrupt model payload"));
+        assert!(msg(&envelope(FORMAT_VERSION, &junk)).contains("corrupt model payload"));
+        assert!(msg(&envelope(2, &junk)).contains("corrupt model payload"));
     }
 
     #[test]

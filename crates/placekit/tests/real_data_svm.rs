@@ -11,7 +11,7 @@ use placekit::experiment::evaluate_images;
 use placekit::learn::svm::Kernel;
 use placekit::vision::crfh::CrfhParams;
 use placekit::vision::sift::SiftParams;
-use placekit::{Descriptor, FeatureSpec, Model, NoProgress, TrainParams};
+use placekit::{CodebookSpec, Descriptor, FeatureSpec, Model, NoProgress, TrainParams};
 
 #[test]
 fn scene15_spatial_pyramid_centrist_svm_beats_floor() {
@@ -19,17 +19,32 @@ fn scene15_spatial_pyramid_centrist_svm_beats_floor() {
         return;
     };
     let split = ImageSet::presplit(&data.join("scene15")).unwrap().unwrap();
-    let params = TrainParams::pyramid_centrist_svm();
-    let model = Model::train_set(&params, &split.train, &NoProgress).unwrap();
-    let r = evaluate_images(&model, &split.test, &NoProgress)
-        .unwrap()
-        .report();
+    let run = |power| {
+        let mut params = TrainParams::pyramid_centrist_svm();
+        if let CodebookSpec::Features(f) = &mut params.codebook {
+            f.power = power;
+        }
+        let model = Model::train_set(&params, &split.train, &NoProgress).unwrap();
+        evaluate_images(&model, &split.test, &NoProgress)
+            .unwrap()
+            .report()
+    };
+    let r = run(None);
     // Measured 80.66 % (`experiments/svm.sh`); naive Bayes on spatial CENTRIST gets 62 %.
     assert!(
         r.mean_class_accuracy > 0.77,
         "15-scene SP-CENTRIST + SVM {:.4}\n{}",
         r.mean_class_accuracy,
         r.table()
+    );
+    // The Hellinger (square-root) map of the histograms first: measured 82.72 %.
+    let root = run(Some(0.5));
+    assert!(
+        root.mean_class_accuracy > 0.80 && root.mean_class_accuracy > r.mean_class_accuracy + 0.01,
+        "SP-CENTRIST + SVM with the Hellinger map {:.4} (without: {:.4})\n{}",
+        root.mean_class_accuracy,
+        r.mean_class_accuracy,
+        root.table()
     );
 }
 
