@@ -6,7 +6,7 @@
 #   experiments/svm.sh [OUT_DIR]      (default: /tmp/placekit-experiments)
 #
 # Reads ../shared/data (or $PLACEKIT_DATA), writes models, tours and JSON reports to OUT_DIR
-# (never into the repository), and prints the tables. About 90 minutes on 2 cores.
+# (never into the repository), and prints the tables. About 2 hours on 2 cores.
 source "$(dirname "$0")/common.sh"
 mean() { awk '/mean class/ {print $4}'; }
 SP="--descriptor pyramid-centrist --classifier svm:rbf --scale"
@@ -82,4 +82,20 @@ echo "## combination weights on a validation split of the training images (70/30
 for w in 1,1,1 2,1,1 3,1,1 4,1,1 2,0.5,1 2,1,0.5 2,1,2; do
     echo "weights $w: $(pk eval --protocol train-test --data "$DATA/scene15/train" --holdout 0.3 $COMBO --combine-weights $w | mean)"
 done
+echo "## the Hellinger (square-root) map of SP-CENTRIST's histograms first (--power 0.5)"
+ROOT="$SP --power 0.5"
+echo "15-scene fixed split:                    $(pk eval --protocol train-test --data "$DATA/scene15" $ROOT | mean)"
+echo "and mirrored training images:            $(pk eval --protocol train-test --data "$DATA/scene15" $ROOT --mirror-training | mean)"
+echo "rooms6 fixed split:                      $(pk eval --protocol train-test --data "$DATA/rooms6" $ROOT | mean)"
+pk eval --protocol random-splits --data "$DATA/scene15" $ROOT --json "$OUT/scene15-sp-root-splits.json"
+pk eval --protocol random-splits --data "$DATA/scene15" $ROOT --mirror-training --json "$OUT/scene15-sp-root-mirror-splits.json"
+pk train --data "$DATA/rooms6" --classes $VPC5 --out "$OUT/rooms5-sp-root-svm.placekit" $ROOT >/dev/null
+echo "### sp-root-svm on the VPC tours: per frame, then with the Bayesian filter (p_stay 0.99)"
+pk eval --model "$OUT/rooms5-sp-root-svm.placekit" "${tours[@]}" --json "$OUT/tours-sp-root-svm.json" | tail -4
+for p in 0.99 0.9; do
+    echo "[corridor pairs, $ROOT --p-stay $p] $(pk eval "${pairs[@]}" $ROOT --p-stay $p | tail -1)"
+done
+BEST="$COMBO $GIST256 --crfh-border 5 --mirror-training"
+echo "the best combination, SP-CENTRIST part mapped: $(pk eval --protocol train-test --data "$DATA/scene15" $BEST --power 0.5,1,1 | mean)"
+echo "and the GIST part too:                   $(pk eval --protocol train-test --data "$DATA/scene15" $BEST --power 0.5 | mean)"
 echo "outputs in $OUT"
