@@ -145,19 +145,44 @@ impl Pca {
                 x.len()
             )));
         }
-        Ok(self
-            .components
-            .chunks_exact(self.dim)
-            .map(|c| {
+        // (x - mean) once, then LANES components at a time: each component's dot product is
+        // still one f64 sum in the order of the dimensions (so the result is the same to the
+        // bit as one component after the other), but the LANES independent sums overlap
+        // instead of each waiting on its own previous addition.
+        let centred: Vec<f64> = x
+            .iter()
+            .zip(&self.mean)
+            .map(|(&v, &m)| (v - m) as f64)
+            .collect();
+        let mut out = Vec::with_capacity(self.k());
+        let rows = self.dim * LANES;
+        let mut groups = self.components.chunks_exact(rows);
+        for group in &mut groups {
+            let c: [&[f32]; LANES] = std::array::from_fn(|l| &group[l * self.dim..][..self.dim]);
+            // -0.0, the start of `Iterator::sum` for floats: the same result even for sums
+            // of negative zeros.
+            let mut acc = [-0.0f64; LANES];
+            for (i, &d) in centred.iter().enumerate() {
+                for l in 0..LANES {
+                    acc[l] += c[l][i] as f64 * d;
+                }
+            }
+            out.extend(acc.iter().map(|&a| a as f32));
+        }
+        for c in groups.remainder().chunks_exact(self.dim) {
+            out.push(
                 c.iter()
-                    .zip(x)
-                    .zip(&self.mean)
-                    .map(|((&c, &v), &m)| c as f64 * (v - m) as f64)
-                    .sum::<f64>() as f32
-            })
-            .collect())
+                    .zip(&centred)
+                    .map(|(&c, &d)| c as f64 * d)
+                    .sum::<f64>() as f32,
+            );
+        }
+        Ok(out)
     }
 }
+
+/// Components projected together by [`Pca::transform`].
+const LANES: usize = 8;
 
 #[cfg(test)]
 mod tests {
@@ -199,6 +224,37 @@ mod tests {
         // The mean maps to the origin.
         let z = p.transform(&[5.0, 0.0, 0.0]).unwrap();
         assert!(z.iter().all(|v| v.abs() < 0.2));
+    }
+
+    #[test]
+    fn transform_is_bit_identical_to_one_dot_product_per_component() {
+        let reference = |p: &Pca, x: &[f32]| -> Vec<f32> {
+            p.components
+                .chunks_exact(p.dim)
+                .map(|c| {
+                    c.iter()
+                        .zip(x)
+                        .zip(&p.mean)
+                        .map(|((&c, &v), &m)| c as f64 * (v - m) as f64)
+                        .sum::<f64>() as f32
+                })
+                .collect()
+        };
+        let mut g = SplitMix64::new(9);
+        for (dim, k) in [(3, 2), (20, 8), (37, 13), (254, 40)] {
+            let data: Vec<f32> = (0..60 * dim).map(|_| g.next_f64() as f32).collect();
+            let p = Pca::fit(Components::Count(k), &data, dim).unwrap();
+            for x in data.chunks_exact(dim).take(5).chain([p.mean.as_slice()]) {
+                let got: Vec<u32> = p
+                    .transform(x)
+                    .unwrap()
+                    .iter()
+                    .map(|v| v.to_bits())
+                    .collect();
+                let want: Vec<u32> = reference(&p, x).iter().map(|v| v.to_bits()).collect();
+                assert_eq!(got, want, "dim {dim}, k {k}");
+            }
+        }
     }
 
     #[test]
