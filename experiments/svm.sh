@@ -98,4 +98,9 @@ done
 BEST="$COMBO $GIST256 --crfh-border 5 --mirror-training"
 echo "the best combination, SP-CENTRIST part mapped: $(pk eval --protocol train-test --data "$DATA/scene15" $BEST --power 0.5,1,1 | mean)"
 echo "and the GIST part too:                   $(pk eval --protocol train-test --data "$DATA/scene15" $BEST --power 0.5 | mean)"
+echo "## combinations without mirrored training images, 15-scene then rooms6"
+echo "rooms6, SP-CENTRIST + CRFH + GIST:       $(pk eval --protocol train-test --data "$DATA/rooms6" $COMBO | mean)"
+for set in scene15 rooms6; do
+    echo "$set, GIST 256, CRFH border 5, power 0.5: $(pk eval --protocol train-test --data "$DATA/$set" $COMBO $GIST256 --crfh-border 5 --power 0.5 | mean)"
+done
 echo "outputs in $OUT"
