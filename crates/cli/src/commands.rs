@@ -359,6 +359,20 @@ fn train_params(m: &ModelArgs) -> Result<TrainParams> {
             }
         }
     };
+    let feature_flags = [
+        (!m.power.is_empty(), "--power"),
+        (m.block_pca.is_some(), "--block-pca"),
+        (m.standardise.is_some(), "--standardise"),
+        (m.standardise_input.is_some(), "--standardise-input"),
+        (m.scale.is_some(), "--scale"),
+    ];
+    if let Some((_, flag)) = feature_flags.iter().find(|(set, _)| *set) {
+        if !matches!(codebook, CodebookSpec::Features(_)) {
+            return Err(usage(format!(
+                "{flag} shapes an SVM's feature vectors: it needs --classifier svm:KERNEL (or --codebook none)"
+            )));
+        }
+    }
     Ok(TrainParams {
         image: ImageLoader {
             max_pixels: m.max_pixels,

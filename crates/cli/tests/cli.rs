@@ -388,6 +388,22 @@ fn svm_models_train_classify_and_run_the_random_split_protocol() {
         "{}",
         text(&bad.stderr)
     );
+    // Feature-vector flags without an SVM would be silently unused: a usage error instead.
+    let bad = placekit(&[
+        "train",
+        "--data",
+        train.to_str().unwrap(),
+        "--out",
+        unscaled.to_str().unwrap(),
+        "--power",
+        "0.5",
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        text(&bad.stderr).contains("--classifier svm"),
+        "{}",
+        text(&bad.stderr)
+    );
     // A histogram kernel on pyramid-centrist reads the raw histograms by default (no block
     // PCA, standardisation or scaling, which would make values negative).
     let histograms = d.path().join("hik.placekit");
