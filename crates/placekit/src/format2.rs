@@ -1,17 +1,22 @@
 //! Model files of format 2 (placekit from the SVMs of Pronobis et al. 2006 up to the power
 //! normalisation of SVM features): the format-2 layout of the types that changed since, read
 //! with postcard and converted to today's types. A format-2 model is today's model with no
-//! power normalisation ([`FeatureSpec::power`] `None`), so it classifies exactly as before.
+//! power normalisation ([`FeatureSpec::power`] `None`), so it classifies exactly as before;
+//! a linear SVM's support vectors, which format 2 stored beside its weights, are counted and
+//! dropped ([`Svm::from_parts`]).
 //!
 //! Postcard is not self-describing: a field added to a nested type shifts every byte after
-//! it, so the old layout is spelled out here, type by type, down to the one that changed
-//! (`FeatureSpec`), on both paths that reach it (the fitted feature map and the provenance).
+//! it, so the old layout is spelled out here, type by type, down to the ones that changed
+//! (`FeatureSpec`, on both paths that reach it: the fitted feature map and the provenance;
+//! `Svm`, which gained its support-vector count).
 
 use placekit_core::ClassSet;
 use placekit_learn::kmeans::{KMeans, KMeansParams};
+use placekit_learn::naive_bayes::CodewordNaiveBayes;
 use placekit_learn::pca::{Components, Pca};
 use placekit_learn::som::{Som, SomParams};
 use placekit_learn::svm::cross_validation::GridPoint;
+use placekit_learn::svm::{Kernel, Machine, Svm, Vectors};
 use placekit_vision::decode::ImageLoader;
 use serde::Deserialize;
 
@@ -29,7 +34,7 @@ pub(crate) struct ModelV2 {
     image: ImageLoader,
     descriptor: Descriptor,
     quantizer: QuantizerV2,
-    classifier: Classifier,
+    classifier: ClassifierV2,
     temporal: TemporalModel,
     provenance: ProvenanceV2,
 }
@@ -40,6 +45,23 @@ enum QuantizerV2 {
     PerWindowKMeans(Vec<KMeans>),
     Som { pca: Option<Pca>, som: Som },
     Features(FeatureMapV2),
+}
+
+#[derive(Deserialize)]
+#[cfg_attr(test, derive(serde::Serialize))]
+enum ClassifierV2 {
+    NaiveBayes(CodewordNaiveBayes),
+    Svm(SvmV2),
+}
+
+/// [`Svm`] without its support-vector count.
+#[derive(Deserialize)]
+#[cfg_attr(test, derive(serde::Serialize))]
+struct SvmV2 {
+    classes: usize,
+    kernel: Kernel,
+    sv: Vectors,
+    machines: Vec<Machine>,
 }
 
 #[derive(Deserialize)]
@@ -117,10 +139,12 @@ impl From<FeatureMapV2> for FeatureMap {
     }
 }
 
-impl From<ModelV2> for Model {
-    fn from(m: ModelV2) -> Self {
+impl TryFrom<ModelV2> for Model {
+    type Error = placekit_core::Error;
+
+    fn try_from(m: ModelV2) -> placekit_core::Result<Self> {
         let p = m.provenance;
-        Model {
+        Ok(Model {
             classes: m.classes,
             image: m.image,
             descriptor: m.descriptor,
@@ -129,7 +153,12 @@ impl From<ModelV2> for Model {
                 QuantizerV2::Som { pca, som } => Quantizer::Som { pca, som },
                 QuantizerV2::Features(f) => Quantizer::Features(f.into()),
             },
-            classifier: m.classifier,
+            classifier: match m.classifier {
+                ClassifierV2::NaiveBayes(nb) => Classifier::NaiveBayes(nb),
+                ClassifierV2::Svm(s) => {
+                    Classifier::Svm(Svm::from_parts(s.classes, s.kernel, s.sv, s.machines)?)
+                }
+            },
             temporal: m.temporal,
             provenance: Provenance {
                 placekit_version: p.placekit_version,
@@ -142,7 +171,7 @@ impl From<ModelV2> for Model {
                 images_per_class: p.images_per_class,
                 grid: p.grid,
             },
-        }
+        })
     }
 }
 
@@ -188,7 +217,15 @@ pub(crate) fn downgrade(m: &Model) -> Option<ModelV2> {
             },
             Quantizer::Features(f) => QuantizerV2::Features(map(f)?),
         },
-        classifier: m.classifier.clone(),
+        classifier: match &m.classifier {
+            Classifier::NaiveBayes(nb) => ClassifierV2::NaiveBayes(nb.clone()),
+            Classifier::Svm(s) => ClassifierV2::Svm(SvmV2 {
+                classes: s.classes(),
+                kernel: s.kernel(),
+                sv: s.stored_support_vectors().clone(),
+                machines: s.machines().to_vec(),
+            }),
+        },
         temporal: m.temporal.clone(),
         provenance: ProvenanceV2 {
             placekit_version: p.placekit_version.clone(),

@@ -121,11 +121,15 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Model> {
         return Err(err("corrupt model file: checksum mismatch".into()));
     }
     let decoded = if version == 2 {
-        postcard::from_bytes::<ModelV2>(payload).map(Model::from)
+        postcard::from_bytes::<ModelV2>(payload)
+            .map_err(|e| err(format!("corrupt model payload: {e}")))?
+            .try_into()
+            .map_err(|e| err(format!("inconsistent model: {e}")))
     } else {
         postcard::from_bytes::<Model>(payload)
+            .map_err(|e| err(format!("corrupt model payload: {e}")))
     };
-    let model = decoded.map_err(|e| err(format!("corrupt model payload: {e}")))?;
+    let model: Model = decoded?;
     model
         .validate()
         .map_err(|e| err(format!("inconsistent model: {e}")))?;

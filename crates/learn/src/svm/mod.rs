@@ -120,10 +120,13 @@ pub enum Decision {
 pub struct Svm {
     classes: usize,
     kernel: Kernel,
-    /// The support vectors of all machines, once each, in training order.
+    /// The support vectors of all machines, once each, in training order (none when every
+    /// machine is collapsed into weights: prediction does not read them).
     sv: Vectors,
     /// One machine per pair (a, b), a < b, in libsvm's order.
     machines: Vec<Machine>,
+    /// The number of distinct support vectors training found (kept when `sv` is dropped).
+    support_count: usize,
 }
 
 /// One binary problem: rows `idx` of the training set, labels `y`, bounds `upper`.
@@ -383,11 +386,11 @@ impl Svm {
             .iter()
             .enumerate()
             .for_each(|(p, &i)| position[i] = p as u32);
-        let sv = x.select(&shared);
         // A linear kernel's machine is w · x - rho with w = Σ coef_s sv_s: one dot product
         // per machine at prediction instead of one per support vector (dense weights, so only
-        // for dimensions that fit).
-        let collapse = params.smo.kernel == Kernel::Linear && sv.dim() <= MAX_COLLAPSED_DIM;
+        // for dimensions that fit); the support vectors themselves are then not stored.
+        let collapse = params.smo.kernel == Kernel::Linear && x.dim() <= MAX_COLLAPSED_DIM;
+        let sv = x.select(if collapse { &[] } else { &shared });
         let machines = trained
             .into_iter()
             .map(|(mut m, global)| {
@@ -415,9 +418,40 @@ impl Svm {
                 kernel: params.smo.kernel,
                 sv,
                 machines,
+                support_count: shared.len(),
             },
             shared,
         ))
+    }
+
+    /// A model from its parts (e.g. read from an older model file): `sv` holds the support
+    /// vectors the machines' `Decision::Kernel` indices point into. When every machine is
+    /// `Decision::Linear`, the vectors are counted and not kept. Checked as [`Svm::validate`].
+    pub fn from_parts(
+        classes: usize,
+        kernel: Kernel,
+        sv: Vectors,
+        machines: Vec<Machine>,
+    ) -> Result<Svm> {
+        let support_count = sv.len();
+        let collapsed = machines
+            .iter()
+            .all(|m| matches!(m.decision, Decision::Linear { .. }));
+        let sv = if collapsed { sv.select(&[]) } else { sv };
+        let svm = Svm {
+            classes,
+            kernel,
+            sv,
+            machines,
+            support_count,
+        };
+        svm.validate()?;
+        Ok(svm)
+    }
+
+    /// The stored support vectors (none for a model whose machines are all weights).
+    pub fn stored_support_vectors(&self) -> &Vectors {
+        &self.sv
     }
 
     /// The number of classes.
@@ -435,9 +469,10 @@ impl Svm {
         &self.machines
     }
 
-    /// The number of distinct support vectors.
+    /// The number of distinct support vectors training found (also for a linear model,
+    /// which stores weights instead of them).
     pub fn support_vectors(&self) -> usize {
-        self.sv.len()
+        self.support_count
     }
 
     /// The input dimension.
@@ -600,7 +635,29 @@ mod tests {
             .iter()
             .all(|m| matches!(m.decision, Decision::Kernel { .. })));
         assert_eq!(linear.support_vectors(), sum.support_vectors());
+        assert!(linear.support_vectors() > 0);
+        // The weights replace the vectors: none are stored.
+        assert_eq!(linear.stored_support_vectors().len(), 0);
+        assert_eq!(sum.stored_support_vectors().len(), sum.support_vectors());
         linear.validate().unwrap();
+        // Rebuilt from parts that still carry the vectors (as format-2 model files did), a
+        // linear model counts them and drops them: the same model.
+        let rebuilt = Svm::from_parts(
+            linear.classes(),
+            linear.kernel(),
+            sum.stored_support_vectors().clone(),
+            linear.machines().to_vec(),
+        )
+        .unwrap();
+        assert_eq!(rebuilt, linear);
+        // A kernel machine pointing past the vectors is refused.
+        assert!(Svm::from_parts(
+            sum.classes(),
+            sum.kernel(),
+            sum.stored_support_vectors().select(&[0]),
+            sum.machines().to_vec(),
+        )
+        .is_err());
         for i in 0..x.len() {
             let (a, b) = (
                 linear.decision_values(x.row(i)),
