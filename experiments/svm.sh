@@ -89,6 +89,9 @@ echo "and mirrored training images:            $(pk eval --protocol train-test -
 echo "rooms6 fixed split:                      $(pk eval --protocol train-test --data "$DATA/rooms6" $ROOT | mean)"
 pk eval --protocol random-splits --data "$DATA/scene15" $ROOT --json "$OUT/scene15-sp-root-splits.json"
 pk eval --protocol random-splits --data "$DATA/scene15" $ROOT --mirror-training --json "$OUT/scene15-sp-root-mirror-splits.json"
+for p in 0.25 0.35 0.7; do
+    echo "--power $p, mirrored: $(pk eval --protocol random-splits --data "$DATA/scene15" $SP --power $p --mirror-training | grep 'mean ±')"
+done
 pk train --data "$DATA/rooms6" --classes $VPC5 --out "$OUT/rooms5-sp-root-svm.placekit" $ROOT >/dev/null
 echo "### sp-root-svm on the VPC tours: per frame, then with the Bayesian filter (p_stay 0.99)"
 pk eval --model "$OUT/rooms5-sp-root-svm.placekit" "${tours[@]}" --json "$OUT/tours-sp-root-svm.json" | tail -4

@@ -407,6 +407,11 @@ fn part_features(d: &Descriptor, kernel: PartKernel) -> FeatureSpec {
     }
 }
 
+/// The feature map of `--power p`: none for p = 1 (x^1 is x).
+fn power_map(p: f32) -> Option<f32> {
+    (p != 1.0).then_some(p)
+}
+
 /// `--codebook none`: the SVM's feature settings.
 fn features(
     m: &ModelArgs,
@@ -447,7 +452,7 @@ fn features(
                 .zip(&kernels)
                 .zip(powers)
                 .map(|((d, &k), p)| FeatureSpec {
-                    power: p.filter(|&p| p != 1.0),
+                    power: p.and_then(power_map),
                     ..part_features(d, k)
                 })
                 .collect(),
@@ -479,7 +484,7 @@ fn features(
     };
     let power = match m.power.as_slice() {
         [] => None,
-        &[p] => Some(p).filter(|&p| p != 1.0),
+        &[p] => power_map(p),
         _ => {
             return Err(usage(
                 "--power: one value (several only with a combination)",

@@ -145,9 +145,7 @@ impl Pca {
                 x.len()
             )));
         }
-        // (x - mean) once, then LANES components at a time: each component's dot product is
-        // still one f64 sum in the order of the dimensions (so the result is the same to the
-        // bit as one component after the other), but the LANES independent sums overlap
+        // (x - mean) once, then LANES components at a time: their independent sums overlap
         // instead of each waiting on its own previous addition.
         let centred: Vec<f64> = x
             .iter()
@@ -155,30 +153,31 @@ impl Pca {
             .map(|(&v, &m)| (v - m) as f64)
             .collect();
         let mut out = Vec::with_capacity(self.k());
-        let rows = self.dim * LANES;
-        let mut groups = self.components.chunks_exact(rows);
+        let mut groups = self.components.chunks_exact(self.dim * LANES);
         for group in &mut groups {
-            let c: [&[f32]; LANES] = std::array::from_fn(|l| &group[l * self.dim..][..self.dim]);
-            // -0.0, the start of `Iterator::sum` for floats: the same result even for sums
-            // of negative zeros.
-            let mut acc = [-0.0f64; LANES];
-            for (i, &d) in centred.iter().enumerate() {
-                for l in 0..LANES {
-                    acc[l] += c[l][i] as f64 * d;
-                }
-            }
-            out.extend(acc.iter().map(|&a| a as f32));
+            project::<LANES>(group, &centred, &mut out);
         }
-        for c in groups.remainder().chunks_exact(self.dim) {
-            out.push(
-                c.iter()
-                    .zip(&centred)
-                    .map(|(&c, &d)| c as f64 * d)
-                    .sum::<f64>() as f32,
-            );
+        for component in groups.remainder().chunks_exact(self.dim) {
+            project::<1>(component, &centred, &mut out);
         }
         Ok(out)
     }
+}
+
+/// Appends to `out` the projections of `centred` on the `L` consecutive components of
+/// `rows`: `L` independent f64 sums, each in the order of the dimensions and started at
+/// -0.0 like `Iterator::sum` for floats (the same result, to the bit, as one
+/// `sum::<f64>()` per component, even for sums of negative zeros).
+fn project<const L: usize>(rows: &[f32], centred: &[f64], out: &mut Vec<f32>) {
+    let dim = centred.len();
+    let c: [&[f32]; L] = std::array::from_fn(|l| &rows[l * dim..][..dim]);
+    let mut acc = [-0.0f64; L];
+    for (i, &d) in centred.iter().enumerate() {
+        for l in 0..L {
+            acc[l] += c[l][i] as f64 * d;
+        }
+    }
+    out.extend(acc.iter().map(|&a| a as f32));
 }
 
 /// Components projected together by [`Pca::transform`].

@@ -75,6 +75,21 @@ fn signed_power(v: &mut [f32], p: f32) {
     v.iter_mut().for_each(|x| *x = x.signum() * x.abs().powf(p));
 }
 
+/// Whether a block is changed before its PCA (power map, input standardisation).
+fn prepares_input(spec: &FeatureSpec) -> bool {
+    spec.power.is_some() || spec.standardise_input
+}
+
+/// What a block goes through before its PCA: the power map, then input standardisation.
+fn prepare_input(spec: &FeatureSpec, block: &mut [f32]) {
+    if let Some(p) = spec.power {
+        signed_power(block, p);
+    }
+    if spec.standardise_input {
+        standardise(block);
+    }
+}
+
 fn standardise(v: &mut [f32]) {
     let mean = v.iter().map(|&x| x as f64).sum::<f64>() / v.len() as f64;
     v.iter_mut().for_each(|x| *x -= mean as f32);
@@ -208,12 +223,8 @@ impl FeatureMap {
                         .iter()
                         .flat_map(|r| r[b * block_len..(b + 1) * block_len].iter().copied())
                         .collect();
-                    if let Some(p) = spec.power {
-                        signed_power(&mut data, p);
-                    }
-                    if spec.standardise_input {
-                        data.chunks_exact_mut(block_len).for_each(standardise);
-                    }
+                    data.chunks_exact_mut(block_len)
+                        .for_each(|block| prepare_input(spec, block));
                     Pca::fit(Components::Count(k.min(block_len)), &data, block_len)
                 })
                 .collect::<Result<_>>()?,
@@ -374,15 +385,10 @@ impl FeatureMap {
             let block = &v[b * self.block_len..(b + 1) * self.block_len];
             let start = out.len();
             let prepared: Vec<f32>;
-            let block = if self.spec.standardise_input || self.spec.power.is_some() {
+            let block = if prepares_input(&self.spec) {
                 prepared = {
                     let mut s = block.to_vec();
-                    if let Some(p) = self.spec.power {
-                        signed_power(&mut s, p);
-                    }
-                    if self.spec.standardise_input {
-                        standardise(&mut s);
-                    }
+                    prepare_input(&self.spec, &mut s);
                     s
                 };
                 &prepared[..]
@@ -429,9 +435,8 @@ impl FeatureMap {
                 }))
             }
             _ if self.pcas.is_empty()
-                && self.spec.power.is_none()
+                && !prepares_input(&self.spec)
                 && !self.spec.standardise
-                && !self.spec.standardise_input
                 && self.scaling.is_empty()
                 && !self.is_sparse() =>
             {

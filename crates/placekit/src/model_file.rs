@@ -89,7 +89,9 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Model> {
         b[..n].copy_from_slice(&bytes[at..at + n]);
         u64::from_le_bytes(b)
     };
-    let version = word(8, 4) as u32;
+    // Both conditions of `format_version` were checked above, each with its own message.
+    let version =
+        format_version(bytes).ok_or_else(|| err("not a placekit model file header".into()))?;
     if version > FORMAT_VERSION {
         return Err(err(format!(
             "model format version {version} was written by a newer placekit; this build reads versions up to {FORMAT_VERSION}"

@@ -223,8 +223,9 @@ fn real_jpegs_decode_to_the_documented_sizes() {
 ///
 /// The tour figures depend much on the map's seed (on this tour, in a one-off sweep of SOM
 /// seeds 0..7 on 2026-12-15: oracle reset at L = ∞ from 76 to 93 %, L = 50 from 72 to 83 %;
-/// docs/experiments.md has the six homes, with its command), and as much on any change in the descriptors' last bits, which sends the online
-/// training elsewhere: the tour floors hold for the means over seeds 0, 1, 2.
+/// docs/experiments.md has the six homes, with its command), and as much on any change in
+/// the descriptors' last bits, which sends the online training elsewhere: the tour floors
+/// hold for the means over seeds 0, 1, 2.
 #[test]
 fn temporal_bag_of_words_on_rooms_and_the_home1_tour() {
     let Some(data) = common::data_dir() else {
