@@ -49,6 +49,20 @@ impl SplitMix64 {
         ((self.next_u64() as u128 * n as u128) >> 64) as usize
     }
 
+    /// A standard normal draw (Box-Muller; two uniforms per draw, the second value of the
+    /// pair discarded so that each draw consumes a fixed amount of the stream).
+    pub fn gaussian(&mut self) -> f64 {
+        // 1 - u is in (0, 1], so the logarithm is finite.
+        let u = 1.0 - self.next_f64();
+        let v = self.next_f64();
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
+
+    /// A uniform double in [lo, hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_f64()
+    }
+
     /// Fisher-Yates shuffle of `items`.
     pub fn shuffle<T>(&mut self, items: &mut [T]) {
         for i in (1..items.len()).rev() {
@@ -94,6 +108,17 @@ mod tests {
             assert!((0.0..1.0).contains(&f));
         }
         assert!(seen.iter().all(|&s| s));
+    }
+
+    #[test]
+    fn gaussian_has_zero_mean_and_unit_variance() {
+        let mut g = SplitMix64::new(11);
+        let x: Vec<f64> = (0..20_000).map(|_| g.gaussian()).collect();
+        let mean = x.iter().sum::<f64>() / x.len() as f64;
+        let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / x.len() as f64;
+        assert!(mean.abs() < 0.03, "{mean}");
+        assert!((var - 1.0).abs() < 0.05, "{var}");
+        assert!(x.iter().all(|v| v.is_finite()));
     }
 
     #[test]

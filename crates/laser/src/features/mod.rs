@@ -1,0 +1,280 @@
+//! The single-scan geometric features of Mozos, Stachniss & Burgard (ICRA 2005, "Supervised
+//! learning of places from range data using AdaBoost", Sec. IV): set A on the raw beams
+//! ([`beams`]) and set B on the polygon they span ([`polygon`]), one vector per scan for the
+//! boosted classifier.
+//!
+//! Defaults (placekit's, where the paper gives none): max-range cut `c` = 3 m (a room's
+//! scale, below the Hokuyo's 5.6 m range); gap thresholds 0.25, 0.5, 1 and 2 m (0.5 m is
+//! Mozos' and ipa_room_segmentation's); relative-gap thresholds 0.5 and 0.8; the second
+//! minimum at least 45 degrees from the first. No-return beams take the sensor's maximum
+//! range.
+//!
+//! Degenerate scans are refused with a named error, never turned into NaN: fewer than
+//! [`MIN_BEAMS`] beams, or a polygon of (almost) zero area (every beam at zero range).
+
+pub mod beams;
+pub mod polygon;
+
+use placekit_core::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+use crate::scan::Scan;
+
+/// Fewest beams a scan needs for the features (a polygon needs three vertices).
+pub const MIN_BEAMS: usize = 3;
+/// Smallest polygon area (m²) a scan may span: below it every beam is at (almost) zero range.
+pub const MIN_AREA: f64 = 1e-6;
+
+/// Settings of the Mozos features.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MozosParams {
+    /// The max-range cut `c` of features 3, 4, 7 and 8 (metres). By default, 3.
+    pub cut: f32,
+    /// Gap thresholds (metres). By default, 0.25, 0.5, 1, 2.
+    pub gaps: Vec<f32>,
+    /// Relative-gap thresholds on `min / max` of neighbouring beams. By default, 0.5, 0.8.
+    pub ratios: Vec<f32>,
+    /// Smallest angle between the two minima (degrees). By default, 45.
+    pub min_separation_deg: f32,
+    /// Also compute set B (the polygon). By default, on.
+    pub polygon: bool,
+}
+
+impl Default for MozosParams {
+    fn default() -> Self {
+        MozosParams {
+            cut: 3.0,
+            gaps: vec![0.25, 0.5, 1.0, 2.0],
+            ratios: vec![0.5, 0.8],
+            min_separation_deg: 45.0,
+            polygon: true,
+        }
+    }
+}
+
+impl MozosParams {
+    /// Checks the settings.
+    pub fn check(&self) -> Result<()> {
+        if !(self.cut.is_finite() && self.cut > 0.0) {
+            return Err(Error::param("mozos-cut", "a positive number of metres"));
+        }
+        if self
+            .gaps
+            .iter()
+            .chain(&self.ratios)
+            .any(|t| !t.is_finite() || *t <= 0.0)
+        {
+            return Err(Error::param("mozos-gaps", "positive thresholds"));
+        }
+        if !(0.0..=180.0).contains(&self.min_separation_deg) {
+            return Err(Error::param(
+                "mozos-separation",
+                "an angle in [0, 180] degrees",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Number of features.
+    pub fn len(&self) -> usize {
+        self.names().len()
+    }
+
+    /// Always false.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// The features' names, in order.
+    pub fn names(&self) -> Vec<String> {
+        let mut n = beams::beam_feature_names(&self.gaps, &self.ratios);
+        if self.polygon {
+            n.extend(polygon::POLYGON_FEATURE_NAMES.iter().map(|s| s.to_string()));
+        }
+        n
+    }
+
+    /// The feature vector of one scan.
+    pub fn describe(&self, scan: &Scan) -> Result<Vec<f32>> {
+        let n = scan.len();
+        if n < MIN_BEAMS {
+            return Err(Error::InvalidData(format!(
+                "degenerate scan at t = {}: {n} beams, the features need at least {MIN_BEAMS}",
+                scan.timestamp
+            )));
+        }
+        let g = scan.geometry();
+        let r_max = g.max_range as f64;
+        let l: Vec<f64> = scan
+            .ranges()
+            .iter()
+            .map(|&r| {
+                if r.is_finite() {
+                    (r as f64).min(r_max)
+                } else {
+                    r_max
+                }
+            })
+            .collect();
+        let angle = |i: usize| scan.angle(i) as f64;
+        let mut out = Vec::with_capacity(self.len());
+        let settings = beams::BeamSettings {
+            cut: self.cut as f64,
+            gaps: &self.gaps,
+            ratios: &self.ratios,
+            min_separation: (self.min_separation_deg as f64).to_radians(),
+            full_circle: g.is_full_circle(),
+        };
+        beams::beam_features(&l, angle, n - scan.returns(), &settings, &mut out);
+        if self.polygon {
+            let mut v: Vec<(f64, f64)> = Vec::with_capacity(n + 1);
+            if !g.is_full_circle() {
+                v.push((0.0, 0.0));
+            }
+            v.extend(
+                l.iter()
+                    .enumerate()
+                    .map(|(i, &d)| (d * angle(i).cos(), d * angle(i).sin())),
+            );
+            let area = polygon::polygon_features(&v, &mut out);
+            if area < MIN_AREA {
+                return Err(Error::InvalidData(format!(
+                    "degenerate scan at t = {}: its polygon has zero area (every beam at zero range)",
+                    scan.timestamp
+                )));
+            }
+        }
+        debug_assert_eq!(out.len(), self.len());
+        if let Some(i) = out.iter().position(|v| !v.is_finite()) {
+            return Err(Error::InvalidData(format!(
+                "scan at t = {}: feature `{}` is not finite",
+                scan.timestamp,
+                self.names()[i]
+            )));
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scan::ScanGeometry;
+
+    /// The scan a full-circle sensor (`beams` beams) takes at the centre of an axis-aligned
+    /// `w x h` rectangle.
+    fn rectangle_scan(w: f64, h: f64, beams: usize) -> Scan {
+        let step = std::f64::consts::TAU / beams as f64;
+        let ranges: Vec<f32> = (0..beams)
+            .map(|i| {
+                let a = -std::f64::consts::PI + i as f64 * step;
+                let (c, s) = (a.cos().abs(), a.sin().abs());
+                let tx = if c > 1e-12 {
+                    w / 2.0 / c
+                } else {
+                    f64::INFINITY
+                };
+                let ty = if s > 1e-12 {
+                    h / 2.0 / s
+                } else {
+                    f64::INFINITY
+                };
+                tx.min(ty) as f32
+            })
+            .collect();
+        let g = ScanGeometry {
+            beams,
+            start_angle: -std::f32::consts::PI,
+            angle_step: step as f32,
+            max_range: 30.0,
+        };
+        Scan::new(ranges, g, 0.0, None).unwrap()
+    }
+
+    fn feature(p: &MozosParams, v: &[f32], name: &str) -> f32 {
+        v[p.names().iter().position(|n| n == name).unwrap()]
+    }
+
+    #[test]
+    fn square_and_rectangle_features_match_hand_computation() {
+        let p = MozosParams::default();
+        // 4 beams at -180, -90, 0, 90 degrees in a 2 m x 2 m square: every beam 1 m.
+        let sq = rectangle_scan(2.0, 2.0, 4);
+        let v = p.describe(&sq).unwrap();
+        assert_eq!(v.len(), p.len());
+        assert_eq!(feature(&p, &v, "mean_length"), 1.0);
+        assert_eq!(feature(&p, &v, "sd_length"), 0.0);
+        assert_eq!(feature(&p, &v, "mean_diff"), 0.0);
+        assert_eq!(feature(&p, &v, "mean_ratio"), 1.0);
+        assert_eq!(feature(&p, &v, "kurtosis"), 0.0);
+        // The polygon of the four end points is a diamond of diagonals 2 and 2: area 2,
+        // perimeter 4 sqrt 2, compactness 4 pi 2 / 32 = pi / 4.
+        assert!((feature(&p, &v, "area") - 2.0).abs() < 1e-6);
+        assert!((feature(&p, &v, "perimeter") - 4.0 * 2f32.sqrt()).abs() < 1e-5);
+        assert!((feature(&p, &v, "compactness") - std::f32::consts::FRAC_PI_4).abs() < 1e-6);
+        assert!((feature(&p, &v, "solidity") - 1.0).abs() < 1e-6);
+        assert!((feature(&p, &v, "eccentricity")).abs() < 1e-3);
+        assert!(feature(&p, &v, "robot_offset").abs() < 1e-6);
+        // The two minima: beam 0 and the first beam 90 degrees away, points (-1, 0), (0, -1).
+        assert!((feature(&p, &v, "minima_distance") - 2f32.sqrt()).abs() < 1e-6);
+        assert!((feature(&p, &v, "minima_angle") - std::f32::consts::FRAC_PI_2).abs() < 1e-6);
+
+        // 4 beams in a 4 m x 2 m rectangle: lengths 2, 1, 2, 1 (wrapping: 4 differences of 1).
+        let r = rectangle_scan(4.0, 2.0, 4);
+        let v = p.describe(&r).unwrap();
+        assert!((feature(&p, &v, "mean_length") - 1.5).abs() < 1e-6);
+        assert!((feature(&p, &v, "sd_length") - (1.0f32 / 3.0).sqrt()).abs() < 1e-6);
+        assert!((feature(&p, &v, "mean_diff") - 1.0).abs() < 1e-6);
+        assert_eq!(feature(&p, &v, "sd_diff"), 0.0);
+        assert_eq!(feature(&p, &v, "gaps_0.5"), 4.0);
+        assert_eq!(feature(&p, &v, "gaps_1"), 0.0, "d = 1 is not above 1");
+        assert!((feature(&p, &v, "mean_ratio") - 0.5).abs() < 1e-6);
+        assert_eq!(feature(&p, &v, "relative_gaps_0.8"), 4.0);
+        assert_eq!(feature(&p, &v, "relative_gaps_0.5"), 0.0);
+        // Kurtosis of {2, 1, 2, 1}: (4 * 0.5^4) / (4 * 0.25^2) - 3 = -2.
+        assert!((feature(&p, &v, "kurtosis") + 2.0).abs() < 1e-6);
+        // Diamond of diagonals 4 and 2: area 4; second moments of a rhombus: mu20/A = d1²/24.
+        assert!((feature(&p, &v, "area") - 4.0).abs() < 1e-5);
+        let major = 2.0 * (16.0f32 / 24.0).sqrt();
+        let minor = 2.0 * (4.0f32 / 24.0).sqrt();
+        assert!((feature(&p, &v, "major_axis") - major).abs() < 1e-5);
+        assert!((feature(&p, &v, "minor_axis") - minor).abs() < 1e-5);
+        assert!((feature(&p, &v, "axis_ratio") - 2.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn dense_rectangle_scan_approaches_the_rectangle() {
+        let p = MozosParams::default();
+        let v = p.describe(&rectangle_scan(4.0, 2.0, 720)).unwrap();
+        assert!((feature(&p, &v, "area") - 8.0).abs() < 0.01);
+        assert!(
+            (feature(&p, &v, "perimeter") - 12.0).abs() < 0.05,
+            "corners are cut by the chords"
+        );
+        // A rectangle's Hu 1 is (w² + h²) / (12 A) = 20 / 96.
+        assert!((feature(&p, &v, "hu_1") - 20.0 / 96.0).abs() < 1e-3);
+        assert!((feature(&p, &v, "major_axis") - 2.0 * (16.0f32 / 12.0).sqrt()).abs() < 0.01);
+    }
+
+    #[test]
+    fn degenerate_scans_are_refused() {
+        let p = MozosParams::default();
+        let g = ScanGeometry {
+            beams: 2,
+            start_angle: 0.0,
+            angle_step: 0.1,
+            max_range: 5.0,
+        };
+        assert!(p
+            .describe(&Scan::new(vec![1.0, 1.0], g, 0.0, None).unwrap())
+            .is_err());
+        let g = ScanGeometry { beams: 5, ..g };
+        let zeros = Scan::new(vec![0.0; 5], g, 3.0, None).unwrap();
+        let e = p.describe(&zeros).unwrap_err().to_string();
+        assert!(e.contains("zero area") && e.contains("t = 3"), "{e}");
+        // All no-returns is a valid (open) scan: beams at the maximum range.
+        let open = Scan::new(vec![f32::INFINITY; 5], g, 0.0, None).unwrap();
+        let v = p.describe(&open).unwrap();
+        assert_eq!(feature(&p, &v, "no_returns"), 1.0);
+    }
+}

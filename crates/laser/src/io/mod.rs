@@ -1,0 +1,97 @@
+//! Reading and writing scan logs: CARMEN logs ([`carmen`]), the Domestic Rooms row format
+//! ([`dr`]) and per-scan label files ([`labels`]).
+//!
+//! Every reader names the file and the 1-based line of a line it cannot use. By default such a
+//! line is an error; with [`ReadOptions::lenient`] it is skipped and reported in the result's
+//! `skipped` list, so the caller can say how many lines were dropped. Files ending in `.gz`
+//! are decompressed transparently.
+
+pub mod carmen;
+pub mod dr;
+pub mod labels;
+
+use std::io::Read;
+use std::path::Path;
+
+use placekit_core::{Error, Result};
+
+/// How readers treat lines they cannot use.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ReadOptions {
+    /// Skip (and report) bad lines instead of failing. By default, off.
+    pub lenient: bool,
+}
+
+/// A line a lenient reader skipped.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SkippedLine {
+    /// 1-based line number.
+    pub line: usize,
+    /// Why it was skipped.
+    pub message: String,
+}
+
+/// Reads a text file, gunzipping it when its name ends in `.gz`.
+pub fn read_text(path: &Path) -> Result<String> {
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let mut bytes = Vec::new();
+    let gz = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("gz"));
+    if gz {
+        flate2::read::MultiGzDecoder::new(file)
+            .read_to_end(&mut bytes)
+            .map_err(|e| Error::dataset(path, None, format!("cannot decompress: {e}")))?;
+    } else {
+        std::io::BufReader::new(file)
+            .read_to_end(&mut bytes)
+            .map_err(|e| Error::io(path, e))?;
+    }
+    String::from_utf8(bytes).map_err(|e| Error::dataset(path, None, format!("not UTF-8 text: {e}")))
+}
+
+/// Collects per-line failures: an error at once, or a skipped line in lenient mode.
+pub(crate) struct LineErrors<'a> {
+    path: &'a Path,
+    options: ReadOptions,
+    pub(crate) skipped: Vec<SkippedLine>,
+}
+
+impl<'a> LineErrors<'a> {
+    pub(crate) fn new(path: &'a Path, options: ReadOptions) -> Self {
+        LineErrors {
+            path,
+            options,
+            skipped: Vec::new(),
+        }
+    }
+
+    /// `Ok(Some(v))` for a good line, `Ok(None)` for a skipped bad line, `Err` otherwise.
+    pub(crate) fn check<T>(
+        &mut self,
+        line: usize,
+        parsed: std::result::Result<T, String>,
+    ) -> Result<Option<T>> {
+        match parsed {
+            Ok(v) => Ok(Some(v)),
+            Err(message) if self.options.lenient => {
+                self.skipped.push(SkippedLine { line, message });
+                Ok(None)
+            }
+            Err(message) => Err(Error::dataset(self.path, Some(line), message)),
+        }
+    }
+}
+
+/// Parses field `i` of `fields` as a number, naming it in the error.
+pub(crate) fn field<T: std::str::FromStr>(
+    fields: &[&str],
+    i: usize,
+    what: &str,
+) -> std::result::Result<T, String> {
+    let f = fields
+        .get(i)
+        .ok_or_else(|| format!("line ends before {what} (field {})", i + 1))?;
+    f.parse()
+        .map_err(|_| format!("{what} `{f}` (field {}) is not a number", i + 1))
+}

@@ -1,0 +1,160 @@
+//! Worlds from hand-labelled occupancy maps: the place-labelled maps of ipa_room_segmentation
+//! (Bormann et al., ICRA 2016) in `../shared/data/laser/labelled-maps-ipa/place-labelled`, grey
+//! PNGs at 0.05 m per pixel whose free pixels carry their place category: 77 room, 115
+//! corridor (hallway), 179 doorway; 0 is occupied or outside the building; 255 is free but
+//! unlabelled. Any other grey value (a few stray pixels in the files) counts as free and
+//! unlabelled.
+//!
+//! Every 4-connected patch of one category is one region (`room#3`, `corridor#1`, ...), so the
+//! rooms of a building are told apart by the doorways between them. Image row 0 is the top
+//! of the map (the world's largest y).
+
+use std::path::Path;
+
+use placekit_core::{Error, Result};
+
+use super::{components, Cell, Region, World};
+
+/// Metres per pixel of the ipa_room_segmentation maps.
+pub const IPA_RESOLUTION: f64 = 0.05;
+
+/// Grey value of room pixels.
+pub const ROOM: u8 = 77;
+/// Grey value of corridor pixels.
+pub const CORRIDOR: u8 = 115;
+/// Grey value of doorway pixels.
+pub const DOORWAY: u8 = 179;
+/// Grey value of occupied or outside pixels.
+pub const OCCUPIED: u8 = 0;
+
+/// The category of a grey value (`None` for occupied or unlabelled pixels).
+pub fn category(value: u8) -> Option<&'static str> {
+    match value {
+        ROOM => Some("room"),
+        CORRIDOR => Some("corridor"),
+        DOORWAY => Some("doorway"),
+        _ => None,
+    }
+}
+
+/// Reads a labelled map PNG (`resolution` metres per pixel).
+pub fn load(path: &Path, resolution: f64) -> Result<World> {
+    let img = image::ImageReader::open(path)
+        .map_err(|e| Error::io(path, e))?
+        .with_guessed_format()
+        .map_err(|e| Error::io(path, e))?;
+    let (w, h) = img.into_dimensions().map_err(|e| Error::Decode {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    if w as usize > super::MAX_SIDE || h as usize > super::MAX_SIDE {
+        return Err(Error::Decode {
+            path: path.to_path_buf(),
+            message: format!(
+                "map of {w} x {h} pixels: each side must be at most {}",
+                super::MAX_SIDE
+            ),
+        });
+    }
+    let grey = image::open(path)
+        .map_err(|e| Error::Decode {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?
+        .into_luma8();
+    from_grey(
+        &path.display().to_string(),
+        grey.width() as usize,
+        grey.height() as usize,
+        grey.as_raw(),
+        resolution,
+    )
+}
+
+/// A world from grey values, row 0 at the top.
+pub fn from_grey(
+    name: &str,
+    width: usize,
+    height: usize,
+    px: &[u8],
+    resolution: f64,
+) -> Result<World> {
+    if px.len() != width * height {
+        return Err(Error::InvalidData(format!(
+            "{name}: {} pixels for {width} x {height}",
+            px.len()
+        )));
+    }
+    let mut world = World::new(name, width, height, resolution)?;
+    // World cell (i, j) is image pixel (i, height - 1 - j).
+    let value = |c: usize| px[(height - 1 - c / width) * width + c % width];
+    {
+        let cells = world.cells_mut();
+        for (c, cell) in cells.iter_mut().enumerate() {
+            *cell = if value(c) == OCCUPIED {
+                Cell::Wall
+            } else {
+                Cell::Free
+            };
+        }
+    }
+    let (component, count) = components(
+        width,
+        height,
+        |c| category(value(c)).is_some(),
+        |a, b| value(a) == value(b),
+    );
+    let mut regions: Vec<Region> = Vec::with_capacity(count);
+    let mut seen = vec![false; count + 1];
+    let mut per_category = std::collections::BTreeMap::<&str, usize>::new();
+    // Components are numbered in raster order, so regions are too.
+    for (c, &k) in component.iter().enumerate() {
+        if k == 0 || seen[k as usize] {
+            continue;
+        }
+        seen[k as usize] = true;
+        let cat = category(value(c)).unwrap_or("free");
+        let n = per_category.entry(cat).or_default();
+        *n += 1;
+        regions.push(Region {
+            category: cat.to_string(),
+            labels: vec![cat.to_string()],
+            name: format!("{cat}#{n}"),
+            cells: 0,
+        });
+    }
+    for &k in &component {
+        if k > 0 {
+            regions[k as usize - 1].cells += 1;
+        }
+    }
+    world.set_regions(component, regions);
+    world.update_clearance();
+    Ok(world)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn patches_become_regions_and_row_zero_is_the_top() {
+        // 6 x 4: a wall border, a room on the left, a doorway, a corridor on the right.
+        #[rustfmt::skip]
+        let px: Vec<u8> = vec![
+            0,   0,   0,   0,   0, 0,
+            0,  77, 179, 115, 115, 0,
+            0,  77,   0, 115, 115, 0,
+            0,   0,   0,   0,   0, 0,
+        ];
+        let w = from_grey("m", 6, 4, &px, 0.5).unwrap();
+        let cats: Vec<&str> = w.regions().iter().map(|r| r.category.as_str()).collect();
+        assert_eq!(cats, ["room", "corridor", "doorway"]);
+        // Pixel (1, 1) is cell (1, 2): its centre is (0.75, 1.25).
+        assert_eq!(w.category_at(0.75, 1.25), Some("room"));
+        assert_eq!(w.category_at(1.25, 1.25), Some("doorway"));
+        assert_eq!(w.category_at(2.25, 0.75), Some("corridor"));
+        assert!(w.is_blocked(0, 0));
+        assert!(from_grey("m", 6, 3, &px, 0.5).is_err());
+    }
+}
