@@ -2,6 +2,8 @@
 //!
 //! Codebooks and classifiers, on plain `f32` rows:
 //!
+//! - [`adaboost`]: discrete AdaBoost with decision stumps, multi-class by a decision list or
+//!   one against the rest, with calibrated probabilities (Mozos, Stachniss & Burgard 2005);
 //! - [`kmeans`]: k-means with k-means++ seeding (Arthur & Vassilvitskii 2007), the VPC
 //!   paper's per-sub-window codebooks (Wu et al. 2009, Sec. V-C: K = 50);
 //! - [`naive_bayes`]: naive Bayes over codeword indices with additive smoothing (VPC Eq. 3);
@@ -15,6 +17,7 @@
 //! whatever the number of threads.
 #![deny(missing_docs)]
 
+pub mod adaboost;
 pub mod kmeans;
 pub mod naive_bayes;
 pub mod pca;
