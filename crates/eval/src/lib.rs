@@ -8,6 +8,7 @@
 //!   the demo;
 //! - [`metrics`]: confusion matrices, per-class and mean accuracies, JSON reports;
 //! - [`protocol`]: leave-one-group-out aggregation (the VPC protocol, Wu et al. 2009, Sec. V);
+//! - [`stats`]: mean and standard deviation over trials, paired t-tests (Uršič et al. 2013);
 //! - [`plot`]: the timeline figure (ground truth against predictions, VPC Fig. 4).
 #![deny(missing_docs)]
 
@@ -15,3 +16,4 @@ pub mod dataset;
 pub mod metrics;
 pub mod plot;
 pub mod protocol;
+pub mod stats;

@@ -1,6 +1,8 @@
 //! The timeline figure of the VPC paper (Wu et al. 2009, Fig. 4): one horizontal bar per
 //! track (ground truth, filtered prediction, unfiltered prediction, ...) over frame time, one
-//! colour per class, grey for frames of no evaluated class ("other" in the paper).
+//! colour per class, grey for frames of no evaluated class ("other" in the paper); accuracy
+//! against the window length (TBoW Figs. 2 and 4); the map of predicted categories at each
+//! scan pose (Uršič et al. 2013, Figs. 9 and 10).
 //!
 //! Drawn with `plotters`: PNG through its bitmap backend (encoded by the `image` crate), SVG
 //! through its SVG backend; text uses the bundled DejaVu Sans (no system fonts needed). Files
@@ -328,6 +330,115 @@ fn draw_lines<DB: DrawingBackend>(
     Ok(())
 }
 
+/// A map with poses coloured by class: the room-categorization papers' figures of predicted
+/// categories over a building (Mozos et al. 2005, Fig. 5; Uršič et al. 2013, Figs. 9 and 10).
+#[derive(Clone, Debug, Default)]
+pub struct PoseMap {
+    /// The map: obstacle points in metres (drawn light grey), e.g. scan end points or wall
+    /// cells.
+    pub background: Vec<(f64, f64)>,
+    /// Poses in metres, each with its class (`None`: grey).
+    pub poses: Vec<(f64, f64, Option<usize>)>,
+}
+
+struct PoseMapFigure<'a> {
+    classes: &'a [String],
+    map: &'a PoseMap,
+    title: &'a str,
+    bounds: (f64, f64, f64, f64),
+}
+
+impl Figure for PoseMapFigure<'_> {
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, Shift>,
+    ) -> std::result::Result<(), String> {
+        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+        root.fill(&WHITE).map_err(e)?;
+        let (x0, x1, y0, y1) = self.bounds;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(self.title, (FONT, 18))
+            .margin(10)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(e)?;
+        let grey = RGBColor(170, 170, 170);
+        chart
+            .draw_series(self.map.background.iter().map(|&p| Pixel::new(p, grey)))
+            .map_err(e)?;
+        for c in 0..self.classes.len() {
+            let col = colour(Some(c));
+            chart
+                .draw_series(
+                    self.map
+                        .poses
+                        .iter()
+                        .filter(|p| p.2 == Some(c))
+                        .map(|&(x, y, _)| Circle::new((x, y), 2, col.filled())),
+                )
+                .map_err(e)?
+                .label(self.classes[c].clone())
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], col.filled()));
+        }
+        chart
+            .draw_series(
+                self.map
+                    .poses
+                    .iter()
+                    .filter(|p| p.2.is_none())
+                    .map(|&(x, y, _)| Circle::new((x, y), 2, OTHER.filled())),
+            )
+            .map_err(e)?;
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FONT, 14))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(e)?;
+        root.present().map_err(e)?;
+        Ok(())
+    }
+}
+
+/// Draws poses coloured by class over a map to `path` (`.png` or `.svg`), 1200 pixels wide,
+/// the height following the map's aspect ratio.
+pub fn pose_map(path: &Path, classes: &[String], map: &PoseMap, title: &str) -> Result<()> {
+    let pts = map
+        .background
+        .iter()
+        .copied()
+        .chain(map.poses.iter().map(|p| (p.0, p.1)))
+        .filter(|p| p.0.is_finite() && p.1.is_finite());
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for (x, y) in pts {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    if x0 > x1 {
+        return Err(Error::Plot {
+            path: path.to_path_buf(),
+            message: "nothing to draw".into(),
+        });
+    }
+    let pad = 0.02 * (x1 - x0).max(y1 - y0).max(1.0);
+    let (x0, x1, y0, y1) = (x0 - pad, x1 + pad, y0 - pad, y1 + pad);
+    let w = 1200u32;
+    let h = ((w as f64 * (y1 - y0) / (x1 - x0)).round() as u32).clamp(300, 2400) + 40;
+    render(
+        path,
+        (w, h),
+        &PoseMapFigure {
+            classes,
+            map,
+            title,
+            bounds: (x0, x1, y0, y1),
+        },
+    )
+}
+
 /// Writes a `cols x rows` grid of values as a grey PNG (dark = low, light = high), each cell
 /// drawn as a square of 24 pixels: the SOM's U-matrix, for instance.
 pub fn heatmap(path: &Path, cols: usize, rows: usize, values: &[f32]) -> Result<()> {
@@ -422,5 +533,23 @@ mod tests {
         let text = std::fs::read_to_string(&svg).unwrap();
         assert!(text.contains("<svg") && text.contains("kitchen"));
         assert!(timeline(&d.path().join("t.gif"), &classes, &tracks, "x").is_err());
+    }
+
+    #[test]
+    fn pose_maps_show_each_class_colour() {
+        let d = tempfile::tempdir().unwrap();
+        let classes = vec!["room".to_string(), "corridor".to_string()];
+        let map = PoseMap {
+            background: (0..200).map(|i| (i as f64 * 0.05, 0.0)).collect(),
+            poses: (0..40)
+                .map(|i| (i as f64 * 0.25, 1.0, Some(i % 2)))
+                .collect(),
+        };
+        let png = d.path().join("m.png");
+        pose_map(&png, &classes, &map, "map").unwrap();
+        let img = image::open(&png).unwrap().to_rgb8();
+        let has = |c: RGBColor| img.pixels().any(|p| p.0 == [c.0, c.1, c.2]);
+        assert!(has(colour(Some(0))) && has(colour(Some(1))));
+        assert!(pose_map(&png, &classes, &PoseMap::default(), "x").is_err());
     }
 }

@@ -12,6 +12,7 @@
 //! - [`sensor`]: simulated Hokuyo URG-04LX, SICK LMS and 360-degree sensors with Gaussian
 //!   range noise and random no-returns;
 //! - [`tour`]: seeded random walks inside a room and through doors across rooms;
+//! - [`simulate`]: per-room tours of floor plans and random poses in maps, as DR rows;
 //! - [`features`]: the single-scan geometric features of Mozos, Stachniss & Burgard (2005).
 //!
 //! ```
@@ -35,6 +36,7 @@ pub mod features;
 pub mod io;
 pub mod scan;
 pub mod sensor;
+pub mod simulate;
 pub mod tour;
 pub mod world;
 

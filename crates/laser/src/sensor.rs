@@ -12,6 +12,8 @@
 //! - **360 degrees**: 360 beams 1 degree apart, 30 m, noise 0.01 m (Mozos' two SICKs back to
 //!   back, as their features assume a full scan).
 //!
+//! Ranges are rounded to the sensor's reporting step (1 mm).
+//!
 //! Random no-returns: each beam, independently, returns nothing with probability `dropout`
 //! (default 0.002; dark or glossy surfaces). Noise is drawn from a seeded generator, so the
 //! same seed gives the same scans.
@@ -34,6 +36,9 @@ pub struct SensorModel {
     pub noise_sd: f32,
     /// Probability that a beam returns nothing.
     pub dropout: f64,
+    /// Ranges are reported in steps of this many metres (the URG-04LX and the SICK LMS in mm
+    /// mode report millimetres). By default, 0.001.
+    pub range_step: f32,
 }
 
 /// Hokuyo URG-04LX encoder step: 360 / 1024 degrees.
@@ -56,6 +61,7 @@ impl SensorModel {
             min_range: 0.02,
             noise_sd: 0.01,
             dropout: 0.002,
+            range_step: 0.001,
         }
     }
 
@@ -77,6 +83,7 @@ impl SensorModel {
             min_range: 0.02,
             noise_sd: 0.01,
             dropout: 0.002,
+            range_step: 0.001,
         }
     }
 
@@ -93,6 +100,7 @@ impl SensorModel {
             min_range: 0.02,
             noise_sd: 0.01,
             dropout: 0.002,
+            range_step: 0.001,
         }
     }
 
@@ -123,6 +131,12 @@ impl SensorModel {
         if !(self.min_range.is_finite() && self.min_range >= 0.0) {
             return Err(Error::param("min-range", "a non-negative distance"));
         }
+        if !(self.range_step.is_finite() && self.range_step >= 0.0) {
+            return Err(Error::param(
+                "range-step",
+                "a non-negative distance (0: exact)",
+            ));
+        }
         Ok(())
     }
 
@@ -135,7 +149,10 @@ impl SensorModel {
         let noise = rng.gaussian() as f32 * self.noise_sd;
         match truth {
             Some(d) if !drop => {
-                let r = (d + noise).max(0.0);
+                let mut r = (d + noise).max(0.0);
+                if self.range_step > 0.0 {
+                    r = (r / self.range_step).round() * self.range_step;
+                }
                 if r < self.min_range || r >= self.geometry.max_range {
                     f32::INFINITY
                 } else {

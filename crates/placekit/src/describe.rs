@@ -1,12 +1,24 @@
-//! The frame descriptors a model can use, behind one type: spatial CENTRIST (the VPC system),
-//! global CENTRIST and GIST (the two signatures of Temporal Bag-of-Words), spatial-pyramid
-//! CENTRIST (Wu & Rehg, PAMI 2011) and composed receptive-field histograms (Pronobis et al.
-//! 2006), the last two for the SVM.
+//! The frame descriptors a model can use, behind one type, grouped by sensor.
+//!
+//! Camera: spatial CENTRIST (the VPC system), global CENTRIST and GIST (the two signatures of
+//! Temporal Bag-of-Words), spatial-pyramid CENTRIST (Wu & Rehg, PAMI 2011) and composed
+//! receptive-field histograms (Pronobis et al. 2006), the last two for the SVM.
+//!
+//! Laser: the single-scan geometric features of Mozos et al. (2005), for the boosted
+//! classifier or an SVM. A laser descriptor remembers the beam geometry of the scans its model
+//! was trained on and refuses scans of another geometry (another sensor, another beam count)
+//! with a named error: features of a 240-degree scan mean something else than those of a
+//! 180-degree one.
+//!
+//! A frame is an image or a scan ([`Frame`]); after the descriptor, every stage of the
+//! pipeline is the same for both.
 
 use std::borrow::Cow;
 use std::path::Path;
 
 use placekit_core::{Error, GrayImage, Result, RgbImage};
+use placekit_laser::features::MozosParams;
+use placekit_laser::{Scan, ScanGeometry};
 use placekit_vision::centrist::{CentristExtractor, CentristParams, SpatialCentrist};
 use placekit_vision::crfh::{CrfhExtractor, CrfhParams};
 use placekit_vision::decode::{Decoded, ImageLoader};
@@ -33,12 +45,91 @@ pub enum Descriptor {
     /// Several descriptors of the same frame, for an SVM: concatenated (with weights) or
     /// each with its own kernel in a sum of kernels (at most four, none a combination).
     Combination(Vec<Descriptor>),
+    /// Laser: the geometric features of one scan (Mozos et al. 2005, Sec. IV).
+    Mozos {
+        /// Feature settings.
+        features: MozosParams,
+        /// The beam geometry of the training scans (set by training; `None` accepts any).
+        sensor: Option<ScanGeometry>,
+    },
+    /// A whole room: the mean and the standard deviation, dimension by dimension, of a dense
+    /// descriptor over the room's frames (Uršič et al. 2013, Sec. 4.2: "a single feature
+    /// vector is created as a composition of an average and standard deviation of all the
+    /// descriptors in the set"). Its frames are sets of frames.
+    RoomSummary(Box<Descriptor>),
+}
+
+/// Which sensor a descriptor reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sense {
+    /// Images.
+    Camera,
+    /// 2-D laser scans.
+    Laser,
+}
+
+/// One frame of either sense.
+#[derive(Clone, Copy, Debug)]
+pub enum Frame<'a> {
+    /// An image file.
+    ImageFile(&'a Path),
+    /// A grey image in memory.
+    Image(&'a GrayImage),
+    /// A laser scan.
+    Scan(&'a Scan),
 }
 
 impl Descriptor {
+    /// Which sensor it reads.
+    pub fn sense(&self) -> Sense {
+        match self {
+            Descriptor::Mozos { .. } => Sense::Laser,
+            Descriptor::RoomSummary(inner) => inner.sense(),
+            _ => Sense::Camera,
+        }
+    }
+
+    /// The beam geometry a laser descriptor expects (`None`: any, or a camera descriptor).
+    pub fn sensor(&self) -> Option<&ScanGeometry> {
+        match self {
+            Descriptor::Mozos { sensor, .. } => sensor.as_ref(),
+            Descriptor::RoomSummary(inner) => inner.sensor(),
+            _ => None,
+        }
+    }
+
+    /// The same descriptor expecting scans of `geometry` (a camera descriptor is unchanged).
+    pub fn with_sensor(&self, geometry: ScanGeometry) -> Descriptor {
+        match self {
+            Descriptor::Mozos { features, .. } => Descriptor::Mozos {
+                features: features.clone(),
+                sensor: Some(geometry),
+            },
+            Descriptor::RoomSummary(inner) => {
+                Descriptor::RoomSummary(Box::new(inner.with_sensor(geometry)))
+            }
+            d => d.clone(),
+        }
+    }
+
     /// Checks the settings.
     pub fn check(&self) -> Result<()> {
         match self {
+            Descriptor::Mozos { features, .. } => features.check(),
+            Descriptor::RoomSummary(inner) => {
+                if inner.is_sparse()
+                    || matches!(
+                        **inner,
+                        Descriptor::Combination(_) | Descriptor::RoomSummary(_)
+                    )
+                {
+                    return Err(Error::param(
+                        "descriptor",
+                        "a room summary is of one dense descriptor (not sparse, a combination or another summary)",
+                    ));
+                }
+                inner.check()
+            }
             Descriptor::SpatialCentrist(p) | Descriptor::GlobalCentrist(p) => p.check(),
             Descriptor::Gist(p) => p.check(),
             Descriptor::PyramidCentrist(p) => p.check(),
@@ -46,13 +137,13 @@ impl Descriptor {
             Descriptor::Combination(parts) => {
                 if parts.is_empty()
                     || parts.len() > placekit_learn::svm::kernel::MAX_SUM_PARTS
-                    || parts
-                        .iter()
-                        .any(|p| matches!(p, Descriptor::Combination(_)))
+                    || parts.iter().any(|p| {
+                        matches!(p, Descriptor::Combination(_)) || p.sense() != Sense::Camera
+                    })
                 {
                     return Err(Error::param(
                         "combine",
-                        "a combination has 1 to 4 descriptors, none itself a combination",
+                        "a combination has 1 to 4 camera descriptors, none itself a combination",
                     ));
                 }
                 parts.iter().try_for_each(Descriptor::check)
@@ -79,6 +170,8 @@ impl Descriptor {
             Descriptor::Crfh(p) => p.cells() as usize,
             Descriptor::SpatialSift(p) => p.windows() * SIFT_LEN,
             Descriptor::Combination(parts) => parts.iter().map(Descriptor::len).sum(),
+            Descriptor::Mozos { features, .. } => features.len(),
+            Descriptor::RoomSummary(inner) => 2 * inner.len(),
         }
     }
 
@@ -103,6 +196,7 @@ impl Descriptor {
             Descriptor::SpatialCentrist(p) => (p.windows(), p.bins()),
             Descriptor::PyramidCentrist(p) => (p.blocks(), p.bins()),
             Descriptor::SpatialSift(p) => (p.windows(), SIFT_LEN),
+            Descriptor::RoomSummary(inner) => (2, inner.len()),
             d => (1, d.len()),
         }
     }
@@ -168,6 +262,19 @@ impl Descriptor {
                 p.cells(),
                 p.skip_border
             ),
+            Descriptor::Mozos { features, sensor } => format!(
+                "laser: Mozos et al. geometric features ({} values: beams{}; cut {} m), scans of {}",
+                features.len(),
+                if features.polygon { " and polygon" } else { " only" },
+                features.cut,
+                sensor
+                    .map(|g| g.summary())
+                    .unwrap_or_else(|| "any geometry".into())
+            ),
+            Descriptor::RoomSummary(inner) => format!(
+                "room summary: mean and standard deviation over a room's frames of [{}]",
+                inner.summary()
+            ),
         }
     }
 }
@@ -216,6 +323,15 @@ pub enum Describer {
     Sift(SiftParams),
     /// One describer per part of a combination.
     Parts(Vec<Describer>),
+    /// Laser geometric features.
+    Mozos {
+        /// The settings.
+        features: MozosParams,
+        /// The expected beam geometry.
+        sensor: Option<ScanGeometry>,
+    },
+    /// A room summary over the frames the inner describer describes.
+    RoomSummary(Box<Describer>),
 }
 
 impl Describer {
@@ -244,12 +360,87 @@ impl Describer {
                 descriptor.check()?;
                 Describer::Parts(parts.iter().map(Describer::new).collect::<Result<_>>()?)
             }
+            Descriptor::Mozos { features, sensor } => {
+                features.check()?;
+                Describer::Mozos {
+                    features: features.clone(),
+                    sensor: *sensor,
+                }
+            }
+            Descriptor::RoomSummary(inner) => {
+                descriptor.check()?;
+                Describer::RoomSummary(Box::new(Describer::new(inner)?))
+            }
         })
+    }
+
+    /// Describes a room: the mean and standard deviation of its frames' descriptions (a room
+    /// summary describer only).
+    pub fn describe_room(
+        &mut self,
+        loader: &ImageLoader,
+        frames: &[Frame<'_>],
+    ) -> Result<Description> {
+        let Describer::RoomSummary(inner) = self else {
+            return Err(Error::InvalidData(
+                "this model describes single frames, not rooms".into(),
+            ));
+        };
+        let each: Vec<Description> = frames
+            .iter()
+            .map(|f| inner.describe_frame(loader, *f))
+            .collect::<Result<_>>()?;
+        summarise_room(&each)
+    }
+
+    /// Describes a frame of either sense (an image file read with `loader`).
+    pub fn describe_frame(
+        &mut self,
+        loader: &ImageLoader,
+        frame: Frame<'_>,
+    ) -> Result<Description> {
+        match frame {
+            Frame::ImageFile(p) => self.describe_file(loader, p),
+            Frame::Image(img) => self.describe_gray(img),
+            Frame::Scan(s) => self.describe_scan(s),
+        }
+    }
+
+    /// Describes a laser scan (an error for a camera descriptor, or for a scan whose beams
+    /// differ from the training scans').
+    pub fn describe_scan(&mut self, scan: &Scan) -> Result<Description> {
+        match self {
+            Describer::Mozos { features, sensor } => {
+                if let Some(g) = sensor {
+                    if !g.matches(scan.geometry()) {
+                        return Err(Error::InvalidData(format!(
+                            "scan at t = {} has {}; the model was trained on {}",
+                            scan.timestamp,
+                            scan.geometry().summary(),
+                            g.summary()
+                        )));
+                    }
+                }
+                Ok(Description::Global(features.describe(scan)?))
+            }
+            Describer::RoomSummary(_) => Err(Error::InvalidData(
+                "this model classifies whole rooms: give it a room's scans together".into(),
+            )),
+            _ => Err(Error::InvalidData(
+                "this model describes images, not laser scans".into(),
+            )),
+        }
     }
 
     /// Describes a grey frame (colour GIST and CRFH see it as R = G = B).
     pub fn describe_gray(&mut self, img: &GrayImage) -> Result<Description> {
         match self {
+            Describer::Mozos { .. } => Err(Error::InvalidData(
+                "this model describes laser scans, not images".into(),
+            )),
+            Describer::RoomSummary(_) => Err(Error::InvalidData(
+                "this model classifies whole rooms, not single images".into(),
+            )),
             Describer::Centrist { extractor, spatial } => {
                 let d = extractor.describe(img)?;
                 Ok(if *spatial {
@@ -286,6 +477,12 @@ impl Describer {
         path: &Path,
         mirror: bool,
     ) -> Result<Description> {
+        if let Describer::Mozos { .. } | Describer::RoomSummary(_) = self {
+            return Err(Error::InvalidData(format!(
+                "{}: this model describes laser scans, not images",
+                path.display()
+            )));
+        }
         self.describe_decoded(Cow::Owned(loader.load(path)?), path, mirror)
     }
 
@@ -328,6 +525,42 @@ impl Describer {
             }
         }
     }
+}
+
+/// The room summary of frame descriptions: per dimension, the mean, then the sample
+/// standard deviation (0 for a single frame).
+pub fn summarise_room(frames: &[Description]) -> Result<Description> {
+    let rows: Vec<&[f32]> = frames
+        .iter()
+        .map(|d| {
+            d.dense().ok_or_else(|| {
+                Error::InvalidData("a room summary needs dense frame descriptions".into())
+            })
+        })
+        .collect::<Result<_>>()?;
+    let first = rows
+        .first()
+        .ok_or_else(|| Error::InvalidData("a room needs at least one frame".into()))?;
+    let dim = first.len();
+    if rows.iter().any(|r| r.len() != dim) {
+        return Err(Error::InvalidData(
+            "the room's frame descriptions differ in length".into(),
+        ));
+    }
+    let n = rows.len() as f64;
+    let mut out = vec![0f32; 2 * dim];
+    for j in 0..dim {
+        let mean = rows.iter().map(|r| r[j] as f64).sum::<f64>() / n;
+        let ss: f64 = rows.iter().map(|r| (r[j] as f64 - mean).powi(2)).sum();
+        let sd = if rows.len() > 1 {
+            (ss / (n - 1.0)).sqrt()
+        } else {
+            0.0
+        };
+        out[j] = mean as f32;
+        out[dim + j] = sd as f32;
+    }
+    Ok(Description::Global(out))
 }
 
 fn describe_crfh(c: &CrfhExtractor, img: &RgbImage) -> Result<Description> {

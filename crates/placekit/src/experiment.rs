@@ -4,6 +4,10 @@
 //! et al. (2006, Sec. IV: train on one sequence, test on another recorded under other
 //! illumination or by another platform), which train one model per fold.
 //!
+//! Laser scans go through the same code once described: a [`ScanSet`] runs as a sequence
+//! (one segment per room or log) through [`integrate_sequence`], and its per-scan decisions
+//! are the single-shot evaluation.
+//!
 //! Images are read and described in parallel; a sequence that shows the same image more than
 //! once (a virtual tour) describes it once. Results do not depend on the thread count.
 
@@ -12,12 +16,15 @@ use std::path::PathBuf;
 
 use placekit_core::logspace::arg_max;
 use placekit_core::{Error, Result};
-use placekit_eval::dataset::{ImageSet, Sequence};
+use placekit_eval::dataset::{ImageSet, ScanSet, Sequence};
 use placekit_eval::metrics::Confusion;
 use placekit_eval::protocol::{aggregate_groups, GroupedReport};
+use placekit_laser::Scan;
 use rayon::prelude::*;
 
-use crate::pipeline::{describe_files, describe_files_as, Description, Model, TrainParams};
+use crate::pipeline::{
+    describe_files, describe_files_as, describe_scans, Description, Model, TrainParams,
+};
 use crate::progress::Progress;
 use crate::stream::FrameOutput;
 
@@ -189,6 +196,57 @@ pub fn integrate_sequence(
         filtered,
         unfiltered,
     })
+}
+
+/// ln P(Z_t | c) for every scan, described in parallel.
+pub fn scan_log_likelihoods(
+    model: &Model,
+    scans: &[&Scan],
+    progress: &dyn Progress,
+) -> Result<Vec<Vec<f64>>> {
+    progress.stage("classifying scans", scans.len());
+    let descriptions = describe_scans(model.descriptor(), scans, progress)?;
+    descriptions
+        .par_iter()
+        .map(|d| model.description_log_likelihood(d))
+        .collect()
+}
+
+/// Runs `model` over a scan set as a sequence: the integrator restarts at each group (room,
+/// log) and, for a window with oracle reset, at each label change. Its `unfiltered` counts are
+/// the single-shot evaluation (one decision per scan).
+pub fn run_scans(
+    model: &Model,
+    set: &ScanSet,
+    scored: Option<&[String]>,
+    progress: &dyn Progress,
+) -> Result<SequenceRun> {
+    check_scored(model, scored)?;
+    let scans: Vec<&Scan> = set.scans.iter().collect();
+    let lls = scan_log_likelihoods(model, &scans, progress)?;
+    integrate_sequence(model, &set.to_sequence(), &lls, scored)
+}
+
+/// Trains on the scans of `set` labelled with one of `classes`, every `stride`-th of them
+/// (consecutive scans of a 10 Hz recording are nearly the same; 1 keeps all).
+pub fn train_scan_set(
+    params: &TrainParams,
+    set: &ScanSet,
+    classes: &placekit_core::ClassSet,
+    stride: usize,
+    progress: &dyn Progress,
+) -> Result<Model> {
+    let (idx, labels) = set.labelled(classes);
+    let keep: Vec<usize> = (0..idx.len()).step_by(stride.max(1)).collect();
+    let scans: Vec<&Scan> = keep.iter().map(|&k| &set.scans[idx[k]]).collect();
+    let labels: Vec<usize> = keep.iter().map(|&k| labels[k]).collect();
+    if scans.is_empty() {
+        return Err(Error::InvalidData(format!(
+            "no scan is labelled with a class of [{}]",
+            classes.names().join(", ")
+        )));
+    }
+    Model::train_scans(params, classes.clone(), &scans, &labels, progress)
 }
 
 /// The VPC protocol: for each group, train on all other groups and test on it (single

@@ -5,18 +5,24 @@
 //! time.
 //!
 //! This crate is the facade. It re-exports the pipeline's crates —
-//! [`core`] (types, errors), [`vision`] (decoding, CENTRIST, GIST, CRFH, SIFT), [`learn`]
-//! (k-means++, naive Bayes, PCA, SOMs, SVMs), [`temporal`] (the Bayesian filter, windowed
-//! integration), [`eval`] (datasets, metrics, plots) — and composes them:
+//! [`core`] (types, errors), [`vision`] (decoding, CENTRIST, GIST, CRFH, SIFT), [`laser`]
+//! (scans, logs, simulated worlds, Mozos features), [`learn`] (k-means++, naive Bayes, PCA,
+//! SOMs, SVMs, AdaBoost), [`temporal`] (the Bayesian filter, windowed integration), [`eval`]
+//! (datasets, metrics, statistics, plots) — and composes them:
 //!
 //! - [`Model`]: the whole trained pipeline: by default the Visual Place Categorization system
 //!   (Wu, Christensen & Rehg, IROS 2009: spatial CENTRIST of the Sobel image, one k-means++
 //!   codebook per sub-window, naive Bayes over the 16 codewords, Bayesian filter settings),
 //!   or Temporal Bag-of-Words (GIST, SOM, windowed integration), or a discriminative model
 //!   (CRFH, spatial-pyramid CENTRIST or a combination, one-vs-one SVM with probabilities);
+//!   or, from 2-D laser scans, Mozos et al.'s geometric features with boosted stumps (or an
+//!   SVM), per scan or per room;
 //! - [`model_file`]: the versioned, checksummed model file;
 //! - [`Stream`]: a model run over a sequence of frames, with and without the filter;
-//! - [`experiment`]: the evaluation protocols (test folder, leave one group out, sequences).
+//! - [`experiment`]: the evaluation protocols (test folder, leave one group out, sequences,
+//!   scan sets);
+//! - [`exploratory`]: exploratory room categorization over random splits of rooms (Uršič et
+//!   al. 2013).
 //!
 //! ```
 //! use placekit::{Model, TrainParams};
@@ -37,6 +43,7 @@
 pub mod demo;
 mod describe;
 pub mod experiment;
+pub mod exploratory;
 mod features;
 mod format2;
 pub mod model_file;
@@ -44,6 +51,7 @@ mod pipeline;
 mod progress;
 mod stream;
 
+pub use describe::{summarise_room, Frame, Sense};
 pub use pipeline::{
     Classifier, ClassifierSpec, CodebookSpec, Describer, Description, Descriptor, FeatureMap,
     FeatureSpec, GridSpec, Model, Provenance, Quantizer, SvmSpec, TemporalModel, TrainParams,
@@ -53,6 +61,7 @@ pub use stream::{FrameOutput, Stream};
 
 pub use placekit_core as core;
 pub use placekit_eval as eval;
+pub use placekit_laser as laser;
 pub use placekit_learn as learn;
 pub use placekit_temporal as temporal;
 pub use placekit_vision as vision;

@@ -17,7 +17,9 @@
 //!
 //! Versions: 1 (naive Bayes models only) is refused with a message to retrain; 2 (SVMs
 //! before power-normalised features) is read through its old layout (`format2`) and
-//! converted; 3 is today's.
+//! converted; 3 (camera models before the laser ones) is read as it is, since format 4 only
+//! appended enum variants (the laser descriptor, the boosted classifier), which leaves the
+//! postcard encoding of every format-3 model unchanged; 4 is today's.
 
 use std::path::Path;
 
@@ -30,7 +32,7 @@ use crate::pipeline::Model;
 /// The file's first eight bytes.
 pub const MAGIC: &[u8; 8] = b"PLACEKIT";
 /// The format version this build writes and the newest it reads.
-pub const FORMAT_VERSION: u32 = 3;
+pub const FORMAT_VERSION: u32 = 4;
 const HEADER: usize = 8 + 4 + 8 + 8;
 
 /// FNV-1a, 64 bits: cheap, and enough to catch truncation and bit rot (not an adversary).

@@ -15,12 +15,19 @@
 //!   block, classified by a one-vs-one SVM whose coupled probabilities feed the same temporal
 //!   integrators (their logarithms stand in for the log-likelihoods, with a uniform prior).
 //!
+//! - **Laser** (Mozos, Stachniss & Burgard, ICRA 2005): the geometric features of one scan,
+//!   no codebook, boosted decision stumps (a decision list or one against the rest) with
+//!   calibrated probabilities, which feed the same temporal integrators; or the same features
+//!   for an SVM.
+//!
 //! Every stage is an enum, so each system extends the model file instead of replacing it. Training is deterministic for a given seed whatever the thread count:
 //! descriptors are pure functions of the images, codebooks are seeded from the seed (and the
 //! sub-window index), sums run in a fixed order.
 
 use placekit_core::{ClassSet, Error, GrayImage, Result, SplitMix64};
 use placekit_eval::dataset::ImageSet;
+use placekit_laser::Scan;
+use placekit_learn::adaboost::{BoostParams, Boosted};
 use placekit_learn::kmeans::{KMeans, KMeansParams};
 use placekit_learn::naive_bayes::{CodewordNaiveBayes, NaiveBayesParams};
 use placekit_learn::pca::{Components, Pca};
@@ -77,6 +84,9 @@ pub enum ClassifierSpec {
     NaiveBayes(NaiveBayesParams),
     /// A one-vs-one SVM on feature vectors (needs `CodebookSpec::Features`).
     Svm(Box<SvmSpec>),
+    /// Boosted decision stumps on feature vectors (Mozos et al. 2005; needs
+    /// `CodebookSpec::Features`).
+    Boost(BoostParams),
 }
 
 impl Default for ClassifierSpec {
@@ -257,6 +267,21 @@ impl TrainParams {
         )
     }
 
+    /// The laser baseline of Mozos et al. (2005): the geometric features of each scan,
+    /// boosted decision stumps (100 rounds, decision list ordered on validation data), the
+    /// Bayesian filter over time.
+    pub fn mozos_adaboost() -> Self {
+        TrainParams {
+            descriptor: Descriptor::Mozos {
+                features: placekit_laser::features::MozosParams::default(),
+                sensor: None,
+            },
+            codebook: CodebookSpec::Features(FeatureSpec::default()),
+            classifier: ClassifierSpec::Boost(BoostParams::default()),
+            ..TrainParams::default()
+        }
+    }
+
     /// For an SVM trained by SMO on `images` training images: (MB the precomputed kernel
     /// matrices need, the budget `--svm-cache-mb` allows). Above the budget the parts without
     /// a matrix are evaluated on the fly, correct but slower; callers may warn.
@@ -305,6 +330,8 @@ pub enum Classifier {
     NaiveBayes(CodewordNaiveBayes),
     /// A one-vs-one SVM with probability outputs (Pronobis et al. 2006).
     Svm(Svm),
+    /// Boosted decision stumps with calibrated probabilities (Mozos et al. 2005).
+    Boost(Boosted),
 }
 
 /// How frames are integrated over time.
@@ -406,6 +433,60 @@ pub(crate) fn describe_files_as(
         .collect()
 }
 
+/// Describes every scan in parallel (one describer per worker).
+pub(crate) fn describe_scans(
+    descriptor: &Descriptor,
+    scans: &[&Scan],
+    progress: &dyn Progress,
+) -> Result<Vec<Description>> {
+    descriptor.check()?;
+    scans
+        .par_iter()
+        .enumerate()
+        .map_init(
+            || Describer::new(descriptor),
+            |d, (i, scan)| {
+                let d = d.as_mut().map_err(|e| Error::InvalidData(e.to_string()))?;
+                let out = d
+                    .describe_scan(scan)
+                    .map_err(|e| Error::InvalidData(format!("scan {i}: {e}")));
+                progress.advance(1);
+                out
+            },
+        )
+        .collect()
+}
+
+/// `params` with the laser descriptor set to the training scans' geometry (every scan must
+/// share it).
+pub(crate) fn params_for_scans(params: &TrainParams, scans: &[&Scan]) -> Result<TrainParams> {
+    if params.descriptor.sense() != crate::describe::Sense::Laser {
+        return Err(Error::param(
+            "descriptor",
+            "scans need a laser descriptor (e.g. --descriptor mozos)",
+        ));
+    }
+    let first = scans
+        .first()
+        .ok_or_else(|| Error::InvalidData("no training scans".into()))?;
+    let g = *first.geometry();
+    if let Some((i, s)) = scans
+        .iter()
+        .enumerate()
+        .find(|(_, s)| !s.geometry().matches(&g))
+    {
+        return Err(Error::InvalidData(format!(
+            "training scan {i} has {}; scan 0 has {}: train on one sensor's scans",
+            s.geometry().summary(),
+            g.summary()
+        )));
+    }
+    Ok(TrainParams {
+        descriptor: params.descriptor.with_sensor(g),
+        ..params.clone()
+    })
+}
+
 impl Model {
     /// Trains on an image set read from disk (images are read and described in parallel).
     pub fn train_set(
@@ -462,6 +543,21 @@ impl Model {
         Model::train_descriptions(params, classes, &descriptions, &labels, progress)
     }
 
+    /// Trains on laser scans with their class indices. Every scan must have the first one's
+    /// beam geometry, which the model then requires of the scans it classifies.
+    pub fn train_scans(
+        params: &TrainParams,
+        classes: ClassSet,
+        scans: &[&Scan],
+        labels: &[usize],
+        progress: &dyn Progress,
+    ) -> Result<Model> {
+        let params = params_for_scans(params, scans)?;
+        progress.stage("describing training scans", scans.len());
+        let descriptions = describe_scans(&params.descriptor, scans, progress)?;
+        Model::train_descriptions(&params, classes, &descriptions, labels, progress)
+    }
+
     /// Trains from descriptions already computed with `params.descriptor`.
     pub fn train_descriptions(
         params: &TrainParams,
@@ -493,6 +589,26 @@ impl Model {
         }
         params.temporal.check()?;
         params.descriptor.check()?;
+        if let (CodebookSpec::Features(spec), ClassifierSpec::Boost(boost)) =
+            (&params.codebook, &params.classifier)
+        {
+            return train_boost(
+                params,
+                spec,
+                boost,
+                classes,
+                descriptions,
+                labels,
+                images_per_class,
+                progress,
+            );
+        }
+        if let ClassifierSpec::Boost(_) = &params.classifier {
+            return Err(Error::param(
+                "classifier",
+                "boosting reads feature vectors: use no codebook",
+            ));
+        }
         if let (CodebookSpec::Features(spec), ClassifierSpec::Svm(svm)) =
             (&params.codebook, &params.classifier)
         {
@@ -513,6 +629,12 @@ impl Model {
                 "an SVM reads feature vectors: use --codebook none (no codebook)",
             ));
         };
+        if params.descriptor.sense() == crate::describe::Sense::Laser {
+            return Err(Error::param(
+                "classifier",
+                "laser features are for a boosted classifier (--classifier boost) or an SVM",
+            ));
+        }
         let quantizer = match (&params.descriptor, &params.codebook) {
             (_, CodebookSpec::Features(_)) => {
                 return Err(Error::param(
@@ -540,6 +662,12 @@ impl Model {
                 return Err(Error::param(
                     "codebook",
                     "a SOM quantizes one global signature per frame: use --descriptor gist or global-centrist",
+                ))
+            }
+            (Descriptor::Mozos { .. } | Descriptor::RoomSummary(_), _) => {
+                return Err(Error::param(
+                    "codebook",
+                    "laser features and room summaries are read without a codebook",
                 ))
             }
             (_, CodebookSpec::PerWindowKMeans(_)) => {
@@ -635,8 +763,8 @@ impl Model {
     pub fn log_likelihood(&self, words: &[u32], out: &mut [f64]) -> Result<()> {
         match &self.classifier {
             Classifier::NaiveBayes(nb) => nb.log_likelihood(words, out),
-            Classifier::Svm(_) => Err(Error::InvalidData(
-                "an SVM model has no codewords: use description_log_likelihood".into(),
+            Classifier::Svm(_) | Classifier::Boost(_) => Err(Error::InvalidData(
+                "this model has no codewords: use description_log_likelihood".into(),
             )),
         }
     }
@@ -647,6 +775,7 @@ impl Model {
         match &self.classifier {
             Classifier::NaiveBayes(nb) => nb.log_prior().into(),
             Classifier::Svm(s) => vec![-(s.classes() as f64).ln(); s.classes()].into(),
+            Classifier::Boost(b) => vec![-(b.classes() as f64).ln(); b.classes()].into(),
         }
     }
 
@@ -684,6 +813,13 @@ impl Model {
                     .for_each(|(o, p)| *o = p.max(1e-12).ln());
                 Ok(())
             }
+            (Quantizer::Features(fm), Classifier::Boost(b)) => {
+                let p = fm.with_vector(description, |v| b.probabilities(v.values()))??;
+                out.iter_mut()
+                    .zip(p)
+                    .for_each(|(o, p)| *o = p.max(1e-12).ln());
+                Ok(())
+            }
             _ => {
                 let words = self.encode(description)?;
                 self.log_likelihood(&words, out)
@@ -699,6 +835,18 @@ impl Model {
                 Ok(Some(fm.with_vector(description, |v| svm.predict(v))?))
             }
             _ => Ok(None),
+        }
+    }
+
+    /// The frame classifier's own decision for a description: the SVM's one-vs-one vote, the
+    /// boosted classifier's decision list or arg max of margins; `None` for naive Bayes (whose
+    /// decision is the arg max of the posterior).
+    pub fn classifier_decision(&self, description: &Description) -> Result<Option<usize>> {
+        match (&self.quantizer, &self.classifier) {
+            (Quantizer::Features(fm), Classifier::Boost(b)) => Ok(Some(
+                fm.with_vector(description, |v| b.predict(v.values()))??,
+            )),
+            _ => self.svm_vote(description),
         }
     }
 
@@ -761,6 +909,14 @@ impl Model {
                 if nb.codewords() != codewords(q).as_slice() || nb.classes() != self.classes.len() {
                     return Err(Error::InvalidData(
                         "the classifier does not match the codebooks or classes".into(),
+                    ));
+                }
+            }
+            (Classifier::Boost(b), Quantizer::Features(fm)) => {
+                b.validate()?;
+                if b.classes() != self.classes.len() || b.dim() != fm.dim() || fm.is_sparse() {
+                    return Err(Error::InvalidData(
+                        "the boosted classifier does not match the features or classes".into(),
                     ));
                 }
             }
@@ -1010,6 +1166,49 @@ fn train_svm(
             })),
             images_per_class,
             grid,
+        },
+    })
+}
+
+/// Feature map, then the boosted classifier (Mozos et al. 2005).
+#[allow(clippy::too_many_arguments)]
+fn train_boost(
+    params: &TrainParams,
+    spec: &FeatureSpec,
+    boost: &BoostParams,
+    classes: ClassSet,
+    descriptions: &[Description],
+    labels: &[usize],
+    images_per_class: Vec<usize>,
+    progress: &dyn Progress,
+) -> Result<Model> {
+    progress.stage("fitting features and boosting", 2);
+    let (fm, x) = FeatureMap::fit_vectors(spec, &params.descriptor, descriptions)?;
+    if fm.is_sparse() {
+        return Err(Error::param(
+            "classifier",
+            "boosted stumps read dense feature vectors, not a sparse histogram",
+        ));
+    }
+    progress.advance(1);
+    let Vectors::Dense { dim, values } = x else {
+        return Err(Error::InvalidData("dense features expected".into()));
+    };
+    let model = Boosted::fit(boost, &classes, &values, dim, labels)?;
+    progress.advance(1);
+    Ok(Model {
+        classes,
+        image: params.image.clone(),
+        descriptor: params.descriptor.clone(),
+        quantizer: Quantizer::Features(fm),
+        classifier: Classifier::Boost(model),
+        temporal: params.temporal.clone(),
+        provenance: Provenance {
+            placekit_version: env!("CARGO_PKG_VERSION").to_string(),
+            codebook: params.codebook.clone(),
+            classifier: params.classifier.clone(),
+            images_per_class,
+            grid: Vec::new(),
         },
     })
 }

@@ -58,6 +58,25 @@ impl<'m> Stream<'m> {
         integrate(self.model, &mut self.integrator, &self.ll)
     }
 
+    /// Processes one laser scan (a laser model; the scan's beams must match the training
+    /// scans').
+    pub fn push_scan(&mut self, scan: &placekit_laser::Scan) -> Result<FrameOutput> {
+        let d = self.describer.describe_scan(scan)?;
+        self.model
+            .description_log_likelihood_into(&d, &mut self.ll)?;
+        integrate(self.model, &mut self.integrator, &self.ll)
+    }
+
+    /// Processes one frame of either sense (an image file is read with the model's loader).
+    pub fn push_frame(&mut self, frame: crate::describe::Frame<'_>) -> Result<FrameOutput> {
+        let d = self
+            .describer
+            .describe_frame(self.model.image_loader(), frame)?;
+        self.model
+            .description_log_likelihood_into(&d, &mut self.ll)?;
+        integrate(self.model, &mut self.integrator, &self.ll)
+    }
+
     /// Processes one frame given its classifier log-likelihoods ln P(Z_t | c) (for callers
     /// that cache evidence, e.g. tours that revisit the same image).
     pub fn push_log_likelihood(&mut self, ll: &[f64]) -> Result<FrameOutput> {

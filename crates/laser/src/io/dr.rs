@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 
 use placekit_core::{Error, Result};
 
-use super::{field, read_text, LineErrors, ReadOptions, SkippedLine};
+use super::{field, read_text, write_text, LineErrors, ReadOptions, SkippedLine};
 use crate::scan::{Pose, Scan, ScanGeometry};
 
 /// The header comment written at the top of every file.
@@ -158,9 +158,10 @@ pub fn to_string(rows: &[DrRow]) -> Result<String> {
     Ok(s)
 }
 
-/// Writes rows to `path` (atomically: a temporary file, then a rename).
+/// Writes rows to `path` (atomically: a temporary file, then a rename; gzipped when the name
+/// ends in `.gz`).
 pub fn write(path: &Path, rows: &[DrRow]) -> Result<()> {
-    placekit_core::fsio::write_atomic(path, to_string(rows)?.as_bytes())
+    write_text(path, &to_string(rows)?)
 }
 
 /// Reads a DR dataset folder: `DIR/<room_type>/<room>.txt` (or `.txt.gz`), rooms in

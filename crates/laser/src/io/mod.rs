@@ -50,6 +50,23 @@ pub fn read_text(path: &Path) -> Result<String> {
     String::from_utf8(bytes).map_err(|e| Error::dataset(path, None, format!("not UTF-8 text: {e}")))
 }
 
+/// Writes text to `path` atomically, gzipped when the name ends in `.gz`.
+pub fn write_text(path: &Path, text: &str) -> Result<()> {
+    let gz = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("gz"));
+    if gz {
+        use std::io::Write as _;
+        let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+        enc.write_all(text.as_bytes())
+            .and_then(|_| enc.finish())
+            .map_err(|e| Error::io(path, e))
+            .and_then(|bytes| placekit_core::fsio::write_atomic(path, &bytes))
+    } else {
+        placekit_core::fsio::write_atomic(path, text.as_bytes())
+    }
+}
+
 /// Collects per-line failures: an error at once, or a skipped line in lenient mode.
 pub(crate) struct LineErrors<'a> {
     path: &'a Path,
