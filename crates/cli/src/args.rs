@@ -22,9 +22,9 @@ pub struct Cli {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Train a model on labelled images (DIR/<class>/*.jpg, or DIR/train/<class>/...).
-    Train(TrainCmd),
+    Train(Box<TrainCmd>),
     /// Evaluate: a model on a test folder or a sequence, or a protocol that trains per fold.
-    Eval(EvalCmd),
+    Eval(Box<EvalCmd>),
     /// Classify frames (files, folders, a sequence file, or a list on stdin) one line each.
     Classify(ClassifyCmd),
     /// Print an image's descriptor (spatial CENTRIST), for debugging and other tools.
@@ -35,6 +35,10 @@ pub enum Command {
     MakeTour(MakeTourCmd),
     /// Run the whole pipeline on a synthetic world the project draws itself.
     Demo(DemoCmd),
+    /// Simulate laser scans in floor plans or labelled maps, written as DR rows.
+    Simulate(SimulateCmd),
+    /// Compare protocol reports (--json of eval --protocol exploratory) by paired t-tests.
+    Compare(CompareCmd),
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
@@ -49,9 +53,17 @@ pub enum PriorArg {
 #[derive(Args, Debug, Clone)]
 pub struct DescriptorArgs {
     /// Frame descriptor: spatial-centrist (VPC), global-centrist or gist (Temporal
-    /// Bag-of-Words), pyramid-centrist or crfh (for --classifier svm:...).
-    #[arg(long, value_enum, default_value_t = DescriptorArg::SpatialCentrist)]
-    pub descriptor: DescriptorArg,
+    /// Bag-of-Words), pyramid-centrist or crfh (for --classifier svm:...); for laser scans,
+    /// mozos (Mozos et al.'s geometric features).
+    /// [default: spatial-centrist for images, mozos for laser scans]
+    #[arg(long, value_enum)]
+    pub descriptor: Option<DescriptorArg>,
+    /// Mozos features: the max-range cut in metres.
+    #[arg(long, default_value_t = 3.0)]
+    pub mozos_cut: f32,
+    /// Mozos features: only the beam features (set A), not the polygon's (set B).
+    #[arg(long)]
+    pub mozos_beams_only: bool,
     /// Sub-windows per side of the CENTRIST grid (VPC: 4, i.e. 16 sub-windows).
     #[arg(long, default_value_t = 4)]
     pub grid: usize,
@@ -116,6 +128,8 @@ pub enum DescriptorArg {
     SpatialSift,
     /// Several descriptors together (--combine), for an SVM.
     Combination,
+    /// Laser: the geometric features of one scan (Mozos, Stachniss & Burgard 2005).
+    Mozos,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
@@ -170,10 +184,26 @@ pub struct ModelArgs {
     /// CENTRIST, som:10x10 otherwise]
     #[arg(long)]
     pub codebook: Option<String>,
-    /// Classifier: nb (naive Bayes over codewords) or svm:KERNEL with KERNEL one of chi2,
-    /// rbf, linear, intersection (one-vs-one SVM with probability outputs).
-    #[arg(long, default_value = "nb")]
-    pub classifier: String,
+    /// Classifier: nb (naive Bayes over codewords), svm:KERNEL with KERNEL one of chi2,
+    /// rbf, linear, intersection (one-vs-one SVM with probability outputs), or boost (boosted
+    /// decision stumps, a decision list; boost:ovr for one against the rest).
+    /// [default: nb for images, boost for laser scans]
+    #[arg(long)]
+    pub classifier: Option<String>,
+    /// Boosting: rounds per binary classifier (the most, with --rounds-grid).
+    #[arg(long, default_value_t = 100)]
+    pub rounds: usize,
+    /// Boosting: choose the rounds among these by cross-validation (--folds folds).
+    #[arg(long, value_delimiter = ',')]
+    pub rounds_grid: Vec<usize>,
+    /// Boosting: the decision list's order of classes (e.g. corridor,bathroom,living_room);
+    /// without it the order is chosen on validation data.
+    #[arg(long, value_delimiter = ',')]
+    pub boost_order: Vec<String>,
+    /// Boosting: folds of the cross-validation its probabilities are calibrated on (0: the
+    /// training margins).
+    #[arg(long, default_value_t = 3)]
+    pub calibration_folds: usize,
     /// SVM: the box constraint C (Pronobis et al.: 100).
     #[arg(long = "C", alias = "c", default_value_t = 100.0)]
     pub svm_c: f64,
@@ -282,6 +312,36 @@ pub struct ModelArgs {
     pub max_pixels: u64,
 }
 
+/// Laser scans: logs, DR files or DR folders, and label files.
+#[derive(Args, Debug, Clone, Default)]
+pub struct LaserArgs {
+    /// Laser data: a CARMEN log (.log, .log.gz), a DR row file, or a DR folder
+    /// (DIR/<room_type>/<room>.txt). Repeat it for several.
+    #[arg(long)]
+    pub laser_log: Vec<PathBuf>,
+    /// Per-scan labels by time stamp (CSV logger_timestamp,label) for the CARMEN logs, in
+    /// the order of --laser-log.
+    #[arg(long)]
+    pub labels: Vec<PathBuf>,
+    /// Readings at or beyond this range (metres) are no-returns [default: the log's
+    /// robot_front_laser_max, else 81.9].
+    #[arg(long)]
+    pub max_range: Option<f32>,
+    /// Skip bad lines of logs and label files (and say how many) instead of failing.
+    #[arg(long)]
+    pub lenient: bool,
+    /// Use only the scans whose pose lies on one side of a line: AXIS:VALUE with AXIS x or y
+    /// and VALUE a coordinate in metres or `median`; with --part.
+    #[arg(long)]
+    pub split: Option<String>,
+    /// With --split: below (coordinate < VALUE) or above.
+    #[arg(long, default_value = "below")]
+    pub part: String,
+    /// Train on every n-th labelled scan (consecutive scans at 10 Hz are nearly the same).
+    #[arg(long, default_value_t = 1)]
+    pub scan_stride: usize,
+}
+
 /// Which classes to use.
 #[derive(Args, Debug, Clone)]
 pub struct ClassArgs {
@@ -293,8 +353,10 @@ pub struct ClassArgs {
 #[derive(Args, Debug)]
 pub struct TrainCmd {
     /// Labelled images: DIR/<class>/*, or DIR/train/<class>/* (then DIR/train is used).
-    #[arg(long)]
-    pub data: PathBuf,
+    #[arg(long, required_unless_present = "laser_log")]
+    pub data: Option<PathBuf>,
+    #[command(flatten)]
+    pub laser: LaserArgs,
     /// Where to write the model.
     #[arg(long)]
     pub out: PathBuf,
@@ -320,6 +382,14 @@ pub enum ProtocolArg {
     /// Pronobis et al.: with two or more --sequence, train on each and test on every other
     /// (all ordered pairs); per-room averaged rates, per frame and with temporal integration.
     SequencePairs,
+    /// Uršič et al.: with --laser-log DR folders, --trials random 80/20 splits of the rooms;
+    /// each room decided from all its scans (--room-decision); accuracy and mean success
+    /// rate, mean ± sd over trials.
+    Exploratory,
+    /// One decision per scan: train on --laser-log (with --split, the part --part names),
+    /// test on --test-laser-log (or, with --split, the other part); with and without
+    /// temporal integration along the test scans.
+    SingleShot,
 }
 
 #[derive(Args, Debug)]
@@ -370,6 +440,28 @@ pub struct EvalCmd {
     /// Reset modes of the sweep.
     #[arg(long, value_delimiter = ',', default_value = "none,oracle,auto")]
     pub sweep_reset: Vec<String>,
+    #[command(flatten)]
+    pub laser: LaserArgs,
+    /// Single-shot: the test scans (logs, DR files or folders).
+    #[arg(long)]
+    pub test_laser_log: Vec<PathBuf>,
+    /// Single-shot: labels of the test CARMEN logs, in order.
+    #[arg(long)]
+    pub test_labels: Vec<PathBuf>,
+    /// With laser scans that have poses: draw the map of the predicted category at every
+    /// test scan pose over the scans' end points (.png or .svg).
+    #[arg(long)]
+    pub map: Option<PathBuf>,
+    /// Exploratory: number of random splits.
+    #[arg(long, default_value_t = 1000)]
+    pub trials: usize,
+    /// Exploratory: fraction of each category's rooms for training.
+    #[arg(long, default_value_t = 0.8)]
+    pub train_fraction: f64,
+    /// Exploratory: summary (the mean and sd of a room's scan descriptors, classified once;
+    /// Uršič et al.) or vote (every scan classified, majority vote; their Mozos baseline).
+    #[arg(long, default_value = "summary")]
+    pub room_decision: String,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
@@ -401,13 +493,21 @@ pub struct ClassifyCmd {
     /// Draw the timeline of the classified frames (.png or .svg).
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub laser: LaserArgs,
+    /// With laser scans that have poses: draw the predicted category at every pose (.png or
+    /// .svg).
+    #[arg(long)]
+    pub map: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
 pub struct DescribeCmd {
     /// Image files.
-    #[arg(required = true)]
+    #[arg(required_unless_present = "laser_log")]
     pub images: Vec<PathBuf>,
+    #[command(flatten)]
+    pub laser: LaserArgs,
     /// Use a model's descriptor settings and also print the codewords.
     #[arg(long)]
     pub model: Option<PathBuf>,
@@ -469,4 +569,89 @@ pub struct DemoCmd {
     /// Seed of the synthetic world.
     #[arg(long, default_value_t = 2009)]
     pub seed: u64,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum SimTour {
+    /// Every room of the chosen categories toured on its own, doors closed: one DR file per
+    /// room, OUT/<category>/<plan>-<room>.txt (the DR dataset's layout).
+    Rooms,
+    /// A walk through open doors across rooms: one DR file per world, OUT/<world>.txt.
+    CrossRoom,
+    /// Scans at random poses over the whole world, doors open: OUT/<world>.txt.
+    RandomPoses,
+}
+
+#[derive(Args, Debug)]
+pub struct SimulateCmd {
+    /// R2V floor plans: plan files, or folders searched for them (sorted).
+    #[arg(long)]
+    pub plans: Vec<PathBuf>,
+    /// Labelled occupancy maps (ipa_room_segmentation PNGs: 77 room, 115 corridor, 179
+    /// doorway).
+    #[arg(long)]
+    pub map: Vec<PathBuf>,
+    /// Metres per pixel of --map.
+    #[arg(long, default_value_t = 0.05)]
+    pub map_resolution: f64,
+    /// Skip the first N plans found (to keep training and test apartments apart).
+    #[arg(long, default_value_t = 0)]
+    pub skip: usize,
+    /// Use at most N plans.
+    #[arg(long)]
+    pub limit: Option<usize>,
+    /// Where to write the DR files.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// What the robot does.
+    #[arg(long, value_enum, default_value_t = SimTour::Rooms)]
+    pub tour: SimTour,
+    /// Sensor: hokuyo (URG-04LX, 240 degrees, 5.6 m), sick (180 degrees, 1 degree, 80 m),
+    /// sick-0.5, 360.
+    #[arg(long, default_value = "hokuyo")]
+    pub sensor: String,
+    /// Range noise (metres, one sigma) [default: the sensor's, 0.01].
+    #[arg(long)]
+    pub noise: Option<f32>,
+    /// Probability of a random no-return per beam [default: the sensor's, 0.002].
+    #[arg(long)]
+    pub dropout: Option<f64>,
+    /// Room categories toured (rooms tour) [default: living_room,corridor,bathroom,bedroom].
+    #[arg(long, value_delimiter = ',')]
+    pub categories: Vec<String>,
+    /// Scans per room (rooms tour; default: 30 per square metre, 100..600), per world
+    /// (random poses; default 2000).
+    #[arg(long)]
+    pub scans: Option<usize>,
+    /// Rooms visited by a cross-room tour.
+    #[arg(long, default_value_t = 20)]
+    pub visits: usize,
+    /// Random furniture pieces per room (plans).
+    #[arg(long, default_value_t = 0)]
+    pub furniture: usize,
+    /// Do not draw the plans' furniture icons (bathtub, toilet, basin, counter).
+    #[arg(long)]
+    pub no_icons: bool,
+    /// Door width in metres, which sets a plan's scale.
+    #[arg(long, default_value_t = 0.85)]
+    pub door_width: f64,
+    /// Robot radius in metres.
+    #[arg(long, default_value_t = 0.2)]
+    pub radius: f64,
+    /// Write gzipped files (.txt.gz).
+    #[arg(long)]
+    pub gzip: bool,
+    /// Seed of everything random.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+#[derive(Args, Debug)]
+pub struct CompareCmd {
+    /// Reports written by `eval --protocol exploratory --json` (the same trials and seed).
+    #[arg(required = true, num_args = 2..)]
+    pub reports: Vec<PathBuf>,
+    /// Significance level.
+    #[arg(long, default_value_t = 0.01)]
+    pub alpha: f64,
 }

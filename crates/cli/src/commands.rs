@@ -46,76 +46,89 @@ impl std::fmt::Display for UsageError {
 
 impl std::error::Error for UsageError {}
 
-fn usage(msg: impl Into<String>) -> anyhow::Error {
+pub(crate) fn usage(msg: impl Into<String>) -> anyhow::Error {
     UsageError(msg.into()).into()
 }
 
 pub fn run(cli: Cli) -> Result<()> {
     let bars = Bars::new(cli.quiet);
     match cli.command {
-        Command::Train(c) => train(c, &bars),
-        Command::Eval(c) => eval(c, &bars),
+        Command::Train(c) => train(*c, &bars),
+        Command::Eval(c) => eval(*c, &bars),
         Command::Classify(c) => classify(c, &bars),
         Command::Describe(c) => describe(c),
         Command::DescribeModel(c) => describe_model(c),
         Command::MakeTour(c) => make_tour(c),
         Command::Demo(c) => demo(c, &bars),
+        Command::Simulate(c) => crate::laser::simulate(c, &bars),
+        Command::Compare(c) => crate::laser::compare(c),
     }
 }
 
-fn descriptor(d: &DescriptorArgs) -> Result<Descriptor> {
+pub(crate) fn descriptor(d: &DescriptorArgs) -> Result<Descriptor> {
     let centrist = CentristParams {
         sobel: !d.no_sobel,
         grid: d.grid,
         drop_extremes: d.drop_extremes,
     };
-    Ok(match d.descriptor {
-        DescriptorArg::SpatialCentrist => Descriptor::SpatialCentrist(centrist),
-        DescriptorArg::GlobalCentrist => Descriptor::GlobalCentrist(centrist),
-        DescriptorArg::Gist => Descriptor::Gist(GistParams {
-            orientations: d.gist_orientations.clone(),
-            blocks: d.gist_blocks,
-            color: !d.gist_grey,
-            size: match d.gist_size.as_str() {
-                "none" => None,
-                s => Some(s.parse().map_err(|_| {
-                    usage(format!(
-                        "--gist-size `{s}`: expected a number of pixels or `none`"
-                    ))
-                })?),
+    Ok(
+        match d.descriptor.unwrap_or(DescriptorArg::SpatialCentrist) {
+            DescriptorArg::Mozos => Descriptor::Mozos {
+                features: placekit::laser::features::MozosParams {
+                    cut: d.mozos_cut,
+                    polygon: !d.mozos_beams_only,
+                    ..Default::default()
+                },
+                sensor: None,
             },
-        }),
-        DescriptorArg::PyramidCentrist => Descriptor::PyramidCentrist(PyramidParams {
-            levels: d.pyramid_levels,
-            sobel: d.pyramid_sobel,
-            drop_extremes: !d.pyramid_keep_extremes,
-        }),
-        DescriptorArg::SpatialSift => Descriptor::SpatialSift(SiftParams { grid: d.grid }),
-        DescriptorArg::Combination => {
-            if d.combine.is_empty() || d.combine.contains(&DescriptorArg::Combination) {
-                return Err(usage(
-                    "--descriptor combination needs --combine with 1 to 4 other descriptors",
-                ));
-            }
-            Descriptor::Combination(
-                d.combine
-                    .iter()
-                    .map(|&part| {
-                        descriptor(&DescriptorArgs {
-                            descriptor: part,
-                            ..d.clone()
+            DescriptorArg::SpatialCentrist => Descriptor::SpatialCentrist(centrist),
+            DescriptorArg::GlobalCentrist => Descriptor::GlobalCentrist(centrist),
+            DescriptorArg::Gist => Descriptor::Gist(GistParams {
+                orientations: d.gist_orientations.clone(),
+                blocks: d.gist_blocks,
+                color: !d.gist_grey,
+                size: match d.gist_size.as_str() {
+                    "none" => None,
+                    s => Some(s.parse().map_err(|_| {
+                        usage(format!(
+                            "--gist-size `{s}`: expected a number of pixels or `none`"
+                        ))
+                    })?),
+                },
+            }),
+            DescriptorArg::PyramidCentrist => Descriptor::PyramidCentrist(PyramidParams {
+                levels: d.pyramid_levels,
+                sobel: d.pyramid_sobel,
+                drop_extremes: !d.pyramid_keep_extremes,
+            }),
+            DescriptorArg::SpatialSift => Descriptor::SpatialSift(SiftParams { grid: d.grid }),
+            DescriptorArg::Combination => {
+                if d.combine.is_empty() || d.combine.contains(&DescriptorArg::Combination) {
+                    return Err(usage(
+                        "--descriptor combination needs --combine with 1 to 4 other descriptors",
+                    ));
+                }
+                Descriptor::Combination(
+                    d.combine
+                        .iter()
+                        .map(|&part| {
+                            descriptor(&DescriptorArgs {
+                                descriptor: Some(part),
+                                ..d.clone()
+                            })
                         })
-                    })
-                    .collect::<Result<_>>()?,
-            )
-        }
-        DescriptorArg::Crfh => {
-            let mut p = CrfhParams::parse(&d.crfh).map_err(|e| usage(format!("--crfh: {e}")))?;
-            p.skip_border = d.crfh_border;
-            p.min_value = d.crfh_min_value;
-            Descriptor::Crfh(p)
-        }
-    })
+                        .collect::<Result<_>>()?,
+                )
+            }
+            DescriptorArg::Crfh => {
+                let mut p =
+                    CrfhParams::parse(&d.crfh).map_err(|e| usage(format!("--crfh: {e}")))?;
+                p.skip_border = d.crfh_border;
+                p.min_value = d.crfh_min_value;
+                Descriptor::Crfh(p)
+            }
+        },
+    )
 }
 
 /// `--classifier` and the SVM options.
@@ -138,8 +151,74 @@ fn part_kernel(k: Kernel) -> PartKernel {
     }
 }
 
+/// `--classifier boost[:list|:ovr]` and the boosting flags; the decision list's class names
+/// are resolved against `classes` when training starts (see [`boost_order`]).
+fn boost(m: &ModelArgs, how: &str) -> Result<ClassifierSpec> {
+    use placekit::learn::adaboost::{BoostParams, MultiClass, RoundsSearch};
+    let multiclass = match how {
+        "" | "list" | "decision-list" => MultiClass::DecisionList(None),
+        "ovr" | "one-vs-rest" => MultiClass::OneVsRest,
+        other => {
+            return Err(usage(format!(
+                "--classifier boost:{other}: expected boost, boost:list or boost:ovr"
+            )))
+        }
+    };
+    if !m.boost_order.is_empty() && multiclass == MultiClass::OneVsRest {
+        return Err(usage("--boost-order orders a decision list, not boost:ovr"));
+    }
+    Ok(ClassifierSpec::Boost(BoostParams {
+        rounds: m.rounds,
+        multiclass,
+        rounds_search: (!m.rounds_grid.is_empty()).then(|| RoundsSearch {
+            candidates: m.rounds_grid.clone(),
+            folds: m.folds,
+        }),
+        calibration_folds: m.calibration_folds,
+        seed: m.seed,
+        ..BoostParams::default()
+    }))
+}
+
+/// Puts `--boost-order`'s class names into the decision list as class indices.
+pub(crate) fn boost_order(
+    params: &mut TrainParams,
+    m: &ModelArgs,
+    classes: &placekit::core::ClassSet,
+) -> Result<()> {
+    use placekit::learn::adaboost::MultiClass;
+    if m.boost_order.is_empty() {
+        return Ok(());
+    }
+    let order = m
+        .boost_order
+        .iter()
+        .map(|n| {
+            classes.index_of(n).ok_or_else(|| {
+                usage(format!(
+                    "--boost-order `{n}` is not a class of [{}]",
+                    classes.names().join(", ")
+                ))
+            })
+        })
+        .collect::<Result<Vec<usize>>>()?;
+    if let ClassifierSpec::Boost(b) = &mut params.classifier {
+        b.multiclass = MultiClass::DecisionList(Some(order));
+    }
+    Ok(())
+}
+
 fn classifier(m: &ModelArgs) -> Result<ClassifierSpec> {
-    let kernel_name = match m.classifier.as_str() {
+    let name = m.classifier.as_deref().unwrap_or("nb");
+    if let Some(how) = name.strip_prefix("boost") {
+        return boost(m, how.trim_start_matches(':'));
+    }
+    if !m.boost_order.is_empty() || !m.rounds_grid.is_empty() {
+        return Err(usage(
+            "--boost-order and --rounds-grid set up boosting: add --classifier boost",
+        ));
+    }
+    let kernel_name = match name {
         "nb" | "naive-bayes" => {
             return Ok(ClassifierSpec::NaiveBayes(NaiveBayesParams {
                 alpha: m.alpha,
@@ -161,8 +240,7 @@ fn classifier(m: &ModelArgs) -> Result<ClassifierSpec> {
     };
     let kernel = kernel_by_name(kernel_name, gamma).ok_or_else(|| {
         usage(format!(
-            "--classifier `{}`: expected nb or svm:chi2, svm:rbf, svm:linear, svm:intersection",
-            m.classifier
+            "--classifier `{name}`: expected nb, boost or svm:chi2, svm:rbf, svm:linear, svm:intersection"
         ))
     })?;
     let part_kernels = m
@@ -250,7 +328,7 @@ fn som_side(spec: &str) -> Result<usize> {
     }
 }
 
-fn temporal(t: &TemporalArgs) -> Result<Option<TemporalModel>> {
+pub(crate) fn temporal(t: &TemporalArgs) -> Result<Option<TemporalModel>> {
     if t.no_filter {
         return Ok(Some(TemporalModel::None));
     }
@@ -302,14 +380,17 @@ fn temporal(t: &TemporalArgs) -> Result<Option<TemporalModel>> {
     })
 }
 
-fn train_params(m: &ModelArgs) -> Result<TrainParams> {
+pub(crate) fn train_params(m: &ModelArgs) -> Result<TrainParams> {
     let descriptor = descriptor(&m.descriptor)?;
     let spatial = matches!(
         descriptor,
         Descriptor::SpatialCentrist(_) | Descriptor::SpatialSift(_)
     );
     let classifier = classifier(m)?;
-    let svm = matches!(classifier, ClassifierSpec::Svm(_));
+    let svm = matches!(
+        classifier,
+        ClassifierSpec::Svm(_) | ClassifierSpec::Boost(_)
+    );
     let codebook = match m.codebook.as_deref() {
         Some("none") => features(m, &descriptor, &classifier)?,
         None if svm => features(m, &descriptor, &classifier)?,
@@ -370,6 +451,13 @@ fn train_params(m: &ModelArgs) -> Result<TrainParams> {
         if !matches!(codebook, CodebookSpec::Features(_)) {
             return Err(usage(format!(
                 "{flag} shapes an SVM's feature vectors: it needs --classifier svm:KERNEL (or --codebook none)"
+            )));
+        }
+    }
+    if matches!(classifier, ClassifierSpec::Boost(_)) {
+        if let Some((_, flag)) = feature_flags.iter().find(|(set, _)| *set) {
+            return Err(usage(format!(
+                "{flag} shapes an SVM's feature vectors; boosted stumps read the features as they are"
             )));
         }
     }
@@ -473,6 +561,10 @@ fn features(
     // The journal paper's PCA and standardisation for RBF and linear kernels; histogram
     // kernels read the histograms themselves.
     let projected = pyramid && !histogram_kernel;
+    // Laser features come in metres, square metres, counts and ratios: an SVM needs them on
+    // one scale (svm-scale, as Uršič et al. ran libsvm).
+    let laser_svm = descriptor.sense() == placekit::Sense::Laser
+        && matches!(classifier, ClassifierSpec::Svm(_));
     let block_pca = match m.block_pca.as_deref() {
         None if projected => Some(40),
         None | Some("none") => None,
@@ -496,7 +588,7 @@ fn features(
         block_pca,
         standardise: m.standardise.unwrap_or(projected),
         standardise_input: m.standardise_input.unwrap_or(projected),
-        scale: m.scale.unwrap_or(projected),
+        scale: m.scale.unwrap_or(projected || laser_svm),
         ..FeatureSpec::default()
     }))
 }
@@ -531,8 +623,15 @@ fn warn_matrix_budget(params: &TrainParams, images: usize) {
 }
 
 fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
+    if !c.laser.laser_log.is_empty() {
+        return crate::laser::train(c, bars);
+    }
     let params = train_params(&c.model)?;
-    let set = restrict(ImageSet::training_folder(&c.data)?, &c.classes)?;
+    let data = c
+        .data
+        .as_ref()
+        .ok_or_else(|| usage("train needs --data (images) or --laser-log (scans)"))?;
+    let set = restrict(ImageSet::training_folder(data)?, &c.classes)?;
     let (set, held_out) = match c.holdout {
         Some(f) => {
             let s = set.split(f, None, c.model.seed)?;
@@ -627,6 +726,13 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
     if c.protocol == Some(ProtocolArg::SequencePairs) {
         return eval_sequence_pairs(&c, bars);
     }
+    if matches!(
+        c.protocol,
+        Some(ProtocolArg::Exploratory | ProtocolArg::SingleShot)
+    ) || !c.laser.laser_log.is_empty()
+    {
+        return crate::laser::eval(c, bars);
+    }
     if let Some(protocol) = c.protocol {
         let data = c
             .data
@@ -634,7 +740,9 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             .ok_or_else(|| usage("--protocol needs --data"))?;
         let params = train_params(&c.train)?;
         return match protocol {
-            ProtocolArg::SequencePairs => unreachable!("handled above"),
+            ProtocolArg::SequencePairs | ProtocolArg::Exploratory | ProtocolArg::SingleShot => {
+                unreachable!("handled above")
+            }
             ProtocolArg::LeaveOneGroupOut => {
                 let mut groups = ImageSet::groups(data)?;
                 if let Some(names) = &c.classes.classes {
@@ -752,7 +860,8 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
     let mut model = model_file::load(model_path)?;
     apply_temporal(&mut model, &c.train.temporal)?;
     if !c.sequence.is_empty() && !c.sweep_window.is_empty() {
-        return sweep_sequences(&model, &c, bars);
+        let evidence = sequence_evidence(&model, &c, bars)?;
+        return sweep_sequences(&model, &c, evidence, bars);
     }
     if !c.sequence.is_empty() {
         return eval_sequences(&model, &c, bars);
@@ -838,9 +947,12 @@ fn eval_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
     Ok(())
 }
 
-/// Accuracy against the window length for each reset mode, on one evidence pass per sequence.
-fn sweep_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
-    let scored = c.classes.classes.as_deref();
+/// The evidence of every `--sequence`: the sequence and ln P(Z_t | c) per frame.
+fn sequence_evidence(
+    model: &Model,
+    c: &EvalCmd,
+    bars: &Bars,
+) -> Result<Vec<(Sequence, Vec<Vec<f64>>)>> {
     let mut evidence = Vec::new();
     for p in &c.sequence {
         let seq = Sequence::read(p)?;
@@ -848,6 +960,17 @@ fn sweep_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
         bars.finish();
         evidence.push((seq, lls));
     }
+    Ok(evidence)
+}
+
+/// Accuracy against the window length for each reset mode, on one evidence pass per sequence.
+pub(crate) fn sweep_sequences(
+    model: &Model,
+    c: &EvalCmd,
+    evidence: Vec<(Sequence, Vec<Vec<f64>>)>,
+    _bars: &Bars,
+) -> Result<()> {
+    let scored = c.classes.classes.as_deref();
     // Mean over sequences of each sequence's mean class accuracy (filtered decisions).
     let score = |tm: TemporalModel| -> Result<f64> {
         let mut m = model.clone();
@@ -903,7 +1026,7 @@ fn sweep_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
     let bayes = score(TemporalModel::BayesFilter(BayesFilterParams::default()))?;
     let single = score(TemporalModel::None)?;
     println!(
-        "{} sequences; mean over sequences of the mean class accuracy (%), filtered decisions",
+        "{} sequence(s); mean over sequences of the mean class accuracy (%), filtered decisions",
         evidence.len()
     );
     print!("{:<22}", "L");
@@ -948,7 +1071,7 @@ fn sweep_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
 }
 
 /// `dir/name.png` -> `dir/name-3.png`.
-fn numbered(p: &Path, k: usize) -> PathBuf {
+pub(crate) fn numbered(p: &Path, k: usize) -> PathBuf {
     let stem = p
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -960,7 +1083,7 @@ fn numbered(p: &Path, k: usize) -> PathBuf {
     p.with_file_name(format!("{stem}-{k}{ext}"))
 }
 
-fn print_report(
+pub(crate) fn print_report(
     r: &placekit::eval::metrics::Report,
     confusion: bool,
     json: Option<&Path>,
@@ -975,7 +1098,10 @@ fn print_report(
     Ok(())
 }
 
-fn tracks(truth: Option<&[Option<usize>]>, outputs: &[placekit::FrameOutput]) -> Vec<Track> {
+pub(crate) fn tracks(
+    truth: Option<&[Option<usize>]>,
+    outputs: &[placekit::FrameOutput],
+) -> Vec<Track> {
     let mut t = Vec::new();
     if let Some(truth) = truth {
         t.push(Track {
@@ -994,14 +1120,14 @@ fn tracks(truth: Option<&[Option<usize>]>, outputs: &[placekit::FrameOutput]) ->
     t
 }
 
-fn apply_temporal(model: &mut Model, t: &TemporalArgs) -> Result<()> {
+pub(crate) fn apply_temporal(model: &mut Model, t: &TemporalArgs) -> Result<()> {
     if let Some(tm) = temporal(t)? {
         model.set_temporal(tm)?;
     }
     Ok(())
 }
 
-fn quantizer_summary(m: &Model) -> String {
+pub(crate) fn quantizer_summary(m: &Model) -> String {
     match m.quantizer() {
         placekit::Quantizer::PerWindowKMeans(cb) => {
             let iters: Vec<usize> = cb.iter().map(|k| k.iterations).collect();
@@ -1054,7 +1180,7 @@ fn quantizer_summary(m: &Model) -> String {
     }
 }
 
-fn classifier_summary(m: &Model) -> String {
+pub(crate) fn classifier_summary(m: &Model) -> String {
     match (m.classifier(), &m.provenance().classifier) {
         (placekit::Classifier::Svm(svm), ClassifierSpec::Svm(spec)) => {
             let iters: usize = svm.machines().iter().map(|x| x.iterations).sum();
@@ -1078,6 +1204,7 @@ fn classifier_summary(m: &Model) -> String {
             "naive Bayes over codewords, alpha = {}, {:?} prior",
             nb.alpha, nb.prior
         ),
+        (placekit::Classifier::Boost(b), _) => crate::laser::boost_summary(m, b),
         _ => "inconsistent classifier".into(),
     }
 }
@@ -1105,6 +1232,9 @@ fn frames_from_inputs(inputs: &[PathBuf]) -> Result<Sequence> {
 fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
     let mut model = model_file::load(&c.model)?;
     apply_temporal(&mut model, &c.temporal)?;
+    if !c.laser.laser_log.is_empty() {
+        return crate::laser::classify(&model, &c, bars);
+    }
     let sources = [!c.inputs.is_empty(), c.sequence.is_some(), c.list.is_some()];
     if sources.iter().filter(|&&s| s).count() != 1 {
         return Err(usage("give exactly one of: image files/folders, --sequence FILE, --list FILE (or `-` for stdin)"));
@@ -1193,6 +1323,9 @@ fn classify_stdin<W: Write>(
 }
 
 fn describe(c: DescribeCmd) -> Result<()> {
+    if !c.laser.laser_log.is_empty() {
+        return crate::laser::describe(&c);
+    }
     let model = c.model.as_deref().map(model_file::load).transpose()?;
     let (loader, mut describer) = match &model {
         Some(m) => (m.image_loader().clone(), m.describer()?),

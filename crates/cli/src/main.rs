@@ -1,13 +1,14 @@
 //! The `placekit` command: a thin layer over the `placekit` library.
 //!
 //! Subcommands: `train`, `eval`, `classify`, `describe`, `describe-model`, `make-tour`,
-//! `demo`. Every piece of logic lives in the library; this file parses arguments, shows
+//! `demo`, `simulate`, `compare`; laser scans are handled in `laser.rs`. Every piece of logic lives in the library; this file parses arguments, shows
 //! progress on stderr (only when it is a terminal, and not with `--quiet`), prints results and
 //! maps errors to exit codes: 0 success, 1 failure, 2 bad usage (clap's own code for usage
 //! errors). A closed stdout (`placekit classify ... | head`) ends quietly with 0.
 
 mod args;
 mod commands;
+mod laser;
 mod output;
 mod progress;
 

@@ -225,6 +225,7 @@ pub(crate) fn downgrade(m: &Model) -> Option<ModelV2> {
                 sv: s.stored_support_vectors().clone(),
                 machines: s.machines().to_vec(),
             }),
+            Classifier::Boost(_) => return None,
         },
         temporal: m.temporal.clone(),
         provenance: ProvenanceV2 {

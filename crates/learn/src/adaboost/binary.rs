@@ -43,7 +43,7 @@ impl BinaryBoost {
         rounds: usize,
         balanced: bool,
     ) -> BinaryBoost {
-        let n = if dim == 0 { 0 } else { rows.len() / dim };
+        let n = rows.len().checked_div(dim).unwrap_or(0);
         let columns = SortedColumns::new(rows, dim, Some(members));
         let mut y = vec![0.0; n];
         let mut w = vec![0.0; n];

@@ -48,7 +48,7 @@ impl SortedColumns {
     /// Sorts the columns of `rows` (row-major, `dim` values per sample) restricted to the
     /// samples in `members` (all samples when `None`).
     pub fn new(rows: &[f32], dim: usize, members: Option<&[usize]>) -> SortedColumns {
-        let n = if dim == 0 { 0 } else { rows.len() / dim };
+        let n = rows.len().checked_div(dim).unwrap_or(0);
         let all: Vec<usize>;
         let members = match members {
             Some(m) => m,

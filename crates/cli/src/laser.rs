@@ -1,0 +1,797 @@
+//! The laser side of the commands: training, evaluation and classification on scans (CARMEN
+//! logs, DR files and folders), the exploratory and single-shot protocols, simulation and the
+//! comparison of protocol reports. Everything after reading the scans is the library's and
+//! the same as for images.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use placekit::eval::dataset::ScanSet;
+use placekit::eval::plot::{pose_map, timeline, PoseMap};
+use placekit::experiment::{run_scans, train_scan_set, SequenceRun};
+use placekit::exploratory::{exploratory, ExploratoryParams, ExploratoryReport, RoomDecision};
+use placekit::laser::io::carmen::CarmenOptions;
+use placekit::laser::io::dr::{self, DrRow};
+use placekit::laser::io::ReadOptions;
+use placekit::laser::sensor::SensorModel;
+use placekit::laser::simulate::{random_poses, simulate_rooms, RoomsParams, NO_ROOM};
+use placekit::laser::tour::{cross_room_tour, TourParams};
+use placekit::laser::world::{floorplan, labelled_map, World};
+use placekit::learn::adaboost::Boosted;
+use placekit::{model_file, Model, Progress, TrainParams};
+
+use crate::args::*;
+use crate::commands::{
+    apply_temporal, boost_order, classifier_summary, quantizer_summary, tracks, train_params, usage,
+};
+use crate::output::{write_json, FrameWriter, SequenceReport};
+use crate::progress::Bars;
+
+/// The default categories of the Domestic Rooms experiments (Uršič et al. 2013, Sec. 5).
+const DR_CATEGORIES: [&str; 4] = ["living_room", "corridor", "bathroom", "bedroom"];
+
+/// Reads every `--laser-log` (a CARMEN log takes the next `--labels` file), then keeps the
+/// `--split` part.
+fn read_scans(logs: &[PathBuf], labels: &[PathBuf], a: &LaserArgs, split: bool) -> Result<ScanSet> {
+    let options = CarmenOptions {
+        read: ReadOptions { lenient: a.lenient },
+        max_range: a.max_range,
+    };
+    let is_log = |p: &Path| {
+        let n = p.to_string_lossy();
+        !p.is_dir() && (n.ends_with(".log") || n.ends_with(".log.gz") || n.ends_with(".clf"))
+    };
+    let n_logs = logs.iter().filter(|p| is_log(p)).count();
+    if !labels.is_empty() && labels.len() != n_logs {
+        return Err(usage(format!(
+            "{} label files for {n_logs} CARMEN logs: give one --labels per log, in order",
+            labels.len()
+        )));
+    }
+    let mut next_label = labels.iter();
+    let mut set = ScanSet::default();
+    for p in logs {
+        let l = if is_log(p) { next_label.next() } else { None };
+        set.append(ScanSet::read(p, l.map(PathBuf::as_path), options)?);
+    }
+    if !set.skipped.is_empty() {
+        eprintln!(
+            "placekit: skipped {} bad line(s) (--lenient); first: {}:{}: {}",
+            set.skipped.len(),
+            set.skipped[0].0,
+            set.skipped[0].1.line,
+            set.skipped[0].1.message
+        );
+    }
+    match (&a.split, split) {
+        (Some(s), true) => Ok(split_part(&set, s, &a.part)?),
+        _ => Ok(set),
+    }
+}
+
+/// The scans on one side of `AXIS:VALUE`.
+fn split_part(set: &ScanSet, spec: &str, part: &str) -> Result<ScanSet> {
+    let (axis, value) = spec.split_once(':').ok_or_else(|| {
+        usage(format!(
+            "--split `{spec}`: expected x:VALUE, y:VALUE, x:median"
+        ))
+    })?;
+    let coord = |s: &placekit::laser::Scan| -> Option<f64> {
+        let p = s.pose?;
+        match axis {
+            "x" => Some(p.x),
+            "y" => Some(p.y),
+            _ => None,
+        }
+    };
+    if axis != "x" && axis != "y" {
+        return Err(usage(format!("--split `{spec}`: the axis is x or y")));
+    }
+    let mut coords: Vec<f64> = set.scans.iter().filter_map(coord).collect();
+    if coords.len() != set.len() {
+        return Err(usage("--split needs a pose for every scan"));
+    }
+    let at = match value {
+        "median" => {
+            coords.sort_by(f64::total_cmp);
+            coords[coords.len() / 2]
+        }
+        v => v
+            .parse::<f64>()
+            .map_err(|_| usage(format!("--split `{spec}`: `{v}` is not a coordinate")))?,
+    };
+    let below = match part {
+        "below" => true,
+        "above" => false,
+        other => return Err(usage(format!("--part `{other}`: expected below or above"))),
+    };
+    let keep: Vec<usize> = (0..set.len())
+        .filter(|&i| coord(&set.scans[i]).is_some_and(|c| (c < at) == below))
+        .collect();
+    if keep.is_empty() {
+        return Err(usage(format!("--split {spec} --part {part} keeps no scan")));
+    }
+    Ok(set.select(&keep))
+}
+
+/// The model flags with the laser defaults: the Mozos descriptor and boosting.
+fn laser_model_args(m: &ModelArgs) -> ModelArgs {
+    let mut m = m.clone();
+    m.descriptor.descriptor.get_or_insert(DescriptorArg::Mozos);
+    if m.classifier.is_none() {
+        m.classifier = Some("boost".into());
+    }
+    m
+}
+
+fn laser_params(m: &ModelArgs, classes: &placekit::core::ClassSet) -> Result<TrainParams> {
+    let m = laser_model_args(m);
+    let mut params = train_params(&m)?;
+    boost_order(&mut params, &m, classes)?;
+    Ok(params)
+}
+
+/// Scans per class, as `name count` pairs.
+fn scan_counts(set: &ScanSet, classes: &placekit::core::ClassSet) -> String {
+    let (_, labels) = set.labelled(classes);
+    classes
+        .names()
+        .iter()
+        .enumerate()
+        .map(|(c, n)| format!("{n} {}", labels.iter().filter(|&&l| l == c).count()))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// `train --laser-log ...`.
+pub fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
+    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser, true)?;
+    let classes = set.classes(c.classes.classes.as_deref())?;
+    let params = laser_params(&c.model, &classes)?;
+    let model = train_scan_set(&params, &set, &classes, c.laser.scan_stride, bars)?;
+    model_file::save(&model, &c.out)?;
+    bars.finish();
+    println!(
+        "trained on the scans of {} recording(s) ({}; every {}th); {}; {}; {}; wrote {}",
+        set.groups.len(),
+        scan_counts(&set, &classes),
+        c.laser.scan_stride.max(1),
+        model.descriptor().summary(),
+        quantizer_summary(&model),
+        classifier_summary(&model),
+        c.out.display()
+    );
+    Ok(())
+}
+
+/// The pose map of a run: the scans' end points in grey, each pose coloured by its decision.
+fn draw_map(
+    path: &Path,
+    model: &Model,
+    set: &ScanSet,
+    run: &SequenceRun,
+    filtered: bool,
+) -> Result<()> {
+    let mut map = PoseMap::default();
+    for (s, o) in set.scans.iter().zip(&run.outputs) {
+        let Some(p) = s.pose else {
+            return Err(usage("--map needs a pose for every scan"));
+        };
+        map.poses.push((
+            p.x,
+            p.y,
+            Some(if filtered { o.filtered } else { o.predicted }),
+        ));
+    }
+    // Every 10th scan's end points are enough to draw the walls.
+    for s in set.scans.iter().step_by(10) {
+        let p = s.pose.unwrap_or_default();
+        let (c, si) = (p.theta.cos(), p.theta.sin());
+        for (x, y) in s.points() {
+            let (x, y) = (x as f64, y as f64);
+            if x * x + y * y < 30.0 * 30.0 {
+                map.background
+                    .push((p.x + c * x - si * y, p.y + si * x + c * y));
+            }
+        }
+    }
+    let title = format!(
+        "predicted category at every scan pose ({})",
+        if filtered {
+            "with temporal integration"
+        } else {
+            "single scans"
+        }
+    );
+    pose_map(path, model.classes().names(), &map, &title)?;
+    Ok(())
+}
+
+/// Prints a run's two reports and writes its plots and JSON.
+fn report_run(model: &Model, set: &ScanSet, run: &SequenceRun, c: &EvalCmd) -> Result<()> {
+    let (f, u) = (run.filtered.report(), run.unfiltered.report());
+    println!("{} scored scans", u.frames);
+    println!("single scans (no temporal integration):");
+    print!("{}", u.table());
+    println!("with temporal integration ({}):", temporal_name(model));
+    print!("{}", f.table());
+    if c.confusion {
+        println!("confusion (single scans):");
+        print!("{}", u.confusion_table());
+    }
+    if let Some(p) = &c.plot {
+        timeline(
+            p,
+            model.classes().names(),
+            &tracks(Some(&run.truth), &run.outputs),
+            "laser scans: ground truth and predictions",
+        )?;
+    }
+    if let Some(p) = &c.map {
+        draw_map(p, model, set, run, false)?;
+    }
+    if let Some(j) = &c.json {
+        write_json(
+            j,
+            &SequenceReport {
+                filtered: &f,
+                unfiltered: &u,
+            },
+        )?;
+    }
+    Ok(())
+}
+
+fn temporal_name(model: &Model) -> String {
+    match model.temporal() {
+        placekit::TemporalModel::None => "none".into(),
+        placekit::TemporalModel::BayesFilter(b) => {
+            format!("Bayesian filter, p_stay = {}", b.p_stay)
+        }
+        placekit::TemporalModel::Window(w) => format!(
+            "window of {} scans",
+            w.length
+                .map(|l| l.to_string())
+                .unwrap_or_else(|| "all".into())
+        ),
+    }
+}
+
+/// `eval` with laser data: a model on scans, or the exploratory and single-shot protocols.
+pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
+    if c.laser.laser_log.is_empty() {
+        return Err(usage("this protocol reads laser scans: give --laser-log"));
+    }
+    let scored = c.classes.classes.as_deref();
+    match c.protocol {
+        Some(ProtocolArg::Exploratory) => {
+            let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser, true)?;
+            let names: Vec<String> = match &c.classes.classes {
+                Some(n) => n.clone(),
+                None => DR_CATEGORIES
+                    .iter()
+                    .map(|s| s.to_string())
+                    .filter(|n| set.label_names().contains(n))
+                    .collect(),
+            };
+            let classes = set.classes(Some(&names))?;
+            let params = laser_params(&c.train, &classes)?;
+            let decision = match c.room_decision.as_str() {
+                "summary" => RoomDecision::Summary,
+                "vote" | "majority" => RoomDecision::MajorityVote,
+                other => {
+                    return Err(usage(format!(
+                        "--room-decision `{other}`: expected summary or vote"
+                    )))
+                }
+            };
+            let ep = ExploratoryParams {
+                trials: c.trials,
+                train_fraction: c.train_fraction,
+                decision,
+                train_stride: c.laser.scan_stride,
+                seed: c.train.seed,
+            };
+            let report = exploratory(&params, &set, &classes, &ep, bars)?;
+            bars.finish();
+            println!(
+                "exploratory room categorization: {} rooms ({}), room decided by {}",
+                report.rooms_per_class.iter().sum::<usize>(),
+                classes
+                    .names()
+                    .iter()
+                    .zip(&report.rooms_per_class)
+                    .map(|(n, k)| format!("{n} {k}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                match decision {
+                    RoomDecision::Summary => "the mean and sd of its scans' descriptors",
+                    RoomDecision::MajorityVote => "a majority vote of its scans",
+                }
+            );
+            println!("classifier: {}", describe_params(&params));
+            print!("{}", report.table());
+            if let Some(j) = &c.json {
+                write_json(j, &report)?;
+            }
+            Ok(())
+        }
+        Some(ProtocolArg::SingleShot) => {
+            let train = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser, true)?;
+            let test = if !c.test_laser_log.is_empty() {
+                read_scans(&c.test_laser_log, &c.test_labels, &c.laser, false)?
+            } else if let Some(s) = &c.laser.split {
+                let other = if c.laser.part == "below" {
+                    "above"
+                } else {
+                    "below"
+                };
+                split_part(
+                    &read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser, false)?,
+                    s,
+                    other,
+                )?
+            } else {
+                return Err(usage(
+                    "single-shot needs --test-laser-log, or --split to test on the other part",
+                ));
+            };
+            let classes = train.classes(c.classes.classes.as_deref())?;
+            let params = laser_params(&c.train, &classes)?;
+            let mut model = train_scan_set(&params, &train, &classes, c.laser.scan_stride, bars)?;
+            apply_temporal(&mut model, &c.train.temporal)?;
+            let run = run_scans(&model, &test, scored, bars)?;
+            bars.finish();
+            println!(
+                "trained on {} scans ({}), tested on {} scans; {}",
+                train
+                    .labelled(&classes)
+                    .0
+                    .len()
+                    .div_ceil(c.laser.scan_stride.max(1)),
+                scan_counts(&train, &classes),
+                test.len(),
+                classifier_summary(&model)
+            );
+            report_run(&model, &test, &run, &c)
+        }
+        _ => {
+            let model_path = c.model.as_ref().ok_or_else(|| {
+                usage("eval --laser-log needs --model (or --protocol single-shot / exploratory)")
+            })?;
+            let mut model = model_file::load(model_path)?;
+            apply_temporal(&mut model, &c.train.temporal)?;
+            let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser, true)?;
+            if !c.sweep_window.is_empty() {
+                let scans: Vec<&placekit::laser::Scan> = set.scans.iter().collect();
+                let lls = placekit::experiment::scan_log_likelihoods(&model, &scans, bars)?;
+                bars.finish();
+                return crate::commands::sweep_sequences(
+                    &model,
+                    &c,
+                    vec![(set.to_sequence(), lls)],
+                    bars,
+                );
+            }
+            let run = run_scans(&model, &set, scored, bars)?;
+            bars.finish();
+            report_run(&model, &set, &run, &c)
+        }
+    }
+}
+
+fn describe_params(p: &TrainParams) -> String {
+    match &p.classifier {
+        placekit::ClassifierSpec::Boost(b) => format!(
+            "boosted stumps, {:?}, {} rounds{}",
+            b.multiclass,
+            b.rounds,
+            b.rounds_search
+                .as_ref()
+                .map(|s| format!(" (chosen among {:?} by {}-fold CV)", s.candidates, s.folds))
+                .unwrap_or_default()
+        ),
+        placekit::ClassifierSpec::Svm(s) => format!(
+            "SVM {:?}, C = {}{}",
+            s.svm.smo.kernel,
+            s.svm.smo.c,
+            s.search
+                .as_ref()
+                .map(|g| format!(" (C among {:?} by {}-fold CV)", g.cs, g.folds))
+                .unwrap_or_default()
+        ),
+        placekit::ClassifierSpec::NaiveBayes(_) => "naive Bayes".into(),
+    }
+}
+
+/// `classify --laser-log`: one line per scan, frame by frame through the stream.
+pub fn classify(model: &Model, c: &ClassifyCmd, bars: &Bars) -> Result<()> {
+    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser, true)?;
+    let run = run_scans(model, &set, None, bars)?;
+    bars.finish();
+    let stdout = std::io::stdout();
+    let mut writer = FrameWriter::new(
+        std::io::BufWriter::new(stdout.lock()),
+        c.format,
+        model.classes().clone(),
+    )?;
+    for (i, (s, o)) in set.scans.iter().zip(&run.outputs).enumerate() {
+        let name = PathBuf::from(format!("{}#t={}", set.groups[set.group[i]], s.timestamp));
+        writer.write(i, &name, set.labels[i].as_deref(), o)?;
+    }
+    writer.flush()?;
+    if let Some(p) = &c.plot {
+        let labelled = set.labels.iter().any(Option::is_some);
+        timeline(
+            p,
+            model.classes().names(),
+            &tracks(labelled.then_some(run.truth.as_slice()), &run.outputs),
+            "placekit classify (laser)",
+        )?;
+    }
+    if let Some(p) = &c.map {
+        draw_map(p, model, &set, &run, true)?;
+    }
+    Ok(())
+}
+
+/// `describe --laser-log`: the features of every scan, CSV with a header.
+pub fn describe(c: &DescribeCmd) -> Result<()> {
+    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser, true)?;
+    let mut d = c.descriptor.clone();
+    d.descriptor.get_or_insert(DescriptorArg::Mozos);
+    let descriptor = crate::commands::descriptor(&d)?;
+    let placekit::Descriptor::Mozos { features, .. } = &descriptor else {
+        return Err(usage(
+            "describe --laser-log prints laser features: use --descriptor mozos",
+        ));
+    };
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    writeln!(out, "scan,time,label,{}", features.names().join(","))?;
+    for (i, s) in set.scans.iter().enumerate() {
+        let v = features
+            .describe(s)
+            .with_context(|| format!("scan {i} of {}", set.groups[set.group[i]]))?;
+        write!(
+            out,
+            "{i},{},{}",
+            s.timestamp,
+            set.labels[i].as_deref().unwrap_or("")
+        )?;
+        for x in v {
+            write!(out, ",{x}")?;
+        }
+        writeln!(out)?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+/// What `describe-model` says of a boosted classifier.
+pub fn boost_summary(m: &Model, b: &Boosted) -> String {
+    let names = m.classes().names();
+    let structure = match b.order() {
+        Some(o) => format!(
+            "decision list {}",
+            o.iter()
+                .map(|&c| names[c].as_str())
+                .collect::<Vec<_>>()
+                .join(" > ")
+        ),
+        None => "one against the rest".into(),
+    };
+    let trained: Vec<String> = b
+        .stages()
+        .iter()
+        .map(|s| s.boost.rounds().to_string())
+        .collect();
+    let grid = if b.rounds_grid.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "; rounds by CV: {}",
+            b.rounds_grid
+                .iter()
+                .map(|(t, a)| format!("{t} {:.2}%", 100.0 * a))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    };
+    format!(
+        "boosted decision stumps (Mozos et al. 2005): {structure}, {} rounds used (trained {}), Platt-calibrated margins{grid}",
+        b.rounds(),
+        trained.join("/")
+    )
+}
+
+/// Plan files under the given paths (folders searched recursively, sorted).
+fn plan_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
+        let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+            .with_context(|| format!("{}", dir.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .collect();
+        entries.sort();
+        for p in entries {
+            if p.is_dir() {
+                walk(&p, out)?;
+            } else if p.extension().is_some_and(|e| e == "txt") {
+                out.push(p);
+            }
+        }
+        Ok(())
+    }
+    let mut out = Vec::new();
+    for p in paths {
+        if p.is_dir() {
+            walk(p, &mut out)?;
+        } else {
+            out.push(p.clone());
+        }
+    }
+    Ok(out)
+}
+
+/// A file-name-safe id of a plan: its path below the common folder, `/` as `-`.
+fn plan_id(p: &Path, roots: &[PathBuf]) -> String {
+    let rel = roots
+        .iter()
+        .filter(|r| r.is_dir())
+        .find_map(|r| p.strip_prefix(r).ok())
+        .unwrap_or(p);
+    rel.with_extension("")
+        .to_string_lossy()
+        .replace(['/', '\\'], "-")
+}
+
+/// `simulate`.
+pub fn simulate(c: SimulateCmd, bars: &Bars) -> Result<()> {
+    use rayon::prelude::*;
+    let mut sensor = SensorModel::by_name(&c.sensor)?;
+    if let Some(n) = c.noise {
+        sensor.noise_sd = n;
+    }
+    if let Some(d) = c.dropout {
+        sensor.dropout = d;
+    }
+    sensor.check()?;
+    if c.plans.is_empty() == c.map.is_empty() {
+        return Err(usage(
+            "give --plans (R2V floor plans) or --map (labelled maps)",
+        ));
+    }
+    std::fs::create_dir_all(&c.out).with_context(|| format!("{}", c.out.display()))?;
+    let ext = if c.gzip { "txt.gz" } else { "txt" };
+    let tour = TourParams {
+        radius: c.radius,
+        scans: c.scans.filter(|_| c.tour == SimTour::Rooms),
+        seed: c.seed,
+        ..TourParams::default()
+    };
+    // Worlds, in order: plans (after --skip, up to --limit) or maps.
+    let sources: Vec<PathBuf> = if c.plans.is_empty() {
+        c.map.clone()
+    } else {
+        let all = plan_files(&c.plans)?;
+        all.into_iter()
+            .skip(c.skip)
+            .take(c.limit.unwrap_or(usize::MAX))
+            .collect()
+    };
+    if sources.is_empty() {
+        return Err(usage("no floor plans or maps found"));
+    }
+    let plan_params = floorplan::FloorplanParams {
+        door_width: c.door_width,
+        icons: !c.no_icons,
+        furniture: floorplan::FurnitureParams {
+            per_room: c.furniture,
+            seed: c.seed,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let categories: Vec<String> = if c.categories.is_empty() {
+        DR_CATEGORIES.iter().map(|s| s.to_string()).collect()
+    } else {
+        c.categories.clone()
+    };
+    bars.stage("simulating", sources.len());
+    let results: Vec<Result<(usize, usize, Vec<String>)>> = sources
+        .par_iter()
+        .enumerate()
+        .map(|(i, src)| -> Result<(usize, usize, Vec<String>)> {
+            let seed = placekit::core::SplitMix64::derive(c.seed, i as u64).next_u64();
+            let (mut world, id): (World, String) = if c.plans.is_empty() {
+                let w = labelled_map::load(src, c.map_resolution)?;
+                let id = src
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                (w, id)
+            } else {
+                let p = floorplan::FloorplanParams {
+                    furniture: floorplan::FurnitureParams {
+                        seed,
+                        ..plan_params.furniture.clone()
+                    },
+                    ..plan_params.clone()
+                };
+                match floorplan::load(src, &p) {
+                    Ok(w) => (w, plan_id(src, &c.plans)),
+                    Err(e) => {
+                        bars.advance(1);
+                        return Ok((0, 0, vec![format!("{}: {e}", src.display())]));
+                    }
+                }
+            };
+            let mut notes: Vec<String> = world
+                .dropped
+                .iter()
+                .map(|(l, why)| format!("{id}: {l} dropped: {why}"))
+                .collect();
+            let (files, scans) = match c.tour {
+                SimTour::Rooms => {
+                    let params = RoomsParams {
+                        categories: categories.clone(),
+                        sensor: sensor.clone(),
+                        tour: TourParams {
+                            seed,
+                            ..tour.clone()
+                        },
+                        ..RoomsParams::default()
+                    };
+                    let (rooms, skipped) = simulate_rooms(&mut world, &params)?;
+                    notes.extend(skipped.into_iter().map(|s| format!("{id}: {s}")));
+                    let mut n = 0;
+                    for r in &rooms {
+                        let dir = c.out.join(&r.category);
+                        std::fs::create_dir_all(&dir)
+                            .with_context(|| format!("{}", dir.display()))?;
+                        let name = format!("{id}-{}.{ext}", r.region.replace('#', ""));
+                        dr::write(&dir.join(name), &r.rows)?;
+                        n += r.rows.len();
+                    }
+                    (rooms.len(), n)
+                }
+                SimTour::CrossRoom => {
+                    let steps = cross_room_tour(
+                        &mut world,
+                        &sensor,
+                        &TourParams {
+                            seed,
+                            ..tour.clone()
+                        },
+                        c.visits,
+                    )?;
+                    let rows: Vec<DrRow> = steps
+                        .into_iter()
+                        .map(|s| DrRow {
+                            scan: s.scan,
+                            room: s.label.unwrap_or_else(|| NO_ROOM.into()),
+                        })
+                        .collect();
+                    dr::write(&c.out.join(format!("{id}.{ext}")), &rows)?;
+                    (1, rows.len())
+                }
+                SimTour::RandomPoses => {
+                    let rows =
+                        random_poses(&mut world, &sensor, c.scans.unwrap_or(2000), c.radius, seed)?;
+                    dr::write(&c.out.join(format!("{id}.{ext}")), &rows)?;
+                    (1, rows.len())
+                }
+            };
+            bars.advance(1);
+            Ok((files, scans, notes))
+        })
+        .collect();
+    bars.finish();
+    let (mut files, mut scans, mut notes) = (0, 0, Vec::new());
+    for r in results {
+        let (f, s, n) = r?;
+        files += f;
+        scans += s;
+        notes.extend(n);
+    }
+    for n in notes.iter().take(10) {
+        eprintln!("placekit: {n}");
+    }
+    if notes.len() > 10 {
+        eprintln!("placekit: ... and {} more notes", notes.len() - 10);
+    }
+    println!(
+        "simulated {} world(s) with the {} ({}): {files} file(s), {scans} scans in {}",
+        sources.len(),
+        sensor.name,
+        sensor.geometry.summary(),
+        c.out.display()
+    );
+    Ok(())
+}
+
+/// `compare`: means and paired t-tests between protocol reports.
+pub fn compare(c: CompareCmd) -> Result<()> {
+    let reports: Vec<ExploratoryReport> = c
+        .reports
+        .iter()
+        .map(|p| -> Result<ExploratoryReport> {
+            let text = std::fs::read_to_string(p).with_context(|| format!("{}", p.display()))?;
+            serde_json::from_str(&text)
+                .with_context(|| format!("{}: not an exploratory report", p.display()))
+        })
+        .collect::<Result<_>>()?;
+    let first = &reports[0];
+    for (p, r) in c.reports.iter().zip(&reports) {
+        if r.trials.len() != first.trials.len() || r.seed != first.seed {
+            return Err(usage(format!(
+                "{}: {} trials with seed {}; {} has {} with seed {}: the t-test pairs the same trials",
+                p.display(),
+                r.trials.len(),
+                r.seed,
+                c.reports[0].display(),
+                first.trials.len(),
+                first.seed
+            )));
+        }
+    }
+    let name = |i: usize| {
+        c.reports[i]
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
+    println!(
+        "{:<28} {:>18} {:>22}",
+        "report", "accuracy (%)", "mean success rate (%)"
+    );
+    for (i, r) in reports.iter().enumerate() {
+        println!(
+            "{:<28} {:>10.2} ± {:<5.2} {:>14.2} ± {:<5.2}",
+            name(i),
+            100.0 * r.accuracy.0,
+            100.0 * r.accuracy.1,
+            100.0 * r.mean_success_rate.0,
+            100.0 * r.mean_success_rate.1
+        );
+    }
+    println!(
+        "\npaired t-tests at alpha = {}: above the diagonal accuracy, below it mean success rate;",
+        c.alpha
+    );
+    println!("+ the two are statistically equivalent (null not rejected), - they differ");
+    let n = reports.len();
+    print!("{:<28}", "");
+    for j in 0..n {
+        print!(" {:>4}", j + 1);
+    }
+    println!();
+    for i in 0..n {
+        print!("{:<28}", format!("{} {}", i + 1, name(i)));
+        for j in 0..n {
+            let cell = if i == j {
+                ".".to_string()
+            } else {
+                let pick = |r: &ExploratoryReport| -> Vec<f64> {
+                    r.trials
+                        .iter()
+                        .map(|t| {
+                            if i < j {
+                                t.accuracy
+                            } else {
+                                t.mean_success_rate
+                            }
+                        })
+                        .collect()
+                };
+                let t =
+                    placekit::eval::stats::paired_t_test(&pick(&reports[i]), &pick(&reports[j]))?;
+                if t.rejects(c.alpha) { "-" } else { "+" }.to_string()
+            };
+            print!(" {cell:>4}");
+        }
+        println!();
+    }
+    Ok(())
+}
