@@ -566,9 +566,10 @@ pub struct DemoCmd {
     /// Also write the synthetic images, the tour, the model and the timeline here.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Seed of the synthetic world.
-    #[arg(long, default_value_t = 2009)]
-    pub seed: u64,
+    /// Seed of the synthetic world and apartments [default: 2009 for the images, 2013 for
+    /// the apartments].
+    #[arg(long)]
+    pub seed: Option<u64>,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
@@ -594,6 +595,17 @@ pub struct SimulateCmd {
     /// Metres per pixel of --map.
     #[arg(long, default_value_t = 0.05)]
     pub map_resolution: f64,
+    /// Instead of plans or maps: N procedurally generated apartments (a corridor, a living
+    /// room, two bedrooms, a bathroom; needs no data), numbered from --skip.
+    #[arg(long)]
+    pub generated: Option<usize>,
+    /// Room tours: leave the doors open (the robot stays in its room but sees through them).
+    #[arg(long)]
+    pub doors_open: bool,
+    /// The sensor's beam geometry and range taken from the first scan of this log or DR file
+    /// (so that simulated scans match a real recording); noise and dropout stay --sensor's.
+    #[arg(long)]
+    pub geometry_from: Option<PathBuf>,
     /// Skip the first N plans found (to keep training and test apartments apart).
     #[arg(long, default_value_t = 0)]
     pub skip: usize,

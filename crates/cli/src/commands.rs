@@ -1503,7 +1503,7 @@ fn make_tour(c: MakeTourCmd) -> Result<()> {
 
 fn demo(c: DemoCmd, bars: &Bars) -> Result<()> {
     let params = placekit::demo::DemoParams {
-        seed: c.seed,
+        seed: c.seed.unwrap_or(placekit::demo::DemoParams::default().seed),
         ..Default::default()
     };
     if let Some(out) = &c.out {
@@ -1529,13 +1529,40 @@ fn demo(c: DemoCmd, bars: &Bars) -> Result<()> {
     print!("{}", r.unfiltered.table());
     println!("\nwith the Bayesian filter (p_stay = 0.99):");
     print!("{}", r.filtered.table());
-    println!("\nThese images are drawings, not photographs; accuracy on real data is in docs/experiments.md.");
+    let laser = placekit::demo::run_laser(
+        &placekit::demo::LaserDemoParams {
+            seed: c
+                .seed
+                .unwrap_or(placekit::demo::LaserDemoParams::default().seed),
+            ..Default::default()
+        },
+        c.out.as_deref(),
+        bars,
+    )?;
+    bars.finish();
+    println!(
+        "\nLaser: Mozos et al.'s scan features and boosted stumps, trained on room tours of {} generated",
+        placekit::demo::LaserDemoParams::default().train_apartments
+    );
+    println!(
+        "apartments (simulated Hokuyo URG-04LX), then a walk of {} scans through another apartment.\n",
+        laser.tour_frames
+    );
+    println!("per scan, without the Bayesian filter:");
+    print!("{}", laser.unfiltered.table());
+    println!("\nwith the Bayesian filter (p_stay = 0.99):");
+    print!("{}", laser.filtered.table());
+    println!("\nThese images and apartments are drawings, not real data; accuracy on real data is in docs/experiments.md.");
     match &c.out {
         Some(out) => {
             println!("Files written to {}. Try:", out.display());
             println!("  placekit eval --model {0}/model.placekit --sequence {0}/tour.csv --plot {0}/tour.png", out.display());
             println!(
                 "  placekit train --data {0}/train --out {0}/again.placekit --k 16",
+                out.display()
+            );
+            println!(
+                "  placekit eval --model {0}/laser.placekit --laser-log {0}/laser-tour.txt --plot {0}/laser-tour.png",
                 out.display()
             );
         }

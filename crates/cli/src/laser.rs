@@ -556,10 +556,26 @@ pub fn simulate(c: SimulateCmd, bars: &Bars) -> Result<()> {
     if let Some(d) = c.dropout {
         sensor.dropout = d;
     }
+    if let Some(p) = &c.geometry_from {
+        let set = ScanSet::read(p, None, CarmenOptions::default())?;
+        let first = set.scans.first().ok_or_else(|| {
+            usage(format!(
+                "{}: no scans to take the geometry from",
+                p.display()
+            ))
+        })?;
+        sensor.geometry = *first.geometry();
+        sensor.name = format!("{} with the geometry of {}", sensor.name, p.display());
+    }
     sensor.check()?;
-    if c.plans.is_empty() == c.map.is_empty() {
+    let kinds = [
+        !c.plans.is_empty(),
+        !c.map.is_empty(),
+        c.generated.is_some(),
+    ];
+    if kinds.iter().filter(|&&k| k).count() != 1 {
         return Err(usage(
-            "give --plans (R2V floor plans) or --map (labelled maps)",
+            "give one of --plans (R2V floor plans), --map (labelled maps) or --generated N",
         ));
     }
     std::fs::create_dir_all(&c.out).with_context(|| format!("{}", c.out.display()))?;
@@ -567,11 +583,17 @@ pub fn simulate(c: SimulateCmd, bars: &Bars) -> Result<()> {
     let tour = TourParams {
         radius: c.radius,
         scans: c.scans.filter(|_| c.tour == SimTour::Rooms),
+        doors_open: c.doors_open,
         seed: c.seed,
         ..TourParams::default()
     };
-    // Worlds, in order: plans (after --skip, up to --limit) or maps.
-    let sources: Vec<PathBuf> = if c.plans.is_empty() {
+    // Worlds, in order: plans (after --skip, up to --limit), maps, or generated apartments
+    // (named by number).
+    let sources: Vec<PathBuf> = if let Some(n) = c.generated {
+        (c.skip..c.skip + n)
+            .map(|k| PathBuf::from(format!("apartment-{k}")))
+            .collect()
+    } else if c.plans.is_empty() {
         c.map.clone()
     } else {
         let all = plan_files(&c.plans)?;
@@ -604,7 +626,22 @@ pub fn simulate(c: SimulateCmd, bars: &Bars) -> Result<()> {
         .enumerate()
         .map(|(i, src)| -> Result<(usize, usize, Vec<String>)> {
             let seed = placekit::core::SplitMix64::derive(c.seed, i as u64).next_u64();
-            let (mut world, id): (World, String) = if c.plans.is_empty() {
+            let (mut world, id): (World, String) = if c.generated.is_some() {
+                let k = c.skip + i;
+                let p = floorplan::FloorplanParams {
+                    scale: Some(1.0),
+                    furniture: floorplan::FurnitureParams {
+                        seed,
+                        ..plan_params.furniture.clone()
+                    },
+                    ..plan_params.clone()
+                };
+                let rows = placekit::laser::world::generated::apartment(k as u64);
+                (
+                    floorplan::build(&rows, &format!("apartment {k}"), &p)?,
+                    format!("apartment-{k}"),
+                )
+            } else if c.plans.is_empty() {
                 let w = labelled_map::load(src, c.map_resolution)?;
                 let id = src
                     .file_stem()

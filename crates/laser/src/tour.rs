@@ -35,6 +35,9 @@ pub struct TourParams {
     pub radius: f64,
     /// Scans of a room tour; `None`: 30 per square metre of the room, clamped to 100..600.
     pub scans: Option<usize>,
+    /// Room tours: leave the doors open (the robot still stays in its room, but sees
+    /// through them). By default, closed, as the DR recordings.
+    pub doors_open: bool,
     /// Seed of the walk and of the sensor noise.
     pub seed: u64,
 }
@@ -46,6 +49,7 @@ impl Default for TourParams {
             speed: (0.1, 0.5),
             radius: 0.2,
             scans: None,
+            doors_open: false,
             seed: 0,
         }
     }
@@ -160,7 +164,8 @@ fn wrap(a: f64) -> f64 {
     }
 }
 
-/// A random walk inside region `region` with the world's doors closed.
+/// A random walk inside region `region` with the world's doors closed (or open, with
+/// [`TourParams::doors_open`]).
 pub fn room_tour(
     world: &mut World,
     region: usize,
@@ -177,7 +182,7 @@ pub fn room_tour(
     };
     let area = r.cells as f64 * world.resolution().powi(2);
     let name = r.name.clone();
-    world.set_doors_open(false);
+    world.set_doors_open(params.doors_open);
     let world: &World = world;
     let cells = world.standing_cells(region, params.radius);
     if cells.is_empty() {

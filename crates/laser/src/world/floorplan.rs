@@ -408,7 +408,49 @@ fn rectangle(world: &mut World, a: (f64, f64), b: (f64, f64), cell: Cell) {
     }
 }
 
-/// Random rectangles pushed against a wall of their room, away from doors.
+/// The half-width (metres) of the passage furniture must leave: a robot of 0.25 m radius can
+/// still reach every part of its room and every door.
+const PASSAGE_RADIUS: f64 = 0.25;
+
+/// Whether the cells of region `k` (and the doors around it) where a disc of
+/// `sqrt(keep_cells2)` cells fits form one connected piece that reaches every door cell next
+/// to the region. Doors count as open.
+fn passable(world: &World, k: usize, keep_cells2: f64) -> bool {
+    let (w, h) = (world.width, world.height);
+    let blocked: Vec<bool> = world
+        .cells
+        .iter()
+        .map(|&c| matches!(c, Cell::Wall | Cell::Furniture))
+        .collect();
+    let d2 = super::distance_transform(&blocked, w, h);
+    let region = world.region_raster();
+    let want = k as u32 + 1;
+    let is_door = |c: usize| world.cells[c] == Cell::Door;
+    let near_region = |c: usize| {
+        let (i, j) = (c % w, c / w);
+        [(1i64, 0i64), (-1, 0), (0, 1), (0, -1)]
+            .iter()
+            .any(|&(di, dj)| {
+                let (ni, nj) = (i as i64 + di, j as i64 + dj);
+                ni >= 0
+                    && nj >= 0
+                    && (ni as usize) < w
+                    && (nj as usize) < h
+                    && region[nj as usize * w + ni as usize] == want
+            })
+    };
+    let member =
+        |c: usize| (region[c] == want || (is_door(c) && near_region(c))) && d2[c] >= keep_cells2;
+    let (comp, count) = super::components(w, h, member, |_, _| true);
+    if count != 1 {
+        return count == 0 && (0..w * h).all(|c| region[c] != want);
+    }
+    // Every door next to the room is reached by the piece (or too narrow for anyone anyway).
+    (0..w * h).all(|c| !(is_door(c) && near_region(c) && d2[c] >= keep_cells2) || comp[c] == 1)
+}
+
+/// Random rectangles pushed against a wall of their room, away from doors, never cutting the
+/// room for the robot ([`PASSAGE_RADIUS`]).
 fn place_furniture(world: &mut World, p: &FurnitureParams) -> Result<()> {
     if !(p.size.0 > 0.0 && p.size.1 >= p.size.0 && p.size.1.is_finite()) {
         return Err(Error::param("furniture-size", "0 < min <= max metres"));
@@ -418,6 +460,7 @@ fn place_furniture(world: &mut World, p: &FurnitureParams) -> Result<()> {
     let doors: Vec<bool> = world.cells.iter().map(|&c| c == Cell::Door).collect();
     let door_d2 = super::distance_transform(&doors, w, h);
     let min_door_cells2 = (p.door_clearance / r).powi(2);
+    let keep_cells = (PASSAGE_RADIUS / r).powi(2);
     let regions = world.regions.len();
     for k in 0..regions {
         let mut g = SplitMix64::derive(p.seed, k as u64);
@@ -477,7 +520,17 @@ fn place_furniture(world: &mut World, p: &FurnitureParams) -> Result<()> {
                     cells_mut[j * w + i] = Cell::Furniture;
                 }
             }
-            placed += 1;
+            if passable(world, k, keep_cells) {
+                placed += 1;
+            } else {
+                // The piece would cut the room (or shut a door) for the robot: take it back.
+                let cells_mut = world.cells_mut();
+                for j in j0..j0 + sh {
+                    for i in i0..i0 + sw {
+                        cells_mut[j * w + i] = Cell::Free;
+                    }
+                }
+            }
         }
     }
     Ok(())

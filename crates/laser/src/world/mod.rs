@@ -12,6 +12,7 @@
 //! of a given radius may stand.
 
 pub mod floorplan;
+pub mod generated;
 pub mod labelled_map;
 
 use placekit_core::{Error, Result, SplitMix64};
@@ -500,10 +501,37 @@ mod tests {
     }
 
     #[test]
+    fn rays_in_an_l_shaped_room_pass_the_inner_corner() {
+        // A 6 m x 6 m box (0.1 m cells, walls one cell thick) whose upper-right 3 m x 3 m
+        // quadrant (cells 31.. in both axes) is solid: an L-shaped room.
+        let mut w = World::new("L", 62, 62, 0.1).unwrap();
+        for j in 0..62 {
+            for i in 0..62 {
+                let border = i == 0 || j == 0 || i == 61 || j == 61;
+                if border || (i >= 31 && j >= 31) {
+                    w.set_cell(i, j, Cell::Wall);
+                }
+            }
+        }
+        w.update_clearance();
+        // In the upper arm, looking east: the quadrant's west face at x = 3.1.
+        assert!((w.cast(1.0, 4.5, 0.0, 20.0).unwrap() - 2.1).abs() < 1e-9);
+        // In the right arm, looking north: its south face at y = 3.1.
+        let north = std::f64::consts::FRAC_PI_2;
+        assert!((w.cast(4.5, 1.0, north, 20.0).unwrap() - 2.1).abs() < 1e-9);
+        // From (1, 2) at 45 degrees the ray passes above the inner corner (3.1, 3.1) at
+        // x = 2.1 and meets the west face at (3.1, 4.1).
+        let d = w.cast(1.0, 2.0, std::f64::consts::FRAC_PI_4, 20.0).unwrap();
+        assert!((d - 2.1 * std::f64::consts::SQRT_2).abs() < 1e-9, "{d}");
+        // Looking west from the right arm crosses the whole bottom: the outer wall at x = 0.1.
+        assert!((w.cast(4.5, 1.0, std::f64::consts::PI, 20.0).unwrap() - 4.4).abs() < 1e-9);
+    }
+
+    #[test]
     fn clearance_is_the_distance_to_the_nearest_wall() {
         let w = box_world();
-        // Cell (25, 25) has its centre at (2.55, 2.55); the nearest wall cell centre is 24
-        // cells away (cell 1 is free, cell 0 the wall at distance 25 cells... centre to centre).
+        // Clearance is measured centre to centre: cell (25, 25) is 25 cells from wall cell
+        // (0, 25), cell (1, 25) one cell from it.
         assert!((w.clearance(25, 25) as f64 - 2.5).abs() < 1e-6);
         assert!((w.clearance(1, 25) as f64 - 0.1).abs() < 1e-6);
         assert_eq!(w.clearance(0, 0), 0.0);
