@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# Regenerates the laser figures of docs/experiments.md (section 5): exploratory room
+# categorization on simulated R2V apartments, single-shot categorization on the Freiburg 101
+# labelled map and the real Freiburg 079 log, simulation to real, and temporal integration along
+# the 079 log and simulated cross-room tours.
+#
+#   experiments/laser.sh [OUT_DIR]      (default: /tmp/placekit-experiments)
+#
+# Simulated data is written to OUT_DIR/laser (never into the repository). ~45 minutes on 2 cores,
+# almost all of it the 1000 majority-vote trials of boosting.
+source "$(dirname "$0")/common.sh"
+L="$OUT/laser"
+mkdir -p "$L"
+PLANS="$DATA/laser/floorplans-r2v/plans"
+MAPS="$DATA/laser/labelled-maps-ipa/place-labelled"
+LOG="$DATA/laser/carmen/freiburg-079-corrected.log.gz"
+LABELS="$DATA/laser/carmen/freiburg-079-place-labels.csv"
+DR4=living_room,corridor,bathroom,bedroom
+
+echo "## simulated Domestic Rooms: every living room, corridor, bathroom and bedroom of the first"
+echo "## 120 R2V plans toured on its own (Hokuyo URG-04LX, doors closed, 10 Hz, 30 scans per m²)"
+rm -rf "$L/r2v-rooms" "$L/r2v-rooms5"
+pk simulate --plans "$PLANS" --limit 120 --out "$L/r2v-rooms" --gzip --seed 1
+echo "## the same plans with kitchens as a fifth category"
+pk simulate --plans "$PLANS" --limit 120 --out "$L/r2v-rooms5" --gzip --seed 1 \
+    --categories $DR4,kitchen
+
+echo "## the decision list's order, chosen once on validation scans (the paper's parameter step)"
+pk train --laser-log "$L/r2v-rooms" --classes $DR4 --scan-stride 5 --calibration-folds 0 \
+    --out "$L/r2v-mozos.placekit" | tail -1
+ORDER=$(pk describe-model "$L/r2v-mozos.placekit" | sed -n 's/.*decision list \([^,]*\), .*/\1/p' \
+    | sed 's/ > /,/g' | cut -d, -f1-3)
+echo "order: $ORDER"
+
+echo "## exploratory RC, Mozos features + AdaBoost, majority vote over each room's scans, 1000 trials"
+pk eval --protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --room-decision vote \
+    --trials 1000 --scan-stride 5 --calibration-folds 0 --boost-order "$ORDER" \
+    --json "$L/exploratory-mozos-vote.json"
+echo "## exploratory RC, Mozos features, room summary (mean and sd) + linear SVM, C by 4-fold CV"
+pk eval --protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --room-decision summary \
+    --classifier svm:linear --c-grid 0.01,0.1,1,10,100,1000 --folds 4 --trials 1000 \
+    --json "$L/exploratory-mozos-summary.json"
+echo "## the same with kitchens (5 categories)"
+pk eval --protocol exploratory --laser-log "$L/r2v-rooms5" --classes $DR4,kitchen \
+    --room-decision summary --classifier svm:linear --c-grid 0.01,0.1,1,10,100,1000 --folds 4 \
+    --trials 1000 --json "$L/exploratory5-mozos-summary.json"
+pk compare "$L/exploratory-mozos-vote.json" "$L/exploratory-mozos-summary.json"
+
+echo "## single-shot RC, real Freiburg 079 log: train on scans with x < median, test on the rest"
+pk eval --protocol single-shot --laser-log "$LOG" --labels "$LABELS" --split x:median \
+    --confusion --json "$L/b79-single-shot.json" --map "$L/b79-map.png" --plot "$L/b79-timeline.png"
+echo "## its windows and the Bayes filter along the test half"
+pk train --laser-log "$LOG" --labels "$LABELS" --split x:median --out "$L/b79-left.placekit" | tail -1
+pk eval --model "$L/b79-left.placekit" --laser-log "$LOG" --labels "$LABELS" --split x:median \
+    --part above --sweep-window 1,5,10,20,50,100,inf --sweep-reset none,auto
+
+echo "## single-shot RC, Freiburg 101 labelled map: 4000 random poses (360-degree sensor, 30 m)"
+pk simulate --map "$MAPS/training_Fr101.png" --tour random-poses --scans 4000 --sensor 360 \
+    --out "$L/fr101" --seed 3
+pk eval --protocol single-shot --laser-log "$L/fr101/training_Fr101.txt" --split x:median \
+    --confusion --json "$L/b101-single-shot.json" --map "$L/b101-map.png"
+
+echo "## simulation to real: train on random poses in the nine labelled maps with the 079 log's"
+echo "## sensor (SICK, 360 beams over 180 degrees), test on the real 079 log"
+rm -rf "$L/maps-sick"
+pk simulate --map "$MAPS"/training_*.png --tour random-poses --scans 3000 --sensor sick-0.5 \
+    --geometry-from "$LOG" --out "$L/maps-sick" --seed 4
+MAPLOGS=()
+for f in "$L/maps-sick"/*.txt; do MAPLOGS+=(--laser-log "$f"); done
+pk eval --protocol single-shot "${MAPLOGS[@]}" --test-laser-log "$LOG" --test-labels "$LABELS" \
+    --classes corridor,doorway,room --scan-stride 2 --confusion --json "$L/sim2real.json"
+
+echo "## temporal integration along simulated cross-room tours of 20 other apartments"
+rm -rf "$L/tours" "$L/r2v-rooms-open"
+pk simulate --plans "$PLANS" --skip 120 --limit 20 --tour cross-room --visits 15 --out "$L/tours" \
+    --gzip --seed 5
+TOURS=()
+for f in "$L/tours"/*.txt.gz; do TOURS+=(--laser-log "$f"); done
+echo "## trained on the closed-door room tours (DR protocol)"
+pk train --laser-log "$L/r2v-rooms" --classes $DR4 --scan-stride 5 --boost-order "$ORDER" \
+    --out "$L/r2v-closed.placekit" | tail -1
+pk eval --model "$L/r2v-closed.placekit" "${TOURS[@]}" --classes $DR4 \
+    --sweep-window 1,5,10,20,50,100,inf --sweep-reset none,auto
+echo "## trained on room tours with the doors open"
+pk simulate --plans "$PLANS" --limit 120 --out "$L/r2v-rooms-open" --gzip --seed 1 --doors-open
+pk train --laser-log "$L/r2v-rooms-open" --classes $DR4 --scan-stride 5 \
+    --out "$L/r2v-open.placekit" | tail -1
+pk eval --model "$L/r2v-open.placekit" "${TOURS[@]}" --classes $DR4 \
+    --sweep-window 1,5,10,20,50,100,inf --sweep-reset none,auto --json "$L/tours-open.json"
