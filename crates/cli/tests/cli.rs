@@ -40,6 +40,8 @@ fn every_command_has_help() {
         "describe-model",
         "make-tour",
         "demo",
+        "simulate",
+        "compare",
     ] {
         let out = placekit(&[cmd, "--help"]);
         assert!(out.status.success(), "{cmd} --help");
@@ -611,4 +613,193 @@ fn sequence_pair_protocol_trains_on_each_and_tests_on_the_others() {
         a.to_str().unwrap(),
     ]);
     assert_eq!(one.status.code(), Some(2));
+}
+
+#[test]
+fn laser_simulate_train_classify_eval_exploratory_and_compare() {
+    let d = tempfile::tempdir().unwrap();
+    let at = |p: &str| d.path().join(p).to_string_lossy().into_owned();
+    // Twelve generated apartments toured room by room, four others for testing.
+    let out = placekit(&[
+        "simulate",
+        "--generated",
+        "12",
+        "--out",
+        &at("train"),
+        "--scans",
+        "120",
+        "-q",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).contains("60 file(s)"),
+        "{}",
+        text(&out.stdout)
+    );
+    let out = placekit(&[
+        "simulate",
+        "--generated",
+        "2",
+        "--skip",
+        "50",
+        "--tour",
+        "cross-room",
+        "--visits",
+        "6",
+        "--out",
+        &at("tour"),
+        "-q",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    // Training defaults to the Mozos features and boosting for scans.
+    let model = at("laser.placekit");
+    let out = placekit(&["train", "--laser-log", &at("train"), "--out", &model, "-q"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let said = text(&out.stdout);
+    assert!(
+        said.contains("Mozos") && said.contains("decision list"),
+        "{said}"
+    );
+    let out = placekit(&["describe-model", &model]);
+    assert!(
+        text(&out.stdout).contains("683 beams"),
+        "{}",
+        text(&out.stdout)
+    );
+    // Classify a tour scan by scan: one CSV line per scan.
+    let tour = at("tour/apartment-50.txt");
+    let out = placekit(&[
+        "classify",
+        "--model",
+        &model,
+        "--laser-log",
+        &tour,
+        "--map",
+        &at("m.png"),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let lines = text(&out.stdout).lines().count();
+    let scans = std::fs::read_to_string(&tour).unwrap().lines().count(); // header + rows
+    assert_eq!(lines, scans);
+    assert!(d.path().join("m.png").is_file());
+    // Evaluate along the tour, with a window sweep.
+    let out = placekit(&[
+        "eval",
+        "--model",
+        &model,
+        "--laser-log",
+        &tour,
+        "--json",
+        &at("e.json"),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("with temporal integration"));
+    let out = placekit(&[
+        "eval",
+        "--model",
+        &model,
+        "--laser-log",
+        &tour,
+        "--sweep-window",
+        "1,10,inf",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    // The exploratory protocol, both ways of deciding a room, then their t-test.
+    let train = at("train");
+    for (decision, json) in [("summary", "s.json"), ("vote", "v.json")] {
+        let json = at(json);
+        let mut args = vec![
+            "eval",
+            "--protocol",
+            "exploratory",
+            "--laser-log",
+            &train,
+            "--trials",
+            "6",
+            "--room-decision",
+            decision,
+            "--json",
+            &json,
+            "-q",
+        ];
+        if decision == "summary" {
+            args.extend(["--classifier", "svm:linear", "--c-grid", "0.1,10"]);
+        } else {
+            args.extend(["--scan-stride", "4", "--rounds", "20"]);
+        }
+        let out = placekit(&args);
+        assert!(out.status.success(), "{decision}: {}", text(&out.stderr));
+        assert!(
+            text(&out.stdout).contains("6 trials; accuracy"),
+            "{}",
+            text(&out.stdout)
+        );
+    }
+    let out = placekit(&["compare", &at("s.json"), &at("v.json")]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("paired t-tests"));
+    // A model for scans refuses images, and scans of another sensor.
+    let out = placekit(&[
+        "simulate",
+        "--generated",
+        "1",
+        "--sensor",
+        "360",
+        "--out",
+        &at("other"),
+        "-q",
+    ]);
+    assert!(out.status.success());
+    let other = at("other");
+    let out = placekit(&["eval", "--model", &model, "--laser-log", &other]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("the model was trained on 683 beams"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
+#[test]
+fn bad_laser_logs_name_the_line_or_are_skipped_with_lenient() {
+    let d = tempfile::tempdir().unwrap();
+    let log = d.path().join("bad.log");
+    std::fs::write(
+        &log,
+        "FLASER 3 1 2 3 0 0 0 0 0 0 1 h 1.0\nFLASER 3 1 nan 3 0 0 0 0 0 0 1 h 1.1\nFLASER 3 1 2 3 0 0 0 0 0 0 1 h 1.2\n",
+    )
+    .unwrap();
+    let labels = d.path().join("l.csv");
+    std::fs::write(
+        &labels,
+        "logger_timestamp,label\n1.0,room\n1.1,room\n1.2,corridor\n",
+    )
+    .unwrap();
+    let (l, b) = (log.to_str().unwrap(), labels.to_str().unwrap());
+    let out = placekit(&["describe", "--laser-log", l]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(err.contains("bad.log:2") && err.contains("NaN"), "{err}");
+    let out = placekit(&["describe", "--laser-log", l, "--labels", b, "--lenient"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("skipped 1 bad line"));
+    assert_eq!(text(&out.stdout).lines().count(), 3);
+    // Two label files for one log is a usage error.
+    let out = placekit(&["describe", "--laser-log", l, "--labels", b, "--labels", b]);
+    assert_eq!(out.status.code(), Some(2));
+    // A floor plan without doors cannot be scaled.
+    let plan = d.path().join("plan.txt");
+    std::fs::write(&plan, "0 0 100 0 wall 1 1\n0 0 0 100 wall 1 1\n").unwrap();
+    let out = placekit(&[
+        "simulate",
+        "--plans",
+        plan.to_str().unwrap(),
+        "--out",
+        d.path().to_str().unwrap(),
+    ]);
+    assert!(
+        text(&out.stderr).contains("no doors"),
+        "{}",
+        text(&out.stderr)
+    );
 }
