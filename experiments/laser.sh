@@ -63,7 +63,9 @@ pk eval --protocol single-shot --laser-log "$L/fr101/training_Fr101.txt" --split
 echo "## simulation to real: train on random poses in the nine labelled maps with the 079 log's"
 echo "## sensor (SICK, 360 beams over 180 degrees), test on the real 079 log"
 rm -rf "$L/maps-sick"
-pk simulate --map "$MAPS"/training_*.png --tour random-poses --scans 3000 --sensor sick-0.5 \
+MAPARGS=()
+for m in "$MAPS"/training_*.png; do MAPARGS+=(--map "$m"); done
+pk simulate "${MAPARGS[@]}" --tour random-poses --scans 3000 --sensor sick-0.5 \
     --geometry-from "$LOG" --out "$L/maps-sick" --seed 4
 MAPLOGS=()
 for f in "$L/maps-sick"/*.txt; do MAPLOGS+=(--laser-log "$f"); done

@@ -36,6 +36,7 @@ pub mod features;
 pub mod io;
 pub mod scan;
 pub mod sensor;
+pub mod shop;
 pub mod simulate;
 pub mod tour;
 pub mod world;

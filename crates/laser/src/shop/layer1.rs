@@ -1,0 +1,245 @@
+//! Layer 1 of the hierarchy: 18 oriented Gabor filters, 10 degrees apart, with non-maximum
+//! suppression over position and orientation (Uršič et al. 2013, Sec. 3.2.1: "On the lowest
+//! layer there are 18 Gabor filters ... two consecutive ones differ by 10 degrees"; the
+//! lHoP of Fidler et al. uses 6).
+//!
+//! Filter `o` (orientation `theta = 10 o` degrees) is the even, zero-mean Gabor function
+//! `exp(-(u^2 + (g v)^2) / (2 s^2)) cos(2 pi u / l)` with `u` across and `v` along the
+//! direction `theta`, `s` = 1.5 px, `l` = 6 px, aspect `g` = 0.5, on a 9 x 9 support; each is
+//! scaled so that a one-pixel line along its own direction through its centre gives 1. The
+//! responses are computed only at the image's on pixels (lines are one pixel wide, so their
+//! maxima lie on them). A pixel keeps its best orientation; pixels whose response is at
+//! least `threshold` (default 0.5) become parts greedily, strongest first (ties in raster
+//! order), each new part at least `suppression` + 1 pixels (default 2: a part every ~0.15 m
+//! along a wall at 0.05 m per pixel) from the parts already taken. A part's first confidence is its response (clamped to 1), its second 1.
+//! Orientations are undirected: a layer-1 part at `theta` is the same edge as at
+//! `theta + 180`.
+
+use serde::{Deserialize, Serialize};
+
+use super::image::ScanImage;
+use super::Part;
+
+/// Gabor orientations of layer 1.
+pub const ORIENTATIONS: usize = 18;
+/// Filter support radius in pixels (9 x 9).
+const RADIUS: i64 = 4;
+const WIDTH: usize = (2 * RADIUS + 1) as usize;
+
+/// Layer-1 settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Layer1Params {
+    /// Gaussian sigma (pixels). By default, 1.5.
+    pub sigma: f32,
+    /// Wavelength (pixels). By default, 6.
+    pub wavelength: f32,
+    /// Aspect ratio along the edge. By default, 0.5.
+    pub aspect: f32,
+    /// Smallest response kept. By default, 0.5.
+    pub threshold: f32,
+    /// Non-maximum suppression radius (pixels). By default, 2.
+    pub suppression: usize,
+}
+
+impl Default for Layer1Params {
+    fn default() -> Self {
+        Layer1Params {
+            sigma: 1.5,
+            wavelength: 6.0,
+            aspect: 0.5,
+            threshold: 0.5,
+            suppression: 2,
+        }
+    }
+}
+
+/// The 18 filters, ready to apply.
+#[derive(Clone, Debug)]
+pub struct GaborBank {
+    /// `ORIENTATIONS` kernels of `WIDTH * WIDTH` values, row-major, row 0 at the top.
+    kernels: Vec<[f32; WIDTH * WIDTH]>,
+    params: Layer1Params,
+}
+
+impl GaborBank {
+    /// Builds and normalises the filters.
+    pub fn new(params: &Layer1Params) -> GaborBank {
+        let mut kernels = Vec::with_capacity(ORIENTATIONS);
+        for o in 0..ORIENTATIONS {
+            let theta = (o as f32 * 10.0).to_radians();
+            let (c, s) = (theta.cos(), theta.sin());
+            let mut k = [0f32; WIDTH * WIDTH];
+            for row in 0..WIDTH {
+                for col in 0..WIDTH {
+                    // Image x to the right, y up (row 0 at the top).
+                    let (x, y) = (col as f32 - RADIUS as f32, RADIUS as f32 - row as f32);
+                    let along = x * c + y * s;
+                    let across = -x * s + y * c;
+                    let g = (-(across * across + (params.aspect * along).powi(2))
+                        / (2.0 * params.sigma * params.sigma))
+                        .exp()
+                        * (std::f32::consts::TAU * across / params.wavelength).cos();
+                    k[row * WIDTH + col] = g;
+                }
+            }
+            let mean = k.iter().sum::<f32>() / k.len() as f32;
+            k.iter_mut().for_each(|v| *v -= mean);
+            // The response to a one-pixel line along theta through the centre.
+            let mut line = [0f32; WIDTH * WIDTH];
+            let steps = 4 * WIDTH;
+            for t in 0..=steps {
+                let d = -(RADIUS as f32) * 1.5 + 3.0 * RADIUS as f32 * t as f32 / steps as f32;
+                let (x, y) = ((d * c).round() as i64, (d * s).round() as i64);
+                if x.abs() <= RADIUS && y.abs() <= RADIUS {
+                    line[((RADIUS - y) as usize) * WIDTH + (x + RADIUS) as usize] = 1.0;
+                }
+            }
+            let unit: f32 = k.iter().zip(&line).map(|(a, b)| a * b).sum();
+            if unit > 0.0 {
+                k.iter_mut().for_each(|v| *v /= unit);
+            }
+            kernels.push(k);
+        }
+        GaborBank {
+            kernels,
+            params: params.clone(),
+        }
+    }
+
+    /// The responses of every filter at pixel `(x, y)`.
+    pub fn responses(&self, img: &ScanImage, x: i64, y: i64) -> [f32; ORIENTATIONS] {
+        let mut window = [0f32; WIDTH * WIDTH];
+        let side = img.side() as i64;
+        let px = img.pixels();
+        for dy in -RADIUS..=RADIUS {
+            let yy = y + dy;
+            if yy < 0 || yy >= side {
+                continue;
+            }
+            for dx in -RADIUS..=RADIUS {
+                let xx = x + dx;
+                if xx >= 0 && xx < side && px[(yy * side + xx) as usize] != 0 {
+                    window[((dy + RADIUS) as usize) * WIDTH + (dx + RADIUS) as usize] = 1.0;
+                }
+            }
+        }
+        let mut out = [0f32; ORIENTATIONS];
+        for (o, k) in self.kernels.iter().enumerate() {
+            out[o] = k.iter().zip(&window).map(|(a, b)| a * b).sum();
+        }
+        out
+    }
+
+    /// The layer-1 parts of an image.
+    pub fn parts(&self, img: &ScanImage) -> Vec<Part> {
+        let side = img.side();
+        let mut best = vec![0f32; side * side];
+        let mut orient = vec![0u8; side * side];
+        let mut order: Vec<u32> = img.on_pixels().to_vec();
+        order.sort_unstable();
+        for &at in &order {
+            let (x, y) = ((at as usize % side) as i64, (at as usize / side) as i64);
+            let r = self.responses(img, x, y);
+            let (mut o, mut v) = (0, r[0]);
+            for (k, &rk) in r.iter().enumerate().skip(1) {
+                if rk > v {
+                    (o, v) = (k, rk);
+                }
+            }
+            best[at as usize] = v;
+            orient[at as usize] = o as u8;
+        }
+        // Greedy non-maximum suppression: strongest first (ties: raster order), each kept
+        // pixel blocks its (2s+1)^2 window, so a straight wall (a plateau of equal
+        // responses) still yields a part every s + 1 pixels.
+        let s = self.params.suppression as i64;
+        let mut ranked: Vec<u32> = order
+            .iter()
+            .copied()
+            .filter(|&at| best[at as usize] >= self.params.threshold)
+            .collect();
+        ranked.sort_by(|&a, &b| best[b as usize].total_cmp(&best[a as usize]).then(a.cmp(&b)));
+        let mut taken = vec![false; side * side];
+        let mut parts = Vec::new();
+        for at in ranked {
+            let (x, y) = ((at as usize % side) as i64, (at as usize / side) as i64);
+            let mut free = true;
+            'window: for yy in (y - s).max(0)..=(y + s).min(side as i64 - 1) {
+                for xx in (x - s).max(0)..=(x + s).min(side as i64 - 1) {
+                    if taken[yy as usize * side + xx as usize] {
+                        free = false;
+                        break 'window;
+                    }
+                }
+            }
+            if !free {
+                continue;
+            }
+            taken[at as usize] = true;
+            let v = best[at as usize];
+            let (px, py) = img.position(x as usize, y as usize);
+            parts.push(Part {
+                layer: 1,
+                kind: 0,
+                x: px,
+                y: py,
+                theta: (orient[at as usize] as f32 * 10.0).to_radians(),
+                response: v.min(1.0),
+                precision: 1.0,
+            });
+        }
+        // Raster order, so that the output does not depend on ties in the ranking.
+        parts.sort_by(|a, b| b.y.total_cmp(&a.y).then(a.x.total_cmp(&b.x)));
+        parts
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scan::{Scan, ScanGeometry};
+    use crate::shop::image::ImageParams;
+
+    #[test]
+    fn a_wall_gives_parts_along_it_with_its_orientation() {
+        // A full-circle scan of a 4 m x 4 m square room: walls at 0 and 90 degrees.
+        let beams = 720;
+        let step = std::f64::consts::TAU / beams as f64;
+        let ranges: Vec<f32> = (0..beams)
+            .map(|i| {
+                let a = i as f64 * step;
+                let (c, s) = (a.cos().abs(), a.sin().abs());
+                (2.0 / c.max(s)) as f32
+            })
+            .collect();
+        let g = ScanGeometry {
+            beams,
+            start_angle: 0.0,
+            angle_step: step as f32,
+            max_range: 10.0,
+        };
+        let scan = Scan::new(ranges, g, 0.0, None).unwrap();
+        let img = ScanImage::draw(&scan, &ImageParams::default()).unwrap();
+        let parts = GaborBank::new(&Layer1Params::default()).parts(&img);
+        assert!(parts.len() > 40, "{} parts", parts.len());
+        // The wall at x = 2 runs vertically: its parts are at 90 degrees.
+        let east: Vec<&Part> = parts
+            .iter()
+            .filter(|p| p.x > 1.9 && p.y.abs() < 1.5)
+            .collect();
+        assert!(!east.is_empty());
+        for p in east {
+            assert!(
+                (p.theta.to_degrees() - 90.0).abs() < 1.0,
+                "{}",
+                p.theta.to_degrees()
+            );
+            assert!(p.response > 0.5);
+        }
+        let north: Vec<&Part> = parts
+            .iter()
+            .filter(|p| p.y > 1.9 && p.x.abs() < 1.5)
+            .collect();
+        assert!(north.iter().all(|p| p.theta.to_degrees().abs() < 1.0));
+    }
+}

@@ -1,0 +1,208 @@
+//! The laser pipeline per scan, single thread: simulating a 683-beam Hokuyo URG-04LX scan by
+//! raycasting (in the Freiburg 101 labelled map when ../shared/data is there, and in a
+//! generated apartment), Mozos et al.'s features, the boosted classifier's probabilities, and
+//! the whole frame step (features + boosting + Bayesian filter); then the real Freiburg 079
+//! log (4 791 SICK scans) classified with the filter, in one call. The baseline row is one
+//! pass summing a scan's ranges (the memory floor of anything that reads a scan).
+//!
+//! Run: `cargo bench -p placekit --bench laser`.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use placekit::eval::dataset::ScanSet;
+use placekit::experiment::{run_scans, train_scan_set};
+use placekit::laser::io::carmen::CarmenOptions;
+use placekit::laser::sensor::SensorModel;
+use placekit::laser::simulate::{simulate_rooms, RoomsParams};
+use placekit::laser::tour::TourParams;
+use placekit::laser::world::{floorplan, generated, labelled_map, World};
+use placekit::laser::{Pose, Scan};
+use placekit::{Model, NoProgress, TrainParams};
+use placekit_core::SplitMix64;
+
+fn data() -> std::path::PathBuf {
+    std::env::var_os("PLACEKIT_DATA")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data")
+        })
+}
+
+/// 64 seeded poses where a 0.2 m robot fits.
+fn poses(world: &World) -> Vec<Pose> {
+    let mut cells = Vec::new();
+    for j in 0..world.height() {
+        for i in 0..world.width() {
+            if world.fits(world.cell_centre(i, j).0, world.cell_centre(i, j).1, 0.2) {
+                cells.push(world.cell_centre(i, j));
+            }
+        }
+    }
+    let mut g = SplitMix64::new(1);
+    (0..64)
+        .map(|_| {
+            let (x, y) = cells[g.below(cells.len())];
+            Pose::new(x, y, g.uniform(-3.1, 3.1))
+        })
+        .collect()
+}
+
+fn apartment() -> World {
+    let p = floorplan::FloorplanParams {
+        scale: Some(1.0),
+        ..Default::default()
+    };
+    let mut w = floorplan::build(&generated::apartment(7), "a", &p).unwrap();
+    w.set_doors_open(true);
+    w
+}
+
+/// A Mozos + AdaBoost model trained on room tours of generated apartments, and test scans.
+fn model() -> (Model, Vec<Scan>) {
+    let classes =
+        placekit::core::ClassSet::new(generated::CATEGORIES.map(String::from).to_vec()).unwrap();
+    let mut set = ScanSet::default();
+    for a in 0..6u64 {
+        let p = floorplan::FloorplanParams {
+            scale: Some(1.0),
+            ..Default::default()
+        };
+        let mut w = floorplan::build(&generated::apartment(a), "a", &p).unwrap();
+        let rp = RoomsParams {
+            tour: TourParams {
+                seed: a,
+                ..TourParams::default()
+            },
+            ..RoomsParams::default()
+        };
+        for room in simulate_rooms(&mut w, &rp).unwrap().0 {
+            let g = set.groups.len();
+            set.groups.push(room.region.clone());
+            for r in room.rows {
+                set.scans.push(r.scan);
+                set.labels.push(Some(r.room));
+                set.group.push(g);
+            }
+        }
+    }
+    let m = train_scan_set(
+        &TrainParams::mozos_adaboost(),
+        &set,
+        &classes,
+        2,
+        &NoProgress,
+    )
+    .unwrap();
+    let test = set.scans.iter().step_by(97).take(64).cloned().collect();
+    (m, test)
+}
+
+fn bench(c: &mut Criterion) {
+    let sensor = SensorModel::hokuyo_urg04lx();
+    let mut group = c.benchmark_group("laser_per_scan");
+    group.throughput(Throughput::Elements(1));
+    let apt = apartment();
+    let apt_poses = poses(&apt);
+    let scans: Vec<Scan> = {
+        let mut g = SplitMix64::new(2);
+        apt_poses
+            .iter()
+            .map(|&p| apt.scan(p, &sensor, 0.0, &mut g).unwrap())
+            .collect()
+    };
+    let mut k = 0;
+    group.bench_function("baseline_sum_of_ranges", |b| {
+        b.iter(|| {
+            k = (k + 1) % scans.len();
+            black_box(&scans[k])
+                .ranges()
+                .iter()
+                .filter(|r| r.is_finite())
+                .sum::<f32>()
+        })
+    });
+    let mut g = SplitMix64::new(3);
+    group.bench_function("raycast_hokuyo_generated_apartment", |b| {
+        b.iter(|| {
+            k = (k + 1) % apt_poses.len();
+            apt.scan(black_box(apt_poses[k]), &sensor, 0.0, &mut g)
+                .unwrap()
+        })
+    });
+    let map = data().join("laser/labelled-maps-ipa/place-labelled/training_Fr101.png");
+    if let Ok(mut fr101) = labelled_map::load(&map, labelled_map::IPA_RESOLUTION) {
+        fr101.set_doors_open(true);
+        let fr_poses = poses(&fr101);
+        group.bench_function("raycast_hokuyo_fr101_map", |b| {
+            b.iter(|| {
+                k = (k + 1) % fr_poses.len();
+                fr101
+                    .scan(black_box(fr_poses[k]), &sensor, 0.0, &mut g)
+                    .unwrap()
+            })
+        });
+    }
+    let features = placekit::laser::features::MozosParams::default();
+    group.bench_function("mozos_features_683", |b| {
+        b.iter(|| {
+            k = (k + 1) % scans.len();
+            features.describe(black_box(&scans[k])).unwrap()
+        })
+    });
+    let (m, test) = model();
+    let placekit::Classifier::Boost(boost) = m.classifier() else {
+        panic!("a boosted model")
+    };
+    let vectors: Vec<Vec<f32>> = test.iter().map(|s| features.describe(s).unwrap()).collect();
+    group.bench_function("boost_probabilities", |b| {
+        b.iter(|| {
+            k = (k + 1) % vectors.len();
+            boost.probabilities(black_box(&vectors[k])).unwrap()
+        })
+    });
+    let mut stream = m.stream().unwrap();
+    group.bench_function("frame_step", |b| {
+        b.iter(|| {
+            k = (k + 1) % test.len();
+            stream.push_scan(black_box(&test[k])).unwrap().filtered
+        })
+    });
+    group.finish();
+
+    // The real 079 log through a model of its own geometry, with the Bayes filter.
+    let dir = data().join("laser/carmen");
+    if let Ok(log) = ScanSet::from_carmen(
+        &dir.join("freiburg-079-corrected.log.gz"),
+        Some(&dir.join("freiburg-079-place-labels.csv")),
+        CarmenOptions::default(),
+    ) {
+        let classes = log.classes(None).unwrap();
+        let half: Vec<usize> = (0..log.len()).step_by(2).collect();
+        let m = train_scan_set(
+            &TrainParams::mozos_adaboost(),
+            &log.select(&half),
+            &classes,
+            1,
+            &NoProgress,
+        )
+        .unwrap();
+        let mut group = c.benchmark_group("freiburg_079_log");
+        group.sample_size(10);
+        group.throughput(Throughput::Elements(log.len() as u64));
+        group.bench_function("classify_4791_scans_with_filter", |b| {
+            b.iter(|| {
+                run_scans(&m, black_box(&log), None, &NoProgress)
+                    .unwrap()
+                    .filtered
+                    .total()
+            })
+        });
+        group.finish();
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
