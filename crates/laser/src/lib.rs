@@ -33,6 +33,7 @@
 #![deny(missing_docs)]
 
 pub mod features;
+pub mod hoc;
 pub mod io;
 pub mod scan;
 pub mod sensor;

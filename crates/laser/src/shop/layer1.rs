@@ -8,10 +8,12 @@
 //! direction `theta`, `s` = 1.5 px, `l` = 6 px, aspect `g` = 0.5, on a 9 x 9 support; each is
 //! scaled so that a one-pixel line along its own direction through its centre gives 1. The
 //! responses are computed only at the image's on pixels (lines are one pixel wide, so their
-//! maxima lie on them). A pixel keeps its best orientation; pixels whose response is at
-//! least `threshold` (default 0.5) become parts greedily, strongest first (ties in raster
-//! order), each new part at least `suppression` + 1 pixels (default 2: a part every ~0.15 m
-//! along a wall at 0.05 m per pixel) from the parts already taken. A part's first confidence is its response (clamped to 1), its second 1.
+//! maxima lie on them). A pixel keeps its best orientation (the suppression over
+//! orientation); pixels whose response is at least `threshold` (default 0.5) become parts
+//! greedily in raster order, each at least `suppression` + 1/2 pixels (Euclidean; default 2:
+//! a part every ~0.14 m along a wall of any direction at 0.05 m per pixel) from the parts
+//! already taken (the suppression over position; raster rather than strongest-first order
+//! keeps the density of parts along a wall independent of its direction). A part's first confidence is its response (clamped to 1), its second 1.
 //! Orientations are undirected: a layer-1 part at `theta` is the same edge as at
 //! `theta + 180`.
 
@@ -149,24 +151,31 @@ impl GaborBank {
             best[at as usize] = v;
             orient[at as usize] = o as u8;
         }
-        // Greedy non-maximum suppression: strongest first (ties: raster order), each kept
-        // pixel blocks its (2s+1)^2 window, so a straight wall (a plateau of equal
-        // responses) still yields a part every s + 1 pixels.
+        // Greedy non-maximum suppression in raster order: each kept pixel blocks a disc
+        // around it, so a straight wall (a plateau of equal responses) still yields a part
+        // every s + 1 pixels.
         let s = self.params.suppression as i64;
-        let mut ranked: Vec<u32> = order
+        let ranked: Vec<u32> = order
             .iter()
             .copied()
             .filter(|&at| best[at as usize] >= self.params.threshold)
             .collect();
-        ranked.sort_by(|&a, &b| best[b as usize].total_cmp(&best[a as usize]).then(a.cmp(&b)));
+        // Raster order, not strongest first: along a line the taken parts then follow each
+        // other at the suppression distance, so a wall gives as many parts per metre whatever
+        // its direction (strongest-first leaves gaps of up to twice the distance where the
+        // responses vary, as they do along a rasterised diagonal).
         let mut taken = vec![false; side * side];
         let mut parts = Vec::new();
         for at in ranked {
             let (x, y) = ((at as usize % side) as i64, (at as usize / side) as i64);
             let mut free = true;
+            // A disc of radius s + 1/2, so that parts are as dense along a diagonal wall
+            // (whose pixels are sqrt 2 apart) as along an axis-aligned one.
+            let r2 = (s as f32 + 0.5).powi(2);
             'window: for yy in (y - s).max(0)..=(y + s).min(side as i64 - 1) {
                 for xx in (x - s).max(0)..=(x + s).min(side as i64 - 1) {
-                    if taken[yy as usize * side + xx as usize] {
+                    let d2 = ((xx - x).pow(2) + (yy - y).pow(2)) as f32;
+                    if d2 < r2 && taken[yy as usize * side + xx as usize] {
                         free = false;
                         break 'window;
                     }

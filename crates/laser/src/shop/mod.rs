@@ -435,7 +435,8 @@ fn neighbourhoods(parts: &[Part], p: &LayerParams, acc: &mut HashMap<Key, (Vec<u
                 (dx, dy) = (-dx, -dy);
             }
             let dtheta = wrap(n.theta - frame, period(n.layer));
-            let bin = ((dtheta.to_degrees() / p.angle_bin_deg).round() as u32) % angle_bins(p, n.layer);
+            let bin =
+                ((dtheta.to_degrees() / p.angle_bin_deg).round() as u32) % angle_bins(p, n.layer);
             let (ix, iy) = (
                 (dx / p.grid).round() as i64 + half,
                 (dy / p.grid).round() as i64 + half,
@@ -456,7 +457,9 @@ fn neighbourhoods(parts: &[Part], p: &LayerParams, acc: &mut HashMap<Key, (Vec<u
 /// Relative-orientation bins for neighbours of layer `below` (undirected layer-1 edges span
 /// 180 degrees, parts above 360).
 fn angle_bins(p: &LayerParams, below: u8) -> u32 {
-    (period(below).to_degrees() / p.angle_bin_deg).round().max(1.0) as u32
+    (period(below).to_degrees() / p.angle_bin_deg)
+        .round()
+        .max(1.0) as u32
 }
 
 fn rotate(x: f32, y: f32, a: f32) -> (f32, f32) {
@@ -468,7 +471,11 @@ fn rotate(x: f32, y: f32, a: f32) -> (f32, f32) {
 /// taken over position and relative orientation together (3 x 3 cells x 3 orientation bins,
 /// orientation bins wrapping around), so that the raster's jitter of an edge's orientation
 /// (a wall at 15 degrees read as 10 and 20) does not split one composition into several.
-fn select(acc: &HashMap<Key, (Vec<u64>, [u64; 36])>, p: &LayerParams, below: u8) -> Vec<Composition> {
+fn select(
+    acc: &HashMap<Key, (Vec<u64>, [u64; 36])>,
+    p: &LayerParams,
+    below: u8,
+) -> Vec<Composition> {
     let side = 2 * (p.radius / p.grid).ceil() as usize + 1;
     let half = (side / 2) as f32;
     let bins = angle_bins(p, below);
@@ -482,7 +489,11 @@ fn select(acc: &HashMap<Key, (Vec<u64>, [u64; 36])>, p: &LayerParams, below: u8)
     let mut candidates: Vec<(u64, Key, usize, Composition)> = Vec::new();
     for key in keys {
         let (h, orient) = &acc[key];
-        let orientation = (0..36).max_by_key(|&o| (orient[o], std::cmp::Reverse(o))).unwrap_or(0) as f32 * 10.0 + 5.0;
+        let orientation = (0..36)
+            .max_by_key(|&o| (orient[o], std::cmp::Reverse(o)))
+            .unwrap_or(0) as f32
+            * 10.0
+            + 5.0;
         for iy in 0..side {
             for ix in 0..side {
                 let v = h[iy * side + ix];
@@ -523,7 +534,8 @@ fn select(acc: &HashMap<Key, (Vec<u64>, [u64; 36])>, p: &LayerParams, below: u8)
                     .flat_map(|dy| (-1i64..=1).map(move |dx| (dx, dy)))
                     .filter_map(|(dx, dy)| {
                         let (x, y) = (ix as i64 + dx, iy as i64 + dy);
-                        (x >= 0 && y >= 0 && x < side as i64 && y < side as i64).then(|| h[y as usize * side + x as usize])
+                        (x >= 0 && y >= 0 && x < side as i64 && y < side as i64)
+                            .then(|| h[y as usize * side + x as usize])
                     })
                     .sum();
                 let (cx, cy) = (mx / own.max(1) as f64, my / own.max(1) as f64);
@@ -798,7 +810,11 @@ mod tests {
         };
         for (x, y) in [(&a, &b), (&b, &a)] {
             // The dominant parts (straight continuations at the two spacings) match...
-            let frequent: Vec<&Composition> = x.layers[0].parts.iter().filter(|p| p.count >= 500).collect();
+            let frequent: Vec<&Composition> = x.layers[0]
+                .parts
+                .iter()
+                .filter(|p| p.count >= 500)
+                .collect();
             assert!(frequent.len() >= 2);
             for p in frequent {
                 assert!(found(p, y), "{p:#?} not in {:#?}", y.layers[0].parts);
@@ -807,7 +823,8 @@ mod tests {
             // two walls is where the raster differs most, with 24 scans of 4 corners each).
             for side in [1.0f32, -1.0] {
                 assert!(x.layers[0].parts.iter().any(|c| {
-                    angle_error(c.dtheta, std::f32::consts::FRAC_PI_2, std::f32::consts::PI) < 0.2 && c.dy * side > 0.1
+                    angle_error(c.dtheta, std::f32::consts::FRAC_PI_2, std::f32::consts::PI) < 0.2
+                        && c.dy * side > 0.1
                 }));
             }
         }

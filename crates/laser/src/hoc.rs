@@ -1,0 +1,381 @@
+//! The Histogram of Compositions (Uršič et al. 2013, Sec. 4.1): the parts of one layer of the
+//! hierarchy found in a scan, turned into a reference orientation, counted in regions around
+//! the robot.
+//!
+//! 1. The parts of the chosen layer are inferred ([`PartLibrary::infer`]); on "layer 0", the
+//!    paper's baseline without the hierarchy, the scan's points themselves.
+//! 2. Their positions are rotated about the robot into a reference orientation by principal
+//!    component analysis: the first principal axis of the positions becomes the x axis,
+//!    pointing from the robot towards their centroid (the sign PCA leaves open: a rotation by
+//!    180 degrees, never a reflection; when the centroid is within 5 cm of the robot along
+//!    the axis, towards the side of positive third moment).
+//! 3. Regions (Fig. 5): circles of radius 0.8, 1.5 and 2.5 m around the robot and lines from
+//!    it at 20, 90, 160, 200, 270 and 340 degrees make 6 sectors x 4 rings = 24 regions (the
+//!    last ring is everything beyond 2.5 m); the long-range variant for 30-80 m lasers adds
+//!    circles at 6 and 10 m: 6 x 6 = 36 regions (Sec. 6.2.1).
+//! 4. One histogram per region over the layer's part types; a bin sums the confidences of the
+//!    parts of its type in its region (response times precision). Layer 0 counts points (one
+//!    bin); layer 1's types are the 18 edge orientations relative to the reference axis, each
+//!    edge shared linearly between the two nearest (placekit's choice: the reference axis is
+//!    continuous, the filters 10 degrees apart). The histograms are concatenated, region by
+//!    region (ring-major, sectors in angle order).
+
+use placekit_core::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+use crate::scan::Scan;
+use crate::shop::layer1::ORIENTATIONS;
+use crate::shop::{Part, PartLibrary};
+
+/// Sector boundaries in degrees, counter-clockwise from the reference axis (Fig. 5).
+pub const SECTOR_LINES_DEG: [f32; 6] = [20.0, 90.0, 160.0, 200.0, 270.0, 340.0];
+/// Ring radii of the 24-region HoC (metres).
+pub const RINGS: [f32; 3] = [0.8, 1.5, 2.5];
+/// Ring radii of the long-range, 36-region HoC (metres).
+pub const LONG_RANGE_RINGS: [f32; 5] = [0.8, 1.5, 2.5, 6.0, 10.0];
+
+/// HoC settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HocParams {
+    /// The layer whose parts are counted: 0 (scan points), 1 (edges), 2, 3, ... By default, 3.
+    pub layer: usize,
+    /// The 36-region variant with circles at 6 and 10 m. By default, off.
+    pub long_range: bool,
+}
+
+impl Default for HocParams {
+    fn default() -> Self {
+        HocParams {
+            layer: 3,
+            long_range: false,
+        }
+    }
+}
+
+impl HocParams {
+    /// The ring radii.
+    pub fn rings(&self) -> &'static [f32] {
+        if self.long_range {
+            &LONG_RANGE_RINGS
+        } else {
+            &RINGS
+        }
+    }
+
+    /// Number of regions (24 or 36).
+    pub fn regions(&self) -> usize {
+        SECTOR_LINES_DEG.len() * (self.rings().len() + 1)
+    }
+
+    /// Bins per region with `library`.
+    pub fn bins(&self, library: &PartLibrary) -> usize {
+        library.layer_size(self.layer)
+    }
+
+    /// The descriptor's length with `library`.
+    pub fn len(&self, library: &PartLibrary) -> usize {
+        self.regions() * self.bins(library)
+    }
+
+    /// Checks the settings against `library`.
+    pub fn check(&self, library: &PartLibrary) -> Result<()> {
+        if self.layer > library.top() {
+            return Err(Error::param(
+                "hoc-layer",
+                format!(
+                    "layer {}: the part library has layers 0 to {}",
+                    self.layer,
+                    library.top()
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The region of a point in the reference frame.
+pub fn region(x: f32, y: f32, rings: &[f32]) -> usize {
+    let r = (x * x + y * y).sqrt();
+    let ring = rings.iter().take_while(|&&b| r >= b).count();
+    let deg = y.atan2(x).to_degrees().rem_euclid(360.0);
+    // Sector k spans [line k-1, line k); sector 0 wraps around 0 degrees: [340, 20).
+    let sector =
+        SECTOR_LINES_DEG.iter().take_while(|&&l| deg >= l).count() % SECTOR_LINES_DEG.len();
+    ring * SECTOR_LINES_DEG.len() + sector
+}
+
+/// The reference angle of points (radians): the first principal axis, pointing from the robot
+/// (the origin) towards the points' centroid. 0 for fewer than two points.
+pub fn reference_angle(points: &[(f32, f32)]) -> f32 {
+    let n = points.len() as f64;
+    if points.len() < 2 {
+        return 0.0;
+    }
+    let (mx, my) = points
+        .iter()
+        .fold((0.0, 0.0), |(a, b), p| (a + p.0 as f64, b + p.1 as f64));
+    let (mx, my) = (mx / n, my / n);
+    let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
+    for p in points {
+        let (dx, dy) = (p.0 as f64 - mx, p.1 as f64 - my);
+        sxx += dx * dx;
+        syy += dy * dy;
+        sxy += dx * dy;
+    }
+    let angle = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    let (c, s) = (angle.cos(), angle.sin());
+    // The axis points from the robot towards the centroid of the points when they lie
+    // clearly to one side of it (more than 5 cm along the axis), else to the side of positive
+    // third moment about the centroid.
+    let along = mx * c + my * s;
+    let forward = if along.abs() > 0.05 {
+        along > 0.0
+    } else {
+        points
+            .iter()
+            .map(|p| ((p.0 as f64 - mx) * c + (p.1 as f64 - my) * s).powi(3))
+            .sum::<f64>()
+            >= 0.0
+    };
+    (if forward {
+        angle
+    } else {
+        angle + std::f64::consts::PI
+    }) as f32
+}
+
+/// Counts of the parts (or points, each with weight 1 and type 0) per region and type.
+fn histogram(items: &[(f32, f32, usize, f32)], angle: f32, rings: &[f32], bins: usize) -> Vec<f32> {
+    let regions = SECTOR_LINES_DEG.len() * (rings.len() + 1);
+    let mut h = vec![0f32; regions * bins];
+    let (c, s) = (angle.cos(), angle.sin());
+    for &(x, y, kind, w) in items {
+        // Rotate by -angle: the reference axis becomes x.
+        let (rx, ry) = (c * x + s * y, -s * x + c * y);
+        h[region(rx, ry, rings) * bins + kind] += w;
+    }
+    h
+}
+
+/// The HoC of `scan` (the library's parts; for layer 0 only its image settings are unused).
+pub fn describe(library: &PartLibrary, params: &HocParams, scan: &Scan) -> Result<Vec<f32>> {
+    params.check(library)?;
+    let rings = params.rings();
+    if params.layer == 0 {
+        let pts = scan.points();
+        let angle = reference_angle(&pts);
+        let items: Vec<(f32, f32, usize, f32)> = pts.iter().map(|&(x, y)| (x, y, 0, 1.0)).collect();
+        return Ok(histogram(&items, angle, rings, 1));
+    }
+    let parts = library.infer(scan, params.layer)?;
+    Ok(from_parts(&parts, params, library))
+}
+
+/// The HoC of parts already inferred (of the params' layer, 1 and up).
+pub fn from_parts(parts: &[Part], params: &HocParams, library: &PartLibrary) -> Vec<f32> {
+    let pos: Vec<(f32, f32)> = parts.iter().map(|p| (p.x, p.y)).collect();
+    let angle = reference_angle(&pos);
+    let bins = params.bins(library);
+    let mut items: Vec<(f32, f32, usize, f32)> = Vec::with_capacity(2 * parts.len());
+    for p in parts {
+        if params.layer == 1 {
+            // Edge orientation relative to the reference axis, shared linearly between the
+            // two nearest of the 18 orientation types (the reference axis is continuous, the
+            // filters 10 degrees apart: hard bins would flip with a degree of heading).
+            let rel = (p.theta - angle)
+                .rem_euclid(std::f32::consts::PI)
+                .to_degrees()
+                / 10.0;
+            let lo = rel.floor();
+            let t = rel - lo;
+            let lo = lo as usize % ORIENTATIONS;
+            items.push((p.x, p.y, lo, p.confidence() * (1.0 - t)));
+            items.push((p.x, p.y, (lo + 1) % ORIENTATIONS, p.confidence() * t));
+        } else {
+            items.push((
+                p.x,
+                p.y,
+                (p.kind as usize).min(bins.saturating_sub(1)),
+                p.confidence(),
+            ));
+        }
+    }
+    histogram(&items, angle, params.rings(), bins)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scan::ScanGeometry;
+    use crate::shop::LibraryParams;
+
+    #[test]
+    fn regions_follow_the_papers_figure() {
+        let r = &RINGS;
+        assert_eq!(region(0.5, 0.0, r), 0); // ring 0, sector [340, 20)
+        assert_eq!(region(0.5, 0.05, r), 0);
+        assert_eq!(region(0.0, 0.5, r), 2); // 90 degrees starts sector 2
+        assert_eq!(region(-0.5, 0.0, r), 3); // 180 degrees: [160, 200)
+        assert_eq!(region(1.0, 0.0, r), 6); // ring 1
+        assert_eq!(region(3.0, -0.1, r), 18); // ring 3 (beyond 2.5 m), sector 0
+        assert_eq!(HocParams::default().regions(), 24);
+        assert_eq!(
+            HocParams {
+                long_range: true,
+                ..HocParams::default()
+            }
+            .regions(),
+            36
+        );
+    }
+
+    /// The full-circle scan from the centre of a square room of side `w`, the robot heading
+    /// `heading`.
+    fn square_scan(w: f32, heading: f32) -> Scan {
+        let beams = 720;
+        let step = std::f32::consts::TAU / beams as f32;
+        let ranges: Vec<f32> = (0..beams)
+            .map(|i| {
+                let a = heading + i as f32 * step;
+                (w / 2.0) / a.cos().abs().max(a.sin().abs())
+            })
+            .collect();
+        let g = ScanGeometry {
+            beams,
+            start_angle: 0.0,
+            angle_step: step,
+            max_range: 10.0,
+        };
+        Scan::new(ranges, g, 0.0, None).unwrap()
+    }
+
+    /// Brute force: every scan point's region in the reference frame, counted.
+    fn brute_layer0(scan: &Scan, rings: &[f32]) -> Vec<f32> {
+        let pts = scan.points();
+        let a = reference_angle(&pts);
+        let mut h = vec![0f32; SECTOR_LINES_DEG.len() * (rings.len() + 1)];
+        for (x, y) in pts {
+            let (r, phi) = (
+                (x * x + y * y).sqrt(),
+                (y.atan2(x) - a).to_degrees().rem_euclid(360.0),
+            );
+            let ring = rings.iter().filter(|&&b| r >= b).count();
+            let sector = SECTOR_LINES_DEG.iter().filter(|&&l| phi >= l).count() % 6;
+            h[ring * 6 + sector] += 1.0;
+        }
+        h
+    }
+
+    #[test]
+    fn layer0_equals_a_brute_force_count() {
+        let lib = PartLibrary::layer1_only(Default::default(), Default::default());
+        for (w, heading) in [(3.0, 0.2), (4.5, 1.1), (2.0, 2.9)] {
+            let scan = square_scan(w, heading);
+            for long_range in [false, true] {
+                let p = HocParams {
+                    layer: 0,
+                    long_range,
+                };
+                let h = describe(&lib, &p, &scan).unwrap();
+                let b = brute_layer0(&scan, p.rings());
+                assert_eq!(h.len(), p.regions());
+                // Points exactly on a line may fall on either side in the two computations.
+                let diff: f32 = h.iter().zip(&b).map(|(x, y)| (x - y).abs()).sum();
+                assert!(diff <= 4.0, "{h:?}\n{b:?}");
+                assert_eq!(h.iter().sum::<f32>(), 720.0);
+            }
+        }
+    }
+
+    #[test]
+    fn hoc_of_a_square_room_around_the_robot_is_symmetric() {
+        // Seen from its centre, a square room looks the same turned by 90 degrees: the
+        // sectors symmetric about the reference axis (1 and 5: [20, 90) and [270, 340); 2 and
+        // 4: [90, 160) and [200, 270)) hold the same.
+        let lib = PartLibrary::layer1_only(Default::default(), Default::default());
+        let scan = square_scan(4.0, 0.37);
+        for layer in [0, 1] {
+            let h = describe(
+                &lib,
+                &HocParams {
+                    layer,
+                    long_range: false,
+                },
+                &scan,
+            )
+            .unwrap();
+            let bins = h.len() / 24;
+            let total = |region: usize| h[region * bins..(region + 1) * bins].iter().sum::<f32>();
+            for ring in 0..4 {
+                let (a, b) = (total(ring * 6 + 1), total(ring * 6 + 5));
+                let (c, d) = (total(ring * 6 + 2), total(ring * 6 + 4));
+                let tol = 0.15 * (a + b + c + d).max(1.0);
+                assert!(
+                    (a - b).abs() <= tol && (c - d).abs() <= tol,
+                    "layer {layer} ring {ring}: {a} {b} {c} {d}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn hoc_is_rotation_invariant_up_to_the_raster() {
+        // A rectangular room seen with two headings: the same HoC (cosine similarity).
+        let mk = |heading: f32| {
+            let beams = 720;
+            let step = std::f32::consts::TAU / beams as f32;
+            let (w, h, x, y) = (5.0f32, 3.0f32, 1.7f32, 1.1f32);
+            let ranges: Vec<f32> = (0..beams)
+                .map(|i| {
+                    let a = heading + i as f32 * step;
+                    let (c, s) = (a.cos(), a.sin());
+                    let tx = if c > 1e-6 {
+                        (w - x) / c
+                    } else if c < -1e-6 {
+                        -x / c
+                    } else {
+                        f32::INFINITY
+                    };
+                    let ty = if s > 1e-6 {
+                        (h - y) / s
+                    } else if s < -1e-6 {
+                        -y / s
+                    } else {
+                        f32::INFINITY
+                    };
+                    tx.min(ty)
+                })
+                .collect();
+            let g = ScanGeometry {
+                beams,
+                start_angle: 0.0,
+                angle_step: step,
+                max_range: 10.0,
+            };
+            Scan::new(ranges, g, 0.0, None).unwrap()
+        };
+        let scans: Vec<Scan> = (0..8).map(|k| mk(0.4 * k as f32)).collect();
+        let lib = PartLibrary::learn(
+            &scans.iter().collect::<Vec<_>>(),
+            &LibraryParams::up_to(3, 40),
+        )
+        .unwrap();
+        let cos = |a: &[f32], b: &[f32]| {
+            let dot: f32 = a.iter().zip(b).map(|(x, y)| x * y).sum();
+            let n = |v: &[f32]| v.iter().map(|x| x * x).sum::<f32>().sqrt();
+            dot / (n(a) * n(b)).max(1e-9)
+        };
+        for layer in 0..=3 {
+            let p = HocParams {
+                layer,
+                long_range: false,
+            };
+            let a = describe(&lib, &p, &mk(0.0)).unwrap();
+            let b = describe(&lib, &p, &mk(1.0)).unwrap();
+            // Measured: 1.00, 0.84, 0.93, 0.81 on layers 0 to 3 (the raster draws a wall at
+            // 57 degrees with other pixel steps than one at 0).
+            assert!(cos(&a, &b) > 0.75, "layer {layer}: {}", cos(&a, &b));
+            assert_eq!(a, describe(&lib, &p, &mk(0.0)).unwrap(), "deterministic");
+        }
+    }
+}
