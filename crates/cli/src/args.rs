@@ -39,6 +39,8 @@ pub enum Command {
     Simulate(SimulateCmd),
     /// Compare protocol reports (--json of eval --protocol exploratory) by paired t-tests.
     Compare(CompareCmd),
+    /// Learn a compositional hierarchy of parts (sHoP) from laser scans, for --descriptor hoc.
+    LearnParts(LearnPartsCmd),
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
@@ -64,6 +66,15 @@ pub struct DescriptorArgs {
     /// Mozos features: only the beam features (set A), not the polygon's (set B).
     #[arg(long)]
     pub mozos_beams_only: bool,
+    /// HoC: the part library (written by `placekit learn-parts`); not needed for layers 0, 1.
+    #[arg(long)]
+    pub parts: Option<PathBuf>,
+    /// HoC: the layer whose parts are counted (0: scan points; 1: edges; 2, 3, ...).
+    #[arg(long, default_value_t = 3)]
+    pub hoc_layer: usize,
+    /// HoC: the 36-region variant with circles at 6 and 10 m (for 30-80 m lasers).
+    #[arg(long)]
+    pub hoc_long_range: bool,
     /// Sub-windows per side of the CENTRIST grid (VPC: 4, i.e. 16 sub-windows).
     #[arg(long, default_value_t = 4)]
     pub grid: usize,
@@ -130,6 +141,8 @@ pub enum DescriptorArg {
     Combination,
     /// Laser: the geometric features of one scan (Mozos, Stachniss & Burgard 2005).
     Mozos,
+    /// Laser: the Histogram of Compositions over a learned part library (Uršič et al. 2013).
+    Hoc,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
@@ -508,6 +521,13 @@ pub struct DescribeCmd {
     pub images: Vec<PathBuf>,
     #[command(flatten)]
     pub laser: LaserArgs,
+    /// With --laser-log and --descriptor hoc: draw the parts found in scan --scan, coloured
+    /// by type (.png or .svg), instead of printing features.
+    #[arg(long)]
+    pub picture: Option<PathBuf>,
+    /// With --picture: which scan (0-based).
+    #[arg(long, default_value_t = 0)]
+    pub scan: usize,
     /// Use a model's descriptor settings and also print the codewords.
     #[arg(long)]
     pub model: Option<PathBuf>,
@@ -666,4 +686,37 @@ pub struct CompareCmd {
     /// Significance level.
     #[arg(long, default_value_t = 0.01)]
     pub alpha: f64,
+}
+
+#[derive(Args, Debug)]
+pub struct LearnPartsCmd {
+    #[command(flatten)]
+    pub laser: LaserArgs,
+    /// Where to write the library (JSON).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The highest layer to learn (2 to 6; the paper's HoC uses up to 3).
+    #[arg(long, default_value_t = 3)]
+    pub layers: usize,
+    /// Parts kept on layer 2 (the paper learned 12).
+    #[arg(long, default_value_t = 12)]
+    pub layer2_parts: usize,
+    /// Parts kept on layer 3 (the paper: 80, 200 or 500) and above.
+    #[arg(long, default_value_t = 200)]
+    pub layer3_parts: usize,
+    /// Image extent in metres each side of the robot [default: 5.6, 10.5 with --long-range].
+    #[arg(long)]
+    pub extent: Option<f32>,
+    /// Images for 30-80 m lasers (the long-range HoC's 10 m circle).
+    #[arg(long)]
+    pub long_range: bool,
+    /// Image resolution in metres per pixel.
+    #[arg(long, default_value_t = 0.05)]
+    pub resolution: f32,
+    /// Learn from at most this many scans (evenly spaced over the data).
+    #[arg(long)]
+    pub max_scans: Option<usize>,
+    /// Also draw the library's parts, layer by layer (.png or .svg).
+    #[arg(long)]
+    pub picture: Option<PathBuf>,
 }

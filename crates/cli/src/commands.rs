@@ -62,6 +62,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Demo(c) => demo(c, &bars),
         Command::Simulate(c) => crate::laser::simulate(c, &bars),
         Command::Compare(c) => crate::laser::compare(c),
+        Command::LearnParts(c) => crate::laser::learn_parts(c, &bars),
     }
 }
 
@@ -73,6 +74,7 @@ pub(crate) fn descriptor(d: &DescriptorArgs) -> Result<Descriptor> {
     };
     Ok(
         match d.descriptor.unwrap_or(DescriptorArg::SpatialCentrist) {
+            DescriptorArg::Hoc => crate::laser::hoc_descriptor(d)?,
             DescriptorArg::Mozos => Descriptor::Mozos {
                 features: placekit::laser::features::MozosParams {
                     cut: d.mozos_cut,

@@ -115,14 +115,124 @@ fn split_part(set: &ScanSet, spec: &str, part: &str) -> Result<ScanSet> {
     Ok(set.select(&keep))
 }
 
-/// The model flags with the laser defaults: the Mozos descriptor and boosting.
+/// The model flags with the laser defaults: the Mozos descriptor and boosting; for HoC,
+/// Uršič et al.'s linear SVM with C chosen among 10^-2 .. 10^3 by 4-fold cross-validation.
 fn laser_model_args(m: &ModelArgs) -> ModelArgs {
     let mut m = m.clone();
-    m.descriptor.descriptor.get_or_insert(DescriptorArg::Mozos);
+    let d = *m.descriptor.descriptor.get_or_insert(DescriptorArg::Mozos);
     if m.classifier.is_none() {
-        m.classifier = Some("boost".into());
+        if d == DescriptorArg::Hoc {
+            m.classifier = Some("svm:linear".into());
+            if m.c_grid.is_empty() {
+                m.c_grid = vec![0.01, 0.1, 1.0, 10.0, 100.0, 1000.0];
+                m.folds = 4;
+            }
+        } else {
+            m.classifier = Some("boost".into());
+        }
     }
     m
+}
+
+/// The magic of part library files.
+const LIBRARY_FORMAT: &str = "placekit-part-library";
+/// Their version.
+const LIBRARY_VERSION: u32 = 1;
+
+fn read_library(path: &Path) -> Result<placekit::laser::shop::PartLibrary> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a part library (JSON)", path.display()))?;
+    if v["format"] != LIBRARY_FORMAT {
+        return Err(anyhow::anyhow!(
+            "{}: not a placekit part library",
+            path.display()
+        ));
+    }
+    let version = v["version"].as_u64().unwrap_or(0);
+    if version != LIBRARY_VERSION as u64 {
+        return Err(anyhow::anyhow!(
+            "{}: part library version {version}; this build reads version {LIBRARY_VERSION}",
+            path.display()
+        ));
+    }
+    let lib: placekit::laser::shop::PartLibrary = serde_json::from_value(v["library"].clone())
+        .with_context(|| format!("{}: corrupt part library", path.display()))?;
+    lib.validate()
+        .with_context(|| format!("{}: inconsistent part library", path.display()))?;
+    Ok(lib)
+}
+
+/// `--descriptor hoc` from its flags (the library read from `--parts`).
+pub fn hoc_descriptor(d: &DescriptorArgs) -> Result<placekit::Descriptor> {
+    use placekit::laser::hoc::HocParams;
+    use placekit::laser::shop::image::ImageParams;
+    use placekit::laser::shop::PartLibrary;
+    let library = match &d.parts {
+        Some(p) => read_library(p)?,
+        None if d.hoc_layer <= 1 => PartLibrary::layer1_only(
+            ImageParams {
+                extent: if d.hoc_long_range { 10.5 } else { 5.6 },
+                ..ImageParams::default()
+            },
+            Default::default(),
+        ),
+        None => {
+            return Err(usage(format!(
+                "--hoc-layer {} needs a part library: --parts FILE (placekit learn-parts)",
+                d.hoc_layer
+            )))
+        }
+    };
+    let params = HocParams {
+        layer: d.hoc_layer,
+        long_range: d.hoc_long_range,
+    };
+    params.check(&library).map_err(|e| usage(e.to_string()))?;
+    Ok(placekit::Descriptor::Hoc {
+        params,
+        library: Box::new(library),
+        sensor: None,
+    })
+}
+
+/// `learn-parts`.
+pub fn learn_parts(c: LearnPartsCmd, bars: &Bars) -> Result<()> {
+    use placekit::laser::shop::{LibraryParams, PartLibrary};
+    if !(2..=6).contains(&c.layers) {
+        return Err(usage("--layers: 2 to 6"));
+    }
+    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser, true)?;
+    let stride = match c.max_scans {
+        Some(m) if m > 0 => set.len().div_ceil(m).max(c.laser.scan_stride.max(1)),
+        _ => c.laser.scan_stride.max(1),
+    };
+    let scans: Vec<&placekit::laser::Scan> = set.scans.iter().step_by(stride).collect();
+    let mut params = LibraryParams::up_to(c.layers, c.layer3_parts);
+    params.layers[0].parts = c.layer2_parts;
+    params.image.resolution = c.resolution;
+    params.image.extent = c.extent.unwrap_or(if c.long_range { 10.5 } else { 5.6 });
+    bars.stage("learning the part library", 1);
+    let lib = PartLibrary::learn(&scans, &params)?;
+    bars.finish();
+    let v = serde_json::json!({
+        "format": LIBRARY_FORMAT,
+        "version": LIBRARY_VERSION,
+        "library": lib,
+    });
+    placekit::core::fsio::write_atomic(&c.out, serde_json::to_string(&v)?.as_bytes())?;
+    println!(
+        "learned a part library from {} scans: parts per layer {:?} (layers 1 to {}); wrote {}",
+        scans.len(),
+        lib.sizes(),
+        lib.top(),
+        c.out.display()
+    );
+    if let Some(p) = &c.picture {
+        placekit::eval::parts_figure::library_figure(p, &lib)?;
+        println!("drew the library to {}", p.display());
+    }
+    Ok(())
 }
 
 fn laser_params(m: &ModelArgs, classes: &placekit::core::ClassSet) -> Result<TrainParams> {
@@ -344,12 +454,13 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             let run = run_scans(&model, &test, scored, bars)?;
             bars.finish();
             println!(
-                "trained on {} scans ({}), tested on {} scans; {}",
+                "trained on {} scans (every {}th of the labelled {}), tested on {} scans; {}",
                 train
                     .labelled(&classes)
                     .0
                     .len()
                     .div_ceil(c.laser.scan_stride.max(1)),
+                c.laser.scan_stride.max(1),
                 scan_counts(&train, &classes),
                 test.len(),
                 classifier_summary(&model)
@@ -441,10 +552,46 @@ pub fn describe(c: &DescribeCmd) -> Result<()> {
     let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser, true)?;
     let mut d = c.descriptor.clone();
     d.descriptor.get_or_insert(DescriptorArg::Mozos);
-    let descriptor = crate::commands::descriptor(&d)?;
+    let descriptor = match &c.model {
+        Some(m) => model_file::load(m)?.descriptor().clone(),
+        None => crate::commands::descriptor(&d)?,
+    };
+    if let placekit::Descriptor::Hoc {
+        params, library, ..
+    } = &descriptor
+    {
+        let Some(path) = &c.picture else {
+            let stdout = std::io::stdout();
+            let mut out = std::io::BufWriter::new(stdout.lock());
+            for (i, s) in set.scans.iter().enumerate() {
+                let v = placekit::laser::hoc::describe(library, params, s)
+                    .with_context(|| format!("scan {i}"))?;
+                write!(out, "{i},{}", s.timestamp)?;
+                for x in v {
+                    write!(out, ",{x}")?;
+                }
+                writeln!(out)?;
+            }
+            out.flush()?;
+            return Ok(());
+        };
+        let scan = set
+            .scans
+            .get(c.scan)
+            .ok_or_else(|| usage(format!("--scan {}: there are {} scans", c.scan, set.len())))?;
+        let layer = params.layer.max(1);
+        let parts = library.infer(scan, layer)?;
+        let extent = if params.long_range { 10.0 } else { 5.6 };
+        let title = format!("layer {layer}: {} parts in scan {}", parts.len(), c.scan);
+        placekit::eval::parts_figure::scan_parts_figure(
+            path, library, scan, &parts, extent, &title,
+        )?;
+        println!("{title}; drew {}", path.display());
+        return Ok(());
+    }
     let placekit::Descriptor::Mozos { features, .. } = &descriptor else {
         return Err(usage(
-            "describe --laser-log prints laser features: use --descriptor mozos",
+            "describe --laser-log prints laser features: use --descriptor mozos or hoc",
         ));
     };
     let stdout = std::io::stdout();
@@ -694,7 +841,7 @@ pub fn simulate(c: SimulateCmd, bars: &Bars) -> Result<()> {
                     (rooms.len(), n)
                 }
                 SimTour::CrossRoom => {
-                    let steps = cross_room_tour(
+                    let steps = match cross_room_tour(
                         &mut world,
                         &sensor,
                         &TourParams {
@@ -702,7 +849,15 @@ pub fn simulate(c: SimulateCmd, bars: &Bars) -> Result<()> {
                             ..tour.clone()
                         },
                         c.visits,
-                    )?;
+                    ) {
+                        Ok(s) => s,
+                        Err(placekit::core::Error::InvalidData(m)) => {
+                            bars.advance(1);
+                            notes.push(format!("{id}: no tour: {m}"));
+                            return Ok((0, 0, notes));
+                        }
+                        Err(e) => return Err(e.into()),
+                    };
                     let rows: Vec<DrRow> = steps
                         .into_iter()
                         .map(|s| DrRow {

@@ -9,11 +9,13 @@
 //! - [`metrics`]: confusion matrices, per-class and mean accuracies, JSON reports;
 //! - [`protocol`]: leave-one-group-out aggregation (the VPC protocol, Wu et al. 2009, Sec. V);
 //! - [`stats`]: mean and standard deviation over trials, paired t-tests (Uršič et al. 2013);
+//! - [`parts_figure`]: pictures of a part library and of the parts found in a scan;
 //! - [`plot`]: the timeline figure (ground truth against predictions, VPC Fig. 4).
 #![deny(missing_docs)]
 
 pub mod dataset;
 pub mod metrics;
+pub mod parts_figure;
 pub mod plot;
 pub mod protocol;
 pub mod stats;

@@ -39,11 +39,11 @@ const PALETTE: [(u8, u8, u8); 10] = [
     (127, 127, 127),
 ];
 const OTHER: RGBColor = RGBColor(210, 210, 210);
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 const WIDTH: u32 = 1400;
 const TRACK_HEIGHT: u32 = 56;
 
-fn colour(class: Option<usize>) -> RGBColor {
+pub(crate) fn colour(class: Option<usize>) -> RGBColor {
     match class {
         Some(c) => {
             let (r, g, b) = PALETTE[c % PALETTE.len()];
@@ -156,7 +156,7 @@ fn draw<DB: DrawingBackend>(
 }
 
 /// Something drawable on any plotters backend.
-trait Figure {
+pub(crate) trait Figure {
     fn draw_on<DB: DrawingBackend>(
         &self,
         root: DrawingArea<DB, Shift>,
@@ -165,7 +165,7 @@ trait Figure {
 
 /// Draws `figure` to `path` (`.png` through the bitmap backend and the `image` encoder, or
 /// `.svg`), written atomically.
-fn render(path: &Path, (w, h): (u32, u32), figure: &impl Figure) -> Result<()> {
+pub(crate) fn render(path: &Path, (w, h): (u32, u32), figure: &impl Figure) -> Result<()> {
     let err = |message: String| Error::Plot {
         path: path.to_path_buf(),
         message,

@@ -275,6 +275,14 @@ pub fn cross_room_tour(
             })
             .collect();
         if targets.is_empty() {
+            if out.is_empty() {
+                return Err(Error::InvalidData(format!(
+                    "{}: no other room can be reached from room {} for a robot of radius {} m",
+                    world.name,
+                    world.regions()[current].name,
+                    radius
+                )));
+            }
             break;
         }
         let next = targets[rng.below(targets.len())];

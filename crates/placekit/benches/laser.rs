@@ -1,7 +1,9 @@
 //! The laser pipeline per scan, single thread: simulating a 683-beam Hokuyo URG-04LX scan by
 //! raycasting (in the Freiburg 101 labelled map when ../shared/data is there, and in a
 //! generated apartment), Mozos et al.'s features, the boosted classifier's probabilities, and
-//! the whole frame step (features + boosting + Bayesian filter); then the real Freiburg 079
+//! the whole frame step (features + boosting + Bayesian filter); the Histogram of
+//! Compositions (scan image + layer 1, inference to layer 3 with 200 parts, the whole HoC);
+//! then the real Freiburg 079
 //! log (4 791 SICK scans) classified with the filter, in one call. The baseline row is one
 //! pass summing a scan's ranges (the memory floor of anything that reads a scan).
 //!
@@ -152,6 +154,62 @@ fn bench(c: &mut Criterion) {
             features.describe(black_box(&scans[k])).unwrap()
         })
     });
+    // The Histogram of Compositions on a layer-3 library of 200 parts learned from room tours
+    // of generated apartments.
+    let (lib, lib_scans) = {
+        let mut scans = Vec::new();
+        for a in 20..32u64 {
+            let p = floorplan::FloorplanParams {
+                scale: Some(1.0),
+                ..Default::default()
+            };
+            let mut w = floorplan::build(&generated::apartment(a), "a", &p).unwrap();
+            let rp = RoomsParams {
+                tour: TourParams {
+                    seed: a,
+                    ..TourParams::default()
+                },
+                ..RoomsParams::default()
+            };
+            for room in simulate_rooms(&mut w, &rp).unwrap().0 {
+                scans.extend(room.rows.into_iter().step_by(4).map(|r| r.scan));
+            }
+        }
+        let refs: Vec<&Scan> = scans.iter().collect();
+        let lib = placekit::laser::shop::PartLibrary::learn(
+            &refs,
+            &placekit::laser::shop::LibraryParams::up_to(3, 200),
+        )
+        .unwrap();
+        (lib, scans)
+    };
+    let bank = placekit::laser::shop::layer1::GaborBank::new(&lib.layer1);
+    group.bench_function("image_and_layer1", |b| {
+        b.iter(|| {
+            k = (k + 1) % scans.len();
+            let img =
+                placekit::laser::shop::image::ScanImage::draw(black_box(&scans[k]), &lib.image)
+                    .unwrap();
+            bank.parts(&img).len()
+        })
+    });
+    group.bench_function("infer_layer3_200_parts", |b| {
+        b.iter(|| {
+            k = (k + 1) % scans.len();
+            lib.infer(black_box(&scans[k]), 3).unwrap().len()
+        })
+    });
+    let hoc3 = placekit::laser::hoc::HocParams {
+        layer: 3,
+        long_range: false,
+    };
+    group.bench_function("hoc_layer3", |b| {
+        b.iter(|| {
+            k = (k + 1) % scans.len();
+            placekit::laser::hoc::describe(&lib, &hoc3, black_box(&scans[k])).unwrap()
+        })
+    });
+    drop(lib_scans);
     let (m, test) = model();
     let placekit::Classifier::Boost(boost) = m.classifier() else {
         panic!("a boosted model")

@@ -18,6 +18,8 @@ use std::path::Path;
 
 use placekit_core::{Error, GrayImage, Result, RgbImage};
 use placekit_laser::features::MozosParams;
+use placekit_laser::hoc::HocParams;
+use placekit_laser::shop::PartLibrary;
 use placekit_laser::{Scan, ScanGeometry};
 use placekit_vision::centrist::{CentristExtractor, CentristParams, SpatialCentrist};
 use placekit_vision::crfh::{CrfhExtractor, CrfhParams};
@@ -57,6 +59,16 @@ pub enum Descriptor {
     /// vector is created as a composition of an average and standard deviation of all the
     /// descriptors in the set"). Its frames are sets of frames.
     RoomSummary(Box<Descriptor>),
+    /// Laser: the Histogram of Compositions of one scan over a learned part library (Uršič et
+    /// al. 2013, Sec. 4.1).
+    Hoc {
+        /// Layer and regions.
+        params: HocParams,
+        /// The learned hierarchy (part of the model).
+        library: Box<PartLibrary>,
+        /// The beam geometry of the training scans (set by training; `None` accepts any).
+        sensor: Option<ScanGeometry>,
+    },
 }
 
 /// Which sensor a descriptor reads.
@@ -83,7 +95,7 @@ impl Descriptor {
     /// Which sensor it reads.
     pub fn sense(&self) -> Sense {
         match self {
-            Descriptor::Mozos { .. } => Sense::Laser,
+            Descriptor::Mozos { .. } | Descriptor::Hoc { .. } => Sense::Laser,
             Descriptor::RoomSummary(inner) => inner.sense(),
             _ => Sense::Camera,
         }
@@ -92,7 +104,7 @@ impl Descriptor {
     /// The beam geometry a laser descriptor expects (`None`: any, or a camera descriptor).
     pub fn sensor(&self) -> Option<&ScanGeometry> {
         match self {
-            Descriptor::Mozos { sensor, .. } => sensor.as_ref(),
+            Descriptor::Mozos { sensor, .. } | Descriptor::Hoc { sensor, .. } => sensor.as_ref(),
             Descriptor::RoomSummary(inner) => inner.sensor(),
             _ => None,
         }
@@ -108,6 +120,13 @@ impl Descriptor {
             Descriptor::RoomSummary(inner) => {
                 Descriptor::RoomSummary(Box::new(inner.with_sensor(geometry)))
             }
+            Descriptor::Hoc {
+                params, library, ..
+            } => Descriptor::Hoc {
+                params: params.clone(),
+                library: library.clone(),
+                sensor: Some(geometry),
+            },
             d => d.clone(),
         }
     }
@@ -116,6 +135,12 @@ impl Descriptor {
     pub fn check(&self) -> Result<()> {
         match self {
             Descriptor::Mozos { features, .. } => features.check(),
+            Descriptor::Hoc {
+                params, library, ..
+            } => {
+                library.validate()?;
+                params.check(library)
+            }
             Descriptor::RoomSummary(inner) => {
                 if inner.is_sparse()
                     || matches!(
@@ -172,6 +197,9 @@ impl Descriptor {
             Descriptor::Combination(parts) => parts.iter().map(Descriptor::len).sum(),
             Descriptor::Mozos { features, .. } => features.len(),
             Descriptor::RoomSummary(inner) => 2 * inner.len(),
+            Descriptor::Hoc {
+                params, library, ..
+            } => params.len(library),
         }
     }
 
@@ -275,6 +303,23 @@ impl Descriptor {
                 "room summary: mean and standard deviation over a room's frames of [{}]",
                 inner.summary()
             ),
+            Descriptor::Hoc {
+                params,
+                library,
+                sensor,
+            } => format!(
+                "laser: Histogram of Compositions, layer {} ({} part types x {} regions = {} values), part library of layers 1-{} with {:?} parts (learned from {} scans), scans of {}",
+                params.layer,
+                params.bins(library),
+                params.regions(),
+                params.len(library),
+                library.top(),
+                library.sizes(),
+                library.trained_on,
+                sensor
+                    .map(|g| g.summary())
+                    .unwrap_or_else(|| "any geometry".into())
+            ),
         }
     }
 }
@@ -332,6 +377,15 @@ pub enum Describer {
     },
     /// A room summary over the frames the inner describer describes.
     RoomSummary(Box<Describer>),
+    /// The Histogram of Compositions.
+    Hoc {
+        /// Layer and regions.
+        params: HocParams,
+        /// The part library.
+        library: Box<PartLibrary>,
+        /// The expected beam geometry.
+        sensor: Option<ScanGeometry>,
+    },
 }
 
 impl Describer {
@@ -371,6 +425,18 @@ impl Describer {
                 descriptor.check()?;
                 Describer::RoomSummary(Box::new(Describer::new(inner)?))
             }
+            Descriptor::Hoc {
+                params,
+                library,
+                sensor,
+            } => {
+                descriptor.check()?;
+                Describer::Hoc {
+                    params: params.clone(),
+                    library: library.clone(),
+                    sensor: *sensor,
+                }
+            }
         })
     }
 
@@ -409,19 +475,29 @@ impl Describer {
     /// Describes a laser scan (an error for a camera descriptor, or for a scan whose beams
     /// differ from the training scans').
     pub fn describe_scan(&mut self, scan: &Scan) -> Result<Description> {
+        let check = |sensor: &Option<ScanGeometry>| match sensor {
+            Some(g) if !g.matches(scan.geometry()) => Err(Error::InvalidData(format!(
+                "scan at t = {} has {}; the model was trained on {}",
+                scan.timestamp,
+                scan.geometry().summary(),
+                g.summary()
+            ))),
+            _ => Ok(()),
+        };
         match self {
             Describer::Mozos { features, sensor } => {
-                if let Some(g) = sensor {
-                    if !g.matches(scan.geometry()) {
-                        return Err(Error::InvalidData(format!(
-                            "scan at t = {} has {}; the model was trained on {}",
-                            scan.timestamp,
-                            scan.geometry().summary(),
-                            g.summary()
-                        )));
-                    }
-                }
+                check(sensor)?;
                 Ok(Description::Global(features.describe(scan)?))
+            }
+            Describer::Hoc {
+                params,
+                library,
+                sensor,
+            } => {
+                check(sensor)?;
+                Ok(Description::Global(placekit_laser::hoc::describe(
+                    library, params, scan,
+                )?))
             }
             Describer::RoomSummary(_) => Err(Error::InvalidData(
                 "this model classifies whole rooms: give it a room's scans together".into(),
@@ -435,7 +511,7 @@ impl Describer {
     /// Describes a grey frame (colour GIST and CRFH see it as R = G = B).
     pub fn describe_gray(&mut self, img: &GrayImage) -> Result<Description> {
         match self {
-            Describer::Mozos { .. } => Err(Error::InvalidData(
+            Describer::Mozos { .. } | Describer::Hoc { .. } => Err(Error::InvalidData(
                 "this model describes laser scans, not images".into(),
             )),
             Describer::RoomSummary(_) => Err(Error::InvalidData(
@@ -477,7 +553,7 @@ impl Describer {
         path: &Path,
         mirror: bool,
     ) -> Result<Description> {
-        if let Describer::Mozos { .. } | Describer::RoomSummary(_) = self {
+        if let Describer::Mozos { .. } | Describer::Hoc { .. } | Describer::RoomSummary(_) = self {
             return Err(Error::InvalidData(format!(
                 "{}: this model describes laser scans, not images",
                 path.display()

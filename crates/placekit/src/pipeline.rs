@@ -282,6 +282,37 @@ impl TrainParams {
         }
     }
 
+    /// Uršič et al.'s system: the Histogram of Compositions of `layer` over `library` (the
+    /// 36-region variant with `long_range`), every dimension scaled to [-1, 1], a linear SVM
+    /// with C chosen by 4-fold cross-validation over 10^-2 .. 10^3, the Bayesian filter.
+    pub fn hoc_linear_svm(
+        library: placekit_laser::shop::PartLibrary,
+        layer: usize,
+        long_range: bool,
+    ) -> Self {
+        let mut p = TrainParams::svm(
+            Descriptor::Hoc {
+                params: placekit_laser::hoc::HocParams { layer, long_range },
+                library: Box::new(library),
+                sensor: None,
+            },
+            FeatureSpec {
+                scale: true,
+                ..FeatureSpec::default()
+            },
+            Kernel::Linear,
+            100.0,
+            Some(GridSpec {
+                cs: vec![0.01, 0.1, 1.0, 10.0, 100.0, 1000.0],
+                gammas: vec![1.0],
+                relative_gamma: false,
+                folds: 4,
+            }),
+        );
+        p.image = ImageLoader::default();
+        p
+    }
+
     /// For an SVM trained by SMO on `images` training images: (MB the precomputed kernel
     /// matrices need, the budget `--svm-cache-mb` allows). Above the budget the parts without
     /// a matrix are evaluated on the fly, correct but slower; callers may warn.
@@ -664,7 +695,7 @@ impl Model {
                     "a SOM quantizes one global signature per frame: use --descriptor gist or global-centrist",
                 ))
             }
-            (Descriptor::Mozos { .. } | Descriptor::RoomSummary(_), _) => {
+            (Descriptor::Mozos { .. } | Descriptor::Hoc { .. } | Descriptor::RoomSummary(_), _) => {
                 return Err(Error::param(
                     "codebook",
                     "laser features and room summaries are read without a codebook",

@@ -116,7 +116,15 @@ impl MozosParams {
                 }
             })
             .collect();
-        let angle = |i: usize| scan.angle(i) as f64;
+        // Each beam's direction once (the polygon needs its cosine and sine too).
+        let dirs: Vec<(f64, f64, f64)> = (0..n)
+            .map(|i| {
+                let a = scan.angle(i) as f64;
+                let (s, c) = a.sin_cos();
+                (a, c, s)
+            })
+            .collect();
+        let angle = |i: usize| dirs[i].0;
         let mut out = Vec::with_capacity(self.len());
         let settings = beams::BeamSettings {
             cut: self.cut as f64,
@@ -131,11 +139,7 @@ impl MozosParams {
             if !g.is_full_circle() {
                 v.push((0.0, 0.0));
             }
-            v.extend(
-                l.iter()
-                    .enumerate()
-                    .map(|(i, &d)| (d * angle(i).cos(), d * angle(i).sin())),
-            );
+            v.extend(l.iter().zip(&dirs).map(|(&d, &(_, c, s))| (d * c, d * s)));
             let area = polygon::polygon_features(&v, &mut out);
             if area < MIN_AREA {
                 return Err(Error::InvalidData(format!(

@@ -91,7 +91,82 @@ pub fn raw_moments(v: &[(f64, f64)]) -> [[f64; 4]; 4] {
     m
 }
 
-/// Area of the convex hull of `v` (Andrew's monotone chain).
+/// Raw moments `m_pq` (p + q <= 3) by the closed forms of Green's theorem for each order
+/// (the same values as [`raw_moments`], a few times faster; `raw_moments` is the reference).
+pub fn raw_moments_fast(v: &[(f64, f64)]) -> [[f64; 4]; 4] {
+    let n = v.len();
+    let mut acc = [0f64; 10];
+    for i in 0..n {
+        let (x0, y0) = v[i];
+        let (x1, y1) = v[(i + 1) % n];
+        let a = x0 * y1 - x1 * y0;
+        let (xx0, xx1, yy0, yy1) = (x0 * x0, x1 * x1, y0 * y0, y1 * y1);
+        acc[0] += a;
+        acc[1] += a * (x0 + x1);
+        acc[2] += a * (y0 + y1);
+        acc[3] += a * (xx0 + x0 * x1 + xx1);
+        acc[4] += a * (yy0 + y0 * y1 + yy1);
+        acc[5] += a * (2.0 * x0 * y0 + x0 * y1 + x1 * y0 + 2.0 * x1 * y1);
+        acc[6] += a * (xx0 * x0 + xx0 * x1 + x0 * xx1 + xx1 * x1);
+        acc[7] += a * (yy0 * y0 + yy0 * y1 + y0 * yy1 + yy1 * y1);
+        acc[8] += a * (xx0 * (3.0 * y0 + y1) + 2.0 * x0 * x1 * (y0 + y1) + xx1 * (y0 + 3.0 * y1));
+        acc[9] += a * (yy0 * (3.0 * x0 + x1) + 2.0 * y0 * y1 * (x0 + x1) + yy1 * (x0 + 3.0 * x1));
+    }
+    let mut m = [[0.0; 4]; 4];
+    m[0][0] = acc[0] / 2.0;
+    m[1][0] = acc[1] / 6.0;
+    m[0][1] = acc[2] / 6.0;
+    m[2][0] = acc[3] / 12.0;
+    m[0][2] = acc[4] / 12.0;
+    m[1][1] = acc[5] / 24.0;
+    m[3][0] = acc[6] / 20.0;
+    m[0][3] = acc[7] / 20.0;
+    m[2][1] = acc[8] / 60.0;
+    m[1][2] = acc[9] / 60.0;
+    m
+}
+
+/// Area of the convex hull of a simple polygon `v` in O(n), by Melkman's algorithm (1987);
+/// a scan's polygon is star-shaped around the robot, hence simple. [`hull_area`] (sorting
+/// the points) is the reference.
+fn hull_area_simple(v: &[(f64, f64)]) -> f64 {
+    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| {
+        (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
+    };
+    // Skip leading collinear points: the algorithm starts from a proper triangle.
+    let n = v.len();
+    let Some(k) = (2..n).find(|&k| cross(v[0], v[1], v[k]) != 0.0) else {
+        return 0.0;
+    };
+    let mut d: std::collections::VecDeque<(f64, f64)> =
+        std::collections::VecDeque::with_capacity(2 * n);
+    if cross(v[0], v[1], v[k]) > 0.0 {
+        d.extend([v[k], v[0], v[1], v[k]]);
+    } else {
+        d.extend([v[k], v[1], v[0], v[k]]);
+    }
+    for &p in &v[k + 1..] {
+        let (b0, b1) = (d[0], d[1]);
+        let (t0, t1) = (d[d.len() - 1], d[d.len() - 2]);
+        if cross(b0, b1, p) > 0.0 && cross(t1, t0, p) > 0.0 {
+            continue;
+        }
+        while d.len() > 2 && cross(d[d.len() - 2], d[d.len() - 1], p) <= 0.0 {
+            d.pop_back();
+        }
+        d.push_back(p);
+        while d.len() > 2 && cross(p, d[0], d[1]) <= 0.0 {
+            d.pop_front();
+        }
+        d.push_front(p);
+    }
+    let hull: Vec<(f64, f64)> = d.iter().skip(1).copied().collect();
+    shoelace(&hull).abs()
+}
+
+/// Area of the convex hull of `v` (Andrew's monotone chain): the reference of
+/// [`hull_area_simple`], for tests.
+#[cfg(test)]
 fn hull_area(v: &[(f64, f64)]) -> f64 {
     let mut pts: Vec<(f64, f64)> = v.to_vec();
     pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
@@ -137,7 +212,7 @@ pub fn shoelace(v: &[(f64, f64)]) -> f64 {
 
 /// Appends set B of polygon `v` (counter-clockwise or not) to `out`; returns its area.
 pub(crate) fn polygon_features(v: &[(f64, f64)], out: &mut Vec<f32>) -> f64 {
-    let mut m = raw_moments(v);
+    let mut m = raw_moments_fast(v);
     if m[0][0] < 0.0 {
         m.iter_mut().flatten().for_each(|x| *x = -*x);
     }
@@ -155,7 +230,7 @@ pub(crate) fn polygon_features(v: &[(f64, f64)], out: &mut Vec<f32>) -> f64 {
         perimeter as f32,
         div(area, perimeter) as f32,
         div(4.0 * std::f64::consts::PI * area, perimeter * perimeter) as f32,
-        div(area, hull_area(v)) as f32,
+        div(area, hull_area_simple(v)) as f32,
     ]);
     let (cx, cy) = (div(m[1][0], area), div(m[0][1], area));
     let dist = v
@@ -228,5 +303,52 @@ mod tests {
         let rev: Vec<(f64, f64)> = r.iter().rev().copied().collect();
         assert!((raw_moments(&rev)[0][0] + 8.0).abs() < 1e-12);
         assert!((hull_area(&r) - 8.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn melkman_hull_matches_the_sorting_hull() {
+        let mut g = placekit_core::SplitMix64::new(9);
+        for trial in 0..50 {
+            let n = 3 + trial * 7;
+            let v: Vec<(f64, f64)> = (0..n)
+                .map(|i| {
+                    let a = i as f64 * std::f64::consts::TAU / n as f64;
+                    let r = 0.5 + 3.0 * g.next_f64();
+                    (r * a.cos(), r * a.sin())
+                })
+                .collect();
+            let (a, b) = (hull_area(&v), hull_area_simple(&v));
+            assert!(
+                (a - b).abs() < 1e-9 * a.max(1.0),
+                "trial {trial}: {a} vs {b}"
+            );
+            // With the robot as a vertex (a scan of less than the full circle).
+            let mut fan = vec![(0.0, 0.0)];
+            fan.extend(v.iter().take(n / 2 + 2));
+            let (a, b) = (hull_area(&fan), hull_area_simple(&fan));
+            assert!((a - b).abs() < 1e-9 * a.max(1.0), "fan {trial}: {a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn closed_forms_match_the_general_formula() {
+        let mut g = placekit_core::SplitMix64::new(4);
+        // A star-shaped polygon of 50 vertices around the origin.
+        let v: Vec<(f64, f64)> = (0..50)
+            .map(|i| {
+                let a = i as f64 * std::f64::consts::TAU / 50.0;
+                let r = 1.0 + 2.0 * g.next_f64();
+                (0.3 + r * a.cos(), -0.2 + r * a.sin())
+            })
+            .collect();
+        let (a, b) = (raw_moments(&v), raw_moments_fast(&v));
+        for p in 0..4 {
+            for q in 0..4 - p {
+                assert!(
+                    (a[p][q] - b[p][q]).abs() < 1e-9 * a[p][q].abs().max(1.0),
+                    "m{p}{q}"
+                );
+            }
+        }
     }
 }
