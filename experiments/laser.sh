@@ -89,3 +89,47 @@ pk train --laser-log "$L/r2v-rooms-open" --classes $DR4 --scan-stride 5 \
     --out "$L/r2v-open.placekit" | tail -1
 pk eval --model "$L/r2v-open.placekit" "${TOURS[@]}" --classes $DR4 \
     --sweep-window 1,5,10,20,50,100,inf --sweep-reset none,auto --json "$L/tours-open.json"
+
+echo "## === Uršič et al.'s own system: sHoP part libraries and the Histogram of Compositions ==="
+echo "## libraries learned from 60 OTHER apartments (plans 200-259), at most 10 000 scans each"
+rm -rf "$L/r2v-lib-rooms"
+pk simulate --plans "$PLANS" --skip 200 --limit 60 --out "$L/r2v-lib-rooms" --gzip --seed 7
+for n in 80 200 500; do
+    pk learn-parts --laser-log "$L/r2v-lib-rooms" --max-scans 10000 --layer3-parts $n \
+        --out "$L/lib-l3-$n.json" --picture "$L/lib-l3-$n.png"
+done
+echo "## exploratory RC with HoC + linear SVM (C by 4-fold CV), layers 0, 1, 2, 3 (80 / 200 / 500)"
+HOC=(--protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --descriptor hoc --trials 1000)
+pk eval "${HOC[@]}" --hoc-layer 0 --json "$L/exploratory-hoc-l0.json"
+pk eval "${HOC[@]}" --hoc-layer 1 --json "$L/exploratory-hoc-l1.json"
+pk eval "${HOC[@]}" --hoc-layer 2 --parts "$L/lib-l3-200.json" --json "$L/exploratory-hoc-l2.json"
+for n in 80 200 500; do
+    pk eval "${HOC[@]}" --hoc-layer 3 --parts "$L/lib-l3-$n.json" --json "$L/exploratory-hoc-l3-$n.json"
+done
+echo "## the t-test matrix (Fig. 8 c): accuracy above the diagonal, mean success rate below"
+pk compare "$L/exploratory-hoc-l0.json" "$L/exploratory-hoc-l1.json" "$L/exploratory-hoc-l2.json" \
+    "$L/exploratory-hoc-l3-80.json" "$L/exploratory-hoc-l3-200.json" "$L/exploratory-hoc-l3-500.json" \
+    "$L/exploratory-mozos-vote.json" "$L/exploratory-mozos-summary.json"
+pk describe --laser-log "$L/r2v-rooms/living_room" --descriptor hoc --hoc-layer 3 \
+    --parts "$L/lib-l3-200.json" --picture "$L/parts-living-room.png" --scan 40 2>/dev/null \
+    || pk describe --laser-log "$(ls "$L"/r2v-rooms/living_room/*.gz | head -1)" --descriptor hoc \
+        --hoc-layer 3 --parts "$L/lib-l3-200.json" --picture "$L/parts-living-room.png" --scan 40
+
+echo "## single-shot RC with the long-range HoC (36 regions), layer 3, 200 parts; the library"
+echo "## learned from the simulated SICK scans of the nine labelled maps"
+pk learn-parts "${MAPLOGS[@]}" --long-range --max-scans 10000 --out "$L/lib-long.json"
+pk eval --protocol single-shot --laser-log "$LOG" --labels "$LABELS" --split x:median \
+    --descriptor hoc --hoc-long-range --parts "$L/lib-long.json" --confusion \
+    --json "$L/b79-hoc.json" --map "$L/b79-hoc-map.png"
+pk eval --protocol single-shot --laser-log "$L/fr101/training_Fr101.txt" --split x:median \
+    --descriptor hoc --hoc-long-range --parts "$L/lib-long.json" --confusion --json "$L/b101-hoc.json"
+echo "## HoC per-scan probabilities through the Bayes filter and windows: 079 log (test half)"
+pk train --laser-log "$LOG" --labels "$LABELS" --split x:median --descriptor hoc --hoc-long-range \
+    --parts "$L/lib-long.json" --out "$L/b79-hoc-left.placekit" | tail -1
+pk eval --model "$L/b79-hoc-left.placekit" --laser-log "$LOG" --labels "$LABELS" --split x:median \
+    --part above --sweep-window 1,5,10,20,50,100,inf --sweep-reset none,auto
+echo "## ... and the cross-room tours (a layer-3 HoC model trained on the open-door room tours)"
+pk train --laser-log "$L/r2v-rooms-open" --classes $DR4 --scan-stride 5 --descriptor hoc \
+    --hoc-layer 3 --parts "$L/lib-l3-200.json" --out "$L/r2v-open-hoc.placekit" | tail -1
+pk eval --model "$L/r2v-open-hoc.placekit" "${TOURS[@]}" --classes $DR4 \
+    --sweep-window 1,5,10,20,50,100,inf --sweep-reset none,auto --json "$L/tours-open-hoc.json"

@@ -42,6 +42,7 @@ fn every_command_has_help() {
         "demo",
         "simulate",
         "compare",
+        "learn-parts",
     ] {
         let out = placekit(&[cmd, "--help"]);
         assert!(out.status.success(), "{cmd} --help");
@@ -799,6 +800,116 @@ fn bad_laser_logs_name_the_line_or_are_skipped_with_lenient() {
     ]);
     assert!(
         text(&out.stderr).contains("no doors"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
+#[test]
+fn part_libraries_are_learned_drawn_and_used_by_hoc_models() {
+    let d = tempfile::tempdir().unwrap();
+    let at = |p: &str| d.path().join(p).to_string_lossy().into_owned();
+    let out = placekit(&[
+        "simulate",
+        "--generated",
+        "6",
+        "--out",
+        &at("rooms"),
+        "--scans",
+        "100",
+        "-q",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let lib = at("lib.json");
+    let out = placekit(&[
+        "learn-parts",
+        "--laser-log",
+        &at("rooms"),
+        "--layer3-parts",
+        "40",
+        "--out",
+        &lib,
+        "--picture",
+        &at("lib.png"),
+        "-q",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).contains("parts per layer [18, 12, 40]"),
+        "{}",
+        text(&out.stdout)
+    );
+    assert!(d.path().join("lib.png").is_file());
+    // A HoC model on layer 3: the library travels inside the model file.
+    let model = at("hoc.placekit");
+    let out = placekit(&[
+        "train",
+        "--laser-log",
+        &at("rooms"),
+        "--descriptor",
+        "hoc",
+        "--parts",
+        &lib,
+        "--out",
+        &model,
+        "--scan-stride",
+        "4",
+        "-q",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    std::fs::remove_file(&lib).unwrap();
+    let out = placekit(&["describe-model", &model]);
+    let said = text(&out.stdout);
+    assert!(
+        said.contains("Histogram of Compositions, layer 3") && said.contains("[18, 12, 40]"),
+        "{said}"
+    );
+    let out = placekit(&["eval", "--model", &model, "--laser-log", &at("rooms")]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    // The parts found in one scan, drawn.
+    let out = placekit(&[
+        "describe",
+        "--laser-log",
+        &at("rooms"),
+        "--model",
+        &model,
+        "--picture",
+        &at("p.png"),
+        "--scan",
+        "3",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(d.path().join("p.png").is_file());
+    // Layer 3 without a library is a usage error; a corrupt library a named failure.
+    let out = placekit(&[
+        "train",
+        "--laser-log",
+        &at("rooms"),
+        "--descriptor",
+        "hoc",
+        "--out",
+        &at("x"),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    std::fs::write(
+        &lib,
+        "{\"format\": \"placekit-part-library\", \"version\": 9}",
+    )
+    .unwrap();
+    let out = placekit(&[
+        "train",
+        "--laser-log",
+        &at("rooms"),
+        "--descriptor",
+        "hoc",
+        "--parts",
+        &lib,
+        "--out",
+        &at("x"),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("version 9"),
         "{}",
         text(&out.stderr)
     );
