@@ -119,12 +119,40 @@ impl ScanSet {
         Ok(set)
     }
 
-    /// Reads `path`: a DR folder if it is a directory, a CARMEN log if its name ends in `.log`
-    /// or `.log.gz` (labelled from `labels`), else a DR file.
+    /// Reads `path`: a DR dataset folder (`DIR/<room_type>/<room>.txt`) if it is a directory
+    /// with subfolders, a folder of DR files (one recording each) if it is a directory
+    /// without, a CARMEN log if its name ends in `.log` or `.log.gz` (labelled from
+    /// `labels`), else a DR file.
     pub fn read(path: &Path, labels: Option<&Path>, options: CarmenOptions) -> Result<ScanSet> {
         let name = path.to_string_lossy();
         if path.is_dir() {
-            ScanSet::from_dr_rooms(path, options.read)
+            let entries: Vec<std::path::PathBuf> = std::fs::read_dir(path)
+                .map_err(|e| Error::io(path, e))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .collect();
+            if entries.iter().any(|p| p.is_dir()) {
+                return ScanSet::from_dr_rooms(path, options.read);
+            }
+            let mut files: Vec<&std::path::PathBuf> = entries
+                .iter()
+                .filter(|p| {
+                    let n = p.to_string_lossy();
+                    n.ends_with(".txt") || n.ends_with(".txt.gz")
+                })
+                .collect();
+            files.sort();
+            if files.is_empty() {
+                return Err(Error::dataset(
+                    path,
+                    None,
+                    "no DR files (.txt, .txt.gz) and no room folders",
+                ));
+            }
+            let mut set = ScanSet::default();
+            for f in files {
+                set.append(ScanSet::from_dr_file(f, options.read)?);
+            }
+            Ok(set)
         } else if name.ends_with(".log") || name.ends_with(".log.gz") || name.ends_with(".clf") {
             ScanSet::from_carmen(path, labels, options)
         } else {
@@ -301,6 +329,13 @@ mod tests {
         dr::write(&tour, &rows).unwrap();
         let t = ScanSet::read(&tour, None, CarmenOptions::default()).unwrap();
         assert_eq!(t.labels, [Some("bedroom".to_string()), None]);
+        // A folder of DR files: one recording each.
+        let tours = d.path().join("tours");
+        std::fs::create_dir_all(&tours).unwrap();
+        dr::write(&tours.join("a.txt"), &rows).unwrap();
+        dr::write(&tours.join("b.txt.gz"), &rows).unwrap();
+        let both = ScanSet::read(&tours, None, CarmenOptions::default()).unwrap();
+        assert_eq!((both.len(), both.groups.len()), (4, 2));
         let (idx, cls) = t.labelled(&classes);
         assert_eq!((idx, cls), (vec![0], vec![0]));
     }
