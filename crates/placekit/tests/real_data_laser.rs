@@ -221,3 +221,26 @@ fn boosted_training_is_the_same_whatever_the_thread_count() {
     };
     assert_eq!(train(1), train(2));
 }
+
+#[test]
+fn freiburg_079_single_shot_long_range_hoc_beats_floor() {
+    let Some(data) = common::data_dir() else {
+        return;
+    };
+    let (train, test) = b79_halves(&data);
+    let classes = train.classes(None).unwrap();
+    // The part library learned from every 4th training scan, images out to 10.5 m.
+    let mut lp = placekit::laser::shop::LibraryParams::up_to(3, 200);
+    lp.image.extent = 10.5;
+    let lib_scans: Vec<&placekit::laser::Scan> = train.scans.iter().step_by(4).collect();
+    let lib = placekit::laser::shop::PartLibrary::learn(&lib_scans, &lp).unwrap();
+    assert_eq!(lib.sizes(), [18, 12, 200]);
+    let params = TrainParams::hoc_linear_svm(lib, 3, true);
+    let model = train_scan_set(&params, &train, &classes, 2, &NoProgress).unwrap();
+    let run = run_scans(&model, &test, None, &NoProgress).unwrap();
+        let single = run.unfiltered.report();
+    // Measured: 75.13 % of the test scans (Mozos + AdaBoost: 87.60 %; Uršič et al. report
+    // 98.32 % on their split of this building: docs/experiments.md says what does not
+    // reproduce).
+    assert!(single.overall_accuracy > 0.72, "{}", single.table());
+}
