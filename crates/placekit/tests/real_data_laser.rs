@@ -220,6 +220,21 @@ fn boosted_training_is_the_same_whatever_the_thread_count() {
         })
     };
     assert_eq!(train(1), train(2));
+    // The part library too (its histograms are summed over chunks of images in parallel).
+    let learn = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            placekit::laser::shop::PartLibrary::learn(
+                &refs,
+                &placekit::laser::shop::LibraryParams::up_to(3, 50),
+            )
+            .unwrap()
+        })
+    };
+    assert_eq!(learn(1), learn(2));
 }
 
 #[test]
@@ -238,7 +253,7 @@ fn freiburg_079_single_shot_long_range_hoc_beats_floor() {
     let params = TrainParams::hoc_linear_svm(lib, 3, true);
     let model = train_scan_set(&params, &train, &classes, 2, &NoProgress).unwrap();
     let run = run_scans(&model, &test, None, &NoProgress).unwrap();
-        let single = run.unfiltered.report();
+    let single = run.unfiltered.report();
     // Measured: 75.13 % of the test scans (Mozos + AdaBoost: 87.60 %; Uršič et al. report
     // 98.32 % on their split of this building: docs/experiments.md says what does not
     // reproduce).
