@@ -66,6 +66,12 @@ fn edges(
     );
 }
 
+/// The end points of a drawn edge at `(x, y)` with orientation `t`.
+fn ends((x, y, t): (f64, f64, f64)) -> ((f64, f64), (f64, f64)) {
+    let (dx, dy) = (EDGE / 2.0 * t.cos(), EDGE / 2.0 * t.sin());
+    ((x - dx, y - dy), (x + dx, y + dy))
+}
+
 struct LibraryFigure<'a> {
     lib: &'a PartLibrary,
     rows: Vec<(usize, usize, usize)>,
@@ -113,19 +119,16 @@ impl Figure for LibraryFigure<'_> {
                 let mut segs = Vec::new();
                 edges(self.lib, layer, kind, 0.0, 0.0, theta, &mut segs);
                 let col = colour(Some(kind));
-                for (x, y, t) in segs {
-                    let (dx, dy) = (EDGE / 2.0 * t.cos(), EDGE / 2.0 * t.sin());
-                    let p = |u: f64, v: f64| {
+                for seg in segs {
+                    let (a, b) = ends(seg);
+                    let p = |(u, v): (f64, f64)| {
                         (
                             cx + (u * scale).round() as i32,
                             cy - (v * scale).round() as i32,
                         )
                     };
-                    root.draw(&PathElement::new(
-                        vec![p(x - dx, y - dy), p(x + dx, y + dy)],
-                        col.stroke_width(2),
-                    ))
-                    .map_err(e)?;
+                    root.draw(&PathElement::new(vec![p(a), p(b)], col.stroke_width(2)))
+                        .map_err(e)?;
                 }
             }
             y0 += CELL + 6;
@@ -201,11 +204,11 @@ impl Figure for ScanPartsFigure<'_> {
                 &mut segs,
             );
             let col = colour(Some(kind));
-            for (x, y, t) in segs {
-                let (dx, dy) = (EDGE / 2.0 * t.cos(), EDGE / 2.0 * t.sin());
+            for seg in segs {
+                let (a, b) = ends(seg);
                 chart
                     .draw_series(std::iter::once(PathElement::new(
-                        vec![(x - dx, y - dy), (x + dx, y + dy)],
+                        vec![a, b],
                         col.stroke_width(2),
                     )))
                     .map_err(e)?;

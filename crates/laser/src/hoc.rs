@@ -206,7 +206,7 @@ pub fn from_parts(parts: &[Part], params: &HocParams, library: &PartLibrary) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scan::ScanGeometry;
+    use crate::shop::tests::rectangle_scan;
     use crate::shop::LibraryParams;
 
     #[test]
@@ -232,21 +232,7 @@ mod tests {
     /// The full-circle scan from the centre of a square room of side `w`, the robot heading
     /// `heading`.
     fn square_scan(w: f32, heading: f32) -> Scan {
-        let beams = 720;
-        let step = std::f32::consts::TAU / beams as f32;
-        let ranges: Vec<f32> = (0..beams)
-            .map(|i| {
-                let a = heading + i as f32 * step;
-                (w / 2.0) / a.cos().abs().max(a.sin().abs())
-            })
-            .collect();
-        let g = ScanGeometry {
-            beams,
-            start_angle: 0.0,
-            angle_step: step,
-            max_range: 10.0,
-        };
-        Scan::new(ranges, g, 0.0, None).unwrap()
+        rectangle_scan(w, w, w / 2.0, w / 2.0, heading)
     }
 
     /// Brute force: every scan point's region in the reference frame, counted.
@@ -321,39 +307,7 @@ mod tests {
     #[test]
     fn hoc_is_rotation_invariant_up_to_the_raster() {
         // A rectangular room seen with two headings: the same HoC (cosine similarity).
-        let mk = |heading: f32| {
-            let beams = 720;
-            let step = std::f32::consts::TAU / beams as f32;
-            let (w, h, x, y) = (5.0f32, 3.0f32, 1.7f32, 1.1f32);
-            let ranges: Vec<f32> = (0..beams)
-                .map(|i| {
-                    let a = heading + i as f32 * step;
-                    let (c, s) = (a.cos(), a.sin());
-                    let tx = if c > 1e-6 {
-                        (w - x) / c
-                    } else if c < -1e-6 {
-                        -x / c
-                    } else {
-                        f32::INFINITY
-                    };
-                    let ty = if s > 1e-6 {
-                        (h - y) / s
-                    } else if s < -1e-6 {
-                        -y / s
-                    } else {
-                        f32::INFINITY
-                    };
-                    tx.min(ty)
-                })
-                .collect();
-            let g = ScanGeometry {
-                beams,
-                start_angle: 0.0,
-                angle_step: step,
-                max_range: 10.0,
-            };
-            Scan::new(ranges, g, 0.0, None).unwrap()
-        };
+        let mk = |heading: f32| rectangle_scan(5.0, 3.0, 1.7, 1.1, heading);
         let scans: Vec<Scan> = (0..8).map(|k| mk(0.4 * k as f32)).collect();
         let lib = PartLibrary::learn(
             &scans.iter().collect::<Vec<_>>(),

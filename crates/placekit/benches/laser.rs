@@ -62,12 +62,10 @@ fn apartment() -> World {
     w
 }
 
-/// A Mozos + AdaBoost model trained on room tours of generated apartments, and test scans.
-fn model() -> (Model, Vec<Scan>) {
-    let classes =
-        placekit::core::ClassSet::new(generated::CATEGORIES.map(String::from).to_vec()).unwrap();
+/// Room tours (doors closed) of generated apartments `apartments`, one group per room.
+fn room_tours(apartments: std::ops::Range<u64>) -> ScanSet {
     let mut set = ScanSet::default();
-    for a in 0..6u64 {
+    for a in apartments {
         let p = floorplan::FloorplanParams {
             scale: Some(1.0),
             ..Default::default()
@@ -90,6 +88,14 @@ fn model() -> (Model, Vec<Scan>) {
             }
         }
     }
+    set
+}
+
+/// A Mozos + AdaBoost model trained on room tours of generated apartments, and test scans.
+fn model() -> (Model, Vec<Scan>) {
+    let classes =
+        placekit::core::ClassSet::new(generated::CATEGORIES.map(String::from).to_vec()).unwrap();
+    let set = room_tours(0..6);
     let m = train_scan_set(
         &TrainParams::mozos_adaboost(),
         &set,
@@ -156,32 +162,14 @@ fn bench(c: &mut Criterion) {
     });
     // The Histogram of Compositions on a layer-3 library of 200 parts learned from room tours
     // of generated apartments.
-    let (lib, lib_scans) = {
-        let mut scans = Vec::new();
-        for a in 20..32u64 {
-            let p = floorplan::FloorplanParams {
-                scale: Some(1.0),
-                ..Default::default()
-            };
-            let mut w = floorplan::build(&generated::apartment(a), "a", &p).unwrap();
-            let rp = RoomsParams {
-                tour: TourParams {
-                    seed: a,
-                    ..TourParams::default()
-                },
-                ..RoomsParams::default()
-            };
-            for room in simulate_rooms(&mut w, &rp).unwrap().0 {
-                scans.extend(room.rows.into_iter().step_by(4).map(|r| r.scan));
-            }
-        }
-        let refs: Vec<&Scan> = scans.iter().collect();
-        let lib = placekit::laser::shop::PartLibrary::learn(
+    let lib = {
+        let tours = room_tours(20..32);
+        let refs: Vec<&Scan> = tours.scans.iter().step_by(4).collect();
+        placekit::laser::shop::PartLibrary::learn(
             &refs,
             &placekit::laser::shop::LibraryParams::up_to(3, 200),
         )
-        .unwrap();
-        (lib, scans)
+        .unwrap()
     };
     let bank = placekit::laser::shop::layer1::GaborBank::new(&lib.layer1);
     group.bench_function("image_and_layer1", |b| {
@@ -209,7 +197,6 @@ fn bench(c: &mut Criterion) {
             placekit::laser::hoc::describe(&lib, &hoc3, black_box(&scans[k])).unwrap()
         })
     });
-    drop(lib_scans);
     let (m, test) = model();
     let placekit::Classifier::Boost(boost) = m.classifier() else {
         panic!("a boosted model")

@@ -71,6 +71,14 @@ fn write_pgm(path: &Path, img: &GrayImage) -> Result<()> {
     write_atomic(path, &bytes)
 }
 
+/// The timeline's three tracks, empty.
+fn empty_tracks() -> [Track; 3] {
+    ["ground truth", "filtered", "unfiltered"].map(|name| Track {
+        name: name.into(),
+        labels: Vec::new(),
+    })
+}
+
 fn mkdir(p: &Path) -> Result<()> {
     std::fs::create_dir_all(p).map_err(|e| Error::io(p, e))
 }
@@ -94,20 +102,7 @@ pub fn run(params: &DemoParams, out: Option<&Path>, progress: &dyn Progress) -> 
     let mut stream = model.stream()?;
     let mut filtered = Confusion::new(classes.clone());
     let mut unfiltered = Confusion::new(classes.clone());
-    let mut tracks = [
-        Track {
-            name: "ground truth".into(),
-            labels: Vec::new(),
-        },
-        Track {
-            name: "filtered".into(),
-            labels: Vec::new(),
-        },
-        Track {
-            name: "unfiltered".into(),
-            labels: Vec::new(),
-        },
-    ];
+    let mut tracks = empty_tracks();
     for (img, truth) in &tour {
         let o = stream.push(img)?;
         if let Some(t) = *truth {
@@ -274,20 +269,7 @@ pub fn run_laser(
     let mut stream = model.stream()?;
     let mut filtered = Confusion::new(classes.clone());
     let mut unfiltered = Confusion::new(classes.clone());
-    let mut tracks = [
-        Track {
-            name: "ground truth".into(),
-            labels: Vec::new(),
-        },
-        Track {
-            name: "filtered".into(),
-            labels: Vec::new(),
-        },
-        Track {
-            name: "unfiltered".into(),
-            labels: Vec::new(),
-        },
-    ];
+    let mut tracks = empty_tracks();
     let mut map = placekit_eval::plot::PoseMap::default();
     for step in &tour {
         let o = stream.push_scan(&step.scan)?;

@@ -280,14 +280,7 @@ pub fn exploratory(
                     )
                     .map_err(fail)?;
                     for &r in &test {
-                        let ll = model.description_log_likelihood(&summaries[r])?;
-                        let decided =
-                            model
-                                .classifier_decision(&summaries[r])?
-                                .unwrap_or_else(|| {
-                                    placekit_core::logspace::arg_max(&model.log_posterior(&ll))
-                                });
-                        confusion.add(room_labels[r], decided);
+                        confusion.add(room_labels[r], model.decide(&summaries[r])?);
                     }
                 }
                 RoomDecision::MajorityVote => {
@@ -311,14 +304,7 @@ pub fn exploratory(
                     for &r in &test {
                         let mut votes = vec![0usize; k];
                         for desc in per_room[r] {
-                            let decided = match model.classifier_decision(desc)? {
-                                Some(c) => c,
-                                None => {
-                                    let ll = model.description_log_likelihood(desc)?;
-                                    placekit_core::logspace::arg_max(&model.log_posterior(&ll))
-                                }
-                            };
-                            votes[decided] += 1;
+                            votes[model.decide(desc)?] += 1;
                         }
                         let best = (0..k).fold(0, |b, c| if votes[c] > votes[b] { c } else { b });
                         confusion.add(room_labels[r], best);

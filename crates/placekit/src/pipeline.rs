@@ -620,40 +620,23 @@ impl Model {
         }
         params.temporal.check()?;
         params.descriptor.check()?;
-        if let (CodebookSpec::Features(spec), ClassifierSpec::Boost(boost)) =
-            (&params.codebook, &params.classifier)
-        {
-            return train_boost(
-                params,
-                spec,
-                boost,
-                classes,
-                descriptions,
-                labels,
-                images_per_class,
-                progress,
-            );
+        let data = (classes, descriptions, labels, images_per_class);
+        match (&params.codebook, &params.classifier) {
+            (CodebookSpec::Features(spec), ClassifierSpec::Boost(boost)) => {
+                return train_boost(params, spec, boost, data, progress)
+            }
+            (CodebookSpec::Features(spec), ClassifierSpec::Svm(svm)) => {
+                return train_svm(params, spec, svm, data, progress)
+            }
+            (_, ClassifierSpec::Boost(_)) => {
+                return Err(Error::param(
+                    "classifier",
+                    "boosting reads feature vectors: use no codebook",
+                ))
+            }
+            _ => {}
         }
-        if let ClassifierSpec::Boost(_) = &params.classifier {
-            return Err(Error::param(
-                "classifier",
-                "boosting reads feature vectors: use no codebook",
-            ));
-        }
-        if let (CodebookSpec::Features(spec), ClassifierSpec::Svm(svm)) =
-            (&params.codebook, &params.classifier)
-        {
-            return train_svm(
-                params,
-                spec,
-                svm,
-                classes,
-                descriptions,
-                labels,
-                images_per_class,
-                progress,
-            );
-        }
+        let (classes, descriptions, labels, images_per_class) = data;
         let ClassifierSpec::NaiveBayes(nb_params) = &params.classifier else {
             return Err(Error::param(
                 "classifier",
@@ -878,6 +861,18 @@ impl Model {
                 fm.with_vector(description, |v| b.predict(v.values()))??,
             )),
             _ => self.svm_vote(description),
+        }
+    }
+
+    /// The frame classifier's decision for a description: [`Model::classifier_decision`]
+    /// where the classifier has its own, else the arg max of the posterior.
+    pub fn decide(&self, description: &Description) -> Result<usize> {
+        match self.classifier_decision(description)? {
+            Some(c) => Ok(c),
+            None => {
+                let ll = self.description_log_likelihood(description)?;
+                Ok(placekit_core::logspace::arg_max(&self.log_posterior(&ll)))
+            }
         }
     }
 
@@ -1133,16 +1128,16 @@ fn kernel_sum(
     Ok(k)
 }
 
+/// What a classifier trains on: the classes, the descriptions, their labels and the count of
+/// each class.
+type TrainingData<'a> = (ClassSet, &'a [Description], &'a [usize], Vec<usize>);
+
 /// Feature map, optional grid search of C and γ, then the SVM with probability outputs.
-#[allow(clippy::too_many_arguments)]
 fn train_svm(
     params: &TrainParams,
     spec: &FeatureSpec,
     svm: &SvmSpec,
-    classes: ClassSet,
-    descriptions: &[Description],
-    labels: &[usize],
-    images_per_class: Vec<usize>,
+    (classes, descriptions, labels, images_per_class): TrainingData<'_>,
     progress: &dyn Progress,
 ) -> Result<Model> {
     let steps = 2 + usize::from(svm.search.is_some());
@@ -1202,15 +1197,11 @@ fn train_svm(
 }
 
 /// Feature map, then the boosted classifier (Mozos et al. 2005).
-#[allow(clippy::too_many_arguments)]
 fn train_boost(
     params: &TrainParams,
     spec: &FeatureSpec,
     boost: &BoostParams,
-    classes: ClassSet,
-    descriptions: &[Description],
-    labels: &[usize],
-    images_per_class: Vec<usize>,
+    (classes, descriptions, labels, images_per_class): TrainingData<'_>,
     progress: &dyn Progress,
 ) -> Result<Model> {
     progress.stage("fitting features and boosting", 2);

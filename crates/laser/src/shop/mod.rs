@@ -696,7 +696,7 @@ impl PartLibrary {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::scan::ScanGeometry;
 
