@@ -6,8 +6,8 @@
 #
 #   experiments/laser.sh [OUT_DIR]      (default: /tmp/placekit-experiments)
 #
-# Simulated data is written to OUT_DIR/laser (never into the repository). ~45 minutes on 2 cores,
-# almost all of it the 1000 majority-vote trials of boosting.
+# Simulated data is written to OUT_DIR/laser (never into the repository). ~1 hour on 2 cores,
+# about half of it the HoC trials (every scan's HoC is computed once per run).
 source "$(dirname "$0")/common.sh"
 L="$OUT/laser"
 mkdir -p "$L"
@@ -129,7 +129,10 @@ pk train --laser-log "$LOG" --labels "$LABELS" --split x:median --descriptor hoc
 pk eval --model "$L/b79-hoc-left.placekit" --laser-log "$LOG" --labels "$LABELS" --split x:median \
     --part above --sweep-window 1,5,10,20,50,100,inf --sweep-reset none,auto
 echo "## ... and the cross-room tours (a layer-3 HoC model trained on the open-door room tours)"
-pk train --laser-log "$L/r2v-rooms-open" --classes $DR4 --scan-stride 5 --descriptor hoc \
-    --hoc-layer 3 --parts "$L/lib-l3-200.json" --out "$L/r2v-open-hoc.placekit" | tail -1
+# (8 500 training scans of 4 800 values: the linear dual coordinate-descent solver and C up to
+# 1; SMO, or C up to 1000, take over half an hour here)
+pk train --laser-log "$L/r2v-rooms-open" --classes $DR4 --scan-stride 10 --descriptor hoc \
+    --hoc-layer 3 --parts "$L/lib-l3-200.json" --svm-solver cd --c-grid 0.01,0.1,1 \
+    --out "$L/r2v-open-hoc.placekit" | tail -1
 pk eval --model "$L/r2v-open-hoc.placekit" "${TOURS[@]}" --classes $DR4 \
     --sweep-window 1,5,10,20,50,100,inf --sweep-reset none,auto --json "$L/tours-open-hoc.json"
