@@ -36,6 +36,9 @@ echo "## exploratory RC, Mozos features + AdaBoost, majority vote over each room
 pk eval --protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --room-decision vote \
     --trials 1000 --scan-stride 5 --calibration-folds 0 --boost-order "$ORDER" \
     --json "$L/exploratory-mozos-vote.json"
+echo "## the same, 10 trials, each choosing its own decision-list order on its training rooms"
+pk eval --protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --room-decision vote \
+    --trials 10 --scan-stride 5 --calibration-folds 0
 echo "## exploratory RC, Mozos features, room summary (mean and sd) + linear SVM, C by 4-fold CV"
 pk eval --protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --room-decision summary \
     --classifier svm:linear --c-grid 0.01,0.1,1,10,100,1000 --folds 4 --trials 1000 \
@@ -123,6 +126,11 @@ pk eval --protocol single-shot --laser-log "$LOG" --labels "$LABELS" --split x:m
     --json "$L/b79-hoc.json" --map "$L/b79-hoc-map.png"
 pk eval --protocol single-shot --laser-log "$L/fr101/training_Fr101.txt" --split x:median \
     --descriptor hoc --hoc-long-range --parts "$L/lib-long.json" --confusion --json "$L/b101-hoc.json"
+echo "## the 079 split with the long-range HoC of layers 0 and 1 (no library needed), every 2nd scan"
+for layer in 0 1; do
+    pk eval --protocol single-shot --laser-log "$LOG" --labels "$LABELS" --split x:median \
+        --descriptor hoc --hoc-layer $layer --hoc-long-range --scan-stride 2 | grep "overall" | head -1
+done
 echo "## HoC per-scan probabilities through the Bayes filter and windows: 079 log (test half)"
 pk train --laser-log "$LOG" --labels "$LABELS" --split x:median --descriptor hoc --hoc-long-range \
     --parts "$L/lib-long.json" --out "$L/b79-hoc-left.placekit" | tail -1

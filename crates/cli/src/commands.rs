@@ -31,7 +31,7 @@ use placekit::{
 };
 
 use crate::args::*;
-use crate::output::{write_json, FrameWriter, SequenceReport};
+use crate::output::{print_run_reports, write_json, FrameWriter};
 use crate::progress::Bars;
 
 /// An error in how the command was called (exit code 2).
@@ -916,23 +916,12 @@ fn eval_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
     if let ([(name, f)], [(_, u)]) = (filtered.as_slice(), unfiltered.as_slice()) {
         let (f, u) = (f.report(), u.report());
         println!("{name}: {} scored frames", f.frames);
-        println!("without the filter:");
-        print!("{}", u.table());
-        println!("with the filter:");
-        print!("{}", f.table());
-        if c.confusion {
-            print!("{}", f.confusion_table());
-        }
-        if let Some(j) = &c.json {
-            write_json(
-                j,
-                &SequenceReport {
-                    filtered: &f,
-                    unfiltered: &u,
-                },
-            )?;
-        }
-        return Ok(());
+        return print_run_reports(
+            ("without the filter:", &u),
+            ("with the filter:", &f),
+            c.confusion.then_some(("", &f)),
+            c.json.as_deref(),
+        );
     }
     let (f, u) = (aggregate_groups(&filtered)?, aggregate_groups(&unfiltered)?);
     println!(

@@ -25,7 +25,7 @@ use crate::args::*;
 use crate::commands::{
     apply_temporal, boost_order, classifier_summary, quantizer_summary, tracks, train_params, usage,
 };
-use crate::output::{write_json, FrameWriter, SequenceReport};
+use crate::output::{print_run_reports, write_json, FrameWriter};
 use crate::progress::Bars;
 
 /// The default categories of the Domestic Rooms experiments (Uršič et al. 2013, Sec. 5).
@@ -33,7 +33,20 @@ const DR_CATEGORIES: [&str; 4] = ["living_room", "corridor", "bathroom", "bedroo
 
 /// Reads every `--laser-log` (a CARMEN log takes the next `--labels` file), then keeps the
 /// `--split` part.
-fn read_scans(logs: &[PathBuf], labels: &[PathBuf], a: &LaserArgs, split: bool) -> Result<ScanSet> {
+fn read_scans(logs: &[PathBuf], labels: &[PathBuf], a: &LaserArgs) -> Result<ScanSet> {
+    selected(read_all(logs, labels, a)?, a)
+}
+
+/// The `--split` / `--part` part of `set` (all of it without `--split`).
+fn selected(set: ScanSet, a: &LaserArgs) -> Result<ScanSet> {
+    match &a.split {
+        Some(s) => split_part(&set, s, &a.part),
+        None => Ok(set),
+    }
+}
+
+/// Reads every log, DR file or folder of `logs`, whole.
+fn read_all(logs: &[PathBuf], labels: &[PathBuf], a: &LaserArgs) -> Result<ScanSet> {
     let options = CarmenOptions {
         read: ReadOptions { lenient: a.lenient },
         max_range: a.max_range,
@@ -64,10 +77,7 @@ fn read_scans(logs: &[PathBuf], labels: &[PathBuf], a: &LaserArgs, split: bool) 
             set.skipped[0].1.message
         );
     }
-    match (&a.split, split) {
-        (Some(s), true) => Ok(split_part(&set, s, &a.part)?),
-        _ => Ok(set),
-    }
+    Ok(set)
 }
 
 /// The scans on one side of `AXIS:VALUE`.
@@ -202,7 +212,7 @@ pub fn learn_parts(c: LearnPartsCmd, bars: &Bars) -> Result<()> {
     if !(2..=6).contains(&c.layers) {
         return Err(usage("--layers: 2 to 6"));
     }
-    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser, true)?;
+    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
     let stride = match c.max_scans {
         Some(m) if m > 0 => set.len().div_ceil(m).max(c.laser.scan_stride.max(1)),
         _ => c.laser.scan_stride.max(1),
@@ -256,7 +266,7 @@ fn scan_counts(set: &ScanSet, classes: &placekit::core::ClassSet) -> String {
 
 /// `train --laser-log ...`.
 pub fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
-    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser, true)?;
+    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
     let classes = set.classes(c.classes.classes.as_deref())?;
     let params = laser_params(&c.model, &classes)?;
     let model = train_scan_set(&params, &set, &classes, c.laser.scan_stride, bars)?;
@@ -322,14 +332,13 @@ fn draw_map(
 fn report_run(model: &Model, set: &ScanSet, run: &SequenceRun, c: &EvalCmd) -> Result<()> {
     let (f, u) = (run.filtered.report(), run.unfiltered.report());
     println!("{} scored scans", u.frames);
-    println!("single scans (no temporal integration):");
-    print!("{}", u.table());
-    println!("with temporal integration ({}):", temporal_name(model));
-    print!("{}", f.table());
-    if c.confusion {
-        println!("confusion (single scans):");
-        print!("{}", u.confusion_table());
-    }
+    let integrated = format!("with temporal integration ({}):", temporal_name(model));
+    print_run_reports(
+        ("single scans (no temporal integration):", &u),
+        (&integrated, &f),
+        c.confusion.then_some(("confusion (single scans):\n", &u)),
+        c.json.as_deref(),
+    )?;
     if let Some(p) = &c.plot {
         timeline(
             p,
@@ -340,15 +349,6 @@ fn report_run(model: &Model, set: &ScanSet, run: &SequenceRun, c: &EvalCmd) -> R
     }
     if let Some(p) = &c.map {
         draw_map(p, model, set, run, false)?;
-    }
-    if let Some(j) = &c.json {
-        write_json(
-            j,
-            &SequenceReport {
-                filtered: &f,
-                unfiltered: &u,
-            },
-        )?;
     }
     Ok(())
 }
@@ -376,7 +376,7 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
     let scored = c.classes.classes.as_deref();
     match c.protocol {
         Some(ProtocolArg::Exploratory) => {
-            let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser, true)?;
+            let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
             let names: Vec<String> = match &c.classes.classes {
                 Some(n) => n.clone(),
                 None => DR_CATEGORIES
@@ -428,25 +428,22 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             Ok(())
         }
         Some(ProtocolArg::SingleShot) => {
-            let train = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser, true)?;
+            let all = read_all(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
             let test = if !c.test_laser_log.is_empty() {
-                read_scans(&c.test_laser_log, &c.test_labels, &c.laser, false)?
+                read_all(&c.test_laser_log, &c.test_labels, &c.laser)?
             } else if let Some(s) = &c.laser.split {
                 let other = if c.laser.part == "below" {
                     "above"
                 } else {
                     "below"
                 };
-                split_part(
-                    &read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser, false)?,
-                    s,
-                    other,
-                )?
+                split_part(&all, s, other)?
             } else {
                 return Err(usage(
                     "single-shot needs --test-laser-log, or --split to test on the other part",
                 ));
             };
+            let train = selected(all, &c.laser)?;
             let classes = train.classes(c.classes.classes.as_deref())?;
             let params = laser_params(&c.train, &classes)?;
             let mut model = train_scan_set(&params, &train, &classes, c.laser.scan_stride, bars)?;
@@ -473,7 +470,7 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             })?;
             let mut model = model_file::load(model_path)?;
             apply_temporal(&mut model, &c.train.temporal)?;
-            let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser, true)?;
+            let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
             if !c.sweep_window.is_empty() {
                 let scans: Vec<&placekit::laser::Scan> = set.scans.iter().collect();
                 let lls = placekit::experiment::scan_log_likelihoods(&model, &scans, bars)?;
@@ -518,7 +515,7 @@ fn describe_params(p: &TrainParams) -> String {
 
 /// `classify --laser-log`: one line per scan, frame by frame through the stream.
 pub fn classify(model: &Model, c: &ClassifyCmd, bars: &Bars) -> Result<()> {
-    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser, true)?;
+    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
     let run = run_scans(model, &set, None, bars)?;
     bars.finish();
     let stdout = std::io::stdout();
@@ -549,7 +546,7 @@ pub fn classify(model: &Model, c: &ClassifyCmd, bars: &Bars) -> Result<()> {
 
 /// `describe --laser-log`: the features of every scan, CSV with a header.
 pub fn describe(c: &DescribeCmd) -> Result<()> {
-    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser, true)?;
+    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
     let mut d = c.descriptor.clone();
     d.descriptor.get_or_insert(DescriptorArg::Mozos);
     let descriptor = match &c.model {

@@ -109,6 +109,35 @@ pub struct SequenceReport<'a> {
     pub unfiltered: &'a Report,
 }
 
+/// Prints a run's two reports under their headings (per frame, then with temporal
+/// integration), the confusion matrix of one of them when `confusion` is given, and writes both
+/// as a [`SequenceReport`] to `json`.
+pub fn print_run_reports(
+    (unfiltered_heading, unfiltered): (&str, &Report),
+    (filtered_heading, filtered): (&str, &Report),
+    confusion: Option<(&str, &Report)>,
+    json: Option<&Path>,
+) -> Result<()> {
+    println!("{unfiltered_heading}");
+    print!("{}", unfiltered.table());
+    println!("{filtered_heading}");
+    print!("{}", filtered.table());
+    if let Some((heading, r)) = confusion {
+        print!("{heading}");
+        print!("{}", r.confusion_table());
+    }
+    if let Some(j) = json {
+        write_json(
+            j,
+            &SequenceReport {
+                filtered,
+                unfiltered,
+            },
+        )?;
+    }
+    Ok(())
+}
+
 /// Writes `value` as pretty JSON to `path` (atomically).
 pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
     let mut s = serde_json::to_string_pretty(value)?;

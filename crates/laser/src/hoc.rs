@@ -327,7 +327,8 @@ mod tests {
             let a = describe(&lib, &p, &mk(0.0)).unwrap();
             let b = describe(&lib, &p, &mk(1.0)).unwrap();
             // Measured: 1.00, 0.84, 0.93, 0.81 on layers 0 to 3 (the raster draws a wall at
-            // 57 degrees with other pixel steps than one at 0).
+            // 57 degrees with other pixel steps than one at 0); printed with --nocapture.
+            eprintln!("layer {layer}: cosine similarity {:.2}", cos(&a, &b));
             assert!(cos(&a, &b) > 0.75, "layer {layer}: {}", cos(&a, &b));
             assert_eq!(a, describe(&lib, &p, &mk(0.0)).unwrap(), "deterministic");
         }

@@ -229,10 +229,8 @@ pub fn cross_room_tour(
     sensor.check()?;
     world.set_doors_open(true);
     let world: &World = world;
-    let (w, h) = (world.width(), world.height());
-    let standing: Vec<Vec<(usize, usize)>> = (0..world.regions().len())
-        .map(|k| world.standing_cells(k, params.radius))
-        .collect();
+    let w = world.width();
+    let standing = world.standing_cells_by_region(params.radius);
     let rooms: Vec<usize> = (0..standing.len())
         .filter(|&k| !standing[k].is_empty())
         .collect();
@@ -292,7 +290,7 @@ pub fn cross_room_tour(
             .filter(|&(i, j)| reach[j * w + i] != u32::MAX)
             .collect();
         let goal = goals[rng.below(goals.len())];
-        let path = trace_back(&reach, w, h, goal);
+        let path = trace_back(&reach, w, goal);
         // Follow the path at the walker's speed, heading along it.
         walker.redraw();
         let mut travelled = 0.0;
@@ -361,7 +359,7 @@ fn reachable(world: &World, start: (usize, usize), radius: f64) -> Vec<u32> {
 }
 
 /// The path from the search's start to `goal`, start first.
-fn trace_back(pred: &[u32], w: usize, _h: usize, goal: (usize, usize)) -> Vec<(usize, usize)> {
+fn trace_back(pred: &[u32], w: usize, goal: (usize, usize)) -> Vec<(usize, usize)> {
     let mut path = Vec::new();
     let mut c = goal.1 * w + goal.0;
     while pred[c] != u32::MAX && pred[c] as usize != c {

@@ -6,6 +6,11 @@
 
 use std::path::PathBuf;
 
+// The same place and rules for the real data as placekit's own tests.
+#[path = "../../placekit/tests/common/mod.rs"]
+mod common;
+use common::data_dir;
+
 use placekit_laser::features::MozosParams;
 use placekit_laser::io::carmen::{self, CarmenOptions};
 use placekit_laser::io::labels::TimedLabels;
@@ -13,24 +18,6 @@ use placekit_laser::io::ReadOptions;
 use placekit_laser::sensor::SensorModel;
 use placekit_laser::tour::{room_tour, TourParams};
 use placekit_laser::world::{floorplan, labelled_map};
-
-fn data_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("PLACEKIT_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"));
-    if dir.join("README.md").is_file() {
-        return Some(dir);
-    }
-    let msg = format!(
-        "real data not found at {} (set PLACEKIT_DATA)",
-        dir.display()
-    );
-    if std::env::var_os("CI").is_some() {
-        panic!("{msg}; CI is set, so this test cannot be skipped");
-    }
-    eprintln!("SKIPPED: {msg}");
-    None
-}
 
 #[test]
 fn every_carmen_log_reads_and_079_labels_attach() {

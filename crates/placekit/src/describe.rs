@@ -645,3 +645,57 @@ fn describe_crfh(c: &CrfhExtractor, img: &RgbImage) -> Result<Description> {
         h.cells.iter().map(|&(i, v)| (i as u32, v as f32)).collect(),
     ))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use placekit_laser::sensor::SensorModel;
+    use placekit_laser::world::floorplan::{build, FloorplanParams};
+
+    /// Ten Hokuyo scans in a generated apartment's first room.
+    fn scans() -> Vec<Scan> {
+        let p = FloorplanParams {
+            scale: Some(1.0),
+            ..FloorplanParams::default()
+        };
+        let mut w = build(&placekit_laser::world::generated::apartment(1), "a", &p).unwrap();
+        let t = placekit_laser::tour::TourParams {
+            scans: Some(10),
+            ..Default::default()
+        };
+        placekit_laser::tour::room_tour(&mut w, 0, &SensorModel::hokuyo_urg04lx(), &t)
+            .unwrap()
+            .into_iter()
+            .map(|s| s.scan)
+            .collect()
+    }
+
+    #[test]
+    fn frames_and_rooms_describe_as_their_parts_do() {
+        let scans = scans();
+        let mozos = Descriptor::Mozos {
+            features: MozosParams::default(),
+            sensor: None,
+        };
+        let loader = ImageLoader::default();
+        let mut d = Describer::new(&mozos).unwrap();
+        let each: Vec<Description> = scans.iter().map(|s| d.describe_scan(s).unwrap()).collect();
+        assert_eq!(
+            d.describe_frame(&loader, Frame::Scan(&scans[3])).unwrap(),
+            each[3]
+        );
+        let frames: Vec<Frame> = scans.iter().map(Frame::Scan).collect();
+        let mut room = Describer::new(&Descriptor::RoomSummary(Box::new(mozos))).unwrap();
+        let summary = room.describe_room(&loader, &frames).unwrap();
+        assert_eq!(summary, summarise_room(&each).unwrap());
+        assert_eq!(
+            summary.dense().unwrap().len(),
+            2 * MozosParams::default().len()
+        );
+        assert!(
+            room.describe_scan(&scans[0]).is_err(),
+            "a room model needs whole rooms"
+        );
+        assert!(d.describe_room(&loader, &frames).is_err());
+    }
+}

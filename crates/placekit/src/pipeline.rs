@@ -290,7 +290,7 @@ impl TrainParams {
         layer: usize,
         long_range: bool,
     ) -> Self {
-        let mut p = TrainParams::svm(
+        TrainParams::svm(
             Descriptor::Hoc {
                 params: placekit_laser::hoc::HocParams { layer, long_range },
                 library: Box::new(library),
@@ -308,9 +308,7 @@ impl TrainParams {
                 relative_gamma: false,
                 folds: 4,
             }),
-        );
-        p.image = ImageLoader::default();
-        p
+        )
     }
 
     /// For an SVM trained by SMO on `images` training images: (MB the precomputed kernel
@@ -698,21 +696,39 @@ impl Model {
             .concat();
         let nb =
             CodewordNaiveBayes::fit(nb_params, &classes, &codewords(&quantizer), &words, labels)?;
-        Ok(Model {
+        Ok(Model::assemble(
+            params,
+            (classes, quantizer, Classifier::NaiveBayes(nb)),
+            params.classifier.clone(),
+            images_per_class,
+            Vec::new(),
+        ))
+    }
+
+    /// A trained model of `params`' settings with its trained parts, recording the classifier
+    /// settings used (`used`: with the chosen C and γ for an SVM) and the grid searched.
+    fn assemble(
+        params: &TrainParams,
+        (classes, quantizer, classifier): (ClassSet, Quantizer, Classifier),
+        used: ClassifierSpec,
+        images_per_class: Vec<usize>,
+        grid: Vec<GridPoint>,
+    ) -> Model {
+        Model {
             classes,
             image: params.image.clone(),
             descriptor: params.descriptor.clone(),
             quantizer,
-            classifier: Classifier::NaiveBayes(nb),
+            classifier,
             temporal: params.temporal.clone(),
             provenance: Provenance {
                 placekit_version: env!("CARGO_PKG_VERSION").to_string(),
                 codebook: params.codebook.clone(),
-                classifier: params.classifier.clone(),
+                classifier: used,
                 images_per_class,
-                grid: Vec::new(),
+                grid,
             },
-        })
+        }
     }
 
     /// The class names, in the order of all per-class outputs.
@@ -1175,25 +1191,18 @@ fn train_svm(
     }
     let model = Svm::fit(&chosen, &classes, &x, labels)?;
     progress.advance(1);
-    Ok(Model {
-        classes,
-        image: params.image.clone(),
-        descriptor: params.descriptor.clone(),
-        quantizer: Quantizer::Features(fm),
-        classifier: Classifier::Svm(model),
-        temporal: params.temporal.clone(),
-        provenance: Provenance {
-            placekit_version: env!("CARGO_PKG_VERSION").to_string(),
-            codebook: params.codebook.clone(),
-            classifier: ClassifierSpec::Svm(Box::new(SvmSpec {
-                svm: chosen,
-                search: svm.search.clone(),
-                part_kernels: svm.part_kernels.clone(),
-            })),
-            images_per_class,
-            grid,
-        },
-    })
+    let used = ClassifierSpec::Svm(Box::new(SvmSpec {
+        svm: chosen,
+        search: svm.search.clone(),
+        part_kernels: svm.part_kernels.clone(),
+    }));
+    Ok(Model::assemble(
+        params,
+        (classes, Quantizer::Features(fm), Classifier::Svm(model)),
+        used,
+        images_per_class,
+        grid,
+    ))
 }
 
 /// Feature map, then the boosted classifier (Mozos et al. 2005).
@@ -1218,19 +1227,11 @@ fn train_boost(
     };
     let model = Boosted::fit(boost, &classes, &values, dim, labels)?;
     progress.advance(1);
-    Ok(Model {
-        classes,
-        image: params.image.clone(),
-        descriptor: params.descriptor.clone(),
-        quantizer: Quantizer::Features(fm),
-        classifier: Classifier::Boost(model),
-        temporal: params.temporal.clone(),
-        provenance: Provenance {
-            placekit_version: env!("CARGO_PKG_VERSION").to_string(),
-            codebook: params.codebook.clone(),
-            classifier: params.classifier.clone(),
-            images_per_class,
-            grid: Vec::new(),
-        },
-    })
+    Ok(Model::assemble(
+        params,
+        (classes, Quantizer::Features(fm), Classifier::Boost(model)),
+        params.classifier.clone(),
+        images_per_class,
+        Vec::new(),
+    ))
 }

@@ -254,6 +254,11 @@ fn freiburg_079_single_shot_long_range_hoc_beats_floor() {
     let model = train_scan_set(&params, &train, &classes, 2, &NoProgress).unwrap();
     let run = run_scans(&model, &test, None, &NoProgress).unwrap();
     let single = run.unfiltered.report();
+    // docs/experiments.md quotes this table (run with --nocapture).
+    eprintln!(
+        "long-range HoC, layer 3, library from the training half:\n{}",
+        single.table()
+    );
     // Measured: 75.13 % of the test scans (Mozos + AdaBoost: 87.60 %; Uršič et al. report
     // 98.32 % on their split of this building: docs/experiments.md says what does not
     // reproduce).

@@ -136,6 +136,12 @@ pub(crate) fn beam_features(
     out.push(kurtosis as f32);
 }
 
+/// Number of set A's features with `gaps` gap and `ratios` relative-gap thresholds (8 + gaps
+/// + 7 + ratios + the kurtosis; [`beam_feature_names`] lists them).
+pub(crate) fn beam_feature_count(gaps: usize, ratios: usize) -> usize {
+    8 + gaps + 7 + ratios + 1
+}
+
 /// The names of set A's features, in order.
 pub(crate) fn beam_feature_names(gaps: &[f32], ratios: &[f32]) -> Vec<String> {
     let mut n: Vec<String> = [

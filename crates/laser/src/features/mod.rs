@@ -77,7 +77,12 @@ impl MozosParams {
 
     /// Number of features.
     pub fn len(&self) -> usize {
-        self.names().len()
+        beams::beam_feature_count(self.gaps.len(), self.ratios.len())
+            + if self.polygon {
+                polygon::POLYGON_FEATURE_NAMES.len()
+            } else {
+                0
+            }
     }
 
     /// Always false.
@@ -149,6 +154,7 @@ impl MozosParams {
             }
         }
         debug_assert_eq!(out.len(), self.len());
+        debug_assert_eq!(self.len(), self.names().len());
         if let Some(i) = out.iter().position(|v| !v.is_finite()) {
             return Err(Error::InvalidData(format!(
                 "scan at t = {}: feature `{}` is not finite",

@@ -27,7 +27,7 @@ use std::path::Path;
 
 use placekit_core::Result;
 
-use super::{field, read_text, LineErrors, ReadOptions, SkippedLine};
+use super::{field, ranges, read_text, scan_from, LineErrors, ReadOptions, SkippedLine};
 use crate::scan::{Pose, Scan, ScanGeometry};
 
 /// Maximum range assumed for a front laser when the log does not say: the SICK LMS's 81.91
@@ -127,24 +127,6 @@ pub fn parse(text: &str, path: &Path, options: CarmenOptions) -> Result<CarmenLo
     }
     log.skipped = errors.skipped;
     Ok(log)
-}
-
-fn scan_from(
-    ranges: Vec<f32>,
-    geometry: ScanGeometry,
-    timestamp: f64,
-    pose: Pose,
-) -> std::result::Result<Scan, String> {
-    Scan::new(ranges, geometry, timestamp, Some(pose)).map_err(|e| match e {
-        placekit_core::Error::InvalidData(m) => m,
-        other => other.to_string(),
-    })
-}
-
-fn ranges(fields: &[&str], first: usize, n: usize) -> std::result::Result<Vec<f32>, String> {
-    (first..first + n)
-        .map(|k| field::<f32>(fields, k, "a range"))
-        .collect()
 }
 
 fn parse_flaser(fields: &[&str], max_range: f32) -> std::result::Result<Scan, String> {

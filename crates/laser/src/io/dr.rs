@@ -23,7 +23,9 @@ use std::path::{Path, PathBuf};
 
 use placekit_core::{Error, Result};
 
-use super::{field, read_text, write_text, LineErrors, ReadOptions, SkippedLine};
+use super::{
+    field, ranges, read_text, scan_from, write_text, LineErrors, ReadOptions, SkippedLine,
+};
 use crate::scan::{Pose, Scan, ScanGeometry};
 
 /// The header comment written at the top of every file.
@@ -112,13 +114,7 @@ fn parse_row(line: &str) -> std::result::Result<DrRow, String> {
         angle_step: field(&f, 6, "the angle step")?,
         max_range: field(&f, 7, "the maximum range")?,
     };
-    let ranges = (9..9 + n)
-        .map(|k| field::<f32>(&f, k, "a range"))
-        .collect::<std::result::Result<Vec<f32>, String>>()?;
-    let scan = Scan::new(ranges, geometry, timestamp, Some(pose)).map_err(|e| match e {
-        Error::InvalidData(m) => m,
-        other => other.to_string(),
-    })?;
+    let scan = scan_from(ranges(&f, 9, n)?, geometry, timestamp, pose)?;
     Ok(DrRow { scan, room })
 }
 

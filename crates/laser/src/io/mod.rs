@@ -100,6 +100,31 @@ impl<'a> LineErrors<'a> {
     }
 }
 
+/// The `n` ranges from field `first` on.
+pub(crate) fn ranges(
+    fields: &[&str],
+    first: usize,
+    n: usize,
+) -> std::result::Result<Vec<f32>, String> {
+    (first..first + n)
+        .map(|k| field::<f32>(fields, k, "a range"))
+        .collect()
+}
+
+/// A scan of a log line, its refusal (NaN or negative ranges, bad geometry) as the line's
+/// message.
+pub(crate) fn scan_from(
+    ranges: Vec<f32>,
+    geometry: crate::scan::ScanGeometry,
+    timestamp: f64,
+    pose: crate::scan::Pose,
+) -> std::result::Result<crate::scan::Scan, String> {
+    crate::scan::Scan::new(ranges, geometry, timestamp, Some(pose)).map_err(|e| match e {
+        Error::InvalidData(m) => m,
+        other => other.to_string(),
+    })
+}
+
 /// Parses field `i` of `fields` as a number, naming it in the error.
 pub(crate) fn field<T: std::str::FromStr>(
     fields: &[&str],

@@ -321,19 +321,33 @@ impl World {
     /// Free cells of region `k` where a robot of `radius` fits, in raster order.
     pub fn standing_cells(&self, k: usize, radius: f64) -> Vec<(usize, usize)> {
         let want = k as u32 + 1;
-        let mut out = Vec::new();
-        for j in 0..self.height {
-            for i in 0..self.width {
-                let at = j * self.width + i;
-                if self.region[at] == want
-                    && !self.blocks(self.cells[at])
-                    && self.clearance(i, j) as f64 >= radius
-                {
-                    out.push((i, j));
-                }
+        self.standing(radius)
+            .filter(|&(_, _, r)| r == want)
+            .map(|(i, j, _)| (i, j))
+            .collect()
+    }
+
+    /// [`World::standing_cells`] of every region, in one pass over the raster.
+    pub fn standing_cells_by_region(&self, radius: f64) -> Vec<Vec<(usize, usize)>> {
+        let mut out = vec![Vec::new(); self.regions.len()];
+        for (i, j, r) in self.standing(radius) {
+            if r > 0 {
+                out[r as usize - 1].push((i, j));
             }
         }
         out
+    }
+
+    /// The cells where a robot of `radius` fits, with their region raster value, in raster
+    /// order.
+    fn standing(&self, radius: f64) -> impl Iterator<Item = (usize, usize, u32)> + '_ {
+        (0..self.height)
+            .flat_map(move |j| (0..self.width).map(move |i| (i, j)))
+            .filter_map(move |(i, j)| {
+                let at = j * self.width + i;
+                (!self.blocks(self.cells[at]) && self.clearance(i, j) as f64 >= radius)
+                    .then(|| (i, j, self.region[at]))
+            })
     }
 
     /// The raster as a grey image (row 0 at the top): walls black, furniture dark grey,
