@@ -236,17 +236,22 @@ pub struct ModelArgs {
     /// SVM: per-class weights on C, in class order (libsvm's -wi).
     #[arg(long, value_delimiter = ',')]
     pub class_weights: Vec<f64>,
-    /// SVM: solver, smo (any kernel) or cd (dual coordinate descent, linear kernel only).
-    #[arg(long, default_value = "smo")]
+    /// SVM: solver, smo (any kernel), cd (dual coordinate descent, linear kernel only) or
+    /// auto (cd for the kernel maps, smo otherwise).
+    #[arg(long, default_value = "auto")]
     pub svm_solver: String,
+    /// SVM: order n of the kernel maps `svm:chi2-map` and `svm:intersection-map` (each value
+    /// becomes 2n + 1; Vedaldi & Zisserman 2012), 0..=10.
+    #[arg(long, default_value_t = 1)]
+    pub map_order: u32,
     /// SVM: stopping tolerance of SMO (libsvm's -e).
     #[arg(long, default_value_t = 1e-3)]
     pub svm_eps: f64,
     /// SVM: memory budget in MB (libsvm's -m): the kernel-row cache of each binary machine,
-    /// and the training set's precomputed kernel matrices (n² floats per kernel part, shared by
-    /// all machines, folds and γ values). Parts that do not fit (the cheapest to evaluate
-    /// first) are evaluated on the fly, which is slow for sparse CRFH: raise it for large
-    /// training sets.
+    /// the training set's precomputed distance matrices (n² floats per kernel part, shared by
+    /// all machines, folds and γ values) and, separately, the kernel values of the γ being
+    /// trained (n² doubles). Parts that do not fit (the cheapest to evaluate first) are
+    /// evaluated on the fly, which is slow for sparse CRFH: raise it for large training sets.
     #[arg(long, default_value_t = 100.0)]
     pub svm_cache_mb: f64,
     /// SVM: turn off shrinking (libsvm's -h 0).

@@ -133,13 +133,18 @@ pub(crate) fn descriptor(d: &DescriptorArgs) -> Result<Descriptor> {
     )
 }
 
-/// `--classifier` and the SVM options.
-fn kernel_by_name(name: &str, gamma: f64) -> Option<Kernel> {
+/// `--classifier` and the SVM options (`map_order`: the order of the `-map` kernels).
+fn kernel_by_name(name: &str, gamma: f64, map_order: u32) -> Option<Kernel> {
+    use placekit::learn::svm::kernel_map::{KernelMap, MappedKernel};
     Some(match name {
         "chi2" | "chi-square" => Kernel::ChiSquare { gamma },
         "rbf" => Kernel::Rbf { gamma },
         "linear" => Kernel::Linear,
         "intersection" | "hik" => Kernel::Intersection,
+        "chi2-map" => Kernel::Map(KernelMap::new(MappedKernel::ChiSquare, map_order)),
+        "intersection-map" | "hik-map" => {
+            Kernel::Map(KernelMap::new(MappedKernel::Intersection, map_order))
+        }
         _ => return None,
     })
 }
@@ -240,21 +245,27 @@ fn classifier(m: &ModelArgs) -> Result<ClassifierSpec> {
             .parse()
             .map_err(|_| usage(format!("--gamma `{g}`: expected a number or cv")))?,
     };
-    let kernel = kernel_by_name(kernel_name, gamma).ok_or_else(|| {
+    let kernel = kernel_by_name(kernel_name, gamma, m.map_order).ok_or_else(|| {
         usage(format!(
-            "--classifier `{name}`: expected nb, boost or svm:chi2, svm:rbf, svm:linear, svm:intersection"
+            "--classifier `{name}`: expected nb, boost or svm:chi2, svm:rbf, svm:linear, \
+             svm:intersection, svm:chi2-map, svm:intersection-map"
         ))
     })?;
+    kernel
+        .check()
+        .map_err(|e| usage(format!("--map-order: {e}")))?;
     let part_kernels = m
         .combine_kernels
         .iter()
         .enumerate()
         .map(|(i, name)| {
-            let k = kernel_by_name(name, 1.0).ok_or_else(|| {
-                usage(format!(
-                    "--combine-kernels `{name}`: expected rbf, chi2, linear or intersection"
-                ))
-            })?;
+            let k = kernel_by_name(name, 1.0, m.map_order)
+                .filter(|k| k.feature_map().is_none())
+                .ok_or_else(|| {
+                    usage(format!(
+                        "--combine-kernels `{name}`: expected rbf, chi2, linear or intersection"
+                    ))
+                })?;
             Ok((
                 part_kernel(k),
                 m.combine_weights.get(i).copied().unwrap_or(1.0),
@@ -262,13 +273,19 @@ fn classifier(m: &ModelArgs) -> Result<ClassifierSpec> {
         })
         .collect::<Result<Vec<_>>>()?;
     let has_gamma = kernel.gamma().is_some() || !part_kernels.is_empty();
+    let cd = Solver::LinearDualCd {
+        eps: 0.1,
+        max_epochs: 1000,
+    };
     let solver = match m.svm_solver.as_str() {
-        "smo" => Solver::Smo,
-        "cd" => Solver::LinearDualCd {
-            eps: 0.1,
-            max_epochs: 1000,
-        },
-        s => return Err(usage(format!("--svm-solver `{s}`: expected smo or cd"))),
+        "auto" if kernel.feature_map().is_some() => cd,
+        "auto" | "smo" => Solver::Smo,
+        "cd" => cd,
+        s => {
+            return Err(usage(format!(
+                "--svm-solver `{s}`: expected auto, smo or cd"
+            )))
+        }
     };
     let search = if !m.gamma_grid.is_empty() || !m.c_grid.is_empty() {
         Some(GridSpec {
@@ -559,6 +576,7 @@ fn features(
     let histogram_kernel = matches!(
         classifier,
         ClassifierSpec::Svm(svm) if part_kernel(svm.svm.smo.kernel).is_histogram()
+            || svm.svm.smo.kernel.feature_map().is_some()
     );
     // The journal paper's PCA and standardisation for RBF and linear kernels; histogram
     // kernels read the histograms themselves.

@@ -429,6 +429,59 @@ fn svm_models_train_classify_and_run_the_random_split_protocol() {
         !s.contains("PCA to") && !s.contains("standardised") && !s.contains("scaled to"),
         "{s}"
     );
+    // The χ² kernel map + linear machine (the cd solver by default): raw histograms too,
+    // described with its map, and it classifies the tour better than chance.
+    let mapped = d.path().join("map.placekit");
+    let out = placekit(&[
+        "train",
+        "--quiet",
+        "--data",
+        train.to_str().unwrap(),
+        "--out",
+        mapped.to_str().unwrap(),
+        "--descriptor",
+        "pyramid-centrist",
+        "--classifier",
+        "svm:chi2-map",
+        "--map-order",
+        "2",
+        "--C",
+        "10",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let out = placekit(&["describe-model", mapped.to_str().unwrap()]);
+    let s = text(&out.stdout);
+    assert!(s.contains("Map") && !s.contains("PCA to"), "{s}");
+    let out = placekit(&[
+        "classify",
+        "--model",
+        mapped.to_str().unwrap(),
+        "--sequence",
+        d.path().join("tour.csv").to_str().unwrap(),
+        "--no-filter",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let (right, frames) = agreeing_frames(&out, 3);
+    assert!(right * 3 > frames, "{right} of {frames}");
+    let bad = placekit(&[
+        "train",
+        "--data",
+        train.to_str().unwrap(),
+        "--out",
+        mapped.to_str().unwrap(),
+        "--descriptor",
+        "pyramid-centrist",
+        "--classifier",
+        "svm:chi2-map",
+        "--map-order",
+        "11",
+    ]);
+    assert_eq!(bad.status.code(), Some(2), "{}", text(&bad.stderr));
+    assert!(
+        text(&bad.stderr).contains("--map-order"),
+        "{}",
+        text(&bad.stderr)
+    );
     // The SVM's probabilities feed the Bayesian filter.
     let out = placekit(&[
         "classify",

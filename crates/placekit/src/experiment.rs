@@ -20,7 +20,6 @@ use placekit_eval::dataset::{ImageSet, ScanSet, Sequence};
 use placekit_eval::metrics::Confusion;
 use placekit_eval::protocol::{aggregate_groups, GroupedReport};
 use placekit_laser::Scan;
-use rayon::prelude::*;
 
 use crate::pipeline::{
     describe_files, describe_files_as, describe_scans, Description, Model, TrainParams,
@@ -76,10 +75,7 @@ fn file_log_likelihoods(
     progress.stage("classifying images", paths.len());
     let refs: Vec<&std::path::Path> = paths.iter().map(|p| p.as_path()).collect();
     let descriptions = describe_files(model.descriptor(), model.image_loader(), &refs, progress)?;
-    descriptions
-        .par_iter()
-        .map(|d| model.description_log_likelihood(d))
-        .collect()
+    model.descriptions_log_likelihoods(&descriptions)
 }
 
 /// The outcome of running a model over a labelled sequence.
@@ -206,10 +202,7 @@ pub fn scan_log_likelihoods(
 ) -> Result<Vec<Vec<f64>>> {
     progress.stage("classifying scans", scans.len());
     let descriptions = describe_scans(model.descriptor(), scans, progress)?;
-    descriptions
-        .par_iter()
-        .map(|d| model.description_log_likelihood(d))
-        .collect()
+    model.descriptions_log_likelihoods(&descriptions)
 }
 
 /// Runs `model` over a scan set as a sequence: the integrator restarts at each group (room,
@@ -348,14 +341,12 @@ fn run_folds(
             let model =
                 Model::train_descriptions(params, classes.clone(), &train_d, &train_l, progress)
                     .map_err(|e| Error::InvalidData(format!("{}: {e}", f.name)))?;
-            let decisions: Vec<usize> = f
-                .test
-                .par_iter()
-                .map(|&i| {
-                    let ll = model.description_log_likelihood(&descriptors[i])?;
-                    Ok(arg_max(&model.log_posterior(&ll)))
-                })
-                .collect::<Result<_>>()?;
+            let test: Vec<Description> = f.test.iter().map(|&i| descriptors[i].clone()).collect();
+            let decisions: Vec<usize> = model
+                .descriptions_log_likelihoods(&test)?
+                .iter()
+                .map(|ll| arg_max(&model.log_posterior(ll)))
+                .collect();
             let mut confusion = Confusion::new(classes.clone());
             for (&i, &d) in f.test.iter().zip(&decisions) {
                 confusion.add(labels[i], d);

@@ -32,7 +32,7 @@ use placekit_learn::kmeans::{KMeans, KMeansParams};
 use placekit_learn::naive_bayes::{CodewordNaiveBayes, NaiveBayesParams};
 use placekit_learn::pca::{Components, Pca};
 use placekit_learn::som::{Som, SomParams};
-use placekit_learn::svm::cross_validation::{best, grid_search, GridPoint};
+use placekit_learn::svm::cross_validation::{best, grid_search_prepared, GridPoint};
 use placekit_learn::svm::kernel::MAX_SUM_PARTS;
 use placekit_learn::svm::{
     Kernel, PartKernel, SmoParams, SumPart, Svm, SvmParams, VectorRef, Vectors,
@@ -829,6 +829,36 @@ impl Model {
         Ok(ll)
     }
 
+    /// [`Model::description_log_likelihood`] of many descriptions, in parallel. An SVM takes
+    /// them in batches (its dense support vectors are then read once per tile of frames, not
+    /// once per frame); the values are the per-frame ones.
+    pub fn descriptions_log_likelihoods(
+        &self,
+        descriptions: &[Description],
+    ) -> Result<Vec<Vec<f64>>> {
+        match (&self.quantizer, &self.classifier) {
+            (Quantizer::Features(fm), Classifier::Svm(svm)) => {
+                let chunks: Vec<Vec<Vec<f64>>> = descriptions
+                    .par_chunks(SVM_BATCH)
+                    .map(|chunk| -> Result<Vec<Vec<f64>>> {
+                        let x = fm.vectors(chunk)?;
+                        let rows: Vec<_> = (0..x.len()).map(|i| x.row(i)).collect();
+                        Ok(svm
+                            .probabilities_batch(&rows)?
+                            .into_iter()
+                            .map(|p| p.into_iter().map(|p| p.max(1e-12).ln()).collect())
+                            .collect())
+                    })
+                    .collect::<Result<_>>()?;
+                Ok(chunks.into_iter().flatten().collect())
+            }
+            _ => descriptions
+                .par_iter()
+                .map(|d| self.description_log_likelihood(d))
+                .collect(),
+        }
+    }
+
     /// [`Model::description_log_likelihood`] into a buffer of one value per class.
     pub fn description_log_likelihood_into(
         &self,
@@ -1144,6 +1174,10 @@ fn kernel_sum(
     Ok(k)
 }
 
+/// Frames per batch when an SVM classifies many descriptions (enough to fill a tile of
+/// frames in its blocked kernels; small enough to keep both threads busy on short runs).
+const SVM_BATCH: usize = 32;
+
 /// What a classifier trains on: the classes, the descriptions, their labels and the count of
 /// each class.
 type TrainingData<'a> = (ClassSet, &'a [Description], &'a [usize], Vec<usize>);
@@ -1166,6 +1200,9 @@ fn train_svm(
         chosen.smo.kernel = kernel_sum(&svm.part_kernels, &fm, &x, chosen.seed)?;
     }
     let mut grid = Vec::new();
+    // One distance matrix for the grid search and the final fit (γ changes, the kernel's
+    // distances do not).
+    let distances = placekit_learn::svm::distances(&chosen, &x);
     if let Some(g) = &svm.search {
         let scale = match g.relative_gamma {
             true => mean_distance(&x, chosen.seed, |a, b| chosen.smo.kernel.distance(a, b))
@@ -1173,7 +1210,7 @@ fn train_svm(
             false => 1.0,
         };
         let gammas: Vec<f64> = g.gammas.iter().map(|&v| v * scale).collect();
-        grid = grid_search(
+        grid = grid_search_prepared(
             &chosen,
             &g.cs,
             &gammas,
@@ -1182,6 +1219,7 @@ fn train_svm(
             labels,
             g.folds,
             chosen.seed,
+            distances.as_ref(),
         )?;
         if let Some(b) = best(&grid) {
             chosen.smo.c = b.c;
@@ -1189,7 +1227,7 @@ fn train_svm(
         }
         progress.advance(1);
     }
-    let model = Svm::fit(&chosen, &classes, &x, labels)?;
+    let model = Svm::fit_prepared(&chosen, &classes, &x, labels, distances.as_ref())?;
     progress.advance(1);
     let used = ClassifierSpec::Svm(Box::new(SvmSpec {
         svm: chosen,

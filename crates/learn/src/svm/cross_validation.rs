@@ -1,16 +1,16 @@
 //! Stratified k-fold cross-validation of an SVM and the grid search of C and γ on it (the
 //! "γ by cross-validation" of Pronobis et al. 2006; libsvm's `grid.py` does the same with
 //! powers of two). Folds deal each class's shuffled members in turn, so every fold keeps
-//! the class proportions; every (C, γ, fold) trains in parallel, and the result does not
-//! depend on the thread count. Ties go to the first grid point (smallest C, then smallest γ,
+//! the class proportions; the γ values run in turn, each (C, fold) of one γ in parallel on the
+//! kernel values of that γ, computed once; the result does not depend on the thread count. Ties go to the first grid point (smallest C, then smallest γ,
 //! when the grids are increasing).
 
 use placekit_core::{ClassSet, Error, Result, SplitMix64};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::gram::Source;
-use super::{distances, Svm, SvmParams, Vectors};
+use super::gram::{DistanceMatrix, KernelMatrix, Source};
+use super::{check_labels, distances, on_mapped_vectors, Svm, SvmParams, Vectors};
 
 /// Fold index of every sample: class members shuffled with `seed`, dealt round-robin.
 pub fn stratified_folds(labels: &[usize], folds: usize, seed: u64) -> Vec<usize> {
@@ -73,6 +73,36 @@ pub fn grid_search(
     folds: usize,
     seed: u64,
 ) -> Result<Vec<GridPoint>> {
+    let dm = distances(params, x);
+    grid_search_prepared(
+        params,
+        cs,
+        gammas,
+        classes,
+        x,
+        labels,
+        folds,
+        seed,
+        dm.as_ref(),
+    )
+}
+
+/// [`grid_search`] with the training set's distance matrix already computed (by
+/// [`super::distances`]; shared with the final [`Svm::fit_prepared`]). The γ values run one
+/// after the other, each with its kernel values computed once (when they fit in the cache
+/// budget) for all its folds and C values, which run in parallel.
+#[allow(clippy::too_many_arguments)]
+pub fn grid_search_prepared(
+    params: &SvmParams,
+    cs: &[f64],
+    gammas: &[f64],
+    classes: &ClassSet,
+    x: &Vectors,
+    labels: &[usize],
+    folds: usize,
+    seed: u64,
+    distances: Option<&DistanceMatrix>,
+) -> Result<Vec<GridPoint>> {
     if folds < 2 || folds > labels.len() {
         return Err(Error::param(
             "folds",
@@ -82,33 +112,45 @@ pub fn grid_search(
     if cs.is_empty() || gammas.is_empty() {
         return Err(Error::param("grid", "the C and γ grids must not be empty"));
     }
+    check_labels(x, labels)?;
+    if let Some((linear, mapped)) = on_mapped_vectors(params, x)? {
+        // The folds of a map's linear machine, on the mapped vectors.
+        return grid_search_prepared(
+            &linear, cs, gammas, classes, &mapped, labels, folds, seed, None,
+        );
+    }
     let fold_of = stratified_folds(labels, folds, seed);
-    let dm = distances(params, x);
-    let source = match &dm {
-        Some(d) => Source::Distances(d, x),
-        None => Source::Vectors(x),
-    };
-    let jobs: Vec<(usize, usize, usize)> = (0..cs.len())
-        .flat_map(|ci| (0..gammas.len()).flat_map(move |gi| (0..folds).map(move |f| (ci, gi, f))))
-        .collect();
-    let correct: Vec<usize> = jobs
-        .par_iter()
-        .map(|&(ci, gi, f)| -> Result<usize> {
-            let mut p = params.clone();
-            p.smo.c = cs[ci];
-            p.smo.kernel = p.smo.kernel.with_gamma(gammas[gi]);
-            p.probability = false;
-            let train: Vec<usize> = (0..labels.len()).filter(|&i| fold_of[i] != f).collect();
-            let (svm, sv) = Svm::fit_rows(&p, classes, x, &source, &train, labels)?;
-            Ok((0..labels.len())
-                .filter(|&i| fold_of[i] == f)
-                .filter(|&i| {
-                    let kv: Vec<f64> = sv.iter().map(|&s| source.k(p.smo.kernel, s, i)).collect();
-                    svm.winner(&svm.decision_values_from(&kv, x.row(i))) == labels[i]
-                })
-                .count())
-        })
-        .collect::<Result<_>>()?;
+    let mut correct = vec![0usize; cs.len() * gammas.len() * folds];
+    for (gi, &gamma) in gammas.iter().enumerate() {
+        let kernel = params.smo.kernel.with_gamma(gamma);
+        let km = distances.and_then(|d| KernelMatrix::new(d, kernel, x, params.smo.cache_mb));
+        let source = Source::best(km.as_ref(), distances, x);
+        let jobs: Vec<(usize, usize)> = (0..cs.len())
+            .flat_map(|ci| (0..folds).map(move |f| (ci, f)))
+            .collect();
+        let right: Vec<usize> = jobs
+            .par_iter()
+            .map(|&(ci, f)| -> Result<usize> {
+                let mut p = params.clone();
+                p.smo.c = cs[ci];
+                p.smo.kernel = kernel;
+                p.probability = false;
+                let train: Vec<usize> = (0..labels.len()).filter(|&i| fold_of[i] != f).collect();
+                let (svm, sv) = Svm::fit_rows(&p, classes, x, &source, &train, labels)?;
+                Ok((0..labels.len())
+                    .filter(|&i| fold_of[i] == f)
+                    .filter(|&i| {
+                        let kv: Vec<f64> =
+                            sv.iter().map(|&s| source.k(p.smo.kernel, s, i)).collect();
+                        svm.winner(&svm.decision_values_from(&kv, x.row(i))) == labels[i]
+                    })
+                    .count())
+            })
+            .collect::<Result<_>>()?;
+        for (&(ci, f), r) in jobs.iter().zip(right) {
+            correct[(ci * gammas.len() + gi) * folds + f] = r;
+        }
+    }
     Ok((0..cs.len())
         .flat_map(|ci| (0..gammas.len()).map(move |gi| (ci, gi)))
         .map(|(ci, gi)| {

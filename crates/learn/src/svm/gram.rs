@@ -14,6 +14,7 @@
 use rayon::prelude::*;
 
 use super::kernel::{Kernel, SumPart};
+use super::sparse_index::SparseIndex;
 use super::vectors::Vectors;
 
 /// Kernel values of a training set.
@@ -90,37 +91,35 @@ impl DistanceMatrix {
             .map(|(p, m)| {
                 let v = match m {
                     Some(m) => m[i * self.n + j] as f64,
-                    None => stored_value(p, x.row(i), x.row(j)),
+                    None => p.raw_sum(x.row(i), x.row(j)),
                 };
-                p.weight
-                    * if p.is_exponential() {
-                        (-gamma * p.base_gamma * v).exp()
-                    } else {
-                        v
-                    }
+                p.weight * p.value_of_sum(v, gamma)
             })
             .sum()
     }
 }
 
-/// What a matrix holds for part `p`: the distance, or the kernel value of a kernel without γ.
-fn stored_value(p: &SumPart, a: super::vectors::VectorRef, b: super::vectors::VectorRef) -> f64 {
-    match p.distance(a, b) {
-        Some(d) => d,
-        None => p.value(a, b, 1.0),
-    }
-}
-
-/// The n x n matrix of part `p` over `x`.
+/// The n x n matrix of part `p` over `x`: the lower triangle by rows, sparse rows through an
+/// inverted index of the set (one pass over a row's cells gives its sums with every earlier
+/// row), dense rows pair by pair.
 fn matrix(p: &SumPart, x: &Vectors) -> Vec<f32> {
     let n = x.len();
+    let index = SparseIndex::new(p, x);
     let rows: Vec<Vec<f32>> = (0..n)
         .into_par_iter()
-        .map(|i| {
-            (0..=i)
-                .map(|j| stored_value(p, x.row(i), x.row(j)) as f32)
-                .collect()
-        })
+        .map_init(
+            || vec![0f64; n],
+            |buf, i| match &index {
+                Some(index) => {
+                    let row = &mut buf[..=i];
+                    index.raw_sums_into(x.row(i), row);
+                    row.iter().map(|&v| v as f32).collect()
+                }
+                None => (0..=i)
+                    .map(|j| p.raw_sum(x.row(i), x.row(j)) as f32)
+                    .collect(),
+            },
+        )
         .collect();
     let mut d = vec![0f32; n * n];
     for (i, row) in rows.iter().enumerate() {
@@ -132,20 +131,84 @@ fn matrix(p: &SumPart, x: &Vectors) -> Vec<f32> {
     d
 }
 
+/// The kernel values of a whole training set for one kernel (one γ), n x n `f64`, from its
+/// distance matrix: the exponentials computed once, where otherwise every fold of a
+/// cross-validation and every pairwise machine would recompute its rows. The values are
+/// those [`DistanceMatrix::kernel`] gives, bit for bit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KernelMatrix {
+    n: usize,
+    kernel: Kernel,
+    values: Vec<f64>,
+}
+
+impl KernelMatrix {
+    /// The matrix of `kernel` from `d` (built for the same kernel, any γ) when every part has
+    /// a distance matrix and n² `f64` fit in `max_mb`; `None` otherwise.
+    pub fn new(
+        d: &DistanceMatrix,
+        kernel: Kernel,
+        x: &Vectors,
+        max_mb: f64,
+    ) -> Option<KernelMatrix> {
+        let n = d.n;
+        let bytes = (n * n * 8) as f64;
+        if n == 0 || d.stored_parts() < d.parts.len() || bytes > max_mb * 1024.0 * 1024.0 {
+            return None;
+        }
+        let rows: Vec<Vec<f64>> = (0..n)
+            .into_par_iter()
+            .map(|i| (0..=i).map(|j| d.kernel(kernel, x, i, j)).collect())
+            .collect();
+        let mut values = vec![0f64; n * n];
+        for (i, row) in rows.iter().enumerate() {
+            for (j, &v) in row.iter().enumerate() {
+                values[i * n + j] = v;
+                values[j * n + i] = v;
+            }
+        }
+        Some(KernelMatrix { n, kernel, values })
+    }
+
+    /// The kernel it holds.
+    pub fn kernel(&self) -> Kernel {
+        self.kernel
+    }
+}
+
 /// The training set seen by one binary problem.
 pub enum Source<'a> {
     /// Evaluate the kernel on the vectors.
     Vectors(&'a Vectors),
     /// Look the distances up (the vectors serve the parts without a matrix).
     Distances(&'a DistanceMatrix, &'a Vectors),
+    /// Look the kernel values up (for the matrix's kernel only).
+    Kernel(&'a KernelMatrix),
 }
 
-impl Source<'_> {
+impl<'a> Source<'a> {
+    /// The fastest source there is: the kernel values, else the distances, else the vectors.
+    pub fn best(
+        kernel: Option<&'a KernelMatrix>,
+        distances: Option<&'a DistanceMatrix>,
+        x: &'a Vectors,
+    ) -> Source<'a> {
+        match (kernel, distances) {
+            (Some(k), _) => Source::Kernel(k),
+            (None, Some(d)) => Source::Distances(d, x),
+            (None, None) => Source::Vectors(x),
+        }
+    }
+
     /// K(x_a, x_b) for vectors a and b of the set.
     pub fn k(&self, kernel: Kernel, a: usize, b: usize) -> f64 {
         match self {
             Source::Vectors(x) => kernel.eval(x.row(a), x.row(b)),
             Source::Distances(d, x) => d.kernel(kernel, x, a, b),
+            Source::Kernel(m) => {
+                debug_assert_eq!(m.kernel, kernel);
+                m.values[a * m.n + b]
+            }
         }
     }
 }

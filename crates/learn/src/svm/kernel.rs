@@ -10,6 +10,7 @@
 use placekit_core::{Error, Result};
 use serde::{Deserialize, Serialize};
 
+use super::kernel_map::KernelMap;
 use super::vectors::{VectorRef, Vectors};
 
 /// The kernel of one part of a [`Kernel::Sum`].
@@ -29,6 +30,16 @@ impl PartKernel {
     /// The histogram kernels (χ², intersection): they read raw, non-negative values.
     pub fn is_histogram(self) -> bool {
         matches!(self, PartKernel::ChiSquare | PartKernel::Intersection)
+    }
+
+    /// The per-coordinate term the kernel sums.
+    pub(crate) fn term(self) -> Term {
+        match self {
+            PartKernel::Linear => Term::Product,
+            PartKernel::Rbf => Term::SquaredDifference,
+            PartKernel::ChiSquare => Term::ChiSquare,
+            PartKernel::Intersection => Term::Minimum,
+        }
     }
 }
 
@@ -73,31 +84,34 @@ impl SumPart {
     /// The part's kernel value on its coordinates, unweighted, its γ being `base_gamma` times
     /// the sum's `gamma`.
     pub fn value(&self, x: VectorRef, y: VectorRef, gamma: f64) -> f64 {
+        self.value_of_sum(self.raw_sum(x, y), gamma)
+    }
+
+    /// The sum of the part's per-coordinate terms over its coordinates: the distance of an
+    /// exponential kernel, the value of the others.
+    pub fn raw_sum(&self, x: VectorRef, y: VectorRef) -> f64 {
         let (a, b) = (
             segment(x, self.start, self.end),
             segment(y, self.start, self.end),
         );
-        let g = gamma * self.base_gamma;
-        match self.kernel {
-            PartKernel::Linear => sum(Term::Product, a, b),
-            PartKernel::Rbf => (-g * sum(Term::SquaredDifference, a, b)).exp(),
-            PartKernel::ChiSquare => (-g * sum(Term::ChiSquare, a, b)).exp(),
-            PartKernel::Intersection => sum(Term::Minimum, a, b),
+        sum_from(self.kernel.term(), a, b, self.start)
+    }
+
+    /// The part's kernel value, unweighted, from its [`SumPart::raw_sum`]: `exp(-γ s)` for
+    /// the exponential kernels (γ = `base_gamma` times the sum's `gamma`), `s` for the others.
+    #[inline]
+    pub fn value_of_sum(&self, s: f64, gamma: f64) -> f64 {
+        if self.is_exponential() {
+            (-gamma * self.base_gamma * s).exp()
+        } else {
+            s
         }
     }
 
     /// The distance inside the part's exponential kernel (χ² or squared Euclidean) on its
     /// coordinates, `None` for the linear and intersection parts.
     pub fn distance(&self, x: VectorRef, y: VectorRef) -> Option<f64> {
-        let (a, b) = (
-            segment(x, self.start, self.end),
-            segment(y, self.start, self.end),
-        );
-        match self.kernel {
-            PartKernel::Rbf => Some(sum(Term::SquaredDifference, a, b)),
-            PartKernel::ChiSquare => Some(sum(Term::ChiSquare, a, b)),
-            _ => None,
-        }
+        self.is_exponential().then(|| self.raw_sum(x, y))
     }
 }
 
@@ -129,10 +143,16 @@ pub enum Kernel {
         /// The shared factor on every part's γ (what a γ grid searches).
         gamma: f64,
     },
+    /// `ψ(x) · ψ(y)`: an additive histogram kernel (χ², intersection) approximated by an
+    /// explicit feature map ([`super::kernel_map`], Vedaldi & Zisserman 2012). The SVM maps
+    /// its training vectors once and trains a linear machine on them (one dot product per
+    /// machine at prediction, each frame mapped first); seen from mapped vectors it is the
+    /// linear kernel ([`Kernel::on_mapped`]).
+    Map(KernelMap),
 }
 
 /// The coordinates [start, end) of a vector.
-fn segment(x: VectorRef<'_>, start: u32, end: u32) -> VectorRef<'_> {
+pub(crate) fn segment(x: VectorRef<'_>, start: u32, end: u32) -> VectorRef<'_> {
     match x {
         VectorRef::Dense(v) => VectorRef::Dense(&v[start as usize..end as usize]),
         VectorRef::Sparse { indices, values } => {
@@ -146,18 +166,23 @@ fn segment(x: VectorRef<'_>, start: u32, end: u32) -> VectorRef<'_> {
     }
 }
 
-/// The per-coordinate term each kernel sums.
-#[derive(Clone, Copy)]
-enum Term {
+/// The per-coordinate term each kernel sums (computed in `f32`, summed in `f64`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Term {
+    /// `a b`.
     Product,
+    /// `(a - b)²`.
     SquaredDifference,
+    /// `(a - b)² / (a + b)`, 0 where `a + b = 0`.
     ChiSquare,
+    /// `min(a, b)`.
     Minimum,
 }
 
 impl Term {
+    /// The term of one coordinate.
     #[inline(always)]
-    fn of(self, a: f32, b: f32) -> f32 {
+    pub(crate) fn of(self, a: f32, b: f32) -> f32 {
         match self {
             Term::Product => a * b,
             Term::SquaredDifference => (a - b) * (a - b),
@@ -216,6 +241,12 @@ fn merged_sum(term: Term, (xi, xv): (&[u32], &[f32]), (yi, yv): (&[u32], &[f32])
 }
 
 fn sum(term: Term, x: VectorRef, y: VectorRef) -> f64 {
+    sum_from(term, x, y, 0)
+}
+
+/// [`sum`] of two segments that start at coordinate `first` (a dense segment's values are
+/// coordinates `first..`, a sparse one's indices are absolute).
+fn sum_from(term: Term, x: VectorRef, y: VectorRef, first: u32) -> f64 {
     match (x, y) {
         (VectorRef::Dense(a), VectorRef::Dense(b)) => dense_sum(term, a, b),
         (
@@ -228,7 +259,7 @@ fn sum(term: Term, x: VectorRef, y: VectorRef) -> f64 {
         (VectorRef::Dense(d), VectorRef::Sparse { indices, values })
         | (VectorRef::Sparse { indices, values }, VectorRef::Dense(d)) => {
             // Symmetric terms only, so the order of the two arguments does not matter.
-            let all: Vec<u32> = (0..d.len() as u32).collect();
+            let all: Vec<u32> = (first..first + d.len() as u32).collect();
             merged_sum(term, (&all, d), (indices, values))
         }
     }
@@ -247,11 +278,33 @@ impl Kernel {
                 .flatten()
                 .map(|p| p.weight * p.value(x, y, gamma))
                 .sum(),
+            Kernel::Map(m) => match (m.map_vector(x), m.map_vector(y)) {
+                (Ok(a), Ok(b)) => sum(Term::Product, a.as_ref(), b.as_ref()),
+                _ => f64::NAN,
+            },
+        }
+    }
+
+    /// The kernel the solver and the support vectors see once vectors are mapped: linear for
+    /// [`Kernel::Map`], the kernel itself otherwise.
+    pub fn on_mapped(&self) -> Kernel {
+        match self {
+            Kernel::Map(_) => Kernel::Linear,
+            k => *k,
+        }
+    }
+
+    /// The feature map of a [`Kernel::Map`].
+    pub fn feature_map(&self) -> Option<KernelMap> {
+        match self {
+            Kernel::Map(m) => Some(*m),
+            _ => None,
         }
     }
 
     /// The kernel as parts over coordinate ranges: a sum's parts, or one part covering all
-    /// `dim` coordinates with weight 1 and base γ 1 (γ itself stays the kernel's).
+    /// `dim` coordinates with weight 1 and base γ 1 (γ itself stays the kernel's); a map is
+    /// its linear kernel on mapped vectors.
     pub fn as_parts(&self, dim: usize) -> Vec<SumPart> {
         let whole = |k| {
             vec![SumPart::new(
@@ -263,7 +316,7 @@ impl Kernel {
             )]
         };
         match *self {
-            Kernel::Linear => whole(PartKernel::Linear),
+            Kernel::Linear | Kernel::Map(_) => whole(PartKernel::Linear),
             Kernel::Rbf { .. } => whole(PartKernel::Rbf),
             Kernel::ChiSquare { .. } => whole(PartKernel::ChiSquare),
             Kernel::Intersection => whole(PartKernel::Intersection),
@@ -307,6 +360,7 @@ impl Kernel {
                 }
                 Ok(())
             }
+            Kernel::Map(m) => m.check(),
             _ => Ok(()),
         }
     }
@@ -315,7 +369,9 @@ impl Kernel {
     /// in their coordinates, a sum's parts must lie within the dimension.
     pub fn check_input(&self, x: &Vectors) -> Result<()> {
         let ranges: Vec<(u32, u32)> = match self {
-            Kernel::ChiSquare { .. } | Kernel::Intersection => vec![(0, x.dim() as u32)],
+            Kernel::ChiSquare { .. } | Kernel::Intersection | Kernel::Map(_) => {
+                vec![(0, x.dim() as u32)]
+            }
             Kernel::Sum { parts, .. } => {
                 if parts.iter().flatten().any(|p| p.end as usize > x.dim()) {
                     return Err(Error::InvalidData(format!(

@@ -6,6 +6,10 @@
 //! - [`kernel`]: linear, RBF, χ² (`exp(-γ Σ (x-y)² / (x+y))`) and histogram intersection;
 //! - [`smo`]: the C-SVC dual by SMO with Fan-Chen-Lin working sets, shrinking and a bounded
 //!   kernel-row cache, as libsvm does;
+//! - [`sparse_index`]: exact kernels of a sparse vector against many (support vectors, the
+//!   rows of a training kernel matrix) through an inverted index of their occupied cells;
+//! - [`kernel_map`]: explicit feature maps of the additive χ² and intersection kernels
+//!   (Vedaldi & Zisserman 2012), for linear machines that approximate them;
 //! - [`linear`]: dual coordinate descent for linear models (liblinear's algorithm);
 //! - [`probability`]: Platt scaling and pairwise coupling;
 //! - [`cross_validation`]: stratified k-fold cross-validation and the parallel grid search of
@@ -19,21 +23,27 @@
 //! so the model is the same whatever the thread count.
 
 pub mod cross_validation;
+mod dense_block;
 pub mod gram;
 pub mod kernel;
+pub mod kernel_map;
 pub mod linear;
 pub mod probability;
 pub mod smo;
+pub mod sparse_index;
+mod support_values;
 pub mod vectors;
 
 use placekit_core::{ClassSet, Error, Result, SplitMix64};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use gram::{DistanceMatrix, Source, SubsetGram};
+pub use gram::DistanceMatrix;
+use gram::{KernelMatrix, Source, SubsetGram};
 pub use kernel::{Kernel, PartKernel, SumPart};
 pub use probability::Sigmoid;
 pub use smo::SmoParams;
+use support_values::SupportIndex;
 pub use vectors::{VectorRef, Vectors};
 
 /// Which solver trains the binary machines.
@@ -127,6 +137,9 @@ pub struct Svm {
     machines: Vec<Machine>,
     /// The number of distinct support vectors training found (kept when `sv` is dropped).
     support_count: usize,
+    /// The inverted index of sparse support vectors, built on first prediction (not saved).
+    #[serde(skip)]
+    index: SupportIndex,
 }
 
 /// One binary problem: rows `idx` of the training set, labels `y`, bounds `upper`.
@@ -225,11 +238,41 @@ impl Binary<'_> {
     }
 }
 
-/// The distance matrix of `x` when the kernel has one and it fits in the cache budget.
-pub(crate) fn distances(params: &SvmParams, x: &Vectors) -> Option<DistanceMatrix> {
-    match params.solver {
-        Solver::Smo => DistanceMatrix::new(params.smo.kernel, x, params.smo.cache_mb),
-        Solver::LinearDualCd { .. } => None,
+/// Errors unless there is one label per vector.
+pub(crate) fn check_labels(x: &Vectors, labels: &[usize]) -> Result<()> {
+    if x.len() != labels.len() {
+        return Err(Error::InvalidData(format!(
+            "{} vectors for {} labels",
+            x.len(),
+            labels.len()
+        )));
+    }
+    Ok(())
+}
+
+/// For a [`Kernel::Map`]: the same settings with the linear kernel, and `x` mapped (what its
+/// machine trains on); `None` for the other kernels.
+pub(crate) fn on_mapped_vectors(
+    params: &SvmParams,
+    x: &Vectors,
+) -> Result<Option<(SvmParams, Vectors)>> {
+    let Some(map) = params.smo.kernel.feature_map() else {
+        return Ok(None);
+    };
+    params.smo.kernel.check()?;
+    let mut linear = params.clone();
+    linear.smo.kernel = Kernel::Linear;
+    Ok(Some((linear, map.map_vectors(x)?)))
+}
+
+/// The distance matrix of `x` for the kernel of `params` when it fits in the cache budget
+/// (kernel-solver models only): what [`Svm::fit_prepared`] and
+/// [`cross_validation::grid_search_prepared`] read.
+pub fn distances(params: &SvmParams, x: &Vectors) -> Option<DistanceMatrix> {
+    match (params.solver, params.smo.kernel) {
+        // A map's linear machine trains on the mapped vectors, not on `x`.
+        (_, Kernel::Map(_)) | (Solver::LinearDualCd { .. }, _) => None,
+        (Solver::Smo, kernel) => DistanceMatrix::new(kernel, x, params.smo.cache_mb),
     }
 }
 
@@ -280,18 +323,31 @@ impl Svm {
         x: &Vectors,
         labels: &[usize],
     ) -> Result<Svm> {
-        if x.len() != labels.len() {
-            return Err(Error::InvalidData(format!(
-                "{} vectors for {} labels",
-                x.len(),
-                labels.len()
-            )));
-        }
+        check_labels(x, labels)?;
         let dm = distances(params, x);
-        let source = match &dm {
-            Some(d) => Source::Distances(d, x),
-            None => Source::Vectors(x),
-        };
+        Svm::fit_prepared(params, classes, x, labels, dm.as_ref())
+    }
+
+    /// [`Svm::fit`] with the training set's distance matrix already computed (by
+    /// [`distances`], for the same kernel at any γ: a grid search and the final fit share
+    /// it); its kernel values are computed once when they fit in the cache budget.
+    pub fn fit_prepared(
+        params: &SvmParams,
+        classes: &ClassSet,
+        x: &Vectors,
+        labels: &[usize],
+        distances: Option<&DistanceMatrix>,
+    ) -> Result<Svm> {
+        check_labels(x, labels)?;
+        if let Some((linear, mapped)) = on_mapped_vectors(params, x)? {
+            // A linear machine on the mapped vectors, which then remembers the map.
+            let mut svm = Svm::fit_prepared(&linear, classes, &mapped, labels, None)?;
+            svm.kernel = params.smo.kernel;
+            return Ok(svm);
+        }
+        let km =
+            distances.and_then(|d| KernelMatrix::new(d, params.smo.kernel, x, params.smo.cache_mb));
+        let source = Source::best(km.as_ref(), distances, x);
         let rows: Vec<usize> = (0..x.len()).collect();
         Ok(Svm::fit_rows(params, classes, x, &source, &rows, labels)?.0)
     }
@@ -419,6 +475,7 @@ impl Svm {
                 sv,
                 machines,
                 support_count: shared.len(),
+                index: SupportIndex::default(),
             },
             shared,
         ))
@@ -444,6 +501,7 @@ impl Svm {
             sv,
             machines,
             support_count,
+            index: SupportIndex::default(),
         };
         svm.validate()?;
         Ok(svm)
@@ -477,9 +535,13 @@ impl Svm {
 
     /// The input dimension.
     pub fn dim(&self) -> usize {
-        match self.machines.first().map(|m| &m.decision) {
+        let stored = match self.machines.first().map(|m| &m.decision) {
             Some(Decision::Linear { w }) => w.len(),
             _ => self.sv.dim(),
+        };
+        match self.kernel.feature_map() {
+            Some(m) => stored / m.values_per_coordinate(),
+            None => stored,
         }
     }
 
@@ -489,15 +551,81 @@ impl Svm {
     }
 
     /// The decision value of every pairwise machine, in libsvm's order. The kernel is
-    /// evaluated once per support vector, whatever the number of machines.
+    /// evaluated once per support vector, whatever the number of machines: through an inverted
+    /// index of sparse support vectors, or blocked over dense ones (the values are those of
+    /// [`Svm::decision_values_pairwise`], to rounding in the order of a sum).
     pub fn decision_values(&self, x: VectorRef) -> Vec<f64> {
+        self.decision_values_batch(&[x]).pop().unwrap_or_default()
+    }
+
+    /// [`Svm::decision_values`] of several frames: dense support vectors are then read once per
+    /// tile of frames instead of once per frame.
+    pub fn decision_values_batch(&self, xs: &[VectorRef]) -> Vec<Vec<f64>> {
         let needs_kernel = self
             .machines
             .iter()
             .any(|m| matches!(m.decision, Decision::Kernel { .. }));
+        let n = self.sv.len();
+        let mapped = self.map_frames(xs);
+        let xs: Vec<VectorRef> = match &mapped {
+            Some(m) => m.iter().map(|v| v.as_ref()).collect(),
+            None => xs.to_vec(),
+        };
+        let kv = if needs_kernel {
+            support_values::kernel_values(self.kernel.on_mapped(), &self.sv, &self.index, &xs)
+        } else {
+            Vec::new()
+        };
+        xs.iter()
+            .enumerate()
+            .map(|(f, &x)| {
+                let k = if needs_kernel {
+                    &kv[f * n..(f + 1) * n]
+                } else {
+                    &[][..]
+                };
+                self.decision_values_from(k, x)
+            })
+            .collect()
+    }
+
+    /// The frames through the kernel's feature map, when it has one (a frame the map refuses,
+    /// with negative values, maps to zeros: the pipeline checks its features beforehand).
+    fn map_frames(&self, xs: &[VectorRef]) -> Option<Vec<kernel_map::MappedVector>> {
+        let map = self.kernel.feature_map()?;
+        Some(
+            xs.iter()
+                .map(|&x| {
+                    map.map_vector(x).unwrap_or_else(|_| match x {
+                        VectorRef::Dense(v) => {
+                            kernel_map::MappedVector::Dense(vec![
+                                0.0;
+                                v.len()
+                                    * map.values_per_coordinate()
+                            ])
+                        }
+                        VectorRef::Sparse { .. } => {
+                            kernel_map::MappedVector::Sparse(Vec::new(), Vec::new())
+                        }
+                    })
+                })
+                .collect(),
+        )
+    }
+
+    /// The decision values with the kernel evaluated pair by pair (one merge of two vectors
+    /// per support vector): the reference the fast paths are tested against.
+    pub fn decision_values_pairwise(&self, x: VectorRef) -> Vec<f64> {
+        let needs_kernel = self
+            .machines
+            .iter()
+            .any(|m| matches!(m.decision, Decision::Kernel { .. }));
+        let mapped = self.map_frames(&[x]);
+        let x = mapped.as_ref().map_or(x, |m| m[0].as_ref());
+        let kernel = self.kernel.on_mapped();
         let kv: Vec<f64> = if needs_kernel {
             (0..self.sv.len())
-                .map(|s| self.kernel.eval(self.sv.row(s), x))
+                .map(|s| kernel.eval(self.sv.row(s), x))
                 .collect()
         } else {
             Vec::new()
@@ -556,15 +684,27 @@ impl Svm {
     /// Class probabilities (Platt sigmoids, then pairwise coupling), summing to 1. Errors when
     /// the model was trained without probabilities.
     pub fn probabilities(&self, x: VectorRef) -> Result<Vec<f64>> {
+        self.probabilities_from(&self.decision_values(x))
+    }
+
+    /// [`Svm::probabilities`] of several frames (their kernels computed as one batch).
+    pub fn probabilities_batch(&self, xs: &[VectorRef]) -> Result<Vec<Vec<f64>>> {
+        self.decision_values_batch(xs)
+            .iter()
+            .map(|f| self.probabilities_from(f))
+            .collect()
+    }
+
+    /// Class probabilities from decision values.
+    pub fn probabilities_from(&self, f: &[f64]) -> Result<Vec<f64>> {
         if !self.has_probabilities() {
             return Err(Error::InvalidData(
                 "this SVM was trained without probability outputs".into(),
             ));
         }
-        let f = self.decision_values(x);
         let k = self.classes;
         let mut r = vec![vec![0.0; k]; k];
-        for (m, &v) in self.machines.iter().zip(&f) {
+        for (m, &v) in self.machines.iter().zip(f) {
             let p = m
                 .sigmoid
                 .map(|s| s.probability(v))
@@ -584,7 +724,12 @@ impl Svm {
                 "an SVM needs one machine per pair of classes".into(),
             ));
         }
-        let dim = self.dim();
+        self.kernel.check()?;
+        let per = self
+            .kernel
+            .feature_map()
+            .map_or(1, |m| m.values_per_coordinate());
+        let dim = self.dim() * per;
         for m in &self.machines {
             let ok = m.a < m.b
                 && m.b < k
@@ -686,6 +831,143 @@ mod tests {
             l.push(c);
         }
         (classes, Vectors::dense(3, x).unwrap(), l)
+    }
+
+    /// Histograms of 40 cells, a few occupied, class-dependent, as sparse and dense rows.
+    fn sparse_histograms() -> (ClassSet, Vectors, Vectors, Vec<usize>) {
+        let classes = ClassSet::new(vec!["a".into(), "b".into(), "c".into()]).unwrap();
+        let mut g = SplitMix64::new(12);
+        let (mut rows, mut dense, mut l) = (Vec::new(), Vec::new(), Vec::new());
+        for i in 0..120 {
+            let c = i % 3;
+            let mut row: Vec<(u32, f32)> = Vec::new();
+            for k in 0..40u32 {
+                let p = if k % 3 == c as u32 || k < 3 { 0.7 } else { 0.1 };
+                if g.next_f64() < p {
+                    row.push((k, g.next_f64() as f32 + 0.05));
+                }
+            }
+            let mut d = vec![0f32; 40];
+            row.iter().for_each(|&(k, v)| d[k as usize] = v);
+            dense.extend(d);
+            rows.push(row);
+            l.push(c);
+        }
+        let sparse = Vectors::sparse(40, rows.iter().map(|r| r.as_slice())).unwrap();
+        (classes, sparse, Vectors::dense(40, dense).unwrap(), l)
+    }
+
+    #[test]
+    fn fast_paths_batches_and_shared_distances_give_the_pairwise_decisions() {
+        let (classes, sparse, dense, l) = sparse_histograms();
+        for kernel in [
+            Kernel::ChiSquare { gamma: 0.8 },
+            Kernel::Intersection,
+            Kernel::Rbf { gamma: 0.5 },
+        ] {
+            let params = SvmParams {
+                smo: SmoParams {
+                    kernel,
+                    c: 10.0,
+                    ..SmoParams::default()
+                },
+                ..SvmParams::default()
+            };
+            for x in [&sparse, &dense] {
+                let svm = Svm::fit(&params, &classes, x, &l).unwrap();
+                assert!(svm.support_vectors() > 10);
+                // One distance matrix for the grid and the fit: the same model.
+                let d = distances(&params, x);
+                assert!(d.is_some());
+                let shared = Svm::fit_prepared(&params, &classes, x, &l, d.as_ref()).unwrap();
+                assert_eq!(shared, svm);
+                let rows: Vec<VectorRef> = (0..x.len()).map(|i| x.row(i)).collect();
+                let batch = svm.decision_values_batch(&rows);
+                for (i, row) in rows.iter().enumerate() {
+                    let want = svm.decision_values_pairwise(*row);
+                    let one = svm.decision_values(*row);
+                    for ((a, b), w) in one.iter().zip(&batch[i]).zip(&want) {
+                        assert!((a - w).abs() <= 1e-12 * (1.0 + w.abs()), "{kernel:?}");
+                        assert_eq!(a.to_bits(), b.to_bits(), "batch and frame differ");
+                    }
+                }
+                // Probabilities of a batch are those of the frames.
+                let p = svm.probabilities_batch(&rows[..7]).unwrap();
+                assert_eq!(p[3], svm.probabilities(rows[3]).unwrap());
+                // A sparse frame against dense support vectors (pairwise, `f64` sums) agrees
+                // with the dense frame (eight `f32` lanes) to `f32` rounding.
+                if let Vectors::Dense { .. } = x {
+                    let v = svm.decision_values(sparse.row(5));
+                    let w = svm.decision_values(dense.row(5));
+                    for (a, b) in v.iter().zip(&w) {
+                        assert!((a - b).abs() < 1e-5 * (1.0 + b.abs()), "{a} {b}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_kernel_map_model_is_a_linear_machine_on_mapped_vectors() {
+        use kernel_map::{KernelMap, MappedKernel};
+        let (classes, sparse, dense, l) = sparse_histograms();
+        let map = KernelMap::new(MappedKernel::ChiSquare, 2);
+        let params = |kernel| SvmParams {
+            smo: SmoParams {
+                kernel,
+                c: 10.0,
+                ..SmoParams::default()
+            },
+            solver: Solver::LinearDualCd {
+                eps: 0.01,
+                max_epochs: 2000,
+            },
+            probability: false,
+            ..SvmParams::default()
+        };
+        let svm = Svm::fit(&params(Kernel::Map(map)), &classes, &dense, &l).unwrap();
+        assert_eq!(svm.kernel(), Kernel::Map(map));
+        assert_eq!(svm.dim(), 40);
+        svm.validate().unwrap();
+        assert!(svm
+            .machines()
+            .iter()
+            .all(|m| matches!(m.decision, Decision::Linear { .. })));
+        // The same machine as a linear SVM on vectors mapped by hand.
+        let mapped = map.map_vectors(&dense).unwrap();
+        let by_hand = Svm::fit(&params(Kernel::Linear), &classes, &mapped, &l).unwrap();
+        for i in 0..dense.len() {
+            let a = svm.decision_values(dense.row(i));
+            let b = by_hand.decision_values(mapped.row(i));
+            assert_eq!(a, b);
+            // Sparse frames map to the same (their zeros map to zeros).
+            let c = svm.decision_values(sparse.row(i));
+            for (x, y) in a.iter().zip(&c) {
+                assert!((x - y).abs() < 1e-9 * (1.0 + y.abs()));
+            }
+        }
+        let right = (0..dense.len())
+            .filter(|&i| svm.predict(dense.row(i)) == l[i])
+            .count();
+        assert!(right > 100, "{right} of 120");
+        // Its grid search runs on the mapped vectors (C only: the map has no γ).
+        let grid = cross_validation::grid_search(
+            &params(Kernel::Map(map)),
+            &[0.1, 10.0],
+            &[1.0],
+            &classes,
+            &dense,
+            &l,
+            3,
+            1,
+        )
+        .unwrap();
+        assert_eq!(grid.len(), 2);
+        assert!(grid[1].accuracy > 0.8, "{grid:?}");
+        // Negative features are refused by name.
+        let neg = Vectors::dense(40, vec![-0.5; 40 * 3]).unwrap();
+        let e = Svm::fit(&params(Kernel::Map(map)), &classes, &neg, &[0, 1, 2]).unwrap_err();
+        assert!(e.to_string().contains("non-negative"), "{e}");
     }
 
     #[test]

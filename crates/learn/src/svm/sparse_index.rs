@@ -1,0 +1,336 @@
+//! Exact kernels of one sparse vector against many, through an inverted index of the many.
+//!
+//! Every kernel placekit has sums one term per coordinate, `t(a, b)` (`a b`, `(a - b)²`,
+//! `(a - b)² / (a + b)`, `min(a, b)`; see [`super::kernel`]). On sparse vectors a coordinate
+//! stored in one vector only contributes `t(a, 0)` or `t(0, b)`, so the merge of two vectors
+//! regroups exactly as
+//!
+//! ```text
+//! Σ_i t(x_i, s_i) = Σ_x t(x_i, 0) + Σ_s t(0, s_i) + Σ_{i in both} [t(x_i, s_i) - t(x_i, 0) - t(0, s_i)]
+//! ```
+//!
+//! For χ² on histograms that is `Σ x + Σ s - Σ_{both} 4 x_i s_i / (x_i + s_i)`: only the cells
+//! the two vectors share cost anything. The index keeps, per occupied cell, the list of the
+//! stored vectors that have it (row, value, `t(0, value)`), and each row's `Σ t(0, s_i)`; one
+//! pass over a query's cells then accumulates the shared-cell sums of every row at once
+//! (Pronobis et al.'s composed receptive-field histograms occupy a few thousand of 28^6 cells,
+//! so a merge per support vector walks thousands of cells the other vector does not have).
+//!
+//! The terms are the merge's own `f32` terms, accumulated in `f64`: the two paths agree to
+//! rounding in the order of the sum (about 1e-15 relative; tested against the merge). Postings
+//! are in row order, so the accumulation order, and hence every result, does not depend on the
+//! thread count; a query may stop at a row (the lower triangle of a training kernel matrix).
+
+use multiversion::multiversion;
+use rayon::prelude::*;
+
+use super::kernel::{SumPart, Term};
+use super::vectors::{VectorRef, Vectors};
+
+/// The stored vectors' values in one kernel part's coordinates, by cell.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SparseIndex {
+    term: Term,
+    start: u32,
+    end: u32,
+    /// Occupied cells, increasing.
+    cells: Vec<u32>,
+    /// Postings of `cells[c]`: `starts[c]..starts[c + 1]` (none for a dense cell).
+    starts: Vec<u32>,
+    /// Per cell, its column among the dense cells, or `LIGHT`.
+    column: Vec<u32>,
+    /// Dense cells (held by at least a quarter of the rows): per column, every row's value
+    /// (0 where absent) and `t(0, value)`, so that the rows are visited in order, in SIMD lanes
+    /// (the cell of flat image regions is in every histogram).
+    dense_values: Vec<f32>,
+    dense_alone: Vec<f32>,
+    /// Row of each posting (increasing within a cell).
+    rows: Vec<u32>,
+    /// Its value.
+    values: Vec<f32>,
+    /// `t(0, value)`.
+    alone: Vec<f32>,
+    /// Per row, `Σ t(0, s_i)` over its stored values in the part.
+    row_alone: Vec<f64>,
+}
+
+impl SparseIndex {
+    /// The index of `x`'s rows over `part`'s coordinates; `None` when `x` is dense (every row
+    /// holds every cell: the dense kernels are faster there).
+    pub fn new(part: &SumPart, x: &Vectors) -> Option<SparseIndex> {
+        let Vectors::Sparse { .. } = x else {
+            return None;
+        };
+        let term = part.kernel.term();
+        let n = x.len();
+        // Counting sort of the (cell, row) pairs by cell: rows stay increasing within a cell.
+        let mut entries: Vec<(u32, u32, f32)> = Vec::new();
+        let mut row_alone = Vec::with_capacity(n);
+        for r in 0..n {
+            let (idx, val) = sparse_segment(x.row(r), part.start, part.end);
+            let mut a = 0f64;
+            for (&i, &v) in idx.iter().zip(val) {
+                entries.push((i, r as u32, v));
+                a += term.of(0.0, v) as f64;
+            }
+            row_alone.push(a);
+        }
+        // (cell, row) pairs are distinct, so an unstable sort gives one order.
+        entries.par_sort_unstable_by_key(|&(cell, row, _)| (cell, row));
+        let (mut cells, mut starts, mut column) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut rows, mut values, mut alone) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut dense_values, mut dense_alone) = (Vec::new(), Vec::new());
+        let mut a = 0;
+        while a < entries.len() {
+            let cell = entries[a].0;
+            let b = a + entries[a..].partition_point(|e| e.0 == cell);
+            cells.push(cell);
+            starts.push(rows.len() as u32);
+            if n >= MIN_ROWS_FOR_DENSE && (b - a) * DENSE_FRACTION >= n {
+                column.push((dense_values.len() / n) as u32);
+                let at = dense_values.len();
+                dense_values.resize(at + n, 0.0);
+                dense_alone.resize(at + n, 0.0);
+                for &(_, r, v) in &entries[a..b] {
+                    dense_values[at + r as usize] = v;
+                    dense_alone[at + r as usize] = term.of(0.0, v);
+                }
+            } else {
+                column.push(LIGHT);
+                for &(_, r, v) in &entries[a..b] {
+                    rows.push(r);
+                    values.push(v);
+                    alone.push(term.of(0.0, v));
+                }
+            }
+            a = b;
+        }
+        starts.push(rows.len() as u32);
+        Some(SparseIndex {
+            term,
+            start: part.start,
+            end: part.end,
+            cells,
+            starts,
+            column,
+            dense_values,
+            dense_alone,
+            rows,
+            values,
+            alone,
+            row_alone,
+        })
+    }
+
+    /// The number of indexed rows.
+    pub fn rows(&self) -> usize {
+        self.row_alone.len()
+    }
+
+    /// The stored values (postings, and the dense cells' values).
+    pub fn postings(&self) -> usize {
+        self.rows.len() + self.dense_values.iter().filter(|&&v| v != 0.0).count()
+    }
+
+    /// `out[r]` = the part's raw sum (its distance, or its value for linear and intersection
+    /// parts) between `x` and row `r`, for the rows `r < out.len()`; `out` is overwritten.
+    pub fn raw_sums_into(&self, x: VectorRef, out: &mut [f64]) {
+        let limit = out.len().min(self.rows());
+        let out = &mut out[..limit];
+        out.fill(0.0);
+        // A dense query holds every coordinate (its zeros contribute nothing extra).
+        let all_cells: Vec<u32>;
+        let (idx, val): (&[u32], &[f32]) = match x {
+            VectorRef::Sparse { .. } => sparse_segment(x, self.start, self.end),
+            VectorRef::Dense(d) => {
+                let e = (self.end as usize).min(d.len());
+                let s = (self.start as usize).min(e);
+                all_cells = (s as u32..e as u32).collect();
+                (&all_cells, &d[s..e])
+            }
+        };
+        let mut x_alone = 0f64;
+        let mut c = 0usize;
+        for (&i, &v) in idx.iter().zip(val) {
+            let ox = self.term.of(v, 0.0);
+            x_alone += ox as f64;
+            c = gallop(&self.cells, c, i);
+            if c == self.cells.len() {
+                // No further cell is indexed: only the query's own terms remain.
+                continue;
+            }
+            if self.cells[c] != i {
+                continue;
+            }
+            if self.column[c] != LIGHT {
+                let at = self.column[c] as usize * self.rows();
+                add_dense_column(
+                    self.term,
+                    v,
+                    &self.dense_values[at..at + limit],
+                    &self.dense_alone[at..at + limit],
+                    out,
+                );
+                continue;
+            }
+            let p = self.starts[c] as usize..self.starts[c + 1] as usize;
+            let (rows, values, alone) = (
+                &self.rows[p.clone()],
+                &self.values[p.clone()],
+                &self.alone[p],
+            );
+            let ox = ox as f64;
+            for ((&r, &s), &os) in rows.iter().zip(values).zip(alone) {
+                let r = r as usize;
+                if r >= limit {
+                    break;
+                }
+                out[r] += self.term.of(v, s) as f64 - ox - os as f64;
+            }
+        }
+        for (o, &a) in out.iter_mut().zip(&self.row_alone) {
+            *o += x_alone + a;
+        }
+    }
+}
+
+/// Marks a cell kept as postings.
+const LIGHT: u32 = u32::MAX;
+/// A cell is dense when at least 1 / `DENSE_FRACTION` of the rows hold it...
+const DENSE_FRACTION: usize = 4;
+/// ... and there are this many rows.
+const MIN_ROWS_FOR_DENSE: usize = 64;
+
+/// `out[r] += t(v, s_r) - t(v, 0) - t(0, s_r)` for every row of a dense cell (0 exactly where
+/// the row does not hold it: `s_r = 0`).
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx", "x86_64+avx2+avx"))]
+fn add_dense_column(term: Term, v: f32, s: &[f32], alone: &[f32], out: &mut [f64]) {
+    #[inline(always)]
+    fn add(term: Term, v: f32, s: &[f32], alone: &[f32], out: &mut [f64]) {
+        let ox = term.of(v, 0.0) as f64;
+        for ((o, &s), &a) in out.iter_mut().zip(s).zip(alone) {
+            *o += term.of(v, s) as f64 - ox - a as f64;
+        }
+    }
+    match term {
+        Term::Product => add(Term::Product, v, s, alone, out),
+        Term::SquaredDifference => add(Term::SquaredDifference, v, s, alone, out),
+        Term::ChiSquare => add(Term::ChiSquare, v, s, alone, out),
+        Term::Minimum => add(Term::Minimum, v, s, alone, out),
+    }
+}
+
+/// A sparse vector's entries within [start, end).
+fn sparse_segment(x: VectorRef<'_>, start: u32, end: u32) -> (&[u32], &[f32]) {
+    match super::kernel::segment(x, start, end) {
+        VectorRef::Sparse { indices, values } => (indices, values),
+        VectorRef::Dense(_) => (&[], &[]),
+    }
+}
+
+/// The first position at or after `from` whose cell is >= `cell` (exponential search, then
+/// binary: queries walk the cells in increasing order).
+fn gallop(cells: &[u32], from: usize, cell: u32) -> usize {
+    let mut hi = from;
+    let mut step = 1;
+    while hi < cells.len() && cells[hi] < cell {
+        hi = from + step;
+        step *= 2;
+    }
+    let lo = from + step / 4;
+    let hi = hi.min(cells.len());
+    let lo = lo.min(hi);
+    lo + cells[lo..hi].partition_point(|&c| c < cell)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::svm::kernel::PartKernel;
+    use placekit_core::SplitMix64;
+
+    /// Rows with cells below 20 held by about half the rows (dense cells once there are 64
+    /// rows), the others by `fill`.
+    fn random_sparse(g: &mut SplitMix64, n: usize, dim: u32, fill: f64) -> Vectors {
+        let rows: Vec<Vec<(u32, f32)>> = (0..n)
+            .map(|_| {
+                let mut row = Vec::new();
+                for i in 0..dim {
+                    if g.next_f64() < if i < 20 { 0.5 } else { fill } {
+                        row.push((i, g.next_f64() as f32 + 1e-3));
+                    }
+                }
+                row
+            })
+            .collect();
+        Vectors::sparse(dim as usize, rows.iter().map(|r| r.as_slice())).unwrap()
+    }
+
+    #[test]
+    fn gallop_finds_the_first_cell_not_below() {
+        let cells: Vec<u32> = (0..100).map(|i| i * 3).collect();
+        for from in [0, 1, 7, 50, 99, 100] {
+            for cell in 0..310 {
+                let want = from + cells[from..].partition_point(|&c| c < cell);
+                assert_eq!(gallop(&cells, from, cell), want, "from {from} cell {cell}");
+            }
+        }
+        assert_eq!(gallop(&[], 0, 5), 0);
+    }
+
+    #[test]
+    fn index_sums_match_the_merge_for_every_kernel_and_segment() {
+        let mut g = SplitMix64::new(11);
+        let x = random_sparse(&mut g, 90, 300, 0.1);
+        let q = random_sparse(&mut g, 6, 300, 0.15);
+        for kernel in [
+            PartKernel::Linear,
+            PartKernel::Rbf,
+            PartKernel::ChiSquare,
+            PartKernel::Intersection,
+        ] {
+            for (start, end) in [(0, 300), (40, 170), (299, 300)] {
+                let part = SumPart::new(kernel, 1.0, 1.0, start, end);
+                let index = SparseIndex::new(&part, &x).unwrap();
+                assert_eq!(index.column.iter().any(|&c| c != LIGHT), start < 20);
+                let mut out = vec![0.0; x.len()];
+                for qi in 0..q.len() {
+                    index.raw_sums_into(q.row(qi), &mut out);
+                    for (r, &got) in out.iter().enumerate() {
+                        let want = part.raw_sum(q.row(qi), x.row(r));
+                        assert!(
+                            (got - want).abs() <= 1e-12 * (1.0 + want.abs()),
+                            "{kernel:?} [{start}, {end}) row {r}: {got} vs {want}"
+                        );
+                    }
+                }
+                // A dense query reads the same.
+                let dq: Vec<f32> = (0..300).map(|i| (i % 7) as f32 * 0.1).collect();
+                index.raw_sums_into(VectorRef::Dense(&dq), &mut out);
+                for (r, &got) in out.iter().enumerate() {
+                    let want = part.raw_sum(VectorRef::Dense(&dq), x.row(r));
+                    assert!((got - want).abs() <= 1e-9 * (1.0 + want.abs()));
+                }
+            }
+        }
+        let part = SumPart::new(PartKernel::ChiSquare, 1.0, 1.0, 0, 300);
+        assert!(SparseIndex::new(&part, &Vectors::dense(2, vec![1.0; 4]).unwrap()).is_none());
+    }
+
+    #[test]
+    fn a_short_output_stops_at_that_row() {
+        let mut g = SplitMix64::new(3);
+        let x = random_sparse(&mut g, 70, 100, 0.2);
+        let part = SumPart::new(PartKernel::ChiSquare, 1.0, 1.0, 0, 100);
+        let index = SparseIndex::new(&part, &x).unwrap();
+        let (mut full, mut head) = (vec![0.0; 70], vec![f64::NAN; 12]);
+        index.raw_sums_into(x.row(5), &mut full);
+        index.raw_sums_into(x.row(5), &mut head);
+        assert_eq!(&full[..12], &head[..]);
+        // χ² of a vector with itself is (about) zero.
+        assert!(full[5].abs() < 1e-6, "{}", full[5]);
+        assert_eq!(index.rows(), 70);
+        let stored: usize = (0..70).map(|r| x.row(r).values().len()).sum();
+        assert_eq!(index.postings(), stored);
+    }
+}
