@@ -5,8 +5,8 @@
 #   experiments/kernel_svm.sh [OUT_DIR] [BASE_COMMIT]   (defaults: /tmp/placekit-experiments, 4b1bf82)
 #
 # 1. Accuracy of the explicit χ² and intersection maps (Vedaldi & Zisserman 2012) + linear
-#    SVM against the exact kernels, spatial-pyramid CENTRIST histograms, 15-scene and rooms6
-#    fixed splits (C by 5-fold CV for the maps; γ by CV for the exact χ² kernel).
+#    SVM (C = 10) against the exact kernels, spatial-pyramid CENTRIST histograms, 15-scene and
+#    rooms6 fixed splits (γ by CV for the exact χ² kernel, C by CV for the intersection).
 # 2. CRFH + χ² SVM training on rooms6 (γ by 5-fold CV, the README's command), end to end, two
 #    threads: this build against BASE_COMMIT (the last commit before the inverted index),
 #    built in a temporary worktree, one after the other on the same machine; then both
@@ -24,12 +24,10 @@ if [[ $ONLY == *1* ]]; then
 echo "## 1. kernel maps against exact kernels (mean class accuracy, fixed splits)"
 for set in scene15 rooms6; do
     echo "### $set"
-    echo "exact chi2 (exp, gamma by CV):        $(pk eval --protocol train-test --data "$DATA/$set" $RAW --classifier svm:chi2 | mean)"
-    echo "exact intersection (C by CV):         $(pk eval --protocol train-test --data "$DATA/$set" $RAW --classifier svm:intersection --c-grid 0.1,1,10,100 | mean)"
-    for n in 1 2 3; do
-        echo "chi2 map, order $n + linear (C by CV): $(pk eval --protocol train-test --data "$DATA/$set" $RAW --classifier svm:chi2-map --map-order $n --c-grid 0.1,1,10,100 | mean)"
-    done
-    echo "intersection map, order 1 + linear:   $(pk eval --protocol train-test --data "$DATA/$set" $RAW --classifier svm:intersection-map --map-order 1 --c-grid 0.1,1,10,100 | mean)"
+    echo "exact chi2 (exp, gamma by CV):            $(pk eval --protocol train-test --data "$DATA/$set" $RAW --classifier svm:chi2 | mean)"
+    echo "exact intersection (C by CV):             $(pk eval --protocol train-test --data "$DATA/$set" $RAW --classifier svm:intersection --c-grid 0.1,1,10,100 | mean)"
+    echo "chi2 map, order 1 + linear, C = 10:       $(pk eval --protocol train-test --data "$DATA/$set" $RAW --classifier svm:chi2-map --map-order 1 --C 10 | mean)"
+    echo "intersection map, order 1 + linear, C = 10: $(pk eval --protocol train-test --data "$DATA/$set" $RAW --classifier svm:intersection-map --map-order 1 --C 10 | mean)"
 done
 fi
 
