@@ -32,22 +32,9 @@ use placekit::vision::decode::ImageLoader;
 use placekit::vision::pyramid::{PyramidExtractor, PyramidParams};
 use placekit::{Description, Descriptor, FeatureMap, FeatureSpec};
 
-fn median3(mut f: impl FnMut() -> f64) -> f64 {
-    let mut t = [f(), f(), f()];
-    t.sort_by(f64::total_cmp);
-    t[1]
-}
-
-fn mean_distance(k: Kernel, x: &Vectors) -> f64 {
-    let n = x.len();
-    let s: f64 = (0..500)
-        .map(|i| {
-            k.distance(x.row(i * 7 % n), x.row((i * 13 + 1) % n))
-                .unwrap()
-        })
-        .sum();
-    s / 500.0
-}
+#[path = "svm_common/mod.rs"]
+mod svm_common;
+use svm_common::{mean_distance, median3};
 
 fn params(kernel: Kernel, c: f64) -> SvmParams {
     SvmParams {

@@ -34,13 +34,15 @@ pub(crate) struct Rows<'a> {
 
 /// `out[f * rows + s]` = the sum of `term` over coordinates `start..end` of frame `f`
 /// (`frames[f]`, `stride` values each) and support vector `s`, for all frames and all
-/// `rows = values.len() / stride` support vectors.
+/// `rows = values.len() / stride` support vectors. One build per target; each arm inlines
+/// the tiled loops for one term, so they are compiled with the target's features.
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx", "x86_64+avx2+avx"))]
 pub(crate) fn sums(term: Term, sv: Rows, frames: &[&[f32]], out: &mut [f64]) {
     match term {
-        Term::Product => sums_of::<0>(sv, frames, out),
-        Term::SquaredDifference => sums_of::<1>(sv, frames, out),
-        Term::ChiSquare => sums_of::<2>(sv, frames, out),
-        Term::Minimum => sums_of::<3>(sv, frames, out),
+        Term::Product => tiled::<0>(sv, frames, out),
+        Term::SquaredDifference => tiled::<1>(sv, frames, out),
+        Term::ChiSquare => tiled::<2>(sv, frames, out),
+        Term::Minimum => tiled::<3>(sv, frames, out),
     }
 }
 
@@ -53,37 +55,6 @@ fn term_of<const K: u8>() -> Term {
         2 => Term::ChiSquare,
         _ => Term::Minimum,
     }
-}
-
-fn sums_of<const K: u8>(sv: Rows, frames: &[&[f32]], out: &mut [f64]) {
-    match K {
-        0 => sums_k0(sv, frames, out),
-        1 => sums_k1(sv, frames, out),
-        2 => sums_k2(sv, frames, out),
-        _ => sums_k3(sv, frames, out),
-    }
-}
-
-// One dispatched entry per term: `multiversion` does not take const generics, and the body is
-// the same inlined generic function for all four.
-#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx", "x86_64+avx2+avx"))]
-fn sums_k0(sv: Rows, frames: &[&[f32]], out: &mut [f64]) {
-    tiled::<0>(sv, frames, out)
-}
-
-#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx", "x86_64+avx2+avx"))]
-fn sums_k1(sv: Rows, frames: &[&[f32]], out: &mut [f64]) {
-    tiled::<1>(sv, frames, out)
-}
-
-#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx", "x86_64+avx2+avx"))]
-fn sums_k2(sv: Rows, frames: &[&[f32]], out: &mut [f64]) {
-    tiled::<2>(sv, frames, out)
-}
-
-#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx", "x86_64+avx2+avx"))]
-fn sums_k3(sv: Rows, frames: &[&[f32]], out: &mut [f64]) {
-    tiled::<3>(sv, frames, out)
 }
 
 /// Frames per block.

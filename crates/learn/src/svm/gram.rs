@@ -121,14 +121,19 @@ fn matrix(p: &SumPart, x: &Vectors) -> Vec<f32> {
             },
         )
         .collect();
-    let mut d = vec![0f32; n * n];
+    symmetric_from_lower(n, &rows)
+}
+
+/// The n x n row-major symmetric matrix whose lower triangle is `rows` (row i: j = 0..=i).
+fn symmetric_from_lower<T: Copy + Default>(n: usize, rows: &[Vec<T>]) -> Vec<T> {
+    let mut m = vec![T::default(); n * n];
     for (i, row) in rows.iter().enumerate() {
         for (j, &v) in row.iter().enumerate() {
-            d[i * n + j] = v;
-            d[j * n + i] = v;
+            m[i * n + j] = v;
+            m[j * n + i] = v;
         }
     }
-    d
+    m
 }
 
 /// The kernel values of a whole training set for one kernel (one γ), n x n `f64`, from its
@@ -160,19 +165,8 @@ impl KernelMatrix {
             .into_par_iter()
             .map(|i| (0..=i).map(|j| d.kernel(kernel, x, i, j)).collect())
             .collect();
-        let mut values = vec![0f64; n * n];
-        for (i, row) in rows.iter().enumerate() {
-            for (j, &v) in row.iter().enumerate() {
-                values[i * n + j] = v;
-                values[j * n + i] = v;
-            }
-        }
+        let values = symmetric_from_lower(n, &rows);
         Some(KernelMatrix { n, kernel, values })
-    }
-
-    /// The kernel it holds.
-    pub fn kernel(&self) -> Kernel {
-        self.kernel
     }
 }
 

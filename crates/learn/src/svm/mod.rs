@@ -323,6 +323,7 @@ impl Svm {
         x: &Vectors,
         labels: &[usize],
     ) -> Result<Svm> {
+        // Before the distance matrix: a mismatch fails at once.
         check_labels(x, labels)?;
         let dm = distances(params, x);
         Svm::fit_prepared(params, classes, x, labels, dm.as_ref())
