@@ -51,6 +51,7 @@ pub(crate) fn usage(msg: impl Into<String>) -> anyhow::Error {
 }
 
 pub fn run(cli: Cli) -> Result<()> {
+    crate::preflight::check(&cli)?;
     let bars = Bars::new(cli.quiet);
     match cli.command {
         Command::Train(c) => train(*c, &bars),
@@ -480,7 +481,7 @@ pub(crate) fn train_params(m: &ModelArgs) -> Result<TrainParams> {
             )));
         }
     }
-    Ok(TrainParams {
+    let params = TrainParams {
         image: ImageLoader {
             max_pixels: m.max_pixels,
             width: m.width,
@@ -490,7 +491,10 @@ pub(crate) fn train_params(m: &ModelArgs) -> Result<TrainParams> {
         classifier,
         temporal: temporal(&m.temporal)?.unwrap_or_default(),
         mirror_training: m.mirror_training,
-    })
+    };
+    // Before any data is read: a bad setting fails in milliseconds, not after the work.
+    params.check()?;
+    Ok(params)
 }
 
 /// The feature settings a part of a combination gets: for RBF / linear kernels PCA 40 per
@@ -663,7 +667,7 @@ fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
     let model = Model::train_set(&params, &set, bars)?;
     model_file::save(&model, &c.out)?;
     bars.finish();
-    println!(
+    outln!(
         "trained on {} images ({}); {}; {}; {}; wrote {}",
         set.items.len(),
         class_summary(&set),
@@ -675,8 +679,8 @@ fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
     if let Some(test) = held_out {
         let confusion = evaluate_images(&model, &test, bars)?;
         bars.finish();
-        println!("held-out images ({}):", test.items.len());
-        print!("{}", confusion.report().table());
+        outln!("held-out images ({}):", test.items.len());
+        out!("{}", confusion.report().table());
     }
     Ok(())
 }
@@ -696,11 +700,11 @@ fn eval_sequence_pairs(c: &EvalCmd, bars: &Bars) -> Result<()> {
         .collect::<placekit::core::Result<_>>()?;
     let pairs = sequence_pairs(&params, &sequences, bars)?;
     bars.finish();
-    println!(
+    outln!(
         "train on one sequence, test on another: per-room averaged rate, per frame (with temporal integration)"
     );
     for p in &pairs {
-        println!(
+        outln!(
             "train {} -> test {}: {:.2}% ({:.2}%), {} frames",
             c.sequence[p.train].display(),
             c.sequence[p.test].display(),
@@ -716,7 +720,7 @@ fn eval_sequence_pairs(c: &EvalCmd, bars: &Bars) -> Result<()> {
         mean(&|p| p.unfiltered.mean_class_accuracy()),
         mean(&|p| p.filtered.mean_class_accuracy()),
     );
-    println!(
+    outln!(
         "mean over {} ordered pairs: {:.2}% ({:.2}%)",
         pairs.len(),
         100.0 * u,
@@ -772,11 +776,11 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                 }
                 let report = leave_one_group_out(&params, &groups, bars)?;
                 bars.finish();
-                println!(
+                outln!(
                     "leave one group out over {} groups (accuracy in %, category x group):",
                     groups.len()
                 );
-                print!("{}", report.table());
+                out!("{}", report.table());
                 if let Some(j) = &c.json {
                     write_json(j, &report)?;
                 }
@@ -807,14 +811,14 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                     bars,
                 )?;
                 bars.finish();
-                println!(
+                outln!(
                     "{} random splits of {} images, {} training images per class ({} classes):",
                     c.splits,
                     all.items.len(),
                     c.train_per_class,
                     all.classes.len()
                 );
-                println!("split   seed   mean class accuracy   overall accuracy");
+                outln!("split   seed   mean class accuracy   overall accuracy");
                 let mut means = Vec::new();
                 let mut overall = Vec::new();
                 for (s, cm) in confusions.iter().enumerate() {
@@ -822,7 +826,7 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                         100.0 * cm.mean_class_accuracy(),
                         100.0 * cm.overall_accuracy(),
                     );
-                    println!(
+                    outln!(
                         "{:>5} {:>6} {m:>20.2}% {o:>17.2}%",
                         s + 1,
                         c.train.seed + s as u64
@@ -837,7 +841,7 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                     (mean, var.sqrt())
                 };
                 let ((mm, ms), (om, os)) = (stats(&means), stats(&overall));
-                println!("mean ± sd    {mm:>14.2} ± {ms:.2}% {om:>11.2} ± {os:.2}%");
+                outln!("mean ± sd    {mm:>14.2} ± {ms:.2}% {om:>11.2} ± {os:.2}%");
                 if let Some(j) = &c.json {
                     write_json(
                         j,
@@ -863,7 +867,7 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                 let model = Model::train_set(&params, &train, bars)?;
                 let confusion = evaluate_images(&model, &test, bars)?;
                 bars.finish();
-                println!(
+                outln!(
                     "trained on {} images, tested on {} ({} classes):",
                     train.items.len(),
                     test.items.len(),
@@ -893,7 +897,7 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
     let test = restrict(ImageSet::test_folder(data)?, &c.classes)?;
     let confusion = evaluate_images(&model, &test, bars)?;
     bars.finish();
-    println!("{} test images:", test.items.len());
+    outln!("{} test images:", test.items.len());
     print_report(&confusion.report(), c.confusion, c.json.as_deref())
 }
 
@@ -933,7 +937,7 @@ fn eval_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
     }
     if let ([(name, f)], [(_, u)]) = (filtered.as_slice(), unfiltered.as_slice()) {
         let (f, u) = (f.report(), u.report());
-        println!("{name}: {} scored frames", f.frames);
+        outln!("{name}: {} scored frames", f.frames);
         return print_run_reports(
             ("without the filter:", &u),
             ("with the filter:", &f),
@@ -942,14 +946,14 @@ fn eval_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
         );
     }
     let (f, u) = (aggregate_groups(&filtered)?, aggregate_groups(&unfiltered)?);
-    println!(
+    outln!(
         "{} sequences; accuracy in %, category x sequence",
         c.sequence.len()
     );
-    println!("without the filter:");
-    print!("{}", u.table());
-    println!("with the filter:");
-    print!("{}", f.table());
+    outln!("without the filter:");
+    out!("{}", u.table());
+    outln!("with the filter:");
+    out!("{}", f.table());
     if let Some(j) = &c.json {
         write_json(j, &serde_json::json!({ "filtered": f, "unfiltered": u }))?;
     }
@@ -1034,24 +1038,24 @@ pub(crate) fn sweep_sequences(
     }
     let bayes = score(TemporalModel::BayesFilter(BayesFilterParams::default()))?;
     let single = score(TemporalModel::None)?;
-    println!(
+    outln!(
         "{} sequence(s); mean over sequences of the mean class accuracy (%), filtered decisions",
         evidence.len()
     );
-    print!("{:<22}", "L");
+    out!("{:<22}", "L");
     for t in &ticks {
-        print!(" {t:>7}");
+        out!(" {t:>7}");
     }
-    println!();
+    outln!();
     for (name, ys) in &series {
-        print!("{name:<22}");
+        out!("{name:<22}");
         for y in ys {
-            print!(" {:>7.2}", 100.0 * y);
+            out!(" {:>7.2}", 100.0 * y);
         }
-        println!();
+        outln!();
     }
-    println!("{:<22} {:>7.2}", "Bayes filter p=0.99", 100.0 * bayes);
-    println!("{:<22} {:>7.2}", "single frames", 100.0 * single);
+    outln!("{:<22} {:>7.2}", "Bayes filter p=0.99", 100.0 * bayes);
+    outln!("{:<22} {:>7.2}", "single frames", 100.0 * single);
     if let Some(p) = &c.plot {
         let mut all = series.clone();
         all.push((
@@ -1097,9 +1101,9 @@ pub(crate) fn print_report(
     confusion: bool,
     json: Option<&Path>,
 ) -> Result<()> {
-    print!("{}", r.table());
+    out!("{}", r.table());
     if confusion {
-        print!("{}", r.confusion_table());
+        out!("{}", r.confusion_table());
     }
     if let Some(j) = json {
         write_json(j, r)?;
@@ -1406,15 +1410,15 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
     } else {
         format!(", read as {}", model_file::FORMAT_VERSION)
     };
-    println!(
+    outln!(
         "model file      {} ({} bytes, format version {version}{converted})",
         c.model.display(),
         bytes.len(),
     );
     let p = m.provenance();
-    println!("trained by      placekit {}", p.placekit_version);
-    println!("classes         {}", m.classes().names().join(", "));
-    println!(
+    outln!("trained by      placekit {}", p.placekit_version);
+    outln!("classes         {}", m.classes().names().join(", "));
+    outln!(
         "training images {}",
         m.classes()
             .names()
@@ -1424,15 +1428,15 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    println!("descriptor      {}", m.descriptor().summary());
-    println!(
+    outln!("descriptor      {}", m.descriptor().summary());
+    outln!(
         "codebook        {} (seed {})",
         quantizer_summary(&m),
         p.codebook.seed()
     );
-    println!("classifier      {}", classifier_summary(&m));
+    outln!("classifier      {}", classifier_summary(&m));
     for g in &p.grid {
-        println!(
+        outln!(
             "  grid          C = {}, gamma = {:.6}: {:.2}% cross-validated",
             g.c,
             g.gamma,
@@ -1440,11 +1444,11 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
         );
     }
     match m.temporal() {
-        TemporalModel::None => println!("temporal        none"),
+        TemporalModel::None => outln!("temporal        none"),
         TemporalModel::BayesFilter(f) => {
-            println!("temporal        Bayesian filter, p_stay = {}", f.p_stay)
+            outln!("temporal        Bayesian filter, p_stay = {}", f.p_stay)
         }
-        TemporalModel::Window(w) => println!(
+        TemporalModel::Window(w) => outln!(
             "temporal        window of {} frames, reset {:?}",
             w.length
                 .map(|l| l.to_string())
@@ -1453,7 +1457,7 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
         ),
     }
     let l = m.image_loader();
-    println!(
+    outln!(
         "images          {}, at most {} pixels",
         l.width
             .map(|w| format!("resized to width {w}"))
@@ -1465,7 +1469,7 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
             return Err(usage("--umatrix needs a model with a SOM codebook"));
         };
         placekit::eval::plot::heatmap(path, som.side(), som.side(), &som.u_matrix())?;
-        println!("U-matrix        written to {}", path.display());
+        outln!("U-matrix        written to {}", path.display());
     }
     Ok(())
 }
@@ -1501,7 +1505,7 @@ fn make_tour(c: MakeTourCmd) -> Result<()> {
                 .is_some_and(|l| images.classes.index_of(l).is_some())
         })
         .count();
-    println!(
+    outln!(
         "wrote {} ({} frames, {} with an image class label)",
         c.out.display(),
         tour.len(),
@@ -1520,24 +1524,24 @@ fn demo(c: DemoCmd, bars: &Bars) -> Result<()> {
     }
     let r = placekit::demo::run(&params, c.out.as_deref(), bars)?;
     bars.finish();
-    println!(
+    outln!(
         "placekit demo: a SYNTHETIC world of {} procedurally drawn room types.",
         r.model.classes().len()
     );
-    println!(
+    outln!(
         "Trained the VPC pipeline (spatial CENTRIST, k-means++ K = {} per sub-window, naive Bayes) on {} images,",
         params.k,
         params.train_per_class * r.model.classes().len()
     );
-    println!(
+    outln!(
         "then toured {} frames ({}% non-characteristic wall views, unlabelled transitions).\n",
         r.tour_frames,
         (params.uninformative * 100.0).round()
     );
-    println!("per frame, without the Bayesian filter:");
-    print!("{}", r.unfiltered.table());
-    println!("\nwith the Bayesian filter (p_stay = 0.99):");
-    print!("{}", r.filtered.table());
+    outln!("per frame, without the Bayesian filter:");
+    out!("{}", r.unfiltered.table());
+    outln!("\nwith the Bayesian filter (p_stay = 0.99):");
+    out!("{}", r.filtered.table());
     let laser = placekit::demo::run_laser(
         &placekit::demo::LaserDemoParams {
             seed: c
@@ -1549,33 +1553,33 @@ fn demo(c: DemoCmd, bars: &Bars) -> Result<()> {
         bars,
     )?;
     bars.finish();
-    println!(
+    outln!(
         "\nLaser: Mozos et al.'s scan features and boosted stumps, trained on room tours of {} generated",
         placekit::demo::LaserDemoParams::default().train_apartments
     );
-    println!(
+    outln!(
         "apartments (simulated Hokuyo URG-04LX), then a walk of {} scans through another apartment.\n",
         laser.tour_frames
     );
-    println!("per scan, without the Bayesian filter:");
-    print!("{}", laser.unfiltered.table());
-    println!("\nwith the Bayesian filter (p_stay = 0.99):");
-    print!("{}", laser.filtered.table());
-    println!("\nThese images and apartments are drawings, not real data; accuracy on real data is in docs/experiments.md.");
+    outln!("per scan, without the Bayesian filter:");
+    out!("{}", laser.unfiltered.table());
+    outln!("\nwith the Bayesian filter (p_stay = 0.99):");
+    out!("{}", laser.filtered.table());
+    outln!("\nThese images and apartments are drawings, not real data; accuracy on real data is in docs/experiments.md.");
     match &c.out {
         Some(out) => {
-            println!("Files written to {}. Try:", out.display());
-            println!("  placekit eval --model {0}/model.placekit --sequence {0}/tour.csv --plot {0}/tour.png", out.display());
-            println!(
+            outln!("Files written to {}. Try:", out.display());
+            outln!("  placekit eval --model {0}/model.placekit --sequence {0}/tour.csv --plot {0}/tour.png", out.display());
+            outln!(
                 "  placekit train --data {0}/train --out {0}/again.placekit --k 16",
                 out.display()
             );
-            println!(
+            outln!(
                 "  placekit eval --model {0}/laser.placekit --laser-log {0}/laser-tour.txt --plot {0}/laser-tour.png",
                 out.display()
             );
         }
-        None => println!(
+        None => outln!(
             "Run `placekit demo --out DIR` to write the images, tour, model and timeline plot."
         ),
     }

@@ -231,7 +231,7 @@ pub fn learn_parts(c: LearnPartsCmd, bars: &Bars) -> Result<()> {
         "library": lib,
     });
     placekit::core::fsio::write_atomic(&c.out, serde_json::to_string(&v)?.as_bytes())?;
-    println!(
+    outln!(
         "learned a part library from {} scans: parts per layer {:?} (layers 1 to {}); wrote {}",
         scans.len(),
         lib.sizes(),
@@ -240,7 +240,7 @@ pub fn learn_parts(c: LearnPartsCmd, bars: &Bars) -> Result<()> {
     );
     if let Some(p) = &c.picture {
         placekit::eval::parts_figure::library_figure(p, &lib)?;
-        println!("drew the library to {}", p.display());
+        outln!("drew the library to {}", p.display());
     }
     Ok(())
 }
@@ -272,7 +272,7 @@ pub fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
     let model = train_scan_set(&params, &set, &classes, c.laser.scan_stride, bars)?;
     model_file::save(&model, &c.out)?;
     bars.finish();
-    println!(
+    outln!(
         "trained on the scans of {} recording(s) ({}; every {}th); {}; {}; {}; wrote {}",
         set.groups.len(),
         scan_counts(&set, &classes),
@@ -331,7 +331,7 @@ fn draw_map(
 /// Prints a run's two reports and writes its plots and JSON.
 fn report_run(model: &Model, set: &ScanSet, run: &SequenceRun, c: &EvalCmd) -> Result<()> {
     let (f, u) = (run.filtered.report(), run.unfiltered.report());
-    println!("{} scored scans", u.frames);
+    outln!("{} scored scans", u.frames);
     let integrated = format!("with temporal integration ({}):", temporal_name(model));
     print_run_reports(
         ("single scans (no temporal integration):", &u),
@@ -405,7 +405,7 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             };
             let report = exploratory(&params, &set, &classes, &ep, bars)?;
             bars.finish();
-            println!(
+            outln!(
                 "exploratory room categorization: {} rooms ({}), room decided by {}",
                 report.rooms_per_class.iter().sum::<usize>(),
                 classes
@@ -420,8 +420,8 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                     RoomDecision::MajorityVote => "a majority vote of its scans",
                 }
             );
-            println!("classifier: {}", describe_params(&params));
-            print!("{}", report.table());
+            outln!("classifier: {}", describe_params(&params));
+            out!("{}", report.table());
             if let Some(j) = &c.json {
                 write_json(j, &report)?;
             }
@@ -450,7 +450,7 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             apply_temporal(&mut model, &c.train.temporal)?;
             let run = run_scans(&model, &test, scored, bars)?;
             bars.finish();
-            println!(
+            outln!(
                 "trained on {} scans (every {}th of the labelled {}), tested on {} scans; {}",
                 train
                     .labelled(&classes)
@@ -583,7 +583,7 @@ pub fn describe(c: &DescribeCmd) -> Result<()> {
         placekit::eval::parts_figure::scan_parts_figure(
             path, library, scan, &parts, extent, &title,
         )?;
-        println!("{title}; drew {}", path.display());
+        outln!("{title}; drew {}", path.display());
         return Ok(());
     }
     let placekit::Descriptor::Mozos { features, .. } = &descriptor else {
@@ -890,7 +890,7 @@ pub fn simulate(c: SimulateCmd, bars: &Bars) -> Result<()> {
     if notes.len() > 10 {
         eprintln!("placekit: ... and {} more notes", notes.len() - 10);
     }
-    println!(
+    outln!(
         "simulated {} world(s) with the {} ({}): {files} file(s), {scans} scans in {}",
         sources.len(),
         sensor.name,
@@ -931,12 +931,14 @@ pub fn compare(c: CompareCmd) -> Result<()> {
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default()
     };
-    println!(
+    outln!(
         "{:<28} {:>18} {:>22}",
-        "report", "accuracy (%)", "mean success rate (%)"
+        "report",
+        "accuracy (%)",
+        "mean success rate (%)"
     );
     for (i, r) in reports.iter().enumerate() {
-        println!(
+        outln!(
             "{:<28} {:>10.2} ± {:<5.2} {:>14.2} ± {:<5.2}",
             name(i),
             100.0 * r.accuracy.0,
@@ -945,19 +947,19 @@ pub fn compare(c: CompareCmd) -> Result<()> {
             100.0 * r.mean_success_rate.1
         );
     }
-    println!(
+    outln!(
         "\npaired t-tests at alpha = {}: above the diagonal accuracy, below it mean success rate;",
         c.alpha
     );
-    println!("+ the two are statistically equivalent (null not rejected), - they differ");
+    outln!("+ the two are statistically equivalent (null not rejected), - they differ");
     let n = reports.len();
-    print!("{:<28}", "");
+    out!("{:<28}", "");
     for j in 0..n {
-        print!(" {:>4}", j + 1);
+        out!(" {:>4}", j + 1);
     }
-    println!();
+    outln!();
     for i in 0..n {
-        print!("{:<28}", format!("{} {}", i + 1, name(i)));
+        out!("{:<28}", format!("{} {}", i + 1, name(i)));
         for j in 0..n {
             let cell = if i == j {
                 ".".to_string()
@@ -978,9 +980,9 @@ pub fn compare(c: CompareCmd) -> Result<()> {
                     placekit::eval::stats::paired_t_test(&pick(&reports[i]), &pick(&reports[j]))?;
                 if t.rejects(c.alpha) { "-" } else { "+" }.to_string()
             };
-            print!(" {cell:>4}");
+            out!(" {cell:>4}");
         }
-        println!();
+        outln!();
     }
     Ok(())
 }

@@ -3,13 +3,16 @@
 //! Subcommands: `train`, `eval`, `classify`, `describe`, `describe-model`, `make-tour`,
 //! `demo`, `simulate`, `compare`; laser scans are handled in `laser.rs`. Every piece of logic lives in the library; this file parses arguments, shows
 //! progress on stderr (only when it is a terminal, and not with `--quiet`), prints results and
-//! maps errors to exit codes: 0 success, 1 failure, 2 bad usage (clap's own code for usage
+//! maps errors to exit codes: 0 success, 1 failure while working, 2 for every invalid argument
+//! or parameter value (clap's own code for usage errors, and the library's invalid-parameter
 //! errors). A closed stdout (`placekit classify ... | head`) ends quietly with 0.
 
+#[macro_use]
+mod output;
 mod args;
 mod commands;
 mod laser;
-mod output;
+mod preflight;
 mod progress;
 
 use std::process::ExitCode;
@@ -30,18 +33,40 @@ fn main() -> ExitCode {
     match commands::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            if e.chain().any(|c| {
-                c.downcast_ref::<std::io::Error>()
-                    .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
-            }) {
+            if is_broken_pipe(&e) {
                 return ExitCode::SUCCESS;
             }
             eprintln!("placekit: error: {e:#}");
-            ExitCode::from(if e.downcast_ref::<commands::UsageError>().is_some() {
-                2
-            } else {
-                1
-            })
+            ExitCode::from(if is_usage(&e) { 2 } else { 1 })
         }
     }
+}
+
+/// Whether `e` comes from writing to a closed stdout (directly, or as a library I/O error).
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    let broken = |io: &std::io::Error| io.kind() == std::io::ErrorKind::BrokenPipe;
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>().is_some_and(broken)
+            || c.downcast_ref::<serde_json::Error>()
+                .is_some_and(|j| j.io_error_kind() == Some(std::io::ErrorKind::BrokenPipe))
+            || matches!(
+                c.downcast_ref::<placekit::core::Error>(),
+                Some(placekit::core::Error::Io { error, .. }) if broken(error)
+            )
+    })
+}
+
+/// Whether `e` is an invalid argument or parameter value (exit 2) rather than a failure while
+/// working (exit 1): the CLI's own usage errors and the library's invalid-parameter errors.
+fn is_usage(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<commands::UsageError>().is_some()
+            || matches!(
+                c.downcast_ref::<placekit::core::Error>(),
+                Some(
+                    placekit::core::Error::InvalidParameter { .. }
+                        | placekit::core::Error::Output { .. }
+                )
+            )
+    })
 }

@@ -1,4 +1,28 @@
 //! How results are printed: frame lines (CSV or JSON lines), reports, descriptor vectors.
+//!
+//! Everything goes to stdout through [`out!`] / [`outln!`], which return a write error instead of
+//! panicking as `print!` does: a closed pipe (`placekit eval ... | head -1`) then ends the command
+//! quietly (see `main`).
+
+/// `print!` that returns the write error (`?`) instead of panicking on a closed stdout.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        write!(std::io::stdout().lock(), $($arg)*)?;
+    }};
+}
+
+/// `println!` that returns the write error (`?`) instead of panicking on a closed stdout.
+macro_rules! outln {
+    () => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock())?;
+    }};
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($arg)*)?;
+    }};
+}
 
 use std::io::Write;
 use std::path::Path;
@@ -118,13 +142,13 @@ pub fn print_run_reports(
     confusion: Option<(&str, &Report)>,
     json: Option<&Path>,
 ) -> Result<()> {
-    println!("{unfiltered_heading}");
-    print!("{}", unfiltered.table());
-    println!("{filtered_heading}");
-    print!("{}", filtered.table());
+    outln!("{unfiltered_heading}");
+    out!("{}", unfiltered.table());
+    outln!("{filtered_heading}");
+    out!("{}", filtered.table());
     if let Some((heading, r)) = confusion {
-        print!("{heading}");
-        print!("{}", r.confusion_table());
+        out!("{heading}");
+        out!("{}", r.confusion_table());
     }
     if let Some(j) = json {
         write_json(

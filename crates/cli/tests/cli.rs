@@ -3,19 +3,12 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
+mod run;
+
 use std::path::Path;
 use std::process::{Command, Output};
 
-fn placekit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_placekit"))
-        .args(args)
-        .output()
-        .expect("the placekit binary runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
+use run::{placekit, text};
 
 /// Runs the demo into `dir` once and returns the model path.
 fn demo_into(dir: &Path) -> String {

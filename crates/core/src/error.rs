@@ -73,6 +73,15 @@ pub enum Error {
         /// What is wrong with it.
         message: String,
     },
+    /// An output path that cannot be used (checked before the work starts, so that hours of
+    /// training are not lost to a typo in `--out`).
+    #[error("{path}: cannot write the output here: {message}")]
+    Output {
+        /// The output path as given.
+        path: PathBuf,
+        /// Why not.
+        message: String,
+    },
     /// A plot that could not be drawn.
     #[error("{path}: cannot draw plot: {message}")]
     Plot {

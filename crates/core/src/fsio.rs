@@ -1,35 +1,151 @@
 //! Writing files safely: to a temporary name beside the target, then renamed, so a crash or a
 //! full disk never leaves a half-written model, report or plot under the real name.
+//!
+//! A target that is a symbolic link is written through (the link stays, its target gets the new
+//! content). Temporary files left by a writer that was killed (`NAME.<pid>.tmp` whose process
+//! is gone) are removed by the next write of the same target. [`check_output`] checks a path
+//! before the work that will fill it starts.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::{Error, Result};
 
-/// The temporary name used while writing `path`.
-fn temporary_name(path: &Path) -> PathBuf {
+/// The temporary name used by process `pid` while writing `path`.
+fn temporary_name(path: &Path, pid: u32) -> PathBuf {
     let mut name = path
         .file_name()
         .map(|n| n.to_os_string())
         .unwrap_or_default();
-    name.push(format!(".{}.tmp", std::process::id()));
+    name.push(format!(".{pid}.tmp"));
     path.with_file_name(name)
 }
 
-/// Writes `bytes` to `path` atomically (temporary file, flush, rename).
+/// Where a write to `path` lands: the final target of a chain of symbolic links, or `path`.
+fn write_target(path: &Path) -> PathBuf {
+    let mut p = path.to_path_buf();
+    // As many hops as the kernel follows (Linux: 40); a loop then fails at the write.
+    for _ in 0..40 {
+        match std::fs::read_link(&p) {
+            Ok(target) => {
+                p = match p.parent() {
+                    Some(dir) if target.is_relative() => dir.join(target),
+                    _ => target,
+                }
+            }
+            Err(_) => break,
+        }
+    }
+    p
+}
+
+/// Whether process `pid` is running (Linux: its `/proc` entry; elsewhere assumed running, so
+/// nothing is removed).
+fn process_alive(pid: u32) -> bool {
+    let proc = Path::new("/proc");
+    !proc.is_dir() || proc.join(pid.to_string()).exists()
+}
+
+/// Removes `target`'s temporary files left by processes that no longer run.
+fn remove_stale_temporaries(target: &Path) {
+    let (Some(dir), Some(name)) = (target.parent(), target.file_name()) else {
+        return;
+    };
+    let dir = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
+    let Some(name) = name.to_str() else {
+        return;
+    };
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let file = entry.file_name();
+        let Some(pid) = file
+            .to_str()
+            .and_then(|f| f.strip_prefix(name))
+            .and_then(|f| f.strip_prefix('.'))
+            .and_then(|f| f.strip_suffix(".tmp"))
+            .and_then(|p| p.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        if pid != std::process::id() && !process_alive(pid) {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// Writes `bytes` to `path` atomically (temporary file, flush, rename), through a symbolic
+/// link if `path` is one.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = temporary_name(path);
+    let target = write_target(path);
+    remove_stale_temporaries(&target);
+    let tmp = temporary_name(&target, std::process::id());
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
-        std::fs::rename(&tmp, path)
+        std::fs::rename(&tmp, &target)
     })();
     if let Err(e) = result {
         let _ = std::fs::remove_file(&tmp);
         return Err(Error::io(path, e));
     }
     Ok(())
+}
+
+/// Whether `a` and `b` name the same existing file (after links).
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
+}
+
+/// Checks, before any work, that [`write_atomic`] can write `path`: it is not a folder, its
+/// folder exists and accepts new files (a probe file is created and removed), and it is none
+/// of `inputs` (`eval --model M --json M` would replace the model with a report).
+pub fn check_output(path: &Path, inputs: &[&Path]) -> Result<()> {
+    let err = |message: String| Error::Output {
+        path: path.to_path_buf(),
+        message,
+    };
+    let target = write_target(path);
+    if target.is_dir() {
+        return Err(err("it is a folder; give a file name".into()));
+    }
+    if let Some(input) = inputs.iter().find(|i| same_file(i, &target)) {
+        return Err(err(format!(
+            "it is the input {}, which the output would replace",
+            input.display()
+        )));
+    }
+    let dir = match target.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(err(format!("the folder {} does not exist", dir.display())));
+    }
+    let probe = temporary_name(&target, std::process::id()).with_extension("probe");
+    match std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+    {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => Err(err(format!(
+            "cannot create files in {}: {e}",
+            dir.display()
+        ))),
+    }
 }
 
 #[cfg(test)]
@@ -49,6 +165,59 @@ mod tests {
         // A target in a missing folder fails with the path in the message.
         let e = write_atomic(&dir.join("missing/b.txt"), b"x").unwrap_err();
         assert!(e.to_string().contains("missing"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn stale_temporaries_are_removed_and_live_ones_kept() {
+        let dir = std::env::temp_dir().join(format!("placekit-stale-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("m.placekit");
+        // pid 1 (init) runs; no process has pid u32::MAX - 1.
+        let dead = temporary_name(&p, u32::MAX - 1);
+        let alive = temporary_name(&p, 1);
+        let other = dir.join("other.placekit.4242424.tmp");
+        for f in [&dead, &alive, &other] {
+            std::fs::write(f, b"half").unwrap();
+        }
+        write_atomic(&p, b"new").unwrap();
+        assert!(!dead.exists(), "the dead writer's file is gone");
+        assert!(alive.exists(), "pid 1 runs: its file stays");
+        assert!(other.exists(), "another target's file stays");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn symbolic_links_are_written_through() {
+        let dir = std::env::temp_dir().join(format!("placekit-link-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("real")).unwrap();
+        let real = dir.join("real/model.placekit");
+        std::fs::write(&real, b"old").unwrap();
+        let link = dir.join("current.placekit");
+        std::os::unix::fs::symlink("real/model.placekit", &link).unwrap();
+        write_atomic(&link, b"new").unwrap();
+        assert!(std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert_eq!(std::fs::read(&real).unwrap(), b"new");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn outputs_are_checked_before_the_work() {
+        let dir = std::env::temp_dir().join(format!("placekit-check-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let input = dir.join("in.placekit");
+        std::fs::write(&input, b"model").unwrap();
+        assert!(check_output(&dir.join("out.json"), &[&input]).is_ok());
+        let msg = |p: &Path| check_output(p, &[&input]).unwrap_err().to_string();
+        assert!(msg(&input).contains("which the output would replace"));
+        assert!(msg(&dir).contains("is a folder"));
+        assert!(msg(&dir.join("missing/out.json")).contains("does not exist"));
+        // Nothing is left behind by the probes.
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

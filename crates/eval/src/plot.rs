@@ -163,6 +163,32 @@ pub(crate) trait Figure {
     ) -> std::result::Result<(), String>;
 }
 
+/// The plot formats, by file extension.
+const PLOT_EXTENSIONS: [&str; 2] = ["png", "svg"];
+
+/// `path`'s extension in lower case ("" without one).
+fn extension(path: &Path) -> String {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase()
+}
+
+/// Checks, before the work, that a plot can be drawn to `path`: a known extension (`.png`,
+/// `.svg`) and a writable place that is none of `inputs` ([`fsio::check_output`]).
+///
+/// [`fsio::check_output`]: placekit_core::fsio::check_output
+pub fn check_path(path: &Path, inputs: &[&Path]) -> Result<()> {
+    let ext = extension(path);
+    if !PLOT_EXTENSIONS.contains(&ext.as_str()) {
+        return Err(Error::Output {
+            path: path.to_path_buf(),
+            message: format!("unknown plot format `.{ext}` (use .png or .svg)"),
+        });
+    }
+    placekit_core::fsio::check_output(path, inputs)
+}
+
 /// Draws `figure` to `path` (`.png` through the bitmap backend and the `image` encoder, or
 /// `.svg`), written atomically.
 pub(crate) fn render(path: &Path, (w, h): (u32, u32), figure: &impl Figure) -> Result<()> {
@@ -173,11 +199,7 @@ pub(crate) fn render(path: &Path, (w, h): (u32, u32), figure: &impl Figure) -> R
     if !register_font() {
         return Err(err("the bundled font could not be loaded".into()));
     }
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
+    let ext = extension(path);
     match ext.as_str() {
         "png" => {
             let mut buf = vec![0u8; (w * h * 3) as usize];

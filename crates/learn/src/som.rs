@@ -104,12 +104,49 @@ fn sq_dist(a: &[f32], b: &[f32]) -> f32 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
 }
 
+/// The largest map side accepted (256 x 256 = 65 536 units; the TBoW paper uses 5x5 to 20x20).
+/// A map of S x S units of dimension d holds 4·S²·d bytes of weights and its training costs
+/// S² distances per sample and step, so a mistyped `som:3000x3000` (9 million units, 2.9 GB at
+/// d = 80) is refused before anything is allocated.
+pub const MAX_SIDE: usize = 256;
+
+impl SomParams {
+    /// Checks the settings: a side of 1 ..= [`MAX_SIDE`], at least one epoch, positive
+    /// learning rates and neighbourhood widths.
+    pub fn check(&self) -> Result<()> {
+        if self.side == 0 {
+            return Err(Error::param("som", "the map needs at least 1x1 units"));
+        }
+        if self.side > MAX_SIDE {
+            return Err(Error::param(
+                "som",
+                format!(
+                    "a {s}x{s} map has {} units ({:.1} GB of weights per 100 dimensions); the most is {MAX_SIDE}x{MAX_SIDE}",
+                    self.side * self.side,
+                    (self.side * self.side) as f64 * 400.0 / 1e9,
+                    s = self.side
+                ),
+            ));
+        }
+        if self.epochs == 0 {
+            return Err(Error::param("som-epochs", "train for at least one epoch"));
+        }
+        let (l0, l1) = self.learning_rate;
+        let radius_ok = self.radius.is_none_or(|(r0, r1)| r0 > 0.0 && r1 > 0.0);
+        if !(radius_ok && l0 > 0.0 && l1 > 0.0) {
+            return Err(Error::param(
+                "som",
+                "radius and learning rate must be positive",
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl Som {
     /// Trains a map on `data` (`n` rows of `dim`).
     pub fn fit(params: &SomParams, data: &[f32], dim: usize) -> Result<Som> {
-        if params.side == 0 {
-            return Err(Error::param("som", "the map needs at least 1x1 units"));
-        }
+        params.check()?;
         if dim == 0 || data.len() % dim != 0 || data.is_empty() {
             return Err(Error::InvalidData(format!(
                 "{} values do not form rows of dimension {dim}",
@@ -169,12 +206,6 @@ impl Som {
         }
         let (r0, r1) = params.radius.unwrap_or((params.side as f64 / 2.0, 0.5));
         let (l0, l1) = params.learning_rate;
-        if !(r0 > 0.0 && r1 > 0.0 && l0 > 0.0 && l1 > 0.0) {
-            return Err(Error::param(
-                "som",
-                "radius and learning rate must be positive",
-            ));
-        }
         let decay = |start: f64, end: f64, t: f64| start * (end / start).powf(t);
         // Neighbourhood table per grid distance², computed per σ.
         let grid_d2: Vec<f64> = (0..units)

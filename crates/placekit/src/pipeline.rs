@@ -194,7 +194,105 @@ impl Default for TrainParams {
     }
 }
 
+/// The training path a [`TrainParams`] takes: which codebook feeds which classifier.
+enum Route<'a> {
+    /// Feature vectors into boosted stumps.
+    Boost(&'a FeatureSpec, &'a BoostParams),
+    /// Feature vectors into an SVM.
+    Svm(&'a FeatureSpec, &'a SvmSpec),
+    /// Per-sub-window k-means codewords into naive Bayes.
+    PerWindowKMeans(&'a KMeansParams, &'a NaiveBayesParams),
+    /// A SOM's codewords (after an optional PCA) into naive Bayes.
+    Som(&'a SomParams, Option<Components>, &'a NaiveBayesParams),
+}
+
 impl TrainParams {
+    /// Checks every setting, and that the descriptor, codebook and classifier fit together,
+    /// before any data is read: training calls it first, and the CLI before it lists a folder.
+    /// Sizes that imply a memory use no machine has (`som:3000x3000`) are refused here.
+    pub fn check(&self) -> Result<()> {
+        self.descriptor.check()?;
+        self.temporal.check()?;
+        match self.route()? {
+            Route::Boost(_, _) => Ok(()),
+            Route::Svm(_, svm) => svm.svm.smo.check(),
+            Route::PerWindowKMeans(kp, _) if kp.k == 0 => Err(Error::param(
+                "k",
+                "the number of clusters must be at least 1",
+            )),
+            Route::PerWindowKMeans(..) => Ok(()),
+            Route::Som(som, _, _) => som.check(),
+        }
+    }
+
+    /// The pairing of descriptor, codebook and classifier, or the parameter error that says
+    /// which one does not fit.
+    fn route(&self) -> Result<Route<'_>> {
+        let nb = match (&self.codebook, &self.classifier) {
+            (CodebookSpec::Features(spec), ClassifierSpec::Boost(boost)) => {
+                return Ok(Route::Boost(spec, boost))
+            }
+            (CodebookSpec::Features(spec), ClassifierSpec::Svm(svm)) => {
+                return Ok(Route::Svm(spec, svm))
+            }
+            (_, ClassifierSpec::Boost(_)) => {
+                return Err(Error::param(
+                    "classifier",
+                    "boosting reads feature vectors: use no codebook",
+                ))
+            }
+            (_, ClassifierSpec::Svm(_)) => {
+                return Err(Error::param(
+                    "classifier",
+                    "an SVM reads feature vectors: use --codebook none (no codebook)",
+                ))
+            }
+            (_, ClassifierSpec::NaiveBayes(nb)) => nb,
+        };
+        if self.descriptor.sense() == crate::describe::Sense::Laser {
+            return Err(Error::param(
+                "classifier",
+                "laser features are for a boosted classifier (--classifier boost) or an SVM",
+            ));
+        }
+        match (&self.descriptor, &self.codebook) {
+            (_, CodebookSpec::Features(_)) => Err(Error::param(
+                "codebook",
+                "naive Bayes needs codewords: use a codebook (kmeans or som:SxS) or --classifier svm",
+            )),
+            (
+                Descriptor::PyramidCentrist(_) | Descriptor::Crfh(_) | Descriptor::Combination(_),
+                _,
+            ) => Err(Error::param(
+                "descriptor",
+                "spatial-pyramid CENTRIST, CRFH and combinations are SVM descriptors: add --classifier svm:KERNEL",
+            )),
+            (
+                Descriptor::SpatialCentrist(_) | Descriptor::SpatialSift(_),
+                CodebookSpec::PerWindowKMeans(kp),
+            ) => Ok(Route::PerWindowKMeans(kp, nb)),
+            (Descriptor::GlobalCentrist(_) | Descriptor::Gist(_), CodebookSpec::Som { som, pca }) => {
+                Ok(Route::Som(som, *pca, nb))
+            }
+            (Descriptor::SpatialCentrist(_) | Descriptor::SpatialSift(_), CodebookSpec::Som { .. }) => {
+                Err(Error::param(
+                    "codebook",
+                    "a SOM quantizes one global signature per frame: use --descriptor gist or global-centrist",
+                ))
+            }
+            (Descriptor::Mozos { .. } | Descriptor::Hoc { .. } | Descriptor::RoomSummary(_), _) => {
+                Err(Error::param(
+                    "codebook",
+                    "laser features and room summaries are read without a codebook",
+                ))
+            }
+            (_, CodebookSpec::PerWindowKMeans(_)) => Err(Error::param(
+                "codebook",
+                "per-window k-means needs spatial CENTRIST: use --descriptor spatial-centrist or --codebook som:SxS",
+            )),
+        }
+    }
+
     /// The Temporal Bag-of-Words configuration: colour GIST with 4 scales of 6 orientations,
     /// PCA to 80, a `side x side` toroidal SOM, and a window of `window` frames (`None` = ∞).
     pub fn temporal_bag_of_words(side: usize, window: Option<usize>) -> Self {
@@ -523,6 +621,7 @@ impl Model {
         set: &ImageSet,
         progress: &dyn Progress,
     ) -> Result<Model> {
+        params.check()?;
         progress.stage("describing training images", set.items.len());
         let paths: Vec<&std::path::Path> = set.items.iter().map(|i| i.path.as_path()).collect();
         let mut descriptions = describe_files(&params.descriptor, &params.image, &paths, progress)?;
@@ -554,7 +653,7 @@ impl Model {
         images: &[(GrayImage, usize)],
         progress: &dyn Progress,
     ) -> Result<Model> {
-        params.descriptor.check()?;
+        params.check()?;
         progress.stage("describing training images", images.len());
         let descriptions: Vec<Description> = images
             .par_iter()
@@ -582,6 +681,7 @@ impl Model {
         progress: &dyn Progress,
     ) -> Result<Model> {
         let params = params_for_scans(params, scans)?;
+        params.check()?;
         progress.stage("describing training scans", scans.len());
         let descriptions = describe_scans(&params.descriptor, scans, progress)?;
         Model::train_descriptions(&params, classes, &descriptions, labels, progress)
@@ -616,79 +716,19 @@ impl Model {
                 classes.name(c)
             )));
         }
-        params.temporal.check()?;
-        params.descriptor.check()?;
+        let route = params.route()?;
+        params.check()?;
         let data = (classes, descriptions, labels, images_per_class);
-        match (&params.codebook, &params.classifier) {
-            (CodebookSpec::Features(spec), ClassifierSpec::Boost(boost)) => {
-                return train_boost(params, spec, boost, data, progress)
-            }
-            (CodebookSpec::Features(spec), ClassifierSpec::Svm(svm)) => {
-                return train_svm(params, spec, svm, data, progress)
-            }
-            (_, ClassifierSpec::Boost(_)) => {
-                return Err(Error::param(
-                    "classifier",
-                    "boosting reads feature vectors: use no codebook",
-                ))
-            }
-            _ => {}
-        }
+        let (nb_params, quantizer) = match route {
+            Route::Boost(spec, boost) => return train_boost(params, spec, boost, data, progress),
+            Route::Svm(spec, svm) => return train_svm(params, spec, svm, data, progress),
+            Route::PerWindowKMeans(kp, nb) => (
+                nb,
+                train_per_window(params.descriptor.blocks(), kp, descriptions, progress)?,
+            ),
+            Route::Som(som, pca, nb) => (nb, train_som(som, pca, descriptions, progress)?),
+        };
         let (classes, descriptions, labels, images_per_class) = data;
-        let ClassifierSpec::NaiveBayes(nb_params) = &params.classifier else {
-            return Err(Error::param(
-                "classifier",
-                "an SVM reads feature vectors: use --codebook none (no codebook)",
-            ));
-        };
-        if params.descriptor.sense() == crate::describe::Sense::Laser {
-            return Err(Error::param(
-                "classifier",
-                "laser features are for a boosted classifier (--classifier boost) or an SVM",
-            ));
-        }
-        let quantizer = match (&params.descriptor, &params.codebook) {
-            (_, CodebookSpec::Features(_)) => {
-                return Err(Error::param(
-                    "codebook",
-                    "naive Bayes needs codewords: use a codebook (kmeans or som:SxS) or --classifier svm",
-                ))
-            }
-            (
-                Descriptor::PyramidCentrist(_) | Descriptor::Crfh(_) | Descriptor::Combination(_),
-                _,
-            ) => {
-                return Err(Error::param(
-                    "descriptor",
-                    "spatial-pyramid CENTRIST, CRFH and combinations are SVM descriptors: add --classifier svm:KERNEL",
-                ))
-            }
-            (
-                d @ (Descriptor::SpatialCentrist(_) | Descriptor::SpatialSift(_)),
-                CodebookSpec::PerWindowKMeans(kp),
-            ) => train_per_window(d.blocks(), kp, descriptions, progress)?,
-            (Descriptor::GlobalCentrist(_) | Descriptor::Gist(_), CodebookSpec::Som { som, pca }) => {
-                train_som(som, *pca, descriptions, progress)?
-            }
-            (Descriptor::SpatialCentrist(_) | Descriptor::SpatialSift(_), CodebookSpec::Som { .. }) => {
-                return Err(Error::param(
-                    "codebook",
-                    "a SOM quantizes one global signature per frame: use --descriptor gist or global-centrist",
-                ))
-            }
-            (Descriptor::Mozos { .. } | Descriptor::Hoc { .. } | Descriptor::RoomSummary(_), _) => {
-                return Err(Error::param(
-                    "codebook",
-                    "laser features and room summaries are read without a codebook",
-                ))
-            }
-            (_, CodebookSpec::PerWindowKMeans(_)) => {
-                return Err(Error::param(
-                    "codebook",
-                    "per-window k-means needs spatial CENTRIST: use --descriptor spatial-centrist or --codebook som:SxS",
-                ))
-            }
-        };
         let words: Vec<u32> = descriptions
             .iter()
             .map(|d| quantize(&quantizer, d))

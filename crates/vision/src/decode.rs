@@ -1,6 +1,10 @@
 //! Image decoding to 8-bit grey.
 //!
-//! Formats: JPEG, PNG, PPM/PGM (the `image` crate's decoders; JPEG through zune-jpeg).
+//! Formats: JPEG, PNG, PPM/PGM (the `image` crate's decoders for PNG and PNM; JPEG through
+//! zune-jpeg, the decoder `image` uses, called directly in its strict mode after a check of the
+//! file's marker structure ([`crate::jpeg_markers`]), so that a truncated file or corrupt
+//! entropy-coded data is an error rather than grey or garbage pixels, and a
+//! header whose size the file's bytes cannot hold is refused before the pixels are allocated).
 //! Colour is converted with the ITU-R BT.601 luma weights 0.299 R + 0.587 G + 0.114 B using
 //! OpenCV's fixed-point rounding (`cvtColor(..., COLOR_RGB2GRAY)` on 8-bit input: weights
 //! 4899, 9617, 1868 over 2^14, plus half), so grey values match OpenCV pipelines bit for bit.
@@ -157,7 +161,24 @@ impl ImageLoader {
             }
             Ok(r)
         };
-        let (width, height) = reader()?.into_dimensions().map_err(decode_err)?;
+        let r = reader()?;
+        if r.format() == Some(image::ImageFormat::Jpeg) {
+            return self.decode_jpeg(bytes, path);
+        }
+        let (width, height) = r.into_dimensions().map_err(decode_err)?;
+        let pixels = self.check_size(width, height, path)?;
+        let mut r = reader()?;
+        let mut limits = image::Limits::default();
+        // Room for the widest pixel format (RGBA f32) plus decoder scratch.
+        limits.max_alloc = Some(pixels.saturating_mul(16).saturating_add(64 << 20));
+        r.limits(limits);
+        r.decode().map_err(decode_err)
+    }
+}
+
+impl ImageLoader {
+    /// `width x height` as a pixel count, or the error when it is over the pixel limit.
+    fn check_size(&self, width: u32, height: u32, path: &Path) -> Result<u64> {
         let pixels = width as u64 * height as u64;
         if pixels > self.max_pixels {
             return Err(Error::ImageTooLarge {
@@ -168,12 +189,67 @@ impl ImageLoader {
                 limit: self.max_pixels,
             });
         }
-        let mut r = reader()?;
-        let mut limits = image::Limits::default();
-        // Room for the widest pixel format (RGBA f32) plus decoder scratch.
-        limits.max_alloc = Some(pixels.saturating_mul(16).saturating_add(64 << 20));
-        r.limits(limits);
-        r.decode().map_err(decode_err)
+        Ok(pixels)
+    }
+
+    /// Strict JPEG decoding; the output is the colour type the `image` crate would give (grey,
+    /// grey + alpha, RGB or RGBA as stored; CMYK and YCCK as RGB), with the same pixels.
+    fn decode_jpeg(&self, bytes: &[u8], path: &Path) -> Result<DynamicImage> {
+        use zune_jpeg::zune_core::{
+            bytestream::ZCursor, colorspace::ColorSpace, options::DecoderOptions,
+        };
+        let err = |message: String| Error::Decode {
+            path: path.to_path_buf(),
+            message,
+        };
+        crate::jpeg_markers::check(bytes).map_err(|m| err(format!("damaged JPEG: {m}")))?;
+        let options = DecoderOptions::default()
+            .set_strict_mode(true)
+            .set_max_width(usize::MAX)
+            .set_max_height(usize::MAX);
+        let mut d = zune_jpeg::JpegDecoder::new_with_options(ZCursor::new(bytes), options);
+        d.decode_headers()
+            .map_err(|e| err(format!("damaged JPEG header: {e}")))?;
+        let (w, h) = d
+            .dimensions()
+            .ok_or_else(|| err("JPEG header without dimensions".into()))?;
+        let (width, height) = (w as u32, h as u32);
+        self.check_size(width, height, path)?;
+        // Every 8x8 block of the first component costs at least one bit of entropy-coded data
+        // (a one-bit DC code), so a file shorter than blocks / 8 bytes cannot be whole.
+        let blocks = w.div_ceil(8) as u64 * h.div_ceil(8) as u64;
+        if (bytes.len() as u64) * 8 < blocks {
+            return Err(err(format!(
+                "the header says {width}x{height} ({blocks} blocks of 8x8), which {} bytes cannot hold: the file is truncated or its header is damaged",
+                bytes.len()
+            )));
+        }
+        let input = d
+            .input_colorspace()
+            .ok_or_else(|| err("JPEG header without a colour space".into()))?;
+        let out = match input {
+            ColorSpace::RGB | ColorSpace::RGBA | ColorSpace::Luma | ColorSpace::LumaA => input,
+            _ => ColorSpace::RGB,
+        };
+        d.set_options(d.options().jpeg_set_out_colorspace(out));
+        let raw = d
+            .decode()
+            .map_err(|e| err(format!("damaged JPEG data (truncated or corrupt): {e}")))?;
+        let wrong = || err("the JPEG decoder returned a buffer of the wrong size".into());
+        Ok(match out {
+            ColorSpace::Luma => DynamicImage::ImageLuma8(
+                image::GrayImage::from_raw(width, height, raw).ok_or_else(wrong)?,
+            ),
+            ColorSpace::LumaA => DynamicImage::ImageLumaA8(
+                image::GrayAlphaImage::from_raw(width, height, raw).ok_or_else(wrong)?,
+            ),
+            ColorSpace::RGBA => DynamicImage::ImageRgba8(
+                image::RgbaImage::from_raw(width, height, raw).ok_or_else(wrong)?,
+            ),
+            _ => DynamicImage::ImageRgb8(
+                image::RgbImage::from_raw(width, height, raw).ok_or_else(wrong)?,
+            ),
+        })
     }
 }
 

@@ -35,6 +35,7 @@ pub mod decode;
 pub mod dispatch;
 pub mod fft2;
 pub mod gist;
+pub mod jpeg_markers;
 pub mod pyramid;
 pub mod resize;
 pub mod sift;
