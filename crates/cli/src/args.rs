@@ -443,6 +443,10 @@ pub struct EvalCmd {
     /// Also write the results as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// With --protocol train-test: also save the model trained on the training part (the one
+    /// the printed accuracy is of).
+    #[arg(long)]
+    pub save_model: Option<PathBuf>,
     /// With --sequence: draw the timeline (.png or .svg); with several sequences, one file
     /// per sequence named FILE-1.png, FILE-2.png, ...
     #[arg(long)]
@@ -484,9 +488,9 @@ pub struct EvalCmd {
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
 pub enum FrameFormat {
-    /// frame,path,label,predicted,posterior,filtered,filtered_posterior
+    /// frame,path,label,predicted,posterior,filtered,filtered_posterior,status
     Csv,
-    /// One JSON object per line, with full posteriors.
+    /// One JSON object per line, with full posteriors and the class names they follow.
     Jsonl,
 }
 
@@ -501,8 +505,14 @@ pub struct ClassifyCmd {
     #[arg(long)]
     pub sequence: Option<PathBuf>,
     /// A file listing one image path per line; `-` reads stdin, frame by frame as it arrives.
+    /// A list and a --sequence are sequences (the model's filter runs along them); image
+    /// files and folders are classified one by one unless --integrate says otherwise.
     #[arg(long)]
     pub list: Option<PathBuf>,
+    /// Stop at the first frame that cannot be read or classified (exit 1). By default such a
+    /// frame gets a line with status `error` and the stream goes on.
+    #[arg(long)]
+    pub strict: bool,
     /// Output format.
     #[arg(long, value_enum, default_value_t = FrameFormat::Csv)]
     pub format: FrameFormat,

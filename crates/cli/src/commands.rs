@@ -10,8 +10,8 @@ use placekit::eval::dataset::{Frame, ImageSet, Sequence};
 use placekit::eval::plot::{timeline, Track};
 use placekit::eval::protocol::aggregate_groups;
 use placekit::experiment::{
-    evaluate_images, integrate_sequence, leave_one_group_out, random_splits, run_sequence,
-    sequence_log_likelihoods, sequence_pairs,
+    check_scored_frames, evaluate_images, integrate_sequence, leave_one_group_out, random_splits,
+    run_sequence, sequence_log_likelihoods, sequence_pairs,
 };
 use placekit::learn::kmeans::KMeansParams;
 use placekit::learn::naive_bayes::{NaiveBayesParams, Prior};
@@ -747,6 +747,11 @@ fn eval_sequence_pairs(c: &EvalCmd, bars: &Bars) -> Result<()> {
 }
 
 fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
+    if c.save_model.is_some() && c.protocol != Some(ProtocolArg::TrainTest) {
+        return Err(usage(
+            "--save-model saves the one model of --protocol train-test (other protocols train one per fold)",
+        ));
+    }
     if c.protocol == Some(ProtocolArg::SequencePairs) {
         return eval_sequence_pairs(&c, bars);
     }
@@ -865,13 +870,20 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                 let test = restrict(split.test, &c.classes)?;
                 warn_matrix_budget(&params, train.items.len());
                 let model = Model::train_set(&params, &train, bars)?;
+                if let Some(p) = &c.save_model {
+                    model_file::save(&model, p)?;
+                }
                 let confusion = evaluate_images(&model, &test, bars)?;
                 bars.finish();
                 outln!(
-                    "trained on {} images, tested on {} ({} classes):",
+                    "trained on {} images, tested on {} ({} classes){}:",
                     train.items.len(),
                     test.items.len(),
-                    train.classes.len()
+                    train.classes.len(),
+                    c.save_model
+                        .as_ref()
+                        .map(|p| format!("; wrote {}", p.display()))
+                        .unwrap_or_default()
                 );
                 print_report(&confusion.report(), c.confusion, c.json.as_deref())
             }
@@ -907,6 +919,7 @@ fn eval_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
     let mut unfiltered = Vec::new();
     for (i, seq_path) in c.sequence.iter().enumerate() {
         let seq = Sequence::read(seq_path)?;
+        check_scored_frames(model, &seq, scored, seq_path)?;
         let run = run_sequence(model, &seq, scored, bars)?;
         bars.finish();
         if let Some(p) = &c.plot {
@@ -969,6 +982,7 @@ fn sequence_evidence(
     let mut evidence = Vec::new();
     for p in &c.sequence {
         let seq = Sequence::read(p)?;
+        check_scored_frames(model, &seq, c.classes.classes.as_deref(), p)?;
         let lls = sequence_log_likelihoods(model, &seq, bars)?;
         bars.finish();
         evidence.push((seq, lls));
@@ -1244,6 +1258,7 @@ fn frames_from_inputs(inputs: &[PathBuf]) -> Result<Sequence> {
 
 fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
     let mut model = model_file::load(&c.model)?;
+    let explicit_temporal = temporal(&c.temporal)?.is_some();
     apply_temporal(&mut model, &c.temporal)?;
     if !c.laser.laser_log.is_empty() {
         return crate::laser::classify(&model, &c, bars);
@@ -1259,7 +1274,7 @@ fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
         model.classes().clone(),
     )?;
     if c.list.as_deref() == Some(Path::new("-")) {
-        return classify_stdin(&model, &mut writer, c.plot.as_deref());
+        return classify_stdin(&model, &mut writer, c.plot.as_deref(), c.strict);
     }
     let seq = if let Some(s) = &c.sequence {
         Sequence::read(s)?
@@ -1280,49 +1295,90 @@ fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
     if seq.is_empty() {
         return Err(usage("no images to classify"));
     }
-    let run = run_sequence(&model, &seq, None, bars)?;
+    if !c.inputs.is_empty() && !explicit_temporal {
+        model.set_temporal(TemporalModel::None)?;
+        eprintln!(
+            "placekit: {} image(s) classified one by one: files and folders are not a sequence (--integrate bayes runs the filter over them in this order; --sequence and --list are sequences)",
+            seq.len()
+        );
+    }
+    let evidence = placekit::experiment::sequence_evidence(&model, &seq, bars)?;
     bars.finish();
-    for (i, (f, o)) in seq.frames.iter().zip(&run.outputs).enumerate() {
-        writer.write(
-            i,
-            f.path.as_deref().unwrap_or(Path::new("")),
-            f.label.as_deref(),
-            o,
-        )?;
+    let oracle = model.temporal().wants_oracle_reset();
+    let mut stream = model.stream()?;
+    let (mut outputs, mut truth) = (Vec::new(), Vec::new());
+    for (i, f) in seq.frames.iter().enumerate() {
+        if seq.restarts_at(i, oracle) {
+            stream.reset();
+        }
+        let path = f.path.as_deref().unwrap_or(Path::new(""));
+        match evidence.frame(i) {
+            Ok(ll) => {
+                let o = stream.push_log_likelihood(ll)?;
+                writer.write(i, path, f.label.as_deref(), &o)?;
+                truth.push(f.label.as_deref().and_then(|l| model.classes().index_of(l)));
+                outputs.push(o);
+            }
+            Err(e) if c.strict => return Err(anyhow::anyhow!("frame {i}: {e}")),
+            Err(e) => writer.write_error(i, &path.to_string_lossy(), &e.to_string())?,
+        }
     }
     writer.flush()?;
     if let Some(p) = &c.plot {
         let labelled = seq.frames.iter().any(|f| f.label.is_some());
-        let t = tracks(labelled.then_some(run.truth.as_slice()), &run.outputs);
+        let t = tracks(labelled.then_some(truth.as_slice()), &outputs);
         timeline(p, model.classes().names(), &t, "placekit classify")?;
     }
     Ok(())
 }
 
-/// Frame by frame from stdin, printing each answer as soon as it is known.
+/// Frame by frame from stdin, printing each answer as soon as it is known. Blank lines are
+/// skipped (they use no frame number); a line whose image cannot be read or classified, or
+/// that is not UTF-8, gets an error line and the stream goes on (with `strict`, it ends the
+/// command).
 fn classify_stdin<W: Write>(
     model: &Model,
     writer: &mut FrameWriter<W>,
     plot: Option<&Path>,
+    strict: bool,
 ) -> Result<()> {
     let mut stream = model.stream()?;
     let mut outputs = Vec::new();
-    for (i, line) in std::io::stdin().lock().lines().enumerate() {
+    let mut frame = 0;
+    for line in std::io::stdin().lock().split(b'\n') {
         let line = line.context("reading stdin")?;
-        let p = line.trim();
-        if p.is_empty() {
+        let text = std::str::from_utf8(&line).map(str::trim);
+        if text.is_ok_and(str::is_empty) {
             continue;
         }
-        let path = Path::new(p);
-        let img = model.image_loader().load_gray(path)?;
-        let o = stream
-            .push(&img)
-            .with_context(|| format!("{}", path.display()))?;
-        writer.write(i, path, None, &o)?;
-        writer.flush()?;
-        if plot.is_some() {
-            outputs.push(o);
+        let i = frame;
+        frame += 1;
+        let result = match text {
+            Ok(p) => model
+                .image_loader()
+                .load_gray(Path::new(p))
+                .and_then(|img| stream.push(&img))
+                .map_err(|e| e.to_string()),
+            Err(_) => Err(format!(
+                "the path is not UTF-8 text (bytes {:02x?}); rename the file or list it in UTF-8",
+                line.trim_ascii()
+            )),
+        };
+        let shown = text.unwrap_or("");
+        match result {
+            Ok(o) => {
+                writer.write(i, Path::new(shown), None, &o)?;
+                if plot.is_some() {
+                    outputs.push(o);
+                }
+            }
+            Err(e) if strict => {
+                writer.flush()?;
+                return Err(anyhow::anyhow!("frame {i}: {e}"));
+            }
+            Err(e) => writer.write_error(i, shown, &e)?,
         }
+        writer.flush()?;
     }
     if let Some(p) = plot {
         timeline(
@@ -1349,6 +1405,7 @@ fn describe(c: DescribeCmd) -> Result<()> {
     };
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
+    let mut header_written = false;
     for path in &c.images {
         let d = describer.describe_file(&loader, path)?;
         let codewords = match &model {
@@ -1389,9 +1446,33 @@ fn describe(c: DescribeCmd) -> Result<()> {
                 writeln!(out)?;
             }
             VectorFormat::Csv => {
-                write!(out, "{}", path.display())?;
-                for v in values {
-                    write!(out, ",{v}")?;
+                if !header_written {
+                    header_written = true;
+                    write!(out, "path")?;
+                    match &cells {
+                        Some(_) => write!(out, ",cell:value...")?,
+                        None => (0..values.len()).try_for_each(|i| write!(out, ",value_{i}"))?,
+                    }
+                    for i in 0..codewords.as_ref().map_or(0, Vec::len) {
+                        write!(out, ",codeword_{i}")?;
+                    }
+                    writeln!(out)?;
+                }
+                write!(out, "{}", crate::output::csv_field(&path.to_string_lossy()))?;
+                match &cells {
+                    Some(cells) => {
+                        for (c, v) in cells.iter().zip(values) {
+                            write!(out, ",{c}:{v}")?;
+                        }
+                    }
+                    None => {
+                        for v in values {
+                            write!(out, ",{v}")?;
+                        }
+                    }
+                }
+                for w in codewords.iter().flatten() {
+                    write!(out, ",{w}")?;
                 }
                 writeln!(out)?;
             }
@@ -1495,7 +1576,15 @@ fn make_tour(c: MakeTourCmd) -> Result<()> {
         filler: c.filler.clone(),
     };
     let tour = build_tour(&timeline, &images, &params)?;
-    placekit::core::fsio::write_atomic(&c.out, tour.to_csv()?.as_bytes())?;
+    // Image paths relative to the tour file, which then moves with the data.
+    let out_dir = match c.out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let out_dir =
+        std::fs::canonicalize(out_dir).with_context(|| format!("{}", out_dir.display()))?;
+    let written = tour.clone().relative_to(&out_dir);
+    placekit::core::fsio::write_atomic(&c.out, written.to_csv()?.as_bytes())?;
     let scored = tour
         .frames
         .iter()

@@ -35,7 +35,9 @@ use serde::Serialize;
 
 use crate::args::FrameFormat;
 
-/// Writes one line per classified frame.
+/// Writes one line per frame: its answer (status `ok`), or why it has none (status `error`:
+/// an unreadable image, a path that is not UTF-8); a JSON line names the classes of its
+/// posterior arrays.
 pub struct FrameWriter<W: Write> {
     out: W,
     format: FrameFormat,
@@ -46,13 +48,23 @@ pub struct FrameWriter<W: Write> {
 struct FrameLine<'a> {
     frame: usize,
     path: &'a str,
+    status: &'static str,
     label: Option<&'a str>,
     predicted: &'a str,
     posterior: f64,
     filtered: &'a str,
     filtered_posterior: f64,
+    classes: &'a [String],
     posteriors: Vec<f64>,
     filtered_posteriors: Vec<f64>,
+}
+
+#[derive(Serialize)]
+struct ErrorLine<'a> {
+    frame: usize,
+    path: &'a str,
+    status: &'static str,
+    error: &'a str,
 }
 
 impl<W: Write> FrameWriter<W> {
@@ -60,7 +72,7 @@ impl<W: Write> FrameWriter<W> {
         if format == FrameFormat::Csv {
             writeln!(
                 out,
-                "frame,path,label,predicted,posterior,filtered,filtered_posterior"
+                "frame,path,label,predicted,posterior,filtered,filtered_posterior,status"
             )?;
         }
         Ok(FrameWriter {
@@ -83,7 +95,7 @@ impl<W: Write> FrameWriter<W> {
             FrameFormat::Csv => {
                 writeln!(
                     self.out,
-                    "{frame},{},{},{},{:.6},{},{:.6}",
+                    "{frame},{},{},{},{:.6},{},{:.6},ok",
                     csv_field(&p),
                     csv_field(label.unwrap_or("")),
                     self.classes.name(o.predicted),
@@ -96,13 +108,38 @@ impl<W: Write> FrameWriter<W> {
                 let line = FrameLine {
                     frame,
                     path: &p,
+                    status: "ok",
                     label,
                     predicted: self.classes.name(o.predicted),
                     posterior: o.log_posterior[o.predicted].exp(),
                     filtered: self.classes.name(o.filtered),
                     filtered_posterior: o.filtered_log_posterior[o.filtered].exp(),
+                    classes: self.classes.names(),
                     posteriors: exp(&o.log_posterior),
                     filtered_posteriors: exp(&o.filtered_log_posterior),
+                };
+                serde_json::to_writer(&mut self.out, &line)?;
+                writeln!(self.out)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// A frame without an answer: its number, its path as given and the error.
+    pub fn write_error(&mut self, frame: usize, path: &str, error: &str) -> Result<()> {
+        match self.format {
+            FrameFormat::Csv => writeln!(
+                self.out,
+                "{frame},{},,,,,,{}",
+                csv_field(path),
+                csv_field(&format!("error: {error}"))
+            )?,
+            FrameFormat::Jsonl => {
+                let line = ErrorLine {
+                    frame,
+                    path,
+                    status: "error",
+                    error,
                 };
                 serde_json::to_writer(&mut self.out, &line)?;
                 writeln!(self.out)?;
@@ -117,7 +154,8 @@ impl<W: Write> FrameWriter<W> {
     }
 }
 
-fn csv_field(s: &str) -> String {
+/// `s` as one CSV field (quoted when it holds a comma, a quote or a newline).
+pub fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {

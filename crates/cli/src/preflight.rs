@@ -1,6 +1,8 @@
-//! Checks of every output path a command was given, run before the command's work: a folder
-//! that does not exist, a file that is the command's own input (`eval --model M --json M`), or a
-//! plot with an unknown extension fails in milliseconds (exit 2), not after hours of training.
+//! Checks run before a command's work (exit 2 when they fail): every output path it was given
+//! (a folder that does not exist, a file that is the command's own input as in
+//! `eval --model M --json M`, a plot with an unknown extension fail in milliseconds, not after
+//! hours of training), and flags that would be silently ignored (training settings given to
+//! `eval --model`, whose model is already trained).
 
 use std::path::Path;
 
@@ -8,7 +10,7 @@ use anyhow::Result;
 use placekit::core::fsio::check_output;
 use placekit::eval::plot::check_path as check_plot;
 
-use crate::args::{Cli, Command};
+use crate::args::{Cli, Command, ModelArgs, TemporalArgs};
 
 /// Checks the output paths of `cli`'s command against its inputs.
 pub fn check(cli: &Cli) -> Result<()> {
@@ -26,6 +28,7 @@ pub fn check(cli: &Cli) -> Result<()> {
             inputs.extend(c.laser.laser_log.iter().map(|p| p.as_path()));
             inputs.extend(c.test_laser_log.iter().map(|p| p.as_path()));
             files(c.json.as_deref(), &inputs)?;
+            files(c.save_model.as_deref(), &inputs)?;
             plots(c.plot.as_deref(), &inputs)?;
             plots(c.map.as_deref(), &inputs)?;
         }
@@ -51,4 +54,42 @@ pub fn check(cli: &Cli) -> Result<()> {
         Command::Demo(_) | Command::Simulate(_) | Command::Compare(_) => {}
     }
     Ok(())
+}
+
+/// Refuses training flags given to `eval --model` (the model is fixed: they would be ignored).
+/// The temporal flags stay allowed: they override the model's integrator.
+pub fn check_flags_used(matches: &clap::ArgMatches) -> Result<()> {
+    let Some(("eval", m)) = matches.subcommand() else {
+        return Ok(());
+    };
+    if !m.contains_id("model") || m.value_source("model").is_none() {
+        return Ok(());
+    }
+    // (id, flag) of every argument of a group.
+    let args = |c: clap::Command| -> Vec<(String, String)> {
+        c.get_arguments()
+            .map(|a| {
+                let id = a.get_id().as_str().to_string();
+                let flag = a.get_long().map_or_else(|| id.clone(), str::to_string);
+                (id, format!("--{flag}"))
+            })
+            .collect()
+    };
+    use clap::Args as _;
+    let temporal = args(TemporalArgs::augment_args(clap::Command::new("t")));
+    let given: Vec<String> = args(ModelArgs::augment_args(clap::Command::new("m")))
+        .into_iter()
+        .filter(|a| !temporal.contains(a))
+        .filter(|(id, _)| m.value_source(id) == Some(clap::parser::ValueSource::CommandLine))
+        .map(|(_, flag)| flag)
+        .collect();
+    if given.is_empty() {
+        return Ok(());
+    }
+    Err(anyhow::Error::new(crate::commands::UsageError(format!(
+        "{} set{} how a model is trained, but `eval --model` evaluates a model already trained: drop {}, or train with them (placekit train, or eval --protocol)",
+        given.join(", "),
+        if given.len() == 1 { "s" } else { "" },
+        if given.len() == 1 { "it" } else { "them" }
+    ))))
 }

@@ -271,6 +271,360 @@ fn damaged_jpegs_fail_training_and_classification_naming_the_file() {
     ]);
     expect(&out, 1, &["cut.jpg", "damaged JPEG"]);
     assert!(!out_model.exists());
-    let out = placekit(&["classify", "--model", s(&d.join("model.placekit")), s(&cut)]);
-    expect(&out, 1, &["cut.jpg", "damaged JPEG"]);
+    // Classified with the good ones: the damaged frame gets its error line, the others answers.
+    let model = d.join("model.placekit");
+    let good = &photos[0];
+    let out = placekit(&["classify", "--model", s(&model), s(good), s(&cut), s(good)]);
+    expect(&out, 0, &["classified one by one"]);
+    let lines: Vec<String> = text(&out.stdout).lines().map(str::to_string).collect();
+    assert_eq!(lines.len(), 4);
+    assert!(
+        lines[1].ends_with(",ok") && lines[3].ends_with(",ok"),
+        "{lines:?}"
+    );
+    assert!(
+        lines[2].starts_with("1,")
+            && lines[2].contains("cut.jpg: cannot decode image: damaged JPEG"),
+        "{lines:?}"
+    );
+    let out = placekit(&[
+        "classify",
+        "--model",
+        s(&model),
+        s(good),
+        s(&cut),
+        "--strict",
+    ]);
+    expect(&out, 1, &["frame 1", "cut.jpg", "damaged JPEG"]);
+}
+
+/// Writes `content` to `name` in `dir` and returns the path as a string.
+fn file(dir: &Path, name: &str, content: &[u8]) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, content).unwrap();
+    s(&p).to_string()
+}
+
+#[test]
+fn damaged_label_and_sequence_files_are_named_errors() {
+    let d = demo();
+    let t = tempfile::tempdir().unwrap();
+    let dir = t.path();
+    let model = s(&d.join("model.placekit")).to_string();
+    let train = s(&d.join("train")).to_string();
+    let tour_out = s(&dir.join("t.csv")).to_string();
+    let frame = s(&d.join("tour/00000.pgm")).to_string();
+    let make_tour = |labels: &str| {
+        placekit(&[
+            "make-tour",
+            "--labels",
+            labels,
+            "--images",
+            &train,
+            "--out",
+            &tour_out,
+        ])
+    };
+    std::fs::create_dir(dir.join("huge")).unwrap();
+    let huge = file(
+        &dir.join("huge"),
+        "label.txt",
+        b"1/\n4000000000\n1 2 kitchen\n-1 -1 end\n-1 -1 end\n",
+    );
+    expect(
+        &make_tour(&huge),
+        1,
+        &["label.txt:2", "4000000000 frames", "limit"],
+    );
+    std::fs::create_dir(dir.join("overlap")).unwrap();
+    let overlap = file(
+        &dir.join("overlap"),
+        "label.txt",
+        b"1/\n9\n1 5 kitchen\n4 9 bedroom\n-1 -1 end\n-1 -1 end\n",
+    );
+    expect(&make_tour(&overlap), 1, &["label.txt:4", "overlaps"]);
+    let time = file(dir, "time.lst", b"tabc_x0_y0_a0.jpeg CR-A\n");
+    expect(&make_tour(&time), 1, &["time.lst:1", "is not a number"]);
+    let back = file(
+        dir,
+        "back.lst",
+        b"t5.0_x0_y0_a0.jpeg CR-A\nt4.0_x0_y0_a0.jpeg CR-A\n",
+    );
+    expect(&make_tour(&back), 1, &["back.lst:2", "time goes backwards"]);
+    let empty = file(dir, "empty.lst", b"\n");
+    expect(&make_tour(&empty), 1, &["empty.lst", "no images"]);
+    assert!(!dir.join("t.csv").exists());
+
+    let eval = |seq: &str| placekit(&["eval", "--model", &model, "--sequence", seq]);
+    let nocomma = file(dir, "nocomma.csv", format!("{frame}\n").as_bytes());
+    expect(
+        &eval(&nocomma),
+        1,
+        &["nocomma.csv:1", "expected `path,label[,segment]`"],
+    );
+    let four = file(dir, "four.csv", format!("{frame},bedroom,0,x\n").as_bytes());
+    expect(&eval(&four), 1, &["four.csv:1", "found 4 fields"]);
+    let unscored = file(dir, "unscored.csv", format!("{frame},garden\n").as_bytes());
+    expect(
+        &eval(&unscored),
+        1,
+        &["unscored.csv", "no frame to score", "garden", "bedroom"],
+    );
+}
+
+#[test]
+fn training_and_evaluation_flags_that_would_mislead() {
+    let d = demo();
+    let t = tempfile::tempdir().unwrap();
+    let model = s(&d.join("model.placekit")).to_string();
+    let tour = s(&d.join("tour.csv")).to_string();
+    // One class: a model that would answer it everywhere with posterior 1.
+    let one = t.path().join("one/bedroom");
+    std::fs::create_dir_all(&one).unwrap();
+    for e in std::fs::read_dir(d.join("train/bedroom")).unwrap().take(10) {
+        let p = e.unwrap().path();
+        std::fs::copy(&p, one.join(p.file_name().unwrap())).unwrap();
+    }
+    let m = s(&t.path().join("m.placekit")).to_string();
+    let out = placekit(&[
+        "train",
+        "--data",
+        s(&t.path().join("one")),
+        "--k",
+        "2",
+        "--out",
+        &m,
+    ]);
+    expect(&out, 1, &["two classes or more", "only `bedroom`"]);
+    // Training flags on a trained model.
+    let out = placekit(&[
+        "eval",
+        "--model",
+        &model,
+        "--sequence",
+        &tour,
+        "--descriptor",
+        "crfh",
+        "--k",
+        "7",
+        "--mirror-training",
+    ]);
+    expect(
+        &out,
+        2,
+        &["--descriptor, --k, --mirror-training", "already trained"],
+    );
+    // The temporal flags stay: they override the model's filter.
+    let out = placekit(&[
+        "eval",
+        "--model",
+        &model,
+        "--sequence",
+        &tour,
+        "--no-filter",
+    ]);
+    expect(&out, 0, &[]);
+    let out = placekit(&[
+        "eval",
+        "--model",
+        &model,
+        "--sequence",
+        &tour,
+        "--save-model",
+        &m,
+    ]);
+    expect(&out, 2, &["--save-model", "train-test"]);
+    let out = placekit(&[
+        "eval",
+        "--protocol",
+        "train-test",
+        "--data",
+        s(&d.join("train")),
+        "--k",
+        "4",
+        "--save-model",
+        &m,
+        "--quiet",
+    ]);
+    expect(&out, 0, &[]);
+    assert!(text(&out.stdout).contains("wrote"));
+    let out = placekit(&["describe-model", &m]);
+    expect(&out, 0, &[]);
+    // A pixel limit below the images' size.
+    let out = placekit(&[
+        "train",
+        "--data",
+        s(&d.join("train")),
+        "--max-pixels",
+        "100",
+        "--out",
+        &m,
+    ]);
+    expect(&out, 1, &["pixels, over the limit of 100 pixels"]);
+}
+
+#[test]
+fn a_stream_goes_on_past_bad_frames_unless_strict() {
+    let d = demo();
+    let model = s(&d.join("model.placekit")).to_string();
+    let f0 = s(&d.join("tour/00000.pgm")).to_string();
+    let f1 = s(&d.join("tour/00001.pgm")).to_string();
+    let mut input = format!("{f0}\n\n   \n/nonexistent/frame.pgm\n").into_bytes();
+    input.extend_from_slice(b"\xff\xfe.pgm\n");
+    input.extend_from_slice(format!("{f1}\n").as_bytes());
+    let run = |extra: &[&str]| {
+        let mut args = vec!["classify", "--model", &model, "--list", "-"];
+        args.extend_from_slice(extra);
+        let mut child = Command::new(env!("CARGO_BIN_EXE_placekit"))
+            .args(&args)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        {
+            use std::io::Write;
+            child.stdin.take().unwrap().write_all(&input).unwrap();
+        }
+        child.wait_with_output().unwrap()
+    };
+    let out = run(&[]);
+    expect(&out, 0, &[]);
+    let lines: Vec<String> = text(&out.stdout).lines().map(str::to_string).collect();
+    assert_eq!(lines.len(), 5, "{lines:?}");
+    assert!(lines[0].ends_with(",status"));
+    // Blank lines use no frame number; the bad frames have their own lines.
+    assert!(lines[1].starts_with("0,") && lines[1].ends_with(",ok"));
+    assert!(lines[2].starts_with("1,/nonexistent/frame.pgm,") && lines[2].contains("error: "));
+    assert!(lines[3].starts_with("2,") && lines[3].contains("not UTF-8"));
+    assert!(lines[4].starts_with("3,") && lines[4].ends_with(",ok"));
+    let out = run(&["--format", "jsonl"]);
+    let rows: Vec<serde_json::Value> = text(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(rows[0]["status"], "ok");
+    assert_eq!(
+        rows[0]["classes"],
+        serde_json::json!(["bedroom", "corridor", "kitchen", "office"])
+    );
+    assert_eq!(rows[1]["status"], "error");
+    assert!(rows[1]["error"].as_str().unwrap().contains("frame.pgm"));
+    let out = run(&["--strict"]);
+    expect(&out, 1, &["frame 1", "/nonexistent/frame.pgm"]);
+    assert_eq!(text(&out.stdout).lines().count(), 2);
+}
+
+#[test]
+fn outputs_a_user_can_read_without_decoding() {
+    let d = demo();
+    let model = s(&d.join("model.placekit")).to_string();
+    // The confusion table names its columns.
+    let out = placekit(&[
+        "eval",
+        "--model",
+        &model,
+        "--sequence",
+        s(&d.join("tour.csv")),
+        "--confusion",
+    ]);
+    expect(&out, 0, &[]);
+    assert!(text(&out.stdout).contains("truth \\ predicted  bedroom corridor kitchen office"));
+    // describe --format csv has a header and keeps the codewords.
+    let out = placekit(&[
+        "describe",
+        s(&d.join("tour/00000.pgm")),
+        "--model",
+        &model,
+        "--format",
+        "csv",
+    ]);
+    expect(&out, 0, &[]);
+    let lines: Vec<String> = text(&out.stdout).lines().map(str::to_string).collect();
+    let header: Vec<&str> = lines[0].split(',').collect();
+    assert_eq!(header.len(), 1 + 16 * 256 + 16);
+    assert_eq!(header[16 * 256 + 1], "codeword_0");
+    assert_eq!(lines[1].split(',').count(), header.len());
+    // make-tour writes paths relative to the tour file: the two move together.
+    let t = tempfile::tempdir().unwrap();
+    let data = t.path().join("data");
+    std::fs::create_dir_all(data.join("tours")).unwrap();
+    for class in ["bedroom", "kitchen"] {
+        let to = data.join("images").join(class);
+        std::fs::create_dir_all(&to).unwrap();
+        for e in std::fs::read_dir(d.join("train").join(class))
+            .unwrap()
+            .take(3)
+        {
+            let p = e.unwrap().path();
+            std::fs::copy(&p, to.join(p.file_name().unwrap())).unwrap();
+        }
+    }
+    let labels = file(t.path(), "labels.csv", b"a.jpg,bedroom\nb.jpg,kitchen\n");
+    let out = placekit(&[
+        "make-tour",
+        "--labels",
+        &labels,
+        "--images",
+        s(&data.join("images")),
+        "--out",
+        s(&data.join("tours/t.csv")),
+    ]);
+    expect(&out, 0, &[]);
+    let csv = std::fs::read_to_string(data.join("tours/t.csv")).unwrap();
+    assert!(
+        csv.lines().nth(1).unwrap().starts_with("../images/"),
+        "{csv}"
+    );
+    let moved = t.path().join("moved");
+    std::fs::rename(&data, &moved).unwrap();
+    let out = placekit(&[
+        "classify",
+        "--model",
+        &model,
+        "--sequence",
+        s(&moved.join("tours/t.csv")),
+        "--strict",
+    ]);
+    expect(&out, 0, &[]);
+    assert_eq!(text(&out.stdout).lines().count(), 3);
+}
+
+#[test]
+fn damaged_model_files_are_named_errors_and_nothing_runs() {
+    let d = demo();
+    let t = tempfile::tempdir().unwrap();
+    let good = std::fs::read(d.join("model.placekit")).unwrap();
+    let mut newer = good.clone();
+    newer[8..12].copy_from_slice(&99u32.to_le_bytes());
+    let mut flipped = good.clone();
+    let last = flipped.len() - 1;
+    flipped[last] ^= 0x55;
+    let cases: Vec<(&str, Vec<u8>, &str)> = vec![
+        (
+            "half.placekit",
+            good[..good.len() / 2].to_vec(),
+            "truncated model file",
+        ),
+        (
+            "header.placekit",
+            good[..20].to_vec(),
+            "shorter than the 28-byte header",
+        ),
+        ("newer.placekit", newer, "written by a newer placekit"),
+        ("flipped.placekit", flipped, "checksum mismatch"),
+        (
+            "photo.placekit",
+            b"\xff\xd8\xff\xe0 a JPEG".to_vec(),
+            "not a placekit model file",
+        ),
+    ];
+    let tour = d.join("tour.csv");
+    for (name, bytes, says) in cases {
+        let m = file(t.path(), name, &bytes);
+        expect(&placekit(&["describe-model", &m]), 1, &[name, says]);
+        let out = placekit(&["eval", "--model", &m, "--sequence", s(&tour)]);
+        expect(&out, 1, &[name, says]);
+        assert_eq!(text(&out.stdout), "");
+    }
 }

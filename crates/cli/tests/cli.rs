@@ -87,10 +87,17 @@ fn demo_files_train_classify_describe_and_evaluate() {
     assert_eq!(lines.len(), frames + 1);
     assert_eq!(
         lines[0],
-        "frame,path,label,predicted,posterior,filtered,filtered_posterior"
+        "frame,path,label,predicted,posterior,filtered,filtered_posterior,status"
     );
     let fields: Vec<&str> = lines[1].split(',').collect();
-    assert_eq!(fields.len(), 7);
+    assert_eq!(fields.len(), 8);
+    assert_eq!(fields[7], "ok");
+    // A folder is not a sequence: without --integrate, each frame is classified alone.
+    assert!(lines[1..].iter().all(|l| {
+        let f: Vec<&str> = l.split(',').collect();
+        f[3] == f[5]
+    }));
+    assert!(text(&out.stderr).contains("classified one by one"));
     let p: f64 = fields[4].parse().unwrap();
     assert!((0.0..=1.0).contains(&p));
 
@@ -203,7 +210,13 @@ fn corrupt_image_and_empty_class_are_clear_errors() {
     let model = demo_into(d.path());
     let bad = d.path().join("broken.jpg");
     std::fs::write(&bad, [0xFF, 0xD8, 0xFF, 0xE0, 1, 2, 3, 4]).unwrap();
-    let out = placekit(&["classify", "--model", &model, bad.to_str().unwrap()]);
+    let out = placekit(&[
+        "classify",
+        "--model",
+        &model,
+        bad.to_str().unwrap(),
+        "--strict",
+    ]);
     assert_eq!(out.status.code(), Some(1));
     assert!(
         text(&out.stderr).contains("broken.jpg"),

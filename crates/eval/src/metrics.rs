@@ -187,17 +187,19 @@ impl Report {
 
     /// The confusion matrix as text (rows truth, columns prediction).
     pub fn confusion_table(&self) -> String {
-        let width = (self.classes.iter().map(|c| c.len()).max().unwrap_or(5) + 4).max(18);
+        let width = (self.classes.iter().map(|c| c.len()).max().unwrap_or(5) + 2).max(18);
+        // Each column as wide as its class name (at least 6), so the header names it.
+        let cols: Vec<usize> = self.classes.iter().map(|c| c.len().max(6)).collect();
         let mut s = String::new();
         let _ = write!(s, "{:<width$}", "truth \\ predicted");
-        for (i, _) in self.classes.iter().enumerate() {
-            let _ = write!(s, " {:>6}", i);
+        for (c, w) in self.classes.iter().zip(&cols) {
+            let _ = write!(s, " {c:>w$}");
         }
         s.push('\n');
-        for (i, (c, row)) in self.classes.iter().zip(&self.confusion).enumerate() {
-            let _ = write!(s, "{:<width$}", format!("{i} {c}"));
-            for v in row {
-                let _ = write!(s, " {v:>6}");
+        for (c, row) in self.classes.iter().zip(&self.confusion) {
+            let _ = write!(s, "{c:<width$}");
+            for (v, w) in row.iter().zip(&cols) {
+                let _ = write!(s, " {v:>w$}");
             }
             s.push('\n');
         }

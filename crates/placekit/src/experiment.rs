@@ -22,7 +22,8 @@ use placekit_eval::protocol::{aggregate_groups, GroupedReport};
 use placekit_laser::Scan;
 
 use crate::pipeline::{
-    describe_files, describe_files_as, describe_scans, Description, Model, TrainParams,
+    describe_files, describe_files_as, describe_files_each, describe_scans, Description, Model,
+    TrainParams,
 };
 use crate::progress::Progress;
 use crate::stream::FrameOutput;
@@ -78,6 +79,94 @@ fn file_log_likelihoods(
     model.descriptions_log_likelihoods(&descriptions)
 }
 
+/// ln P(Z | c) for each file that can be read, in parallel; an unreadable file gets its error
+/// and the others are still classified.
+fn file_log_likelihoods_each(
+    model: &Model,
+    paths: Vec<PathBuf>,
+    progress: &dyn Progress,
+) -> Result<Vec<Result<Vec<f64>>>> {
+    progress.stage("classifying images", paths.len());
+    let refs: Vec<&std::path::Path> = paths.iter().map(|p| p.as_path()).collect();
+    let described = describe_files_each(
+        model.descriptor(),
+        model.image_loader(),
+        &refs,
+        false,
+        progress,
+    )?;
+    let readable: Vec<Description> = described
+        .iter()
+        .filter_map(|d| d.as_ref().ok().cloned())
+        .collect();
+    let mut lls = model.descriptions_log_likelihoods(&readable)?.into_iter();
+    Ok(described
+        .into_iter()
+        .map(|d| d.map(|_| lls.next().unwrap_or_default()))
+        .collect())
+}
+
+/// Per-frame evidence of a sequence in which some images may be unreadable: each distinct
+/// image described once, its ln P(Z | c) or the error that stopped it.
+pub struct SequenceEvidence {
+    per_image: Vec<Result<Vec<f64>>>,
+    frame_image: Vec<usize>,
+}
+
+impl SequenceEvidence {
+    /// ln P(Z_t | c) of frame `i`, or why its image could not be classified.
+    pub fn frame(&self, i: usize) -> std::result::Result<&[f64], &Error> {
+        match &self.per_image[self.frame_image[i]] {
+            Ok(ll) => Ok(ll),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// Number of frames.
+    pub fn len(&self) -> usize {
+        self.frame_image.len()
+    }
+
+    /// True if there is no frame.
+    pub fn is_empty(&self) -> bool {
+        self.frame_image.is_empty()
+    }
+}
+
+/// The evidence of every frame of `sequence`, going on past unreadable images (a robot's
+/// stream must not stop at one bad frame): [`SequenceEvidence::frame`] gives each frame's
+/// evidence or its error. A frame without an image path is an error for the whole sequence.
+pub fn sequence_evidence(
+    model: &Model,
+    sequence: &Sequence,
+    progress: &dyn Progress,
+) -> Result<SequenceEvidence> {
+    let (unique, frame_image) = distinct_images(sequence)?;
+    Ok(SequenceEvidence {
+        per_image: file_log_likelihoods_each(model, unique, progress)?,
+        frame_image,
+    })
+}
+
+/// The distinct image paths of `sequence` in first-seen order, and each frame's index into
+/// them.
+fn distinct_images(sequence: &Sequence) -> Result<(Vec<PathBuf>, Vec<usize>)> {
+    let mut unique: Vec<PathBuf> = Vec::new();
+    let mut index: HashMap<&std::path::Path, usize> = HashMap::new();
+    let mut frame_image = Vec::with_capacity(sequence.len());
+    for (i, f) in sequence.frames.iter().enumerate() {
+        let p = f.path.as_deref().ok_or_else(|| {
+            Error::InvalidData(format!("frame {i} of the sequence has no image path"))
+        })?;
+        let k = *index.entry(p).or_insert_with(|| {
+            unique.push(p.to_path_buf());
+            unique.len() - 1
+        });
+        frame_image.push(k);
+    }
+    Ok((unique, frame_image))
+}
+
 /// The outcome of running a model over a labelled sequence.
 #[derive(Clone, Debug)]
 pub struct SequenceRun {
@@ -98,19 +187,7 @@ pub fn sequence_log_likelihoods(
     sequence: &Sequence,
     progress: &dyn Progress,
 ) -> Result<Vec<Vec<f64>>> {
-    let mut unique: Vec<PathBuf> = Vec::new();
-    let mut index: HashMap<&std::path::Path, usize> = HashMap::new();
-    let mut frame_image = Vec::with_capacity(sequence.len());
-    for (i, f) in sequence.frames.iter().enumerate() {
-        let p = f.path.as_deref().ok_or_else(|| {
-            Error::InvalidData(format!("frame {i} of the sequence has no image path"))
-        })?;
-        let k = *index.entry(p).or_insert_with(|| {
-            unique.push(p.to_path_buf());
-            unique.len() - 1
-        });
-        frame_image.push(k);
-    }
+    let (unique, frame_image) = distinct_images(sequence)?;
     let lls = file_log_likelihoods(model, unique, progress)?;
     Ok(frame_image.iter().map(|&k| lls[k].clone()).collect())
 }
@@ -141,6 +218,56 @@ fn check_scored(model: &Model, scored: Option<&[String]>) -> Result<()> {
     Ok(())
 }
 
+/// Per frame, the model class of its label if the frame is scored.
+fn truth(model: &Model, sequence: &Sequence, scored: Option<&[String]>) -> Vec<Option<usize>> {
+    sequence
+        .frames
+        .iter()
+        .map(|f| {
+            f.label
+                .as_deref()
+                .filter(|l| scored.is_none_or(|s| s.iter().any(|n| n == l)))
+                .and_then(|l| model.classes().index_of(l))
+        })
+        .collect()
+}
+
+/// The number of frames of `sequence` (read from `origin`) an evaluation would score, or an
+/// error when there is none: an accuracy over no frame is not 0 %, it is a wrong file or a
+/// model of other classes. Checked before the evidence is computed.
+pub fn check_scored_frames(
+    model: &Model,
+    sequence: &Sequence,
+    scored: Option<&[String]>,
+    origin: &std::path::Path,
+) -> Result<usize> {
+    check_scored(model, scored)?;
+    let n = truth(model, sequence, scored).iter().flatten().count();
+    if n == 0 {
+        let mut labels: Vec<&str> = sequence
+            .frames
+            .iter()
+            .filter_map(|f| f.label.as_deref())
+            .collect();
+        labels.sort_unstable();
+        labels.dedup();
+        let seen = if labels.is_empty() {
+            "no frame has a label".to_string()
+        } else {
+            format!("its labels are {}", labels.join(", "))
+        };
+        return Err(Error::dataset(
+            origin,
+            None,
+            format!(
+                "no frame to score: {seen}; the model's classes are {}",
+                model.classes().names().join(", ")
+            ),
+        ));
+    }
+    Ok(n)
+}
+
 /// The temporal part of [`run_sequence`], on evidence already computed (by
 /// [`sequence_log_likelihoods`]): cheap, so one evidence pass can serve many integrators.
 pub fn integrate_sequence(
@@ -157,27 +284,15 @@ pub fn integrate_sequence(
             sequence.len()
         )));
     }
-    let truth: Vec<Option<usize>> = sequence
-        .frames
-        .iter()
-        .map(|f| {
-            f.label
-                .as_deref()
-                .filter(|l| scored.is_none_or(|s| s.iter().any(|n| n == l)))
-                .and_then(|l| model.classes().index_of(l))
-        })
-        .collect();
+    let truth = truth(model, sequence, scored);
     let oracle = model.temporal().wants_oracle_reset();
     let mut stream = model.stream()?;
     let mut outputs = Vec::with_capacity(sequence.len());
     let mut filtered = Confusion::new(model.classes().clone());
     let mut unfiltered = Confusion::new(model.classes().clone());
-    for (i, f) in sequence.frames.iter().enumerate() {
-        if i > 0 {
-            let prev = &sequence.frames[i - 1];
-            if f.segment != prev.segment || (oracle && f.label != prev.label) {
-                stream.reset();
-            }
+    for i in 0..sequence.len() {
+        if sequence.restarts_at(i, oracle) {
+            stream.reset();
         }
         let out = stream.push_log_likelihood(&lls[i])?;
         if let Some(t) = truth[i] {

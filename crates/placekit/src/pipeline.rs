@@ -545,8 +545,22 @@ pub(crate) fn describe_files_as(
     mirror: bool,
     progress: &dyn Progress,
 ) -> Result<Vec<Description>> {
+    describe_files_each(descriptor, loader, paths, mirror, progress)?
+        .into_iter()
+        .collect()
+}
+
+/// [`describe_files_as`] that goes on past unreadable files: one result per file.
+pub(crate) fn describe_files_each(
+    descriptor: &Descriptor,
+    loader: &ImageLoader,
+    paths: &[&std::path::Path],
+    mirror: bool,
+    progress: &dyn Progress,
+) -> Result<Vec<Result<Description>>> {
     descriptor.check()?;
-    paths
+    Describer::new(descriptor)?;
+    Ok(paths
         .par_iter()
         .map_init(
             || Describer::new(descriptor),
@@ -557,7 +571,7 @@ pub(crate) fn describe_files_as(
                 out
             },
         )
-        .collect()
+        .collect())
 }
 
 /// Describes every scan in parallel (one describer per worker).
@@ -704,6 +718,15 @@ impl Model {
             return Err(Error::InvalidData(format!(
                 "label {bad} outside {} classes",
                 classes.len()
+            )));
+        }
+        if classes.len() < 2 {
+            return Err(Error::InvalidData(format!(
+                "training needs two classes or more, got {}: a model of one class would answer it for every frame with posterior 1",
+                match classes.names().first() {
+                    Some(c) => format!("only `{c}`"),
+                    None => "none".into(),
+                }
             )));
         }
         let mut images_per_class = vec![0usize; classes.len()];

@@ -22,6 +22,11 @@ use std::path::{Path, PathBuf};
 
 use placekit_core::{Error, Result};
 
+/// The most frames a sequence file may declare (10 million: 93 hours at 30 frames per second;
+/// about 0.6 GB of frames). A larger count in a VPC `label.txt` is a damaged file, refused
+/// before anything is allocated.
+pub const MAX_FRAMES: usize = 10_000_000;
+
 /// One frame of a sequence.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Frame {
@@ -110,6 +115,17 @@ impl Sequence {
             if i == 0 && rec.get(0) == Some("path") {
                 continue;
             }
+            if !(2..=3).contains(&rec.len()) {
+                return Err(Error::dataset(
+                    origin,
+                    Some(line),
+                    format!(
+                        "expected `path,label[,segment]` (an empty label for an unlabelled frame), found {} field{}",
+                        rec.len(),
+                        if rec.len() == 1 { "" } else { "s" }
+                    ),
+                ));
+            }
             let p = rec.get(0).unwrap_or("");
             if p.is_empty() {
                 return Err(Error::dataset(origin, Some(line), "empty path"));
@@ -168,6 +184,17 @@ impl Sequence {
             let count: usize = count
                 .parse()
                 .map_err(|_| err(ln, format!("expected a frame count, found `{count}`")))?;
+            if frames.len().saturating_add(count) > MAX_FRAMES {
+                return Err(err(
+                    ln,
+                    format!(
+                        "{count} frames (with the floors before, over the limit of {MAX_FRAMES}: {} GB in memory); a damaged frame count?",
+                        (frames.len().saturating_add(count)) as f64
+                            * std::mem::size_of::<Frame>() as f64
+                            / 1e9
+                    ),
+                ));
+            }
             let mut labels: Vec<Option<String>> = vec![None; count];
             let mut closed = false;
             for (ln, l) in lines.by_ref() {
@@ -192,6 +219,16 @@ impl Sequence {
                     return Err(err(
                         ln,
                         format!("range {start}..{end} outside frames 1..{count}"),
+                    ));
+                }
+                if let Some(k) = labels[start - 1..end].iter().position(Option::is_some) {
+                    return Err(err(
+                        ln,
+                        format!(
+                            "range {start}..{end} overlaps an earlier one at frame {} (`{}`)",
+                            start + k,
+                            labels[start - 1 + k].as_deref().unwrap_or("")
+                        ),
                     ));
                 }
                 for slot in &mut labels[start - 1..end] {
@@ -241,16 +278,47 @@ impl Sequence {
                     ))
                 }
             };
-            let time = name
+            let line = i + 1;
+            let stamp = name
                 .strip_prefix('t')
                 .and_then(|s| s.split('_').next())
-                .and_then(|s| s.parse::<f64>().ok());
+                .ok_or_else(|| {
+                    Error::dataset(
+                        origin,
+                        Some(line),
+                        format!("`{name}` is not a COLD image name `t<seconds>_x<x>_y<y>_a<angle>.jpeg`"),
+                    )
+                })?;
+            let time = stamp
+                .parse::<f64>()
+                .ok()
+                .filter(|t| t.is_finite())
+                .ok_or_else(|| {
+                    Error::dataset(
+                        origin,
+                        Some(line),
+                        format!("time stamp `{stamp}` is not a number"),
+                    )
+                })?;
+            if let Some(prev) = frames.last().and_then(|f: &Frame| f.time) {
+                if time < prev {
+                    return Err(Error::dataset(
+                        origin,
+                        Some(line),
+                        format!("time goes backwards: {time} after {prev}"),
+                    ));
+                }
+            }
+            let time = Some(time);
             frames.push(Frame {
                 path: Some(base.join(name)),
                 label: Some(room.to_string()),
                 segment: 0,
                 time,
             });
+        }
+        if frames.is_empty() {
+            return Err(Error::dataset(origin, None, "the list has no images"));
         }
         Ok(Sequence { frames })
     }
@@ -260,9 +328,33 @@ impl Sequence {
         self.frames.len()
     }
 
+    /// Whether a temporal integrator restarts before frame `i`: at a new segment, and with
+    /// `at_label_changes` (a window with oracle reset) wherever the label changes.
+    pub fn restarts_at(&self, i: usize, at_label_changes: bool) -> bool {
+        let (Some(f), Some(prev)) = (
+            self.frames.get(i),
+            i.checked_sub(1).map(|p| &self.frames[p]),
+        ) else {
+            return false;
+        };
+        f.segment != prev.segment || (at_label_changes && f.label != prev.label)
+    }
+
     /// True if there is no frame.
     pub fn is_empty(&self) -> bool {
         self.frames.is_empty()
+    }
+
+    /// The sequence with every absolute image path rewritten relative to the folder `dir`
+    /// (itself absolute), so that a file written in `dir` survives a move of the data and its
+    /// folder together; relative paths stay as they are.
+    pub fn relative_to(mut self, dir: &Path) -> Sequence {
+        for f in &mut self.frames {
+            if let Some(p) = f.path.as_mut().filter(|p| p.is_absolute()) {
+                *p = relative_path(p, dir);
+            }
+        }
+        self
     }
 
     /// Writes the sequence as `path,label,segment` CSV (frames without a path are an error).
@@ -287,6 +379,21 @@ impl Sequence {
             .map_err(|e| Error::InvalidData(e.to_string()))?;
         String::from_utf8(bytes).map_err(|e| Error::InvalidData(e.to_string()))
     }
+}
+
+/// `path` relative to `dir` (both absolute): `..` for each component of `dir` past their
+/// common prefix, then the rest of `path`.
+fn relative_path(path: &Path, dir: &Path) -> PathBuf {
+    let (p, d): (Vec<_>, Vec<_>) = (path.components().collect(), dir.components().collect());
+    let common = p.iter().zip(&d).take_while(|(a, b)| a == b).count();
+    let mut out = PathBuf::new();
+    for _ in common..d.len() {
+        out.push("..");
+    }
+    for c in &p[common..] {
+        out.push(c);
+    }
+    out
 }
 
 fn is_end(line: &str) -> bool {
@@ -330,6 +437,63 @@ mod tests {
         let e =
             Sequence::parse_vpc_labels("1/\n5\n1 2 kitchen\n", Path::new("label.txt")).unwrap_err();
         assert!(e.to_string().contains("not closed"), "{e}");
+        let e = Sequence::parse_vpc_labels(
+            "1/\n4000000000\n1 2 kitchen\n-1 -1 end\n-1 -1 end\n",
+            Path::new("label.txt"),
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains("label.txt:2: 4000000000 frames"),
+            "{e}"
+        );
+        let e = Sequence::parse_vpc_labels(
+            "1/\n9\n1 5 kitchen\n4 9 bedroom\n-1 -1 end\n-1 -1 end\n",
+            Path::new("label.txt"),
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("label.txt:4: range 4..9 overlaps an earlier one at frame 4 (`kitchen`)"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn paths_relative_to_a_folder() {
+        let r = |p: &str, d: &str| relative_path(Path::new(p), Path::new(d));
+        assert_eq!(
+            r("/data/rooms6/test/a.jpg", "/data/tours"),
+            Path::new("../rooms6/test/a.jpg")
+        );
+        assert_eq!(r("/data/x/a.jpg", "/data/x"), Path::new("a.jpg"));
+        assert_eq!(r("/a.jpg", "/u/v"), Path::new("../../a.jpg"));
+    }
+
+    #[test]
+    fn csv_rows_need_a_label_column_and_at_most_a_segment() {
+        let parse = |t: &str| Sequence::parse_csv(t, Path::new("."), Path::new("s.csv"));
+        assert!(parse("a.jpg,kitchen\nb.jpg,,1\n").is_ok());
+        for bad in ["a.jpg\n", "a.jpg,kitchen,0,extra\n"] {
+            let e = parse(bad).unwrap_err().to_string();
+            assert!(
+                e.contains("s.csv:1: expected `path,label[,segment]`"),
+                "{e}"
+            );
+        }
+    }
+
+    #[test]
+    fn cold_lists_need_numeric_rising_times_and_images() {
+        let parse = |t: &str| {
+            Sequence::parse_cold_places(t, Path::new("."), Path::new("places.lst"))
+                .unwrap_err()
+                .to_string()
+        };
+        assert!(parse("tabc_x0_y0_a0.jpeg CR-A\n").contains("places.lst:1: time stamp `abc`"));
+        assert!(parse("t5.0_x0_y0_a0.jpeg CR-A\nt4.0_x0_y0_a0.jpeg CR-A\n")
+            .contains("places.lst:2: time goes backwards"));
+        assert!(parse("\n\n").contains("no images"));
+        assert!(parse("image.jpeg CR-A\n").contains("not a COLD image name"));
     }
 
     #[test]
