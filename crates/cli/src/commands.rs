@@ -664,13 +664,28 @@ fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
         None => (set, None),
     };
     warn_matrix_budget(&params, set.items.len());
-    let model = Model::train_set(&params, &set, bars)?;
+    let (model, skipped) = if c.laser.lenient {
+        Model::train_set_skipping_unreadable(&params, &set, bars)?
+    } else {
+        (Model::train_set(&params, &set, bars)?, Vec::new())
+    };
     model_file::save(&model, &c.out)?;
     bars.finish();
+    for e in skipped.iter().take(10) {
+        eprintln!("placekit: skipped {e}");
+    }
+    if skipped.len() > 10 {
+        eprintln!("placekit: ... and {} more", skipped.len() - 10);
+    }
     outln!(
-        "trained on {} images ({}); {}; {}; {}; wrote {}",
-        set.items.len(),
+        "trained on {} images ({}){}; {}; {}; {}; wrote {}",
+        set.items.len() - skipped.len(),
         class_summary(&set),
+        if skipped.is_empty() {
+            String::new()
+        } else {
+            format!(", {} unreadable image(s) skipped", skipped.len())
+        },
         model.descriptor().summary(),
         quantizer_summary(&model),
         classifier_summary(&model),

@@ -271,6 +271,26 @@ fn damaged_jpegs_fail_training_and_classification_naming_the_file() {
     ]);
     expect(&out, 1, &["cut.jpg", "damaged JPEG"]);
     assert!(!out_model.exists());
+    // With --lenient the file is skipped, said on stderr and counted in the summary.
+    let out = placekit(&[
+        "train",
+        "--data",
+        s(dir.path()),
+        "--k",
+        "2",
+        "--out",
+        s(&out_model),
+        "--lenient",
+    ]);
+    expect(&out, 0, &["skipped", "cut.jpg", "damaged JPEG"]);
+    assert!(
+        text(&out.stdout).contains("trained on 10 images")
+            && text(&out.stdout).contains("1 unreadable image(s) skipped"),
+        "{}",
+        text(&out.stdout)
+    );
+    assert!(out_model.exists());
+    std::fs::remove_file(&out_model).unwrap();
     // Classified with the good ones: the damaged frame gets its error line, the others answers.
     let model = d.join("model.placekit");
     let good = &photos[0];

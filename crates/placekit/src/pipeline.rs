@@ -635,13 +635,48 @@ impl Model {
         set: &ImageSet,
         progress: &dyn Progress,
     ) -> Result<Model> {
+        Model::train_set_inner(params, set, false, progress).map(|(m, _)| m)
+    }
+
+    /// [`Model::train_set`] that skips the images it cannot read (a damaged JPEG, a missing
+    /// file) instead of failing, and returns their errors beside the model. A class left
+    /// without images is still an error.
+    pub fn train_set_skipping_unreadable(
+        params: &TrainParams,
+        set: &ImageSet,
+        progress: &dyn Progress,
+    ) -> Result<(Model, Vec<Error>)> {
+        Model::train_set_inner(params, set, true, progress)
+    }
+
+    fn train_set_inner(
+        params: &TrainParams,
+        set: &ImageSet,
+        skip_unreadable: bool,
+        progress: &dyn Progress,
+    ) -> Result<(Model, Vec<Error>)> {
         params.check()?;
         progress.stage("describing training images", set.items.len());
-        let paths: Vec<&std::path::Path> = set.items.iter().map(|i| i.path.as_path()).collect();
-        let mut descriptions = describe_files(&params.descriptor, &params.image, &paths, progress)?;
-        let mut labels: Vec<usize> = set.items.iter().map(|i| i.class).collect();
+        let all: Vec<&std::path::Path> = set.items.iter().map(|i| i.path.as_path()).collect();
+        let mut skipped = Vec::new();
+        let mut paths = Vec::with_capacity(all.len());
+        let mut descriptions = Vec::with_capacity(all.len());
+        let mut labels = Vec::with_capacity(all.len());
+        let described =
+            describe_files_each(&params.descriptor, &params.image, &all, false, progress)?;
+        for ((d, item), path) in described.into_iter().zip(&set.items).zip(&all) {
+            match d {
+                Ok(d) => {
+                    descriptions.push(d);
+                    labels.push(item.class);
+                    paths.push(*path);
+                }
+                Err(e) if skip_unreadable => skipped.push(e),
+                Err(e) => return Err(e),
+            }
+        }
         if params.mirror_training {
-            progress.stage("describing mirrored training images", set.items.len());
+            progress.stage("describing mirrored training images", paths.len());
             descriptions.extend(describe_files_as(
                 &params.descriptor,
                 &params.image,
@@ -651,13 +686,14 @@ impl Model {
             )?);
             labels.extend_from_within(..);
         }
-        Model::train_descriptions(
+        let model = Model::train_descriptions(
             params,
             set.classes.clone(),
             &descriptions,
             &labels,
             progress,
-        )
+        )?;
+        Ok((model, skipped))
     }
 
     /// Trains on in-memory grey images with their class indices.
