@@ -119,6 +119,11 @@ fn invalid_parameters_exit_2_before_reading_the_data() {
             vec!["--codebook", "som:10x10"],
             "a SOM quantizes one global",
         ),
+        (vec!["--width", "1000000000"], "`width`: 1000000000 pixels"),
+        (
+            vec!["--classifier", "boost", "--rounds", "100000000000"],
+            "at most 1000000 rounds",
+        ),
     ] {
         // A data folder that does not exist: the parameter error must come first.
         let mut args = vec![

@@ -211,10 +211,11 @@ impl TrainParams {
     /// before any data is read: training calls it first, and the CLI before it lists a folder.
     /// Sizes that imply a memory use no machine has (`som:3000x3000`) are refused here.
     pub fn check(&self) -> Result<()> {
+        self.image.check()?;
         self.descriptor.check()?;
         self.temporal.check()?;
         match self.route()? {
-            Route::Boost(_, _) => Ok(()),
+            Route::Boost(_, boost) => boost.check_settings(),
             Route::Svm(_, svm) => svm.svm.smo.check(),
             Route::PerWindowKMeans(kp, _) if kp.k == 0 => Err(Error::param(
                 "k",

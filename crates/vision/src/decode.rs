@@ -107,7 +107,21 @@ impl Decoded {
     }
 }
 
+/// The widest `width` an [`ImageLoader`] resizes to.
+pub const MAX_WIDTH: usize = 32_768;
+
 impl ImageLoader {
+    /// Checks the settings: a resize width of 1 ..= [`MAX_WIDTH`] pixels.
+    pub fn check(&self) -> Result<()> {
+        match self.width {
+            Some(w) if w == 0 || w > MAX_WIDTH => Err(Error::param(
+                "width",
+                format!("{w} pixels; use 1..={MAX_WIDTH}"),
+            )),
+            _ => Ok(()),
+        }
+    }
+
     /// Reads and decodes the file at `path` once, for [`Decoded::gray`] and [`Decoded::rgb`].
     pub fn load(&self, path: &Path) -> Result<Decoded> {
         let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
@@ -177,17 +191,27 @@ impl ImageLoader {
 }
 
 impl ImageLoader {
-    /// `width x height` as a pixel count, or the error when it is over the pixel limit.
+    /// `width x height` as a pixel count, or the error when it, or the image resized to the
+    /// loader's width, is over the pixel limit.
     fn check_size(&self, width: u32, height: u32, path: &Path) -> Result<u64> {
+        self.check()?;
+        let over = |width: u32, height: u32, pixels: u64| Error::ImageTooLarge {
+            path: path.to_path_buf(),
+            width,
+            height,
+            pixels,
+            limit: self.max_pixels,
+        };
         let pixels = width as u64 * height as u64;
         if pixels > self.max_pixels {
-            return Err(Error::ImageTooLarge {
-                path: path.to_path_buf(),
-                width,
-                height,
-                pixels,
-                limit: self.max_pixels,
-            });
+            return Err(over(width, height, pixels));
+        }
+        if let Some(w) = self.width.filter(|_| width > 0) {
+            let h = ((height as f64 * w as f64 / width as f64).round() as u64).max(1);
+            let resized = w as u64 * h;
+            if resized > self.max_pixels {
+                return Err(over(w as u32, h.min(u32::MAX as u64) as u32, resized));
+            }
         }
         Ok(pixels)
     }
@@ -316,6 +340,25 @@ mod tests {
         match l.decode_gray(bytes, Path::new("huge.pgm")) {
             Err(Error::ImageTooLarge { pixels, .. }) => assert_eq!(pixels, 400_000_000),
             other => panic!("expected ImageTooLarge, got {other:?}"),
+        }
+        // A small image whose resize to `width` would exceed the limit, and widths refused.
+        let small = b"P5\n40 30\n255\n";
+        let wide = ImageLoader {
+            max_pixels: 1_000_000,
+            width: Some(20_000),
+        };
+        match wide.decode_gray(small, Path::new("small.pgm")) {
+            Err(Error::ImageTooLarge { width, height, .. }) => {
+                assert_eq!((width, height), (20_000, 15_000))
+            }
+            other => panic!("expected ImageTooLarge, got {other:?}"),
+        }
+        for w in [0, MAX_WIDTH + 1] {
+            let l = ImageLoader {
+                width: Some(w),
+                ..ImageLoader::default()
+            };
+            assert!(matches!(l.check(), Err(Error::InvalidParameter { .. })));
         }
     }
 

@@ -94,11 +94,33 @@ impl Default for BoostParams {
     }
 }
 
+/// The most boosting rounds per binary classifier accepted: a mistyped count would otherwise
+/// grow the model by a stump per round for hours.
+pub const MAX_ROUNDS: usize = 1_000_000;
+
 impl BoostParams {
     /// Checks the settings for `k` classes.
     pub fn check(&self, k: usize) -> Result<()> {
+        self.check_settings()?;
+        self.check_order(k)
+    }
+
+    /// Checks the settings that do not depend on the number of classes (before training
+    /// data is read).
+    pub fn check_settings(&self) -> Result<()> {
         if self.rounds == 0 {
             return Err(Error::param("rounds", "at least one round"));
+        }
+        if self.rounds > MAX_ROUNDS
+            || self
+                .rounds_search
+                .as_ref()
+                .is_some_and(|s| s.candidates.iter().any(|&c| c > MAX_ROUNDS))
+        {
+            return Err(Error::param(
+                "rounds",
+                format!("at most {MAX_ROUNDS} rounds per binary classifier (Mozos et al. used 100s; each round keeps a stump)"),
+            ));
         }
         if let Some(s) = &self.rounds_search {
             if s.candidates.is_empty() || s.candidates.contains(&0) || s.folds < 2 {
@@ -114,6 +136,11 @@ impl BoostParams {
                 "0 (training margins) or at least 2",
             ));
         }
+        Ok(())
+    }
+
+    /// Checks a decision-list order against `k` classes.
+    fn check_order(&self, k: usize) -> Result<()> {
         if let MultiClass::DecisionList(Some(order)) = &self.multiclass {
             let mut distinct = order.clone();
             distinct.sort_unstable();
