@@ -17,7 +17,7 @@ seed() { # target -> corpus folder, filled once from the real data
   [ -n "$(ls -A "$c")" ] && return
   case $t in
     model_file) # small models of each kind (naive Bayes, SOM, SVM, boosting), the first byte 1
-      local m=$c.models; mkdir -p "$m"
+      local m=$c.models; rm -rf "$m"; mkdir -p "$m"
       cargo run -q --release --manifest-path ../Cargo.toml -- demo --quiet --out "$m/demo" >/dev/null
       local pk=(cargo run -q --release --manifest-path ../Cargo.toml --)
       "${pk[@]}" train --quiet --data "$m/demo/train" --k 2 --grid 1 --out "$m/nb.placekit" >/dev/null

@@ -63,9 +63,12 @@ impl ImageParams {
         Ok(())
     }
 
-    /// The image side in pixels (odd, so that the robot is on a pixel centre).
+    /// The image side in pixels (odd, so that the robot is on a pixel centre); saturates at
+    /// `usize::MAX` for settings [`ImageParams::check`] refuses (a damaged model file).
     pub fn side(&self) -> usize {
-        2 * (self.extent / self.resolution).ceil() as usize + 1
+        ((self.extent / self.resolution).ceil() as usize)
+            .saturating_mul(2)
+            .saturating_add(1)
     }
 }
 
@@ -206,6 +209,27 @@ impl ScanImage {
 mod tests {
     use super::*;
     use crate::scan::ScanGeometry;
+
+    #[test]
+    fn fuzz_crash_9cf49c86_huge_extent_is_refused_not_overflowed() {
+        // From a fuzzed model file (fuzz/artifacts/model_file/crash-9cf49c86...): the side
+        // computation overflowed before the check could refuse it.
+        // 2^63 pixels each side wrapped to a side of 1 pixel without overflow checks.
+        let wraps_to_one = 2f32.powi(63);
+        for (extent, resolution) in [
+            (1e30, 1e-30),
+            (f32::MAX, f32::MIN_POSITIVE),
+            (3e9, 1.0),
+            (wraps_to_one, 1.0),
+        ] {
+            let p = ImageParams {
+                extent,
+                resolution,
+                gap: 0.3,
+            };
+            assert!(p.check().is_err(), "{extent} / {resolution}");
+        }
+    }
 
     #[test]
     fn close_points_are_joined_and_gaps_stay_open() {

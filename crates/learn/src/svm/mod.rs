@@ -491,6 +491,7 @@ impl Svm {
         sv: Vectors,
         machines: Vec<Machine>,
     ) -> Result<Svm> {
+        sv.validate()?;
         let support_count = sv.len();
         let collapsed = machines
             .iter()
@@ -719,6 +720,7 @@ impl Svm {
 
     /// Checks the model's internal consistency (after loading a file).
     pub fn validate(&self) -> Result<()> {
+        self.sv.validate()?;
         let k = self.classes;
         if k < 2 || self.machines.len() != k * (k - 1) / 2 {
             return Err(Error::InvalidData(

@@ -109,6 +109,43 @@ impl Vectors {
         Ok(())
     }
 
+    /// Checks the layout of vectors that did not come through [`Vectors::dense`] or
+    /// [`Vectors::sparse`] (read from a model file): rows of the dimension, sparse offsets
+    /// from 0 rising to the number of entries, indices increasing and below the dimension,
+    /// finite values.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |m: &str| Err(Error::InvalidData(format!("support vectors: {m}")));
+        match self {
+            Vectors::Dense { dim, values } => {
+                if *dim == 0 || values.len() % dim != 0 {
+                    return bad("dense values do not form rows of the dimension");
+                }
+            }
+            Vectors::Sparse {
+                dim,
+                offsets,
+                indices,
+                values,
+            } => {
+                if offsets.first() != Some(&0)
+                    || offsets.last() != Some(&indices.len())
+                    || indices.len() != values.len()
+                    || offsets.windows(2).any(|w| w[0] > w[1])
+                {
+                    return bad("sparse row offsets do not match the entries");
+                }
+                let row_ok = |w: &[usize]| {
+                    let row = &indices[w[0]..w[1]];
+                    row.iter().all(|&i| (i as usize) < *dim) && row.windows(2).all(|p| p[0] < p[1])
+                };
+                if !offsets.windows(2).all(row_ok) {
+                    return bad("sparse indices out of order or not below the dimension");
+                }
+            }
+        }
+        self.check_finite()
+    }
+
     fn row_of_value(&self, p: usize) -> usize {
         match self {
             Vectors::Dense { dim, .. } => p / dim,
@@ -119,8 +156,8 @@ impl Vectors {
     /// The number of rows.
     pub fn len(&self) -> usize {
         match self {
-            Vectors::Dense { dim, values } => values.len() / dim,
-            Vectors::Sparse { offsets, .. } => offsets.len() - 1,
+            Vectors::Dense { dim, values } => values.len().checked_div(*dim).unwrap_or(0),
+            Vectors::Sparse { offsets, .. } => offsets.len().saturating_sub(1),
         }
     }
 
