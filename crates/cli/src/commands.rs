@@ -671,12 +671,7 @@ fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
     };
     model_file::save(&model, &c.out)?;
     bars.finish();
-    for e in skipped.iter().take(10) {
-        eprintln!("placekit: skipped {e}");
-    }
-    if skipped.len() > 10 {
-        eprintln!("placekit: ... and {} more", skipped.len() - 10);
-    }
+    crate::output::print_notes(skipped.iter().map(|e| format!("skipped {e}")), "");
     outln!(
         "trained on {} images ({}){}; {}; {}; {}; wrote {}",
         set.items.len() - skipped.len(),
@@ -1321,6 +1316,7 @@ fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
     bars.finish();
     let oracle = model.temporal().wants_oracle_reset();
     let mut stream = model.stream()?;
+    let frame_truth = placekit::experiment::truth(&model, &seq, None);
     let (mut outputs, mut truth) = (Vec::new(), Vec::new());
     for (i, f) in seq.frames.iter().enumerate() {
         if seq.restarts_at(i, oracle) {
@@ -1331,7 +1327,7 @@ fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
             Ok(ll) => {
                 let o = stream.push_log_likelihood(ll)?;
                 writer.write(i, path, f.label.as_deref(), &o)?;
-                truth.push(f.label.as_deref().and_then(|l| model.classes().index_of(l)));
+                truth.push(frame_truth[i]);
                 outputs.push(o);
             }
             Err(e) if c.strict => return Err(anyhow::anyhow!("frame {i}: {e}")),
@@ -1590,7 +1586,6 @@ fn make_tour(c: MakeTourCmd) -> Result<()> {
         map,
         filler: c.filler.clone(),
     };
-    let tour = build_tour(&timeline, &images, &params)?;
     // Image paths relative to the tour file, which then moves with the data.
     let out_dir = match c.out.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
@@ -1598,8 +1593,8 @@ fn make_tour(c: MakeTourCmd) -> Result<()> {
     };
     let out_dir =
         std::fs::canonicalize(out_dir).with_context(|| format!("{}", out_dir.display()))?;
-    let written = tour.clone().relative_to(&out_dir);
-    placekit::core::fsio::write_atomic(&c.out, written.to_csv()?.as_bytes())?;
+    let tour = build_tour(&timeline, &images, &params)?.relative_to(&out_dir);
+    placekit::core::fsio::write_atomic(&c.out, tour.to_csv()?.as_bytes())?;
     let scored = tour
         .frames
         .iter()

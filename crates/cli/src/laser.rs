@@ -884,12 +884,7 @@ pub fn simulate(c: SimulateCmd, bars: &Bars) -> Result<()> {
         scans += s;
         notes.extend(n);
     }
-    for n in notes.iter().take(10) {
-        eprintln!("placekit: {n}");
-    }
-    if notes.len() > 10 {
-        eprintln!("placekit: ... and {} more notes", notes.len() - 10);
-    }
+    crate::output::print_notes(notes.iter(), " notes");
     outln!(
         "simulated {} world(s) with the {} ({}): {files} file(s), {scans} scans in {}",
         sources.len(),

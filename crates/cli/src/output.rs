@@ -154,6 +154,21 @@ impl<W: Write> FrameWriter<W> {
     }
 }
 
+/// Prints the first 10 of `notes` on stderr, then how many more there are (`... and N
+/// more{what}`).
+pub fn print_notes<T: std::fmt::Display>(notes: impl IntoIterator<Item = T>, what: &str) {
+    let mut n = 0;
+    for note in notes {
+        if n < 10 {
+            eprintln!("placekit: {note}");
+        }
+        n += 1;
+    }
+    if n > 10 {
+        eprintln!("placekit: ... and {} more{what}", n - 10);
+    }
+}
+
 /// `s` as one CSV field (quoted when it holds a comma, a quote or a newline).
 pub fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n']) {

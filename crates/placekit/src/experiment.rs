@@ -67,16 +67,15 @@ pub fn evaluate_images(
     Ok(confusion)
 }
 
-/// ln P(Z | c) for each file, in parallel.
+/// ln P(Z | c) for each file, in parallel; the first unreadable file (in order) is the error.
 fn file_log_likelihoods(
     model: &Model,
     paths: Vec<PathBuf>,
     progress: &dyn Progress,
 ) -> Result<Vec<Vec<f64>>> {
-    progress.stage("classifying images", paths.len());
-    let refs: Vec<&std::path::Path> = paths.iter().map(|p| p.as_path()).collect();
-    let descriptions = describe_files(model.descriptor(), model.image_loader(), &refs, progress)?;
-    model.descriptions_log_likelihoods(&descriptions)
+    file_log_likelihoods_each(model, paths, progress)?
+        .into_iter()
+        .collect()
 }
 
 /// ln P(Z | c) for each file that can be read, in parallel; an unreadable file gets its error
@@ -95,14 +94,16 @@ fn file_log_likelihoods_each(
         false,
         progress,
     )?;
-    let readable: Vec<Description> = described
-        .iter()
-        .filter_map(|d| d.as_ref().ok().cloned())
+    // The readable descriptions moved out (one batch for the classifier), errors left in place.
+    let mut readable = Vec::with_capacity(described.len());
+    let slots: Vec<Result<()>> = described
+        .into_iter()
+        .map(|d| d.map(|d| readable.push(d)))
         .collect();
     let mut lls = model.descriptions_log_likelihoods(&readable)?.into_iter();
-    Ok(described
+    Ok(slots
         .into_iter()
-        .map(|d| d.map(|_| lls.next().unwrap_or_default()))
+        .map(|s| s.map(|()| lls.next().unwrap_or_default()))
         .collect())
 }
 
@@ -218,8 +219,9 @@ fn check_scored(model: &Model, scored: Option<&[String]>) -> Result<()> {
     Ok(())
 }
 
-/// Per frame, the model class of its label if the frame is scored.
-fn truth(model: &Model, sequence: &Sequence, scored: Option<&[String]>) -> Vec<Option<usize>> {
+/// Per frame, the model class of its label if the frame is scored (its label is a model class
+/// and, if `scored` is given, among those names).
+pub fn truth(model: &Model, sequence: &Sequence, scored: Option<&[String]>) -> Vec<Option<usize>> {
     sequence
         .frames
         .iter()

@@ -31,7 +31,11 @@ fn model_bytes(input: &[u8]) -> Vec<u8> {
 
 #[test]
 fn fuzz_crash_9cf49c86_model_with_a_huge_scan_image_is_an_error() {
-    // A HoC model whose scan-image extent / resolution overflowed the side computation.
+    // A HoC model whose scan-image extent / resolution overflowed the side computation. The
+    // overflow panics only with overflow checks (`cargo test`, debug); in a release build the
+    // wrapped side of this input was refused anyway, and the unit test
+    // `fuzz_crash_9cf49c86_huge_extent_is_refused_not_overflowed` (laser) holds the input that
+    // wrapped to an accepted side.
     let bytes = model_bytes(&fixture("fuzz-crash-9cf49c86.bin"));
     let e = placekit::model_file::from_bytes(&bytes, Path::new("crash.placekit")).unwrap_err();
     assert!(e.to_string().contains("crash.placekit"), "{e}");

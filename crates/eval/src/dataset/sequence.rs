@@ -331,13 +331,15 @@ impl Sequence {
     /// Whether a temporal integrator restarts before frame `i`: at a new segment, and with
     /// `at_label_changes` (a window with oracle reset) wherever the label changes.
     pub fn restarts_at(&self, i: usize, at_label_changes: bool) -> bool {
-        let (Some(f), Some(prev)) = (
+        match (
+            i.checked_sub(1).and_then(|p| self.frames.get(p)),
             self.frames.get(i),
-            i.checked_sub(1).map(|p| &self.frames[p]),
-        ) else {
-            return false;
-        };
-        f.segment != prev.segment || (at_label_changes && f.label != prev.label)
+        ) {
+            (Some(prev), Some(f)) => {
+                f.segment != prev.segment || (at_label_changes && f.label != prev.label)
+            }
+            _ => false,
+        }
     }
 
     /// True if there is no frame.

@@ -57,14 +57,8 @@ pub enum Vectors {
 impl Vectors {
     /// Dense rows from a row-major buffer.
     pub fn dense(dim: usize, values: Vec<f32>) -> Result<Vectors> {
-        if dim == 0 || values.len() % dim != 0 {
-            return Err(Error::InvalidData(format!(
-                "{} values do not form rows of dimension {dim}",
-                values.len()
-            )));
-        }
         let v = Vectors::Dense { dim, values };
-        v.check_finite()?;
+        v.validate()?;
         Ok(v)
     }
 
@@ -109,16 +103,19 @@ impl Vectors {
         Ok(())
     }
 
-    /// Checks the layout of vectors that did not come through [`Vectors::dense`] or
-    /// [`Vectors::sparse`] (read from a model file): rows of the dimension, sparse offsets
+    /// Checks the layout (of [`Vectors::dense`]'s input, and of vectors read from a model
+    /// file, which come through neither constructor): rows of the dimension, sparse offsets
     /// from 0 rising to the number of entries, indices increasing and below the dimension,
     /// finite values.
     pub fn validate(&self) -> Result<()> {
-        let bad = |m: &str| Err(Error::InvalidData(format!("support vectors: {m}")));
+        let bad = |m: String| Err(Error::InvalidData(m));
         match self {
             Vectors::Dense { dim, values } => {
                 if *dim == 0 || values.len() % dim != 0 {
-                    return bad("dense values do not form rows of the dimension");
+                    return bad(format!(
+                        "{} values do not form rows of dimension {dim}",
+                        values.len()
+                    ));
                 }
             }
             Vectors::Sparse {
@@ -132,14 +129,16 @@ impl Vectors {
                     || indices.len() != values.len()
                     || offsets.windows(2).any(|w| w[0] > w[1])
                 {
-                    return bad("sparse row offsets do not match the entries");
+                    return bad("sparse row offsets do not match the entries".into());
                 }
                 let row_ok = |w: &[usize]| {
                     let row = &indices[w[0]..w[1]];
                     row.iter().all(|&i| (i as usize) < *dim) && row.windows(2).all(|p| p[0] < p[1])
                 };
                 if !offsets.windows(2).all(row_ok) {
-                    return bad("sparse indices out of order or not below the dimension");
+                    return bad(format!(
+                        "sparse indices out of order or not below the dimension {dim}"
+                    ));
                 }
             }
         }
