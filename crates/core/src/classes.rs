@@ -8,10 +8,26 @@ use serde::{Deserialize, Serialize};
 
 use crate::{Error, Result};
 
-/// Ordered, duplicate-free list of class names.
+/// Ordered, duplicate-free list of class names. Decoding one (from a model file, say) goes
+/// through [`ClassSet::new`]'s checks.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "StoredNames")]
 pub struct ClassSet {
     names: Vec<String>,
+}
+
+/// [`ClassSet`]'s stored layout, before its checks.
+#[derive(Deserialize)]
+struct StoredNames {
+    names: Vec<String>,
+}
+
+impl TryFrom<StoredNames> for ClassSet {
+    type Error = Error;
+
+    fn try_from(stored: StoredNames) -> Result<Self> {
+        ClassSet::new(stored.names)
+    }
 }
 
 impl ClassSet {
@@ -71,5 +87,19 @@ mod tests {
         assert_eq!(c.name(0), "kitchen");
         assert!(ClassSet::new(vec![]).is_err());
         assert!(ClassSet::new(vec!["a".into(), "a".into()]).is_err());
+    }
+
+    #[test]
+    fn decoding_checks_like_new() {
+        let c = ClassSet::new(vec!["kitchen".into(), "bedroom".into()]).unwrap();
+        let bytes = postcard::to_allocvec(&c).unwrap();
+        assert_eq!(postcard::from_bytes::<ClassSet>(&bytes).unwrap(), c);
+        for names in [vec![], vec!["a", "a"], vec!["a", ""]] {
+            let stored = ClassSet {
+                names: names.into_iter().map(String::from).collect(),
+            };
+            let bytes = postcard::to_allocvec(&stored).unwrap();
+            assert!(postcard::from_bytes::<ClassSet>(&bytes).is_err());
+        }
     }
 }

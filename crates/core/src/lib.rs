@@ -14,6 +14,7 @@ mod error;
 pub mod fsio;
 mod image;
 pub mod logspace;
+pub mod nesting;
 mod rng;
 
 pub use classes::ClassSet;

@@ -166,7 +166,12 @@ impl KMeans {
 
     /// Number of centres.
     pub fn k(&self) -> usize {
-        self.centroids.len() / self.dim
+        self.centroids.len().checked_div(self.dim).unwrap_or(0)
+    }
+
+    /// Checks a codebook read from a file: at least one centre, whole rows of finite values.
+    pub fn validate(&self) -> Result<()> {
+        crate::stored::rows("the k-means centres", &self.centroids, self.dim).map(|_| ())
     }
 
     /// Dimension of the centres.
@@ -379,5 +384,30 @@ mod tests {
         let b: Vec<f32> = (0..19).map(|i| (i * i) as f32 * 0.1).collect();
         let naive: f32 = a.iter().zip(&b).map(|(x, y)| (x - y) * (x - y)).sum();
         assert!((squared_distance(&a, &b) - naive).abs() < 1e-3 * naive);
+    }
+
+    #[test]
+    fn validate_accepts_a_fit_and_refuses_damaged_centres() {
+        let (data, _) = blobs(20, 3);
+        let km = KMeans::fit(
+            &KMeansParams {
+                k: 3,
+                ..Default::default()
+            },
+            &data,
+            4,
+        )
+        .unwrap();
+        km.validate().unwrap();
+        let mut ragged = km.clone();
+        ragged.centroids.pop();
+        let mut dimensionless = km.clone();
+        dimensionless.dim = 0;
+        let mut nan = km.clone();
+        nan.centroids[5] = f32::NAN;
+        for bad in [ragged, dimensionless.clone(), nan] {
+            assert!(bad.validate().is_err());
+        }
+        assert_eq!(dimensionless.k(), 0);
     }
 }

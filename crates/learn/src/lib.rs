@@ -22,4 +22,5 @@ pub mod kmeans;
 pub mod naive_bayes;
 pub mod pca;
 pub mod som;
+mod stored;
 pub mod svm;

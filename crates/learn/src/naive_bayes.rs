@@ -159,6 +159,43 @@ impl CodewordNaiveBayes {
         &self.codewords
     }
 
+    /// Checks a classifier read from a file: at least one class, position and codeword; the
+    /// offsets and table length those imply; tables of that size with no NaN or +∞.
+    pub fn validate(&self) -> Result<()> {
+        if self.classes == 0 || self.codewords.is_empty() || self.codewords.contains(&0) {
+            return Err(Error::InvalidData(
+                "naive Bayes needs at least one class, position and codeword".into(),
+            ));
+        }
+        let mut at = 0usize;
+        for (i, (&k, &offset)) in self.codewords.iter().zip(&self.offsets).enumerate() {
+            if offset != at {
+                return Err(Error::InvalidData(format!(
+                    "naive Bayes position {i} starts at {offset}, not {at}"
+                )));
+            }
+            at = at
+                .checked_add(k)
+                .ok_or_else(|| Error::InvalidData("naive Bayes codebook sizes overflow".into()))?;
+        }
+        crate::stored::length(
+            "the naive Bayes offsets",
+            self.offsets.len(),
+            self.codewords.len(),
+        )?;
+        crate::stored::length("one naive Bayes class table", self.table_len, at)?;
+        let cells = self.classes.saturating_mul(at);
+        crate::stored::length("the naive Bayes tables", self.log_prob.len(), cells)?;
+        crate::stored::length("the naive Bayes prior", self.log_prior.len(), self.classes)?;
+        let bad = |v: &f64| v.is_nan() || *v == f64::INFINITY;
+        if self.log_prob.iter().chain(&self.log_prior).any(bad) {
+            return Err(Error::InvalidData(
+                "the naive Bayes tables hold NaN or +infinity".into(),
+            ));
+        }
+        Ok(())
+    }
+
     /// ln P(z_i = w | c).
     pub fn log_prob(&self, class: usize, position: usize, word: u32) -> f64 {
         self.log_prob[class * self.table_len + self.offsets[position] + word as usize]
@@ -328,5 +365,33 @@ mod tests {
                 .unwrap();
         assert!(nb.predict(&[9]).is_err());
         assert!(nb.predict(&[0, 0]).is_err());
+    }
+
+    #[test]
+    fn validate_accepts_a_fit_and_refuses_damaged_tables() {
+        let nb = CodewordNaiveBayes::fit(
+            &NaiveBayesParams::default(),
+            &classes(2),
+            &[3, 2],
+            &[0, 1, 2, 0, 1, 1],
+            &[0, 1, 1],
+        )
+        .unwrap();
+        nb.validate().unwrap();
+        let mut short = nb.clone();
+        short.log_prob.pop();
+        let mut offset = nb.clone();
+        offset.offsets[1] = 7;
+        let mut table_len = nb.clone();
+        table_len.table_len = 9;
+        let mut prior = nb.clone();
+        prior.log_prior.push(0.0);
+        let mut nan = nb.clone();
+        nan.log_prob[0] = f64::NAN;
+        let mut no_classes = nb.clone();
+        no_classes.classes = 0;
+        for bad in [short, offset, table_len, prior, nan, no_classes] {
+            assert!(bad.validate().is_err());
+        }
     }
 }

@@ -128,7 +128,22 @@ impl Pca {
 
     /// Output dimension (kept components).
     pub fn k(&self) -> usize {
-        self.components.len() / self.dim
+        self.components.len().checked_div(self.dim).unwrap_or(0)
+    }
+
+    /// Checks a projection read from a file: a mean of the input dimension, at least one
+    /// component and at most as many as dimensions, finite values.
+    pub fn validate(&self) -> Result<()> {
+        let k = crate::stored::rows("the PCA components", &self.components, self.dim)?;
+        crate::stored::length("the PCA mean", self.mean.len(), self.dim)?;
+        crate::stored::finite("the PCA mean", &self.mean)?;
+        if k > self.dim {
+            return Err(Error::InvalidData(format!(
+                "the PCA keeps {k} components of {} dimensions",
+                self.dim
+            )));
+        }
+        Ok(())
     }
 
     /// Component `i` (unit length).
@@ -266,5 +281,23 @@ mod tests {
         assert!(Pca::fit(Components::Count(0), &d, 3).is_err());
         assert!(Pca::fit(Components::Count(2), &d[..3], 3).is_err());
         assert!(p.transform(&[1.0]).is_err());
+    }
+
+    #[test]
+    fn validate_accepts_a_fit_and_refuses_damaged_projections() {
+        let p = Pca::fit(Components::Count(2), &data(50), 3).unwrap();
+        p.validate().unwrap();
+        let mut short_mean = p.clone();
+        short_mean.mean.pop();
+        let mut dimensionless = p.clone();
+        dimensionless.dim = 0;
+        let mut too_many = p.clone();
+        too_many.components = vec![0.5; 12];
+        let mut inf = p.clone();
+        inf.components[0] = f32::INFINITY;
+        for bad in [short_mean, dimensionless.clone(), too_many, inf] {
+            assert!(bad.validate().is_err());
+        }
+        assert_eq!(dimensionless.k(), 0);
     }
 }

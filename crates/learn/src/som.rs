@@ -321,6 +321,19 @@ impl Som {
         self.dim
     }
 
+    /// Checks a map read from a file: a side of 1 ..= [`MAX_SIDE`] and side² whole units of
+    /// finite weights.
+    pub fn validate(&self) -> Result<()> {
+        if self.side == 0 || self.side > MAX_SIDE {
+            return Err(Error::InvalidData(format!(
+                "a SOM of side {} (1 to {MAX_SIDE})",
+                self.side
+            )));
+        }
+        let units = crate::stored::rows("the SOM weights", &self.weights, self.dim)?;
+        crate::stored::length("the SOM units", units, self.units())
+    }
+
     /// Weight vector of unit `u`.
     pub fn unit(&self, u: usize) -> &[f32] {
         &self.weights[u * self.dim..(u + 1) * self.dim]
@@ -520,5 +533,25 @@ mod tests {
         )
         .is_err());
         assert!(Som::fit(&SomParams::default(), &[f32::NAN, 0.0, 0.0], 3).is_err());
+    }
+
+    #[test]
+    fn validate_accepts_a_fit_and_refuses_damaged_maps() {
+        let data: Vec<f32> = (0..60).map(|i| (i % 7) as f32).collect();
+        let params = SomParams {
+            side: 3,
+            ..Default::default()
+        };
+        let som = Som::fit(&params, &data, 2).unwrap();
+        som.validate().unwrap();
+        let mut wrong_side = som.clone();
+        wrong_side.side = 4;
+        let mut huge_side = som.clone();
+        huge_side.side = MAX_SIDE + 1;
+        let mut ragged = som.clone();
+        ragged.weights.pop();
+        for bad in [wrong_side, huge_side, ragged] {
+            assert!(bad.validate().is_err());
+        }
     }
 }

@@ -46,7 +46,9 @@ pub enum Descriptor {
     SpatialSift(SiftParams),
     /// Several descriptors of the same frame, for an SVM: concatenated (with weights) or
     /// each with its own kernel in a sum of kernels (at most four, none a combination).
-    Combination(Vec<Descriptor>),
+    Combination(
+        #[serde(deserialize_with = "placekit_core::nesting::deserialize_nested")] Vec<Descriptor>,
+    ),
     /// Laser: the geometric features of one scan (Mozos et al. 2005, Sec. IV).
     Mozos {
         /// Feature settings.
@@ -58,7 +60,9 @@ pub enum Descriptor {
     /// descriptor over the room's frames (Uršič et al. 2013, Sec. 4.2: "a single feature
     /// vector is created as a composition of an average and standard deviation of all the
     /// descriptors in the set"). Its frames are sets of frames.
-    RoomSummary(Box<Descriptor>),
+    RoomSummary(
+        #[serde(deserialize_with = "placekit_core::nesting::deserialize_nested")] Box<Descriptor>,
+    ),
     /// Laser: the Histogram of Compositions of one scan over a learned part library (Uršič et
     /// al. 2013, Sec. 4.1).
     Hoc {

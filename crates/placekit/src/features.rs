@@ -41,6 +41,7 @@ pub struct FeatureSpec {
     /// `svm-scale`, Hsu, Chang & Lin's practical guide). By default, off.
     pub scale: bool,
     /// A combination's per-part settings, in part order (missing ones: the defaults).
+    #[serde(deserialize_with = "placekit_core::nesting::deserialize_nested")]
     pub parts: Vec<FeatureSpec>,
     /// A combination's per-part weights on the concatenated values (missing ones: 1).
     pub part_weights: Vec<f32>,
@@ -59,6 +60,7 @@ pub struct FeatureMap {
     /// Per dimension (offset, factor): x' = (x - offset) * factor (empty without scaling).
     pub(crate) scaling: Vec<(f32, f32)>,
     /// A combination's parts.
+    #[serde(deserialize_with = "placekit_core::nesting::deserialize_nested")]
     pub(crate) parts: Vec<FeatureMap>,
     /// Their weights.
     pub(crate) weights: Vec<f32>,
@@ -270,6 +272,72 @@ impl FeatureMap {
         for (v, &(offset, factor)) in row.iter_mut().zip(&self.scaling) {
             *v = (*v - offset) * factor;
         }
+    }
+
+    /// Checks a map read from a file against the model's descriptor: the layout
+    /// [`FeatureMap::fit`] gives that descriptor (a combination's parts and weights, a CRFH's
+    /// sparse dimension, a dense descriptor's blocks), valid projections of the block length,
+    /// one finite scaling per feature.
+    pub fn validate(&self, descriptor: &Descriptor) -> Result<()> {
+        let bad = |what: &str| {
+            Err(Error::InvalidData(format!(
+                "the feature map does not match the descriptor ({what})"
+            )))
+        };
+        if let Descriptor::Combination(parts) = descriptor {
+            if self.parts.len() != parts.len() || self.weights.len() != parts.len() {
+                return bad("parts");
+            }
+            if self.weights.iter().any(|w| !w.is_finite()) {
+                return bad("part weights");
+            }
+            if self.blocks != 0 || self.sparse_dim != 0 || !self.pcas.is_empty() {
+                return bad("a combination's own blocks");
+            }
+            for (map, part) in self.parts.iter().zip(parts) {
+                map.validate(part)?;
+            }
+            return Ok(());
+        }
+        if !self.parts.is_empty() || !self.weights.is_empty() {
+            return bad("parts of a single descriptor");
+        }
+        if self.spec.power.is_some_and(|p| !(p.is_finite() && p > 0.0)) {
+            return bad("power");
+        }
+        if let Descriptor::Crfh(_) = descriptor {
+            if self.sparse_dim != descriptor.len()
+                || !self.pcas.is_empty()
+                || !self.scaling.is_empty()
+            {
+                return bad("CRFH histogram");
+            }
+            return Ok(());
+        }
+        if self.sparse_dim != 0 || (self.blocks, self.block_len) != descriptor.blocks() {
+            return bad("blocks");
+        }
+        if !self.pcas.is_empty() {
+            if self.pcas.len() != self.blocks {
+                return bad("one PCA per block");
+            }
+            for p in &self.pcas {
+                p.validate()?;
+                if p.dim() != self.block_len {
+                    return bad("PCA input");
+                }
+            }
+        }
+        if !self.scaling.is_empty()
+            && (self.scaling.len() != self.dim()
+                || self
+                    .scaling
+                    .iter()
+                    .any(|(o, f)| !(o.is_finite() && f.is_finite())))
+        {
+            return bad("scaling");
+        }
+        Ok(())
     }
 
     /// The settings.
@@ -585,5 +653,36 @@ mod tests {
         let combination = Descriptor::Combination(vec![desc.clone()]);
         let e = FeatureMap::fit(&root, &combination, &[]).unwrap_err();
         assert!(e.to_string().contains("parts"), "{e}");
+    }
+
+    #[test]
+    fn validate_accepts_a_fit_and_refuses_a_damaged_or_foreign_map() {
+        let p = PyramidParams::default();
+        let desc = Descriptor::PyramidCentrist(p.clone());
+        let mut g = SplitMix64::new(2);
+        let ds: Vec<Description> = (0..30)
+            .map(|_| Description::Global((0..p.len()).map(|_| g.next_f64() as f32).collect()))
+            .collect();
+        let spec = FeatureSpec {
+            block_pca: Some(8),
+            scale: true,
+            ..FeatureSpec::default()
+        };
+        let fm = FeatureMap::fit(&spec, &desc, &ds).unwrap();
+        fm.validate(&desc).unwrap();
+        let other =
+            Descriptor::GlobalCentrist(placekit_vision::centrist::CentristParams::default());
+        assert!(fm.validate(&other).is_err());
+        let mut one_pca_short = fm.clone();
+        one_pca_short.pcas.pop();
+        let mut scaling_short = fm.clone();
+        scaling_short.scaling.pop();
+        let mut nan_scaling = fm.clone();
+        nan_scaling.scaling[0].1 = f32::NAN;
+        let mut stray_part = fm.clone();
+        stray_part.parts.push(fm.clone());
+        for bad in [one_pca_short, scaling_short, nan_scaling, stray_part] {
+            assert!(bad.validate(&desc).is_err());
+        }
     }
 }

@@ -73,6 +73,7 @@ struct FeatureMapV2 {
     pcas: Vec<Pca>,
     sparse_dim: usize,
     scaling: Vec<(f32, f32)>,
+    #[serde(deserialize_with = "placekit_core::nesting::deserialize_nested")]
     parts: Vec<FeatureMapV2>,
     weights: Vec<f32>,
 }
@@ -85,6 +86,7 @@ struct FeatureSpecV2 {
     standardise_input: bool,
     standardise: bool,
     scale: bool,
+    #[serde(deserialize_with = "placekit_core::nesting::deserialize_nested")]
     parts: Vec<FeatureSpecV2>,
     part_weights: Vec<f32>,
 }

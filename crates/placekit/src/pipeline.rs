@@ -1037,6 +1037,7 @@ impl Model {
                 Quantizer::PerWindowKMeans(cb),
             ) => {
                 let (windows, bins) = d.blocks();
+                cb.iter().try_for_each(KMeans::validate)?;
                 if cb.len() != windows || cb.iter().any(|k| k.dim() != bins || k.k() == 0) {
                     return Err(Error::InvalidData(
                         "the codebooks do not match the descriptor".into(),
@@ -1048,6 +1049,10 @@ impl Model {
                 Quantizer::Som { pca, som },
             ) => {
                 let len = d.len();
+                som.validate()?;
+                if let Some(p) = pca {
+                    p.validate()?;
+                }
                 let into_som = match pca {
                     Some(p) if p.dim() != len => {
                         return Err(Error::InvalidData(
@@ -1064,6 +1069,7 @@ impl Model {
                 }
             }
             (d, Quantizer::Features(fm)) => {
+                fm.validate(d)?;
                 if fm.input_len() != d.len() || fm.is_sparse() != d.is_sparse() {
                     return Err(Error::InvalidData(
                         "the feature map does not match the descriptor".into(),
@@ -1078,6 +1084,7 @@ impl Model {
         }
         match (&self.classifier, &self.quantizer) {
             (Classifier::NaiveBayes(nb), q) if !matches!(q, Quantizer::Features(_)) => {
+                nb.validate()?;
                 if nb.codewords() != codewords(q).as_slice() || nb.classes() != self.classes.len() {
                     return Err(Error::InvalidData(
                         "the classifier does not match the codebooks or classes".into(),

@@ -49,3 +49,50 @@ fn fuzz_crash_c9fa11cc_format2_svm_with_dimensionless_vectors_is_an_error() {
     let e = placekit::model_file::from_bytes(&bytes, Path::new("crash.placekit")).unwrap_err();
     assert!(e.to_string().contains("crash.placekit"), "{e}");
 }
+
+/// A small naive Bayes model of the synthetic world (trained here, not stored).
+fn small_model() -> placekit::Model {
+    use placekit::eval::dataset::synthetic::SyntheticWorld;
+    let world = SyntheticWorld::new(7);
+    let train = world.training_set(6, 0.0).unwrap();
+    let mut params = placekit::TrainParams::default();
+    params.kmeans_mut().unwrap().k = 3;
+    placekit::Model::train_images(&params, world.classes(), &train, &placekit::NoProgress).unwrap()
+}
+
+/// `payload` in the envelope of format `version` (magic, version, length, FNV-1a).
+fn enveloped(version: u32, payload: &[u8]) -> Vec<u8> {
+    let mut input = vec![1u8];
+    input.extend_from_slice(placekit::model_file::MAGIC);
+    input.extend_from_slice(&version.to_le_bytes());
+    input.extend_from_slice(&[0u8; 16]);
+    input.extend_from_slice(payload);
+    model_bytes(&input)
+}
+
+#[test]
+fn descriptor_nested_a_million_times_is_an_error_not_a_stack_overflow() {
+    // Found in review of the decoder (the fuzzers' inputs stayed too short to reach it): a room
+    // summary costs one byte in postcard (its variant tag), so a 1 MB file could nest one in
+    // itself a million times and overflow the decoder's stack, aborting the process.
+    let model = small_model();
+    let bytes = placekit::model_file::to_bytes(&model).unwrap();
+    let descriptor = postcard::to_allocvec(model.descriptor()).unwrap();
+    let payload = &bytes[28..];
+    let at = payload
+        .windows(descriptor.len())
+        .position(|w| w == descriptor.as_slice())
+        .unwrap();
+    let summary_tag = {
+        let one = placekit::Descriptor::RoomSummary(Box::new(model.descriptor().clone()));
+        postcard::to_allocvec(&one).unwrap()[0]
+    };
+    for levels in [1usize, 1_000_000] {
+        let mut hostile = payload[..at].to_vec();
+        hostile.extend(std::iter::repeat_n(summary_tag, levels));
+        hostile.extend_from_slice(&payload[at..]);
+        let file = enveloped(placekit::model_file::FORMAT_VERSION, &hostile);
+        let e = placekit::model_file::from_bytes(&file, Path::new("deep.placekit")).unwrap_err();
+        assert!(e.to_string().contains("deep.placekit"), "{e}");
+    }
+}
