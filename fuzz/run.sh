@@ -37,7 +37,11 @@ seed() { # target -> corpus folder, filled once from the real data
       for f in $(find "$DATA/laser" -name '*.txt' | head -3); do { printf '\x01'; head -50 "$f" || true; } > "$c/dr$i"; i=$((i+1)); done ;;
     spec_strings)
       printf 'Lxx(8,28)+Lxy(8,28)+Lyy(8,28)+Lxx(2,28)+Lxy(2,28)+Lyy(2,28)' > "$c/default"
-      printf 'Lx(1,8)+Ly(1,8)' > "$c/first"; printf 'Lw(4,16)+Lap(4,16)+Det(2,8)' > "$c/other" ;;
+      printf 'Lx(1,8)+Ly(1,8)' > "$c/first"; printf 'Lw(4,16)+Lap(4,16)+Det(2,8)' > "$c/other"
+      i=0
+      for v in kmeans som:15x15 som:15 svm:chi2 svm:hik boost:ovr window:50 window:inf bayes cv 0.125 0.95 auto none; do
+        printf '%s' "$v" > "$c/param$i"; i=$((i+1))
+      done ;;
     decode_describe)
       for f in $(find "$DATA/rooms6" -name '*.jpg' | head -20) $(find "$DATA/laser" -name '*.png' | head -5) $(find "$DATA/reference-vectors" -name '*.p?m' | head -3); do cp "$f" "$c/"; done ;;
   esac

@@ -3,6 +3,10 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use placekit::spec::{
+    ClassifierChoice, CodebookChoice, CountOrNone, GammaChoice, Integration, KernelChoice,
+    PcaChoice, ResetChoice, SolverChoice,
+};
 
 /// placekit: visual place categorization for mobile robots (CENTRIST, per-window k-means++
 /// codebooks, naive Bayes, Bayesian filtering).
@@ -92,7 +96,7 @@ pub struct DescriptorArgs {
     pub gist_blocks: usize,
     /// GIST input size (square, bilinear), or `none` to keep the image size.
     #[arg(long, default_value = "128")]
-    pub gist_size: String,
+    pub gist_size: CountOrNone,
     /// Grey GIST instead of one per colour channel.
     #[arg(long)]
     pub gist_grey: bool,
@@ -168,14 +172,14 @@ pub struct TemporalArgs {
     /// bayes (VPC filter), window:L or window:inf (TBoW sum over the last L frames), none.
     /// [default: bayes]
     #[arg(long)]
-    pub integrate: Option<String>,
+    pub integrate: Option<Integration>,
     /// Bayesian filter: probability of staying in the same class between frames [default: 0.99].
     #[arg(long)]
     pub p_stay: Option<f64>,
     /// Window reset: none, oracle (at true place changes; evaluation only) or auto (CUSUM).
     /// [default: none]
     #[arg(long)]
-    pub reset: Option<String>,
+    pub reset: Option<ResetChoice>,
     /// Automatic reset: evidence per frame (nats) absorbed as noise.
     #[arg(long, default_value_t = 0.5)]
     pub cusum_drift: f64,
@@ -196,13 +200,13 @@ pub struct ModelArgs {
     /// SVM reads the descriptor itself). [default: none with an SVM, kmeans for spatial
     /// CENTRIST, som:10x10 otherwise]
     #[arg(long)]
-    pub codebook: Option<String>,
+    pub codebook: Option<CodebookChoice>,
     /// Classifier: nb (naive Bayes over codewords), svm:KERNEL with KERNEL one of chi2,
     /// rbf, linear, intersection (one-vs-one SVM with probability outputs), or boost (boosted
     /// decision stumps, a decision list; boost:ovr for one against the rest).
     /// [default: nb for images, boost for laser scans]
     #[arg(long)]
-    pub classifier: Option<String>,
+    pub classifier: Option<ClassifierChoice>,
     /// Boosting: rounds per binary classifier (the most, with --rounds-grid).
     #[arg(long, default_value_t = 100)]
     pub rounds: usize,
@@ -223,7 +227,7 @@ pub struct ModelArgs {
     /// SVM: γ of the χ² / RBF kernel, or `cv`: 5-fold cross-validation over 2^-4..2^4 / d̄
     /// (d̄ the mean kernel distance of the training vectors).
     #[arg(long, default_value = "cv")]
-    pub gamma: String,
+    pub gamma: GammaChoice,
     /// SVM: cross-validate over these γ values instead (absolute).
     #[arg(long, value_delimiter = ',')]
     pub gamma_grid: Vec<f64>,
@@ -239,7 +243,7 @@ pub struct ModelArgs {
     /// SVM: solver, smo (any kernel), cd (dual coordinate descent, linear kernel only) or
     /// auto (cd for the kernel maps, smo otherwise).
     #[arg(long, default_value = "auto")]
-    pub svm_solver: String,
+    pub svm_solver: SolverChoice,
     /// SVM: order n of the kernel maps `svm:chi2-map` and `svm:intersection-map` (each value
     /// becomes 2n + 1; Vedaldi & Zisserman 2012), 0..=10.
     #[arg(long, default_value_t = 1)]
@@ -266,7 +270,7 @@ pub struct ModelArgs {
     /// SVM features: principal components per block (the CENTRIST journal paper: 40), or none.
     /// [default: 40 for pyramid-centrist with an RBF or linear kernel, none otherwise]
     #[arg(long)]
-    pub block_pca: Option<String>,
+    pub block_pca: Option<CountOrNone>,
     /// SVM features: each block to zero mean and unit norm after the PCA.
     /// [default: on for pyramid-centrist with an RBF or linear kernel]
     #[arg(long)]
@@ -283,7 +287,7 @@ pub struct ModelArgs {
     /// With --descriptor combination: one kernel per part (rbf, chi2, linear, intersection),
     /// summed; without it the parts are concatenated and --classifier's kernel reads them.
     #[arg(long, value_delimiter = ',')]
-    pub combine_kernels: Vec<String>,
+    pub combine_kernels: Vec<KernelChoice>,
     /// With --descriptor combination: per-part weights (of the kernels in a sum, else of the
     /// concatenated values).
     #[arg(long, value_delimiter = ',')]
@@ -300,7 +304,7 @@ pub struct ModelArgs {
     /// PCA before the SOM: a number of components, a variance fraction (0..1) or `none`.
     /// [default: 80 for GIST, none for global CENTRIST]
     #[arg(long)]
-    pub pca: Option<String>,
+    pub pca: Option<PcaChoice>,
     /// SOM training epochs.
     #[arg(long, default_value_t = 20)]
     pub som_epochs: usize,
@@ -462,7 +466,7 @@ pub struct EvalCmd {
     pub sweep_window: Vec<String>,
     /// Reset modes of the sweep.
     #[arg(long, value_delimiter = ',', default_value = "none,oracle,auto")]
-    pub sweep_reset: Vec<String>,
+    pub sweep_reset: Vec<ResetChoice>,
     #[command(flatten)]
     pub laser: LaserArgs,
     /// Single-shot: the test scans (logs, DR files or folders).

@@ -15,10 +15,13 @@ use placekit::experiment::{
 };
 use placekit::learn::kmeans::KMeansParams;
 use placekit::learn::naive_bayes::{NaiveBayesParams, Prior};
-use placekit::learn::pca::Components;
 use placekit::learn::som::{SomInit, SomParams, SomTraining};
 use placekit::learn::svm::{Kernel, PartKernel, SmoParams, Solver, SvmParams};
-use placekit::temporal::{BayesFilterParams, ChangePointParams, ResetMode, WindowParams};
+use placekit::spec::{
+    BoostStructure, ClassifierChoice, CodebookChoice, CountOrNone, GammaChoice, Integration,
+    PcaChoice, ResetChoice, SolverChoice,
+};
+use placekit::temporal::{BayesFilterParams, ChangePointParams, WindowParams};
 use placekit::vision::centrist::CentristParams;
 use placekit::vision::crfh::CrfhParams;
 use placekit::vision::decode::ImageLoader;
@@ -90,14 +93,7 @@ pub(crate) fn descriptor(d: &DescriptorArgs) -> Result<Descriptor> {
                 orientations: d.gist_orientations.clone(),
                 blocks: d.gist_blocks,
                 color: !d.gist_grey,
-                size: match d.gist_size.as_str() {
-                    "none" => None,
-                    s => Some(s.parse().map_err(|_| {
-                        usage(format!(
-                            "--gist-size `{s}`: expected a number of pixels or `none`"
-                        ))
-                    })?),
-                },
+                size: d.gist_size.0,
             }),
             DescriptorArg::PyramidCentrist => Descriptor::PyramidCentrist(PyramidParams {
                 levels: d.pyramid_levels,
@@ -134,22 +130,6 @@ pub(crate) fn descriptor(d: &DescriptorArgs) -> Result<Descriptor> {
     )
 }
 
-/// `--classifier` and the SVM options (`map_order`: the order of the `-map` kernels).
-fn kernel_by_name(name: &str, gamma: f64, map_order: u32) -> Option<Kernel> {
-    use placekit::learn::svm::kernel_map::{KernelMap, MappedKernel};
-    Some(match name {
-        "chi2" | "chi-square" => Kernel::ChiSquare { gamma },
-        "rbf" => Kernel::Rbf { gamma },
-        "linear" => Kernel::Linear,
-        "intersection" | "hik" => Kernel::Intersection,
-        "chi2-map" => Kernel::Map(KernelMap::new(MappedKernel::ChiSquare, map_order)),
-        "intersection-map" | "hik-map" => {
-            Kernel::Map(KernelMap::new(MappedKernel::Intersection, map_order))
-        }
-        _ => return None,
-    })
-}
-
 fn part_kernel(k: Kernel) -> PartKernel {
     match k {
         Kernel::Rbf { .. } => PartKernel::Rbf,
@@ -159,20 +139,12 @@ fn part_kernel(k: Kernel) -> PartKernel {
     }
 }
 
-/// `--classifier boost[:list|:ovr]` and the boosting flags; the decision list's class names
-/// are resolved against `classes` when training starts (see [`boost_order`]).
-fn boost(m: &ModelArgs, how: &str) -> Result<ClassifierSpec> {
-    use placekit::learn::adaboost::{BoostParams, MultiClass, RoundsSearch};
-    let multiclass = match how {
-        "" | "list" | "decision-list" => MultiClass::DecisionList(None),
-        "ovr" | "one-vs-rest" => MultiClass::OneVsRest,
-        other => {
-            return Err(usage(format!(
-                "--classifier boost:{other}: expected boost, boost:list or boost:ovr"
-            )))
-        }
-    };
-    if !m.boost_order.is_empty() && multiclass == MultiClass::OneVsRest {
+/// `--classifier boost[:ovr]` and the boosting flags; the decision list's class names are
+/// resolved against `classes` when training starts (see [`boost_order`]).
+fn boost(m: &ModelArgs, structure: BoostStructure) -> Result<ClassifierSpec> {
+    use placekit::learn::adaboost::{BoostParams, RoundsSearch};
+    let multiclass = structure.multiclass();
+    if !m.boost_order.is_empty() && structure == BoostStructure::OneVsRest {
         return Err(usage("--boost-order orders a decision list, not boost:ovr"));
     }
     Ok(ClassifierSpec::Boost(BoostParams {
@@ -217,17 +189,18 @@ pub(crate) fn boost_order(
 }
 
 fn classifier(m: &ModelArgs) -> Result<ClassifierSpec> {
-    let name = m.classifier.as_deref().unwrap_or("nb");
-    if let Some(how) = name.strip_prefix("boost") {
-        return boost(m, how.trim_start_matches(':'));
+    let choice = m.classifier.unwrap_or(ClassifierChoice::NaiveBayes);
+    if let ClassifierChoice::Boost(structure) = choice {
+        return boost(m, structure);
     }
     if !m.boost_order.is_empty() || !m.rounds_grid.is_empty() {
         return Err(usage(
             "--boost-order and --rounds-grid set up boosting: add --classifier boost",
         ));
     }
-    let kernel_name = match name {
-        "nb" | "naive-bayes" => {
+    let kernel_choice = match choice {
+        ClassifierChoice::Svm(k) => k,
+        _ => {
             return Ok(ClassifierSpec::NaiveBayes(NaiveBayesParams {
                 alpha: m.alpha,
                 prior: match m.prior {
@@ -236,22 +209,13 @@ fn classifier(m: &ModelArgs) -> Result<ClassifierSpec> {
                 },
             }))
         }
-        s => s
-            .strip_prefix("svm:")
-            .unwrap_or(if s == "svm" { "chi2" } else { "" }),
     };
-    let gamma = match m.gamma.as_str() {
-        "cv" => 1.0,
-        g => g
-            .parse()
-            .map_err(|_| usage(format!("--gamma `{g}`: expected a number or cv")))?,
+    let cross_validated = m.gamma == GammaChoice::CrossValidated;
+    let gamma = match m.gamma {
+        GammaChoice::CrossValidated => 1.0,
+        GammaChoice::Value(g) => g,
     };
-    let kernel = kernel_by_name(kernel_name, gamma, m.map_order).ok_or_else(|| {
-        usage(format!(
-            "--classifier `{name}`: expected nb, boost or svm:chi2, svm:rbf, svm:linear, \
-             svm:intersection, svm:chi2-map, svm:intersection-map"
-        ))
-    })?;
+    let kernel = kernel_choice.kernel(gamma, m.map_order);
     kernel
         .check()
         .map_err(|e| usage(format!("--map-order: {e}")))?;
@@ -259,16 +223,14 @@ fn classifier(m: &ModelArgs) -> Result<ClassifierSpec> {
         .combine_kernels
         .iter()
         .enumerate()
-        .map(|(i, name)| {
-            let k = kernel_by_name(name, 1.0, m.map_order)
-                .filter(|k| k.feature_map().is_none())
-                .ok_or_else(|| {
-                    usage(format!(
-                        "--combine-kernels `{name}`: expected rbf, chi2, linear or intersection"
-                    ))
-                })?;
+        .map(|(i, &choice)| {
+            if choice.is_map() {
+                return Err(usage(format!(
+                    "--combine-kernels `{choice}`: expected rbf, chi2, linear or intersection"
+                )));
+            }
             Ok((
-                part_kernel(k),
+                part_kernel(choice.kernel(1.0, m.map_order)),
                 m.combine_weights.get(i).copied().unwrap_or(1.0),
             ))
         })
@@ -278,15 +240,10 @@ fn classifier(m: &ModelArgs) -> Result<ClassifierSpec> {
         eps: 0.1,
         max_epochs: 1000,
     };
-    let solver = match m.svm_solver.as_str() {
-        "auto" if kernel.feature_map().is_some() => cd,
-        "auto" | "smo" => Solver::Smo,
-        "cd" => cd,
-        s => {
-            return Err(usage(format!(
-                "--svm-solver `{s}`: expected auto, smo or cd"
-            )))
-        }
+    let solver = match m.svm_solver {
+        SolverChoice::Auto if kernel.feature_map().is_some() => cd,
+        SolverChoice::Auto | SolverChoice::Smo => Solver::Smo,
+        SolverChoice::Cd => cd,
     };
     let search = if !m.gamma_grid.is_empty() || !m.c_grid.is_empty() {
         Some(GridSpec {
@@ -301,12 +258,12 @@ fn classifier(m: &ModelArgs) -> Result<ClassifierSpec> {
                 m.gamma_grid.clone()
             },
             relative_gamma: m.gamma_grid.is_empty()
-                && m.gamma == "cv"
+                && cross_validated
                 && has_gamma
                 && part_kernels.is_empty(),
             folds: m.folds,
         })
-    } else if m.gamma == "cv" && has_gamma {
+    } else if cross_validated && has_gamma {
         // A kernel sum already normalises each part's γ; the grid searches the shared factor.
         Some(GridSpec {
             folds: m.folds,
@@ -336,41 +293,23 @@ fn classifier(m: &ModelArgs) -> Result<ClassifierSpec> {
     })))
 }
 
-/// `som:15x15` (or `som:15`) -> 15.
-fn som_side(spec: &str) -> Result<usize> {
-    let rest = spec.strip_prefix("som:").unwrap_or("10x10");
-    let (a, b) = rest.split_once('x').unwrap_or((rest, rest));
-    match (a.parse::<usize>(), b.parse::<usize>()) {
-        (Ok(a), Ok(b)) if a == b && a > 0 => Ok(a),
-        _ => Err(usage(format!(
-            "--codebook `{spec}`: expected kmeans or som:SxS with a square map, e.g. som:15x15"
-        ))),
-    }
-}
-
 pub(crate) fn temporal(t: &TemporalArgs) -> Result<Option<TemporalModel>> {
     if t.no_filter {
         return Ok(Some(TemporalModel::None));
     }
-    let reset = match t.reset.as_deref() {
-        None | Some("none") => ResetMode::None,
-        Some("oracle") => ResetMode::Oracle,
-        Some("auto") | Some("automatic") => ResetMode::Automatic(ChangePointParams {
+    let reset = t
+        .reset
+        .unwrap_or(ResetChoice::None)
+        .mode(ChangePointParams {
             drift: t.cusum_drift,
             threshold: t.cusum_threshold,
-        }),
-        Some(other) => {
-            return Err(usage(format!(
-                "--reset `{other}`: expected none, oracle or auto"
-            )))
-        }
-    };
+        });
     let bayes = || {
         TemporalModel::BayesFilter(BayesFilterParams {
             p_stay: t.p_stay.unwrap_or(BayesFilterParams::default().p_stay),
         })
     };
-    Ok(match t.integrate.as_deref() {
+    Ok(match t.integrate {
         None if t.p_stay.is_some() => Some(bayes()),
         None if t.reset.is_some() => {
             return Err(usage(
@@ -378,24 +317,10 @@ pub(crate) fn temporal(t: &TemporalArgs) -> Result<Option<TemporalModel>> {
             ))
         }
         None => None,
-        Some("bayes") => Some(bayes()),
-        Some("none") => Some(TemporalModel::None),
-        Some(w) if w.starts_with("window:") => {
-            let l = &w["window:".len()..];
-            let length = match l {
-                "inf" | "infinity" => None,
-                n => Some(n.parse().map_err(|_| {
-                    usage(format!(
-                        "--integrate `{w}`: expected window:L or window:inf"
-                    ))
-                })?),
-            };
+        Some(Integration::Bayes) => Some(bayes()),
+        Some(Integration::None) => Some(TemporalModel::None),
+        Some(Integration::Window(length)) => {
             Some(TemporalModel::Window(WindowParams { length, reset }))
-        }
-        Some(other) => {
-            return Err(usage(format!(
-                "--integrate `{other}`: expected bayes, window:L, window:inf or none"
-            )))
         }
     })
 }
@@ -411,34 +336,25 @@ pub(crate) fn train_params(m: &ModelArgs) -> Result<TrainParams> {
         classifier,
         ClassifierSpec::Svm(_) | ClassifierSpec::Boost(_)
     );
-    let codebook = match m.codebook.as_deref() {
-        Some("none") => features(m, &descriptor, &classifier)?,
+    let kmeans = m.codebook == Some(CodebookChoice::KMeans) || (m.codebook.is_none() && spatial);
+    let codebook = match m.codebook {
+        Some(CodebookChoice::None) => features(m, &descriptor, &classifier)?,
         None if svm => features(m, &descriptor, &classifier)?,
-        Some("kmeans") => CodebookSpec::PerWindowKMeans(KMeansParams {
-            k: m.k,
-            max_iter: m.max_iter,
-            seed: m.seed,
-        }),
-        None if spatial => CodebookSpec::PerWindowKMeans(KMeansParams {
+        _ if kmeans => CodebookSpec::PerWindowKMeans(KMeansParams {
             k: m.k,
             max_iter: m.max_iter,
             seed: m.seed,
         }),
         spec => {
-            let side = som_side(spec.unwrap_or("som:10x10"))?;
-            let pca = match m.pca.as_deref() {
-                Some("none") => None,
-                Some(v) => {
-                    let x: f64 = v.parse().map_err(|_| {
-                        usage(format!("--pca `{v}`: expected a count, a fraction or none"))
-                    })?;
-                    Some(if x < 1.0 {
-                        Components::VarianceFraction(x)
-                    } else {
-                        Components::Count(x as usize)
-                    })
+            let side = match spec {
+                Some(CodebookChoice::Som { side }) => side,
+                _ => CodebookChoice::DEFAULT_SOM_SIDE,
+            };
+            let pca = match m.pca {
+                Some(PcaChoice(choice)) => choice,
+                None if matches!(descriptor, Descriptor::Gist(_)) => {
+                    Some(placekit::learn::pca::Components::Count(80))
                 }
-                None if matches!(descriptor, Descriptor::Gist(_)) => Some(Components::Count(80)),
                 None => None,
             };
             CodebookSpec::Som {
@@ -589,14 +505,10 @@ fn features(
     // one scale (svm-scale, as Uršič et al. ran libsvm).
     let laser_svm = descriptor.sense() == placekit::Sense::Laser
         && matches!(classifier, ClassifierSpec::Svm(_));
-    let block_pca = match m.block_pca.as_deref() {
+    let block_pca = match m.block_pca {
         None if projected => Some(40),
-        None | Some("none") => None,
-        Some(k) => Some(k.parse().map_err(|_| {
-            usage(format!(
-                "--block-pca `{k}`: expected a number of components or none"
-            ))
-        })?),
+        None => None,
+        Some(CountOrNone(k)) => k,
     };
     let power = match m.power.as_slice() {
         [] => None,
@@ -1023,12 +935,12 @@ pub(crate) fn sweep_sequences(
     let mut resets = Vec::new();
     for r in &c.sweep_reset {
         let t = TemporalArgs {
-            integrate: Some("window:inf".into()),
-            reset: Some(r.clone()),
+            integrate: Some(Integration::Window(None)),
+            reset: Some(*r),
             ..c.train.temporal.clone()
         };
         match temporal(&t)? {
-            Some(TemporalModel::Window(w)) => resets.push((r.clone(), w.reset)),
+            Some(TemporalModel::Window(w)) => resets.push((r.to_string(), w.reset)),
             _ => return Err(usage(format!("--sweep-reset `{r}`"))),
         }
     }

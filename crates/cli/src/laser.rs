@@ -19,6 +19,7 @@ use placekit::laser::simulate::{random_poses, simulate_rooms, RoomsParams, NO_RO
 use placekit::laser::tour::{cross_room_tour, TourParams};
 use placekit::laser::world::{floorplan, labelled_map, World};
 use placekit::learn::adaboost::Boosted;
+use placekit::spec::{BoostStructure, ClassifierChoice, KernelChoice};
 use placekit::{model_file, Model, Progress, TrainParams};
 
 use crate::args::*;
@@ -132,13 +133,13 @@ fn laser_model_args(m: &ModelArgs) -> ModelArgs {
     let d = *m.descriptor.descriptor.get_or_insert(DescriptorArg::Mozos);
     if m.classifier.is_none() {
         if d == DescriptorArg::Hoc {
-            m.classifier = Some("svm:linear".into());
+            m.classifier = Some(ClassifierChoice::Svm(KernelChoice::Linear));
             if m.c_grid.is_empty() {
                 m.c_grid = vec![0.01, 0.1, 1.0, 10.0, 100.0, 1000.0];
                 m.folds = 4;
             }
         } else {
-            m.classifier = Some("boost".into());
+            m.classifier = Some(ClassifierChoice::Boost(BoostStructure::DecisionList));
         }
     }
     m

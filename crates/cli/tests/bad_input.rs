@@ -124,6 +124,30 @@ fn invalid_parameters_exit_2_before_reading_the_data() {
             vec!["--classifier", "boost", "--rounds", "100000000000"],
             "at most 1000000 rounds",
         ),
+        // The parameter language (placekit::spec): malformed strings, each with what it
+        // expected; a side that overflows its square is the memory error, not a wrapped one.
+        (
+            vec![
+                "--descriptor",
+                "gist",
+                "--codebook",
+                "som:18446744073709551615",
+            ],
+            "the most is 256x256",
+        ),
+        (
+            vec!["--codebook", "soom:5x5"],
+            "expected kmeans, none or som:SxS",
+        ),
+        (vec!["--codebook", "som:3x4"], "a square map"),
+        (vec!["--classifier", "svm:poly"], "svm:KERNEL"),
+        (vec!["--integrate", "window:0"], "window:L (L >= 1 frames)"),
+        (vec!["--gamma=-1"], "cv or a finite number > 0"),
+        (vec!["--pca", "80.5"], "a variance fraction in (0, 1)"),
+        (
+            vec!["--classifier", "svm:chi2", "--combine-kernels", "chi2-map"],
+            "expected rbf, chi2",
+        ),
     ] {
         // A data folder that does not exist: the parameter error must come first.
         let mut args = vec![

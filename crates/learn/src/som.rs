@@ -122,8 +122,8 @@ impl SomParams {
                 "som",
                 format!(
                     "a {s}x{s} map has {} units ({:.1} GB of weights per 100 dimensions); the most is {MAX_SIDE}x{MAX_SIDE}",
-                    self.side * self.side,
-                    (self.side * self.side) as f64 * 400.0 / 1e9,
+                    self.side.saturating_mul(self.side),
+                    (self.side as f64).powi(2) * 400.0 / 1e9,
                     s = self.side
                 ),
             ));

@@ -49,6 +49,7 @@ mod format2;
 pub mod model_file;
 mod pipeline;
 mod progress;
+pub mod spec;
 mod stream;
 
 pub use describe::{summarise_room, Frame, Sense};

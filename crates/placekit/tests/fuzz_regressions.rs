@@ -96,3 +96,12 @@ fn descriptor_nested_a_million_times_is_an_error_not_a_stack_overflow() {
         assert!(e.to_string().contains("deep.placekit"), "{e}");
     }
 }
+
+#[test]
+fn fuzz_crash_38f04f30_svm_with_a_huge_class_count_is_an_error() {
+    // An SVM whose stored class count k made k (k - 1) / 2, the number of machines it needs,
+    // overflow (a panic with overflow checks, a wrong count without).
+    let bytes = model_bytes(&fixture("fuzz-crash-38f04f30.bin"));
+    let e = placekit::model_file::from_bytes(&bytes, Path::new("crash.placekit")).unwrap_err();
+    assert!(e.to_string().contains("crash.placekit"), "{e}");
+}

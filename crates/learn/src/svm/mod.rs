@@ -722,7 +722,9 @@ impl Svm {
     pub fn validate(&self) -> Result<()> {
         self.sv.validate()?;
         let k = self.classes;
-        if k < 2 || self.machines.len() != k * (k - 1) / 2 {
+        // A stored class count is untrusted: k (k - 1) / 2 must not overflow.
+        let pairs = k.checked_mul(k.saturating_sub(1)).map(|p| p / 2);
+        if k < 2 || pairs != Some(self.machines.len()) {
             return Err(Error::InvalidData(
                 "an SVM needs one machine per pair of classes".into(),
             ));
@@ -732,7 +734,7 @@ impl Svm {
             .kernel
             .feature_map()
             .map_or(1, |m| m.values_per_coordinate());
-        let dim = self.dim() * per;
+        let dim = self.dim().saturating_mul(per);
         for m in &self.machines {
             let ok = m.a < m.b
                 && m.b < k
