@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Fuzzes every target for a number of runs (default 10^7) or seconds, with a memory limit,
 # seeded from ../shared/data. Usage: fuzz/run.sh [RUNS] [SECONDS] [TARGET...]
+# Runs in libFuzzer's fork mode and goes on past crashes, out-of-memory and timeouts (each is
+# saved under artifacts/TARGET/); the full log is fuzz/fuzz-TARGET.log.
 # Needs cargo-fuzz (installed here if missing) and the nightly toolchain.
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -49,5 +51,7 @@ seed() { # target -> corpus folder, filled once from the real data
 for t in "${TARGETS[@]}"; do
   seed "$t"
   echo "== $t: up to $RUNS runs or $SECS s"
-  cargo +nightly fuzz run "$t" "corpus/$t" -- -runs="$RUNS" -max_total_time="$SECS" -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 2>&1 | tail -25
+  cargo +nightly fuzz run "$t" "corpus/$t" -- -runs="$RUNS" -max_total_time="$SECS" -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
+    -fork=1 -ignore_crashes=1 -ignore_ooms=1 -ignore_timeouts=1 2>&1 | tee "fuzz-$t.log" | grep -E "^#|INFO: fuzzed|crash-|oom-|timeout-|stat::" | tail -25
+  ls "artifacts/$t" 2>/dev/null | sed "s/^/  artifact: /" || true
 done

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use placekit::spec::{
-    ClassifierChoice, CodebookChoice, CountOrNone, GammaChoice, Integration, KernelChoice,
-    PcaChoice, ResetChoice, SolverChoice,
+    ClassifierChoice, CodebookChoice, CountOrNone, DescriptorChoice, GammaChoice, Integration,
+    KernelChoice, PcaChoice, ResetChoice, SolverChoice,
 };
 
 /// placekit: visual place categorization for mobile robots (CENTRIST, per-window k-means++
@@ -62,8 +62,8 @@ pub struct DescriptorArgs {
     /// Bag-of-Words), pyramid-centrist or crfh (for --classifier svm:...); for laser scans,
     /// mozos (Mozos et al.'s geometric features).
     /// [default: spatial-centrist for images, mozos for laser scans]
-    #[arg(long, value_enum)]
-    pub descriptor: Option<DescriptorArg>,
+    #[arg(long, value_parser = descriptor_name())]
+    pub descriptor: Option<DescriptorChoice>,
     /// Mozos features: the max-range cut in metres.
     #[arg(long, default_value_t = 3.0)]
     pub mozos_cut: f32,
@@ -123,30 +123,15 @@ pub struct DescriptorArgs {
     pub crfh_min_value: Option<f64>,
     /// With --descriptor combination: the parts, e.g. pyramid-centrist,crfh,gist (each with
     /// the settings above).
-    #[arg(long, value_delimiter = ',')]
-    pub combine: Vec<DescriptorArg>,
+    #[arg(long, value_delimiter = ',', value_parser = descriptor_name())]
+    pub combine: Vec<DescriptorChoice>,
 }
 
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
-pub enum DescriptorArg {
-    /// 4x4 sub-window census histograms of the Sobel image (VPC).
-    SpatialCentrist,
-    /// One census histogram of the whole image.
-    GlobalCentrist,
-    /// GIST, LEAR's algorithm.
-    Gist,
-    /// Census histograms over a spatial pyramid with shifted blocks (CENTRIST journal paper).
-    PyramidCentrist,
-    /// Composed receptive-field histogram (Pronobis et al. 2006), sparse.
-    Crfh,
-    /// One SIFT descriptor per sub-window of the --grid (the VPC paper's comparison).
-    SpatialSift,
-    /// Several descriptors together (--combine), for an SVM.
-    Combination,
-    /// Laser: the geometric features of one scan (Mozos, Stachniss & Burgard 2005).
-    Mozos,
-    /// Laser: the Histogram of Compositions over a learned part library (Uršič et al. 2013).
-    Hoc,
+/// `--descriptor` and `--combine`: the names of [`DescriptorChoice`], listed in the help.
+fn descriptor_name() -> impl clap::builder::TypedValueParser<Value = DescriptorChoice> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(DescriptorChoice::ALL.map(DescriptorChoice::name))
+        .try_map(|s| s.parse::<DescriptorChoice>())
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
@@ -194,6 +179,14 @@ pub struct TemporalArgs {
 /// Descriptor, codebook, classifier and temporal settings.
 #[derive(Args, Debug, Clone)]
 pub struct ModelArgs {
+    /// Training settings from a TOML file whose keys are these flags' names (e.g.
+    /// `descriptor = "gist"`, `codebook = "som:15x15"`, `C = 10`, `integrate = "window:50"`);
+    /// flags given on the command line override its values.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// The flags given on the command line, by name (filled in from the parsed arguments).
+    #[arg(skip)]
+    pub given: Vec<String>,
     #[command(flatten)]
     pub descriptor: DescriptorArgs,
     /// Codebook: kmeans (one per sub-window, VPC), som:SxS (toroidal map, TBoW) or none (the
@@ -574,6 +567,10 @@ pub struct DescribeModelCmd {
     /// Draw the SOM's U-matrix (mean distance of each unit to its neighbours) as a PNG.
     #[arg(long)]
     pub umatrix: Option<PathBuf>,
+    /// Print only the training configuration the model was trained with, as TOML: with the
+    /// same data, `train --config` of it trains the same model again.
+    #[arg(long)]
+    pub config: bool,
 }
 
 #[derive(Args, Debug)]

@@ -13,24 +13,11 @@ use placekit::experiment::{
     check_scored_frames, evaluate_images, integrate_sequence, leave_one_group_out, random_splits,
     run_sequence, sequence_log_likelihoods, sequence_pairs,
 };
-use placekit::learn::kmeans::KMeansParams;
-use placekit::learn::naive_bayes::{NaiveBayesParams, Prior};
-use placekit::learn::som::{SomInit, SomParams, SomTraining};
-use placekit::learn::svm::{Kernel, PartKernel, SmoParams, Solver, SvmParams};
-use placekit::spec::{
-    BoostStructure, ClassifierChoice, CodebookChoice, CountOrNone, GammaChoice, Integration,
-    PcaChoice, ResetChoice, SolverChoice,
-};
-use placekit::temporal::{BayesFilterParams, ChangePointParams, WindowParams};
-use placekit::vision::centrist::CentristParams;
-use placekit::vision::crfh::CrfhParams;
+use placekit::spec::Integration;
+use placekit::temporal::{BayesFilterParams, WindowParams};
 use placekit::vision::decode::ImageLoader;
-use placekit::vision::gist::GistParams;
-use placekit::vision::pyramid::PyramidParams;
-use placekit::vision::sift::SiftParams;
 use placekit::{
-    model_file, ClassifierSpec, CodebookSpec, Describer, Description, Descriptor, FeatureSpec,
-    GridSpec, Model, SvmSpec, TemporalModel, TrainParams,
+    model_file, ClassifierSpec, Describer, Description, Model, TemporalModel, TrainParams,
 };
 
 use crate::args::*;
@@ -70,463 +57,9 @@ pub fn run(cli: Cli) -> Result<()> {
     }
 }
 
-pub(crate) fn descriptor(d: &DescriptorArgs) -> Result<Descriptor> {
-    let centrist = CentristParams {
-        sobel: !d.no_sobel,
-        grid: d.grid,
-        drop_extremes: d.drop_extremes,
-    };
-    Ok(
-        match d.descriptor.unwrap_or(DescriptorArg::SpatialCentrist) {
-            DescriptorArg::Hoc => crate::laser::hoc_descriptor(d)?,
-            DescriptorArg::Mozos => Descriptor::Mozos {
-                features: placekit::laser::features::MozosParams {
-                    cut: d.mozos_cut,
-                    polygon: !d.mozos_beams_only,
-                    ..Default::default()
-                },
-                sensor: None,
-            },
-            DescriptorArg::SpatialCentrist => Descriptor::SpatialCentrist(centrist),
-            DescriptorArg::GlobalCentrist => Descriptor::GlobalCentrist(centrist),
-            DescriptorArg::Gist => Descriptor::Gist(GistParams {
-                orientations: d.gist_orientations.clone(),
-                blocks: d.gist_blocks,
-                color: !d.gist_grey,
-                size: d.gist_size.0,
-            }),
-            DescriptorArg::PyramidCentrist => Descriptor::PyramidCentrist(PyramidParams {
-                levels: d.pyramid_levels,
-                sobel: d.pyramid_sobel,
-                drop_extremes: !d.pyramid_keep_extremes,
-            }),
-            DescriptorArg::SpatialSift => Descriptor::SpatialSift(SiftParams { grid: d.grid }),
-            DescriptorArg::Combination => {
-                if d.combine.is_empty() || d.combine.contains(&DescriptorArg::Combination) {
-                    return Err(usage(
-                        "--descriptor combination needs --combine with 1 to 4 other descriptors",
-                    ));
-                }
-                Descriptor::Combination(
-                    d.combine
-                        .iter()
-                        .map(|&part| {
-                            descriptor(&DescriptorArgs {
-                                descriptor: Some(part),
-                                ..d.clone()
-                            })
-                        })
-                        .collect::<Result<_>>()?,
-                )
-            }
-            DescriptorArg::Crfh => {
-                let mut p =
-                    CrfhParams::parse(&d.crfh).map_err(|e| usage(format!("--crfh: {e}")))?;
-                p.skip_border = d.crfh_border;
-                p.min_value = d.crfh_min_value;
-                Descriptor::Crfh(p)
-            }
-        },
-    )
-}
-
-fn part_kernel(k: Kernel) -> PartKernel {
-    match k {
-        Kernel::Rbf { .. } => PartKernel::Rbf,
-        Kernel::ChiSquare { .. } => PartKernel::ChiSquare,
-        Kernel::Intersection => PartKernel::Intersection,
-        _ => PartKernel::Linear,
-    }
-}
-
-/// `--classifier boost[:ovr]` and the boosting flags; the decision list's class names are
-/// resolved against `classes` when training starts (see [`boost_order`]).
-fn boost(m: &ModelArgs, structure: BoostStructure) -> Result<ClassifierSpec> {
-    use placekit::learn::adaboost::{BoostParams, RoundsSearch};
-    let multiclass = structure.multiclass();
-    if !m.boost_order.is_empty() && structure == BoostStructure::OneVsRest {
-        return Err(usage("--boost-order orders a decision list, not boost:ovr"));
-    }
-    Ok(ClassifierSpec::Boost(BoostParams {
-        rounds: m.rounds,
-        multiclass,
-        rounds_search: (!m.rounds_grid.is_empty()).then(|| RoundsSearch {
-            candidates: m.rounds_grid.clone(),
-            folds: m.folds,
-        }),
-        calibration_folds: m.calibration_folds,
-        seed: m.seed,
-        ..BoostParams::default()
-    }))
-}
-
-/// Puts `--boost-order`'s class names into the decision list as class indices.
-pub(crate) fn boost_order(
-    params: &mut TrainParams,
-    m: &ModelArgs,
-    classes: &placekit::core::ClassSet,
-) -> Result<()> {
-    use placekit::learn::adaboost::MultiClass;
-    if m.boost_order.is_empty() {
-        return Ok(());
-    }
-    let order = m
-        .boost_order
-        .iter()
-        .map(|n| {
-            classes.index_of(n).ok_or_else(|| {
-                usage(format!(
-                    "--boost-order `{n}` is not a class of [{}]",
-                    classes.names().join(", ")
-                ))
-            })
-        })
-        .collect::<Result<Vec<usize>>>()?;
-    if let ClassifierSpec::Boost(b) = &mut params.classifier {
-        b.multiclass = MultiClass::DecisionList(Some(order));
-    }
-    Ok(())
-}
-
-fn classifier(m: &ModelArgs) -> Result<ClassifierSpec> {
-    let choice = m.classifier.unwrap_or(ClassifierChoice::NaiveBayes);
-    if let ClassifierChoice::Boost(structure) = choice {
-        return boost(m, structure);
-    }
-    if !m.boost_order.is_empty() || !m.rounds_grid.is_empty() {
-        return Err(usage(
-            "--boost-order and --rounds-grid set up boosting: add --classifier boost",
-        ));
-    }
-    let kernel_choice = match choice {
-        ClassifierChoice::Svm(k) => k,
-        _ => {
-            return Ok(ClassifierSpec::NaiveBayes(NaiveBayesParams {
-                alpha: m.alpha,
-                prior: match m.prior {
-                    PriorArg::Uniform => Prior::Uniform,
-                    PriorArg::Empirical => Prior::Empirical,
-                },
-            }))
-        }
-    };
-    let cross_validated = m.gamma == GammaChoice::CrossValidated;
-    let gamma = match m.gamma {
-        GammaChoice::CrossValidated => 1.0,
-        GammaChoice::Value(g) => g,
-    };
-    let kernel = kernel_choice.kernel(gamma, m.map_order);
-    kernel
-        .check()
-        .map_err(|e| usage(format!("--map-order: {e}")))?;
-    let part_kernels = m
-        .combine_kernels
-        .iter()
-        .enumerate()
-        .map(|(i, &choice)| {
-            if choice.is_map() {
-                return Err(usage(format!(
-                    "--combine-kernels `{choice}`: expected rbf, chi2, linear or intersection"
-                )));
-            }
-            Ok((
-                part_kernel(choice.kernel(1.0, m.map_order)),
-                m.combine_weights.get(i).copied().unwrap_or(1.0),
-            ))
-        })
-        .collect::<Result<Vec<_>>>()?;
-    let has_gamma = kernel.gamma().is_some() || !part_kernels.is_empty();
-    let cd = Solver::LinearDualCd {
-        eps: 0.1,
-        max_epochs: 1000,
-    };
-    let solver = match m.svm_solver {
-        SolverChoice::Auto if kernel.feature_map().is_some() => cd,
-        SolverChoice::Auto | SolverChoice::Smo => Solver::Smo,
-        SolverChoice::Cd => cd,
-    };
-    let search = if !m.gamma_grid.is_empty() || !m.c_grid.is_empty() {
-        Some(GridSpec {
-            cs: if m.c_grid.is_empty() {
-                vec![m.svm_c]
-            } else {
-                m.c_grid.clone()
-            },
-            gammas: if m.gamma_grid.is_empty() || !has_gamma {
-                vec![gamma]
-            } else {
-                m.gamma_grid.clone()
-            },
-            relative_gamma: m.gamma_grid.is_empty()
-                && cross_validated
-                && has_gamma
-                && part_kernels.is_empty(),
-            folds: m.folds,
-        })
-    } else if cross_validated && has_gamma {
-        // A kernel sum already normalises each part's γ; the grid searches the shared factor.
-        Some(GridSpec {
-            folds: m.folds,
-            relative_gamma: part_kernels.is_empty(),
-            ..GridSpec::relative_gamma(m.svm_c)
-        })
-    } else {
-        None
-    };
-    Ok(ClassifierSpec::Svm(Box::new(SvmSpec {
-        svm: SvmParams {
-            smo: SmoParams {
-                kernel,
-                c: m.svm_c,
-                eps: m.svm_eps,
-                cache_mb: m.svm_cache_mb,
-                shrinking: !m.no_shrinking,
-                ..SmoParams::default()
-            },
-            solver,
-            class_weights: m.class_weights.clone(),
-            probability: true,
-            seed: m.seed,
-        },
-        search,
-        part_kernels,
-    })))
-}
-
-pub(crate) fn temporal(t: &TemporalArgs) -> Result<Option<TemporalModel>> {
-    if t.no_filter {
-        return Ok(Some(TemporalModel::None));
-    }
-    let reset = t
-        .reset
-        .unwrap_or(ResetChoice::None)
-        .mode(ChangePointParams {
-            drift: t.cusum_drift,
-            threshold: t.cusum_threshold,
-        });
-    let bayes = || {
-        TemporalModel::BayesFilter(BayesFilterParams {
-            p_stay: t.p_stay.unwrap_or(BayesFilterParams::default().p_stay),
-        })
-    };
-    Ok(match t.integrate {
-        None if t.p_stay.is_some() => Some(bayes()),
-        None if t.reset.is_some() => {
-            return Err(usage(
-                "--reset applies to a window: add --integrate window:L or window:inf",
-            ))
-        }
-        None => None,
-        Some(Integration::Bayes) => Some(bayes()),
-        Some(Integration::None) => Some(TemporalModel::None),
-        Some(Integration::Window(length)) => {
-            Some(TemporalModel::Window(WindowParams { length, reset }))
-        }
-    })
-}
-
+/// The training parameters of the flags (and `--config`), checked before any data is read.
 pub(crate) fn train_params(m: &ModelArgs) -> Result<TrainParams> {
-    let descriptor = descriptor(&m.descriptor)?;
-    let spatial = matches!(
-        descriptor,
-        Descriptor::SpatialCentrist(_) | Descriptor::SpatialSift(_)
-    );
-    let classifier = classifier(m)?;
-    let svm = matches!(
-        classifier,
-        ClassifierSpec::Svm(_) | ClassifierSpec::Boost(_)
-    );
-    let kmeans = m.codebook == Some(CodebookChoice::KMeans) || (m.codebook.is_none() && spatial);
-    let codebook = match m.codebook {
-        Some(CodebookChoice::None) => features(m, &descriptor, &classifier)?,
-        None if svm => features(m, &descriptor, &classifier)?,
-        _ if kmeans => CodebookSpec::PerWindowKMeans(KMeansParams {
-            k: m.k,
-            max_iter: m.max_iter,
-            seed: m.seed,
-        }),
-        spec => {
-            let side = match spec {
-                Some(CodebookChoice::Som { side }) => side,
-                _ => CodebookChoice::DEFAULT_SOM_SIDE,
-            };
-            let pca = match m.pca {
-                Some(PcaChoice(choice)) => choice,
-                None if matches!(descriptor, Descriptor::Gist(_)) => {
-                    Some(placekit::learn::pca::Components::Count(80))
-                }
-                None => None,
-            };
-            CodebookSpec::Som {
-                som: SomParams {
-                    side,
-                    epochs: m.som_epochs,
-                    training: match m.som_training {
-                        SomTrainingArg::Online => SomTraining::Online,
-                        SomTrainingArg::Batch => SomTraining::Batch,
-                    },
-                    init: match m.som_init {
-                        SomInitArg::Samples => SomInit::Samples,
-                        SomInitArg::Pca => SomInit::Pca,
-                    },
-                    seed: m.seed,
-                    ..SomParams::default()
-                },
-                pca,
-            }
-        }
-    };
-    let feature_flags = [
-        (!m.power.is_empty(), "--power"),
-        (m.block_pca.is_some(), "--block-pca"),
-        (m.standardise.is_some(), "--standardise"),
-        (m.standardise_input.is_some(), "--standardise-input"),
-        (m.scale.is_some(), "--scale"),
-    ];
-    if let Some((_, flag)) = feature_flags.iter().find(|(set, _)| *set) {
-        if !matches!(codebook, CodebookSpec::Features(_)) {
-            return Err(usage(format!(
-                "{flag} shapes an SVM's feature vectors: it needs --classifier svm:KERNEL (or --codebook none)"
-            )));
-        }
-    }
-    if matches!(classifier, ClassifierSpec::Boost(_)) {
-        if let Some((_, flag)) = feature_flags.iter().find(|(set, _)| *set) {
-            return Err(usage(format!(
-                "{flag} shapes an SVM's feature vectors; boosted stumps read the features as they are"
-            )));
-        }
-    }
-    let params = TrainParams {
-        image: ImageLoader {
-            max_pixels: m.max_pixels,
-            width: m.width,
-        },
-        descriptor,
-        codebook,
-        classifier,
-        temporal: temporal(&m.temporal)?.unwrap_or_default(),
-        mirror_training: m.mirror_training,
-    };
-    // Before any data is read: a bad setting fails in milliseconds, not after the work.
-    params.check()?;
-    Ok(params)
-}
-
-/// The feature settings a part of a combination gets: for RBF / linear kernels PCA 40 per
-/// block and standardisation for spatial-pyramid CENTRIST, and [-1, 1] scaling for every
-/// dense descriptor; histogram kernels read the raw histograms.
-fn part_features(d: &Descriptor, kernel: PartKernel) -> FeatureSpec {
-    let histogram = kernel.is_histogram();
-    match d {
-        _ if histogram || d.is_sparse() => FeatureSpec::default(),
-        Descriptor::PyramidCentrist(_) => FeatureSpec {
-            block_pca: Some(40),
-            standardise: true,
-            standardise_input: true,
-            scale: true,
-            ..FeatureSpec::default()
-        },
-        _ => FeatureSpec {
-            scale: true,
-            ..FeatureSpec::default()
-        },
-    }
-}
-
-/// The feature map of `--power p`: none for p = 1 (x^1 is x).
-fn power_map(p: f32) -> Option<f32> {
-    (p != 1.0).then_some(p)
-}
-
-/// `--codebook none`: the SVM's feature settings.
-fn features(
-    m: &ModelArgs,
-    descriptor: &Descriptor,
-    classifier: &ClassifierSpec,
-) -> Result<CodebookSpec> {
-    if let (Descriptor::Combination(parts), ClassifierSpec::Svm(svm)) = (descriptor, classifier) {
-        let kernels: Vec<PartKernel> = if svm.part_kernels.is_empty() {
-            vec![part_kernel(svm.svm.smo.kernel); parts.len()]
-        } else {
-            svm.part_kernels.iter().map(|k| k.0).collect()
-        };
-        if kernels.len() != parts.len() {
-            return Err(usage(format!(
-                "--combine-kernels: {} kernels for {} parts",
-                kernels.len(),
-                parts.len()
-            )));
-        }
-        let powers: Vec<Option<f32>> = match m.power.as_slice() {
-            [] => vec![None; parts.len()],
-            &[p] => kernels
-                .iter()
-                .map(|k| (!k.is_histogram()).then_some(p))
-                .collect(),
-            ps if ps.len() == parts.len() => ps.iter().map(|&p| Some(p)).collect(),
-            ps => {
-                return Err(usage(format!(
-                    "--power: {} values for {} parts (give one, or one per part)",
-                    ps.len(),
-                    parts.len()
-                )))
-            }
-        };
-        return Ok(CodebookSpec::Features(FeatureSpec {
-            parts: parts
-                .iter()
-                .zip(&kernels)
-                .zip(powers)
-                .map(|((d, &k), p)| FeatureSpec {
-                    power: p.and_then(power_map),
-                    ..part_features(d, k)
-                })
-                .collect(),
-            part_weights: if svm.part_kernels.is_empty() {
-                m.combine_weights.iter().map(|&w| w as f32).collect()
-            } else {
-                Vec::new()
-            },
-            ..FeatureSpec::default()
-        }));
-    }
-    let pyramid = matches!(descriptor, Descriptor::PyramidCentrist(_));
-    // Histogram kernels (χ², intersection) need the raw non-negative values.
-    let histogram_kernel = matches!(
-        classifier,
-        ClassifierSpec::Svm(svm) if part_kernel(svm.svm.smo.kernel).is_histogram()
-            || svm.svm.smo.kernel.feature_map().is_some()
-    );
-    // The journal paper's PCA and standardisation for RBF and linear kernels; histogram
-    // kernels read the histograms themselves.
-    let projected = pyramid && !histogram_kernel;
-    // Laser features come in metres, square metres, counts and ratios: an SVM needs them on
-    // one scale (svm-scale, as Uršič et al. ran libsvm).
-    let laser_svm = descriptor.sense() == placekit::Sense::Laser
-        && matches!(classifier, ClassifierSpec::Svm(_));
-    let block_pca = match m.block_pca {
-        None if projected => Some(40),
-        None => None,
-        Some(CountOrNone(k)) => k,
-    };
-    let power = match m.power.as_slice() {
-        [] => None,
-        &[p] => power_map(p),
-        _ => {
-            return Err(usage(
-                "--power: one value (several only with a combination)",
-            ))
-        }
-    };
-    Ok(CodebookSpec::Features(FeatureSpec {
-        power,
-        block_pca,
-        standardise: m.standardise.unwrap_or(projected),
-        standardise_input: m.standardise_input.unwrap_or(projected),
-        scale: m.scale.unwrap_or(projected || laser_svm),
-        ..FeatureSpec::default()
-    }))
+    Ok(m.config()?.to_params()?)
 }
 
 fn restrict(set: ImageSet, classes: &ClassArgs) -> Result<ImageSet> {
@@ -562,7 +95,8 @@ fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
     if !c.laser.laser_log.is_empty() {
         return crate::laser::train(c, bars);
     }
-    let params = train_params(&c.model)?;
+    let config = c.model.config()?;
+    let params = config.to_params()?;
     let data = c
         .data
         .as_ref()
@@ -576,11 +110,12 @@ fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
         None => (set, None),
     };
     warn_matrix_budget(&params, set.items.len());
-    let (model, skipped) = if c.laser.lenient {
+    let (mut model, skipped) = if c.laser.lenient {
         Model::train_set_skipping_unreadable(&params, &set, bars)?
     } else {
         (Model::train_set(&params, &set, bars)?, Vec::new())
     };
+    model.record_config(&config)?;
     model_file::save(&model, &c.out)?;
     bars.finish();
     crate::output::print_notes(skipped.iter().map(|e| format!("skipped {e}")), "");
@@ -791,8 +326,9 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                 let train = restrict(split.train, &c.classes)?;
                 let test = restrict(split.test, &c.classes)?;
                 warn_matrix_budget(&params, train.items.len());
-                let model = Model::train_set(&params, &train, bars)?;
+                let mut model = Model::train_set(&params, &train, bars)?;
                 if let Some(p) = &c.save_model {
+                    model.record_config(&c.train.config()?)?;
                     model_file::save(&model, p)?;
                 }
                 let confusion = evaluate_images(&model, &test, bars)?;
@@ -939,7 +475,7 @@ pub(crate) fn sweep_sequences(
             reset: Some(*r),
             ..c.train.temporal.clone()
         };
-        match temporal(&t)? {
+        match t.temporal()? {
             Some(TemporalModel::Window(w)) => resets.push((r.to_string(), w.reset)),
             _ => return Err(usage(format!("--sweep-reset `{r}`"))),
         }
@@ -1070,7 +606,7 @@ pub(crate) fn tracks(
 }
 
 pub(crate) fn apply_temporal(model: &mut Model, t: &TemporalArgs) -> Result<()> {
-    if let Some(tm) = temporal(t)? {
+    if let Some(tm) = t.temporal()? {
         model.set_temporal(tm)?;
     }
     Ok(())
@@ -1180,7 +716,7 @@ fn frames_from_inputs(inputs: &[PathBuf]) -> Result<Sequence> {
 
 fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
     let mut model = model_file::load(&c.model)?;
-    let explicit_temporal = temporal(&c.temporal)?.is_some();
+    let explicit_temporal = c.temporal.temporal()?.is_some();
     apply_temporal(&mut model, &c.temporal)?;
     if !c.laser.laser_log.is_empty() {
         return crate::laser::classify(&model, &c, bars);
@@ -1323,7 +859,7 @@ fn describe(c: DescribeCmd) -> Result<()> {
         Some(m) => (m.image_loader().clone(), m.describer()?),
         None => (
             ImageLoader::default(),
-            Describer::new(&descriptor(&c.descriptor)?)?,
+            Describer::new(&c.descriptor.descriptor()?)?,
         ),
     };
     let stdout = std::io::stdout();
@@ -1408,6 +944,16 @@ fn describe(c: DescribeCmd) -> Result<()> {
 fn describe_model(c: DescribeModelCmd) -> Result<()> {
     let bytes = std::fs::read(&c.model).map_err(|e| placekit::core::Error::io(&c.model, e))?;
     let m = model_file::from_bytes(&bytes, &c.model)?;
+    if c.config {
+        let text = m.provenance().config.as_deref().ok_or_else(|| {
+            anyhow::anyhow!(
+                "{}: no training configuration recorded (models of format 4 and older, or trained through the library without one)",
+                c.model.display()
+            )
+        })?;
+        out!("{text}");
+        return Ok(());
+    }
     let version = model_file::format_version(&bytes).unwrap_or(model_file::FORMAT_VERSION);
     let converted = if version == model_file::FORMAT_VERSION {
         String::new()
@@ -1421,6 +967,9 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
     );
     let p = m.provenance();
     outln!("trained by      placekit {}", p.placekit_version);
+    if p.config.is_some() {
+        outln!("configuration   recorded (describe-model --config prints it)");
+    }
     outln!("classes         {}", m.classes().names().join(", "));
     outln!(
         "training images {}",

@@ -19,13 +19,10 @@ use placekit::laser::simulate::{random_poses, simulate_rooms, RoomsParams, NO_RO
 use placekit::laser::tour::{cross_room_tour, TourParams};
 use placekit::laser::world::{floorplan, labelled_map, World};
 use placekit::learn::adaboost::Boosted;
-use placekit::spec::{BoostStructure, ClassifierChoice, KernelChoice};
 use placekit::{model_file, Model, Progress, TrainParams};
 
 use crate::args::*;
-use crate::commands::{
-    apply_temporal, boost_order, classifier_summary, quantizer_summary, tracks, train_params, usage,
-};
+use crate::commands::{apply_temporal, classifier_summary, quantizer_summary, tracks, usage};
 use crate::output::{print_run_reports, write_json, FrameWriter};
 use crate::progress::Bars;
 
@@ -126,87 +123,6 @@ fn split_part(set: &ScanSet, spec: &str, part: &str) -> Result<ScanSet> {
     Ok(set.select(&keep))
 }
 
-/// The model flags with the laser defaults: the Mozos descriptor and boosting; for HoC,
-/// Uršič et al.'s linear SVM with C chosen among 10^-2 .. 10^3 by 4-fold cross-validation.
-fn laser_model_args(m: &ModelArgs) -> ModelArgs {
-    let mut m = m.clone();
-    let d = *m.descriptor.descriptor.get_or_insert(DescriptorArg::Mozos);
-    if m.classifier.is_none() {
-        if d == DescriptorArg::Hoc {
-            m.classifier = Some(ClassifierChoice::Svm(KernelChoice::Linear));
-            if m.c_grid.is_empty() {
-                m.c_grid = vec![0.01, 0.1, 1.0, 10.0, 100.0, 1000.0];
-                m.folds = 4;
-            }
-        } else {
-            m.classifier = Some(ClassifierChoice::Boost(BoostStructure::DecisionList));
-        }
-    }
-    m
-}
-
-/// The magic of part library files.
-const LIBRARY_FORMAT: &str = "placekit-part-library";
-/// Their version.
-const LIBRARY_VERSION: u32 = 1;
-
-fn read_library(path: &Path) -> Result<placekit::laser::shop::PartLibrary> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
-    let v: serde_json::Value = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not a part library (JSON)", path.display()))?;
-    if v["format"] != LIBRARY_FORMAT {
-        return Err(anyhow::anyhow!(
-            "{}: not a placekit part library",
-            path.display()
-        ));
-    }
-    let version = v["version"].as_u64().unwrap_or(0);
-    if version != LIBRARY_VERSION as u64 {
-        return Err(anyhow::anyhow!(
-            "{}: part library version {version}; this build reads version {LIBRARY_VERSION}",
-            path.display()
-        ));
-    }
-    let lib: placekit::laser::shop::PartLibrary = serde_json::from_value(v["library"].clone())
-        .with_context(|| format!("{}: corrupt part library", path.display()))?;
-    lib.validate()
-        .with_context(|| format!("{}: inconsistent part library", path.display()))?;
-    Ok(lib)
-}
-
-/// `--descriptor hoc` from its flags (the library read from `--parts`).
-pub fn hoc_descriptor(d: &DescriptorArgs) -> Result<placekit::Descriptor> {
-    use placekit::laser::hoc::HocParams;
-    use placekit::laser::shop::image::ImageParams;
-    use placekit::laser::shop::PartLibrary;
-    let library = match &d.parts {
-        Some(p) => read_library(p)?,
-        None if d.hoc_layer <= 1 => PartLibrary::layer1_only(
-            ImageParams {
-                extent: if d.hoc_long_range { 10.5 } else { 5.6 },
-                ..ImageParams::default()
-            },
-            Default::default(),
-        ),
-        None => {
-            return Err(usage(format!(
-                "--hoc-layer {} needs a part library: --parts FILE (placekit learn-parts)",
-                d.hoc_layer
-            )))
-        }
-    };
-    let params = HocParams {
-        layer: d.hoc_layer,
-        long_range: d.hoc_long_range,
-    };
-    params.check(&library).map_err(|e| usage(e.to_string()))?;
-    Ok(placekit::Descriptor::Hoc {
-        params,
-        library: Box::new(library),
-        sensor: None,
-    })
-}
-
 /// `learn-parts`.
 pub fn learn_parts(c: LearnPartsCmd, bars: &Bars) -> Result<()> {
     use placekit::laser::shop::{LibraryParams, PartLibrary};
@@ -226,12 +142,7 @@ pub fn learn_parts(c: LearnPartsCmd, bars: &Bars) -> Result<()> {
     bars.stage("learning the part library", 1);
     let lib = PartLibrary::learn(&scans, &params)?;
     bars.finish();
-    let v = serde_json::json!({
-        "format": LIBRARY_FORMAT,
-        "version": LIBRARY_VERSION,
-        "library": lib,
-    });
-    placekit::core::fsio::write_atomic(&c.out, serde_json::to_string(&v)?.as_bytes())?;
+    placekit::part_library_file::write(&c.out, &lib)?;
     outln!(
         "learned a part library from {} scans: parts per layer {:?} (layers 1 to {}); wrote {}",
         scans.len(),
@@ -247,9 +158,9 @@ pub fn learn_parts(c: LearnPartsCmd, bars: &Bars) -> Result<()> {
 }
 
 fn laser_params(m: &ModelArgs, classes: &placekit::core::ClassSet) -> Result<TrainParams> {
-    let m = laser_model_args(m);
-    let mut params = train_params(&m)?;
-    boost_order(&mut params, &m, classes)?;
+    let config = m.config()?.with_laser_defaults();
+    let mut params = config.to_params()?;
+    config.order_classes(&mut params, classes)?;
     Ok(params)
 }
 
@@ -270,7 +181,8 @@ pub fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
     let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
     let classes = set.classes(c.classes.classes.as_deref())?;
     let params = laser_params(&c.model, &classes)?;
-    let model = train_scan_set(&params, &set, &classes, c.laser.scan_stride, bars)?;
+    let mut model = train_scan_set(&params, &set, &classes, c.laser.scan_stride, bars)?;
+    model.record_config(&c.model.config()?.with_laser_defaults())?;
     model_file::save(&model, &c.out)?;
     bars.finish();
     outln!(
@@ -549,10 +461,11 @@ pub fn classify(model: &Model, c: &ClassifyCmd, bars: &Bars) -> Result<()> {
 pub fn describe(c: &DescribeCmd) -> Result<()> {
     let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
     let mut d = c.descriptor.clone();
-    d.descriptor.get_or_insert(DescriptorArg::Mozos);
+    d.descriptor
+        .get_or_insert(placekit::spec::DescriptorChoice::Mozos);
     let descriptor = match &c.model {
         Some(m) => model_file::load(m)?.descriptor().clone(),
-        None => crate::commands::descriptor(&d)?,
+        None => d.descriptor()?,
     };
     if let placekit::Descriptor::Hoc {
         params, library, ..

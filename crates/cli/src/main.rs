@@ -11,6 +11,7 @@
 mod output;
 mod args;
 mod commands;
+mod config;
 mod laser;
 mod preflight;
 mod progress;
@@ -21,10 +22,11 @@ use clap::{CommandFactory, FromArgMatches};
 
 fn main() -> ExitCode {
     let matches = args::Cli::command().get_matches();
-    let cli = match args::Cli::from_arg_matches(&matches) {
+    let mut cli = match args::Cli::from_arg_matches(&matches) {
         Ok(cli) => cli,
         Err(e) => e.exit(),
     };
+    preflight::note_given_flags(&mut cli, &matches);
     if let Err(e) = preflight::check_flags_used(&matches) {
         eprintln!("placekit: error: {e:#}");
         return ExitCode::from(2);

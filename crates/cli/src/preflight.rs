@@ -56,6 +56,28 @@ pub fn check(cli: &Cli) -> Result<()> {
     Ok(())
 }
 
+/// The long names of the training flags typed on the command line of `train` or `eval`, into
+/// their `ModelArgs::given` (so that they, and only they, override `--config`'s file).
+pub fn note_given_flags(cli: &mut Cli, matches: &clap::ArgMatches) {
+    use clap::Args as _;
+    let Some((_, m)) = matches.subcommand() else {
+        return;
+    };
+    let given: Vec<String> = ModelArgs::augment_args(clap::Command::new("m"))
+        .get_arguments()
+        .filter(|a| m.try_contains_id(a.get_id().as_str()).unwrap_or(false))
+        .filter(|a| {
+            m.value_source(a.get_id().as_str()) == Some(clap::parser::ValueSource::CommandLine)
+        })
+        .filter_map(|a| a.get_long().map(str::to_string))
+        .collect();
+    match &mut cli.command {
+        Command::Train(c) => c.model.given = given,
+        Command::Eval(c) => c.train.given = given,
+        _ => {}
+    }
+}
+
 /// Refuses training flags given to `eval --model` (the model is fixed: they would be ignored).
 /// The temporal flags stay allowed: they override the model's integrator.
 pub fn check_flags_used(matches: &clap::ArgMatches) -> Result<()> {

@@ -140,7 +140,7 @@ fn invalid_parameters_exit_2_before_reading_the_data() {
             "expected kmeans, none or som:SxS",
         ),
         (vec!["--codebook", "som:3x4"], "a square map"),
-        (vec!["--classifier", "svm:poly"], "svm:KERNEL"),
+        (vec!["--classifier", "svm:poly"], "svm:chi2, svm:rbf"),
         (vec!["--integrate", "window:0"], "window:L (L >= 1 frames)"),
         (vec!["--gamma=-1"], "cv or a finite number > 0"),
         (vec!["--pca", "80.5"], "a variance fraction in (0, 1)"),

@@ -393,7 +393,7 @@ fn svm_models_train_classify_and_run_the_random_split_protocol() {
     ]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(
-        text(&bad.stderr).contains("--power"),
+        text(&bad.stderr).contains("`power`"),
         "{}",
         text(&bad.stderr)
     );
@@ -484,7 +484,7 @@ fn svm_models_train_classify_and_run_the_random_split_protocol() {
     ]);
     assert_eq!(bad.status.code(), Some(2), "{}", text(&bad.stderr));
     assert!(
-        text(&bad.stderr).contains("--map-order"),
+        text(&bad.stderr).contains("`map-order`"),
         "{}",
         text(&bad.stderr)
     );
@@ -972,4 +972,124 @@ fn part_libraries_are_learned_drawn_and_used_by_hoc_models() {
         "{}",
         text(&out.stderr)
     );
+}
+
+#[test]
+fn a_config_file_trains_what_its_flags_train_and_typed_flags_override_it() {
+    let d = tempfile::tempdir().unwrap();
+    demo_into(d.path());
+    let data = d.path().join("train");
+    let data = data.to_str().unwrap();
+    let at = |name: &str| d.path().join(name).to_str().unwrap().to_string();
+    let train = |extra: &[&str], out: &str| {
+        let mut args = vec!["train", "--quiet", "--data", data, "--out", out];
+        args.extend_from_slice(extra);
+        let o = placekit(&args);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        std::fs::read(out).unwrap()
+    };
+    let flags = [
+        "--descriptor",
+        "global-centrist",
+        "--codebook",
+        "som:4x4",
+        "--som-epochs",
+        "3",
+        "--integrate",
+        "window:5",
+        "--seed",
+        "3",
+    ];
+    let config = at("run.toml");
+    std::fs::write(
+        &config,
+        "# the same run as the flags\ndescriptor = \"global-centrist\"\ncodebook = \"som:4\"\nsom-epochs = 3\nintegrate = \"window:5\"\nseed = 3\n",
+    )
+    .unwrap();
+    let by_flags = train(&flags, &at("flags.placekit"));
+    let by_file = train(&["--config", &config], &at("file.placekit"));
+    assert_eq!(
+        by_flags, by_file,
+        "the same settings give the same model bytes"
+    );
+    // A flag typed on the command line overrides the file's value, and only that one.
+    let seed4 = train(&["--config", &config, "--seed", "4"], &at("seed4.placekit"));
+    assert_ne!(seed4, by_file);
+    let mut flags4 = flags.to_vec();
+    flags4[9] = "4";
+    assert_eq!(seed4, train(&flags4, &at("flags4.placekit")));
+    // An unknown key or a bad value: exit 2, naming the file and the key, before any work.
+    for (content, says) in [
+        ("codebok = \"kmeans\"\n", "codebok"),
+        ("codebook = \"som:3x4\"\n", "a square map"),
+        ("k = \"fifty\"\n", "k"),
+    ] {
+        std::fs::write(&config, content).unwrap();
+        let o = placekit(&[
+            "train",
+            "--data",
+            "/nonexistent",
+            "--config",
+            &config,
+            "--out",
+            &at("never.placekit"),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+        let err = text(&o.stderr);
+        assert!(err.contains("run.toml") && err.contains(says), "{err}");
+    }
+}
+
+#[test]
+fn describe_model_config_repeats_the_run() {
+    let d = tempfile::tempdir().unwrap();
+    demo_into(d.path());
+    let data = d.path().join("train");
+    let at = |name: &str| d.path().join(name).to_str().unwrap().to_string();
+    let first = at("first.placekit");
+    let o = placekit(&[
+        "train",
+        "--quiet",
+        "--data",
+        data.to_str().unwrap(),
+        "--k",
+        "3",
+        "--grid",
+        "2",
+        "--integrate",
+        "window:inf",
+        "--reset",
+        "auto",
+        "--out",
+        &first,
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let o = placekit(&["describe-model", &first, "--config"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let config = text(&o.stdout);
+    assert!(
+        config.contains("k = 3") && config.contains("integrate = \"window:inf\""),
+        "{config}"
+    );
+    std::fs::write(at("printed.toml"), &config).unwrap();
+    let again = at("again.placekit");
+    let o = placekit(&[
+        "train",
+        "--quiet",
+        "--data",
+        data.to_str().unwrap(),
+        "--config",
+        &at("printed.toml"),
+        "--out",
+        &again,
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(
+        std::fs::read(&first).unwrap(),
+        std::fs::read(&again).unwrap()
+    );
+    // The demo's own model was trained through the library, without a configuration.
+    let o = placekit(&["describe-model", &at("model.placekit"), "--config"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o.stderr).contains("no training configuration recorded"));
 }

@@ -4,6 +4,7 @@
 //! names the file and the problem. Library code never panics on user input: parameters, files
 //! and models that are wrong come back as one of these.
 
+use std::fmt;
 use std::path::PathBuf;
 
 /// Result alias used throughout placekit.
@@ -122,3 +123,30 @@ impl Error {
         }
     }
 }
+
+/// A string that is not a value of the choice it was given for.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ParseError {
+    /// The string as given.
+    pub given: String,
+    /// What would have been accepted.
+    pub expected: String,
+}
+
+impl ParseError {
+    /// `given` is not one of `expected`.
+    pub fn new(given: &str, expected: impl Into<String>) -> Self {
+        ParseError {
+            given: given.to_string(),
+            expected: expected.into(),
+        }
+    }
+}
+
+impl fmt::Display for ParseError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "`{}`: expected {}", self.given, self.expected)
+    }
+}
+
+impl std::error::Error for ParseError {}

@@ -18,6 +18,6 @@ pub mod nesting;
 mod rng;
 
 pub use classes::ClassSet;
-pub use error::{Error, Result};
+pub use error::{Error, ParseError, Result};
 pub use image::{GrayImage, RgbImage};
 pub use rng::SplitMix64;

@@ -25,6 +25,27 @@ pub enum Prior {
     Empirical,
 }
 
+impl std::str::FromStr for Prior {
+    type Err = placekit_core::ParseError;
+
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        match s {
+            "uniform" => Ok(Prior::Uniform),
+            "empirical" => Ok(Prior::Empirical),
+            _ => Err(placekit_core::ParseError::new(s, "uniform or empirical")),
+        }
+    }
+}
+
+impl std::fmt::Display for Prior {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Prior::Uniform => "uniform",
+            Prior::Empirical => "empirical",
+        })
+    }
+}
+
 /// Naive Bayes settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct NaiveBayesParams {

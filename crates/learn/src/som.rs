@@ -43,6 +43,48 @@ pub enum SomInit {
     Pca,
 }
 
+impl std::str::FromStr for SomTraining {
+    type Err = placekit_core::ParseError;
+
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        match s {
+            "online" => Ok(SomTraining::Online),
+            "batch" => Ok(SomTraining::Batch),
+            _ => Err(placekit_core::ParseError::new(s, "online or batch")),
+        }
+    }
+}
+
+impl std::fmt::Display for SomTraining {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            SomTraining::Online => "online",
+            SomTraining::Batch => "batch",
+        })
+    }
+}
+
+impl std::str::FromStr for SomInit {
+    type Err = placekit_core::ParseError;
+
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        match s {
+            "samples" => Ok(SomInit::Samples),
+            "pca" => Ok(SomInit::Pca),
+            _ => Err(placekit_core::ParseError::new(s, "samples or pca")),
+        }
+    }
+}
+
+impl std::fmt::Display for SomInit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            SomInit::Samples => "samples",
+            SomInit::Pca => "pca",
+        })
+    }
+}
+
 /// SOM settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SomParams {

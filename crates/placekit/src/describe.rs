@@ -177,15 +177,7 @@ impl Descriptor {
                 }
                 parts.iter().try_for_each(Descriptor::check)
             }
-            Descriptor::Crfh(p) => {
-                if p.cells() > u32::MAX as u64 {
-                    return Err(Error::param(
-                        "crfh",
-                        format!("{} cells; at most 2^32 are supported", p.cells()),
-                    ));
-                }
-                Ok(())
-            }
+            Descriptor::Crfh(p) => p.check(),
         }
     }
 

@@ -172,6 +172,7 @@ impl TryFrom<ModelV2> for Model {
                 classifier: p.classifier,
                 images_per_class: p.images_per_class,
                 grid: p.grid,
+                config: None,
             },
         })
     }

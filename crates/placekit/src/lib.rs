@@ -40,6 +40,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod config;
 pub mod demo;
 mod describe;
 pub mod experiment;
@@ -47,6 +48,7 @@ pub mod exploratory;
 mod features;
 mod format2;
 pub mod model_file;
+pub mod part_library_file;
 mod pipeline;
 mod progress;
 pub mod spec;

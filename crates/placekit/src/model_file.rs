@@ -19,7 +19,10 @@
 //! before power-normalised features) is read through its old layout (`format2`) and
 //! converted; 3 (camera models before the laser ones) is read as it is, since format 4 only
 //! appended enum variants (the laser descriptor, the boosted classifier), which leaves the
-//! postcard encoding of every format-3 model unchanged; 4 is today's.
+//! postcard encoding of every format-3 model unchanged; 4 (models before their training
+//! configuration was recorded) is read as it is plus the one byte of "no configuration": the
+//! configuration is the payload's last field, so a format-4 payload is a format-5 one cut
+//! before it; 5 is today's.
 
 use std::path::Path;
 
@@ -32,7 +35,7 @@ use crate::pipeline::Model;
 /// The file's first eight bytes.
 pub const MAGIC: &[u8; 8] = b"PLACEKIT";
 /// The format version this build writes and the newest it reads.
-pub const FORMAT_VERSION: u32 = 4;
+pub const FORMAT_VERSION: u32 = 5;
 const HEADER: usize = 8 + 4 + 8 + 8;
 
 /// FNV-1a, 64 bits: cheap, and enough to catch truncation and bit rot (not an adversary).
@@ -129,6 +132,13 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Model> {
             .map_err(|e| err(format!("corrupt model payload: {e}")))?
             .try_into()
             .map_err(|e| err(format!("inconsistent model: {e}")))
+    } else if version < 5 {
+        // `Provenance::config`, the last field, as `None`.
+        let mut extended = Vec::with_capacity(payload.len() + 1);
+        extended.extend_from_slice(payload);
+        extended.push(0);
+        postcard::from_bytes::<Model>(&extended)
+            .map_err(|e| err(format!("corrupt model payload: {e}")))
     } else {
         postcard::from_bytes::<Model>(payload)
             .map_err(|e| err(format!("corrupt model payload: {e}")))
@@ -319,6 +329,28 @@ mod tests {
                 m
             );
         }
+    }
+
+    #[test]
+    fn format_4_files_load_as_models_without_a_recorded_configuration() {
+        let m = model();
+        assert_eq!(m.provenance().config, None);
+        let payload = postcard::to_stdvec(&m).unwrap();
+        // The configuration, `None`, is the payload's last byte; format 4 ended before it.
+        assert_eq!(payload.last(), Some(&0));
+        let v4 = envelope(4, &payload[..payload.len() - 1]);
+        assert_eq!(from_bytes(&v4, Path::new("v4")).unwrap(), m);
+        // A recorded configuration round-trips in format 5.
+        let mut with = m.clone();
+        with.record_config(&crate::config::TrainConfig::default())
+            .unwrap();
+        let back = from_bytes(&to_bytes(&with).unwrap(), Path::new("v5")).unwrap();
+        assert_eq!(back, with);
+        let text = back.provenance().config.clone().unwrap();
+        assert_eq!(
+            crate::config::TrainConfig::from_toml(&text).unwrap(),
+            crate::config::TrainConfig::default()
+        );
     }
 
     #[test]

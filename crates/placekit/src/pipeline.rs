@@ -514,6 +514,10 @@ pub struct Provenance {
     pub images_per_class: Vec<usize>,
     /// The cross-validated accuracy at each grid point, when C and γ were searched.
     pub grid: Vec<GridPoint>,
+    /// The training configuration as a TOML document ([`crate::config::TrainConfig`]), when
+    /// the trainer recorded one (`placekit train` does; models of format 4 and older have
+    /// none). `placekit describe-model --config` prints it, so the run can be repeated.
+    pub config: Option<String>,
 }
 
 /// A trained place model: descriptor, codebooks, classifier, class names, temporal settings.
@@ -827,6 +831,7 @@ impl Model {
                 classifier: used,
                 images_per_class,
                 grid,
+                config: None,
             },
         }
     }
@@ -876,6 +881,12 @@ impl Model {
     /// Training provenance.
     pub fn provenance(&self) -> &Provenance {
         &self.provenance
+    }
+
+    /// Records the configuration the model was trained with (saved in its file).
+    pub fn record_config(&mut self, config: &crate::config::TrainConfig) -> Result<()> {
+        self.provenance.config = Some(config.to_toml()?);
+        Ok(())
     }
 
     /// A fresh describer for this model.

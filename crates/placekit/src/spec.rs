@@ -22,31 +22,80 @@ use placekit_learn::svm::kernel_map::{KernelMap, MappedKernel};
 use placekit_learn::svm::Kernel;
 use placekit_temporal::{ChangePointParams, ResetMode};
 
-/// A string that is not a value of the choice it was given for.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct ParseError {
-    /// The string as given.
-    pub given: String,
-    /// What would have been accepted.
-    pub expected: String,
+pub use placekit_core::ParseError;
+
+/// The frame descriptor by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DescriptorChoice {
+    /// 4x4 sub-window census histograms of the Sobel image (VPC): `spatial-centrist`.
+    SpatialCentrist,
+    /// One census histogram of the whole image: `global-centrist`.
+    GlobalCentrist,
+    /// GIST, LEAR's algorithm: `gist`.
+    Gist,
+    /// Census histograms over a spatial pyramid: `pyramid-centrist`.
+    PyramidCentrist,
+    /// Composed receptive-field histogram (Pronobis et al. 2006), sparse: `crfh`.
+    Crfh,
+    /// One SIFT descriptor per sub-window: `spatial-sift`.
+    SpatialSift,
+    /// Several descriptors together, for an SVM: `combination`.
+    Combination,
+    /// Laser: Mozos et al.'s geometric features of a scan: `mozos`.
+    Mozos,
+    /// Laser: the Histogram of Compositions (Uršič et al. 2013): `hoc`.
+    Hoc,
 }
 
-impl ParseError {
-    fn new(given: &str, expected: impl Into<String>) -> Self {
-        ParseError {
-            given: given.to_string(),
-            expected: expected.into(),
+impl DescriptorChoice {
+    /// Every descriptor.
+    pub const ALL: [DescriptorChoice; 9] = [
+        DescriptorChoice::SpatialCentrist,
+        DescriptorChoice::GlobalCentrist,
+        DescriptorChoice::Gist,
+        DescriptorChoice::PyramidCentrist,
+        DescriptorChoice::Crfh,
+        DescriptorChoice::SpatialSift,
+        DescriptorChoice::Combination,
+        DescriptorChoice::Mozos,
+        DescriptorChoice::Hoc,
+    ];
+
+    /// The name.
+    pub fn name(self) -> &'static str {
+        match self {
+            DescriptorChoice::SpatialCentrist => "spatial-centrist",
+            DescriptorChoice::GlobalCentrist => "global-centrist",
+            DescriptorChoice::Gist => "gist",
+            DescriptorChoice::PyramidCentrist => "pyramid-centrist",
+            DescriptorChoice::Crfh => "crfh",
+            DescriptorChoice::SpatialSift => "spatial-sift",
+            DescriptorChoice::Combination => "combination",
+            DescriptorChoice::Mozos => "mozos",
+            DescriptorChoice::Hoc => "hoc",
         }
     }
 }
 
-impl fmt::Display for ParseError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "`{}`: expected {}", self.given, self.expected)
+impl FromStr for DescriptorChoice {
+    type Err = ParseError;
+
+    fn from_str(s: &str) -> Result<Self, ParseError> {
+        DescriptorChoice::ALL
+            .into_iter()
+            .find(|d| d.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = DescriptorChoice::ALL.iter().map(|d| d.name()).collect();
+                ParseError::new(s, names.join(", "))
+            })
     }
 }
 
-impl std::error::Error for ParseError {}
+impl fmt::Display for DescriptorChoice {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
 
 /// The codebook between descriptor and classifier: `kmeans`, `som:SxS` or `none`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -230,7 +279,7 @@ impl FromStr for ClassifierChoice {
     type Err = ParseError;
 
     fn from_str(s: &str) -> Result<Self, ParseError> {
-        let expected = "nb, boost, boost:ovr or svm:KERNEL with KERNEL one of chi2, rbf, linear, intersection, chi2-map, intersection-map";
+        let expected = "nb, boost, boost:ovr, svm:chi2, svm:rbf, svm:linear, svm:intersection, svm:chi2-map or svm:intersection-map";
         Ok(match s {
             "nb" | "naive-bayes" => ClassifierChoice::NaiveBayes,
             "svm" => ClassifierChoice::Svm(KernelChoice::ChiSquare),
@@ -473,6 +522,63 @@ impl fmt::Display for CountOrNone {
     }
 }
 
+/// Serde for the choices: each is stored as its canonical string (a configuration file says
+/// `codebook = "som:15x15"`), and read through its [`FromStr`].
+macro_rules! serde_as_string {
+    ($($t:ty),* $(,)?) => {$(
+        impl serde::Serialize for $t {
+            fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+                serializer.collect_str(self)
+            }
+        }
+
+        impl<'de> serde::Deserialize<'de> for $t {
+            fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+                as_string::deserialize(deserializer)
+            }
+        }
+    )*};
+}
+
+serde_as_string!(
+    DescriptorChoice,
+    CodebookChoice,
+    KernelChoice,
+    ClassifierChoice,
+    Integration,
+    ResetChoice,
+    GammaChoice,
+    SolverChoice,
+    PcaChoice,
+    CountOrNone,
+);
+
+/// `#[serde(with = "placekit::spec::as_string")]`: a field stored as its [`Display`](fmt::Display)
+/// string and read through its [`FromStr`] (for the other crates' choices: the SOM's
+/// training rule and initialisation, the naive Bayes prior).
+pub mod as_string {
+    use super::*;
+
+    /// Writes `value` as its string.
+    pub fn serialize<T: fmt::Display, S: serde::Serializer>(
+        value: &T,
+        serializer: S,
+    ) -> Result<S::Ok, S::Error> {
+        serializer.collect_str(value)
+    }
+
+    /// Reads a string and parses it; a bad one is the parser's message.
+    pub fn deserialize<'de, T, D>(deserializer: D) -> Result<T, D::Error>
+    where
+        T: FromStr,
+        T::Err: fmt::Display,
+        D: serde::Deserializer<'de>,
+    {
+        let s = <String as serde::Deserialize>::deserialize(deserializer)?;
+        s.parse().map_err(serde::de::Error::custom)
+    }
+}
+
 /// Parses `s` as a `T` and, if it parses, checks the round trip: its canonical spelling parses
 /// back to the same value and is its own canonical spelling. `Ok(Some(canonical))`,
 /// `Ok(None)` if `s` is not a `T`, `Err` saying how the round trip fails (the fuzzer's and the
@@ -502,6 +608,7 @@ where
 
 /// [`round_trip`] of `s` as every choice of this module.
 pub fn round_trip_all(s: &str) -> Result<(), String> {
+    round_trip::<DescriptorChoice>(s)?;
     round_trip::<CodebookChoice>(s)?;
     round_trip::<KernelChoice>(s)?;
     round_trip::<ClassifierChoice>(s)?;

@@ -48,7 +48,7 @@ fn a_format_3_model_reads_and_classifies_as_its_build_did() {
             post[best].exp()
         );
     }
-    // Written again, it is a format-4 file of the same model.
+    // Written again, it is a file of the current format holding the same model.
     let again = model_file::from_bytes(&model_file::to_bytes(&model).unwrap(), &path).unwrap();
     assert_eq!(again, model);
 }

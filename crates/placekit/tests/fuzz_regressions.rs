@@ -105,3 +105,12 @@ fn fuzz_crash_38f04f30_svm_with_a_huge_class_count_is_an_error() {
     let e = placekit::model_file::from_bytes(&bytes, Path::new("crash.placekit")).unwrap_err();
     assert!(e.to_string().contains("crash.placekit"), "{e}");
 }
+
+#[test]
+fn fuzz_crash_054f51f7_crfh_whose_cell_count_overflows_is_an_error() {
+    // A CRFH model whose stored bin counts multiplied past 2^64 counting the cells (a panic
+    // with overflow checks; without, a wrapped count that passed the 2^32 limit).
+    let bytes = model_bytes(&fixture("fuzz-crash-054f51f7.bin"));
+    let e = placekit::model_file::from_bytes(&bytes, Path::new("crash.placekit")).unwrap_err();
+    assert!(e.to_string().contains("crash.placekit"), "{e}");
+}

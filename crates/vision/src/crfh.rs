@@ -122,7 +122,40 @@ pub struct CrfhParams {
 impl CrfhParams {
     /// The number of histogram cells: the product of the bins.
     pub fn cells(&self) -> u64 {
-        self.dimensions.iter().map(|d| d.bins as u64).product()
+        // Saturating: settings read from a file may hold any bin counts until checked.
+        self.dimensions
+            .iter()
+            .fold(1u64, |n, d| n.saturating_mul(d.bins as u64))
+    }
+
+    /// Checks settings that did not come through [`CrfhParams::parse`] (a model file): what
+    /// `parse` ensures (1 or more dimensions, scales finite and >= 0, bins >= 1), at most 2^32
+    /// cells, and a finite minimum value.
+    pub fn check(&self) -> Result<()> {
+        let bad = |m: String| Err(Error::param("crfh", m));
+        if self.dimensions.is_empty() {
+            return bad("a CRFH needs at least one dimension".into());
+        }
+        if let Some(d) = self
+            .dimensions
+            .iter()
+            .find(|d| !(d.scale >= 0.0 && d.scale.is_finite()) || d.bins == 0)
+        {
+            return bad(format!(
+                "scale {} with {} bins: the scale must be >= 0 and the bins >= 1",
+                d.scale, d.bins
+            ));
+        }
+        if self.cells() > u32::MAX as u64 {
+            return bad(format!(
+                "{} cells; at most 2^32 are supported",
+                self.cells()
+            ));
+        }
+        if self.min_value.is_some_and(|v| !v.is_finite()) {
+            return bad("the minimum cell value must be a finite number".into());
+        }
+        Ok(())
     }
 
     /// The descriptor string (`Lxx(8,28)+...`), which [`CrfhParams::parse`] reads back.
@@ -714,5 +747,26 @@ mod tests {
         let g = gaussian(&img, 30, 30, 4.0, 0..30);
         assert!((g[15 * 30 + 15] - 10.0).abs() < 1e-9);
         assert!(g[0] < 10.0);
+    }
+
+    #[test]
+    fn check_refuses_what_parse_would_have_refused() {
+        let p = CrfhParams::parse("Lxx(8,28)+Lyy(2,28)").unwrap();
+        p.check().unwrap();
+        let mut empty = p.clone();
+        empty.dimensions.clear();
+        let mut no_bins = p.clone();
+        no_bins.dimensions[0].bins = 0;
+        let mut nan = p.clone();
+        nan.dimensions[1].scale = f64::NAN;
+        let mut huge = p.clone();
+        huge.dimensions[0].bins = usize::MAX;
+        huge.dimensions[1].bins = usize::MAX;
+        let mut inf_min = p.clone();
+        inf_min.min_value = Some(f64::INFINITY);
+        for bad in [empty, no_bins, nan, huge.clone(), inf_min] {
+            assert!(bad.check().is_err(), "{bad:?}");
+        }
+        assert_eq!(huge.cells(), u64::MAX);
     }
 }

@@ -1,0 +1,848 @@
+//! A training run's settings as one flat document: the CLI's training flags, a TOML file
+//! (`placekit train --config run.toml`) and, later, the Python package's keyword arguments.
+//!
+//! [`TrainConfig`] has one field per training flag, with the flag's name as its key
+//! (`--som-epochs` is `som-epochs`, `--C` is `C`) and the flag's default as its default.
+//! [`TrainConfig::to_params`] turns it into the library's [`TrainParams`], filling in the
+//! defaults that depend on other choices (a codebook for the descriptor, the feature
+//! transforms a kernel needs) and checking the result before any data is read. Unknown keys
+//! are errors, so a typo in a configuration file never silently keeps a default.
+
+use std::path::{Path, PathBuf};
+
+use placekit_core::{Error, Result};
+use placekit_laser::features::MozosParams;
+use placekit_laser::hoc::HocParams;
+use placekit_laser::shop::image::ImageParams;
+use placekit_laser::shop::PartLibrary;
+use placekit_learn::adaboost::{BoostParams, RoundsSearch};
+use placekit_learn::kmeans::KMeansParams;
+use placekit_learn::naive_bayes::{NaiveBayesParams, Prior};
+use placekit_learn::pca::Components;
+use placekit_learn::som::{SomInit, SomParams, SomTraining};
+use placekit_learn::svm::{Kernel, PartKernel, SmoParams, Solver, SvmParams};
+use placekit_temporal::{BayesFilterParams, ChangePointParams, WindowParams};
+use placekit_vision::centrist::CentristParams;
+use placekit_vision::crfh::CrfhParams;
+use placekit_vision::decode::ImageLoader;
+use placekit_vision::gist::GistParams;
+use placekit_vision::pyramid::PyramidParams;
+use placekit_vision::sift::SiftParams;
+use serde::{Deserialize, Serialize};
+
+use crate::spec::{
+    as_string, BoostStructure, ClassifierChoice, CodebookChoice, CountOrNone, DescriptorChoice,
+    GammaChoice, Integration, KernelChoice, PcaChoice, ResetChoice, SolverChoice,
+};
+use crate::{
+    ClassifierSpec, CodebookSpec, Descriptor, FeatureSpec, GridSpec, Sense, SvmSpec, TemporalModel,
+    TrainParams,
+};
+
+/// Every training setting, keyed as the CLI's flags. See the `placekit train --help` text of
+/// each flag for what it does; the defaults here are the flags' defaults.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
+pub struct TrainConfig {
+    /// The descriptor (default: spatial CENTRIST for images, Mozos features for laser).
+    pub descriptor: Option<DescriptorChoice>,
+    /// Mozos features: the max-range cut in metres.
+    pub mozos_cut: f32,
+    /// Mozos features: only the beam features.
+    pub mozos_beams_only: bool,
+    /// HoC: the part library file.
+    pub parts: Option<PathBuf>,
+    /// HoC: the layer whose parts are counted.
+    pub hoc_layer: usize,
+    /// HoC: the 36-region long-range variant.
+    pub hoc_long_range: bool,
+    /// CENTRIST sub-windows per side.
+    pub grid: usize,
+    /// Census of the intensity image instead of the Sobel image.
+    pub no_sobel: bool,
+    /// Drop census bins 0 and 255.
+    pub drop_extremes: bool,
+    /// GIST orientations per scale.
+    pub gist_orientations: Vec<usize>,
+    /// GIST blocks per side.
+    pub gist_blocks: usize,
+    /// GIST input size, or none.
+    pub gist_size: CountOrNone,
+    /// Grey GIST.
+    pub gist_grey: bool,
+    /// Spatial-pyramid levels.
+    pub pyramid_levels: usize,
+    /// Spatial pyramid of the Sobel image.
+    pub pyramid_sobel: bool,
+    /// Spatial pyramid: keep census bins 0 and 255.
+    pub pyramid_keep_extremes: bool,
+    /// CRFH dimensions (`Lxx(8,28)+...`).
+    pub crfh: String,
+    /// CRFH: pixels skipped at each border.
+    pub crfh_border: usize,
+    /// CRFH: minimum cell value kept.
+    pub crfh_min_value: Option<f64>,
+    /// A combination's parts.
+    pub combine: Vec<DescriptorChoice>,
+    /// The codebook (default: by descriptor and classifier).
+    pub codebook: Option<CodebookChoice>,
+    /// The classifier (default: naive Bayes for images, boosting for laser).
+    pub classifier: Option<ClassifierChoice>,
+    /// Boosting: rounds per binary classifier.
+    pub rounds: usize,
+    /// Boosting: rounds chosen among these by cross-validation.
+    pub rounds_grid: Vec<usize>,
+    /// Boosting: the decision list's class order (names).
+    pub boost_order: Vec<String>,
+    /// Boosting: calibration folds.
+    pub calibration_folds: usize,
+    /// SVM: C.
+    #[serde(rename = "C")]
+    pub svm_c: f64,
+    /// SVM: γ, or `cv`.
+    pub gamma: GammaChoice,
+    /// SVM: absolute γ values to cross-validate over.
+    pub gamma_grid: Vec<f64>,
+    /// SVM: C values to cross-validate over.
+    pub c_grid: Vec<f64>,
+    /// SVM: cross-validation folds.
+    pub folds: usize,
+    /// SVM: per-class weights on C.
+    pub class_weights: Vec<f64>,
+    /// SVM: solver.
+    pub svm_solver: SolverChoice,
+    /// SVM: order of the kernel maps.
+    pub map_order: u32,
+    /// SVM: SMO tolerance.
+    pub svm_eps: f64,
+    /// SVM: memory budget in MB.
+    pub svm_cache_mb: f64,
+    /// SVM: no shrinking.
+    pub no_shrinking: bool,
+    /// SVM features: power map (one value, or one per combination part).
+    pub power: Vec<f32>,
+    /// SVM features: principal components per block, or none.
+    pub block_pca: Option<CountOrNone>,
+    /// SVM features: standardise blocks after the PCA.
+    pub standardise: Option<bool>,
+    /// SVM features: standardise blocks before the PCA.
+    pub standardise_input: Option<bool>,
+    /// SVM features: scale every dimension to [-1, 1].
+    pub scale: Option<bool>,
+    /// Combination: one kernel per part.
+    pub combine_kernels: Vec<KernelChoice>,
+    /// Combination: per-part weights.
+    pub combine_weights: Vec<f64>,
+    /// k-means: codewords per sub-window.
+    pub k: usize,
+    /// k-means: Lloyd iterations cap.
+    pub max_iter: usize,
+    /// Random seed.
+    pub seed: u64,
+    /// PCA before the SOM (default: 80 for GIST, none otherwise).
+    pub pca: Option<PcaChoice>,
+    /// SOM epochs.
+    pub som_epochs: usize,
+    /// SOM training rule.
+    #[serde(with = "as_string")]
+    pub som_training: SomTraining,
+    /// SOM initialisation.
+    #[serde(with = "as_string")]
+    pub som_init: SomInit,
+    /// Naive Bayes smoothing.
+    pub alpha: f64,
+    /// Naive Bayes prior.
+    #[serde(with = "as_string")]
+    pub prior: Prior,
+    /// Temporal integration (default: the Bayesian filter).
+    pub integrate: Option<Integration>,
+    /// Bayesian filter: p(stay).
+    pub p_stay: Option<f64>,
+    /// Window reset.
+    pub reset: Option<ResetChoice>,
+    /// Automatic reset: drift.
+    pub cusum_drift: f64,
+    /// Automatic reset: threshold.
+    pub cusum_threshold: f64,
+    /// No temporal integration.
+    pub no_filter: bool,
+    /// Resize images to this width.
+    pub width: Option<usize>,
+    /// Also train on mirrored images.
+    pub mirror_training: bool,
+    /// Pixel limit per image.
+    pub max_pixels: u64,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            descriptor: None,
+            mozos_cut: 3.0,
+            mozos_beams_only: false,
+            parts: None,
+            hoc_layer: 3,
+            hoc_long_range: false,
+            grid: 4,
+            no_sobel: false,
+            drop_extremes: false,
+            gist_orientations: vec![8, 8, 4],
+            gist_blocks: 4,
+            gist_size: CountOrNone(Some(128)),
+            gist_grey: false,
+            pyramid_levels: 3,
+            pyramid_sobel: false,
+            pyramid_keep_extremes: false,
+            crfh: "Lxx(8,28)+Lxy(8,28)+Lyy(8,28)+Lxx(2,28)+Lxy(2,28)+Lyy(2,28)".into(),
+            crfh_border: 15,
+            crfh_min_value: None,
+            combine: Vec::new(),
+            codebook: None,
+            classifier: None,
+            rounds: 100,
+            rounds_grid: Vec::new(),
+            boost_order: Vec::new(),
+            calibration_folds: 3,
+            svm_c: 100.0,
+            gamma: GammaChoice::CrossValidated,
+            gamma_grid: Vec::new(),
+            c_grid: Vec::new(),
+            folds: 5,
+            class_weights: Vec::new(),
+            svm_solver: SolverChoice::Auto,
+            map_order: 1,
+            svm_eps: 1e-3,
+            svm_cache_mb: 100.0,
+            no_shrinking: false,
+            power: Vec::new(),
+            block_pca: None,
+            standardise: None,
+            standardise_input: None,
+            scale: None,
+            combine_kernels: Vec::new(),
+            combine_weights: Vec::new(),
+            k: 50,
+            max_iter: 100,
+            seed: 0,
+            pca: None,
+            som_epochs: 20,
+            som_training: SomTraining::Online,
+            som_init: SomInit::Samples,
+            alpha: 1.0,
+            prior: Prior::Uniform,
+            integrate: None,
+            p_stay: None,
+            reset: None,
+            cusum_drift: 0.5,
+            cusum_threshold: 10.0,
+            no_filter: false,
+            width: None,
+            mirror_training: false,
+            max_pixels: 100_000_000,
+        }
+    }
+}
+
+/// A setting that does not fit the others.
+fn invalid(name: &'static str, message: impl Into<String>) -> Error {
+    Error::param(name, message)
+}
+
+impl TrainConfig {
+    /// Reads a TOML configuration file (keys as the flags, e.g. `codebook = "som:15x15"`,
+    /// `C = 10`); an unknown key or a bad value is an invalid-parameter error naming the file,
+    /// the line and the key.
+    pub fn read(path: &Path) -> Result<TrainConfig> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        TrainConfig::from_toml(&text)
+            .map_err(|message| invalid("config", format!("{}: {message}", path.display())))
+    }
+
+    /// Parses a TOML document; the error is the parser's message (with the line and key).
+    pub fn from_toml(text: &str) -> std::result::Result<TrainConfig, String> {
+        toml::from_str(text).map_err(|e| e.to_string().trim_end().to_string())
+    }
+
+    /// The configuration as a TOML document (every key, unset optional ones left out), which
+    /// [`TrainConfig::from_toml`] reads back to the same configuration.
+    pub fn to_toml(&self) -> Result<String> {
+        toml::to_string(self).map_err(|e| Error::InvalidData(format!("cannot write TOML: {e}")))
+    }
+
+    /// The same configuration with the laser defaults where nothing was chosen: Mozos
+    /// features and boosting; for HoC, Uršič et al.'s linear SVM with C chosen among
+    /// 10^-2 .. 10^3 by 4-fold cross-validation.
+    pub fn with_laser_defaults(&self) -> TrainConfig {
+        let mut c = self.clone();
+        let d = *c.descriptor.get_or_insert(DescriptorChoice::Mozos);
+        if c.classifier.is_none() {
+            if d == DescriptorChoice::Hoc {
+                c.classifier = Some(ClassifierChoice::Svm(KernelChoice::Linear));
+                if c.c_grid.is_empty() {
+                    c.c_grid = vec![0.01, 0.1, 1.0, 10.0, 100.0, 1000.0];
+                    c.folds = 4;
+                }
+            } else {
+                c.classifier = Some(ClassifierChoice::Boost(BoostStructure::DecisionList));
+            }
+        }
+        c
+    }
+
+    /// The library's parameters, checked ([`TrainParams::check`]) before any data is read. A
+    /// HoC descriptor reads its part library file here.
+    pub fn to_params(&self) -> Result<TrainParams> {
+        let descriptor = self.descriptor()?;
+        let spatial = matches!(
+            descriptor,
+            Descriptor::SpatialCentrist(_) | Descriptor::SpatialSift(_)
+        );
+        let classifier = self.classifier()?;
+        let svm = matches!(
+            classifier,
+            ClassifierSpec::Svm(_) | ClassifierSpec::Boost(_)
+        );
+        let kmeans = self.codebook == Some(CodebookChoice::KMeans)
+            || (self.codebook.is_none() && spatial && !svm);
+        let codebook = match self.codebook {
+            Some(CodebookChoice::None) => self.features(&descriptor, &classifier)?,
+            None if svm => self.features(&descriptor, &classifier)?,
+            _ if kmeans => CodebookSpec::PerWindowKMeans(KMeansParams {
+                k: self.k,
+                max_iter: self.max_iter,
+                seed: self.seed,
+            }),
+            choice => {
+                let side = match choice {
+                    Some(CodebookChoice::Som { side }) => side,
+                    _ => CodebookChoice::DEFAULT_SOM_SIDE,
+                };
+                let pca = match self.pca {
+                    Some(PcaChoice(choice)) => choice,
+                    None if matches!(descriptor, Descriptor::Gist(_)) => {
+                        Some(Components::Count(80))
+                    }
+                    None => None,
+                };
+                CodebookSpec::Som {
+                    som: SomParams {
+                        side,
+                        epochs: self.som_epochs,
+                        training: self.som_training,
+                        init: self.som_init,
+                        seed: self.seed,
+                        ..SomParams::default()
+                    },
+                    pca,
+                }
+            }
+        };
+        let feature_flags = [
+            (!self.power.is_empty(), "power"),
+            (self.block_pca.is_some(), "block-pca"),
+            (self.standardise.is_some(), "standardise"),
+            (self.standardise_input.is_some(), "standardise-input"),
+            (self.scale.is_some(), "scale"),
+        ];
+        if let Some(&(_, flag)) = feature_flags.iter().find(|(set, _)| *set) {
+            if !matches!(codebook, CodebookSpec::Features(_)) {
+                return Err(invalid(
+                    flag,
+                    "it shapes an SVM's feature vectors: it needs --classifier svm:KERNEL (or --codebook none)",
+                ));
+            }
+            if matches!(classifier, ClassifierSpec::Boost(_)) {
+                return Err(invalid(
+                    flag,
+                    "it shapes an SVM's feature vectors; boosted stumps read the features as they are",
+                ));
+            }
+        }
+        let params = TrainParams {
+            image: ImageLoader {
+                max_pixels: self.max_pixels,
+                width: self.width,
+            },
+            descriptor,
+            codebook,
+            classifier,
+            temporal: self.temporal()?.unwrap_or_default(),
+            mirror_training: self.mirror_training,
+        };
+        params.check()?;
+        Ok(params)
+    }
+
+    /// The descriptor of `descriptor` and its settings.
+    pub fn descriptor(&self) -> Result<Descriptor> {
+        self.descriptor_of(self.descriptor.unwrap_or(DescriptorChoice::SpatialCentrist))
+    }
+
+    fn descriptor_of(&self, choice: DescriptorChoice) -> Result<Descriptor> {
+        let centrist = CentristParams {
+            sobel: !self.no_sobel,
+            grid: self.grid,
+            drop_extremes: self.drop_extremes,
+        };
+        Ok(match choice {
+            DescriptorChoice::Hoc => self.hoc_descriptor()?,
+            DescriptorChoice::Mozos => Descriptor::Mozos {
+                features: MozosParams {
+                    cut: self.mozos_cut,
+                    polygon: !self.mozos_beams_only,
+                    ..Default::default()
+                },
+                sensor: None,
+            },
+            DescriptorChoice::SpatialCentrist => Descriptor::SpatialCentrist(centrist),
+            DescriptorChoice::GlobalCentrist => Descriptor::GlobalCentrist(centrist),
+            DescriptorChoice::Gist => Descriptor::Gist(GistParams {
+                orientations: self.gist_orientations.clone(),
+                blocks: self.gist_blocks,
+                color: !self.gist_grey,
+                size: self.gist_size.0,
+            }),
+            DescriptorChoice::PyramidCentrist => Descriptor::PyramidCentrist(PyramidParams {
+                levels: self.pyramid_levels,
+                sobel: self.pyramid_sobel,
+                drop_extremes: !self.pyramid_keep_extremes,
+            }),
+            DescriptorChoice::SpatialSift => {
+                Descriptor::SpatialSift(SiftParams { grid: self.grid })
+            }
+            DescriptorChoice::Combination => {
+                if self.combine.is_empty() || self.combine.contains(&DescriptorChoice::Combination)
+                {
+                    return Err(invalid(
+                        "combine",
+                        "--descriptor combination needs --combine with 1 to 4 other descriptors",
+                    ));
+                }
+                Descriptor::Combination(
+                    self.combine
+                        .iter()
+                        .map(|&part| self.descriptor_of(part))
+                        .collect::<Result<_>>()?,
+                )
+            }
+            DescriptorChoice::Crfh => {
+                let mut p = CrfhParams::parse(&self.crfh)?;
+                p.skip_border = self.crfh_border;
+                p.min_value = self.crfh_min_value;
+                Descriptor::Crfh(p)
+            }
+        })
+    }
+
+    /// `hoc`: the part library read from `parts` (layers 0 and 1 need none).
+    fn hoc_descriptor(&self) -> Result<Descriptor> {
+        let library = match &self.parts {
+            Some(p) => crate::part_library_file::read(p)?,
+            None if self.hoc_layer <= 1 => PartLibrary::layer1_only(
+                ImageParams {
+                    extent: if self.hoc_long_range { 10.5 } else { 5.6 },
+                    ..ImageParams::default()
+                },
+                Default::default(),
+            ),
+            None => {
+                return Err(invalid(
+                    "parts",
+                    format!(
+                        "--hoc-layer {} needs a part library: --parts FILE (placekit learn-parts)",
+                        self.hoc_layer
+                    ),
+                ))
+            }
+        };
+        let params = HocParams {
+            layer: self.hoc_layer,
+            long_range: self.hoc_long_range,
+        };
+        params
+            .check(&library)
+            .map_err(|e| invalid("hoc-layer", e.to_string()))?;
+        Ok(Descriptor::Hoc {
+            params,
+            library: Box::new(library),
+            sensor: None,
+        })
+    }
+
+    /// `boost[:ovr]` and the boosting settings (a decision list's class order is set when
+    /// the classes are known: [`TrainConfig::order_classes`]).
+    fn boost(&self, structure: BoostStructure) -> Result<ClassifierSpec> {
+        if !self.boost_order.is_empty() && structure == BoostStructure::OneVsRest {
+            return Err(invalid(
+                "boost-order",
+                "--boost-order orders a decision list, not boost:ovr",
+            ));
+        }
+        Ok(ClassifierSpec::Boost(BoostParams {
+            rounds: self.rounds,
+            multiclass: structure.multiclass(),
+            rounds_search: (!self.rounds_grid.is_empty()).then(|| RoundsSearch {
+                candidates: self.rounds_grid.clone(),
+                folds: self.folds,
+            }),
+            calibration_folds: self.calibration_folds,
+            seed: self.seed,
+            ..BoostParams::default()
+        }))
+    }
+
+    /// Puts `boost-order`'s class names into `params`' decision list as class indices.
+    pub fn order_classes(
+        &self,
+        params: &mut TrainParams,
+        classes: &placekit_core::ClassSet,
+    ) -> Result<()> {
+        use placekit_learn::adaboost::MultiClass;
+        if self.boost_order.is_empty() {
+            return Ok(());
+        }
+        let order = self
+            .boost_order
+            .iter()
+            .map(|n| {
+                classes.index_of(n).ok_or_else(|| {
+                    invalid(
+                        "boost-order",
+                        format!("`{n}` is not a class of [{}]", classes.names().join(", ")),
+                    )
+                })
+            })
+            .collect::<Result<Vec<usize>>>()?;
+        if let ClassifierSpec::Boost(b) = &mut params.classifier {
+            b.multiclass = MultiClass::DecisionList(Some(order));
+        }
+        Ok(())
+    }
+
+    fn classifier(&self) -> Result<ClassifierSpec> {
+        let choice = self.classifier.unwrap_or(ClassifierChoice::NaiveBayes);
+        if let ClassifierChoice::Boost(structure) = choice {
+            return self.boost(structure);
+        }
+        if !self.boost_order.is_empty() || !self.rounds_grid.is_empty() {
+            return Err(invalid(
+                "classifier",
+                "--boost-order and --rounds-grid set up boosting: add --classifier boost",
+            ));
+        }
+        let ClassifierChoice::Svm(kernel_choice) = choice else {
+            return Ok(ClassifierSpec::NaiveBayes(NaiveBayesParams {
+                alpha: self.alpha,
+                prior: self.prior,
+            }));
+        };
+        let cross_validated = self.gamma == GammaChoice::CrossValidated;
+        let gamma = match self.gamma {
+            GammaChoice::CrossValidated => 1.0,
+            GammaChoice::Value(g) => g,
+        };
+        let kernel = kernel_choice.kernel(gamma, self.map_order);
+        kernel
+            .check()
+            .map_err(|e| invalid("map-order", e.to_string()))?;
+        let part_kernels = self
+            .combine_kernels
+            .iter()
+            .enumerate()
+            .map(|(i, &choice)| {
+                if choice.is_map() {
+                    return Err(invalid(
+                        "combine-kernels",
+                        format!("`{choice}`: expected rbf, chi2, linear or intersection"),
+                    ));
+                }
+                Ok((
+                    part_kernel(choice.kernel(1.0, self.map_order)),
+                    self.combine_weights.get(i).copied().unwrap_or(1.0),
+                ))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let has_gamma = kernel.gamma().is_some() || !part_kernels.is_empty();
+        let cd = Solver::LinearDualCd {
+            eps: 0.1,
+            max_epochs: 1000,
+        };
+        let solver = match self.svm_solver {
+            SolverChoice::Auto if kernel.feature_map().is_some() => cd,
+            SolverChoice::Auto | SolverChoice::Smo => Solver::Smo,
+            SolverChoice::Cd => cd,
+        };
+        let search = if !self.gamma_grid.is_empty() || !self.c_grid.is_empty() {
+            Some(GridSpec {
+                cs: if self.c_grid.is_empty() {
+                    vec![self.svm_c]
+                } else {
+                    self.c_grid.clone()
+                },
+                gammas: if self.gamma_grid.is_empty() || !has_gamma {
+                    vec![gamma]
+                } else {
+                    self.gamma_grid.clone()
+                },
+                relative_gamma: self.gamma_grid.is_empty()
+                    && cross_validated
+                    && has_gamma
+                    && part_kernels.is_empty(),
+                folds: self.folds,
+            })
+        } else if cross_validated && has_gamma {
+            // A kernel sum already normalises each part's γ; the grid searches the shared factor.
+            Some(GridSpec {
+                folds: self.folds,
+                relative_gamma: part_kernels.is_empty(),
+                ..GridSpec::relative_gamma(self.svm_c)
+            })
+        } else {
+            None
+        };
+        Ok(ClassifierSpec::Svm(Box::new(SvmSpec {
+            svm: SvmParams {
+                smo: SmoParams {
+                    kernel,
+                    c: self.svm_c,
+                    eps: self.svm_eps,
+                    cache_mb: self.svm_cache_mb,
+                    shrinking: !self.no_shrinking,
+                    ..SmoParams::default()
+                },
+                solver,
+                class_weights: self.class_weights.clone(),
+                probability: true,
+                seed: self.seed,
+            },
+            search,
+            part_kernels,
+        })))
+    }
+
+    /// The temporal integrator the settings choose (`None`: none chosen, the model's own or
+    /// the default).
+    pub fn temporal(&self) -> Result<Option<TemporalModel>> {
+        if self.no_filter {
+            return Ok(Some(TemporalModel::None));
+        }
+        let reset = self
+            .reset
+            .unwrap_or(ResetChoice::None)
+            .mode(ChangePointParams {
+                drift: self.cusum_drift,
+                threshold: self.cusum_threshold,
+            });
+        let bayes = || {
+            TemporalModel::BayesFilter(BayesFilterParams {
+                p_stay: self.p_stay.unwrap_or(BayesFilterParams::default().p_stay),
+            })
+        };
+        Ok(match self.integrate {
+            None if self.p_stay.is_some() => Some(bayes()),
+            None if self.reset.is_some() => {
+                return Err(invalid(
+                    "reset",
+                    "--reset applies to a window: add --integrate window:L or window:inf",
+                ))
+            }
+            None => None,
+            Some(Integration::Bayes) => Some(bayes()),
+            Some(Integration::None) => Some(TemporalModel::None),
+            Some(Integration::Window(length)) => {
+                Some(TemporalModel::Window(WindowParams { length, reset }))
+            }
+        })
+    }
+
+    /// `codebook = "none"`: the SVM's (or boosting's) feature settings.
+    fn features(
+        &self,
+        descriptor: &Descriptor,
+        classifier: &ClassifierSpec,
+    ) -> Result<CodebookSpec> {
+        if let (Descriptor::Combination(parts), ClassifierSpec::Svm(svm)) = (descriptor, classifier)
+        {
+            let kernels: Vec<PartKernel> = if svm.part_kernels.is_empty() {
+                vec![part_kernel(svm.svm.smo.kernel); parts.len()]
+            } else {
+                svm.part_kernels.iter().map(|k| k.0).collect()
+            };
+            if kernels.len() != parts.len() {
+                return Err(invalid(
+                    "combine-kernels",
+                    format!("{} kernels for {} parts", kernels.len(), parts.len()),
+                ));
+            }
+            let powers: Vec<Option<f32>> = match self.power.as_slice() {
+                [] => vec![None; parts.len()],
+                &[p] => kernels
+                    .iter()
+                    .map(|k| (!k.is_histogram()).then_some(p))
+                    .collect(),
+                ps if ps.len() == parts.len() => ps.iter().map(|&p| Some(p)).collect(),
+                ps => {
+                    return Err(invalid(
+                        "power",
+                        format!(
+                            "{} values for {} parts (give one, or one per part)",
+                            ps.len(),
+                            parts.len()
+                        ),
+                    ))
+                }
+            };
+            return Ok(CodebookSpec::Features(FeatureSpec {
+                parts: parts
+                    .iter()
+                    .zip(&kernels)
+                    .zip(powers)
+                    .map(|((d, &k), p)| FeatureSpec {
+                        power: p.and_then(power_map),
+                        ..part_features(d, k)
+                    })
+                    .collect(),
+                part_weights: if svm.part_kernels.is_empty() {
+                    self.combine_weights.iter().map(|&w| w as f32).collect()
+                } else {
+                    Vec::new()
+                },
+                ..FeatureSpec::default()
+            }));
+        }
+        let pyramid = matches!(descriptor, Descriptor::PyramidCentrist(_));
+        // Histogram kernels (χ², intersection) need the raw non-negative values.
+        let histogram_kernel = matches!(
+            classifier,
+            ClassifierSpec::Svm(svm) if part_kernel(svm.svm.smo.kernel).is_histogram()
+                || svm.svm.smo.kernel.feature_map().is_some()
+        );
+        // The journal paper's PCA and standardisation for RBF and linear kernels; histogram
+        // kernels read the histograms themselves.
+        let projected = pyramid && !histogram_kernel;
+        // Laser features come in metres, square metres, counts and ratios: an SVM needs them
+        // on one scale (svm-scale, as Uršič et al. ran libsvm).
+        let laser_svm =
+            descriptor.sense() == Sense::Laser && matches!(classifier, ClassifierSpec::Svm(_));
+        let block_pca = match self.block_pca {
+            None if projected => Some(40),
+            None => None,
+            Some(CountOrNone(k)) => k,
+        };
+        let power = match self.power.as_slice() {
+            [] => None,
+            &[p] => power_map(p),
+            _ => {
+                return Err(invalid(
+                    "power",
+                    "one value (several only with a combination)",
+                ))
+            }
+        };
+        Ok(CodebookSpec::Features(FeatureSpec {
+            power,
+            block_pca,
+            standardise: self.standardise.unwrap_or(projected),
+            standardise_input: self.standardise_input.unwrap_or(projected),
+            scale: self.scale.unwrap_or(projected || laser_svm),
+            ..FeatureSpec::default()
+        }))
+    }
+}
+
+/// The part kernel of an SVM kernel (the linear kind for the rest).
+fn part_kernel(k: Kernel) -> PartKernel {
+    match k {
+        Kernel::Rbf { .. } => PartKernel::Rbf,
+        Kernel::ChiSquare { .. } => PartKernel::ChiSquare,
+        Kernel::Intersection => PartKernel::Intersection,
+        _ => PartKernel::Linear,
+    }
+}
+
+/// The feature settings a part of a combination gets: for RBF / linear kernels PCA 40 per
+/// block and standardisation for spatial-pyramid CENTRIST, and [-1, 1] scaling for every
+/// dense descriptor; histogram kernels read the raw histograms.
+fn part_features(d: &Descriptor, kernel: PartKernel) -> FeatureSpec {
+    match d {
+        _ if kernel.is_histogram() || d.is_sparse() => FeatureSpec::default(),
+        Descriptor::PyramidCentrist(_) => FeatureSpec {
+            block_pca: Some(40),
+            standardise: true,
+            standardise_input: true,
+            scale: true,
+            ..FeatureSpec::default()
+        },
+        _ => FeatureSpec {
+            scale: true,
+            ..FeatureSpec::default()
+        },
+    }
+}
+
+/// The feature map of `power = p`: none for p = 1 (x^1 is x).
+fn power_map(p: f32) -> Option<f32> {
+    (p != 1.0).then_some(p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_configuration_is_the_default_training() {
+        assert_eq!(
+            TrainConfig::default().to_params().unwrap(),
+            TrainParams::default()
+        );
+    }
+
+    #[test]
+    fn toml_round_trips_and_unknown_keys_or_bad_values_are_errors() {
+        let c = TrainConfig::from_toml(
+            "descriptor = \"gist\"\ncodebook = \"som:15\"\nintegrate = \"window:50\"\nC = 10.0\nsom-training = \"batch\"\npca = \"0.9\"\n",
+        )
+        .unwrap();
+        assert_eq!(c.codebook, Some(CodebookChoice::Som { side: 15 }));
+        assert_eq!(c.integrate, Some(Integration::Window(Some(50))));
+        assert_eq!((c.svm_c, c.som_training), (10.0, SomTraining::Batch));
+        let text = c.to_toml().unwrap();
+        assert!(text.contains("codebook = \"som:15x15\""), "{text}");
+        assert_eq!(TrainConfig::from_toml(&text).unwrap(), c);
+        let e = TrainConfig::from_toml("codebok = \"kmeans\"\n").unwrap_err();
+        assert!(e.contains("codebok"), "{e}");
+        let e = TrainConfig::from_toml("codebook = \"som:3x4\"\n").unwrap_err();
+        assert!(e.contains("a square map"), "{e}");
+        assert!(TrainConfig::from_toml("k = \"fifty\"\n").is_err());
+    }
+
+    #[test]
+    fn choices_give_the_settings_they_name() {
+        let gist_som = TrainConfig {
+            descriptor: Some(DescriptorChoice::Gist),
+            codebook: Some(CodebookChoice::Som { side: 12 }),
+            ..TrainConfig::default()
+        };
+        match gist_som.to_params().unwrap().codebook {
+            CodebookSpec::Som { som, pca } => {
+                assert_eq!(som.side, 12);
+                assert_eq!(pca, Some(Components::Count(80)));
+            }
+            other => panic!("{other:?}"),
+        }
+        let svm = TrainConfig {
+            descriptor: Some(DescriptorChoice::PyramidCentrist),
+            classifier: Some(ClassifierChoice::Svm(KernelChoice::Rbf)),
+            ..TrainConfig::default()
+        };
+        let p = svm.to_params().unwrap();
+        assert!(
+            matches!(&p.codebook, CodebookSpec::Features(f) if f.block_pca == Some(40) && f.scale)
+        );
+        let bad = TrainConfig {
+            power: vec![0.5],
+            ..TrainConfig::default()
+        };
+        assert!(bad.to_params().is_err());
+    }
+}
