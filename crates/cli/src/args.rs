@@ -2,7 +2,10 @@
 
 use std::path::PathBuf;
 
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use placekit::learn::naive_bayes::Prior;
+use placekit::learn::som::{SomInit, SomTraining};
 use placekit::spec::{
     ClassifierChoice, CodebookChoice, CountOrNone, DescriptorChoice, GammaChoice, Integration,
     KernelChoice, PcaChoice, ResetChoice, SolverChoice,
@@ -45,14 +48,6 @@ pub enum Command {
     Compare(CompareCmd),
     /// Learn a compositional hierarchy of parts (sHoP) from laser scans, for --descriptor hoc.
     LearnParts(LearnPartsCmd),
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
-pub enum PriorArg {
-    /// Every class equally likely (the paper's choice).
-    Uniform,
-    /// Class frequencies of the training set.
-    Empirical,
 }
 
 /// Which descriptor and its settings.
@@ -127,27 +122,18 @@ pub struct DescriptorArgs {
     pub combine: Vec<DescriptorChoice>,
 }
 
-/// `--descriptor` and `--combine`: the names of [`DescriptorChoice`], listed in the help.
-fn descriptor_name() -> impl clap::builder::TypedValueParser<Value = DescriptorChoice> {
-    use clap::builder::TypedValueParser as _;
-    clap::builder::PossibleValuesParser::new(DescriptorChoice::ALL.map(DescriptorChoice::name))
-        .try_map(|s| s.parse::<DescriptorChoice>())
+/// A library choice read by its `FromStr`, with its `names` listed in the help.
+fn named<T>(names: impl IntoIterator<Item = &'static str>) -> impl TypedValueParser<Value = T>
+where
+    T: std::str::FromStr + Clone + Send + Sync + 'static,
+    T::Err: std::error::Error + Send + Sync + 'static,
+{
+    PossibleValuesParser::new(names).try_map(|s| s.parse::<T>())
 }
 
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
-pub enum SomTrainingArg {
-    /// Sample by sample.
-    Online,
-    /// Epoch by epoch.
-    Batch,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
-pub enum SomInitArg {
-    /// Random training samples.
-    Samples,
-    /// The plane of the first two principal components.
-    Pca,
+/// `--descriptor` and `--combine`: the names of [`DescriptorChoice`].
+fn descriptor_name() -> impl TypedValueParser<Value = DescriptorChoice> {
+    named(DescriptorChoice::ALL.map(DescriptorChoice::name))
 }
 
 /// How frames are integrated over time (also overrides a loaded model's setting in `eval`
@@ -302,17 +288,17 @@ pub struct ModelArgs {
     #[arg(long, default_value_t = 20)]
     pub som_epochs: usize,
     /// SOM training rule.
-    #[arg(long, value_enum, default_value_t = SomTrainingArg::Online)]
-    pub som_training: SomTrainingArg,
+    #[arg(long, default_value = "online", value_parser = named::<SomTraining>(["online", "batch"]))]
+    pub som_training: SomTraining,
     /// SOM initialisation.
-    #[arg(long, value_enum, default_value_t = SomInitArg::Samples)]
-    pub som_init: SomInitArg,
+    #[arg(long, default_value = "samples", value_parser = named::<SomInit>(["samples", "pca"]))]
+    pub som_init: SomInit,
     /// Naive Bayes additive smoothing (1 = Laplace).
     #[arg(long, default_value_t = 1.0)]
     pub alpha: f64,
     /// Class prior of naive Bayes.
-    #[arg(long, value_enum, default_value_t = PriorArg::Uniform)]
-    pub prior: PriorArg,
+    #[arg(long, default_value = "uniform", value_parser = named::<Prior>(["uniform", "empirical"]))]
+    pub prior: Prior,
     #[command(flatten)]
     pub temporal: TemporalArgs,
     /// Resize images to this width (bilinear, aspect kept) before describing them.

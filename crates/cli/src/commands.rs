@@ -57,11 +57,6 @@ pub fn run(cli: Cli) -> Result<()> {
     }
 }
 
-/// The training parameters of the flags (and `--config`), checked before any data is read.
-pub(crate) fn train_params(m: &ModelArgs) -> Result<TrainParams> {
-    Ok(m.config()?.to_params()?)
-}
-
 fn restrict(set: ImageSet, classes: &ClassArgs) -> Result<ImageSet> {
     Ok(match &classes.classes {
         Some(names) => set.restrict(names)?,
@@ -149,7 +144,7 @@ fn eval_sequence_pairs(c: &EvalCmd, bars: &Bars) -> Result<()> {
             "--protocol sequence-pairs needs two --sequence or more",
         ));
     }
-    let params = train_params(&c.train)?;
+    let params = c.train.config()?.to_params()?;
     let sequences: Vec<Sequence> = c
         .sequence
         .iter()
@@ -224,7 +219,8 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             .data
             .as_ref()
             .ok_or_else(|| usage("--protocol needs --data"))?;
-        let params = train_params(&c.train)?;
+        let config = c.train.config()?;
+        let params = config.to_params()?;
         return match protocol {
             ProtocolArg::SequencePairs | ProtocolArg::Exploratory | ProtocolArg::SingleShot => {
                 unreachable!("handled above")
@@ -328,7 +324,7 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                 warn_matrix_budget(&params, train.items.len());
                 let mut model = Model::train_set(&params, &train, bars)?;
                 if let Some(p) = &c.save_model {
-                    model.record_config(&c.train.config()?)?;
+                    model.record_config(&config)?;
                     model_file::save(&model, p)?;
                 }
                 let confusion = evaluate_images(&model, &test, bars)?;

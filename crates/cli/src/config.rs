@@ -6,7 +6,7 @@
 use anyhow::{Context, Result};
 use placekit::config::TrainConfig;
 
-use crate::args::{DescriptorArgs, ModelArgs, PriorArg, SomInitArg, SomTrainingArg, TemporalArgs};
+use crate::args::{DescriptorArgs, ModelArgs, TemporalArgs};
 
 impl DescriptorArgs {
     /// Writes the descriptor flags into `c`.
@@ -95,19 +95,10 @@ impl ModelArgs {
         c.seed = self.seed;
         c.pca = self.pca;
         c.som_epochs = self.som_epochs;
-        c.som_training = match self.som_training {
-            SomTrainingArg::Online => placekit::learn::som::SomTraining::Online,
-            SomTrainingArg::Batch => placekit::learn::som::SomTraining::Batch,
-        };
-        c.som_init = match self.som_init {
-            SomInitArg::Samples => placekit::learn::som::SomInit::Samples,
-            SomInitArg::Pca => placekit::learn::som::SomInit::Pca,
-        };
+        c.som_training = self.som_training;
+        c.som_init = self.som_init;
         c.alpha = self.alpha;
-        c.prior = match self.prior {
-            PriorArg::Uniform => placekit::learn::naive_bayes::Prior::Uniform,
-            PriorArg::Empirical => placekit::learn::naive_bayes::Prior::Empirical,
-        };
+        c.prior = self.prior;
         c.width = self.width;
         c.mirror_training = self.mirror_training;
         c.max_pixels = self.max_pixels;

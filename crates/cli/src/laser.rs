@@ -157,11 +157,16 @@ pub fn learn_parts(c: LearnPartsCmd, bars: &Bars) -> Result<()> {
     Ok(())
 }
 
-fn laser_params(m: &ModelArgs, classes: &placekit::core::ClassSet) -> Result<TrainParams> {
+/// The configuration with the laser defaults, and its parameters with the decision list's
+/// class order resolved.
+fn laser_params(
+    m: &ModelArgs,
+    classes: &placekit::core::ClassSet,
+) -> Result<(placekit::config::TrainConfig, TrainParams)> {
     let config = m.config()?.with_laser_defaults();
     let mut params = config.to_params()?;
     config.order_classes(&mut params, classes)?;
-    Ok(params)
+    Ok((config, params))
 }
 
 /// Scans per class, as `name count` pairs.
@@ -180,9 +185,9 @@ fn scan_counts(set: &ScanSet, classes: &placekit::core::ClassSet) -> String {
 pub fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
     let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
     let classes = set.classes(c.classes.classes.as_deref())?;
-    let params = laser_params(&c.model, &classes)?;
+    let (config, params) = laser_params(&c.model, &classes)?;
     let mut model = train_scan_set(&params, &set, &classes, c.laser.scan_stride, bars)?;
-    model.record_config(&c.model.config()?.with_laser_defaults())?;
+    model.record_config(&config)?;
     model_file::save(&model, &c.out)?;
     bars.finish();
     outln!(
@@ -299,7 +304,7 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                     .collect(),
             };
             let classes = set.classes(Some(&names))?;
-            let params = laser_params(&c.train, &classes)?;
+            let (_, params) = laser_params(&c.train, &classes)?;
             let decision = match c.room_decision.as_str() {
                 "summary" => RoomDecision::Summary,
                 "vote" | "majority" => RoomDecision::MajorityVote,
@@ -358,7 +363,7 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             };
             let train = selected(all, &c.laser)?;
             let classes = train.classes(c.classes.classes.as_deref())?;
-            let params = laser_params(&c.train, &classes)?;
+            let (_, params) = laser_params(&c.train, &classes)?;
             let mut model = train_scan_set(&params, &train, &classes, c.laser.scan_stride, bars)?;
             apply_temporal(&mut model, &c.train.temporal)?;
             let run = run_scans(&model, &test, scored, bars)?;

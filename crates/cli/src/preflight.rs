@@ -56,21 +56,26 @@ pub fn check(cli: &Cli) -> Result<()> {
     Ok(())
 }
 
-/// The long names of the training flags typed on the command line of `train` or `eval`, into
-/// their `ModelArgs::given` (so that they, and only they, override `--config`'s file).
-pub fn note_given_flags(cli: &mut Cli, matches: &clap::ArgMatches) {
-    use clap::Args as _;
-    let Some((_, m)) = matches.subcommand() else {
-        return;
-    };
-    let given: Vec<String> = ModelArgs::augment_args(clap::Command::new("m"))
+/// The long names of the arguments of `group` (an `Args` type) typed on the command line of
+/// the subcommand whose matches are `m`.
+fn typed_flags<A: clap::Args>(m: &clap::ArgMatches) -> Vec<String> {
+    A::augment_args(clap::Command::new("group"))
         .get_arguments()
         .filter(|a| m.try_contains_id(a.get_id().as_str()).unwrap_or(false))
         .filter(|a| {
             m.value_source(a.get_id().as_str()) == Some(clap::parser::ValueSource::CommandLine)
         })
         .filter_map(|a| a.get_long().map(str::to_string))
-        .collect();
+        .collect()
+}
+
+/// The long names of the training flags typed on the command line of `train` or `eval`, into
+/// their `ModelArgs::given` (so that they, and only they, override `--config`'s file).
+pub fn note_given_flags(cli: &mut Cli, matches: &clap::ArgMatches) {
+    let Some((_, m)) = matches.subcommand() else {
+        return;
+    };
+    let given = typed_flags::<ModelArgs>(m);
     match &mut cli.command {
         Command::Train(c) => c.model.given = given,
         Command::Eval(c) => c.train.given = given,
@@ -87,23 +92,11 @@ pub fn check_flags_used(matches: &clap::ArgMatches) -> Result<()> {
     if !m.contains_id("model") || m.value_source("model").is_none() {
         return Ok(());
     }
-    // (id, flag) of every argument of a group.
-    let args = |c: clap::Command| -> Vec<(String, String)> {
-        c.get_arguments()
-            .map(|a| {
-                let id = a.get_id().as_str().to_string();
-                let flag = a.get_long().map_or_else(|| id.clone(), str::to_string);
-                (id, format!("--{flag}"))
-            })
-            .collect()
-    };
-    use clap::Args as _;
-    let temporal = args(TemporalArgs::augment_args(clap::Command::new("t")));
-    let given: Vec<String> = args(ModelArgs::augment_args(clap::Command::new("m")))
+    let temporal = typed_flags::<TemporalArgs>(m);
+    let given: Vec<String> = typed_flags::<ModelArgs>(m)
         .into_iter()
-        .filter(|a| !temporal.contains(a))
-        .filter(|(id, _)| m.value_source(id) == Some(clap::parser::ValueSource::CommandLine))
-        .map(|(_, flag)| flag)
+        .filter(|f| !temporal.contains(f))
+        .map(|f| format!("--{f}"))
         .collect();
     if given.is_empty() {
         return Ok(());
