@@ -11,13 +11,24 @@
 //!
 //! For χ² on histograms that is `Σ x + Σ s - Σ_{both} 4 x_i s_i / (x_i + s_i)`: only the cells
 //! the two vectors share cost anything. The index keeps, per occupied cell, the list of the
-//! stored vectors that have it (row, value, `t(0, value)`), and each row's `Σ t(0, s_i)`; one
+//! stored vectors that have it (row, value), and each row's `Σ t(0, s_i)`; one
 //! pass over a query's cells then accumulates the shared-cell sums of every row at once
 //! (Pronobis et al.'s composed receptive-field histograms occupy a few thousand of 28^6 cells,
 //! so a merge per support vector walks thousands of cells the other vector does not have).
 //!
-//! The terms are the merge's own `f32` terms, accumulated in `f64`: the two paths agree to
-//! rounding in the order of the sum (about 1e-15 relative; tested against the merge). Postings
+//! A frame meets millions of (row, cell) pairs, most of them in the cells of flat and weakly
+//! textured regions that most rows hold; those cells are stored densely (every row's value and
+//! `t(0, value)`, 0 where absent) and walked four columns per pass in SIMD lanes, so that each
+//! row's sum is loaded and stored once per four cells. The pass reads tens of MB, more than
+//! the caches hold, so the layout limits the streams: a light cell's postings are (row, value)
+//! pairs side by side (one stream; `t(0, value)` is recomputed, the same `f32` expression),
+//! their terms computed in lanes into a scratch buffer and then added to their rows; the
+//! query's cells are all looked up before any column is read.
+//!
+//! The terms are the merge's own `f32` terms, accumulated in `f64` (for dense cells, `t(x_i,
+//! 0)` is subtracted once for all rows, as every row without the cell adds exactly that): the
+//! two paths agree to rounding in the order of the sum (about 1e-15 relative; tested against
+//! the merge). Postings
 //! are in row order, so the accumulation order, and hence every result, does not depend on the
 //! thread count; a query may stop at a row (the lower triangle of a training kernel matrix).
 
@@ -40,16 +51,13 @@ pub struct SparseIndex {
     /// Per cell, its column among the dense cells, or `LIGHT`.
     column: Vec<u32>,
     /// Dense cells (held by at least a quarter of the rows): per column, every row's value
-    /// (0 where absent) and `t(0, value)`, so that the rows are visited in order, in SIMD lanes
-    /// (the cell of flat image regions is in every histogram).
+    /// (0 where absent), so that the rows are visited in order, in SIMD lanes (the cell of
+    /// flat image regions is in every histogram)...
     dense_values: Vec<f32>,
+    /// ... and its `t(0, value)`.
     dense_alone: Vec<f32>,
-    /// Row of each posting (increasing within a cell).
-    rows: Vec<u32>,
-    /// Its value.
-    values: Vec<f32>,
-    /// `t(0, value)`.
-    alone: Vec<f32>,
+    /// Postings (row, value), rows increasing within a cell.
+    postings: Vec<(u32, f32)>,
     /// Per row, `Σ t(0, s_i)` over its stored values in the part.
     row_alone: Vec<f64>,
 }
@@ -78,14 +86,14 @@ impl SparseIndex {
         // (cell, row) pairs are distinct, so an unstable sort gives one order.
         entries.par_sort_unstable_by_key(|&(cell, row, _)| (cell, row));
         let (mut cells, mut starts, mut column) = (Vec::new(), Vec::new(), Vec::new());
-        let (mut rows, mut values, mut alone) = (Vec::new(), Vec::new(), Vec::new());
-        let (mut dense_values, mut dense_alone) = (Vec::new(), Vec::new());
+        let (mut postings, mut dense_values) = (Vec::new(), Vec::new());
+        let mut dense_alone = Vec::new();
         let mut a = 0;
         while a < entries.len() {
             let cell = entries[a].0;
             let b = a + entries[a..].partition_point(|e| e.0 == cell);
             cells.push(cell);
-            starts.push(rows.len() as u32);
+            starts.push(postings.len() as u32);
             if n >= MIN_ROWS_FOR_DENSE && (b - a) * DENSE_FRACTION >= n {
                 column.push((dense_values.len() / n) as u32);
                 let at = dense_values.len();
@@ -97,15 +105,11 @@ impl SparseIndex {
                 }
             } else {
                 column.push(LIGHT);
-                for &(_, r, v) in &entries[a..b] {
-                    rows.push(r);
-                    values.push(v);
-                    alone.push(term.of(0.0, v));
-                }
+                postings.extend(entries[a..b].iter().map(|&(_, r, v)| (r, v)));
             }
             a = b;
         }
-        starts.push(rows.len() as u32);
+        starts.push(postings.len() as u32);
         Some(SparseIndex {
             term,
             start: part.start,
@@ -115,9 +119,7 @@ impl SparseIndex {
             column,
             dense_values,
             dense_alone,
-            rows,
-            values,
-            alone,
+            postings,
             row_alone,
         })
     }
@@ -129,12 +131,12 @@ impl SparseIndex {
 
     /// The stored values (postings, and the dense cells' values).
     pub fn postings(&self) -> usize {
-        self.rows.len() + self.dense_values.iter().filter(|&&v| v != 0.0).count()
+        self.postings.len() + self.dense_values.iter().filter(|&&v| v != 0.0).count()
     }
 
     /// `out[r]` = the part's raw sum (its distance, or its value for linear and intersection
     /// parts) between `x` and row `r`, for the rows `r < out.len()`; `out` is overwritten.
-    pub fn raw_sums_into(&self, x: VectorRef, out: &mut [f64]) {
+    pub fn raw_sums_into<'a>(&'a self, x: VectorRef, out: &mut [f64]) {
         let limit = out.len().min(self.rows());
         let out = &mut out[..limit];
         out.fill(0.0);
@@ -151,6 +153,11 @@ impl SparseIndex {
         };
         let mut x_alone = 0f64;
         let mut c = 0usize;
+        // The query's cells found first (the cell list stays in cache while it is searched),
+        // then walked: light cells (value, cell) one by one, dense cells (value, column
+        // offset) four at a time.
+        let (mut light, mut dense) = (Vec::new(), Vec::new());
+        let mut dense_ox = 0f64;
         for (&i, &v) in idx.iter().zip(val) {
             let ox = self.term.of(v, 0.0);
             x_alone += ox as f64;
@@ -163,31 +170,37 @@ impl SparseIndex {
                 continue;
             }
             if self.column[c] != LIGHT {
-                let at = self.column[c] as usize * self.rows();
-                add_dense_column(
-                    self.term,
-                    v,
-                    &self.dense_values[at..at + limit],
-                    &self.dense_alone[at..at + limit],
-                    out,
-                );
+                dense.push((v, self.column[c] as usize * self.rows()));
+                dense_ox += ox as f64;
                 continue;
             }
+            light.push((v, c));
+        }
+        let mut terms = Vec::new();
+        for (v, c) in light {
             let p = self.starts[c] as usize..self.starts[c + 1] as usize;
-            let (rows, values, alone) = (
-                &self.rows[p.clone()],
-                &self.values[p.clone()],
-                &self.alone[p],
-            );
-            let ox = ox as f64;
-            for ((&r, &s), &os) in rows.iter().zip(values).zip(alone) {
-                let r = r as usize;
-                if r >= limit {
-                    break;
-                }
-                out[r] += self.term.of(v, s) as f64 - ox - os as f64;
+            let mut postings = &self.postings[p];
+            if limit < self.rows() {
+                postings = &postings[..postings.partition_point(|&(r, _)| (r as usize) < limit)];
+            }
+            terms.resize(postings.len(), 0.0);
+            shared_terms(self.term, v, postings, &mut terms);
+            for (&(r, _), &t) in postings.iter().zip(&terms) {
+                out[r as usize] += t;
             }
         }
+        // A query value of 0 adds exactly 0 to every row: it pads the last group of four.
+        while dense.len() % 4 != 0 {
+            dense.push((0.0, dense[0].1));
+        }
+        for group in dense.chunks_exact(4) {
+            let v = [group[0].0, group[1].0, group[2].0, group[3].0];
+            let column = |values: &'a [f32], k: usize| &values[group[k].1..group[k].1 + limit];
+            let s = [0, 1, 2, 3].map(|k| column(&self.dense_values, k));
+            let a = [0, 1, 2, 3].map(|k| column(&self.dense_alone, k));
+            add_dense_columns(self.term, v, s, a, out);
+        }
+        let x_alone = x_alone - dense_ox;
         for (o, &a) in out.iter_mut().zip(&self.row_alone) {
             *o += x_alone + a;
         }
@@ -201,15 +214,25 @@ const DENSE_FRACTION: usize = 4;
 /// ... and there are this many rows.
 const MIN_ROWS_FOR_DENSE: usize = 64;
 
-/// `out[r] += t(v, s_r) - t(v, 0) - t(0, s_r)` for every row of a dense cell (0 exactly where
-/// the row does not hold it: `s_r = 0`).
+/// The shared-cell term of a query value `v` and a stored value `s`.
+#[inline(always)]
+fn shared(term: Term, v: f32, ox: f64, s: f32) -> f64 {
+    term.of(v, s) as f64 - ox - term.of(0.0, s) as f64
+}
+
+/// `out[r] += Σ_k t(v_k, s_kr) - t(0, s_kr)` over four dense cells `k` of the query, for every
+/// row (`t(v_k, 0)` where the row does not hold cell `k`: the caller subtracts the query's
+/// `t(v_k, 0)` from every row once). Four columns per pass: the rows' sums stay in registers
+/// while the columns stream in.
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx", "x86_64+avx2+avx"))]
-fn add_dense_column(term: Term, v: f32, s: &[f32], alone: &[f32], out: &mut [f64]) {
+fn add_dense_columns(term: Term, v: [f32; 4], s: [&[f32]; 4], alone: [&[f32]; 4], out: &mut [f64]) {
     #[inline(always)]
-    fn add(term: Term, v: f32, s: &[f32], alone: &[f32], out: &mut [f64]) {
-        let ox = term.of(v, 0.0) as f64;
-        for ((o, &s), &a) in out.iter_mut().zip(s).zip(alone) {
-            *o += term.of(v, s) as f64 - ox - a as f64;
+    fn add(term: Term, v: [f32; 4], s: [&[f32]; 4], alone: [&[f32]; 4], out: &mut [f64]) {
+        let n = out.len();
+        let (s, alone) = (s.map(|c| &c[..n]), alone.map(|c| &c[..n]));
+        let t = |k: usize, r: usize| term.of(v[k], s[k][r]) as f64 - alone[k][r] as f64;
+        for (r, o) in out.iter_mut().enumerate() {
+            *o += (t(0, r) + t(1, r)) + (t(2, r) + t(3, r));
         }
     }
     match term {
@@ -217,6 +240,25 @@ fn add_dense_column(term: Term, v: f32, s: &[f32], alone: &[f32], out: &mut [f64
         Term::SquaredDifference => add(Term::SquaredDifference, v, s, alone, out),
         Term::ChiSquare => add(Term::ChiSquare, v, s, alone, out),
         Term::Minimum => add(Term::Minimum, v, s, alone, out),
+    }
+}
+
+/// `out[j] = t(v, s_j) - t(v, 0) - t(0, s_j)`, in SIMD lanes (a light cell's postings, added
+/// to their scattered rows afterwards).
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx", "x86_64+avx2+avx"))]
+fn shared_terms(term: Term, v: f32, s: &[(u32, f32)], out: &mut [f64]) {
+    #[inline(always)]
+    fn terms(term: Term, v: f32, s: &[(u32, f32)], out: &mut [f64]) {
+        let ox = term.of(v, 0.0) as f64;
+        for (o, &(_, s)) in out.iter_mut().zip(s) {
+            *o = shared(term, v, ox, s);
+        }
+    }
+    match term {
+        Term::Product => terms(Term::Product, v, s, out),
+        Term::SquaredDifference => terms(Term::SquaredDifference, v, s, out),
+        Term::ChiSquare => terms(Term::ChiSquare, v, s, out),
+        Term::Minimum => terms(Term::Minimum, v, s, out),
     }
 }
 
@@ -303,6 +345,14 @@ mod tests {
                             "{kernel:?} [{start}, {end}) row {r}: {got} vs {want}"
                         );
                     }
+                }
+                // Five dense cells: the last group of four is padded with zero values.
+                let five: Vec<(u32, f32)> = (0..5).map(|i| (i, 0.1 + i as f32 * 0.2)).collect();
+                let five = Vectors::sparse(300, [five.as_slice()]).unwrap();
+                index.raw_sums_into(five.row(0), &mut out);
+                for (r, &got) in out.iter().enumerate() {
+                    let want = part.raw_sum(five.row(0), x.row(r));
+                    assert!((got - want).abs() <= 1e-12 * (1.0 + want.abs()));
                 }
                 // A dense query reads the same.
                 let dq: Vec<f32> = (0..300).map(|i| (i % 7) as f32 * 0.1).collect();
