@@ -47,9 +47,21 @@ impl CensusValue for i32 {
 /// Census codes of the centre row `r1`: `out[i]` is the code of column `i + 1`;
 /// `out.len()` must be `r1.len() - 2`. Runs the AVX2 build of [`census_row_scalar`] when the
 /// CPU has it.
-#[inline]
+///
+/// The row kernels (this one, [`crate::sobel::sobel_row`], the taps of
+/// [`crate::circular_filter`], the gains and line placement of [`crate::fft2`], the magnitude
+/// sums of [`crate::gist`]) are written once, as plain scalar Rust (`#[inline(always)]`
+/// `*_scalar` bodies). Built for baseline x86-64 (SSE2) they vectorise poorly: SSE2 has no
+/// 32-bit multiply-low and no unsigned 32-bit compare, and its float lanes are half as wide.
+/// Each is therefore also built with AVX2 where it is written (the `multiversion` crate),
+/// so the same source auto-vectorises to 8 x 32-bit (or 32 x 8-bit) lanes, and the build
+/// the CPU supports is picked at run time. Results are identical by construction: the same
+/// integer operations, and for the float kernels the same IEEE operations in the same order
+/// in each lane (FMA is not enabled, so nothing is fused); tests compare each dispatched
+/// kernel with its scalar body built for the baseline.
+#[multiversion::multiversion(targets("x86_64+avx2+avx"))]
 pub fn census_row<T: CensusValue>(r0: &[T], r1: &[T], r2: &[T], out: &mut [u8]) {
-    crate::dispatch::census_row(r0, r1, r2, out)
+    census_row_scalar(r0, r1, r2, out)
 }
 
 /// The scalar kernel behind [`census_row`] (the oracle of its dispatched builds).

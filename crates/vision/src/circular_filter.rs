@@ -362,7 +362,7 @@ fn direct_passes(
             ext[d..d + l].copy_from_slice(&row[s..s + l]);
         }
         let ext = &ext[..];
-        crate::dispatch::symmetric_taps(dst, &x.taps, &ext[c..c + iw], |t| {
+        symmetric_taps(dst, &x.taps, &ext[c..c + iw], |t| {
             (&ext[c - t..c - t + iw], &ext[c + t..c + t + iw])
         });
     }
@@ -370,7 +370,7 @@ fn direct_passes(
     let line = |l: usize| &rows[l * iw..(l + 1) * iw];
     for (dst, l) in out.chunks_exact_mut(iw).zip(margin..h - margin) {
         // Neighbours at distance t, wrapped (t <= h / 2, so one wrap at most).
-        crate::dispatch::symmetric_taps(dst, &y.taps, line(l), |t| {
+        symmetric_taps(dst, &y.taps, line(l), |t| {
             (
                 line(if l >= t { l - t } else { l + h - t }),
                 line(if l + t < h { l + t } else { l + t - h }),
@@ -388,8 +388,18 @@ impl Sample for f32 {}
 impl Sample for f64 {}
 
 /// `dst[x] = taps[0] centre[x] + Σ_t taps[t] (a_t[x] + b_t[x])` with `(a_t, b_t) = pair(t)`,
-/// in that order for every x: the scalar reference of the kernel [`crate::dispatch`] builds
-/// for AVX2.
+/// in that order for every x, in its AVX2 build when the CPU has it (see [`crate::census`]).
+#[multiversion::multiversion(targets("x86_64+avx2+avx"))]
+pub fn symmetric_taps<'a, T: Sample>(
+    dst: &mut [T],
+    taps: &[T],
+    centre: &[T],
+    pair: impl Fn(usize) -> (&'a [T], &'a [T]),
+) {
+    symmetric_taps_scalar(dst, taps, centre, pair)
+}
+
+/// The scalar body of [`symmetric_taps`] (its oracle in the tests).
 #[inline(always)]
 pub fn symmetric_taps_scalar<'a, T: Sample>(
     dst: &mut [T],
@@ -414,6 +424,33 @@ mod tests {
     use super::*;
     use crate::fft2::Fft2;
     use rustfft::num_complex::Complex32;
+
+    #[test]
+    fn dispatched_taps_match_their_scalar_body_bit_for_bit() {
+        let mut g = placekit_core::SplitMix64::new(7);
+        let mut f = || (g.next_f64() * 4.0 - 2.0) as f32;
+        for n in [1usize, 7, 16, 17, 138, 266] {
+            let lines: Vec<Vec<f32>> = (0..9).map(|_| (0..n).map(|_| f()).collect()).collect();
+            let refs: Vec<&[f32]> = lines.iter().map(|l| l.as_slice()).collect();
+            let taps = [0.4f32, 0.2, 0.07, 0.01, 0.001];
+            let (mut a, mut b) = (vec![0f32; n], vec![0f32; n]);
+            let pair = |t: usize| (refs[2 * t - 1], refs[2 * t]);
+            symmetric_taps(&mut a, &taps, refs[0], pair);
+            symmetric_taps_scalar(&mut b, &taps, refs[0], pair);
+            assert_eq!(a, b, "taps, n = {n}");
+            let wide: Vec<Vec<f64>> = lines
+                .iter()
+                .map(|l| l.iter().map(|&v| v as f64).collect())
+                .collect();
+            let refs: Vec<&[f64]> = wide.iter().map(|l| l.as_slice()).collect();
+            let taps = [0.4f64, 0.2, 0.07, 0.01, 0.001];
+            let (mut a, mut b) = (vec![0f64; n], vec![0f64; n]);
+            let pair = |t: usize| (refs[2 * t - 1], refs[2 * t]);
+            symmetric_taps(&mut a, &taps, refs[0], pair);
+            symmetric_taps_scalar(&mut b, &taps, refs[0], pair);
+            assert_eq!(a, b, "f64 taps, n = {n}");
+        }
+    }
 
     fn gaussian_transfer(n: usize, s: f32) -> Vec<f32> {
         (0..n)

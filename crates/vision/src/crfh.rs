@@ -268,13 +268,16 @@ fn gaussian(src: &[f64], w: usize, h: usize, t: f64, rows: std::ops::Range<usize
     let mut out = vec![0f64; w * h];
     for y in rows {
         let yi = y as isize;
-        crate::dispatch::symmetric_taps(&mut ext[r..r + w], taps, row_of(yi), |d| {
+        crate::circular_filter::symmetric_taps(&mut ext[r..r + w], taps, row_of(yi), |d| {
             (row_of(yi - d as isize), row_of(yi + d as isize))
         });
         let ext = &ext[..];
-        crate::dispatch::symmetric_taps(&mut out[y * w..(y + 1) * w], taps, &ext[r..], |d| {
-            (&ext[r - d..], &ext[r + d..])
-        });
+        crate::circular_filter::symmetric_taps(
+            &mut out[y * w..(y + 1) * w],
+            taps,
+            &ext[r..],
+            |d| (&ext[r - d..], &ext[r + d..]),
+        );
     }
     out
 }

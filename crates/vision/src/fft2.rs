@@ -155,8 +155,21 @@ const CHUNK: usize = 8;
 
 /// `chunk[r * across + lines[i]] = work[i * len + y0 + r]` for each row r of `chunk`: the
 /// kept lines of a first pass, transposed into the rows `y0..` of the second. Runs of four
-/// consecutive lines are moved as 4 x 4 blocks. The scalar reference of the AVX2 build in
-/// [`crate::dispatch`].
+/// consecutive lines are moved as 4 x 4 blocks. In its AVX2 build when the CPU has it (see
+/// [`crate::census`]).
+#[multiversion::multiversion(targets("x86_64+avx2+avx"))]
+pub fn place_lines(
+    work: &[Complex32],
+    len: usize,
+    lines: &[usize],
+    y0: usize,
+    chunk: &mut [Complex32],
+    across: usize,
+) {
+    place_lines_scalar(work, len, lines, y0, chunk, across)
+}
+
+/// The scalar body of [`place_lines`] (its oracle in the tests).
 #[inline(always)]
 pub fn place_lines_scalar(
     work: &[Complex32],
@@ -194,8 +207,14 @@ pub fn place_lines_scalar(
     }
 }
 
-/// `dst[i] = src[i] * g[i]` with each real gain stored as the pair `(g, g)`: the scalar
-/// reference of the AVX2 build in [`crate::dispatch`].
+/// `dst[i] = src[i] * g[i]` with each real gain stored as the pair `(g, g)`, in its AVX2 build
+/// when the CPU has it (see [`crate::census`]).
+#[multiversion::multiversion(targets("x86_64+avx2+avx"))]
+pub fn multiply_gains(dst: &mut [Complex32], src: &[Complex32], g: &[Complex32]) {
+    multiply_gains_scalar(dst, src, g)
+}
+
+/// The scalar body of [`multiply_gains`] (its oracle in the tests).
 #[inline(always)]
 pub fn multiply_gains_scalar(dst: &mut [Complex32], src: &[Complex32], g: &[Complex32]) {
     for ((d, s), g) in dst.iter_mut().zip(src).zip(g) {
@@ -293,7 +312,7 @@ impl Fft2 {
             .zip(&t.lines)
             .zip(t.gains.chunks_exact(len))
         {
-            crate::dispatch::multiply_gains(dst, &src[line * len..(line + 1) * len], g);
+            multiply_gains(dst, &src[line * len..(line + 1) * len], g);
         }
         if m > 0 {
             first.process_with_scratch(work, &mut self.scratch);
@@ -310,7 +329,7 @@ impl Fft2 {
                     row[a..b].fill(zero);
                 }
             }
-            crate::dispatch::place_lines(work, len, &t.lines, y0, chunk, across);
+            place_lines(work, len, &t.lines, y0, chunk, across);
             second.process_with_scratch(chunk, &mut self.scratch);
             visit(y0, chunk);
         }
@@ -320,6 +339,48 @@ impl Fft2 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn dispatched_gains_match_their_scalar_body_bit_for_bit() {
+        let mut g = placekit_core::SplitMix64::new(7);
+        let mut f = || (g.next_f64() * 4.0 - 2.0) as f32;
+        for n in [1usize, 7, 16, 17, 138, 266] {
+            let z: Vec<Complex32> = (0..n).map(|_| Complex32::new(f(), f())).collect();
+            let gains: Vec<Complex32> = (0..n)
+                .map(|_| {
+                    let g = f();
+                    Complex32::new(g, g)
+                })
+                .collect();
+            let (mut za, mut zb) = (z.clone(), z.clone());
+            multiply_gains(&mut za, &z, &gains);
+            multiply_gains_scalar(&mut zb, &z, &gains);
+            assert_eq!(za, zb, "multiply, n = {n}");
+        }
+    }
+
+    #[test]
+    fn placing_lines_matches_its_scalar_body() {
+        // Kept lines with runs of four and single ones; chunks of 8 and of 3 rows.
+        let (len, across) = (11usize, 19usize);
+        let lines = [0usize, 1, 2, 3, 5, 8, 9, 10, 11, 15, 18];
+        let work: Vec<Complex32> = (0..lines.len() * len)
+            .map(|i| Complex32::new(i as f32, -(i as f32)))
+            .collect();
+        for (y0, rows) in [(0usize, 8usize), (8, 3)] {
+            let mut a = vec![Complex32::new(0.5, 0.5); rows * across];
+            let mut b = a.clone();
+            place_lines(&work, len, &lines, y0, &mut a, across);
+            place_lines_scalar(&work, len, &lines, y0, &mut b, across);
+            assert_eq!(a, b);
+            for (r, row) in a.chunks_exact(across).enumerate() {
+                for (i, &l) in lines.iter().enumerate() {
+                    assert_eq!(row[l], work[i * len + y0 + r]);
+                }
+                assert_eq!(row[4], Complex32::new(0.5, 0.5), "other columns untouched");
+            }
+        }
+    }
 
     #[test]
     fn matches_a_direct_dft_on_a_non_square_image() {

@@ -488,7 +488,7 @@ fn block_magnitude_means(
                 line_block += 1;
             }
             let acc = &mut sums[line_block * along..(line_block + 1) * along];
-            crate::dispatch::add_magnitudes(line, acc);
+            add_magnitudes(line, acc);
         }
     });
     let norm = 1.0 / (w * h) as f32;
@@ -511,8 +511,14 @@ fn block_magnitude_means(
 }
 
 /// `acc[i] += |z[i]|`. `|z|` is `sqrt(re² + im²)`, not `hypot` (several times slower, and
-/// the values here are far from overflow). The scalar reference of the AVX2 build in
-/// [`crate::dispatch`].
+/// the values here are far from overflow). In its AVX2 build when the CPU has it (see
+/// [`crate::census`]).
+#[multiversion::multiversion(targets("x86_64+avx2+avx"))]
+pub fn add_magnitudes(z: &[Complex32], acc: &mut [f32]) {
+    add_magnitudes_scalar(z, acc)
+}
+
+/// The scalar body of [`add_magnitudes`] (its oracle in the tests).
 #[inline(always)]
 pub fn add_magnitudes_scalar(z: &[Complex32], acc: &mut [f32]) {
     for (a, c) in acc.iter_mut().zip(z) {
@@ -572,6 +578,20 @@ fn prefilter(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn dispatched_magnitude_sums_match_their_scalar_body_bit_for_bit() {
+        let mut g = placekit_core::SplitMix64::new(7);
+        let mut f = || (g.next_f64() * 4.0 - 2.0) as f32;
+        for n in [1usize, 7, 16, 17, 138, 266] {
+            let z: Vec<Complex32> = (0..n).map(|_| Complex32::new(f(), f())).collect();
+            let start: Vec<f32> = (0..n).map(|_| f()).collect();
+            let (mut ma, mut mb) = (start.clone(), start);
+            add_magnitudes(&z, &mut ma);
+            add_magnitudes_scalar(&z, &mut mb);
+            assert_eq!(ma, mb, "magnitudes, n = {n}");
+        }
+    }
 
     #[test]
     fn symmetric_padding_repeats_the_edge() {

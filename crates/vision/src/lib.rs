@@ -32,7 +32,6 @@ pub mod centrist;
 pub mod circular_filter;
 pub mod crfh;
 pub mod decode;
-pub mod dispatch;
 pub mod fft2;
 pub mod gist;
 pub mod jpeg_markers;

@@ -14,10 +14,11 @@ use placekit_core::GrayImage;
 /// Squared Sobel magnitude of the centre row `r1` given the rows above (`r0`) and below (`r2`).
 ///
 /// `out[i]` is the value at input column `i + 1`; `out.len()` must be `r1.len() - 2`.
-/// Runs the AVX2 build of [`sobel_row_scalar`] when the CPU has it.
-#[inline]
+/// [`sobel_row_scalar`], built also with AVX2 (see [`crate::census`] for why) and run in that
+/// build when the CPU has it.
+#[multiversion::multiversion(targets("x86_64+avx2+avx"))]
 pub fn sobel_row(r0: &[u8], r1: &[u8], r2: &[u8], out: &mut [i32]) {
-    crate::dispatch::sobel_row(r0, r1, r2, out)
+    sobel_row_scalar(r0, r1, r2, out)
 }
 
 /// The scalar kernel behind [`sobel_row`] (the oracle of its dispatched builds).
