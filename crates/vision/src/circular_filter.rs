@@ -425,30 +425,29 @@ mod tests {
     use crate::fft2::Fft2;
     use rustfft::num_complex::Complex32;
 
+    /// The dispatched taps against their scalar body on `lines` (centre, then the pairs).
+    fn taps_match<T: Sample + PartialEq + std::fmt::Debug>(lines: &[Vec<T>], taps: &[T]) {
+        let refs: Vec<&[T]> = lines.iter().map(|l| l.as_slice()).collect();
+        let n = refs[0].len();
+        let (mut a, mut b) = (vec![taps[0]; n], vec![taps[0]; n]);
+        let pair = |t: usize| (refs[2 * t - 1], refs[2 * t]);
+        symmetric_taps(&mut a, taps, refs[0], pair);
+        symmetric_taps_scalar(&mut b, taps, refs[0], pair);
+        assert_eq!(a, b, "taps, n = {n}");
+    }
+
     #[test]
     fn dispatched_taps_match_their_scalar_body_bit_for_bit() {
         let mut g = placekit_core::SplitMix64::new(7);
         let mut f = || (g.next_f64() * 4.0 - 2.0) as f32;
         for n in [1usize, 7, 16, 17, 138, 266] {
             let lines: Vec<Vec<f32>> = (0..9).map(|_| (0..n).map(|_| f()).collect()).collect();
-            let refs: Vec<&[f32]> = lines.iter().map(|l| l.as_slice()).collect();
-            let taps = [0.4f32, 0.2, 0.07, 0.01, 0.001];
-            let (mut a, mut b) = (vec![0f32; n], vec![0f32; n]);
-            let pair = |t: usize| (refs[2 * t - 1], refs[2 * t]);
-            symmetric_taps(&mut a, &taps, refs[0], pair);
-            symmetric_taps_scalar(&mut b, &taps, refs[0], pair);
-            assert_eq!(a, b, "taps, n = {n}");
+            taps_match(&lines, &[0.4f32, 0.2, 0.07, 0.01, 0.001]);
             let wide: Vec<Vec<f64>> = lines
                 .iter()
                 .map(|l| l.iter().map(|&v| v as f64).collect())
                 .collect();
-            let refs: Vec<&[f64]> = wide.iter().map(|l| l.as_slice()).collect();
-            let taps = [0.4f64, 0.2, 0.07, 0.01, 0.001];
-            let (mut a, mut b) = (vec![0f64; n], vec![0f64; n]);
-            let pair = |t: usize| (refs[2 * t - 1], refs[2 * t]);
-            symmetric_taps(&mut a, &taps, refs[0], pair);
-            symmetric_taps_scalar(&mut b, &taps, refs[0], pair);
-            assert_eq!(a, b, "f64 taps, n = {n}");
+            taps_match(&wide, &[0.4f64, 0.2, 0.07, 0.01, 0.001]);
         }
     }
 

@@ -136,7 +136,7 @@ impl SparseIndex {
 
     /// `out[r]` = the part's raw sum (its distance, or its value for linear and intersection
     /// parts) between `x` and row `r`, for the rows `r < out.len()`; `out` is overwritten.
-    pub fn raw_sums_into<'a>(&'a self, x: VectorRef, out: &mut [f64]) {
+    pub fn raw_sums_into(&self, x: VectorRef, out: &mut [f64]) {
         let limit = out.len().min(self.rows());
         let out = &mut out[..limit];
         out.fill(0.0);
@@ -195,9 +195,8 @@ impl SparseIndex {
         }
         for group in dense.chunks_exact(4) {
             let v = [group[0].0, group[1].0, group[2].0, group[3].0];
-            let column = |values: &'a [f32], k: usize| &values[group[k].1..group[k].1 + limit];
-            let s = [0, 1, 2, 3].map(|k| column(&self.dense_values, k));
-            let a = [0, 1, 2, 3].map(|k| column(&self.dense_alone, k));
+            let s = [0, 1, 2, 3].map(|k| &self.dense_values[group[k].1..group[k].1 + limit]);
+            let a = [0, 1, 2, 3].map(|k| &self.dense_alone[group[k].1..group[k].1 + limit]);
             add_dense_columns(self.term, v, s, a, out);
         }
         let x_alone = x_alone - dense_ox;
@@ -213,12 +212,6 @@ const LIGHT: u32 = u32::MAX;
 const DENSE_FRACTION: usize = 4;
 /// ... and there are this many rows.
 const MIN_ROWS_FOR_DENSE: usize = 64;
-
-/// The shared-cell term of a query value `v` and a stored value `s`.
-#[inline(always)]
-fn shared(term: Term, v: f32, ox: f64, s: f32) -> f64 {
-    term.of(v, s) as f64 - ox - term.of(0.0, s) as f64
-}
 
 /// `out[r] += Σ_k t(v_k, s_kr) - t(0, s_kr)` over four dense cells `k` of the query, for every
 /// row (`t(v_k, 0)` where the row does not hold cell `k`: the caller subtracts the query's
@@ -251,7 +244,7 @@ fn shared_terms(term: Term, v: f32, s: &[(u32, f32)], out: &mut [f64]) {
     fn terms(term: Term, v: f32, s: &[(u32, f32)], out: &mut [f64]) {
         let ox = term.of(v, 0.0) as f64;
         for (o, &(_, s)) in out.iter_mut().zip(s) {
-            *o = shared(term, v, ox, s);
+            *o = term.of(v, s) as f64 - ox - term.of(0.0, s) as f64;
         }
     }
     match term {
