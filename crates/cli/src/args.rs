@@ -32,6 +32,10 @@ pub enum Command {
     Train(Box<TrainCmd>),
     /// Evaluate: a model on a test folder or a sequence, or a protocol that trains per fold.
     Eval(Box<EvalCmd>),
+    /// Evaluate as `eval` does (the same flags) and write the results as one self-contained
+    /// HTML page: tables, confusion heatmaps, timelines, the accuracy-vs-L sweep, the model
+    /// and the command.
+    Report(Box<ReportCmd>),
     /// Classify frames (files, folders, a sequence file, or a list on stdin) one line each.
     Classify(ClassifyCmd),
     /// Print an image's descriptor (spatial CENTRIST), for debugging and other tools.
@@ -468,6 +472,21 @@ pub struct EvalCmd {
     /// Uršič et al.) or vote (every scan classified, majority vote; their Mozos baseline).
     #[arg(long, default_value = "summary")]
     pub room_decision: String,
+    /// Where the results go besides stdout (set by `placekit report`).
+    #[arg(skip)]
+    pub record: crate::report::Recorder,
+}
+
+#[derive(Args, Debug)]
+pub struct ReportCmd {
+    /// The HTML page to write (self-contained: figures inline, nothing fetched to view it).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The page's title.
+    #[arg(long)]
+    pub title: Option<String>,
+    #[command(flatten)]
+    pub eval: EvalCmd,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]

@@ -9,6 +9,7 @@ use placekit::eval::dataset::tour::{build_tour, TourParams};
 use placekit::eval::dataset::{Frame, ImageSet, Sequence};
 use placekit::eval::plot::{timeline, Track};
 use placekit::eval::protocol::aggregate_groups;
+use placekit::eval::report::Section;
 use placekit::experiment::{
     check_scored_frames, evaluate_images, integrate_sequence, leave_one_group_out, random_splits,
     run_sequence, sequence_log_likelihoods, sequence_pairs,
@@ -46,6 +47,7 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Train(c) => train(*c, &bars),
         Command::Eval(c) => eval(*c, &bars),
+        Command::Report(c) => crate::report::report(*c, &bars),
         Command::Classify(c) => classify(c, &bars),
         Command::Describe(c) => describe(c),
         Command::DescribeModel(c) => describe_model(c),
@@ -144,7 +146,9 @@ fn eval_sequence_pairs(c: &EvalCmd, bars: &Bars) -> Result<()> {
             "--protocol sequence-pairs needs two --sequence or more",
         ));
     }
-    let params = c.train.config()?.to_params()?;
+    let config = c.train.config()?;
+    let params = config.to_params()?;
+    record_config(c, &config)?;
     let sequences: Vec<Sequence> = c
         .sequence
         .iter()
@@ -178,6 +182,41 @@ fn eval_sequence_pairs(c: &EvalCmd, bars: &Bars) -> Result<()> {
         100.0 * u,
         100.0 * f
     );
+    c.record.section(|| {
+        let pct = |a: f64| format!("{:.2}%", 100.0 * a);
+        let mut rows: Vec<Vec<String>> = pairs
+            .iter()
+            .map(|p| {
+                vec![
+                    c.sequence[p.train].display().to_string(),
+                    c.sequence[p.test].display().to_string(),
+                    pct(p.unfiltered.mean_class_accuracy()),
+                    pct(p.filtered.mean_class_accuracy()),
+                    p.unfiltered.total().to_string(),
+                ]
+            })
+            .collect();
+        rows.push(vec![
+            format!("mean over {} ordered pairs", pairs.len()),
+            String::new(),
+            pct(u),
+            pct(f),
+            String::new(),
+        ]);
+        Section::Table {
+            heading: "train on one sequence, test on another (per-room averaged rate)".into(),
+            header: [
+                "train",
+                "test",
+                "per frame",
+                "with temporal integration",
+                "frames",
+            ]
+            .map(String::from)
+            .to_vec(),
+            rows,
+        }
+    });
     if let Some(j) = &c.json {
         let rows: Vec<serde_json::Value> = pairs
             .iter()
@@ -198,7 +237,7 @@ fn eval_sequence_pairs(c: &EvalCmd, bars: &Bars) -> Result<()> {
     Ok(())
 }
 
-fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
+pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
     if c.save_model.is_some() && c.protocol != Some(ProtocolArg::TrainTest) {
         return Err(usage(
             "--save-model saves the one model of --protocol train-test (other protocols train one per fold)",
@@ -221,6 +260,7 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             .ok_or_else(|| usage("--protocol needs --data"))?;
         let config = c.train.config()?;
         let params = config.to_params()?;
+        record_config(&c, &config)?;
         return match protocol {
             ProtocolArg::SequencePairs | ProtocolArg::Exploratory | ProtocolArg::SingleShot => {
                 unreachable!("handled above")
@@ -242,6 +282,10 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                 if let Some(j) = &c.json {
                     write_json(j, &report)?;
                 }
+                c.record.section(|| Section::Grouped {
+                    heading: format!("leave one group out over {} groups", groups.len()),
+                    report,
+                });
                 Ok(())
             }
             ProtocolArg::RandomSplits => {
@@ -300,6 +344,44 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                 };
                 let ((mm, ms), (om, os)) = (stats(&means), stats(&overall));
                 outln!("mean ± sd    {mm:>14.2} ± {ms:.2}% {om:>11.2} ± {os:.2}%");
+                c.record.section(|| {
+                    let mut rows: Vec<Vec<String>> = (0..confusions.len())
+                        .map(|s| {
+                            vec![
+                                (s + 1).to_string(),
+                                (c.train.seed + s as u64).to_string(),
+                                format!("{:.2}%", means[s]),
+                                format!("{:.2}%", overall[s]),
+                            ]
+                        })
+                        .collect();
+                    rows.push(vec![
+                        "mean ± sd".into(),
+                        String::new(),
+                        format!("{mm:.2} ± {ms:.2}%"),
+                        format!("{om:.2} ± {os:.2}%"),
+                    ]);
+                    Section::Table {
+                        heading: format!(
+                            "{} random splits, {} training images per class",
+                            c.splits, c.train_per_class
+                        ),
+                        header: ["split", "seed", "mean class accuracy", "overall accuracy"]
+                            .map(String::from)
+                            .to_vec(),
+                        rows,
+                    }
+                });
+                if let Some((first, rest)) = confusions.split_first() {
+                    let mut all = first.clone();
+                    for cm in rest {
+                        all.merge(cm)?;
+                    }
+                    c.record.section(|| Section::Accuracy {
+                        heading: "the test images of all splits together".into(),
+                        report: all.report(),
+                    });
+                }
                 if let Some(j) = &c.json {
                     write_json(
                         j,
@@ -339,7 +421,7 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                         .map(|p| format!("; wrote {}", p.display()))
                         .unwrap_or_default()
                 );
-                print_report(&confusion.report(), c.confusion, c.json.as_deref())
+                print_report(&confusion.report(), &c, "held-out test images")
             }
         };
     }
@@ -349,6 +431,7 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
         .ok_or_else(|| usage("eval needs --model (or --protocol to train per fold)"))?;
     let mut model = model_file::load(model_path)?;
     apply_temporal(&mut model, &c.train.temporal)?;
+    record_model(&c, model_path, &model)?;
     if !c.sequence.is_empty() && !c.sweep_window.is_empty() {
         let evidence = sequence_evidence(&model, &c, bars)?;
         return sweep_sequences(&model, &c, evidence, bars);
@@ -364,7 +447,7 @@ fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
     let confusion = evaluate_images(&model, &test, bars)?;
     bars.finish();
     outln!("{} test images:", test.items.len());
-    print_report(&confusion.report(), c.confusion, c.json.as_deref())
+    print_report(&confusion.report(), &c, "test images")
 }
 
 fn eval_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
@@ -376,6 +459,11 @@ fn eval_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
         check_scored_frames(model, &seq, scored, seq_path)?;
         let run = run_sequence(model, &seq, scored, bars)?;
         bars.finish();
+        c.record.section(|| Section::Timeline {
+            heading: format!("{}: ground truth and predictions", seq_path.display()),
+            classes: model.classes().names().to_vec(),
+            tracks: tracks(Some(&run.truth), &run.outputs),
+        });
         if let Some(p) = &c.plot {
             let p = if c.sequence.len() > 1 {
                 numbered(p, i + 1)
@@ -409,7 +497,7 @@ fn eval_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
             ("without the filter:", &u),
             ("with the filter:", &f),
             c.confusion.then_some(("", &f)),
-            c.json.as_deref(),
+            c,
         );
     }
     let (f, u) = (aggregate_groups(&filtered)?, aggregate_groups(&unfiltered)?);
@@ -424,6 +512,14 @@ fn eval_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
     if let Some(j) = &c.json {
         write_json(j, &serde_json::json!({ "filtered": f, "unfiltered": u }))?;
     }
+    c.record.section(|| Section::Grouped {
+        heading: "per frame, without the filter (category x sequence)".into(),
+        report: u,
+    });
+    c.record.section(|| Section::Grouped {
+        heading: "with the filter (category x sequence)".into(),
+        report: f,
+    });
     Ok(())
 }
 
@@ -524,20 +620,23 @@ pub(crate) fn sweep_sequences(
     }
     outln!("{:<22} {:>7.2}", "Bayes filter p=0.99", 100.0 * bayes);
     outln!("{:<22} {:>7.2}", "single frames", 100.0 * single);
+    let mut all = series.clone();
+    all.push((
+        "Bayes filter (p_stay 0.99)".into(),
+        vec![bayes; ticks.len()],
+    ));
+    all.push(("single frames".into(), vec![single; ticks.len()]));
+    const TITLE: &str = "accuracy against the integration window L";
+    const X_LABEL: &str = "window length L (frames)";
     if let Some(p) = &c.plot {
-        let mut all = series.clone();
-        all.push((
-            "Bayes filter (p_stay 0.99)".into(),
-            vec![bayes; ticks.len()],
-        ));
-        placekit::eval::plot::lines(
-            p,
-            "accuracy against the integration window L",
-            "window length L (frames)",
-            &ticks,
-            &all,
-        )?;
+        placekit::eval::plot::lines(p, TITLE, X_LABEL, &ticks, &all)?;
     }
+    c.record.section(|| Section::Sweep {
+        heading: TITLE.into(),
+        x_label: X_LABEL.into(),
+        ticks: ticks.clone(),
+        series: all.clone(),
+    });
     if let Some(j) = &c.json {
         let rows: Vec<serde_json::Value> = series
             .iter()
@@ -564,19 +663,43 @@ pub(crate) fn numbered(p: &Path, k: usize) -> PathBuf {
     p.with_file_name(format!("{stem}-{k}{ext}"))
 }
 
+/// Prints one evaluation's table (and confusion matrix with `--confusion`), writes its JSON,
+/// and records it under `heading`.
 pub(crate) fn print_report(
     r: &placekit::eval::metrics::Report,
-    confusion: bool,
-    json: Option<&Path>,
+    c: &EvalCmd,
+    heading: &str,
 ) -> Result<()> {
     out!("{}", r.table());
-    if confusion {
+    if c.confusion {
         out!("{}", r.confusion_table());
     }
-    if let Some(j) = json {
+    if let Some(j) = &c.json {
         write_json(j, r)?;
     }
+    c.record.section(|| Section::Accuracy {
+        heading: heading.into(),
+        report: r.clone(),
+    });
     Ok(())
+}
+
+/// Records the description of the model an evaluation runs (after its temporal flags).
+pub(crate) fn record_model(c: &EvalCmd, path: &Path, model: &Model) -> Result<()> {
+    c.record.model(|| {
+        let bytes = std::fs::read(path).map_err(|e| placekit::core::Error::io(path, e))?;
+        Ok(model_summary(model, path, &bytes))
+    })
+}
+
+/// Records the configuration of a protocol that trains one model per fold.
+pub(crate) fn record_config(c: &EvalCmd, config: &placekit::config::TrainConfig) -> Result<()> {
+    c.record.model(|| {
+        Ok(format!(
+            "each fold trains its own model with this configuration (train --config accepts it):\n\n{}",
+            config.to_toml()?
+        ))
+    })
 }
 
 pub(crate) fn tracks(
@@ -950,24 +1073,44 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
         out!("{text}");
         return Ok(());
     }
-    let version = model_file::format_version(&bytes).unwrap_or(model_file::FORMAT_VERSION);
+    out!("{}", model_summary(&m, &c.model, &bytes));
+    if let Some(path) = &c.umatrix {
+        let placekit::Quantizer::Som { som, .. } = m.quantizer() else {
+            return Err(usage("--umatrix needs a model with a SOM codebook"));
+        };
+        placekit::eval::plot::heatmap(path, som.side(), som.side(), &som.u_matrix())?;
+        outln!("U-matrix        written to {}", path.display());
+    }
+    Ok(())
+}
+
+/// `describe-model`'s text: the file, provenance, classes, each stage and the images it reads.
+pub(crate) fn model_summary(m: &Model, path: &Path, bytes: &[u8]) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    macro_rules! line {
+        ($($arg:tt)*) => {{
+            let _ = writeln!(s, $($arg)*);
+        }};
+    }
+    let version = model_file::format_version(bytes).unwrap_or(model_file::FORMAT_VERSION);
     let converted = if version == model_file::FORMAT_VERSION {
         String::new()
     } else {
         format!(", read as {}", model_file::FORMAT_VERSION)
     };
-    outln!(
+    line!(
         "model file      {} ({} bytes, format version {version}{converted})",
-        c.model.display(),
+        path.display(),
         bytes.len(),
     );
     let p = m.provenance();
-    outln!("trained by      placekit {}", p.placekit_version);
+    line!("trained by      placekit {}", p.placekit_version);
     if p.config.is_some() {
-        outln!("configuration   recorded (describe-model --config prints it)");
+        line!("configuration   recorded (describe-model --config prints it)");
     }
-    outln!("classes         {}", m.classes().names().join(", "));
-    outln!(
+    line!("classes         {}", m.classes().names().join(", "));
+    line!(
         "training images {}",
         m.classes()
             .names()
@@ -977,15 +1120,15 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    outln!("descriptor      {}", m.descriptor().summary());
-    outln!(
+    line!("descriptor      {}", m.descriptor().summary());
+    line!(
         "codebook        {} (seed {})",
-        quantizer_summary(&m),
+        quantizer_summary(m),
         p.codebook.seed()
     );
-    outln!("classifier      {}", classifier_summary(&m));
+    line!("classifier      {}", classifier_summary(m));
     for g in &p.grid {
-        outln!(
+        line!(
             "  grid          C = {}, gamma = {:.6}: {:.2}% cross-validated",
             g.c,
             g.gamma,
@@ -993,11 +1136,11 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
         );
     }
     match m.temporal() {
-        TemporalModel::None => outln!("temporal        none"),
+        TemporalModel::None => line!("temporal        none"),
         TemporalModel::BayesFilter(f) => {
-            outln!("temporal        Bayesian filter, p_stay = {}", f.p_stay)
+            line!("temporal        Bayesian filter, p_stay = {}", f.p_stay)
         }
-        TemporalModel::Window(w) => outln!(
+        TemporalModel::Window(w) => line!(
             "temporal        window of {} frames, reset {:?}",
             w.length
                 .map(|l| l.to_string())
@@ -1006,21 +1149,14 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
         ),
     }
     let l = m.image_loader();
-    outln!(
+    line!(
         "images          {}, at most {} pixels",
         l.width
             .map(|w| format!("resized to width {w}"))
             .unwrap_or_else(|| "full size".into()),
         l.max_pixels
     );
-    if let Some(path) = &c.umatrix {
-        let placekit::Quantizer::Som { som, .. } = m.quantizer() else {
-            return Err(usage("--umatrix needs a model with a SOM codebook"));
-        };
-        placekit::eval::plot::heatmap(path, som.side(), som.side(), &som.u_matrix())?;
-        outln!("U-matrix        written to {}", path.display());
-    }
-    Ok(())
+    s
 }
 
 fn make_tour(c: MakeTourCmd) -> Result<()> {

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use placekit::eval::dataset::ScanSet;
 use placekit::eval::plot::{pose_map, timeline, PoseMap};
+use placekit::eval::report::Section;
 use placekit::experiment::{run_scans, train_scan_set, SequenceRun};
 use placekit::exploratory::{exploratory, ExploratoryParams, ExploratoryReport, RoomDecision};
 use placekit::laser::io::carmen::CarmenOptions;
@@ -22,7 +23,10 @@ use placekit::learn::adaboost::Boosted;
 use placekit::{model_file, Model, Progress, TrainParams};
 
 use crate::args::*;
-use crate::commands::{apply_temporal, classifier_summary, quantizer_summary, tracks, usage};
+use crate::commands::{
+    apply_temporal, classifier_summary, quantizer_summary, record_config, record_model, tracks,
+    usage,
+};
 use crate::output::{print_run_reports, write_json, FrameWriter};
 use crate::progress::Bars;
 
@@ -255,16 +259,22 @@ fn report_run(model: &Model, set: &ScanSet, run: &SequenceRun, c: &EvalCmd) -> R
         ("single scans (no temporal integration):", &u),
         (&integrated, &f),
         c.confusion.then_some(("confusion (single scans):\n", &u)),
-        c.json.as_deref(),
+        c,
     )?;
+    const TITLE: &str = "laser scans: ground truth and predictions";
     if let Some(p) = &c.plot {
         timeline(
             p,
             model.classes().names(),
             &tracks(Some(&run.truth), &run.outputs),
-            "laser scans: ground truth and predictions",
+            TITLE,
         )?;
     }
+    c.record.section(|| Section::Timeline {
+        heading: TITLE.into(),
+        classes: model.classes().names().to_vec(),
+        tracks: tracks(Some(&run.truth), &run.outputs),
+    });
     if let Some(p) = &c.map {
         draw_map(p, model, set, run, false)?;
     }
@@ -304,7 +314,8 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                     .collect(),
             };
             let classes = set.classes(Some(&names))?;
-            let (_, params) = laser_params(&c.train, &classes)?;
+            let (config, params) = laser_params(&c.train, &classes)?;
+            record_config(&c, &config)?;
             let decision = match c.room_decision.as_str() {
                 "summary" => RoomDecision::Summary,
                 "vote" | "majority" => RoomDecision::MajorityVote,
@@ -343,6 +354,10 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             if let Some(j) = &c.json {
                 write_json(j, &report)?;
             }
+            c.record.section(|| Section::Text {
+                heading: format!("exploratory room categorization over {} trials", c.trials),
+                text: report.table(),
+            });
             Ok(())
         }
         Some(ProtocolArg::SingleShot) => {
@@ -363,7 +378,8 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             };
             let train = selected(all, &c.laser)?;
             let classes = train.classes(c.classes.classes.as_deref())?;
-            let (_, params) = laser_params(&c.train, &classes)?;
+            let (config, params) = laser_params(&c.train, &classes)?;
+            record_config(&c, &config)?;
             let mut model = train_scan_set(&params, &train, &classes, c.laser.scan_stride, bars)?;
             apply_temporal(&mut model, &c.train.temporal)?;
             let run = run_scans(&model, &test, scored, bars)?;
@@ -388,6 +404,7 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             })?;
             let mut model = model_file::load(model_path)?;
             apply_temporal(&mut model, &c.train.temporal)?;
+            record_model(&c, model_path, &model)?;
             let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
             if !c.sweep_window.is_empty() {
                 let scans: Vec<&placekit::laser::Scan> = set.scans.iter().collect();

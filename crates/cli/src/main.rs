@@ -1,7 +1,7 @@
 //! The `placekit` command: a thin layer over the `placekit` library.
 //!
 //! Subcommands: `train`, `eval`, `classify`, `describe`, `describe-model`, `make-tour`,
-//! `demo`, `simulate`, `compare`; laser scans are handled in `laser.rs`. Every piece of logic lives in the library; this file parses arguments, shows
+//! `demo`, `simulate`, `compare`, `learn-parts`, `report` (in `report.rs`); laser scans are handled in `laser.rs`. Every piece of logic lives in the library; this file parses arguments, shows
 //! progress on stderr (only when it is a terminal, and not with `--quiet`), prints results and
 //! maps errors to exit codes: 0 success, 1 failure while working, 2 for every invalid argument
 //! or parameter value (clap's own code for usage errors, and the library's invalid-parameter
@@ -15,6 +15,7 @@ mod config;
 mod laser;
 mod preflight;
 mod progress;
+mod report;
 
 use std::process::ExitCode;
 

@@ -30,10 +30,11 @@ use std::path::Path;
 use anyhow::Result;
 use placekit::core::ClassSet;
 use placekit::eval::metrics::Report;
+use placekit::eval::report::Section;
 use placekit::FrameOutput;
 use serde::Serialize;
 
-use crate::args::FrameFormat;
+use crate::args::{EvalCmd, FrameFormat};
 
 /// Writes one line per frame: its answer (status `ok`), or why it has none (status `error`:
 /// an unreadable image, a path that is not UTF-8); a JSON line names the classes of its
@@ -187,13 +188,13 @@ pub struct SequenceReport<'a> {
 }
 
 /// Prints a run's two reports under their headings (per frame, then with temporal
-/// integration), the confusion matrix of one of them when `confusion` is given, and writes both
-/// as a [`SequenceReport`] to `json`.
+/// integration), the confusion matrix of one of them when `confusion` is given, writes both
+/// as a [`SequenceReport`] to `c.json`, and records both for `placekit report`.
 pub fn print_run_reports(
     (unfiltered_heading, unfiltered): (&str, &Report),
     (filtered_heading, filtered): (&str, &Report),
     confusion: Option<(&str, &Report)>,
-    json: Option<&Path>,
+    c: &EvalCmd,
 ) -> Result<()> {
     outln!("{unfiltered_heading}");
     out!("{}", unfiltered.table());
@@ -203,7 +204,7 @@ pub fn print_run_reports(
         out!("{heading}");
         out!("{}", r.confusion_table());
     }
-    if let Some(j) = json {
+    if let Some(j) = &c.json {
         write_json(
             j,
             &SequenceReport {
@@ -211,6 +212,15 @@ pub fn print_run_reports(
                 unfiltered,
             },
         )?;
+    }
+    for (heading, r) in [
+        (unfiltered_heading, unfiltered),
+        (filtered_heading, filtered),
+    ] {
+        c.record.section(|| Section::Accuracy {
+            heading: heading.trim_end_matches(':').into(),
+            report: r.clone(),
+        });
     }
     Ok(())
 }

@@ -10,7 +10,7 @@ use anyhow::Result;
 use placekit::core::fsio::check_output;
 use placekit::eval::plot::check_path as check_plot;
 
-use crate::args::{Cli, Command, ModelArgs, TemporalArgs};
+use crate::args::{Cli, Command, EvalCmd, ModelArgs, TemporalArgs};
 
 /// Checks the output paths of `cli`'s command against its inputs.
 pub fn check(cli: &Cli) -> Result<()> {
@@ -22,16 +22,11 @@ pub fn check(cli: &Cli) -> Result<()> {
             inputs.extend(c.model.descriptor.parts.as_deref());
             check_output(&c.out, &inputs)?;
         }
-        Command::Eval(c) => {
-            let mut inputs: Vec<&Path> = c.sequence.iter().map(|p| p.as_path()).collect();
-            inputs.extend(c.model.as_deref());
-            inputs.extend(c.laser.laser_log.iter().map(|p| p.as_path()));
-            inputs.extend(c.test_laser_log.iter().map(|p| p.as_path()));
-            files(c.json.as_deref(), &inputs)?;
-            files(c.save_model.as_deref(), &inputs)?;
-            plots(c.plot.as_deref(), &inputs)?;
-            plots(c.map.as_deref(), &inputs)?;
+        Command::Report(r) => {
+            check_output(&r.out, &eval_inputs(&r.eval))?;
+            check_eval(&r.eval)?;
         }
+        Command::Eval(c) => check_eval(c)?,
         Command::Classify(c) => {
             let mut inputs: Vec<&Path> = vec![&c.model];
             inputs.extend(c.sequence.as_deref());
@@ -53,6 +48,27 @@ pub fn check(cli: &Cli) -> Result<()> {
         // Folders they create (demo, simulate) or nothing written (compare).
         Command::Demo(_) | Command::Simulate(_) | Command::Compare(_) => {}
     }
+    Ok(())
+}
+
+/// The files an evaluation reads (none of its outputs may be one of them).
+fn eval_inputs(c: &EvalCmd) -> Vec<&Path> {
+    let mut inputs: Vec<&Path> = c.sequence.iter().map(|p| p.as_path()).collect();
+    inputs.extend(c.model.as_deref());
+    inputs.extend(c.laser.laser_log.iter().map(|p| p.as_path()));
+    inputs.extend(c.test_laser_log.iter().map(|p| p.as_path()));
+    inputs
+}
+
+/// Checks an evaluation's output paths against its inputs.
+fn check_eval(c: &EvalCmd) -> Result<()> {
+    let inputs = eval_inputs(c);
+    let files = |o: Option<&Path>| o.map_or(Ok(()), |p| check_output(p, &inputs));
+    let plots = |o: Option<&Path>| o.map_or(Ok(()), |p| check_plot(p, &inputs));
+    files(c.json.as_deref())?;
+    files(c.save_model.as_deref())?;
+    plots(c.plot.as_deref())?;
+    plots(c.map.as_deref())?;
     Ok(())
 }
 
@@ -79,6 +95,7 @@ pub fn note_given_flags(cli: &mut Cli, matches: &clap::ArgMatches) {
     match &mut cli.command {
         Command::Train(c) => c.model.given = given,
         Command::Eval(c) => c.train.given = given,
+        Command::Report(c) => c.eval.train.given = given,
         _ => {}
     }
 }
@@ -86,7 +103,7 @@ pub fn note_given_flags(cli: &mut Cli, matches: &clap::ArgMatches) {
 /// Refuses training flags given to `eval --model` (the model is fixed: they would be ignored).
 /// The temporal flags stay allowed: they override the model's integrator.
 pub fn check_flags_used(matches: &clap::ArgMatches) -> Result<()> {
-    let Some(("eval", m)) = matches.subcommand() else {
+    let Some(("eval" | "report", m)) = matches.subcommand() else {
         return Ok(());
     };
     if !m.contains_id("model") || m.value_source("model").is_none() {

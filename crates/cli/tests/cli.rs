@@ -36,6 +36,7 @@ fn every_command_has_help() {
         "simulate",
         "compare",
         "learn-parts",
+        "report",
     ] {
         let out = placekit(&[cmd, "--help"]);
         assert!(out.status.success(), "{cmd} --help");

@@ -10,7 +10,8 @@
 //! - [`protocol`]: leave-one-group-out aggregation (the VPC protocol, Wu et al. 2009, Sec. V);
 //! - [`stats`]: mean and standard deviation over trials, paired t-tests (Uršič et al. 2013);
 //! - [`parts_figure`]: pictures of a part library and of the parts found in a scan;
-//! - [`plot`]: the timeline figure (ground truth against predictions, VPC Fig. 4).
+//! - [`plot`]: the timeline figure (ground truth against predictions, VPC Fig. 4);
+//! - [`report`]: a run's report as one self-contained HTML page (`placekit report`).
 #![deny(missing_docs)]
 
 pub mod dataset;
@@ -18,4 +19,5 @@ pub mod metrics;
 pub mod parts_figure;
 pub mod plot;
 pub mod protocol;
+pub mod report;
 pub mod stats;

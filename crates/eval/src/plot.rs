@@ -8,7 +8,7 @@
 //! through its SVG backend; text uses the bundled DejaVu Sans (no system fonts needed). Files
 //! are written atomically.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use placekit_core::fsio::write_atomic;
@@ -208,16 +208,28 @@ pub(crate) fn render(path: &Path, (w, h): (u32, u32), figure: &impl Figure) -> R
                 .map_err(err)?;
             write_png(path, &buf, w, h)
         }
-        "svg" => {
-            let mut s = String::new();
-            figure
-                .draw_on(SVGBackend::with_string(&mut s, (w, h)).into_drawing_area())
-                .map_err(err)?;
-            write_atomic(path, s.as_bytes())
-        }
+        "svg" => write_atomic(path, svg_string((w, h), figure).map_err(err)?.as_bytes()),
         _ => Err(err(format!(
             "unknown plot format `.{ext}` (use .png or .svg)"
         ))),
+    }
+}
+
+/// Draws `figure` as an SVG document in memory.
+fn svg_string((w, h): (u32, u32), figure: &impl Figure) -> std::result::Result<String, String> {
+    if !register_font() {
+        return Err("the bundled font could not be loaded".into());
+    }
+    let mut s = String::new();
+    figure.draw_on(SVGBackend::with_string(&mut s, (w, h)).into_drawing_area())?;
+    Ok(s)
+}
+
+/// The plotting error of an in-memory figure (no file yet: the path says which figure).
+fn in_memory(figure: &str) -> impl Fn(String) -> Error + '_ {
+    move |message| Error::Plot {
+        path: PathBuf::from(figure),
+        message,
     }
 }
 
@@ -238,16 +250,32 @@ impl Figure for TimelineFigure<'_> {
 
 /// Draws the timeline to `path` (`.png` or `.svg`).
 pub fn timeline(path: &Path, classes: &[String], tracks: &[Track], title: &str) -> Result<()> {
-    let height = 80 + 50 + TRACK_HEIGHT * tracks.len().max(1) as u32;
     render(
         path,
-        (WIDTH, height),
+        timeline_size(tracks),
         &TimelineFigure {
             classes,
             tracks,
             title,
         },
     )
+}
+
+/// The timeline as an SVG document (for pages that inline their figures).
+pub fn timeline_svg(classes: &[String], tracks: &[Track], title: &str) -> Result<String> {
+    svg_string(
+        timeline_size(tracks),
+        &TimelineFigure {
+            classes,
+            tracks,
+            title,
+        },
+    )
+    .map_err(in_memory("timeline"))
+}
+
+fn timeline_size(tracks: &[Track]) -> (u32, u32) {
+    (WIDTH, 80 + 50 + TRACK_HEIGHT * tracks.len().max(1) as u32)
 }
 
 struct LinesFigure<'a> {
@@ -278,7 +306,7 @@ pub fn lines(
 ) -> Result<()> {
     render(
         path,
-        (900, 560),
+        LINES_SIZE,
         &LinesFigure {
             title,
             x_label,
@@ -287,6 +315,27 @@ pub fn lines(
         },
     )
 }
+
+/// The line chart of [`lines`] as an SVG document.
+pub fn lines_svg(
+    title: &str,
+    x_label: &str,
+    x_ticks: &[String],
+    series: &[(String, Vec<f64>)],
+) -> Result<String> {
+    svg_string(
+        LINES_SIZE,
+        &LinesFigure {
+            title,
+            x_label,
+            x_ticks,
+            series,
+        },
+    )
+    .map_err(in_memory("line chart"))
+}
+
+const LINES_SIZE: (u32, u32) = (900, 560);
 
 fn draw_lines<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
