@@ -10,7 +10,7 @@ RUNS=${1:-10000000}
 SECS=${2:-3600}
 shift 2 || true
 TARGETS=("$@")
-[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(model_file sequence_files laser_logs spec_strings decode_describe)
+[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(model_file sequence_files laser_logs spec_strings decode_describe ros2_bags)
 DATA=${PLACEKIT_DATA:-../../shared/data}
 command -v cargo-fuzz >/dev/null || cargo install cargo-fuzz --locked
 seed() { # target -> corpus folder, filled once from the real data
@@ -46,6 +46,14 @@ seed() { # target -> corpus folder, filled once from the real data
       done ;;
     decode_describe)
       for f in $(find "$DATA/rooms6" -name '*.jpg' | head -20) $(find "$DATA/laser" -name '*.png' | head -5) $(find "$DATA/reference-vectors" -name '*.p?m' | head -3); do cp "$f" "$c/"; done ;;
+    ros2_bags) # small bags placekit writes: grey and compressed images, DR scans
+      local pk=(cargo run -q --release --manifest-path ../Cargo.toml --)
+      local imgs=($(find "$DATA/rooms6" -name '*.jpg' | sort | head -2))
+      "${pk[@]}" make-bag "${imgs[@]}" --encoding mono8 --out "$c/mono8.mcap" >/dev/null
+      "${pk[@]}" make-bag "${imgs[@]}" --out "$c/jpeg.mcap" >/dev/null
+      zcat "$DATA/laser/carmen/freiburg-079-corrected.log.gz" | head -205 > "$c.log" || true
+      "${pk[@]}" make-bag --laser-log "$c.log" --out "$c/scans.mcap" >/dev/null
+      rm -f "$c.log" ;;
   esac
 }
 for t in "${TARGETS[@]}"; do

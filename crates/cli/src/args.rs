@@ -52,6 +52,9 @@ pub enum Command {
     Compare(CompareCmd),
     /// Learn a compositional hierarchy of parts (sHoP) from laser scans, for --descriptor hoc.
     LearnParts(LearnPartsCmd),
+    /// Write images or laser scans as a ROS 2 bag (MCAP): sensor_msgs Image, CompressedImage
+    /// or LaserScan messages on one topic, for `classify --bag` and ROS 2 tools.
+    MakeBag(MakeBagCmd),
 }
 
 /// Which descriptor and its settings.
@@ -530,6 +533,23 @@ pub struct ClassifyCmd {
     /// .svg).
     #[arg(long)]
     pub map: Option<PathBuf>,
+    /// A ROS 2 bag (MCAP file) to classify, message by message: the messages of --topic
+    /// (sensor_msgs/msg/Image mono8, rgb8 or bgr8; CompressedImage JPEG or PNG; LaserScan),
+    /// a sequence the model's filter runs along. Each line's path is BAG#t=SEC.NANOSEC, the
+    /// message header's stamp.
+    #[arg(long, requires = "topic")]
+    pub bag: Option<PathBuf>,
+    /// With --bag: the topic to classify (e.g. /camera/image_raw).
+    #[arg(long, requires = "bag")]
+    pub topic: Option<String>,
+    /// With --bag: also write the beliefs as a bag, one placekit_msgs/msg/PlaceBelief per
+    /// classified message on --out-topic (its definition is in the bag's schema and in
+    /// docs/ros2.md), stamped as the message it answers.
+    #[arg(long, requires = "bag")]
+    pub out: Option<PathBuf>,
+    /// With --out: the beliefs' topic.
+    #[arg(long, default_value = "/placekit/belief", requires = "out")]
+    pub out_topic: String,
 }
 
 #[derive(Args, Debug)]
@@ -741,4 +761,46 @@ pub struct LearnPartsCmd {
     /// Also draw the library's parts, layer by layer (.png or .svg).
     #[arg(long)]
     pub picture: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum BagEncoding {
+    /// sensor_msgs/msg/CompressedImage holding each file's own bytes (JPEG or PNG files).
+    Compressed,
+    /// sensor_msgs/msg/Image, 8-bit RGB.
+    Rgb8,
+    /// sensor_msgs/msg/Image, 8-bit BGR (OpenCV's order).
+    Bgr8,
+    /// sensor_msgs/msg/Image, 8-bit grey.
+    Mono8,
+}
+
+#[derive(Args, Debug)]
+pub struct MakeBagCmd {
+    /// Image files or folders (a folder's images in name order).
+    pub inputs: Vec<PathBuf>,
+    /// A sequence file (CSV, VPC label.txt with images, COLD places.lst): its frames in order.
+    #[arg(long)]
+    pub sequence: Option<PathBuf>,
+    #[command(flatten)]
+    pub laser: LaserArgs,
+    /// The topic [default: /camera/image_raw for images, /camera/image_raw/compressed for
+    /// compressed images, /scan for laser scans].
+    #[arg(long)]
+    pub topic: Option<String>,
+    /// How images are stored.
+    #[arg(long, value_enum, default_value_t = BagEncoding::Compressed)]
+    pub encoding: BagEncoding,
+    /// Images: frames per second (their header stamps, from --start).
+    #[arg(long, default_value_t = 10.0)]
+    pub rate: f64,
+    /// Images: the first frame's stamp in seconds since 1970 (scans keep their own).
+    #[arg(long, default_value_t = 1_700_000_000.0)]
+    pub start: f64,
+    /// The header's frame_id.
+    #[arg(long, default_value = "sensor")]
+    pub frame_id: String,
+    /// The bag to write (.mcap).
+    #[arg(long)]
+    pub out: PathBuf,
 }

@@ -56,6 +56,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Simulate(c) => crate::laser::simulate(c, &bars),
         Command::Compare(c) => crate::laser::compare(c),
         Command::LearnParts(c) => crate::laser::learn_parts(c, &bars),
+        Command::MakeBag(c) => crate::bag::make_bag(c),
     }
 }
 
@@ -813,7 +814,7 @@ pub(crate) fn classifier_summary(m: &Model) -> String {
     }
 }
 
-fn frames_from_inputs(inputs: &[PathBuf]) -> Result<Sequence> {
+pub(crate) fn frames_from_inputs(inputs: &[PathBuf]) -> Result<Sequence> {
     let mut frames = Vec::new();
     for p in inputs {
         let files = if p.is_dir() {
@@ -837,12 +838,21 @@ fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
     let mut model = model_file::load(&c.model)?;
     let explicit_temporal = c.temporal.temporal()?.is_some();
     apply_temporal(&mut model, &c.temporal)?;
+    let sources = [
+        !c.inputs.is_empty(),
+        c.sequence.is_some(),
+        c.list.is_some(),
+        c.bag.is_some(),
+        !c.laser.laser_log.is_empty(),
+    ];
+    if sources.iter().filter(|&&s| s).count() != 1 {
+        return Err(usage("give exactly one of: image files/folders, --sequence FILE, --list FILE (or `-` for stdin), --bag FILE --topic T, --laser-log FILE"));
+    }
     if !c.laser.laser_log.is_empty() {
         return crate::laser::classify(&model, &c, bars);
     }
-    let sources = [!c.inputs.is_empty(), c.sequence.is_some(), c.list.is_some()];
-    if sources.iter().filter(|&&s| s).count() != 1 {
-        return Err(usage("give exactly one of: image files/folders, --sequence FILE, --list FILE (or `-` for stdin)"));
+    if let Some(bag) = &c.bag {
+        return crate::bag::classify(&model, &c, bag);
     }
     let stdout = std::io::stdout();
     let mut writer = FrameWriter::new(

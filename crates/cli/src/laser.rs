@@ -35,7 +35,7 @@ const DR_CATEGORIES: [&str; 4] = ["living_room", "corridor", "bathroom", "bedroo
 
 /// Reads every `--laser-log` (a CARMEN log takes the next `--labels` file), then keeps the
 /// `--split` part.
-fn read_scans(logs: &[PathBuf], labels: &[PathBuf], a: &LaserArgs) -> Result<ScanSet> {
+pub(crate) fn read_scans(logs: &[PathBuf], labels: &[PathBuf], a: &LaserArgs) -> Result<ScanSet> {
     selected(read_all(logs, labels, a)?, a)
 }
 

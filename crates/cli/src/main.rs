@@ -10,6 +10,7 @@
 #[macro_use]
 mod output;
 mod args;
+mod bag;
 mod commands;
 mod config;
 mod laser;

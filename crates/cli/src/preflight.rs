@@ -31,6 +31,8 @@ pub fn check(cli: &Cli) -> Result<()> {
             let mut inputs: Vec<&Path> = vec![&c.model];
             inputs.extend(c.sequence.as_deref());
             inputs.extend(c.list.as_deref());
+            inputs.extend(c.bag.as_deref());
+            files(c.out.as_deref(), &inputs)?;
             plots(c.plot.as_deref(), &inputs)?;
             plots(c.map.as_deref(), &inputs)?;
         }
@@ -44,6 +46,12 @@ pub fn check(cli: &Cli) -> Result<()> {
             let inputs: Vec<&Path> = c.laser.laser_log.iter().map(|p| p.as_path()).collect();
             check_output(&c.out, &inputs)?;
             plots(c.picture.as_deref(), &inputs)?;
+        }
+        Command::MakeBag(c) => {
+            let mut inputs: Vec<&Path> = c.inputs.iter().map(|p| p.as_path()).collect();
+            inputs.extend(c.sequence.as_deref());
+            inputs.extend(c.laser.laser_log.iter().map(|p| p.as_path()));
+            check_output(&c.out, &inputs)?;
         }
         // Folders they create (demo, simulate) or nothing written (compare).
         Command::Demo(_) | Command::Simulate(_) | Command::Compare(_) => {}

@@ -37,6 +37,7 @@ fn every_command_has_help() {
         "compare",
         "learn-parts",
         "report",
+        "make-bag",
     ] {
         let out = placekit(&[cmd, "--help"]);
         assert!(out.status.success(), "{cmd} --help");

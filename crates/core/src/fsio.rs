@@ -82,20 +82,83 @@ fn remove_stale_temporaries(target: &Path) {
 /// Writes `bytes` to `path` atomically (temporary file, flush, rename), through a symbolic
 /// link if `path` is one.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let target = write_target(path);
-    remove_stale_temporaries(&target);
-    let tmp = temporary_name(&target, std::process::id());
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, &target)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(Error::io(path, e));
+    let mut f = AtomicFile::create(path)?;
+    f.write_all(bytes).map_err(|e| Error::io(path, e))?;
+    f.commit()
+}
+
+/// A file written in pieces (a bag, a long log) under a temporary name beside its target, and
+/// renamed to the target by [`AtomicFile::commit`]: until then the target is untouched, and a
+/// file dropped without a commit (an error on the way) removes its temporary. Writes through a
+/// symbolic link as [`write_atomic`] does.
+pub struct AtomicFile {
+    file: Option<std::io::BufWriter<std::fs::File>>,
+    tmp: PathBuf,
+    target: PathBuf,
+    path: PathBuf,
+}
+
+impl AtomicFile {
+    /// Starts writing `path`.
+    pub fn create(path: &Path) -> Result<Self> {
+        let target = write_target(path);
+        remove_stale_temporaries(&target);
+        let tmp = temporary_name(&target, std::process::id());
+        let file = std::fs::File::create(&tmp).map_err(|e| Error::io(path, e))?;
+        Ok(AtomicFile {
+            file: Some(std::io::BufWriter::new(file)),
+            tmp,
+            target,
+            path: path.to_path_buf(),
+        })
     }
-    Ok(())
+
+    /// Flushes, syncs and renames the file to its target.
+    pub fn commit(mut self) -> Result<()> {
+        let result = (|| {
+            let f = self
+                .file
+                .take()
+                .ok_or_else(|| std::io::Error::other("already committed"))?;
+            let f = f.into_inner().map_err(|e| e.into_error())?;
+            f.sync_all()?;
+            std::fs::rename(&self.tmp, &self.target)
+        })();
+        result.map_err(|e| {
+            let _ = std::fs::remove_file(&self.tmp);
+            Error::io(&self.path, e)
+        })
+    }
+
+    fn file(&mut self) -> std::io::Result<&mut std::io::BufWriter<std::fs::File>> {
+        self.file
+            .as_mut()
+            .ok_or_else(|| std::io::Error::other("the file was committed"))
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.file()?.write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file()?.flush()
+    }
+}
+
+impl std::io::Seek for AtomicFile {
+    fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.file()?.seek(pos)
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if self.file.take().is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
 }
 
 /// Whether `a` and `b` name the same existing file (after links).

@@ -91,6 +91,9 @@ pub enum Frame<'a> {
     ImageFile(&'a Path),
     /// A grey image in memory.
     Image(&'a GrayImage),
+    /// An image decoded in memory, grey or colour (a message of a ROS 2 bag, say): colour
+    /// descriptors see its colours.
+    Decoded(&'a Decoded),
     /// A laser scan.
     Scan(&'a Scan),
 }
@@ -464,6 +467,7 @@ impl Describer {
         match frame {
             Frame::ImageFile(p) => self.describe_file(loader, p),
             Frame::Image(img) => self.describe_gray(img),
+            Frame::Decoded(d) => self.describe_image(d),
             Frame::Scan(s) => self.describe_scan(s),
         }
     }
@@ -549,18 +553,31 @@ impl Describer {
         path: &Path,
         mirror: bool,
     ) -> Result<Description> {
-        if let Describer::Mozos { .. } | Describer::Hoc { .. } | Describer::RoomSummary(_) = self {
-            return Err(Error::InvalidData(format!(
-                "{}: this model describes laser scans, not images",
-                path.display()
-            )));
-        }
+        self.refuse_images(path)?;
         self.describe_decoded(Cow::Owned(loader.load(path)?), path, mirror)
     }
 
     /// Describes a decoded file: owned by a single descriptor (a grey reader takes its
     /// pixels without a copy), shared by a combination's parts (each reads it grey or colour
     /// as it needs).
+    /// Describes an image decoded in memory ([`ImageLoader::decode_bytes`],
+    /// [`ImageLoader::from_pixels`]), as [`Describer::describe_file`] describes a file.
+    pub fn describe_image(&mut self, decoded: &Decoded) -> Result<Description> {
+        self.refuse_images(decoded.path())?;
+        self.describe_decoded(Cow::Borrowed(decoded), decoded.path(), false)
+    }
+
+    /// The error of a laser describer given an image.
+    fn refuse_images(&self, path: &Path) -> Result<()> {
+        if let Describer::Mozos { .. } | Describer::Hoc { .. } | Describer::RoomSummary(_) = self {
+            return Err(Error::InvalidData(format!(
+                "{}: this model describes laser scans, not images",
+                path.display()
+            )));
+        }
+        Ok(())
+    }
+
     fn describe_decoded(
         &mut self,
         decoded: Cow<'_, Decoded>,

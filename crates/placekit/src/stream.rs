@@ -77,6 +77,14 @@ impl<'m> Stream<'m> {
         integrate(self.model, &mut self.integrator, &self.ll)
     }
 
+    /// Processes one decoded sensor message of a ROS 2 bag (an image or a scan).
+    pub fn push_sensor(&mut self, frame: &placekit_ros2::SensorFrame) -> Result<FrameOutput> {
+        self.push_frame(match &frame.data {
+            placekit_ros2::SensorData::Image(d) => crate::describe::Frame::Decoded(d),
+            placekit_ros2::SensorData::Scan(s) => crate::describe::Frame::Scan(s),
+        })
+    }
+
     /// Processes one frame given its classifier log-likelihoods ln P(Z_t | c) (for callers
     /// that cache evidence, e.g. tours that revisit the same image).
     pub fn push_log_likelihood(&mut self, ll: &[f64]) -> Result<FrameOutput> {

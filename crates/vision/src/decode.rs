@@ -78,6 +78,11 @@ pub struct Decoded {
 }
 
 impl Decoded {
+    /// The file (or the name given for in-memory bytes) the image came from.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
     /// The image as grey (BT.601, OpenCV's rounding), resized to the loader's width if set.
     pub fn gray(&self) -> Result<GrayImage> {
         self.clone().into_gray()
@@ -103,6 +108,27 @@ impl Decoded {
         match self.width {
             Some(nw) if nw != w => crate::resize::resize_rgb_to_width(&rgb, nw),
             _ => Ok(rgb),
+        }
+    }
+}
+
+/// How raw 8-bit pixels are laid out ([`ImageLoader::from_pixels`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PixelLayout {
+    /// One grey byte per pixel.
+    Mono8,
+    /// Red, green, blue.
+    Rgb8,
+    /// Blue, green, red (OpenCV's order).
+    Bgr8,
+}
+
+impl PixelLayout {
+    /// Bytes per pixel.
+    pub fn channels(self) -> usize {
+        match self {
+            PixelLayout::Mono8 => 1,
+            PixelLayout::Rgb8 | PixelLayout::Bgr8 => 3,
         }
     }
 }
@@ -143,14 +169,73 @@ impl ImageLoader {
         self.load(path)?.rgb()
     }
 
-    /// Decodes in-memory file bytes as grey; `path` is only used in error messages.
-    pub fn decode_gray(&self, bytes: &[u8], path: &Path) -> Result<GrayImage> {
-        Decoded {
+    /// Decodes in-memory file bytes (JPEG, PNG, PPM/PGM) once, for [`Decoded::gray`] and
+    /// [`Decoded::rgb`] (a compressed image from a robot's log, say); `path` names it in errors.
+    pub fn decode_bytes(&self, bytes: &[u8], path: &Path) -> Result<Decoded> {
+        Ok(Decoded {
             img: self.decode(bytes, path)?,
             path: path.to_path_buf(),
             width: self.width,
+        })
+    }
+
+    /// Raw 8-bit pixels (`height` rows of `step` bytes, each row `width` pixels of `layout`
+    /// first, padding after), checked against the pixel limit; `path` names them in errors.
+    pub fn from_pixels(
+        &self,
+        layout: PixelLayout,
+        (width, height, step): (u32, u32, usize),
+        data: &[u8],
+        path: &Path,
+    ) -> Result<Decoded> {
+        self.check_size(width, height, path)?;
+        let err = |message: String| Error::Decode {
+            path: path.to_path_buf(),
+            message,
+        };
+        let channels = layout.channels();
+        let row = width as usize * channels;
+        if step < row {
+            return Err(err(format!(
+                "rows of {step} bytes cannot hold {width} pixels of {channels} byte(s)"
+            )));
         }
-        .into_gray()
+        let need = step as u64 * height as u64;
+        if data.len() as u64 != need {
+            return Err(err(format!(
+                "{} bytes of pixels for {height} rows of {step} bytes ({need})",
+                data.len()
+            )));
+        }
+        let mut pixels = Vec::with_capacity(row * height as usize);
+        for r in data.chunks_exact(step.max(1)).take(height as usize) {
+            let r = &r[..row];
+            match layout {
+                PixelLayout::Bgr8 => {
+                    pixels.extend(r.chunks_exact(3).flat_map(|p| [p[2], p[1], p[0]]))
+                }
+                PixelLayout::Mono8 | PixelLayout::Rgb8 => pixels.extend_from_slice(r),
+            }
+        }
+        let img = match layout {
+            PixelLayout::Mono8 => {
+                image::GrayImage::from_raw(width, height, pixels).map(DynamicImage::ImageLuma8)
+            }
+            PixelLayout::Rgb8 | PixelLayout::Bgr8 => {
+                image::RgbImage::from_raw(width, height, pixels).map(DynamicImage::ImageRgb8)
+            }
+        }
+        .ok_or_else(|| err(format!("{width}x{height} pixels do not fit their buffer")))?;
+        Ok(Decoded {
+            img,
+            path: path.to_path_buf(),
+            width: self.width,
+        })
+    }
+
+    /// Decodes in-memory file bytes as grey; `path` is only used in error messages.
+    pub fn decode_gray(&self, bytes: &[u8], path: &Path) -> Result<GrayImage> {
+        self.decode_bytes(bytes, path)?.into_gray()
     }
 
     fn decode(&self, bytes: &[u8], path: &Path) -> Result<DynamicImage> {
@@ -299,6 +384,61 @@ fn to_gray(img: DynamicImage, path: &Path) -> Result<GrayImage> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn raw_pixels_in_any_layout_give_the_same_image() {
+        let loader = ImageLoader::default();
+        let name = Path::new("frame");
+        // 2x2 RGB, rows padded to 8 bytes.
+        let rgb: [u8; 12] = [10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110, 120];
+        let padded: Vec<u8> = rgb
+            .chunks(6)
+            .flat_map(|r| r.iter().copied().chain([0, 0]))
+            .collect();
+        let bgr: Vec<u8> = padded
+            .chunks(8)
+            .flat_map(|r| {
+                r[..6]
+                    .chunks(3)
+                    .flat_map(|p| [p[2], p[1], p[0]])
+                    .chain([9, 9])
+                    .collect::<Vec<u8>>()
+            })
+            .collect();
+        let a = loader
+            .from_pixels(PixelLayout::Rgb8, (2, 2, 8), &padded, name)
+            .unwrap();
+        let b = loader
+            .from_pixels(PixelLayout::Bgr8, (2, 2, 8), &bgr, name)
+            .unwrap();
+        assert_eq!(a.rgb().unwrap().as_slice(), &rgb);
+        assert_eq!(b.rgb().unwrap().as_slice(), &rgb);
+        assert_eq!(a.gray().unwrap(), b.gray().unwrap());
+        assert_eq!(a.gray().unwrap().get(0, 0), bt601_gray(10, 20, 30));
+        let mono = loader
+            .from_pixels(PixelLayout::Mono8, (3, 1, 3), &[1, 2, 3], name)
+            .unwrap();
+        assert_eq!(mono.gray().unwrap().as_slice(), &[1, 2, 3]);
+    }
+
+    #[test]
+    fn raw_pixels_that_do_not_fit_are_named_errors() {
+        let loader = ImageLoader {
+            max_pixels: 100,
+            ..ImageLoader::default()
+        };
+        let name = Path::new("bag.mcap#3");
+        let e = |r: Result<Decoded>| r.err().map(|e| e.to_string()).unwrap_or_default();
+        let short = e(loader.from_pixels(PixelLayout::Rgb8, (2, 2, 6), &[0; 11], name));
+        assert!(
+            short.contains("bag.mcap#3") && short.contains("11 bytes"),
+            "{short}"
+        );
+        let narrow = e(loader.from_pixels(PixelLayout::Rgb8, (4, 1, 8), &[0; 8], name));
+        assert!(narrow.contains("rows of 8 bytes"), "{narrow}");
+        let large = e(loader.from_pixels(PixelLayout::Mono8, (11, 10, 11), &[0; 110], name));
+        assert!(large.contains("over the limit"), "{large}");
+    }
 
     #[test]
     fn bt601_matches_opencv_fixed_point() {

@@ -1,0 +1,217 @@
+//! `make-bag`: images or scans written as a ROS 2 bag; `classify --bag`: the messages of one topic of a ROS 2 bag through the model's stream, one
+//! line each (named by the bag and the message's header stamp), and with `--out` the beliefs
+//! written back as a bag.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Result;
+use placekit::ros2::{BeliefWriter, PlaceBelief, TopicReader};
+use placekit::{Model, Sense};
+
+use crate::args::{BagEncoding, ClassifyCmd, MakeBagCmd};
+use crate::commands::{frames_from_inputs, tracks, usage};
+use crate::output::FrameWriter;
+
+/// Classifies `--topic` of `bag`.
+pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path) -> Result<()> {
+    let topic = c.topic.as_deref().unwrap_or_default();
+    let classes = model.classes().clone();
+    let stdout = std::io::stdout();
+    let mut writer = FrameWriter::new(
+        std::io::BufWriter::new(stdout.lock()),
+        c.format,
+        classes.clone(),
+    )?;
+    let mut beliefs = match &c.out {
+        Some(p) => Some(BeliefWriter::new(p, &c.out_topic)?),
+        None => None,
+    };
+    let mut stream = model.stream()?;
+    let mut outputs = Vec::new();
+    let camera = model.descriptor().sense() == Sense::Camera;
+    let mut failure = None;
+    for (i, m) in TopicReader::open(bag, topic, model.image_loader().clone())?.enumerate() {
+        let m = match m {
+            Ok(m) => m,
+            Err(e) => {
+                failure = Some(e);
+                break;
+            }
+        };
+        let answer = m.frame.and_then(|f| {
+            let is_image = matches!(f.data, placekit::ros2::SensorData::Image(_));
+            if is_image != camera {
+                return Err(placekit::core::Error::InvalidData(format!(
+                    "{}#{}: the topic carries {}, the model reads {}",
+                    bag.display(),
+                    m.index,
+                    if is_image { "images" } else { "laser scans" },
+                    if camera { "images" } else { "laser scans" }
+                )));
+            }
+            Ok((stream.push_sensor(&f)?, f.header))
+        });
+        match answer {
+            Ok((o, header)) => {
+                let name = PathBuf::from(format!("{}#t={}", bag.display(), header.stamp.text()));
+                writer.write(i, &name, None, &o)?;
+                if let Some(b) = &mut beliefs {
+                    let exp = |v: &[f64]| v.iter().map(|x| x.exp()).collect::<Vec<f64>>();
+                    b.write(
+                        m.log_time,
+                        &PlaceBelief {
+                            header,
+                            classes: classes.names().to_vec(),
+                            frame_posterior: exp(&o.log_posterior),
+                            posterior: exp(&o.filtered_log_posterior),
+                            predicted: classes.name(o.predicted).to_string(),
+                            filtered: classes.name(o.filtered).to_string(),
+                        },
+                    )?;
+                }
+                outputs.push(o);
+            }
+            Err(e) if c.strict => {
+                failure = Some(e);
+                break;
+            }
+            Err(e) => {
+                writer.write_error(i, &format!("{}#{}", bag.display(), m.index), &e.to_string())?
+            }
+        }
+    }
+    writer.flush()?;
+    // What was classified is kept, even when the bag ends in damage.
+    if let Some(b) = beliefs {
+        b.finish()?;
+    }
+    if let Some(p) = &c.plot {
+        placekit::eval::plot::timeline(
+            p,
+            model.classes().names(),
+            &tracks(None, &outputs),
+            "placekit classify (bag)",
+        )?;
+    }
+    match failure {
+        Some(e) => Err(e.into()),
+        None => Ok(()),
+    }
+}
+
+/// `make-bag`: images (files, folders, a sequence) or laser scans as one topic of a bag.
+pub fn make_bag(c: MakeBagCmd) -> Result<()> {
+    use placekit::ros2::messages::{encode_compressed_image, encode_image, encode_laser_scan};
+    use placekit::ros2::{BagWriter, Header, SensorType, Stamp};
+
+    // Stamps in whole nanoseconds: seconds since 1970 do not keep nanoseconds in an f64.
+    let stamp_ns = |t: f64| -> u64 {
+        let sec = t.floor();
+        (sec.max(0.0) as u64) * 1_000_000_000 + ((t - sec) * 1e9).round() as u64
+    };
+    let header = |ns: u64| Header {
+        stamp: Stamp {
+            sec: (ns / 1_000_000_000) as i32,
+            nanosec: (ns % 1_000_000_000) as u32,
+        },
+        frame_id: c.frame_id.clone(),
+    };
+    let mut bag = BagWriter::new(&c.out)?;
+    let mut count = 0;
+    if !c.laser.laser_log.is_empty() {
+        if !c.inputs.is_empty() || c.sequence.is_some() {
+            return Err(usage("make-bag takes images or --laser-log, not both"));
+        }
+        let set = crate::laser::read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
+        let kind = SensorType::LaserScan;
+        let topic = c.topic.clone().unwrap_or_else(|| "/scan".into());
+        let channel = bag.add_topic(&topic, kind.name(), &kind.definition())?;
+        for s in &set.scans {
+            let h = header(stamp_ns(s.timestamp));
+            bag.write(channel, h.stamp.nanoseconds(), &encode_laser_scan(&h, s))?;
+            count += 1;
+        }
+    } else {
+        if !(c.rate.is_finite() && c.rate > 0.0) {
+            return Err(usage(format!("--rate {}: frames per second > 0", c.rate)));
+        }
+        let seq = match (&c.sequence, c.inputs.is_empty()) {
+            (Some(s), true) => placekit::eval::dataset::Sequence::read(s)?,
+            (None, false) => frames_from_inputs(&c.inputs)?,
+            _ => {
+                return Err(usage(
+                    "make-bag takes image files/folders, --sequence FILE or --laser-log FILE (one of them)",
+                ))
+            }
+        };
+        if !(c.start.is_finite() && (0.0..2_147_483_647.0).contains(&c.start)) {
+            return Err(usage(format!("--start {}: seconds since 1970", c.start)));
+        }
+        let start = stamp_ns(c.start);
+        let compressed = c.encoding == BagEncoding::Compressed;
+        let kind = if compressed {
+            SensorType::CompressedImage
+        } else {
+            SensorType::Image
+        };
+        let topic = c.topic.clone().unwrap_or_else(|| {
+            if compressed {
+                "/camera/image_raw/compressed".into()
+            } else {
+                "/camera/image_raw".into()
+            }
+        });
+        let channel = bag.add_topic(&topic, kind.name(), &kind.definition())?;
+        let loader = placekit::vision::decode::ImageLoader::default();
+        for (i, f) in seq.frames.iter().enumerate() {
+            let Some(path) = f.path.as_deref() else {
+                continue;
+            };
+            let h = header(start + (i as f64 * 1e9 / c.rate).round() as u64);
+            let message = match c.encoding {
+                BagEncoding::Compressed => {
+                    let bytes =
+                        std::fs::read(path).map_err(|e| placekit::core::Error::io(path, e))?;
+                    let format = if bytes.starts_with(&[0xff, 0xd8]) {
+                        "jpeg"
+                    } else if bytes.starts_with(b"\x89PNG") {
+                        "png"
+                    } else {
+                        return Err(anyhow::anyhow!(
+                            "{}: not a JPEG or PNG file (a CompressedImage holds one); use --encoding rgb8",
+                            path.display()
+                        ));
+                    };
+                    encode_compressed_image(&h, format, &bytes)
+                }
+                BagEncoding::Mono8 => {
+                    let g = loader.load_gray(path)?;
+                    let (w, hh) = (g.width() as u32, g.height() as u32);
+                    encode_image(&h, "mono8", (w, hh, w), g.as_slice())
+                }
+                BagEncoding::Rgb8 | BagEncoding::Bgr8 => {
+                    let rgb = loader.load_rgb(path)?;
+                    let (w, hh) = (rgb.width() as u32, rgb.height() as u32);
+                    if c.encoding == BagEncoding::Rgb8 {
+                        encode_image(&h, "rgb8", (w, hh, 3 * w), rgb.as_slice())
+                    } else {
+                        let bgr: Vec<u8> = rgb
+                            .as_slice()
+                            .chunks_exact(3)
+                            .flat_map(|p| [p[2], p[1], p[0]])
+                            .collect();
+                        encode_image(&h, "bgr8", (w, hh, 3 * w), &bgr)
+                    }
+                }
+            };
+            bag.write(channel, h.stamp.nanoseconds(), &message)?;
+            count += 1;
+        }
+    }
+    if count == 0 {
+        return Err(usage("nothing to write: no images or scans"));
+    }
+    bag.finish()?;
+    outln!("wrote {count} message(s) to {}", c.out.display());
+    Ok(())
+}

@@ -1,0 +1,530 @@
+//! ROS 2 bags through the `placekit` binary, on real data (`../shared/data`): `make-bag`
+//! writes images and CARMEN scans as sensor_msgs messages, `classify --bag` answers them
+//! exactly as `classify --list` / `--laser-log` answer the same frames, the beliefs written
+//! with `--out` read back in an independent reader, and a bag written by an independent
+//! writer (Python `rosbags`) is read by placekit. The independent tools are the pinned
+//! `rosbags` and `mcap` Python packages of `tests/ros2/requirements.txt`, installed into
+//! `tests/ros2/.venv` by `tests/ros2/setup.sh` (which `.ci/run` calls). Bad bags: truncated,
+//! an unknown pixel encoding, another type on the topic, a missing topic: named errors.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod run;
+
+#[path = "../../placekit/tests/common/mod.rs"]
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+use placekit::ros2::messages::encode_image;
+use placekit::ros2::{BagWriter, Header, SensorType, Stamp};
+use run::{placekit, text};
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// The venv's Python with rosbags and mcap, or `None` after saying why (a failure in CI).
+fn python() -> Option<PathBuf> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/ros2");
+    let py = dir.join(".venv/bin/python");
+    let ok = Command::new(&py)
+        .args(["-c", "import rosbags, mcap"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if ok {
+        return Some(py);
+    }
+    let msg = format!(
+        "{} has no rosbags/mcap: run {} (.ci/run does) to check bags with independent readers",
+        py.display(),
+        dir.join("setup.sh").display()
+    );
+    if std::env::var_os("CI").is_some() {
+        panic!("{msg}; CI is set, so this test cannot be skipped");
+    }
+    eprintln!("SKIPPED: {msg}");
+    None
+}
+
+/// Runs tests/ros2/bag_tool.py with `args`; its stdout.
+fn bag_tool(py: &Path, args: &[&str]) -> String {
+    let tool = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/ros2/bag_tool.py");
+    let out = Command::new(py).arg(tool).args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "bag_tool {args:?}: {}",
+        text(&out.stderr)
+    );
+    text(&out.stdout)
+}
+
+fn ok(out: Output) -> String {
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    text(&out.stdout)
+}
+
+/// `classify --model MODEL --bag BAG --topic TOPIC` and `extra`.
+fn classify_bag(model: &Path, bag: &Path, topic: &str, extra: &[&str]) -> Output {
+    let base = [
+        "classify",
+        "--model",
+        s(model),
+        "--bag",
+        s(bag),
+        "--topic",
+        topic,
+    ];
+    placekit(&[&base[..], extra].concat())
+}
+
+/// Every column but the path (the frame number, the answer and the status).
+fn answers(csv: &str) -> Vec<String> {
+    csv.lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            format!("{},{}", f[0], f[3..].join(","))
+        })
+        .collect()
+}
+
+/// A VPC model trained on rooms6 and 40 test images (10 per class of four), listed.
+struct Camera {
+    _dir: tempfile::TempDir,
+    model: PathBuf,
+    list: PathBuf,
+    images: Vec<PathBuf>,
+    dir: PathBuf,
+}
+
+fn camera() -> Option<&'static Camera> {
+    static C: OnceLock<Option<Camera>> = OnceLock::new();
+    C.get_or_init(|| {
+        let data = common::data_dir()?;
+        let d = tempfile::tempdir().unwrap();
+        let model = d.path().join("rooms.placekit");
+        ok(placekit(&[
+            "-q",
+            "train",
+            "--data",
+            s(&data.join("rooms6")),
+            "--classes",
+            "bedroom,bathroom,kitchen,living_room",
+            "--out",
+            s(&model),
+        ]));
+        let mut images = Vec::new();
+        for class in ["kitchen", "bedroom", "bathroom", "living_room"] {
+            let mut files: Vec<PathBuf> = std::fs::read_dir(data.join("rooms6/test").join(class))
+                .unwrap()
+                .map(|e| e.unwrap().path())
+                .collect();
+            files.sort();
+            images.extend(files.into_iter().take(10));
+        }
+        let list = d.path().join("list.txt");
+        let lines: Vec<&str> = images.iter().map(|p| s(p)).collect();
+        std::fs::write(&list, lines.join("\n")).unwrap();
+        Some(Camera {
+            dir: d.path().to_path_buf(),
+            _dir: d,
+            model,
+            list,
+            images,
+        })
+    })
+    .as_ref()
+}
+
+#[test]
+fn image_bags_of_every_encoding_classify_as_the_files_do() {
+    let Some(c) = camera() else {
+        return;
+    };
+    let by_list = answers(&ok(placekit(&[
+        "classify",
+        "--model",
+        s(&c.model),
+        "--list",
+        s(&c.list),
+    ])));
+    assert_eq!(by_list.len(), 40);
+    let py = python();
+    for (encoding, topic, schema) in [
+        (
+            "compressed",
+            "/camera/image_raw/compressed",
+            "sensor_msgs/msg/CompressedImage",
+        ),
+        ("rgb8", "/camera/image_raw", "sensor_msgs/msg/Image"),
+        ("bgr8", "/camera/image_raw", "sensor_msgs/msg/Image"),
+        ("mono8", "/camera/image_raw", "sensor_msgs/msg/Image"),
+    ] {
+        let bag = c.dir.join(format!("{encoding}.mcap"));
+        let mut args = vec!["make-bag", "--out", s(&bag), "--encoding", encoding];
+        args.extend(c.images.iter().map(|p| s(p)));
+        assert!(ok(placekit(&args)).contains("wrote 40 message(s)"));
+        let printed = ok(classify_bag(&c.model, &bag, topic, &[]));
+        assert_eq!(
+            answers(&printed),
+            by_list,
+            "{encoding}: the bag's answers are the files'"
+        );
+        assert!(
+            printed.contains(&format!("{}#t=1700000000.100000000,", bag.display())),
+            "{encoding}: lines are named by the header stamp"
+        );
+        // Two independent readers see the same bag.
+        let Some(py) = &py else { continue };
+        let summary: serde_json::Value =
+            serde_json::from_str(&bag_tool(py, &["summary", s(&bag)])).unwrap();
+        assert_eq!(summary["profile"], "ros2");
+        assert_eq!(summary["mcap"][topic]["schema"], schema);
+        assert_eq!(summary["mcap"][topic]["count"], 40);
+        let messages = summary["messages"].as_array().unwrap();
+        assert_eq!(messages.len(), 40);
+        assert_eq!(
+            messages[3]["stamp"],
+            serde_json::json!([1_700_000_000, 300_000_000])
+        );
+        assert_eq!(messages[3]["log_time"], 1_700_000_000_300_000_000u64);
+        if encoding != "compressed" {
+            assert_eq!(messages[0]["encoding"], encoding);
+            let (w, h) = (
+                messages[0]["width"].as_u64().unwrap(),
+                messages[0]["height"].as_u64().unwrap(),
+            );
+            let channels = if encoding == "mono8" { 1 } else { 3 };
+            assert_eq!(messages[0]["bytes"].as_u64().unwrap(), w * h * channels);
+        } else {
+            assert_eq!(messages[0]["format"], "jpeg");
+            assert_eq!(
+                messages[0]["bytes"].as_u64().unwrap(),
+                std::fs::metadata(&c.images[0]).unwrap().len()
+            );
+        }
+    }
+}
+
+#[test]
+fn beliefs_written_as_a_bag_read_back_in_rosbags() {
+    let Some(c) = camera() else {
+        return;
+    };
+    let bag = c.dir.join("beliefs-in.mcap");
+    let mut args = vec!["make-bag", "--out", s(&bag), "--frame-id", "front_camera"];
+    args.extend(c.images.iter().map(|p| s(p)));
+    ok(placekit(&args));
+    let beliefs = c.dir.join("beliefs.mcap");
+    let jsonl = ok(classify_bag(
+        &c.model,
+        &bag,
+        "/camera/image_raw/compressed",
+        &["--format", "jsonl", "--out", s(&beliefs)],
+    ));
+    let Some(py) = python() else {
+        return;
+    };
+    let read = bag_tool(&py, &["beliefs", s(&beliefs), "/placekit/belief"]);
+    let ours: Vec<serde_json::Value> = jsonl
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let theirs: Vec<serde_json::Value> = read
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(theirs.len(), 40);
+    for (i, (o, t)) in ours.iter().zip(&theirs).enumerate() {
+        assert_eq!(t["type"], "placekit_msgs/msg/PlaceBelief");
+        assert_eq!(t["frame_id"], "front_camera");
+        let ns = 1_700_000_000_000_000_000u64 + i as u64 * 100_000_000;
+        assert_eq!(
+            t["log_time"], ns,
+            "the belief is logged at its image's time"
+        );
+        assert_eq!(
+            t["stamp"],
+            serde_json::json!([1_700_000_000 + i / 10, (i % 10) * 100_000_000])
+        );
+        assert_eq!(t["classes"], o["classes"]);
+        assert_eq!(t["predicted"], o["predicted"]);
+        assert_eq!(t["filtered"], o["filtered"]);
+        for (key, ours_key) in [
+            ("frame_posterior", "posteriors"),
+            ("posterior", "filtered_posteriors"),
+        ] {
+            let (a, b) = (t[key].as_array().unwrap(), o[ours_key].as_array().unwrap());
+            assert_eq!(a.len(), 4);
+            let sum: f64 = a.iter().map(|x| x.as_f64().unwrap()).sum();
+            assert!((sum - 1.0).abs() < 1e-9, "{key} sums to {sum}");
+            for (x, y) in a.iter().zip(b) {
+                assert_eq!(
+                    x.as_f64(),
+                    y.as_f64(),
+                    "{key} of belief {i}: the same float"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_bag_written_by_rosbags_classifies_as_the_files_do() {
+    let Some(c) = camera() else {
+        return;
+    };
+    let Some(py) = python() else {
+        return;
+    };
+    let dir = c.dir.join("rosbags-bag");
+    let mut args = vec!["write-compressed", s(&dir), "/front/compressed"];
+    args.extend(c.images.iter().map(|p| s(p)));
+    bag_tool(&py, &args);
+    let bag = dir.join("rosbags-bag.mcap");
+    let printed = ok(classify_bag(&c.model, &bag, "/front/compressed", &[]));
+    let by_list = answers(&ok(placekit(&[
+        "classify",
+        "--model",
+        s(&c.model),
+        "--list",
+        s(&c.list),
+    ])));
+    assert_eq!(answers(&printed), by_list);
+}
+
+#[test]
+fn laser_scan_bags_classify_as_the_log_does() {
+    let Some(data) = common::data_dir() else {
+        return;
+    };
+    let log = data.join("laser/carmen/freiburg-079-corrected.log.gz");
+    let labels = data.join("laser/carmen/freiburg-079-place-labels.csv");
+    let d = tempfile::tempdir().unwrap();
+    let model = d.path().join("b79.placekit");
+    ok(placekit(&[
+        "-q",
+        "train",
+        "--laser-log",
+        s(&log),
+        "--labels",
+        s(&labels),
+        "--scan-stride",
+        "10",
+        "--out",
+        s(&model),
+    ]));
+    let bag = d.path().join("scans.mcap");
+    assert!(ok(placekit(&[
+        "make-bag",
+        "--laser-log",
+        s(&log),
+        "--out",
+        s(&bag)
+    ]))
+    .contains("wrote 4791 message(s)"));
+    let by_bag = ok(classify_bag(&model, &bag, "/scan", &[]));
+    let by_log = ok(placekit(&[
+        "classify",
+        "--model",
+        s(&model),
+        "--laser-log",
+        s(&log),
+    ]));
+    assert_eq!(answers(&by_bag), answers(&by_log));
+    assert!(by_bag
+        .lines()
+        .nth(1)
+        .unwrap()
+        .contains("scans.mcap#t=0.227623000,"));
+    // The boosted stumps find the corridor and the rooms of building 079 (a broken scan
+    // decoding would not): the log's own labels, filtered.
+    let corridor = by_bag.lines().filter(|l| l.contains(",corridor,")).count();
+    let room = by_bag.lines().filter(|l| l.contains(",room,")).count();
+    assert!(
+        corridor > 1000 && room > 1000,
+        "corridor {corridor}, room {room}"
+    );
+    if let Some(py) = python() {
+        let summary: serde_json::Value =
+            serde_json::from_str(&bag_tool(&py, &["summary", s(&bag)])).unwrap();
+        let first = &summary["messages"][0];
+        assert_eq!(first["type"], "sensor_msgs/msg/LaserScan");
+        assert_eq!(first["beams"], 360);
+        assert!((first["angle_increment"].as_f64().unwrap() - 0.5f64.to_radians()).abs() < 1e-6);
+    }
+    // An image model refuses the scans, message by message, by name.
+    if let Some(c) = camera() {
+        let out = classify_bag(&c.model, &bag, "/scan", &["--strict"]);
+        assert_eq!(out.status.code(), Some(1));
+        assert!(
+            text(&out.stderr).contains("the model reads images"),
+            "{}",
+            text(&out.stderr)
+        );
+    }
+}
+
+/// A bag with a mono8 Image and one of `encoding` on /cam, and a String message on /chatter.
+fn odd_bag(path: &Path, encoding: &str) {
+    let mut bag = BagWriter::new(path).unwrap();
+    let cam = bag
+        .add_topic(
+            "/cam",
+            SensorType::Image.name(),
+            &SensorType::Image.definition(),
+        )
+        .unwrap();
+    let chatter = bag
+        .add_topic("/chatter", "std_msgs/msg/String", "string data")
+        .unwrap();
+    let header = Header {
+        stamp: Stamp { sec: 5, nanosec: 0 },
+        frame_id: "cam".into(),
+    };
+    let grey: Vec<u8> = (0..64 * 64).map(|i| (i * 37 % 251) as u8).collect();
+    bag.write(
+        cam,
+        5_000_000_000,
+        &encode_image(&header, "mono8", (64, 64, 64), &grey),
+    )
+    .unwrap();
+    bag.write(
+        cam,
+        6_000_000_000,
+        &encode_image(&header, encoding, (64, 64, 128), &[0; 64 * 128]),
+    )
+    .unwrap();
+    bag.write(
+        chatter,
+        6_500_000_000,
+        &[0, 1, 0, 0, 3, 0, 0, 0, b'h', b'i', 0],
+    )
+    .unwrap();
+    bag.finish().unwrap();
+}
+
+#[test]
+fn bad_bags_are_named_errors_and_what_was_classified_is_kept() {
+    let Some(c) = camera() else {
+        return;
+    };
+    let d = tempfile::tempdir().unwrap();
+    let bag = d.path().join("odd.mcap");
+    odd_bag(&bag, "16UC1");
+    let classify = |extra: &[&str]| {
+        placekit(
+            &[
+                &["classify", "--model", s(&c.model), "--bag", s(&bag)],
+                extra,
+            ]
+            .concat(),
+        )
+    };
+    // An unknown encoding: that message gets an error line, the stream goes on ...
+    let out = classify(&["--topic", "/cam"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let lines = text(&out.stdout);
+    assert!(lines.contains("0,") && lines.contains("odd.mcap#t=5.000000000,"));
+    assert!(
+        lines.contains("error: ") && lines.contains("`16UC1`"),
+        "{lines}"
+    );
+    // ... unless --strict: exit 1 naming the bag, the message and the encoding.
+    let out = classify(&["--topic", "/cam", "--strict"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("odd.mcap") && err.contains("message 1 on /cam") && err.contains("16UC1"),
+        "{err}"
+    );
+    // Another type on the topic.
+    let out = classify(&["--topic", "/chatter"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("/chatter carries std_msgs/msg/String"),
+        "{err}"
+    );
+    // A topic the bag does not have: the ones it has.
+    let out = classify(&["--topic", "/nope"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("no message on topic /nope") && err.contains("/cam (sensor_msgs/msg/Image)"),
+        "{err}"
+    );
+
+    // A truncated bag: the messages before the cut are answered (and their beliefs written),
+    // then exit 1 saying the file is truncated.
+    let full = c.dir.join("compressed-for-cut.mcap");
+    let mut args = vec!["make-bag", "--out", s(&full)];
+    args.extend(c.images.iter().map(|p| s(p)));
+    ok(placekit(&args));
+    let bytes = std::fs::read(&full).unwrap();
+    let cut = d.path().join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let beliefs = d.path().join("beliefs.mcap");
+    let out = classify_bag(
+        &c.model,
+        &cut,
+        "/camera/image_raw/compressed",
+        &["--out", s(&beliefs)],
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("cut.mcap") && err.contains("truncated"),
+        "{err}"
+    );
+    let answered = text(&out.stdout).lines().count() - 1;
+    assert!(
+        (5..40).contains(&answered),
+        "{answered} messages answered before the cut"
+    );
+    assert!(
+        beliefs.is_file(),
+        "the beliefs of the answered messages are kept"
+    );
+    if let Some(py) = python() {
+        assert_eq!(
+            bag_tool(&py, &["beliefs", s(&beliefs), "/placekit/belief"])
+                .lines()
+                .count(),
+            answered
+        );
+    }
+    // Not a bag at all.
+    let junk = d.path().join("junk.mcap");
+    std::fs::write(&junk, b"definitely not an MCAP file").unwrap();
+    let out = classify_bag(&c.model, &junk, "/x", &[]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("junk.mcap: not a readable MCAP file"),
+        "{}",
+        text(&out.stderr)
+    );
+    // --bag without --topic, --out without --bag: usage errors.
+    assert_eq!(
+        placekit(&["classify", "--model", s(&c.model), "--bag", s(&junk)])
+            .status
+            .code(),
+        Some(2)
+    );
+    assert_eq!(
+        placekit(&[
+            "classify",
+            "--model",
+            s(&c.model),
+            "--out",
+            "x.mcap",
+            s(&c.list)
+        ])
+        .status
+        .code(),
+        Some(2)
+    );
+}

@@ -1,0 +1,75 @@
+//! Writing an MCAP file with the ROS 2 profile (what `ros2 bag record` writes: `ros2msg`
+//! schemas, `cdr` messages, chunked and indexed), streamed to a temporary file and renamed when
+//! finished, so that a reader never sees half a bag under its name.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use mcap::records::MessageHeader;
+use placekit_core::fsio::AtomicFile;
+use placekit_core::{Error, Result};
+
+/// A bag being written.
+pub struct BagWriter {
+    writer: mcap::Writer<AtomicFile>,
+    path: PathBuf,
+    sequence: u32,
+}
+
+impl BagWriter {
+    /// A bag for `path` (under its name once [`BagWriter::finish`]ed).
+    pub fn new(path: &Path) -> Result<Self> {
+        let options = mcap::WriteOptions::new()
+            .profile("ros2")
+            .library(concat!("placekit ", env!("CARGO_PKG_VERSION")))
+            // Uncompressed chunks: every MCAP reader takes them, compression library or not.
+            .compression(None);
+        let writer = options
+            .create(AtomicFile::create(path)?)
+            .map_err(|e| Self::err(path, e))?;
+        Ok(BagWriter {
+            writer,
+            path: path.to_path_buf(),
+            sequence: 0,
+        })
+    }
+
+    fn err(path: &Path, e: impl std::fmt::Display) -> Error {
+        Error::Output {
+            path: path.to_path_buf(),
+            message: format!("cannot write the MCAP file: {e}"),
+        }
+    }
+
+    /// Declares `topic` with messages of type `schema_name` defined by `definition`
+    /// (`ros2msg` text); returns its channel for [`BagWriter::write`].
+    pub fn add_topic(&mut self, topic: &str, schema_name: &str, definition: &str) -> Result<u16> {
+        let schema = self
+            .writer
+            .add_schema(schema_name, "ros2msg", definition.as_bytes())
+            .map_err(|e| Self::err(&self.path, e))?;
+        self.writer
+            .add_channel(schema, topic, "cdr", &BTreeMap::new())
+            .map_err(|e| Self::err(&self.path, e))
+    }
+
+    /// Writes one CDR message on `channel`, recorded at `log_time` (nanoseconds).
+    pub fn write(&mut self, channel: u16, log_time: u64, data: &[u8]) -> Result<()> {
+        let header = MessageHeader {
+            channel_id: channel,
+            sequence: self.sequence,
+            log_time,
+            publish_time: log_time,
+        };
+        self.sequence = self.sequence.wrapping_add(1);
+        self.writer
+            .write_to_known_channel(&header, data)
+            .map_err(|e| Self::err(&self.path, e))
+    }
+
+    /// Finishes the file (summary, indexes, footer) and renames it to its name.
+    pub fn finish(mut self) -> Result<()> {
+        self.writer.finish().map_err(|e| Self::err(&self.path, e))?;
+        self.writer.into_inner().commit()
+    }
+}

@@ -1,0 +1,132 @@
+//! The sensor messages of one topic of a bag, decoded: what a classifier of a recorded run
+//! reads. A damaged bag, or a topic whose type placekit does not read, ends the stream with an
+//! error; one message that does not decode (an unknown pixel encoding, a damaged JPEG) is an
+//! error for that message only, so that a caller can go on past it.
+
+use std::path::{Path, PathBuf};
+
+use placekit_core::{Error, Result};
+use placekit_vision::decode::ImageLoader;
+
+use crate::bag_reader::BagReader;
+use crate::messages::{decode, SensorFrame, SensorType};
+
+/// One message of the topic.
+#[derive(Debug)]
+pub struct TopicMessage {
+    /// Position in the bag (all topics counted from 0).
+    pub index: usize,
+    /// When it was recorded (nanoseconds).
+    pub log_time: u64,
+    /// The decoded message, or why it does not decode.
+    pub frame: Result<SensorFrame>,
+}
+
+/// The messages of one topic of a bag, in file order.
+pub struct TopicReader {
+    bag: BagReader<std::fs::File>,
+    path: PathBuf,
+    topic: String,
+    loader: ImageLoader,
+    seen: usize,
+    done: bool,
+}
+
+impl TopicReader {
+    /// The messages of `topic` in the bag at `path`; images decoded by `loader`.
+    pub fn open(path: &Path, topic: &str, loader: ImageLoader) -> Result<Self> {
+        Ok(TopicReader {
+            bag: BagReader::open(path)?,
+            path: path.to_path_buf(),
+            topic: topic.to_string(),
+            loader,
+            seen: 0,
+            done: false,
+        })
+    }
+
+    fn error(&self, message: String) -> Error {
+        Error::Dataset {
+            path: self.path.clone(),
+            line: None,
+            message,
+        }
+    }
+
+    fn next_message(&mut self) -> Result<Option<TopicMessage>> {
+        for m in self.bag.by_ref() {
+            let m = m?;
+            if m.channel.topic != self.topic {
+                continue;
+            }
+            let Some(kind) = SensorType::from_schema(&m.channel.schema_name) else {
+                return Err(self.error(format!(
+                    "topic {} carries {}, not a sensor_msgs Image, CompressedImage or LaserScan",
+                    self.topic,
+                    if m.channel.schema_name.is_empty() {
+                        "messages without a schema"
+                    } else {
+                        &m.channel.schema_name
+                    }
+                )));
+            };
+            if m.channel.message_encoding != "cdr" {
+                return Err(self.error(format!(
+                    "topic {} is encoded as `{}`, not ROS 2's cdr",
+                    self.topic, m.channel.message_encoding
+                )));
+            }
+            self.seen += 1;
+            let name = PathBuf::from(format!("{}#{}", self.path.display(), m.index));
+            let frame =
+                decode(kind, &m.data, &self.loader, &name).map_err(|message| Error::Dataset {
+                    path: self.path.clone(),
+                    line: None,
+                    message: format!(
+                        "message {} on {} ({}): {message}",
+                        m.index,
+                        self.topic,
+                        kind.name()
+                    ),
+                });
+            return Ok(Some(TopicMessage {
+                index: m.index,
+                log_time: m.log_time,
+                frame,
+            }));
+        }
+        if self.seen == 0 {
+            let topics: Vec<String> = self
+                .bag
+                .channels()
+                .iter()
+                .map(|c| format!("{} ({})", c.topic, c.schema_name))
+                .collect();
+            return Err(self.error(format!(
+                "no message on topic {}; the bag has {}",
+                self.topic,
+                if topics.is_empty() {
+                    "no topics".to_string()
+                } else {
+                    topics.join(", ")
+                }
+            )));
+        }
+        Ok(None)
+    }
+}
+
+impl Iterator for TopicReader {
+    type Item = Result<TopicMessage>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.done {
+            return None;
+        }
+        let r = self.next_message().transpose();
+        if !matches!(r, Some(Ok(_))) {
+            self.done = true;
+        }
+        r
+    }
+}

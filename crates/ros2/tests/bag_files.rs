@@ -1,0 +1,230 @@
+//! Bag files end to end in the library: what [`BagWriter`] writes, [`BagReader`] and
+//! [`TopicReader`] read back; chunks compressed with zstd and lz4 (as rosbag2 records them)
+//! read the same; a bag cut at any byte gives the messages before the cut, then an error that
+//! names the file, and never a panic.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use placekit_laser::{Scan, ScanGeometry};
+use placekit_ros2::messages::{encode_image, encode_laser_scan};
+use placekit_ros2::{BagReader, BagWriter, Header, SensorData, SensorType, Stamp, TopicReader};
+use placekit_vision::decode::ImageLoader;
+
+fn header(i: u32) -> Header {
+    Header {
+        stamp: Stamp {
+            sec: 100 + i as i32,
+            nanosec: 7,
+        },
+        frame_id: "base".into(),
+    }
+}
+
+fn image(i: u32) -> Vec<u8> {
+    let pixels: Vec<u8> = (0..32 * 24 * 3).map(|k| (k as u32 * 7 + i) as u8).collect();
+    encode_image(&header(i), "rgb8", (32, 24, 96), &pixels)
+}
+
+fn scan(i: u32) -> Vec<u8> {
+    let g = ScanGeometry {
+        beams: 181,
+        start_angle: -std::f32::consts::FRAC_PI_2,
+        angle_step: std::f32::consts::PI / 180.0,
+        max_range: 30.0,
+    };
+    let ranges = (0..181)
+        .map(|k| 1.0 + ((k + i) % 40) as f32 * 0.5)
+        .collect();
+    encode_laser_scan(&header(i), &Scan::new(ranges, g, 0.0, None).unwrap())
+}
+
+/// Ten images on /cam and ten scans on /scan, interleaved.
+fn messages() -> Vec<(&'static str, u64, Vec<u8>)> {
+    (0..10)
+        .flat_map(|i| {
+            [
+                ("/cam", 1_000 + 2 * i as u64, image(i)),
+                ("/scan", 1_001 + 2 * i as u64, scan(i)),
+            ]
+        })
+        .collect()
+}
+
+fn write_with_placekit(path: &Path) {
+    let mut bag = BagWriter::new(path).unwrap();
+    let cam = bag
+        .add_topic(
+            "/cam",
+            SensorType::Image.name(),
+            &SensorType::Image.definition(),
+        )
+        .unwrap();
+    let laser = bag
+        .add_topic(
+            "/scan",
+            SensorType::LaserScan.name(),
+            &SensorType::LaserScan.definition(),
+        )
+        .unwrap();
+    for (topic, t, data) in messages() {
+        bag.write(if topic == "/cam" { cam } else { laser }, t, &data)
+            .unwrap();
+    }
+    bag.finish().unwrap();
+}
+
+/// The same messages through the mcap crate's own writer, chunks compressed.
+fn write_compressed(path: &Path, compression: mcap::Compression) {
+    let f = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    let mut w = mcap::WriteOptions::new()
+        .profile("ros2")
+        .compression(Some(compression))
+        .chunk_size(Some(4096))
+        .create(f)
+        .unwrap();
+    let mut ids = BTreeMap::new();
+    for (topic, kind) in [
+        ("/cam", SensorType::Image),
+        ("/scan", SensorType::LaserScan),
+    ] {
+        let schema = w
+            .add_schema(kind.name(), "ros2msg", kind.definition().as_bytes())
+            .unwrap();
+        ids.insert(
+            topic,
+            w.add_channel(schema, topic, "cdr", &BTreeMap::new())
+                .unwrap(),
+        );
+    }
+    for (seq, (topic, t, data)) in messages().into_iter().enumerate() {
+        let h = mcap::records::MessageHeader {
+            channel_id: ids[topic],
+            sequence: seq as u32,
+            log_time: t,
+            publish_time: t,
+        };
+        w.write_to_known_channel(&h, &data).unwrap();
+    }
+    w.finish().unwrap();
+}
+
+fn read_all(path: &Path) -> Vec<(String, u64, Vec<u8>)> {
+    BagReader::open(path)
+        .unwrap()
+        .map(|m| {
+            let m = m.unwrap();
+            (m.channel.topic.clone(), m.log_time, m.data)
+        })
+        .collect()
+}
+
+#[test]
+fn bags_read_back_what_was_written_compressed_or_not() {
+    let d = tempfile::tempdir().unwrap();
+    let expected: Vec<(String, u64, Vec<u8>)> = messages()
+        .into_iter()
+        .map(|(t, time, data)| (t.to_string(), time, data))
+        .collect();
+    let plain = d.path().join("plain.mcap");
+    write_with_placekit(&plain);
+    assert_eq!(read_all(&plain), expected);
+    for (name, c) in [
+        ("zstd", mcap::Compression::Zstd),
+        ("lz4", mcap::Compression::Lz4),
+    ] {
+        let p = d.path().join(format!("{name}.mcap"));
+        write_compressed(&p, c);
+        assert_eq!(read_all(&p), expected, "{name} chunks");
+    }
+    // The channels, with their types.
+    let mut r = BagReader::open(&plain).unwrap();
+    r.by_ref().for_each(drop);
+    let channels: Vec<(String, String)> = r
+        .channels()
+        .iter()
+        .map(|c| (c.topic.clone(), c.schema_name.clone()))
+        .collect();
+    assert_eq!(
+        channels,
+        [
+            ("/cam".to_string(), "sensor_msgs/msg/Image".to_string()),
+            ("/scan".to_string(), "sensor_msgs/msg/LaserScan".to_string())
+        ]
+    );
+}
+
+#[test]
+fn a_topic_reads_as_decoded_frames() {
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path().join("b.mcap");
+    write_with_placekit(&p);
+    let scans: Vec<_> = TopicReader::open(&p, "/scan", ImageLoader::default())
+        .unwrap()
+        .map(|m| m.unwrap())
+        .collect();
+    assert_eq!(scans.len(), 10);
+    for (i, m) in scans.iter().enumerate() {
+        assert_eq!(m.index, 2 * i + 1, "counted over both topics");
+        let f = m.frame.as_ref().unwrap();
+        assert_eq!(f.header, header(i as u32));
+        let SensorData::Scan(s) = &f.data else {
+            panic!("a scan")
+        };
+        assert_eq!(s.ranges().len(), 181);
+        assert_eq!(s.timestamp, 100.0 + i as f64 + 7e-9);
+    }
+    let images: Vec<_> = TopicReader::open(&p, "/cam", ImageLoader::default())
+        .unwrap()
+        .map(|m| m.unwrap().frame.unwrap())
+        .collect();
+    let SensorData::Image(img) = &images[3].data else {
+        panic!("an image")
+    };
+    let rgb = img.rgb().unwrap();
+    assert_eq!((rgb.width(), rgb.height()), (32, 24));
+    assert_eq!(rgb.as_slice()[0], 3);
+}
+
+#[test]
+fn a_bag_cut_anywhere_gives_the_messages_before_the_cut_then_a_named_error() {
+    let d = tempfile::tempdir().unwrap();
+    let full = d.path().join("full.mcap");
+    write_with_placekit(&full);
+    let bytes = std::fs::read(&full).unwrap();
+    let all = read_all(&full);
+    let cut = d.path().join("cut.mcap");
+    let mut previous = 0;
+    for at in (0..bytes.len()).step_by(97).chain([bytes.len() - 1]) {
+        std::fs::write(&cut, &bytes[..at]).unwrap();
+        let mut got = Vec::new();
+        let mut error = None;
+        for m in BagReader::open(&cut).unwrap() {
+            match m {
+                Ok(m) => got.push((m.channel.topic.clone(), m.log_time, m.data)),
+                Err(e) => error = Some(e.to_string()),
+            }
+        }
+        assert_eq!(
+            got[..],
+            all[..got.len()],
+            "cut at {at}: a prefix of the messages"
+        );
+        assert!(
+            got.len() >= previous,
+            "cut at {at}: no fewer than an earlier cut"
+        );
+        previous = got.len();
+        let e = error.unwrap_or_else(|| panic!("cut at {at} of {}: no error", bytes.len()));
+        assert!(
+            e.contains("cut.mcap") && e.contains("not a readable MCAP file"),
+            "{e}"
+        );
+    }
+    assert!(
+        previous >= 15,
+        "most messages come before the summary at the end"
+    );
+}
