@@ -1034,7 +1034,7 @@ impl Model {
     }
 
     /// A stream over frames with this model's temporal integration.
-    pub fn stream(&self) -> Result<Stream<'_>> {
+    pub fn stream(&self) -> Result<Stream<&Model>> {
         Stream::new(self)
     }
 

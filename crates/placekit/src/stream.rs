@@ -2,6 +2,9 @@
 //! the temporal integrator's belief on top (VPC Sec. IV-B: "a frame t is then classified as
 //! arg max P(X_t | Z_1:t); when Bayesian filtering is not used, we use Eq. 3"; TBoW Eq. 4).
 
+use std::ops::Deref;
+use std::sync::Arc;
+
 use placekit_core::logspace::arg_max;
 use placekit_core::{GrayImage, Result};
 use placekit_temporal::{BayesFilter, TemporalIntegrator, WindowIntegrator};
@@ -22,9 +25,11 @@ pub struct FrameOutput {
     pub filtered_log_posterior: Vec<f64>,
 }
 
-/// A model running over a sequence of frames.
-pub struct Stream<'m> {
-    model: &'m Model,
+/// A model running over a sequence of frames: `Stream<&Model>` from [`Model::stream`], or
+/// `Stream<Arc<Model>>` from [`Stream::shared`] for callers that cannot hold a borrow (the
+/// Python binding).
+pub struct Stream<M: Deref<Target = Model>> {
+    model: M,
     describer: Describer,
     ll: Vec<f64>,
     integrator: Option<Box<dyn TemporalIntegrator + Send>>,
@@ -40,13 +45,20 @@ pub(crate) fn integrator(model: &Model) -> Result<Option<Box<dyn TemporalIntegra
     })
 }
 
-impl<'m> Stream<'m> {
-    pub(crate) fn new(model: &'m Model) -> Result<Self> {
+impl Stream<Arc<Model>> {
+    /// A stream that shares ownership of its model.
+    pub fn shared(model: Arc<Model>) -> Result<Self> {
+        Stream::new(model)
+    }
+}
+
+impl<M: Deref<Target = Model>> Stream<M> {
+    pub(crate) fn new(model: M) -> Result<Self> {
         Ok(Stream {
-            model,
             describer: model.describer()?,
             ll: vec![0.0; model.classes.len()],
-            integrator: integrator(model)?,
+            integrator: integrator(&model)?,
+            model,
         })
     }
 
@@ -55,7 +67,7 @@ impl<'m> Stream<'m> {
         let d = self.describer.describe_gray(frame)?;
         self.model
             .description_log_likelihood_into(&d, &mut self.ll)?;
-        integrate(self.model, &mut self.integrator, &self.ll)
+        integrate(&self.model, &mut self.integrator, &self.ll)
     }
 
     /// Processes one laser scan (a laser model; the scan's beams must match the training
@@ -64,7 +76,7 @@ impl<'m> Stream<'m> {
         let d = self.describer.describe_scan(scan)?;
         self.model
             .description_log_likelihood_into(&d, &mut self.ll)?;
-        integrate(self.model, &mut self.integrator, &self.ll)
+        integrate(&self.model, &mut self.integrator, &self.ll)
     }
 
     /// Processes one frame of either sense (an image file is read with the model's loader).
@@ -74,7 +86,7 @@ impl<'m> Stream<'m> {
             .describe_frame(self.model.image_loader(), frame)?;
         self.model
             .description_log_likelihood_into(&d, &mut self.ll)?;
-        integrate(self.model, &mut self.integrator, &self.ll)
+        integrate(&self.model, &mut self.integrator, &self.ll)
     }
 
     /// Processes one decoded sensor message of a ROS 2 bag (an image or a scan).
@@ -88,7 +100,12 @@ impl<'m> Stream<'m> {
     /// Processes one frame given its classifier log-likelihoods ln P(Z_t | c) (for callers
     /// that cache evidence, e.g. tours that revisit the same image).
     pub fn push_log_likelihood(&mut self, ll: &[f64]) -> Result<FrameOutput> {
-        integrate(self.model, &mut self.integrator, ll)
+        integrate(&self.model, &mut self.integrator, ll)
+    }
+
+    /// The model it runs.
+    pub fn model(&self) -> &M {
+        &self.model
     }
 
     /// Forgets the temporal evidence (a new recording, a known room change).

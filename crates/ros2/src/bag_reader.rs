@@ -1,15 +1,16 @@
 //! Reading an MCAP file (rosbag2's default storage) message by message, with bounded memory:
 //! the `mcap` crate's sans-io linear reader is fed from the file as it asks, so a bag of any
 //! size streams, chunks (zstd, lz4 or none) are decompressed one at a time, and a truncated
-//! file gives every message before the damage and then an error that says so.
+//! file gives every message before the damage and then an error that says so. No record may
+//! exceed [`RECORD_LIMIT`], and reads go in pieces of a few MiB: a damaged length field
+//! cannot make the reader allocate more than the file holds, or than the limit.
 
 use std::collections::HashMap;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use mcap::records::Record;
-use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader};
+use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use placekit_core::{Error, Result};
 
 /// A channel of the bag: its topic and the type of its messages.
@@ -22,6 +23,14 @@ pub struct Channel {
     /// How messages are encoded (`cdr` for ROS 2).
     pub message_encoding: String,
 }
+
+/// The largest record read (a message, or a chunk's compressed or decompressed content):
+/// 512 MiB, two 8K RGB frames. A damaged length field larger than this is an error, not an
+/// allocation.
+pub const RECORD_LIMIT: usize = 512 << 20;
+
+/// Bytes read from the file at a time: the reader's buffer grows only with data that exists.
+const READ_SIZE: usize = 4 << 20;
 
 /// One message of the bag.
 #[derive(Clone, Debug)]
@@ -61,7 +70,9 @@ impl<R: Read> BagReader<R> {
         BagReader {
             input,
             path: path.to_path_buf(),
-            reader: LinearReader::new(),
+            reader: LinearReader::new_with_options(
+                LinearReaderOptions::default().with_record_length_limit(RECORD_LIMIT),
+            ),
             schemas: HashMap::new(),
             channels: HashMap::new(),
             next: 0,
@@ -105,7 +116,9 @@ impl<R: Read> BagReader<R> {
             };
             let (opcode, data) = match event {
                 LinearReadEvent::ReadRequest(need) => {
-                    let buf = self.reader.insert(need);
+                    // The request is the record's declared length: read it in pieces, so
+                    // that a damaged length meets the end of the file, not the allocator.
+                    let buf = self.reader.insert(need.min(READ_SIZE));
                     let n = match self.input.read(buf) {
                         Ok(n) => n,
                         Err(e) => return Err(Error::io(&self.path, e)),
@@ -115,34 +128,33 @@ impl<R: Read> BagReader<R> {
                 }
                 LinearReadEvent::Record { opcode, data } => (opcode, data),
             };
-            let record = match mcap::parse_record(opcode, data) {
-                Ok(r) => r,
-                Err(e) => {
-                    let msg = format!("record {opcode:#04x}: {e}");
-                    return Err(self.damaged(msg));
+            match opcode {
+                SCHEMA => {
+                    let (id, name) =
+                        schema(data).ok_or_else(|| self.damaged("a damaged schema record"))?;
+                    self.schemas.insert(id, name);
                 }
-            };
-            match record {
-                Record::Schema { header, .. } => {
-                    self.schemas.insert(header.id, header.name);
-                }
-                Record::Channel(c) => {
-                    let schema_name = self.schemas.get(&c.schema_id).cloned().unwrap_or_default();
+                CHANNEL => {
+                    let c =
+                        channel(data).ok_or_else(|| self.damaged("a damaged channel record"))?;
+                    let schema_name = self.schemas.get(&c.1).cloned().unwrap_or_default();
                     self.channels.insert(
-                        c.id,
+                        c.0,
                         Arc::new(Channel {
-                            topic: c.topic,
+                            topic: c.2,
                             schema_name,
-                            message_encoding: c.message_encoding,
+                            message_encoding: c.3,
                         }),
                     );
                 }
-                Record::Message { header, data } => {
-                    let data = data.into_owned();
-                    let Some(channel) = self.channels.get(&header.channel_id).cloned() else {
+                MESSAGE => {
+                    let parsed = message(data).map(|(c, t, p)| (c, t, p.to_vec()));
+                    let (channel_id, log_time, data) =
+                        parsed.ok_or_else(|| self.damaged("a damaged message record"))?;
+                    let Some(channel) = self.channels.get(&channel_id).cloned() else {
                         return Err(self.error(format!(
-                            "message {} is on channel {}, which the file never declares",
-                            self.next, header.channel_id
+                            "message {} is on channel {channel_id}, which the file never declares",
+                            self.next
                         )));
                     };
                     let index = self.next;
@@ -150,7 +162,7 @@ impl<R: Read> BagReader<R> {
                     return Ok(Some(Message {
                         channel,
                         index,
-                        log_time: header.log_time,
+                        log_time,
                         data,
                     }));
                 }
@@ -158,6 +170,68 @@ impl<R: Read> BagReader<R> {
             }
         }
     }
+}
+
+// The three records a reader of messages needs, parsed here (the MCAP specification's
+// layouts): the `mcap` crate's record parser sizes a string from its length field before
+// checking that the record holds it, so a damaged length would ask the allocator for up to
+// 4 GB. These read lengths against what the record holds.
+const SCHEMA: u8 = 0x03;
+const CHANNEL: u8 = 0x04;
+const MESSAGE: u8 = 0x05;
+
+/// Little-endian fields of one record, each length checked against what is left.
+struct Fields<'a>(&'a [u8]);
+
+impl<'a> Fields<'a> {
+    fn take(&mut self, n: usize) -> Option<&'a [u8]> {
+        (n <= self.0.len()).then(|| {
+            let (a, b) = self.0.split_at(n);
+            self.0 = b;
+            a
+        })
+    }
+    fn u16(&mut self) -> Option<u16> {
+        self.take(2).map(|b| u16::from_le_bytes([b[0], b[1]]))
+    }
+    fn u32(&mut self) -> Option<u32> {
+        self.take(4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    }
+    fn u64(&mut self) -> Option<u64> {
+        self.take(8).map(|b| {
+            let mut a = [0u8; 8];
+            a.copy_from_slice(b);
+            u64::from_le_bytes(a)
+        })
+    }
+    fn string(&mut self) -> Option<String> {
+        let n = self.u32()? as usize;
+        let b = self.take(n)?;
+        Some(String::from_utf8_lossy(b).into_owned())
+    }
+}
+
+/// Schema: id, name (then encoding and data, not needed).
+fn schema(data: &[u8]) -> Option<(u16, String)> {
+    let mut f = Fields(data);
+    Some((f.u16()?, f.string()?))
+}
+
+/// Channel: id, schema id, topic, message encoding (then metadata, not needed).
+fn channel(data: &[u8]) -> Option<(u16, u16, String, String)> {
+    let mut f = Fields(data);
+    Some((f.u16()?, f.u16()?, f.string()?, f.string()?))
+}
+
+/// Message: channel id, sequence, log time, publish time, then the payload.
+fn message(data: &[u8]) -> Option<(u16, u64, &[u8])> {
+    let mut f = Fields(data);
+    let channel = f.u16()?;
+    let _sequence = f.u32()?;
+    let log_time = f.u64()?;
+    let _publish_time = f.u64()?;
+    Some((channel, log_time, f.0))
 }
 
 impl<R: Read> Iterator for BagReader<R> {

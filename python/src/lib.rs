@@ -1,0 +1,411 @@
+//! The `placekit` Python package's native module (`placekit._placekit`), built by maturin
+//! (`pip install ./python`): a thin layer over the `placekit` library. Images are numpy
+//! `uint8` arrays (H x W grey, or H x W x 3 RGB), read in place; heavy work (training, a
+//! folder's evaluation, a frame's descriptor and classification) runs with the GIL released;
+//! every library error is raised as `placekit.PlacekitError` carrying the library's message.
+//! Training settings are the CLI's flags as keyword arguments (underscores for dashes), so that a model trained here and one trained by `placekit train` with
+//! the same settings are the same bytes.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use placekit::config::TrainConfig;
+use placekit::eval::dataset::{ImageSet, Sequence};
+use placekit::vision::decode::{Decoded, ImageLoader, PixelLayout};
+use placekit::{model_file, Describer, Description, FrameOutput, Model, NoProgress, Stream};
+use pyo3::create_exception;
+use pyo3::exceptions::PyException;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+create_exception!(
+    _placekit,
+    PlacekitError,
+    PyException,
+    "An error of the placekit library (a damaged file, a bad parameter, ...): its message says which."
+);
+
+fn err(e: impl std::fmt::Display) -> PyErr {
+    PlacekitError::new_err(e.to_string())
+}
+
+/// A training configuration from keyword arguments: the CLI's flags, underscores for dashes
+/// (`gist_orientations=[6, 6, 6, 6]`, `codebook="som:15x15"`, `C=100`); an unknown key or a
+/// bad value is an error naming it.
+fn config(py: Python<'_>, settings: Option<&Bound<'_, PyDict>>) -> PyResult<TrainConfig> {
+    let Some(settings) = settings else {
+        return Ok(TrainConfig::default());
+    };
+    let renamed = PyDict::new(py);
+    for (k, v) in settings.iter() {
+        let k: String = k.extract()?;
+        renamed.set_item(k.replace('_', "-"), v)?;
+    }
+    let json: String = py
+        .import("json")?
+        .call_method1("dumps", (renamed,))?
+        .extract()?;
+    serde_json::from_str::<TrainConfig>(&json).map_err(|e| err(format!("settings: {e}")))
+}
+
+/// A JSON text as Python objects (dicts, lists, numbers).
+fn from_json(py: Python<'_>, json: &str) -> PyResult<Py<PyAny>> {
+    Ok(py.import("json")?.call_method1("loads", (json,))?.unbind())
+}
+
+/// A numpy image as a decoded frame (no copy of the array beyond the loader's own).
+fn image(array: &PyReadonlyArrayDyn<'_, u8>, loader: &ImageLoader) -> PyResult<Decoded> {
+    let shape = array.shape().to_vec();
+    let layout = match shape.as_slice() {
+        [_, _] => PixelLayout::Mono8,
+        [_, _, 3] => PixelLayout::Rgb8,
+        other => {
+            return Err(err(format!(
+                "an image is a uint8 array of shape (H, W) or (H, W, 3), not {other:?}"
+            )))
+        }
+    };
+    let (h, w) = (shape[0], shape[1]);
+    let data = array
+        .as_slice()
+        .map_err(|_| err("the image array is not contiguous (use numpy.ascontiguousarray)"))?;
+    let dims = (
+        u32::try_from(w).map_err(err)?,
+        u32::try_from(h).map_err(err)?,
+        w * layout.channels(),
+    );
+    loader
+        .from_pixels(layout, dims, data, Path::new("numpy image"))
+        .map_err(err)
+}
+
+/// A descriptor as numpy: spatial ones (windows x bins) 2-D, global ones 1-D, sparse ones a
+/// (cells, values) pair, a combination a list of its parts.
+fn description(py: Python<'_>, d: Description) -> PyResult<Py<PyAny>> {
+    Ok(match d {
+        Description::Spatial(s) => {
+            let rows: Vec<Vec<f32>> = (0..s.windows())
+                .map(|w| s.as_slice()[w * s.bins()..(w + 1) * s.bins()].to_vec())
+                .collect();
+            PyArray2::from_vec2(py, &rows)
+                .map_err(err)?
+                .into_any()
+                .unbind()
+        }
+        Description::Global(v) => PyArray1::from_vec(py, v).into_any().unbind(),
+        Description::Sparse(cells) => {
+            let (idx, val): (Vec<u64>, Vec<f32>) =
+                cells.into_iter().map(|(i, v)| (i as u64, v)).unzip();
+            (PyArray1::from_vec(py, idx), PyArray1::from_vec(py, val))
+                .into_pyobject(py)?
+                .into_any()
+                .unbind()
+        }
+        Description::Parts(parts) => {
+            let list: Vec<Py<PyAny>> = parts
+                .into_iter()
+                .map(|p| description(py, p))
+                .collect::<PyResult<_>>()?;
+            list.into_pyobject(py)?.into_any().unbind()
+        }
+    })
+}
+
+/// The descriptor of a uint8 image ((H, W) grey or (H, W, 3) RGB) with the descriptor flags
+/// as keyword arguments (`descriptor="gist"`, `grid=4`, `crfh="Lxx(8,28)+Lxy(8,28)"`, ...;
+/// default spatial CENTRIST): a (windows, bins) array for spatial descriptors, a 1-D array for
+/// global ones, a (cells, values) pair for CRFH, a list for a combination.
+#[pyfunction]
+#[pyo3(signature = (image_array, **settings))]
+fn describe(
+    py: Python<'_>,
+    image_array: PyReadonlyArrayDyn<'_, u8>,
+    settings: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Py<PyAny>> {
+    let descriptor = config(py, settings)?.descriptor().map_err(err)?;
+    let loader = ImageLoader::default();
+    let decoded = image(&image_array, &loader)?;
+    let d = py
+        .detach(|| Describer::new(&descriptor).and_then(|mut d| d.describe_image(&decoded)))
+        .map_err(err)?;
+    description(py, d)
+}
+
+/// Trains a model on the labelled images of `data` (DIR/<class>/* or DIR/train/<class>/*)
+/// with the training flags as keyword arguments, on `classes` in that order (all when None);
+/// the configuration is recorded in the model as `placekit train` records it, so the same
+/// flags give the same model file, byte for byte.
+#[pyfunction]
+#[pyo3(signature = (data, classes=None, **settings))]
+fn train(
+    py: Python<'_>,
+    data: PathBuf,
+    classes: Option<Vec<String>>,
+    settings: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyModel> {
+    let config = config(py, settings)?;
+    let model = py
+        .detach(|| -> placekit::core::Result<Model> {
+            let params = config.to_params()?;
+            let mut set = ImageSet::training_folder(&data)?;
+            if let Some(names) = &classes {
+                set = set.restrict(names)?;
+            }
+            let mut model = Model::train_set(&params, &set, &NoProgress)?;
+            model.record_config(&config)?;
+            Ok(model)
+        })
+        .map_err(err)?;
+    Ok(PyModel {
+        inner: Arc::new(model),
+    })
+}
+
+/// Reads an image file (JPEG, PNG, PPM/PGM) as a uint8 numpy array: (H, W) with `grey=True`
+/// (BT.601, as every grey descriptor reads files), else (H, W, 3) RGB.
+#[pyfunction]
+#[pyo3(signature = (path, grey=false))]
+fn read_image(py: Python<'_>, path: PathBuf, grey: bool) -> PyResult<Py<PyAny>> {
+    let loader = ImageLoader::default();
+    let (w, h, pixels, channels) = py
+        .detach(
+            || -> placekit::core::Result<(usize, usize, Vec<u8>, usize)> {
+                let d = loader.load(&path)?;
+                Ok(if grey {
+                    let g = d.into_gray()?;
+                    (g.width(), g.height(), g.into_vec(), 1)
+                } else {
+                    let rgb = d.rgb()?;
+                    (rgb.width(), rgb.height(), rgb.as_slice().to_vec(), 3)
+                })
+            },
+        )
+        .map_err(err)?;
+    let flat = PyArray1::from_vec(py, pixels);
+    let shape: Vec<usize> = if channels == 1 {
+        vec![h, w]
+    } else {
+        vec![h, w, 3]
+    };
+    Ok(flat.reshape(shape)?.into_any().unbind())
+}
+
+/// Reads a model file.
+#[pyfunction]
+fn load(py: Python<'_>, path: PathBuf) -> PyResult<PyModel> {
+    let model = py.detach(|| model_file::load(&path)).map_err(err)?;
+    Ok(PyModel {
+        inner: Arc::new(model),
+    })
+}
+
+/// A frame's answer as a dict: `predicted`, `filtered` (class names), `posterior`,
+/// `filtered_posterior` (numpy, per class, in `classes` order).
+fn answer(py: Python<'_>, model: &Model, o: &FrameOutput) -> PyResult<Py<PyAny>> {
+    let exp = |v: &[f64]| v.iter().map(|x| x.exp()).collect::<Vec<f64>>();
+    let d = pyo3::types::PyDict::new(py);
+    d.set_item("predicted", model.classes().name(o.predicted))?;
+    d.set_item("filtered", model.classes().name(o.filtered))?;
+    d.set_item("posterior", PyArray1::from_vec(py, exp(&o.log_posterior)))?;
+    d.set_item(
+        "filtered_posterior",
+        PyArray1::from_vec(py, exp(&o.filtered_log_posterior)),
+    )?;
+    Ok(d.into_any().unbind())
+}
+
+/// A trained placekit model (the whole pipeline: image settings, descriptor, codebooks,
+/// classifier, temporal integration).
+#[pyclass(name = "Model", module = "placekit", frozen)]
+struct PyModel {
+    inner: Arc<Model>,
+}
+
+#[pymethods]
+impl PyModel {
+    /// The class names, in the order of every posterior.
+    #[getter]
+    fn classes(&self) -> Vec<String> {
+        self.inner.classes().names().to_vec()
+    }
+
+    /// The training configuration the model records (TOML, the flags' keys), or None.
+    #[getter]
+    fn config(&self) -> Option<String> {
+        self.inner.provenance().config.clone()
+    }
+
+    /// One line on each stage: descriptor, codebook, classifier.
+    fn summary(&self) -> String {
+        format!(
+            "{}; classes {}",
+            self.inner.descriptor().summary(),
+            self.inner.classes().names().join(", ")
+        )
+    }
+
+    /// Writes the model file (atomically).
+    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        py.detach(|| model_file::save(&self.inner, &path))
+            .map_err(err)
+    }
+
+    /// The model file's bytes.
+    fn to_bytes(&self, py: Python<'_>) -> PyResult<Vec<u8>> {
+        py.detach(|| model_file::to_bytes(&self.inner)).map_err(err)
+    }
+
+    /// Classifies one image on its own (no temporal integration): a dict as `Stream.push`.
+    fn classify(
+        &self,
+        py: Python<'_>,
+        image_array: PyReadonlyArrayDyn<'_, u8>,
+    ) -> PyResult<Py<PyAny>> {
+        let decoded = image(&image_array, self.inner.image_loader())?;
+        let o = py
+            .detach(|| {
+                let mut model = (*self.inner).clone();
+                model.set_temporal(placekit::TemporalModel::None)?;
+                let mut s = model.stream()?;
+                s.push_frame(placekit::Frame::Decoded(&decoded))
+            })
+            .map_err(err)?;
+        answer(py, &self.inner, &o)
+    }
+
+    /// A stream over frames: the model's own temporal integration, or the one the temporal
+    /// flags ask for (`integrate="bayes"`, `p_stay=0.99`, `integrate="window:50"`,
+    /// `reset="auto"`, `integrate="none"`).
+    #[pyo3(signature = (**settings))]
+    fn stream(&self, py: Python<'_>, settings: Option<&Bound<'_, PyDict>>) -> PyResult<PyStream> {
+        let model = match config(py, settings)?.temporal().map_err(err)? {
+            Some(t) => {
+                let mut m = (*self.inner).clone();
+                m.set_temporal(t).map_err(err)?;
+                Arc::new(m)
+            }
+            None => self.inner.clone(),
+        };
+        Ok(PyStream {
+            stream: std::sync::Mutex::new(Stream::shared(model.clone()).map_err(err)?),
+            model,
+        })
+    }
+
+    /// Evaluates on the test images of `data` (DIR/test/<class>/* or DIR/<class>/*): the
+    /// report `eval --json` writes, as a dict (`mean_class_accuracy`, `overall_accuracy`,
+    /// `per_class`, `confusion`, ...).
+    #[pyo3(signature = (data, classes=None))]
+    fn evaluate(
+        &self,
+        py: Python<'_>,
+        data: PathBuf,
+        classes: Option<Vec<String>>,
+    ) -> PyResult<Py<PyAny>> {
+        let json = py
+            .detach(|| -> placekit::core::Result<String> {
+                let mut set = ImageSet::test_folder(&data)?;
+                if let Some(names) = &classes {
+                    set = set.restrict(names)?;
+                }
+                let c = placekit::experiment::evaluate_images(&self.inner, &set, &NoProgress)?;
+                serde_json::to_string(&c.report())
+                    .map_err(|e| placekit::core::Error::InvalidData(e.to_string()))
+            })
+            .map_err(err)?;
+        from_json(py, &json)
+    }
+
+    /// Runs the model along a labelled sequence file (CSV, VPC label.txt, COLD places.lst):
+    /// `{"unfiltered": report, "filtered": report}`, per frame and with the model's temporal
+    /// integration.
+    fn evaluate_sequence(&self, py: Python<'_>, path: PathBuf) -> PyResult<Py<PyAny>> {
+        let json = py
+            .detach(|| -> placekit::core::Result<String> {
+                let seq = Sequence::read(&path)?;
+                let run = placekit::experiment::run_sequence(&self.inner, &seq, None, &NoProgress)?;
+                let v = serde_json::json!({
+                    "filtered": run.filtered.report(),
+                    "unfiltered": run.unfiltered.report(),
+                });
+                Ok(v.to_string())
+            })
+            .map_err(err)?;
+        from_json(py, &json)
+    }
+
+    /// The Rust stream over `frames` (a list of images), timed in Rust: the baseline of the
+    /// Python-overhead benchmark. Returns the seconds spent and the filtered class names.
+    fn _time_rust_stream(
+        &self,
+        py: Python<'_>,
+        frames: Vec<PyReadonlyArrayDyn<'_, u8>>,
+    ) -> PyResult<(f64, Vec<String>)> {
+        let decoded: Vec<Decoded> = frames
+            .iter()
+            .map(|f| image(f, self.inner.image_loader()))
+            .collect::<PyResult<_>>()?;
+        py.detach(|| -> placekit::core::Result<(f64, Vec<String>)> {
+            let mut s = self.inner.stream()?;
+            let t = std::time::Instant::now();
+            let mut names = Vec::with_capacity(decoded.len());
+            for d in &decoded {
+                let o = s.push_frame(placekit::Frame::Decoded(d))?;
+                names.push(self.inner.classes().name(o.filtered).to_string());
+            }
+            Ok((t.elapsed().as_secs_f64(), names))
+        })
+        .map_err(err)
+    }
+}
+
+/// A model running over a sequence of frames, with its temporal integrator.
+#[pyclass(name = "Stream", module = "placekit", frozen)]
+struct PyStream {
+    stream: std::sync::Mutex<Stream<Arc<Model>>>,
+    model: Arc<Model>,
+}
+
+impl PyStream {
+    fn lock(&self) -> PyResult<std::sync::MutexGuard<'_, Stream<Arc<Model>>>> {
+        self.stream
+            .lock()
+            .map_err(|_| err("the stream failed in another thread"))
+    }
+}
+
+#[pymethods]
+impl PyStream {
+    /// Classifies the next frame: a dict with `predicted` and `posterior` (this frame alone),
+    /// `filtered` and `filtered_posterior` (the integrator's belief).
+    fn push(&self, py: Python<'_>, image_array: PyReadonlyArrayDyn<'_, u8>) -> PyResult<Py<PyAny>> {
+        let decoded = image(&image_array, self.model.image_loader())?;
+        let o = py.detach(|| -> PyResult<FrameOutput> {
+            self.lock()?
+                .push_frame(placekit::Frame::Decoded(&decoded))
+                .map_err(err)
+        })?;
+        answer(py, &self.model, &o)
+    }
+
+    /// Forgets the temporal evidence (a new recording, a known place change).
+    fn reset(&self) -> PyResult<()> {
+        self.lock()?.reset();
+        Ok(())
+    }
+}
+
+/// The native part of the `placekit` package (`import placekit`).
+#[pymodule]
+fn _placekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("PlacekitError", m.py().get_type::<PlacekitError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<PyModel>()?;
+    m.add_class::<PyStream>()?;
+    m.add_function(wrap_pyfunction!(describe, m)?)?;
+    m.add_function(wrap_pyfunction!(train, m)?)?;
+    m.add_function(wrap_pyfunction!(load, m)?)?;
+    m.add_function(wrap_pyfunction!(read_image, m)?)?;
+    Ok(())
+}

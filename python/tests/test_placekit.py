@@ -1,0 +1,165 @@
+"""The placekit Python package on real data (../shared/data): the same models, descriptors,
+answers and reports as the placekit command line, errors as PlacekitError, the GIL released
+while it works."""
+
+import json
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import placekit
+
+CLASSES = ["bedroom", "bathroom", "kitchen", "living_room"]
+
+
+def run(cli, *args):
+    out = subprocess.run([str(cli), *map(str, args)], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    return out.stdout
+
+
+@pytest.fixture(scope="module")
+def model(data):
+    return placekit.train(data / "rooms6", classes=CLASSES, k=20, seed=3)
+
+
+@pytest.fixture(scope="module")
+def frames(data):
+    files = []
+    for c in CLASSES:
+        files += sorted((data / "rooms6" / "test" / c).iterdir())[:8]
+    return files
+
+
+def test_a_model_trained_in_python_is_the_cli_models_bytes(data, cli, model, tmp_path):
+    out = tmp_path / "cli.placekit"
+    run(cli, "train", "--quiet", "--data", data / "rooms6", "--classes", ",".join(CLASSES), "--k", 20, "--seed", 3, "--out", out)
+    assert model.to_bytes() == out.read_bytes()
+    saved = tmp_path / "py.placekit"
+    model.save(saved)
+    assert saved.read_bytes() == out.read_bytes()
+    again = placekit.load(saved)
+    assert again.classes == CLASSES
+    assert again.to_bytes() == out.read_bytes()
+    assert 'k = 20' in model.config and 'seed = 3' in model.config
+
+
+def test_settings_with_dashes_and_other_descriptors_match_the_cli(data, cli, tmp_path):
+    m = placekit.train(data / "rooms6", classes=CLASSES[:2], descriptor="gist", gist_orientations=[4, 4, 4, 4], codebook="som:5x5", integrate="window:10")
+    out = tmp_path / "tbow.placekit"
+    run(cli, "train", "--quiet", "--data", data / "rooms6", "--classes", ",".join(CLASSES[:2]), "--descriptor", "gist",
+        "--gist-orientations", "4,4,4,4", "--codebook", "som:5x5", "--integrate", "window:10", "--out", out)
+    assert m.to_bytes() == out.read_bytes()
+
+
+def test_descriptors_of_numpy_images_are_the_cli_descriptors(data, cli, frames):
+    f = frames[0]
+    grey = placekit.read_image(f, grey=True)
+    assert grey.dtype == np.uint8 and grey.ndim == 2
+    ours = placekit.describe(grey)
+    assert ours.shape == (16, 256) and ours.dtype == np.float32
+    theirs = json.loads(run(cli, "describe", f, "--format", "json").splitlines()[0])
+    flat = np.asarray(theirs["values"] if "values" in theirs else theirs["descriptor"], dtype=np.float32)
+    np.testing.assert_array_equal(ours.ravel(), flat.ravel())
+    # Colour images: the same grey conversion as a file's; colour descriptors see colours.
+    rgb = placekit.read_image(f)
+    assert rgb.shape == grey.shape + (3,)
+    np.testing.assert_array_equal(placekit.describe(rgb), ours)
+    gist = placekit.describe(rgb, descriptor="gist")
+    gist_grey = placekit.describe(grey, descriptor="gist")
+    # Colour GIST (the default) of the colours, against the same grey in all three channels.
+    assert gist.ndim == 1 and gist.shape == gist_grey.shape
+    assert not np.allclose(gist, gist_grey)
+    np.testing.assert_array_equal(placekit.describe(np.stack([grey] * 3, axis=2), descriptor="gist"), gist_grey)
+    cells, values = placekit.describe(rgb, descriptor="crfh")
+    assert len(cells) == len(values) > 0 and np.all(np.diff(cells.astype(np.int64)) > 0)
+
+
+def test_a_stream_answers_as_classify_with_both_integrators(data, cli, model, frames, tmp_path):
+    path = tmp_path / "m.placekit"
+    model.save(path)
+    listing = tmp_path / "list.txt"
+    listing.write_text("\n".join(str(f) for f in frames))
+    images = [placekit.read_image(f) for f in frames]
+    for flags, settings in [([], {}), (["--integrate", "window:5"], {"integrate": "window:5"}), (["--integrate", "bayes", "--p-stay", "0.9"], {"integrate": "bayes", "p_stay": 0.9})]:
+        lines = run(cli, "classify", "--model", path, "--list", listing, "--format", "jsonl", *flags).splitlines()
+        stream = model.stream(**settings)
+        for image, line in zip(images, lines):
+            want = json.loads(line)
+            got = stream.push(image)
+            assert got["predicted"] == want["predicted"] and got["filtered"] == want["filtered"], settings
+            np.testing.assert_allclose(got["posterior"], want["posteriors"], rtol=1e-12)
+            np.testing.assert_allclose(got["filtered_posterior"], want["filtered_posteriors"], rtol=1e-12)
+    # reset forgets the evidence: the first answer again.
+    s = model.stream(integrate="window:5")
+    first = s.push(images[0])
+    s.push(images[5])
+    s.reset()
+    np.testing.assert_array_equal(s.push(images[0])["filtered_posterior"], first["filtered_posterior"])
+    # classify is one frame alone.
+    one = model.classify(images[3])
+    np.testing.assert_array_equal(one["filtered_posterior"], one["posterior"])
+
+
+def test_evaluation_reports_are_the_cli_reports(data, cli, model, tmp_path):
+    path = tmp_path / "m.placekit"
+    model.save(path)
+    report = model.evaluate(data / "rooms6", classes=CLASSES)
+    js = tmp_path / "r.json"
+    run(cli, "eval", "--quiet", "--model", path, "--data", data / "rooms6", "--classes", ",".join(CLASSES), "--json", js)
+    assert report == json.loads(js.read_text())
+    # A floor a broken pipeline would not reach (chance is 25 %).
+    assert report["mean_class_accuracy"] > 0.35
+    tour = tmp_path / "home1.csv"
+    run(cli, "make-tour", "--labels", data / "sequences/vpc-labels/Home1/label.txt", "--images", data / "rooms6/test", "--out", tour, "--seed", 1)
+    seq = model.evaluate_sequence(tour)
+    js2 = tmp_path / "s.json"
+    run(cli, "eval", "--quiet", "--model", path, "--sequence", tour, "--json", js2)
+    cli_report = json.loads(js2.read_text())
+    assert seq["unfiltered"] == cli_report["unfiltered"]
+    assert seq["filtered"]["mean_class_accuracy"] == cli_report["mean_class_accuracy"]
+    assert seq["filtered"]["mean_class_accuracy"] > seq["unfiltered"]["mean_class_accuracy"]
+
+
+def test_errors_are_placekit_errors_with_the_librarys_message(data, model, tmp_path):
+    with pytest.raises(placekit.PlacekitError, match="nonexistent.placekit"):
+        placekit.load(tmp_path / "nonexistent.placekit")
+    junk = tmp_path / "junk.placekit"
+    junk.write_bytes(b"not a model")
+    with pytest.raises(placekit.PlacekitError, match="not a placekit model"):
+        placekit.load(junk)
+    with pytest.raises(placekit.PlacekitError, match="codebok"):
+        placekit.train(data / "rooms6", classes=CLASSES, codebok="kmeans")
+    with pytest.raises(placekit.PlacekitError, match="invalid parameter `k`"):
+        placekit.train(data / "rooms6", classes=CLASSES, k=0)
+    with pytest.raises(placekit.PlacekitError, match=r"shape \(H, W\) or \(H, W, 3\)"):
+        model.classify(np.zeros((4, 4, 2), np.uint8))
+    with pytest.raises(TypeError):
+        model.classify(np.zeros((64, 64), np.float32))
+    with pytest.raises(placekit.PlacekitError, match="not contiguous"):
+        model.classify(np.zeros((64, 128), np.uint8)[:, ::2])
+    with pytest.raises(placekit.PlacekitError, match="window"):
+        model.stream(integrate="window:0")
+
+
+def test_the_gil_is_released_while_training(data):
+    ticks = 0
+    stop = False
+
+    def count():
+        nonlocal ticks
+        while not stop:
+            ticks += 1
+            time.sleep(0)
+
+    t = threading.Thread(target=count)
+    t.start()
+    before = ticks
+    placekit.train(data / "rooms6", classes=CLASSES[:2], k=10)
+    during = ticks - before
+    stop = True
+    t.join()
+    assert during > 1000, f"a Python thread ran {during} times while placekit trained"
