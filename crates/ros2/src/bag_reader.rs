@@ -54,6 +54,8 @@ pub struct BagReader<R: Read> {
     channels: HashMap<u16, Arc<Channel>>,
     next: usize,
     failed: bool,
+    /// The records of the chunk being read, in order.
+    pending: std::collections::VecDeque<(u8, Vec<u8>)>,
 }
 
 impl BagReader<std::fs::File> {
@@ -71,12 +73,15 @@ impl<R: Read> BagReader<R> {
             input,
             path: path.to_path_buf(),
             reader: LinearReader::new_with_options(
-                LinearReaderOptions::default().with_record_length_limit(RECORD_LIMIT),
+                LinearReaderOptions::default()
+                    .with_record_length_limit(RECORD_LIMIT)
+                    .with_emit_chunks(true),
             ),
             schemas: HashMap::new(),
             channels: HashMap::new(),
             next: 0,
             failed: false,
+            pending: std::collections::VecDeque::new(),
         }
     }
 
@@ -104,6 +109,12 @@ impl<R: Read> BagReader<R> {
 
     fn next_message(&mut self) -> Result<Option<Message>> {
         loop {
+            if let Some((opcode, data)) = self.pending.pop_front() {
+                if let Some(m) = self.record(opcode, &data)? {
+                    return Ok(Some(m));
+                }
+                continue;
+            }
             let event = match self.reader.next_event() {
                 None => return Ok(None),
                 Some(Err(mcap::McapError::UnexpectedEof)) => {
@@ -128,57 +139,133 @@ impl<R: Read> BagReader<R> {
                 }
                 LinearReadEvent::Record { opcode, data } => (opcode, data),
             };
-            match opcode {
-                SCHEMA => {
-                    let (id, name) =
-                        schema(data).ok_or_else(|| self.damaged("a damaged schema record"))?;
-                    self.schemas.insert(id, name);
-                }
-                CHANNEL => {
-                    let c =
-                        channel(data).ok_or_else(|| self.damaged("a damaged channel record"))?;
-                    let schema_name = self.schemas.get(&c.1).cloned().unwrap_or_default();
-                    self.channels.insert(
-                        c.0,
-                        Arc::new(Channel {
-                            topic: c.2,
-                            schema_name,
-                            message_encoding: c.3,
-                        }),
-                    );
-                }
-                MESSAGE => {
-                    let parsed = message(data).map(|(c, t, p)| (c, t, p.to_vec()));
-                    let (channel_id, log_time, data) =
-                        parsed.ok_or_else(|| self.damaged("a damaged message record"))?;
-                    let Some(channel) = self.channels.get(&channel_id).cloned() else {
-                        return Err(self.error(format!(
-                            "message {} is on channel {channel_id}, which the file never declares",
-                            self.next
-                        )));
-                    };
-                    let index = self.next;
-                    self.next += 1;
-                    return Ok(Some(Message {
-                        channel,
-                        index,
-                        log_time,
-                        data,
-                    }));
-                }
-                _ => {}
+            if opcode == CHUNK {
+                let records = chunk_records(data).map_err(|e| self.damaged(e))?;
+                self.pending.extend(records);
+                continue;
+            }
+            let data = data.to_vec();
+            if let Some(m) = self.record(opcode, &data)? {
+                return Ok(Some(m));
             }
         }
     }
+
+    /// Takes in one record: a schema or a channel is noted, a message returned.
+    fn record(&mut self, opcode: u8, data: &[u8]) -> Result<Option<Message>> {
+        match opcode {
+            SCHEMA => {
+                let (id, name) =
+                    schema(data).ok_or_else(|| self.damaged("a damaged schema record"))?;
+                self.schemas.insert(id, name);
+            }
+            CHANNEL => {
+                let c = channel(data).ok_or_else(|| self.damaged("a damaged channel record"))?;
+                let schema_name = self.schemas.get(&c.1).cloned().unwrap_or_default();
+                self.channels.insert(
+                    c.0,
+                    Arc::new(Channel {
+                        topic: c.2,
+                        schema_name,
+                        message_encoding: c.3,
+                    }),
+                );
+            }
+            MESSAGE => {
+                let (channel_id, log_time, payload) =
+                    message(data).ok_or_else(|| self.damaged("a damaged message record"))?;
+                let Some(channel) = self.channels.get(&channel_id).cloned() else {
+                    return Err(self.error(format!(
+                        "message {} is on channel {channel_id}, which the file never declares",
+                        self.next
+                    )));
+                };
+                let index = self.next;
+                self.next += 1;
+                return Ok(Some(Message {
+                    channel,
+                    index,
+                    log_time,
+                    data: payload.to_vec(),
+                }));
+            }
+            _ => {}
+        }
+        Ok(None)
+    }
 }
 
-// The three records a reader of messages needs, parsed here (the MCAP specification's
+/// The records of a chunk record: its header (start and end time, uncompressed size and CRC,
+/// compression), then its records, uncompressed or decompressed (zstd, lz4), each length
+/// checked against what the chunk holds. Read here rather than by the `mcap` crate, whose
+/// walk through an uncompressed chunk subtracts an inner record's length from the chunk's
+/// without checking it (a damaged length wraps, and the reader then asks for exabytes).
+fn chunk_records(data: &[u8]) -> std::result::Result<Vec<(u8, Vec<u8>)>, String> {
+    let damaged = || "a damaged chunk header".to_string();
+    let mut f = Fields(data);
+    let _start = f.u64().ok_or_else(damaged)?;
+    let _end = f.u64().ok_or_else(damaged)?;
+    let size = f.u64().ok_or_else(damaged)?;
+    let _crc = f.u32().ok_or_else(damaged)?;
+    let compression = f.string().ok_or_else(damaged)?;
+    let len = f.u64().ok_or_else(damaged)?;
+    let compressed = usize::try_from(len)
+        .ok()
+        .and_then(|n| f.take(n))
+        .ok_or_else(|| format!("a chunk of {len} bytes in a record of {}", data.len()))?;
+    if size > RECORD_LIMIT as u64 {
+        return Err(format!(
+            "a chunk of {size} bytes uncompressed, over the limit of {RECORD_LIMIT}"
+        ));
+    }
+    let size = size as usize;
+    let raw: Vec<u8> = match compression.as_str() {
+        "" => compressed.to_vec(),
+        "zstd" => zstd::bulk::decompress(compressed, size)
+            .map_err(|e| format!("a zstd chunk that does not decompress: {e}"))?,
+        "lz4" => {
+            use std::io::Read as _;
+            let mut out = Vec::with_capacity(size);
+            lz4::Decoder::new(compressed)
+                .and_then(|d| d.take(size as u64 + 1).read_to_end(&mut out))
+                .map_err(|e| format!("an lz4 chunk that does not decompress: {e}"))?;
+            out
+        }
+        other => {
+            return Err(format!(
+                "chunk compression `{other}` (placekit reads none, zstd, lz4)"
+            ))
+        }
+    };
+    if raw.len() != size {
+        return Err(format!(
+            "a chunk of {} bytes where its header says {size}",
+            raw.len()
+        ));
+    }
+    let mut f = Fields(&raw);
+    let mut records = Vec::new();
+    while !f.0.is_empty() {
+        let (Some(op), Some(n)) = (f.take(1), f.u64()) else {
+            return Err("a chunk that ends inside a record header".into());
+        };
+        let body = usize::try_from(n)
+            .ok()
+            .and_then(|n| f.take(n))
+            .ok_or_else(|| format!("a record of {n} bytes in a chunk of {size}"))?;
+        records.push((op[0], body.to_vec()));
+    }
+    Ok(records)
+}
+
+// The records a reader of messages needs, parsed here (the MCAP specification's
 // layouts): the `mcap` crate's record parser sizes a string from its length field before
 // checking that the record holds it, so a damaged length would ask the allocator for up to
 // 4 GB. These read lengths against what the record holds.
 const SCHEMA: u8 = 0x03;
 const CHANNEL: u8 = 0x04;
 const MESSAGE: u8 = 0x05;
+const CHUNK: u8 = 0x06;
 
 /// Little-endian fields of one record, each length checked against what is left.
 struct Fields<'a>(&'a [u8]);
@@ -246,5 +333,54 @@ impl<R: Read> Iterator for BagReader<R> {
             self.failed = true;
         }
         r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A chunk record holding `records` (opcode, declared length, body), uncompressed.
+    fn chunk(records: &[(u8, u64, &[u8])]) -> Vec<u8> {
+        let mut inner = Vec::new();
+        for (op, len, body) in records {
+            inner.push(*op);
+            inner.extend_from_slice(&len.to_le_bytes());
+            inner.extend_from_slice(body);
+        }
+        let mut c = Vec::new();
+        c.extend_from_slice(&0u64.to_le_bytes());
+        c.extend_from_slice(&0u64.to_le_bytes());
+        c.extend_from_slice(&(inner.len() as u64).to_le_bytes());
+        c.extend_from_slice(&0u32.to_le_bytes());
+        c.extend_from_slice(&0u32.to_le_bytes()); // compression "" (none)
+        c.extend_from_slice(&(inner.len() as u64).to_le_bytes());
+        c.extend_from_slice(&inner);
+        c
+    }
+
+    #[test]
+    fn chunks_give_their_records_and_damaged_lengths_are_errors() {
+        // Regression of the ros2_bags fuzzer's crash-4e9b07de, crash-594dbde3, crash-f9b9d70f: an
+        // uncompressed chunk whose inner record claims more bytes than the chunk has.
+        let ok = chunk(&[(MESSAGE, 3, b"abc"), (CHANNEL, 1, b"x")]);
+        assert_eq!(
+            chunk_records(&ok).unwrap(),
+            vec![(MESSAGE, b"abc".to_vec()), (CHANNEL, b"x".to_vec())]
+        );
+        // An inner record longer than the chunk (what made mcap's own walk wrap around).
+        let long = chunk(&[(MESSAGE, u64::MAX - 3, b"abc")]);
+        let e = chunk_records(&long).unwrap_err();
+        assert!(e.contains("a record of 18446744073709551612 bytes"), "{e}");
+        // A chunk whose header claims more than the record holds, or too much uncompressed.
+        let mut short = ok.clone();
+        short.truncate(ok.len() - 2);
+        assert!(chunk_records(&short).unwrap_err().contains("a chunk of"));
+        let mut huge = ok.clone();
+        huge[16..24].copy_from_slice(&u64::MAX.to_le_bytes());
+        assert!(chunk_records(&huge).unwrap_err().contains("over the limit"));
+        let mut odd = ok;
+        odd[28..32].copy_from_slice(&4u32.to_le_bytes()); // a 4-byte compression name
+        assert!(chunk_records(&odd).is_err());
     }
 }
