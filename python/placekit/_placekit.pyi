@@ -33,6 +33,14 @@ class Stream:
     """A model running over a sequence of frames."""
 
     def push(self, image: Image) -> Dict[str, Any]: ...
+    def push_scan(
+        self,
+        ranges: npt.NDArray[np.float32],
+        start_angle: float,
+        angle_step: float,
+        max_range: float,
+        timestamp: float = 0.0,
+    ) -> Dict[str, Any]: ...
     def reset(self) -> None: ...
 
 def describe(image: Image, **settings: Any) -> Any: ...

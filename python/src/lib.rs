@@ -389,6 +389,35 @@ impl PyStream {
         answer(py, &self.model, &o)
     }
 
+    /// Classifies the next laser scan (a laser model): `ranges` in metres (float32, one per
+    /// beam; inf or >= `max_range` for no return), the first beam's angle and the step between
+    /// beams in radians; the same dict as `push`. The beams must be the model's training beams.
+    #[pyo3(signature = (ranges, start_angle, angle_step, max_range, timestamp=0.0))]
+    fn push_scan(
+        &self,
+        py: Python<'_>,
+        ranges: numpy::PyReadonlyArray1<'_, f32>,
+        start_angle: f32,
+        angle_step: f32,
+        max_range: f32,
+        timestamp: f64,
+    ) -> PyResult<Py<PyAny>> {
+        let ranges = ranges
+            .as_slice()
+            .map_err(|_| err("the ranges are not contiguous"))?
+            .to_vec();
+        let geometry = placekit::laser::ScanGeometry {
+            beams: ranges.len(),
+            start_angle,
+            angle_step,
+            max_range,
+        };
+        let scan = placekit::laser::Scan::new(ranges, geometry, timestamp, None).map_err(err)?;
+        let o =
+            py.detach(|| -> PyResult<FrameOutput> { self.lock()?.push_scan(&scan).map_err(err) })?;
+        answer(py, &self.model, &o)
+    }
+
     /// Forgets the temporal evidence (a new recording, a known place change).
     fn reset(&self) -> PyResult<()> {
         self.lock()?.reset();

@@ -163,3 +163,34 @@ def test_the_gil_is_released_while_training(data):
     stop = True
     t.join()
     assert during > 1000, f"a Python thread ran {during} times while placekit trained"
+
+
+def test_a_laser_model_streams_numpy_scans_as_classify_does(data, cli, tmp_path):
+    log = data / "laser/carmen/freiburg-079-corrected.log.gz"
+    labels = data / "laser/carmen/freiburg-079-place-labels.csv"
+    path = tmp_path / "b79.placekit"
+    run(cli, "train", "--quiet", "--laser-log", log, "--labels", labels, "--scan-stride", 10, "--out", path)
+    model = placekit.load(path)
+    lines = run(cli, "classify", "--model", path, "--laser-log", log, "--format", "jsonl").splitlines()[:300]
+    # The scans as numpy, from a bag of the log read back by placekit's own writer's layout:
+    # here simply the CARMEN FLASER lines (360 beams over 180 degrees from -90).
+    import gzip, math
+    scans = []
+    with gzip.open(log, "rt") as f:
+        for line in f:
+            if line.startswith("FLASER"):
+                fields = line.split()
+                n = int(fields[1])
+                scans.append(np.array([float(x) for x in fields[2:2 + n]], np.float32))
+                if len(scans) == len(lines):
+                    break
+    stream = model.stream()
+    for ranges, line in zip(scans, lines):
+        want = json.loads(line)
+        got = stream.push_scan(ranges, -math.pi / 2, math.pi / 360, 80.99)
+        assert got["filtered"] == want["filtered"]
+        np.testing.assert_allclose(got["filtered_posterior"], want["filtered_posteriors"], rtol=1e-9)
+    with pytest.raises(placekit.PlacekitError, match="NaN"):
+        stream.push_scan(np.full(360, np.nan, np.float32), -math.pi / 2, math.pi / 360, 80.99)
+    with pytest.raises(placekit.PlacekitError, match="trained on"):
+        stream.push_scan(np.ones(100, np.float32), -math.pi / 2, math.pi / 360, 80.99)

@@ -800,6 +800,9 @@ pub struct MakeBagCmd {
     /// The header's frame_id.
     #[arg(long, default_value = "sensor")]
     pub frame_id: String,
+    /// Bytes of messages per chunk (the unit a reader of a truncated bag recovers).
+    #[arg(long, default_value_t = placekit::ros2::bag_writer::DEFAULT_CHUNK_SIZE)]
+    pub chunk_size: u64,
     /// The bag to write (.mcap).
     #[arg(long)]
     pub out: PathBuf,

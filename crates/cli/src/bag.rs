@@ -116,7 +116,7 @@ pub fn make_bag(c: MakeBagCmd) -> Result<()> {
         },
         frame_id: c.frame_id.clone(),
     };
-    let mut bag = BagWriter::new(&c.out)?;
+    let mut bag = BagWriter::with_chunk_size(&c.out, c.chunk_size)?;
     let mut count = 0;
     if !c.laser.laser_log.is_empty() {
         if !c.inputs.is_empty() || c.sequence.is_some() {

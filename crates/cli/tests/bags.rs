@@ -461,7 +461,8 @@ fn bad_bags_are_named_errors_and_what_was_classified_is_kept() {
     // A truncated bag: the messages before the cut are answered (and their beliefs written),
     // then exit 1 saying the file is truncated.
     let full = c.dir.join("compressed-for-cut.mcap");
-    let mut args = vec!["make-bag", "--out", s(&full)];
+    // Chunks of ~64 KB (three photographs): a reader recovers the complete ones.
+    let mut args = vec!["make-bag", "--out", s(&full), "--chunk-size", "65536"];
     args.extend(c.images.iter().map(|p| s(p)));
     ok(placekit(&args));
     let bytes = std::fs::read(&full).unwrap();

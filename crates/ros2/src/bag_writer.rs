@@ -9,6 +9,9 @@ use mcap::records::MessageHeader;
 use placekit_core::fsio::AtomicFile;
 use placekit_core::{Error, Result};
 
+/// The chunk size of [`BagWriter::new`]: 768 KiB, the mcap writers' (and rosbag2's) default.
+pub const DEFAULT_CHUNK_SIZE: u64 = 768 * 1024;
+
 /// A bag being written.
 pub struct BagWriter {
     writer: mcap::Writer<AtomicFile>,
@@ -17,11 +20,19 @@ pub struct BagWriter {
 }
 
 impl BagWriter {
-    /// A bag for `path` (under its name once [`BagWriter::finish`]ed).
+    /// A bag for `path` (under its name once [`BagWriter::finish`]ed), in chunks of
+    /// [`DEFAULT_CHUNK_SIZE`] bytes.
     pub fn new(path: &Path) -> Result<Self> {
+        Self::with_chunk_size(path, DEFAULT_CHUNK_SIZE)
+    }
+
+    /// A bag whose chunks hold about `chunk_size` bytes of messages: the unit a reader of a
+    /// truncated bag recovers (the messages of every complete chunk).
+    pub fn with_chunk_size(path: &Path, chunk_size: u64) -> Result<Self> {
         let options = mcap::WriteOptions::new()
             .profile("ros2")
             .library(concat!("placekit ", env!("CARGO_PKG_VERSION")))
+            .chunk_size(Some(chunk_size.max(1)))
             // Uncompressed chunks: every MCAP reader takes them, compression library or not.
             .compression(None);
         let writer = options
