@@ -172,9 +172,10 @@ def test_a_laser_model_streams_numpy_scans_as_classify_does(data, cli, tmp_path)
     run(cli, "train", "--quiet", "--laser-log", log, "--labels", labels, "--scan-stride", 10, "--out", path)
     model = placekit.load(path)
     lines = run(cli, "classify", "--model", path, "--laser-log", log, "--format", "jsonl").splitlines()[:300]
-    # The scans as numpy, from a bag of the log read back by placekit's own writer's layout:
-    # here simply the CARMEN FLASER lines (360 beams over 180 degrees from -90).
-    import gzip, math
+    # The scans as numpy, read here from the log's FLASER lines (360 beams, 0.5 degree apart
+    # from -90 degrees; the log's maximum range 80.99 m), in log order as classify reads them.
+    import gzip
+    import math
     scans = []
     with gzip.open(log, "rt") as f:
         for line in f:
