@@ -263,14 +263,20 @@ impl PyModel {
         image_array: PyReadonlyArrayDyn<'_, u8>,
     ) -> PyResult<Py<PyAny>> {
         let decoded = image(&image_array, self.inner.image_loader())?;
-        let o = py
-            .detach(|| {
-                let mut model = (*self.inner).clone();
-                model.set_temporal(placekit::TemporalModel::None)?;
-                let mut s = model.stream()?;
-                s.push_frame(placekit::Frame::Decoded(&decoded))
+        let post = py
+            .detach(|| -> placekit::core::Result<Vec<f64>> {
+                let d = self.inner.describer()?.describe_image(&decoded)?;
+                let ll = self.inner.description_log_likelihood(&d)?;
+                Ok(self.inner.log_posterior(&ll))
             })
             .map_err(err)?;
+        let predicted = placekit::core::logspace::arg_max(&post);
+        let o = FrameOutput {
+            predicted,
+            log_posterior: post.clone(),
+            filtered: predicted,
+            filtered_log_posterior: post,
+        };
         answer(py, &self.inner, &o)
     }
 

@@ -103,11 +103,6 @@ impl<M: Deref<Target = Model>> Stream<M> {
         integrate(&self.model, &mut self.integrator, ll)
     }
 
-    /// The model it runs.
-    pub fn model(&self) -> &M {
-        &self.model
-    }
-
     /// Forgets the temporal evidence (a new recording, a known room change).
     pub fn reset(&mut self) {
         if let Some(f) = &mut self.integrator {

@@ -54,8 +54,9 @@ pub struct BagReader<R: Read> {
     channels: HashMap<u16, Arc<Channel>>,
     next: usize,
     failed: bool,
-    /// The records of the chunk being read, in order.
-    pending: std::collections::VecDeque<(u8, Vec<u8>)>,
+    /// The chunk being read, decompressed, and its records not yet taken in (opcode, body).
+    chunk: Vec<u8>,
+    pending: std::collections::VecDeque<(u8, std::ops::Range<usize>)>,
 }
 
 impl BagReader<std::fs::File> {
@@ -81,6 +82,7 @@ impl<R: Read> BagReader<R> {
             channels: HashMap::new(),
             next: 0,
             failed: false,
+            chunk: Vec::new(),
             pending: std::collections::VecDeque::new(),
         }
     }
@@ -109,11 +111,14 @@ impl<R: Read> BagReader<R> {
 
     fn next_message(&mut self) -> Result<Option<Message>> {
         loop {
-            if let Some((opcode, data)) = self.pending.pop_front() {
-                if let Some(m) = self.record(opcode, &data)? {
-                    return Ok(Some(m));
+            if let Some((opcode, body)) = self.pending.pop_front() {
+                let chunk = std::mem::take(&mut self.chunk);
+                let m = self.record(opcode, &chunk[body]);
+                self.chunk = chunk;
+                match m? {
+                    Some(m) => return Ok(Some(m)),
+                    None => continue,
                 }
-                continue;
             }
             let event = match self.reader.next_event() {
                 None => return Ok(None),
@@ -140,7 +145,8 @@ impl<R: Read> BagReader<R> {
                 LinearReadEvent::Record { opcode, data } => (opcode, data),
             };
             if opcode == CHUNK {
-                let records = chunk_records(data).map_err(|e| self.damaged(e))?;
+                let (raw, records) = chunk_records(data).map_err(|e| self.damaged(e))?;
+                self.chunk = raw;
                 self.pending.extend(records);
                 continue;
             }
@@ -200,7 +206,11 @@ impl<R: Read> BagReader<R> {
 /// checked against what the chunk holds. Read here rather than by the `mcap` crate, whose
 /// walk through an uncompressed chunk subtracts an inner record's length from the chunk's
 /// without checking it (a damaged length wraps, and the reader then asks for exabytes).
-fn chunk_records(data: &[u8]) -> std::result::Result<Vec<(u8, Vec<u8>)>, String> {
+/// Returns the decompressed content and each record's opcode and body range in it.
+#[allow(clippy::type_complexity)]
+fn chunk_records(
+    data: &[u8],
+) -> std::result::Result<(Vec<u8>, Vec<(u8, std::ops::Range<usize>)>), String> {
     let damaged = || "a damaged chunk header".to_string();
     let mut f = Fields(data);
     let _start = f.u64().ok_or_else(damaged)?;
@@ -249,13 +259,14 @@ fn chunk_records(data: &[u8]) -> std::result::Result<Vec<(u8, Vec<u8>)>, String>
         let (Some(op), Some(n)) = (f.take(1), f.u64()) else {
             return Err("a chunk that ends inside a record header".into());
         };
-        let body = usize::try_from(n)
+        let start = raw.len() - f.0.len();
+        usize::try_from(n)
             .ok()
             .and_then(|n| f.take(n))
             .ok_or_else(|| format!("a record of {n} bytes in a chunk of {size}"))?;
-        records.push((op[0], body.to_vec()));
+        records.push((op[0], start..raw.len() - f.0.len()));
     }
-    Ok(records)
+    Ok((raw, records))
 }
 
 // The records a reader of messages needs, parsed here (the MCAP specification's
@@ -364,10 +375,12 @@ mod tests {
         // Regression of the ros2_bags fuzzer's crash-4e9b07de, crash-594dbde3, crash-f9b9d70f: an
         // uncompressed chunk whose inner record claims more bytes than the chunk has.
         let ok = chunk(&[(MESSAGE, 3, b"abc"), (CHANNEL, 1, b"x")]);
-        assert_eq!(
-            chunk_records(&ok).unwrap(),
-            vec![(MESSAGE, b"abc".to_vec()), (CHANNEL, b"x".to_vec())]
-        );
+        let (raw, records) = chunk_records(&ok).unwrap();
+        let bodies: Vec<(u8, &[u8])> = records
+            .iter()
+            .map(|(op, r)| (*op, &raw[r.clone()]))
+            .collect();
+        assert_eq!(bodies, vec![(MESSAGE, &b"abc"[..]), (CHANNEL, &b"x"[..])]);
         // An inner record longer than the chunk (what made mcap's own walk wrap around).
         let long = chunk(&[(MESSAGE, u64::MAX - 3, b"abc")]);
         let e = chunk_records(&long).unwrap_err();

@@ -5,7 +5,6 @@
 use std::fmt::Write as _;
 
 use super::html::escape;
-use crate::metrics::Report;
 
 const CELL: usize = 44;
 const FONT_SIZE: usize = 13;
@@ -15,15 +14,12 @@ fn label_width(len: usize) -> usize {
     (len * 8).clamp(40, 260)
 }
 
-/// The heatmap of `report.confusion` (rows truth, columns prediction, `report.classes` order).
-pub fn confusion_svg(report: &Report) -> String {
-    let n = report.classes.len();
-    let longest = report
-        .classes
-        .iter()
-        .map(|c| c.chars().count())
-        .max()
-        .unwrap_or(1);
+/// The heatmap of `confusion` (rows truth, columns prediction, in `classes` order), as
+/// [`Report`](crate::metrics::Report) and [`GroupedReport`](crate::protocol::GroupedReport)
+/// hold it.
+pub fn confusion_svg(classes: &[String], confusion: &[Vec<u64>]) -> String {
+    let n = classes.len();
+    let longest = classes.iter().map(|c| c.chars().count()).max().unwrap_or(1);
     let left = label_width(longest) + 16;
     let top = label_width(longest) + 16;
     // The column labels lean right (60 degrees up): half their length sticks out past the
@@ -39,7 +35,7 @@ pub fn confusion_svg(report: &Report) -> String {
         s,
         r#"<title>confusion matrix, rows: truth, columns: prediction</title><rect width="{w}" height="{h}" fill="white"/>"#
     );
-    for (t, row) in report.confusion.iter().enumerate() {
+    for (t, row) in confusion.iter().enumerate() {
         let total: u64 = row.iter().sum();
         let y = top + t * CELL;
         let _ = write!(
@@ -47,7 +43,7 @@ pub fn confusion_svg(report: &Report) -> String {
             r#"<text x="{}" y="{}" text-anchor="end" dominant-baseline="middle">{}</text>"#,
             left - 6,
             y + CELL / 2,
-            escape(&report.classes[t])
+            escape(&classes[t])
         );
         for (p, &count) in row.iter().enumerate() {
             let x = left + p * CELL;
@@ -62,8 +58,8 @@ pub fn confusion_svg(report: &Report) -> String {
                 r#"<rect x="{x}" y="{y}" width="{CELL}" height="{CELL}" fill="rgb({r},{g},{b})" stroke="{}" stroke-width="{}"><title>truth {}, predicted {}: {count} of {total} ({:.1}%)</title></rect>"#,
                 if t == p { "#222" } else { "#ddd" },
                 if t == p { 2 } else { 1 },
-                escape(&report.classes[t]),
-                escape(&report.classes[p]),
+                escape(&classes[t]),
+                escape(&classes[p]),
                 100.0 * frac
             );
             if count > 0 {
@@ -77,7 +73,7 @@ pub fn confusion_svg(report: &Report) -> String {
             }
         }
     }
-    for (p, name) in report.classes.iter().enumerate() {
+    for (p, name) in classes.iter().enumerate() {
         let x = left + p * CELL + CELL / 2;
         let _ = write!(
             s,
@@ -104,7 +100,7 @@ fn shade(frac: f64) -> (u8, u8, u8) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::metrics::Confusion;
+    use crate::metrics::{Confusion, Report};
     use placekit_core::ClassSet;
 
     fn report() -> Report {
@@ -120,7 +116,8 @@ mod tests {
 
     #[test]
     fn one_square_per_pair_with_its_count_and_escaped_names() {
-        let svg = confusion_svg(&report());
+        let r = report();
+        let svg = confusion_svg(&r.classes, &r.confusion);
         assert_eq!(svg.matches("<rect x=").count(), 4);
         assert!(svg.contains("truth kitchen, predicted bed &amp; room: 1 of 4 (25.0%)"));
         assert!(svg.contains("truth bed &amp; room, predicted bed &amp; room: 1 of 1 (100.0%)"));

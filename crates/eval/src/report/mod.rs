@@ -195,7 +195,11 @@ fn section(body: &mut String, s: &Section) -> Result<()> {
                 &["class".into(), "accuracy".into(), "frames".into()],
                 &rows,
             ));
-            figure(body, &confusion_svg(report), "confusion matrix");
+            figure(
+                body,
+                &confusion_svg(&report.classes, &report.confusion),
+                "confusion matrix",
+            );
         }
         Section::Grouped { report, .. } => {
             let _ = writeln!(
@@ -231,17 +235,9 @@ fn section(body: &mut String, s: &Section) -> Result<()> {
             mean.push(pct(report.mean_class_accuracy));
             rows.push(mean);
             body.push_str(&html::table(&header, &rows));
-            let summed = Report {
-                overall_accuracy: report.overall_accuracy,
-                mean_class_accuracy: report.mean_class_accuracy,
-                frames: report.frames,
-                classes: report.classes.clone(),
-                per_class: report.per_class.clone(),
-                confusion: report.confusion.clone(),
-            };
             figure(
                 body,
-                &confusion_svg(&summed),
+                &confusion_svg(&report.classes, &report.confusion),
                 "confusion matrix summed over the groups",
             );
         }
