@@ -26,6 +26,8 @@ seed() { # target -> corpus folder, filled once from the real data
       "${pk[@]}" train --quiet --data "$m/demo/train" --descriptor global-centrist --codebook som:3x3 --out "$m/som.placekit" >/dev/null
       "${pk[@]}" train --quiet --data "$m/demo/train" --descriptor global-centrist --classifier svm:linear --out "$m/svm.placekit" >/dev/null
       "${pk[@]}" train --quiet --laser-log "$m/demo/laser-tour.txt" --classifier boost --rounds 5 --out "$m/boost.placekit" >/dev/null
+      # and the fixtures of the older formats (3 and 5: postcard in the PLACEKIT envelope).
+      cp ../crates/placekit/tests/fixtures/format*.placekit "$m/"
       for f in "$m"/*.placekit; do { printf '\x01'; cat "$f"; } > "$c/$(basename "$f")"; done
       rm -rf "$m" ;;
     sequence_files)

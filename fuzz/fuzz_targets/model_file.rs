@@ -1,7 +1,9 @@
 //! Model files: any bytes give a model or a named error, never a panic, an abort or an
-//! allocation beyond the input's size. With the first byte odd, the envelope's payload length
-//! and checksum are recomputed over the mutated payload, so that the payload decoder (postcard,
-//! then the model's consistency checks) sees the mutations instead of the checksum catching them.
+//! allocation beyond the input's size. With the first byte odd, a format-2-to-5 envelope's
+//! payload length and checksum are recomputed over the mutated payload, and a format-6 file is
+//! read without its checksum check, so that the decoders (postcard; the document reader and
+//! safetensors; then the model's consistency checks) see the mutations instead of the checksum
+//! catching them.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 
@@ -26,5 +28,10 @@ fuzz_target!(|data: &[u8]| {
         let sum = fnv1a64(&bytes[28..]);
         bytes[20..28].copy_from_slice(&sum.to_le_bytes());
     }
-    let _ = placekit::model_file::from_bytes(&bytes, std::path::Path::new("fuzz.placekit"));
+    let path = std::path::Path::new("fuzz.placekit");
+    if mode & 1 == 1 {
+        let _ = placekit::model_file::from_bytes_unverified(&bytes, path);
+    } else {
+        let _ = placekit::model_file::from_bytes(&bytes, path);
+    }
 });

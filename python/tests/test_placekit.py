@@ -195,3 +195,48 @@ def test_a_laser_model_streams_numpy_scans_as_classify_does(data, cli, tmp_path)
         stream.push_scan(np.full(360, np.nan, np.float32), -math.pi / 2, math.pi / 360, 80.99)
     with pytest.raises(placekit.PlacekitError, match="trained on"):
         stream.push_scan(np.ones(100, np.float32), -math.pi / 2, math.pi / 360, 80.99)
+
+
+def read_without_placekit(path):
+    """A model file read by safetensors, numpy and json alone (docs/model-format.md): the
+    document with every tensor reference replaced by its array."""
+    from safetensors import safe_open
+    from safetensors.numpy import load_file
+
+    with safe_open(str(path), framework="np") as f:
+        doc = json.loads(f.metadata()["placekit"])
+    tensors = load_file(str(path))
+
+    def resolve(v):
+        if isinstance(v, dict):
+            if "$tensor" in v:
+                return tensors[v["$tensor"]]
+            return {k: resolve(x) for k, x in v.items()}
+        if isinstance(v, list):
+            return [resolve(x) for x in v]
+        return v
+
+    return doc, resolve(doc["model"])
+
+
+def test_a_model_file_is_read_by_safetensors_and_numpy_alone(model, frames, tmp_path):
+    path = tmp_path / "m.placekit"
+    model.save(path)
+    doc, m = read_without_placekit(path)
+    assert doc["format"] == "placekit-model" and doc["version"] == 6
+    assert m["classes"]["names"] == CLASSES
+    codebooks = m["quantizer"]["PerWindowKMeans"]
+    nb = m["classifier"]["NaiveBayes"]
+    assert len(codebooks) == 16 and codebooks[0]["centroids"].dtype == np.float32
+    table = nb["log_prob"].reshape(len(CLASSES), nb["table_len"])
+    # VPC's frame posterior in numpy: the nearest codeword per sub-window, naive Bayes.
+    for f in frames[::4]:
+        d = placekit.describe(placekit.read_image(f))
+        words = []
+        for w, cb in enumerate(codebooks):
+            centroids = cb["centroids"].reshape(-1, cb["dim"])
+            words.append(int(np.argmin(((centroids - d[w]) ** 2).sum(axis=1))))
+        log = np.asarray(nb["log_prior"]) + table[:, np.asarray(nb["offsets"]) + np.asarray(words)].sum(axis=1)
+        posterior = np.exp(log - log.max())
+        posterior /= posterior.sum()
+        np.testing.assert_allclose(posterior, model.classify(placekit.read_image(f))["posterior"], rtol=1e-9)

@@ -596,6 +596,10 @@ pub struct DescribeModelCmd {
     /// same data, `train --config` of it trains the same model again.
     #[arg(long)]
     pub config: bool,
+    /// Write the model again, in today's format (6: a safetensors file), to this path: models
+    /// of older formats load as they are, this makes the file other tools can read.
+    #[arg(long, value_name = "OUT")]
+    pub upgrade: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]

@@ -1073,6 +1073,17 @@ fn describe(c: DescribeCmd) -> Result<()> {
 fn describe_model(c: DescribeModelCmd) -> Result<()> {
     let bytes = std::fs::read(&c.model).map_err(|e| placekit::core::Error::io(&c.model, e))?;
     let m = model_file::from_bytes(&bytes, &c.model)?;
+    if let Some(out) = &c.upgrade {
+        model_file::save(&m, out)?;
+        outln!(
+            "wrote {} (format version {}) from {} (format version {})",
+            out.display(),
+            model_file::FORMAT_VERSION,
+            c.model.display(),
+            model_file::format_version(&bytes).unwrap_or(model_file::FORMAT_VERSION)
+        );
+        return Ok(());
+    }
     if c.config {
         let text = m.provenance().config.as_deref().ok_or_else(|| {
             anyhow::anyhow!(

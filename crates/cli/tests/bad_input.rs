@@ -644,8 +644,14 @@ fn damaged_model_files_are_named_errors_and_nothing_runs() {
     let d = demo();
     let t = tempfile::tempdir().unwrap();
     let good = std::fs::read(d.join("model.placekit")).unwrap();
+    // Format 6: the version is the document's (the safetensors metadata holds it as JSON in a
+    // JSON string, its quotes escaped).
+    let at = good
+        .windows(13)
+        .position(|w| w == br#"\"version\":6"#)
+        .expect("the format version in the document");
     let mut newer = good.clone();
-    newer[8..12].copy_from_slice(&99u32.to_le_bytes());
+    newer[at + 12] = b'9';
     let mut flipped = good.clone();
     let last = flipped.len() - 1;
     flipped[last] ^= 0x55;
@@ -653,12 +659,12 @@ fn damaged_model_files_are_named_errors_and_nothing_runs() {
         (
             "half.placekit",
             good[..good.len() / 2].to_vec(),
-            "truncated model file",
+            "truncated",
         ),
         (
             "header.placekit",
             good[..20].to_vec(),
-            "shorter than the 28-byte header",
+            "truncated model file: 20 bytes, shorter than its header says",
         ),
         ("newer.placekit", newer, "written by a newer placekit"),
         ("flipped.placekit", flipped, "checksum mismatch"),

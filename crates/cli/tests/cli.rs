@@ -1095,3 +1095,54 @@ fn describe_model_config_repeats_the_run() {
     assert_eq!(o.status.code(), Some(1));
     assert!(text(&o.stderr).contains("no training configuration recorded"));
 }
+
+#[test]
+fn describe_model_upgrades_an_old_file_to_one_that_classifies_the_same() {
+    let d = tempfile::tempdir().unwrap();
+    demo_into(d.path());
+    let old = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../placekit/tests/fixtures/format5-svm-chi2.placekit");
+    let old = old.to_str().unwrap();
+    let new = d.path().join("upgraded.placekit");
+    let new = new.to_str().unwrap();
+    let out = placekit(&["describe-model", old, "--upgrade", new]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("(format version 6)"));
+    let summary = |m: &str| {
+        let out = placekit(&["describe-model", m]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        let t = text(&out.stdout);
+        let (first, rest) = t.split_once('\n').unwrap();
+        (first.to_string(), rest.to_string())
+    };
+    let (old_first, old_rest) = summary(old);
+    let (new_first, new_rest) = summary(new);
+    assert!(
+        old_first.contains("format version 5, read as 6"),
+        "{old_first}"
+    );
+    assert!(new_first.contains("format version 6)"), "{new_first}");
+    assert_eq!(old_rest, new_rest);
+    let train = d.path().join("train").join("office");
+    let classify = |m: &str| {
+        let out = placekit(&[
+            "classify",
+            "--model",
+            m,
+            train.to_str().unwrap(),
+            "--no-filter",
+            "--format",
+            "jsonl",
+        ]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        text(&out.stdout)
+    };
+    let answers = classify(new);
+    assert_eq!(answers.lines().count(), 60);
+    assert_eq!(classify(old), answers);
+    // The upgraded file is upgraded again to the same bytes.
+    let again = d.path().join("again.placekit");
+    let out = placekit(&["describe-model", new, "--upgrade", again.to_str().unwrap()]);
+    assert!(out.status.success());
+    assert_eq!(std::fs::read(&again).unwrap(), std::fs::read(new).unwrap());
+}

@@ -76,7 +76,7 @@ fn descriptor_nested_a_million_times_is_an_error_not_a_stack_overflow() {
     // summary costs one byte in postcard (its variant tag), so a 1 MB file could nest one in
     // itself a million times and overflow the decoder's stack, aborting the process.
     let model = small_model();
-    let bytes = placekit::model_file::to_bytes(&model).unwrap();
+    let bytes = placekit::model_file::legacy::to_bytes_v5(&model).unwrap();
     let descriptor = postcard::to_allocvec(model.descriptor()).unwrap();
     let payload = &bytes[28..];
     let at = payload
@@ -91,7 +91,7 @@ fn descriptor_nested_a_million_times_is_an_error_not_a_stack_overflow() {
         let mut hostile = payload[..at].to_vec();
         hostile.extend(std::iter::repeat_n(summary_tag, levels));
         hostile.extend_from_slice(&payload[at..]);
-        let file = enveloped(placekit::model_file::FORMAT_VERSION, &hostile);
+        let file = enveloped(placekit::model_file::legacy::LAST_VERSION, &hostile);
         let e = placekit::model_file::from_bytes(&file, Path::new("deep.placekit")).unwrap_err();
         assert!(e.to_string().contains("deep.placekit"), "{e}");
     }

@@ -1,153 +1,113 @@
 //! The model file: the whole trained pipeline in one versioned, checksummed file.
 //!
-//! Layout (little-endian):
+//! **Format 6**, written today, is a plain safetensors file ([`safetensors_file`]): the
+//! model's parameters and small tables as a JSON document in its metadata, every large array
+//! (codebooks, support vectors, PCA components, naive Bayes tables) as a named tensor of its
+//! own type, so that any safetensors reader (Python's `safetensors.numpy`, say) reads a model
+//! without placekit; `docs/model-format.md` shows how. The document is read by field name:
+//! a field added to a model type takes its `#[serde(default)]` when an older file lacks it,
+//! and no converter is needed; a build refuses files of a newer version than its own, so a
+//! field it does not know never reaches it (within a version it reads, an unknown field is
+//! reported as damage). Bump [`FORMAT_VERSION`] with every field added.
 //!
-//! | bytes | content |
-//! | --- | --- |
-//! | 8 | magic `PLACEKIT` |
-//! | 4 | format version (`u32`), currently [`FORMAT_VERSION`] |
-//! | 8 | payload length (`u64`) |
-//! | 8 | FNV-1a 64 checksum of the payload |
-//! | n | payload: the [`Model`] in postcard (serde) encoding |
+//! **Formats 2 to 5** (postcard inside placekit's own envelope, [`legacy`]) are still read.
+//! Version 1 (naive Bayes models only) is refused with a message to retrain.
 //!
-//! Saving writes a temporary file and renames it. Loading refuses, each with its own message
-//! naming the file: a file too short for the header or its payload (truncated), a wrong magic
-//! (not a placekit model), a newer format version, a checksum mismatch (corrupt), a payload
-//! that does not decode or whose parts do not fit together.
-//!
-//! Versions: 1 (naive Bayes models only) is refused with a message to retrain; 2 (SVMs
-//! before power-normalised features) is read through its old layout (`format2`) and
-//! converted; 3 (camera models before the laser ones) is read as it is, since format 4 only
-//! appended enum variants (the laser descriptor, the boosted classifier), which leaves the
-//! postcard encoding of every format-3 model unchanged; 4 (models before their training
-//! configuration was recorded) is read as it is plus the one byte of "no configuration": the
-//! configuration is the payload's last field, so a format-4 payload is a format-5 one cut
-//! before it; 5 is today's.
+//! Both carry a magic (the envelope's `PLACEKIT`; format 6's header start), a version and a
+//! checksum. Saving writes a temporary file and renames it. Loading refuses, each with its
+//! own message naming the file: a file too short for its header or its data (truncated), a
+//! wrong magic (not a placekit model), a newer format version, a checksum mismatch (corrupt),
+//! a document or payload that does not decode or whose parts do not fit together.
 
 use std::path::Path;
 
 use placekit_core::fsio::write_atomic;
 use placekit_core::{Error, Result};
 
-use crate::format2::ModelV2;
 use crate::pipeline::Model;
 
-/// The file's first eight bytes.
-pub const MAGIC: &[u8; 8] = b"PLACEKIT";
+mod document_reader;
+mod document_writer;
+pub mod legacy;
+pub mod safetensors_file;
+
+pub use legacy::MAGIC;
+
 /// The format version this build writes and the newest it reads.
-pub const FORMAT_VERSION: u32 = 5;
-const HEADER: usize = 8 + 4 + 8 + 8;
+pub const FORMAT_VERSION: u32 = safetensors_file::VERSION;
 
 /// FNV-1a, 64 bits: cheap, and enough to catch truncation and bit rot (not an adversary).
+struct Fnv1a64(u64);
+
+impl Default for Fnv1a64 {
+    fn default() -> Self {
+        Fnv1a64(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv1a64 {
+    fn update(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01B3);
+        }
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+/// [`Fnv1a64`] of one buffer.
 fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01B3);
-    }
-    h
+    let mut h = Fnv1a64::default();
+    h.update(bytes);
+    h.finish()
 }
 
-/// Encodes a model as the file's bytes.
+/// Encodes a model as the file's bytes (format [`FORMAT_VERSION`]).
 pub fn to_bytes(model: &Model) -> Result<Vec<u8>> {
-    let payload = postcard::to_stdvec(model)
-        .map_err(|e| Error::InvalidData(format!("cannot encode model: {e}")))?;
-    Ok(envelope(FORMAT_VERSION, &payload))
+    safetensors_file::to_bytes(model).map_err(Error::InvalidData)
 }
 
-/// The header for `payload` in format `version`, then the payload.
-fn envelope(version: u32, payload: &[u8]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(HEADER + payload.len());
-    out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&version.to_le_bytes());
-    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(&fnv1a64(payload).to_le_bytes());
-    out.extend_from_slice(payload);
-    out
-}
-
-/// The format version in a model file's header (`None` if the bytes are not one).
+/// The format version of a model file's bytes (`None` if the bytes are not one).
 pub fn format_version(bytes: &[u8]) -> Option<u32> {
-    if bytes.len() < HEADER || &bytes[..MAGIC.len()] != MAGIC {
-        return None;
-    }
-    Some(u32::from_le_bytes(bytes[8..12].try_into().ok()?))
+    legacy::version(bytes).or_else(|| safetensors_file::version(bytes))
 }
 
 /// Decodes the file's bytes; `path` is only used in error messages.
 pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Model> {
+    decode(bytes, path, true)
+}
+
+/// [`from_bytes`] without the format-6 checksum check, so that a fuzzer's mutations reach the
+/// document decoder instead of being caught by the checksum. Not for loading models.
+#[doc(hidden)]
+pub fn from_bytes_unverified(bytes: &[u8], path: &Path) -> Result<Model> {
+    decode(bytes, path, false)
+}
+
+fn decode(bytes: &[u8], path: &Path, verify_checksum: bool) -> Result<Model> {
     let err = |message: String| Error::Model {
         path: path.to_path_buf(),
         message,
     };
-    if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
-        return Err(err("not a placekit model file (wrong magic bytes)".into()));
+    if bytes.starts_with(MAGIC) {
+        return legacy::from_bytes(bytes).map_err(err);
     }
-    if bytes.len() < HEADER {
+    if safetensors_file::looks_like(bytes) {
+        return safetensors_file::from_bytes(bytes, verify_checksum).map_err(|r| err(r.0));
+    }
+    if bytes.len() <= 8 {
         return Err(err(format!(
-            "truncated model file: {} bytes, shorter than the {HEADER}-byte header",
+            "truncated model file, or not one: {} bytes, shorter than any model header",
             bytes.len()
         )));
     }
-    let word = |at: usize, n: usize| -> u64 {
-        let mut b = [0u8; 8];
-        b[..n].copy_from_slice(&bytes[at..at + n]);
-        u64::from_le_bytes(b)
-    };
-    // Both conditions of `format_version` were checked above, each with its own message.
-    let version =
-        format_version(bytes).ok_or_else(|| err("not a placekit model file header".into()))?;
-    if version > FORMAT_VERSION {
-        return Err(err(format!(
-            "model format version {version} was written by a newer placekit; this build reads versions up to {FORMAT_VERSION}"
-        )));
-    }
-    if version == 0 {
-        return Err(err("model format version 0 is not a valid version".into()));
-    }
-    if version < 2 {
-        return Err(err(format!(
-            "model format version {version} was written by an older placekit (before SVMs); retrain the model with this build (format {FORMAT_VERSION})"
-        )));
-    }
-    let len = word(12, 8);
-    let payload = &bytes[HEADER..];
-    if (payload.len() as u64) < len {
-        return Err(err(format!(
-            "truncated model file: payload has {} of {len} bytes",
-            payload.len()
-        )));
-    }
-    if (payload.len() as u64) > len {
-        return Err(err(format!(
-            "corrupt model file: {} bytes after the payload",
-            payload.len() as u64 - len
-        )));
-    }
-    if fnv1a64(payload) != word(20, 8) {
-        return Err(err("corrupt model file: checksum mismatch".into()));
-    }
-    let decoded = if version == 2 {
-        postcard::from_bytes::<ModelV2>(payload)
-            .map_err(|e| err(format!("corrupt model payload: {e}")))?
-            .try_into()
-            .map_err(|e| err(format!("inconsistent model: {e}")))
-    } else if version < 5 {
-        // `Provenance::config`, the last field, as `None`.
-        let mut extended = Vec::with_capacity(payload.len() + 1);
-        extended.extend_from_slice(payload);
-        extended.push(0);
-        postcard::from_bytes::<Model>(&extended)
-            .map_err(|e| err(format!("corrupt model payload: {e}")))
-    } else {
-        postcard::from_bytes::<Model>(payload)
-            .map_err(|e| err(format!("corrupt model payload: {e}")))
-    };
-    let model: Model = decoded?;
-    model
-        .validate()
-        .map_err(|e| err(format!("inconsistent model: {e}")))?;
-    Ok(model)
+    Err(err(
+        "not a placekit model file (neither the PLACEKIT header of formats 2 to 5 nor the safetensors header of format 6)"
+            .into(),
+    ))
 }
 
 /// Saves `model` to `path` (atomically).
@@ -317,7 +277,7 @@ mod tests {
     fn format_2_files_load_as_models_without_power_normalisation() {
         for m in svm_models(None).into_iter().chain([model()]) {
             let old = crate::format2::downgrade(&m).expect("no power: format 2 holds it");
-            let bytes = envelope(2, &postcard::to_stdvec(&old).unwrap());
+            let bytes = legacy::envelope(2, &postcard::to_stdvec(&old).unwrap());
             assert_eq!(format_version(&bytes), Some(2));
             assert_eq!(from_bytes(&bytes, Path::new("v2")).unwrap(), m);
         }
@@ -338,7 +298,7 @@ mod tests {
         let payload = postcard::to_stdvec(&m).unwrap();
         // The configuration, `None`, is the payload's last byte; format 4 ended before it.
         assert_eq!(payload.last(), Some(&0));
-        let v4 = envelope(4, &payload[..payload.len() - 1]);
+        let v4 = legacy::envelope(4, &payload[..payload.len() - 1]);
         assert_eq!(from_bytes(&v4, Path::new("v4")).unwrap(), m);
         // A recorded configuration round-trips in format 5.
         let mut with = m.clone();
@@ -359,33 +319,118 @@ mod tests {
         let path = Path::new("robot.model");
         let msg = |b: &[u8]| from_bytes(b, path).unwrap_err().to_string();
         assert!(msg(b"GIF89a....").contains("not a placekit model"));
+        assert!(msg(b"GIF").contains("shorter than any model header"));
         assert!(msg(&bytes[..20]).contains("truncated"));
         assert!(msg(&bytes[..bytes.len() - 10]).contains("truncated"));
-        let mut newer = bytes.clone();
-        newer[8..12].copy_from_slice(&(FORMAT_VERSION + 1).to_le_bytes());
-        assert!(msg(&newer).contains("newer placekit"));
-        let mut older = bytes.clone();
-        older[8..12].copy_from_slice(&1u32.to_le_bytes());
-        assert!(msg(&older).contains("retrain"));
-        let mut flipped = bytes.clone();
-        let mid = HEADER + (bytes.len() - HEADER) / 2;
-        flipped[mid] ^= 0x40;
-        assert!(msg(&flipped).contains("checksum"));
+        assert!(msg(&bytes[..20]).contains("robot.model"));
         let mut longer = bytes.clone();
         longer.push(0);
+        assert!(msg(&longer).contains("truncated or corrupt"));
+        // A bit flipped in the tensor data, and a digit changed in the document.
+        let mut flipped = bytes.clone();
+        let last = flipped.len() - 3;
+        flipped[last] ^= 0x40;
+        assert!(msg(&flipped).contains("checksum"), "{}", msg(&flipped));
+        let text = String::from_utf8_lossy(&bytes).to_string();
+        let at = text
+            .find("\\\"k\\\":")
+            .expect("the k-means k in the document");
+        let mut digit = bytes.clone();
+        digit[at + 6] = if digit[at + 6] == b'5' { b'6' } else { b'5' };
+        assert!(msg(&digit).contains("checksum"), "{}", msg(&digit));
+        // Another safetensors file.
+        let other =
+            safetensors::serialize(std::iter::empty::<(&str, &document_writer::Tensor)>(), None)
+                .unwrap();
+        assert!(
+            msg(&other).contains("not a placekit model"),
+            "{}",
+            msg(&other)
+        );
+        // A newer version, with a valid checksum.
+        let (doc, tensors) = document_writer::to_document(&model()).unwrap();
+        let newer = safetensors_file::assemble(doc.clone(), &tensors, FORMAT_VERSION + 1).unwrap();
+        assert_eq!(format_version(&newer), Some(FORMAT_VERSION + 1));
+        assert!(msg(&newer).contains("newer placekit"), "{}", msg(&newer));
+        // A document that is not a model, with a valid checksum.
+        let junk =
+            safetensors_file::assemble(serde_json::json!({"classes": 3}), &[], FORMAT_VERSION)
+                .unwrap();
+        assert!(
+            msg(&junk).contains("corrupt model document"),
+            "{}",
+            msg(&junk)
+        );
+        // The old envelope's errors.
+        let v5 = legacy::to_bytes_v5(&model()).unwrap();
+        assert!(msg(&v5[..20]).contains("truncated"));
+        let mut older = v5.clone();
+        older[8..12].copy_from_slice(&1u32.to_le_bytes());
+        assert!(msg(&older).contains("retrain"));
+        let mut flipped = v5.clone();
+        let mid = 28 + (v5.len() - 28) / 2;
+        flipped[mid] ^= 0x40;
+        assert!(msg(&flipped).contains("checksum"));
+        let mut longer = v5.clone();
+        longer.push(0);
         assert!(msg(&longer).contains("after the payload"));
-        assert!(msg(&bytes[..20]).contains("robot.model"));
-        // A valid envelope around a payload that is not a model.
         let junk = vec![0xFFu8; 40];
-        assert!(msg(&envelope(FORMAT_VERSION, &junk)).contains("corrupt model payload"));
-        assert!(msg(&envelope(2, &junk)).contains("corrupt model payload"));
+        assert!(msg(&legacy::envelope(5, &junk)).contains("corrupt model payload"));
+        assert!(msg(&legacy::envelope(2, &junk)).contains("corrupt model payload"));
     }
 
     #[test]
     fn every_truncation_is_an_error_not_a_panic() {
-        let bytes = to_bytes(&model()).unwrap();
-        for n in (0..bytes.len()).step_by(97) {
-            assert!(from_bytes(&bytes[..n], Path::new("m")).is_err());
+        for bytes in [
+            to_bytes(&model()).unwrap(),
+            legacy::to_bytes_v5(&model()).unwrap(),
+        ] {
+            for n in (0..bytes.len()).step_by(97) {
+                assert!(from_bytes(&bytes[..n], Path::new("m")).is_err());
+            }
         }
+    }
+
+    #[test]
+    fn format_5_files_load_as_the_same_model() {
+        for m in svm_models(Some(0.5)).into_iter().chain([model()]) {
+            let v5 = legacy::to_bytes_v5(&m).unwrap();
+            assert_eq!(format_version(&v5), Some(5));
+            assert_eq!(from_bytes(&v5, Path::new("v5")).unwrap(), m);
+        }
+    }
+
+    #[test]
+    fn large_arrays_are_named_tensors_of_their_own_type() {
+        let m = model();
+        let bytes = to_bytes(&m).unwrap();
+        assert_eq!(format_version(&bytes), Some(FORMAT_VERSION));
+        let (_, meta) = safetensors::SafeTensors::read_metadata(&bytes).unwrap();
+        let tensors = meta.tensors();
+        // 16 k-means codebooks of 5 x 256 f32 centroids, the naive Bayes table in f64.
+        let centroids: Vec<_> = tensors
+            .iter()
+            .filter(|(name, _)| name.ends_with("centroids"))
+            .collect();
+        assert_eq!(centroids.len(), 16, "{:?}", tensors.keys());
+        for (_, info) in &centroids {
+            assert_eq!(info.dtype, safetensors::Dtype::F32);
+            assert_eq!(info.shape, [5 * 256]);
+        }
+        assert!(tensors
+            .iter()
+            .any(|(n, i)| n.ends_with("log_prob") && i.dtype == safetensors::Dtype::F64));
+        // The document names the classes and refers to the tensors.
+        let doc: serde_json::Value =
+            serde_json::from_str(&meta.metadata().as_ref().unwrap()["placekit"]).unwrap();
+        assert_eq!(doc["format"], "placekit-model");
+        assert_eq!(doc["version"], FORMAT_VERSION);
+        let names: Vec<&str> = doc["model"]["classes"]["names"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_str().unwrap())
+            .collect();
+        assert_eq!(names, m.classes().names());
     }
 }
