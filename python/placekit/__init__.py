@@ -16,7 +16,7 @@ message (the file and the problem).
 'bedroom'
 """
 
-from ._placekit import Model, PlacekitError, Stream, __version__, describe, load, read_image, train
+from ._placekit import Model, PlacekitError, Stream, __version__, describe, load, read_image, train, train_scans
 
 __all__ = [
     "Model",
@@ -27,4 +27,5 @@ __all__ = [
     "load",
     "read_image",
     "train",
+    "train_scans",
 ]

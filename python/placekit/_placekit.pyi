@@ -45,5 +45,16 @@ class Stream:
 
 def describe(image: Image, **settings: Any) -> Any: ...
 def train(data: _Path, classes: Optional[Sequence[str]] = None, **settings: Any) -> Model: ...
+def train_scans(
+    laser_log: Union[_Path, Sequence[_Path]],
+    labels: Optional[Union[_Path, Sequence[_Path]]] = None,
+    classes: Optional[Sequence[str]] = None,
+    split: Optional[str] = None,
+    part: str = "below",
+    scan_stride: int = 1,
+    max_range: Optional[float] = None,
+    lenient: bool = False,
+    **settings: Any,
+) -> Model: ...
 def load(path: _Path) -> Model: ...
 def read_image(path: _Path, grey: bool = False) -> Image: ...

@@ -162,6 +162,66 @@ fn train(
     })
 }
 
+/// Trains a laser model on scans, as `placekit train --laser-log` does: `laser_log` a CARMEN
+/// log (.log, .log.gz), a DR file or a DR folder, or a list of them; `labels` the label files
+/// of the CARMEN logs, in order; `split` (`"x:median"`, `"y:12.5"`) and `part` (`"below"` or
+/// `"above"`) keep the scans on one side of a line; every `scan_stride`-th labelled scan is
+/// used; `max_range` and `lenient` as the CLI's flags; the training flags as keyword
+/// arguments (Mozos features and boosting by default). The same arguments give the CLI's
+/// model file, byte for byte.
+#[pyfunction]
+#[pyo3(signature = (laser_log, labels=None, classes=None, split=None, part="below", scan_stride=1, max_range=None, lenient=false, **settings))]
+#[allow(clippy::too_many_arguments)]
+fn train_scans(
+    py: Python<'_>,
+    laser_log: &Bound<'_, PyAny>,
+    labels: Option<&Bound<'_, PyAny>>,
+    classes: Option<Vec<String>>,
+    split: Option<String>,
+    part: &str,
+    scan_stride: usize,
+    max_range: Option<f32>,
+    lenient: bool,
+    settings: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyModel> {
+    use placekit::eval::dataset::{PoseSplit, ScanSet, Side};
+    use placekit::laser::io::{carmen::CarmenOptions, ReadOptions};
+    let paths = |v: &Bound<'_, PyAny>| -> PyResult<Vec<PathBuf>> {
+        match v.extract::<PathBuf>() {
+            Ok(p) => Ok(vec![p]),
+            Err(_) => v.extract::<Vec<PathBuf>>(),
+        }
+    };
+    let logs = paths(laser_log)?;
+    let labels = labels.map(paths).transpose()?.unwrap_or_default();
+    let split: Option<PoseSplit> = split.map(|s| s.parse()).transpose().map_err(err)?;
+    let side: Side = part.parse().map_err(err)?;
+    let config = config(py, settings)?;
+    let options = CarmenOptions {
+        read: ReadOptions { lenient },
+        max_range,
+    };
+    let model = py
+        .detach(|| -> placekit::core::Result<Model> {
+            let mut set = ScanSet::read_all(&logs, &labels, options)?;
+            if let Some(s) = split {
+                set = s.part(&set, side)?;
+            }
+            let classes = set.classes(classes.as_deref())?;
+            placekit::experiment::train_scans_configured(
+                &config,
+                &set,
+                &classes,
+                scan_stride,
+                &NoProgress,
+            )
+        })
+        .map_err(err)?;
+    Ok(PyModel {
+        inner: Arc::new(model),
+    })
+}
+
 /// Reads an image file (JPEG, PNG, PPM/PGM) as a uint8 numpy array: (H, W) with `grey=True`
 /// (BT.601, as every grey descriptor reads files), else (H, W, 3) RGB.
 #[pyfunction]
@@ -440,6 +500,7 @@ fn _placekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyStream>()?;
     m.add_function(wrap_pyfunction!(describe, m)?)?;
     m.add_function(wrap_pyfunction!(train, m)?)?;
+    m.add_function(wrap_pyfunction!(train_scans, m)?)?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(read_image, m)?)?;
     Ok(())

@@ -197,6 +197,23 @@ def test_a_laser_model_streams_numpy_scans_as_classify_does(data, cli, tmp_path)
         stream.push_scan(np.ones(100, np.float32), -math.pi / 2, math.pi / 360, 80.99)
 
 
+def test_a_laser_model_trained_in_python_is_the_cli_models_bytes(data, cli, tmp_path):
+    log = data / "laser/carmen/freiburg-079-corrected.log.gz"
+    labels = data / "laser/carmen/freiburg-079-place-labels.csv"
+    out = tmp_path / "cli.placekit"
+    run(cli, "train", "--quiet", "--laser-log", log, "--labels", labels, "--split", "x:median", "--part", "above",
+        "--scan-stride", 20, "--rounds", 30, "--out", out)
+    model = placekit.train_scans(log, labels=[labels], split="x:median", part="above", scan_stride=20, rounds=30)
+    assert model.to_bytes() == out.read_bytes()
+    assert "rounds = 30" in model.config
+    with pytest.raises(placekit.PlacekitError, match="the axis is x or y"):
+        placekit.train_scans(log, labels=labels, split="z:3")
+    with pytest.raises(placekit.PlacekitError, match="below or above"):
+        placekit.train_scans(log, labels=labels, split="x:median", part="left")
+    with pytest.raises(placekit.PlacekitError, match="2 label files for 1 CARMEN logs"):
+        placekit.train_scans(log, labels=[labels, labels])
+
+
 def read_without_placekit(path):
     """A model file read by safetensors, numpy and json alone (docs/model-format.md): the
     document with every tensor reference replaced by its array."""

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use placekit::eval::dataset::{PoseSplit, Side};
 use placekit::learn::naive_bayes::Prior;
 use placekit::learn::som::{SomInit, SomTraining};
 use placekit::spec::{
@@ -342,10 +343,10 @@ pub struct LaserArgs {
     /// Use only the scans whose pose lies on one side of a line: AXIS:VALUE with AXIS x or y
     /// and VALUE a coordinate in metres or `median`; with --part.
     #[arg(long)]
-    pub split: Option<String>,
+    pub split: Option<PoseSplit>,
     /// With --split: below (coordinate < VALUE) or above.
     #[arg(long, default_value = "below")]
-    pub part: String,
+    pub part: Side,
     /// Train on every n-th labelled scan (consecutive scans at 10 Hz are nearly the same).
     #[arg(long, default_value_t = 1)]
     pub scan_stride: usize,

@@ -10,7 +10,7 @@ use anyhow::{Context, Result};
 use placekit::eval::dataset::ScanSet;
 use placekit::eval::plot::{pose_map, timeline, PoseMap};
 use placekit::eval::report::Section;
-use placekit::experiment::{run_scans, train_scan_set, SequenceRun};
+use placekit::experiment::{run_scans, train_scan_set, train_scans_configured, SequenceRun};
 use placekit::exploratory::{exploratory, ExploratoryParams, ExploratoryReport, RoomDecision};
 use placekit::laser::io::carmen::CarmenOptions;
 use placekit::laser::io::dr::{self, DrRow};
@@ -41,35 +41,20 @@ pub(crate) fn read_scans(logs: &[PathBuf], labels: &[PathBuf], a: &LaserArgs) ->
 
 /// The `--split` / `--part` part of `set` (all of it without `--split`).
 fn selected(set: ScanSet, a: &LaserArgs) -> Result<ScanSet> {
-    match &a.split {
-        Some(s) => split_part(&set, s, &a.part),
-        None => Ok(set),
-    }
+    Ok(match &a.split {
+        Some(s) => s.part(&set, a.part)?,
+        None => set,
+    })
 }
 
-/// Reads every log, DR file or folder of `logs`, whole.
+/// Reads every log, DR file or folder of `logs`, whole, and says how many lines `--lenient`
+/// skipped.
 fn read_all(logs: &[PathBuf], labels: &[PathBuf], a: &LaserArgs) -> Result<ScanSet> {
     let options = CarmenOptions {
         read: ReadOptions { lenient: a.lenient },
         max_range: a.max_range,
     };
-    let is_log = |p: &Path| {
-        let n = p.to_string_lossy();
-        !p.is_dir() && (n.ends_with(".log") || n.ends_with(".log.gz") || n.ends_with(".clf"))
-    };
-    let n_logs = logs.iter().filter(|p| is_log(p)).count();
-    if !labels.is_empty() && labels.len() != n_logs {
-        return Err(usage(format!(
-            "{} label files for {n_logs} CARMEN logs: give one --labels per log, in order",
-            labels.len()
-        )));
-    }
-    let mut next_label = labels.iter();
-    let mut set = ScanSet::default();
-    for p in logs {
-        let l = if is_log(p) { next_label.next() } else { None };
-        set.append(ScanSet::read(p, l.map(PathBuf::as_path), options)?);
-    }
+    let set = ScanSet::read_all(logs, labels, options)?;
     if !set.skipped.is_empty() {
         eprintln!(
             "placekit: skipped {} bad line(s) (--lenient); first: {}:{}: {}",
@@ -80,51 +65,6 @@ fn read_all(logs: &[PathBuf], labels: &[PathBuf], a: &LaserArgs) -> Result<ScanS
         );
     }
     Ok(set)
-}
-
-/// The scans on one side of `AXIS:VALUE`.
-fn split_part(set: &ScanSet, spec: &str, part: &str) -> Result<ScanSet> {
-    let (axis, value) = spec.split_once(':').ok_or_else(|| {
-        usage(format!(
-            "--split `{spec}`: expected x:VALUE, y:VALUE, x:median"
-        ))
-    })?;
-    let coord = |s: &placekit::laser::Scan| -> Option<f64> {
-        let p = s.pose?;
-        match axis {
-            "x" => Some(p.x),
-            "y" => Some(p.y),
-            _ => None,
-        }
-    };
-    if axis != "x" && axis != "y" {
-        return Err(usage(format!("--split `{spec}`: the axis is x or y")));
-    }
-    let mut coords: Vec<f64> = set.scans.iter().filter_map(coord).collect();
-    if coords.len() != set.len() {
-        return Err(usage("--split needs a pose for every scan"));
-    }
-    let at = match value {
-        "median" => {
-            coords.sort_by(f64::total_cmp);
-            coords[coords.len() / 2]
-        }
-        v => v
-            .parse::<f64>()
-            .map_err(|_| usage(format!("--split `{spec}`: `{v}` is not a coordinate")))?,
-    };
-    let below = match part {
-        "below" => true,
-        "above" => false,
-        other => return Err(usage(format!("--part `{other}`: expected below or above"))),
-    };
-    let keep: Vec<usize> = (0..set.len())
-        .filter(|&i| coord(&set.scans[i]).is_some_and(|c| (c < at) == below))
-        .collect();
-    if keep.is_empty() {
-        return Err(usage(format!("--split {spec} --part {part} keeps no scan")));
-    }
-    Ok(set.select(&keep))
 }
 
 /// `learn-parts`.
@@ -167,10 +107,7 @@ fn laser_params(
     m: &ModelArgs,
     classes: &placekit::core::ClassSet,
 ) -> Result<(placekit::config::TrainConfig, TrainParams)> {
-    let config = m.config()?.with_laser_defaults();
-    let mut params = config.to_params()?;
-    config.order_classes(&mut params, classes)?;
-    Ok((config, params))
+    Ok(m.config()?.laser_params(classes)?)
 }
 
 /// Scans per class, as `name count` pairs.
@@ -189,9 +126,13 @@ fn scan_counts(set: &ScanSet, classes: &placekit::core::ClassSet) -> String {
 pub fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
     let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
     let classes = set.classes(c.classes.classes.as_deref())?;
-    let (config, params) = laser_params(&c.model, &classes)?;
-    let mut model = train_scan_set(&params, &set, &classes, c.laser.scan_stride, bars)?;
-    model.record_config(&config)?;
+    let model = train_scans_configured(
+        &c.model.config()?,
+        &set,
+        &classes,
+        c.laser.scan_stride,
+        bars,
+    )?;
     model_file::save(&model, &c.out)?;
     bars.finish();
     outln!(
@@ -365,12 +306,7 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             let test = if !c.test_laser_log.is_empty() {
                 read_all(&c.test_laser_log, &c.test_labels, &c.laser)?
             } else if let Some(s) = &c.laser.split {
-                let other = if c.laser.part == "below" {
-                    "above"
-                } else {
-                    "below"
-                };
-                split_part(&all, s, other)?
+                s.part(&all, c.laser.part.other())?
             } else {
                 return Err(usage(
                     "single-shot needs --test-laser-log, or --split to test on the other part",

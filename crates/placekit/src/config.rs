@@ -491,6 +491,19 @@ impl TrainConfig {
         }))
     }
 
+    /// The configuration of a laser model (with the laser defaults where nothing was chosen)
+    /// and its parameters for `classes` (the decision list's class order resolved): what
+    /// `train --laser-log` and the laser protocols train with.
+    pub fn laser_params(
+        &self,
+        classes: &placekit_core::ClassSet,
+    ) -> Result<(TrainConfig, TrainParams)> {
+        let config = self.with_laser_defaults();
+        let mut params = config.to_params()?;
+        config.order_classes(&mut params, classes)?;
+        Ok((config, params))
+    }
+
     /// Puts `boost-order`'s class names into `params`' decision list as class indices.
     pub fn order_classes(
         &self,

@@ -21,6 +21,7 @@ use placekit_eval::metrics::Confusion;
 use placekit_eval::protocol::{aggregate_groups, GroupedReport};
 use placekit_laser::Scan;
 
+use crate::config::TrainConfig;
 use crate::pipeline::{
     describe_files, describe_files_as, describe_files_each, describe_scans, Description, Model,
     TrainParams,
@@ -357,6 +358,23 @@ pub fn train_scan_set(
         )));
     }
     Model::train_scans(params, classes.clone(), &scans, &labels, progress)
+}
+
+/// Trains a laser model as `placekit train --laser-log` does: `config` with the laser
+/// defaults ([`TrainConfig::laser_params`]), every `stride`-th scan of `set` labelled with one
+/// of `classes`, and the configuration recorded in the model (so that the CLI, the Python
+/// package and a configuration file give the same model file).
+pub fn train_scans_configured(
+    config: &TrainConfig,
+    set: &ScanSet,
+    classes: &placekit_core::ClassSet,
+    stride: usize,
+    progress: &dyn Progress,
+) -> Result<Model> {
+    let (config, params) = config.laser_params(classes)?;
+    let mut model = train_scan_set(&params, set, classes, stride, progress)?;
+    model.record_config(&config)?;
+    Ok(model)
 }
 
 /// The VPC protocol: for each group, train on all other groups and test on it (single

@@ -160,6 +160,43 @@ impl ScanSet {
         }
     }
 
+    /// Reads every source of `paths` ([`ScanSet::read`]) into one set, in order: each CARMEN
+    /// log takes the next file of `labels` (there must be one per log, or none at all).
+    pub fn read_all(
+        paths: &[std::path::PathBuf],
+        labels: &[std::path::PathBuf],
+        options: CarmenOptions,
+    ) -> Result<ScanSet> {
+        if paths.is_empty() {
+            return Err(Error::param("laser-log", "no laser data given"));
+        }
+        let is_log = |p: &Path| {
+            let n = p.to_string_lossy();
+            !p.is_dir() && (n.ends_with(".log") || n.ends_with(".log.gz") || n.ends_with(".clf"))
+        };
+        let logs = paths.iter().filter(|p| is_log(p)).count();
+        if !labels.is_empty() && labels.len() != logs {
+            return Err(Error::param(
+                "labels",
+                format!(
+                    "{} label files for {logs} CARMEN logs: give one --labels per log, in order",
+                    labels.len()
+                ),
+            ));
+        }
+        let mut next_label = labels.iter();
+        let mut set = ScanSet::default();
+        for p in paths {
+            let l = if is_log(p) { next_label.next() } else { None };
+            set.append(ScanSet::read(
+                p,
+                l.map(std::path::PathBuf::as_path),
+                options,
+            )?);
+        }
+        Ok(set)
+    }
+
     /// Appends another set (its groups after this one's).
     pub fn append(&mut self, other: ScanSet) {
         let offset = self.groups.len();
