@@ -16,7 +16,19 @@ message (the file and the problem).
 'bedroom'
 """
 
-from ._placekit import Model, PlacekitError, Stream, __version__, describe, load, read_image, train, train_scans
+from ._placekit import (
+    Model,
+    PlacekitError,
+    Stream,
+    __version__,
+    describe,
+    leave_one_group_out,
+    load,
+    random_splits,
+    read_image,
+    train,
+    train_scans,
+)
 
 __all__ = [
     "Model",
@@ -24,7 +36,9 @@ __all__ = [
     "Stream",
     "__version__",
     "describe",
+    "leave_one_group_out",
     "load",
+    "random_splits",
     "read_image",
     "train",
     "train_scans",

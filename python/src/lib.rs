@@ -222,6 +222,79 @@ fn train_scans(
     })
 }
 
+/// The scene benchmarks' protocol, as `placekit eval --protocol random-splits` runs it:
+/// `splits` random splits of every image of `data` (DIR/train and DIR/test pooled, or
+/// DIR/<class>/*), `train_per_class` training images per class, the rest tested (split s
+/// seeded with `seed + s`, `seed` one of the training flags); a model trained per split with
+/// the training flags. Returns the `--json` report as a dict: each split's report, the mean
+/// and sd of the accuracies (percent), the pooled report.
+#[pyfunction]
+#[pyo3(signature = (data, splits=10, train_per_class=100, classes=None, **settings))]
+fn random_splits(
+    py: Python<'_>,
+    data: PathBuf,
+    splits: usize,
+    train_per_class: usize,
+    classes: Option<Vec<String>>,
+    settings: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Py<PyAny>> {
+    let config = config(py, settings)?;
+    report_dict(py, || {
+        let set = ImageSet::pooled(&data)?;
+        let set = match &classes {
+            Some(names) => set.restrict(names)?,
+            None => set,
+        };
+        placekit::experiment::random_splits_report(
+            &config.to_params()?,
+            &set,
+            splits,
+            train_per_class,
+            config.seed,
+            &NoProgress,
+        )
+    })
+}
+
+/// The VPC protocol, as `placekit eval --protocol leave-one-group-out` runs it: `data` is
+/// DIR/<group>/<class>/*; for each group a model is trained on the others (the training flags
+/// as keyword arguments) and tested on it. Returns the `--json` report as a dict: per group
+/// and class, and the mean over groups.
+#[pyfunction]
+#[pyo3(signature = (data, classes=None, **settings))]
+fn leave_one_group_out(
+    py: Python<'_>,
+    data: PathBuf,
+    classes: Option<Vec<String>>,
+    settings: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Py<PyAny>> {
+    let config = config(py, settings)?;
+    report_dict(py, || {
+        let mut groups = ImageSet::groups(&data)?;
+        if let Some(names) = &classes {
+            for g in &mut groups {
+                g.1 = g.1.restrict(names)?;
+            }
+        }
+        placekit::experiment::leave_one_group_out(&config.to_params()?, &groups, &NoProgress)
+    })
+}
+
+/// Runs `work` with the GIL released and hands its report to Python as a dict (through JSON,
+/// so that the keys are the CLI's `--json` keys).
+fn report_dict<R: serde::Serialize>(
+    py: Python<'_>,
+    work: impl FnOnce() -> placekit::core::Result<R> + Send,
+) -> PyResult<Py<PyAny>> {
+    let json = py
+        .detach(|| -> placekit::core::Result<String> {
+            serde_json::to_string(&work()?)
+                .map_err(|e| placekit::core::Error::InvalidData(e.to_string()))
+        })
+        .map_err(err)?;
+    from_json(py, &json)
+}
+
 /// Reads an image file (JPEG, PNG, PPM/PGM) as a uint8 numpy array: (H, W) with `grey=True`
 /// (BT.601, as every grey descriptor reads files), else (H, W, 3) RGB.
 #[pyfunction]
@@ -369,36 +442,28 @@ impl PyModel {
         data: PathBuf,
         classes: Option<Vec<String>>,
     ) -> PyResult<Py<PyAny>> {
-        let json = py
-            .detach(|| -> placekit::core::Result<String> {
-                let mut set = ImageSet::test_folder(&data)?;
-                if let Some(names) = &classes {
-                    set = set.restrict(names)?;
-                }
-                let c = placekit::experiment::evaluate_images(&self.inner, &set, &NoProgress)?;
-                serde_json::to_string(&c.report())
-                    .map_err(|e| placekit::core::Error::InvalidData(e.to_string()))
-            })
-            .map_err(err)?;
-        from_json(py, &json)
+        report_dict(py, || {
+            let mut set = ImageSet::test_folder(&data)?;
+            if let Some(names) = &classes {
+                set = set.restrict(names)?;
+            }
+            let c = placekit::experiment::evaluate_images(&self.inner, &set, &NoProgress)?;
+            Ok(c.report())
+        })
     }
 
     /// Runs the model along a labelled sequence file (CSV, VPC label.txt, COLD places.lst):
     /// `{"unfiltered": report, "filtered": report}`, per frame and with the model's temporal
     /// integration.
     fn evaluate_sequence(&self, py: Python<'_>, path: PathBuf) -> PyResult<Py<PyAny>> {
-        let json = py
-            .detach(|| -> placekit::core::Result<String> {
-                let seq = Sequence::read(&path)?;
-                let run = placekit::experiment::run_sequence(&self.inner, &seq, None, &NoProgress)?;
-                let v = serde_json::json!({
-                    "filtered": run.filtered.report(),
-                    "unfiltered": run.unfiltered.report(),
-                });
-                Ok(v.to_string())
-            })
-            .map_err(err)?;
-        from_json(py, &json)
+        report_dict(py, || {
+            let seq = Sequence::read(&path)?;
+            let run = placekit::experiment::run_sequence(&self.inner, &seq, None, &NoProgress)?;
+            Ok(serde_json::json!({
+                "filtered": run.filtered.report(),
+                "unfiltered": run.unfiltered.report(),
+            }))
+        })
     }
 
     /// The Rust stream over `frames` (a list of images), timed in Rust: the baseline of the
@@ -501,6 +566,8 @@ fn _placekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(describe, m)?)?;
     m.add_function(wrap_pyfunction!(train, m)?)?;
     m.add_function(wrap_pyfunction!(train_scans, m)?)?;
+    m.add_function(wrap_pyfunction!(random_splits, m)?)?;
+    m.add_function(wrap_pyfunction!(leave_one_group_out, m)?)?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(read_image, m)?)?;
     Ok(())

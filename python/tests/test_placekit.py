@@ -257,3 +257,28 @@ def test_a_model_file_is_read_by_safetensors_and_numpy_alone(model, frames, tmp_
         posterior = np.exp(log - log.max())
         posterior /= posterior.sum()
         np.testing.assert_allclose(posterior, model.classify(placekit.read_image(f))["posterior"], rtol=1e-9)
+
+
+def test_the_protocols_give_the_cli_reports(data, cli, tmp_path):
+    classes = ["bedroom", "kitchen", "bathroom"]
+    out = tmp_path / "splits.json"
+    run(cli, "eval", "--quiet", "--protocol", "random-splits", "--data", data / "rooms6", "--classes", ",".join(classes),
+        "--splits", 2, "--train-per-class", 15, "--k", 10, "--seed", 4, "--json", out)
+    r = placekit.random_splits(data / "rooms6", splits=2, train_per_class=15, classes=classes, k=10, seed=4)
+    assert r == json.loads(out.read_text())
+    assert r["seeds"] == [4, 5] and len(r["splits"]) == 2 and r["mean_class_accuracy"]["mean"] > 100 / 3
+    # Three "homes" of ten images per class each, drawn from rooms6's training images.
+    homes = tmp_path / "homes"
+    for c in classes:
+        files = sorted((data / "rooms6" / "train" / c).iterdir())[:30]
+        for i, f in enumerate(files):
+            d = homes / f"home{i % 3 + 1}" / c
+            d.mkdir(parents=True, exist_ok=True)
+            (d / f.name).symlink_to(f)
+    out = tmp_path / "logo.json"
+    run(cli, "eval", "--quiet", "--protocol", "leave-one-group-out", "--data", homes, "--k", 8, "--json", out)
+    r = placekit.leave_one_group_out(homes, k=8)
+    assert r == json.loads(out.read_text())
+    assert sorted(r["groups"]) == ["home1", "home2", "home3"]
+    with pytest.raises(placekit.PlacekitError, match="at least one split"):
+        placekit.random_splits(data / "rooms6", splits=0)

@@ -11,8 +11,8 @@ use placekit::eval::plot::{timeline, Track};
 use placekit::eval::protocol::aggregate_groups;
 use placekit::eval::report::Section;
 use placekit::experiment::{
-    check_scored_frames, evaluate_images, integrate_sequence, leave_one_group_out, random_splits,
-    run_sequence, sequence_log_likelihoods, sequence_pairs,
+    check_scored_frames, evaluate_images, integrate_sequence, leave_one_group_out,
+    random_splits_report, run_sequence, sequence_log_likelihoods, sequence_pairs,
 };
 use placekit::spec::Integration;
 use placekit::temporal::{BayesFilterParams, WindowParams};
@@ -290,22 +290,9 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                 Ok(())
             }
             ProtocolArg::RandomSplits => {
-                let all = match ImageSet::presplit(data)? {
-                    Some(s) if s.train.classes == s.test.classes => ImageSet {
-                        classes: s.train.classes,
-                        items: s.train.items.into_iter().chain(s.test.items).collect(),
-                    },
-                    Some(_) => {
-                        return Err(usage(format!(
-                            "{}: train/ and test/ have different classes",
-                            data.display()
-                        )))
-                    }
-                    None => ImageSet::from_class_folders(data)?,
-                };
-                let all = restrict(all, &c.classes)?;
+                let all = restrict(ImageSet::pooled(data)?, &c.classes)?;
                 warn_matrix_budget(&params, c.train_per_class * all.classes.len());
-                let confusions = random_splits(
+                let r = random_splits_report(
                     &params,
                     &all,
                     c.splits,
@@ -322,46 +309,39 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                     all.classes.len()
                 );
                 outln!("split   seed   mean class accuracy   overall accuracy");
-                let mut means = Vec::new();
-                let mut overall = Vec::new();
-                for (s, cm) in confusions.iter().enumerate() {
-                    let (m, o) = (
-                        100.0 * cm.mean_class_accuracy(),
-                        100.0 * cm.overall_accuracy(),
-                    );
-                    outln!(
-                        "{:>5} {:>6} {m:>20.2}% {o:>17.2}%",
-                        s + 1,
-                        c.train.seed + s as u64
-                    );
-                    means.push(m);
-                    overall.push(o);
+                let percent = |x: f64| format!("{:.2}%", 100.0 * x);
+                let rows: Vec<[String; 4]> = r
+                    .splits
+                    .iter()
+                    .zip(&r.seeds)
+                    .enumerate()
+                    .map(|(s, (report, seed))| {
+                        [
+                            (s + 1).to_string(),
+                            seed.to_string(),
+                            percent(report.mean_class_accuracy),
+                            percent(report.overall_accuracy),
+                        ]
+                    })
+                    .collect();
+                for [split, seed, m, o] in &rows {
+                    outln!("{split:>5} {seed:>6} {m:>21} {o:>18}");
                 }
-                let stats = |v: &[f64]| {
-                    let mean = v.iter().sum::<f64>() / v.len() as f64;
-                    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>()
-                        / (v.len().max(2) - 1) as f64;
-                    (mean, var.sqrt())
-                };
-                let ((mm, ms), (om, os)) = (stats(&means), stats(&overall));
-                outln!("mean ± sd    {mm:>14.2} ± {ms:.2}% {om:>11.2} ± {os:.2}%");
+                let (m, o) = (r.mean_class_accuracy, r.overall_accuracy);
+                let (mm, om) = (
+                    format!("{:.2} ± {:.2}%", m.mean, m.sd),
+                    format!("{:.2} ± {:.2}%", o.mean, o.sd),
+                );
+                outln!(
+                    "mean ± sd    {:>14.2} ± {:.2}% {:>11.2} ± {:.2}%",
+                    m.mean,
+                    m.sd,
+                    o.mean,
+                    o.sd
+                );
                 c.record.section(|| {
-                    let mut rows: Vec<Vec<String>> = (0..confusions.len())
-                        .map(|s| {
-                            vec![
-                                (s + 1).to_string(),
-                                (c.train.seed + s as u64).to_string(),
-                                format!("{:.2}%", means[s]),
-                                format!("{:.2}%", overall[s]),
-                            ]
-                        })
-                        .collect();
-                    rows.push(vec![
-                        "mean ± sd".into(),
-                        String::new(),
-                        format!("{mm:.2} ± {ms:.2}%"),
-                        format!("{om:.2} ± {os:.2}%"),
-                    ]);
+                    let mut rows: Vec<Vec<String>> = rows.iter().map(|r| r.to_vec()).collect();
+                    rows.push(vec!["mean ± sd".into(), String::new(), mm, om]);
                     Section::Table {
                         heading: format!(
                             "{} random splits, {} training images per class",
@@ -373,25 +353,12 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                         rows,
                     }
                 });
-                if let Some((first, rest)) = confusions.split_first() {
-                    let mut all = first.clone();
-                    for cm in rest {
-                        all.merge(cm)?;
-                    }
-                    c.record.section(|| Section::Accuracy {
-                        heading: "the test images of all splits together".into(),
-                        report: all.report(),
-                    });
-                }
+                c.record.section(|| Section::Accuracy {
+                    heading: "the test images of all splits together".into(),
+                    report: r.pooled.clone(),
+                });
                 if let Some(j) = &c.json {
-                    write_json(
-                        j,
-                        &serde_json::json!({
-                            "splits": confusions.iter().map(|cm| cm.report()).collect::<Vec<_>>(),
-                            "mean_class_accuracy": {"mean": mm, "sd": ms},
-                            "overall_accuracy": {"mean": om, "sd": os},
-                        }),
-                    )?;
+                    write_json(j, &r)?;
                 }
                 Ok(())
             }

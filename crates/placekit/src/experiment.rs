@@ -17,9 +17,10 @@ use std::path::PathBuf;
 use placekit_core::logspace::arg_max;
 use placekit_core::{Error, Result};
 use placekit_eval::dataset::{ImageSet, ScanSet, Sequence};
-use placekit_eval::metrics::Confusion;
+use placekit_eval::metrics::{Confusion, Report};
 use placekit_eval::protocol::{aggregate_groups, GroupedReport};
 use placekit_laser::Scan;
+use serde::Serialize;
 
 use crate::config::TrainConfig;
 use crate::pipeline::{
@@ -491,9 +492,77 @@ fn run_folds(
         .collect()
 }
 
+/// The outcome of [`random_splits_report`]: every split's report, and the mean and sample
+/// standard deviation of the accuracies over the splits (in percent, as the scene papers
+/// report them).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RandomSplitsReport {
+    /// Each split's test report, in split order.
+    pub splits: Vec<Report>,
+    /// Each split's seed (the protocol's seed plus the split's index).
+    pub seeds: Vec<u64>,
+    /// Training images per class in every split.
+    pub train_per_class: usize,
+    /// Mean class accuracy over the splits, percent.
+    pub mean_class_accuracy: MeanSd,
+    /// Overall accuracy over the splits, percent.
+    pub overall_accuracy: MeanSd,
+    /// The test images of all splits together.
+    pub pooled: Report,
+}
+
+/// A mean and sample standard deviation.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct MeanSd {
+    /// Mean.
+    pub mean: f64,
+    /// Sample standard deviation (0 for one value).
+    pub sd: f64,
+}
+
+impl MeanSd {
+    /// Of `values`.
+    pub fn of(values: &[f64]) -> MeanSd {
+        let (mean, sd) = placekit_eval::stats::mean_sd(values);
+        MeanSd { mean, sd }
+    }
+}
+
+/// [`random_splits`] with its summary: the scene benchmarks' protocol as `eval --protocol
+/// random-splits` reports it.
+pub fn random_splits_report(
+    params: &TrainParams,
+    set: &ImageSet,
+    splits: usize,
+    train_per_class: usize,
+    seed: u64,
+    progress: &dyn Progress,
+) -> Result<RandomSplitsReport> {
+    let confusions = random_splits(params, set, splits, train_per_class, seed, progress)?;
+    let percent = |f: fn(&Confusion) -> f64| -> Vec<f64> {
+        confusions.iter().map(|c| 100.0 * f(c)).collect()
+    };
+    let (first, rest) = confusions
+        .split_first()
+        .ok_or_else(|| Error::param("splits", "at least one split"))?;
+    let mut pooled = first.clone();
+    for c in rest {
+        pooled.merge(c)?;
+    }
+    Ok(RandomSplitsReport {
+        splits: confusions.iter().map(Confusion::report).collect(),
+        seeds: (0..splits as u64).map(|s| seed + s).collect(),
+        train_per_class,
+        mean_class_accuracy: MeanSd::of(&percent(Confusion::mean_class_accuracy)),
+        overall_accuracy: MeanSd::of(&percent(Confusion::overall_accuracy)),
+        pooled: pooled.report(),
+    })
+}
+
 /// The standard scene-benchmark protocol (Lazebnik et al. 2006; Wu & Rehg 2011): `splits`
 /// random stratified splits of `set` with `train_per_class` training images per class and
 /// the rest for testing (split `s` uses seed `seed + s`). Every image is described once.
+/// One confusion matrix per split.
 pub fn random_splits(
     params: &TrainParams,
     set: &ImageSet,

@@ -114,3 +114,13 @@ fn fuzz_crash_054f51f7_crfh_whose_cell_count_overflows_is_an_error() {
     let e = placekit::model_file::from_bytes(&bytes, Path::new("crash.placekit")).unwrap_err();
     assert!(e.to_string().contains("crash.placekit"), "{e}");
 }
+
+#[test]
+fn fuzz_crash_012e750a_gist_whose_length_overflows_is_an_error() {
+    // A format-3 GIST + SOM model whose stored orientation counts made the descriptor length
+    // (channels x filters x blocks²) overflow in `Model::validate`; `GistParams::check` now
+    // bounds scales, orientations and blocks.
+    let bytes = model_bytes(&fixture("fuzz-crash-012e750a.bin"));
+    let e = placekit::model_file::from_bytes(&bytes, Path::new("crash.placekit")).unwrap_err();
+    assert!(e.to_string().contains("crash.placekit"), "{e}");
+}

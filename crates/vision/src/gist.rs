@@ -77,8 +77,17 @@ impl Default for GistParams {
     }
 }
 
+/// The most blocks per side [`GistParams::check`] accepts (LEAR's GIST uses 4).
+pub const MAX_BLOCKS: usize = 64;
+/// The most scales (LEAR's GIST uses 4).
+pub const MAX_SCALES: usize = 16;
+/// The most orientations per scale (LEAR's GIST uses 8 at most).
+pub const MAX_ORIENTATIONS: usize = 64;
+
 impl GistParams {
-    /// Checks the settings.
+    /// Checks the settings: at least one scale of at least one orientation, at most
+    /// [`MAX_SCALES`] of [`MAX_ORIENTATIONS`]; 1 to [`MAX_BLOCKS`] blocks per side; images of
+    /// at least 8 pixels.
     pub fn check(&self) -> Result<()> {
         if self.orientations.is_empty() || self.orientations.contains(&0) {
             return Err(Error::param(
@@ -86,8 +95,22 @@ impl GistParams {
                 "give at least one scale, each with at least one orientation",
             ));
         }
-        if self.blocks == 0 {
-            return Err(Error::param("gist-blocks", "at least one block per side"));
+        if self.blocks == 0 || self.blocks > MAX_BLOCKS {
+            return Err(Error::param(
+                "gist-blocks",
+                format!("{} blocks per side; use 1..={MAX_BLOCKS}", self.blocks),
+            ));
+        }
+        if self.orientations.len() > MAX_SCALES
+            || self.orientations.iter().any(|&o| o > MAX_ORIENTATIONS)
+        {
+            return Err(Error::param(
+                "gist-orientations",
+                format!(
+                    "{:?}: at most {MAX_SCALES} scales of at most {MAX_ORIENTATIONS} orientations",
+                    self.orientations
+                ),
+            ));
         }
         if matches!(self.size, Some(s) if s < MIN_SIDE) {
             return Err(Error::param(
@@ -578,6 +601,36 @@ fn prefilter(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn settings_out_of_bounds_are_refused_before_any_length_is_computed() {
+        let ok = GistParams::default();
+        assert!(ok.check().is_ok());
+        for bad in [
+            GistParams {
+                orientations: vec![usize::MAX, 2],
+                ..ok.clone()
+            },
+            GistParams {
+                orientations: vec![8; 17],
+                ..ok.clone()
+            },
+            GistParams {
+                blocks: 1 << 40,
+                ..ok.clone()
+            },
+            GistParams {
+                blocks: 0,
+                ..ok.clone()
+            },
+            GistParams {
+                orientations: vec![],
+                ..ok.clone()
+            },
+        ] {
+            assert!(bad.check().is_err(), "{bad:?}");
+        }
+    }
 
     #[test]
     fn dispatched_magnitude_sums_match_their_scalar_body_bit_for_bit() {

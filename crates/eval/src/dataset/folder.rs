@@ -119,6 +119,24 @@ impl ImageSet {
         Ok(Some(SplitImageSet { train, test }))
     }
 
+    /// Every image of `dir` in one set, for protocols that draw their own splits:
+    /// `DIR/train` and `DIR/test` pooled if the folder is pre-split (the two must have the
+    /// same classes), else `DIR/<class>/*`.
+    pub fn pooled(dir: &Path) -> Result<ImageSet> {
+        match ImageSet::presplit(dir)? {
+            Some(s) if s.train.classes == s.test.classes => Ok(ImageSet {
+                classes: s.train.classes,
+                items: s.train.items.into_iter().chain(s.test.items).collect(),
+            }),
+            Some(_) => Err(Error::dataset(
+                dir,
+                None,
+                "train/ and test/ have different classes",
+            )),
+            None => ImageSet::from_class_folders(dir),
+        }
+    }
+
     /// Reads the training part of `dir`: `DIR/train` if present, else `DIR` itself.
     pub fn training_folder(dir: &Path) -> Result<ImageSet> {
         let tr = dir.join("train");
