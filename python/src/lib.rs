@@ -452,6 +452,60 @@ impl PyModel {
         })
     }
 
+    /// The accuracy-vs-L sweep of `eval --sweep-window` over labelled sequence files: each
+    /// sequence's frames classified once, then integrated by a window of every length of
+    /// `windows` (numbers of frames, or "inf") for every reset mode of `resets` ("none",
+    /// "oracle", "auto" with the CUSUM settings), against the Bayesian filter and single
+    /// frames. Returns `--json`'s report as a dict (mean over sequences of the mean class
+    /// accuracy, 0..1).
+    #[pyo3(signature = (sequences, windows, resets=vec!["none".to_string(), "oracle".to_string(), "auto".to_string()], classes=None, cusum_drift=None, cusum_threshold=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn sweep_window(
+        &self,
+        py: Python<'_>,
+        sequences: Vec<PathBuf>,
+        windows: Vec<Bound<'_, PyAny>>,
+        resets: Vec<String>,
+        classes: Option<Vec<String>>,
+        cusum_drift: Option<f64>,
+        cusum_threshold: Option<f64>,
+    ) -> PyResult<Py<PyAny>> {
+        use placekit::spec::{ResetChoice, WindowLength};
+        use placekit::window_sweep::{window_sweep, SweepSettings};
+        let lengths = windows
+            .iter()
+            .map(|w| -> PyResult<WindowLength> {
+                let text: String = match w.extract::<usize>() {
+                    Ok(n) => n.to_string(),
+                    Err(_) => w.str()?.extract()?,
+                };
+                text.parse().map_err(err)
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        let resets = resets
+            .iter()
+            .map(|r| r.parse::<ResetChoice>().map_err(err))
+            .collect::<PyResult<Vec<_>>>()?;
+        let mut cusum = placekit::temporal::ChangePointParams::default();
+        cusum.drift = cusum_drift.unwrap_or(cusum.drift);
+        cusum.threshold = cusum_threshold.unwrap_or(cusum.threshold);
+        let settings = SweepSettings {
+            lengths,
+            resets,
+            cusum,
+        };
+        report_dict(py, || {
+            let scored = classes.as_deref();
+            let evidence = sequences
+                .iter()
+                .map(|p| {
+                    placekit::experiment::read_sequence_evidence(&self.inner, p, scored, &NoProgress)
+                })
+                .collect::<placekit::core::Result<Vec<_>>>()?;
+            window_sweep(&self.inner, &evidence, &settings, scored)
+        })
+    }
+
     /// Runs the model along a labelled sequence file (CSV, VPC label.txt, COLD places.lst):
     /// `{"unfiltered": report, "filtered": report}`, per frame and with the model's temporal
     /// integration.

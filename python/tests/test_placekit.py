@@ -282,3 +282,26 @@ def test_the_protocols_give_the_cli_reports(data, cli, tmp_path):
     assert sorted(r["groups"]) == ["home1", "home2", "home3"]
     with pytest.raises(placekit.PlacekitError, match="at least one split"):
         placekit.random_splits(data / "rooms6", splits=0)
+
+
+def test_the_window_sweep_gives_the_cli_report(data, cli, model, frames, tmp_path):
+    path = tmp_path / "m.placekit"
+    model.save(path)
+    # A tour through the rooms: runs of each class's test photographs, in two segments.
+    rows = ["path,label,segment"]
+    for i, f in enumerate(frames + frames[::-1]):
+        rows.append(f"{f},{f.parent.name},{i // len(frames)}")
+    seq = tmp_path / "tour.csv"
+    seq.write_text("\n".join(rows) + "\n")
+    out = tmp_path / "sweep.json"
+    run(cli, "eval", "--quiet", "--model", path, "--sequence", seq, "--sweep-window", "1,5,inf", "--json", out)
+    r = model.sweep_window([seq], [1, 5, "inf"])
+    want = json.loads(out.read_text())
+    assert want.pop("sequences") == [str(seq)]
+    assert r == want
+    assert [s["integrator"] for s in r["sweep"]] == ["window, reset none", "window, reset oracle", "window, reset auto"]
+    assert r["sweep"][0]["window"] == ["1", "5", "inf"]
+    # L = 1 is single frames.
+    assert r["sweep"][0]["mean_class_accuracy"][0] == r["single_frames"]
+    with pytest.raises(placekit.PlacekitError, match="window length"):
+        model.sweep_window([seq], [0])

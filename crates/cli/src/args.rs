@@ -9,7 +9,7 @@ use placekit::learn::naive_bayes::Prior;
 use placekit::learn::som::{SomInit, SomTraining};
 use placekit::spec::{
     ClassifierChoice, CodebookChoice, CountOrNone, DescriptorChoice, GammaChoice, Integration,
-    KernelChoice, PcaChoice, ResetChoice, SolverChoice,
+    KernelChoice, PcaChoice, ResetChoice, SolverChoice, WindowLength,
 };
 
 /// placekit: visual place categorization for mobile robots (CENTRIST, per-window k-means++
@@ -450,7 +450,7 @@ pub struct EvalCmd {
     /// pass of evidence, for each --sweep-reset, plus the Bayesian filter for comparison;
     /// the table (and --plot) shows accuracy against L (TBoW Fig. 2 and 4).
     #[arg(long, value_delimiter = ',')]
-    pub sweep_window: Vec<String>,
+    pub sweep_window: Vec<WindowLength>,
     /// Reset modes of the sweep.
     #[arg(long, value_delimiter = ',', default_value = "none,oracle,auto")]
     pub sweep_reset: Vec<ResetChoice>,

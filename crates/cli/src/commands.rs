@@ -11,12 +11,12 @@ use placekit::eval::plot::{timeline, Track};
 use placekit::eval::protocol::aggregate_groups;
 use placekit::eval::report::Section;
 use placekit::experiment::{
-    check_scored_frames, evaluate_images, integrate_sequence, leave_one_group_out,
-    random_splits_report, run_sequence, sequence_log_likelihoods, sequence_pairs,
+    check_scored_frames, evaluate_images, leave_one_group_out, random_splits_report, run_sequence,
+    sequence_pairs,
 };
-use placekit::spec::Integration;
-use placekit::temporal::{BayesFilterParams, WindowParams};
+use placekit::temporal::ChangePointParams;
 use placekit::vision::decode::ImageLoader;
+use placekit::window_sweep::{window_sweep, SweepSettings};
 use placekit::{
     model_file, ClassifierSpec, Describer, Description, Model, TemporalModel, TrainParams,
 };
@@ -499,11 +499,13 @@ fn sequence_evidence(
 ) -> Result<Vec<(Sequence, Vec<Vec<f64>>)>> {
     let mut evidence = Vec::new();
     for p in &c.sequence {
-        let seq = Sequence::read(p)?;
-        check_scored_frames(model, &seq, c.classes.classes.as_deref(), p)?;
-        let lls = sequence_log_likelihoods(model, &seq, bars)?;
+        evidence.push(placekit::experiment::read_sequence_evidence(
+            model,
+            p,
+            c.classes.classes.as_deref(),
+            bars,
+        )?);
         bars.finish();
-        evidence.push((seq, lls));
     }
     Ok(evidence)
 }
@@ -515,61 +517,22 @@ pub(crate) fn sweep_sequences(
     evidence: Vec<(Sequence, Vec<Vec<f64>>)>,
     _bars: &Bars,
 ) -> Result<()> {
-    let scored = c.classes.classes.as_deref();
-    // Mean over sequences of each sequence's mean class accuracy (filtered decisions).
-    let score = |tm: TemporalModel| -> Result<f64> {
-        let mut m = model.clone();
-        m.set_temporal(tm)?;
-        let mut total = 0.0;
-        for (seq, lls) in &evidence {
-            total += integrate_sequence(&m, seq, lls, scored)?
-                .filtered
-                .mean_class_accuracy();
-        }
-        Ok(total / evidence.len() as f64)
+    let settings = SweepSettings {
+        lengths: c.sweep_window.clone(),
+        resets: c.sweep_reset.clone(),
+        cusum: ChangePointParams {
+            drift: c.train.temporal.cusum_drift,
+            threshold: c.train.temporal.cusum_threshold,
+        },
     };
-    let mut resets = Vec::new();
-    for r in &c.sweep_reset {
-        let t = TemporalArgs {
-            integrate: Some(Integration::Window(None)),
-            reset: Some(*r),
-            ..c.train.temporal.clone()
-        };
-        match t.temporal()? {
-            Some(TemporalModel::Window(w)) => resets.push((r.to_string(), w.reset)),
-            _ => return Err(usage(format!("--sweep-reset `{r}`"))),
-        }
-    }
-    let lengths: Vec<Option<usize>> = c
-        .sweep_window
+    let r = window_sweep(model, &evidence, &settings, c.classes.classes.as_deref())?;
+    let ticks: Vec<String> = settings.lengths.iter().map(|l| l.to_string()).collect();
+    let series: Vec<(String, Vec<f64>)> = r
+        .sweep
         .iter()
-        .map(|l| match l.as_str() {
-            "inf" | "infinity" => Ok(None),
-            n => n
-                .parse()
-                .map(Some)
-                .map_err(|_| usage(format!("--sweep-window `{n}`: expected numbers or inf"))),
-        })
-        .collect::<Result<_>>()?;
-    let ticks: Vec<String> = lengths
-        .iter()
-        .map(|l| l.map(|v| v.to_string()).unwrap_or_else(|| "inf".into()))
+        .map(|s| (s.integrator.clone(), s.mean_class_accuracy.clone()))
         .collect();
-    let mut series = Vec::new();
-    for (name, reset) in &resets {
-        let ys = lengths
-            .iter()
-            .map(|&length| {
-                score(TemporalModel::Window(WindowParams {
-                    length,
-                    reset: reset.clone(),
-                }))
-            })
-            .collect::<Result<Vec<f64>>>()?;
-        series.push((format!("window, reset {name}"), ys));
-    }
-    let bayes = score(TemporalModel::BayesFilter(BayesFilterParams::default()))?;
-    let single = score(TemporalModel::None)?;
+    let (bayes, single) = (r.bayes_filter, r.single_frames);
     outln!(
         "{} sequence(s); mean over sequences of the mean class accuracy (%), filtered decisions",
         evidence.len()
@@ -588,7 +551,7 @@ pub(crate) fn sweep_sequences(
     }
     outln!("{:<22} {:>7.2}", "Bayes filter p=0.99", 100.0 * bayes);
     outln!("{:<22} {:>7.2}", "single frames", 100.0 * single);
-    let mut all = series.clone();
+    let mut all = series;
     all.push((
         "Bayes filter (p_stay 0.99)".into(),
         vec![bayes; ticks.len()],
@@ -606,14 +569,9 @@ pub(crate) fn sweep_sequences(
         series: all.clone(),
     });
     if let Some(j) = &c.json {
-        let rows: Vec<serde_json::Value> = series
-            .iter()
-            .map(|(n, ys)| serde_json::json!({ "integrator": n, "window": ticks, "mean_class_accuracy": ys }))
-            .collect();
-        write_json(
-            j,
-            &serde_json::json!({ "sweep": rows, "bayes_filter": bayes, "single_frames": single, "sequences": c.sequence }),
-        )?;
+        let mut v = serde_json::to_value(&r)?;
+        v["sequences"] = serde_json::json!(c.sequence);
+        write_json(j, &v)?;
     }
     Ok(())
 }

@@ -236,6 +236,20 @@ pub fn truth(model: &Model, sequence: &Sequence, scored: Option<&[String]>) -> V
         .collect()
 }
 
+/// A sequence file read, its scored frames checked against the model, and its evidence:
+/// ln P(Z_t | c) per frame (what [`crate::window_sweep::window_sweep`] integrates).
+pub fn read_sequence_evidence(
+    model: &Model,
+    path: &std::path::Path,
+    scored: Option<&[String]>,
+    progress: &dyn Progress,
+) -> Result<(Sequence, Vec<Vec<f64>>)> {
+    let seq = Sequence::read(path)?;
+    check_scored_frames(model, &seq, scored, path)?;
+    let lls = sequence_log_likelihoods(model, &seq, progress)?;
+    Ok((seq, lls))
+}
+
 /// The number of frames of `sequence` (read from `origin`) an evaluation would score, or an
 /// error when there is none: an accuracy over no frame is not 0 %, it is a wrong file or a
 /// model of other classes. Checked before the evidence is computed.

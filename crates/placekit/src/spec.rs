@@ -345,6 +345,33 @@ impl fmt::Display for Integration {
     }
 }
 
+/// A window length of the accuracy-vs-L sweep: `L` (frames, at least 1) or `inf`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct WindowLength(pub Option<usize>);
+
+impl FromStr for WindowLength {
+    type Err = ParseError;
+
+    fn from_str(s: &str) -> Result<Self, ParseError> {
+        match s {
+            "inf" | "infinity" => Ok(WindowLength(None)),
+            n => match n.parse::<usize>() {
+                Ok(l) if l > 0 => Ok(WindowLength(Some(l))),
+                _ => Err(ParseError::new(s, "a window length: L >= 1 frames, or inf")),
+            },
+        }
+    }
+}
+
+impl fmt::Display for WindowLength {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.0 {
+            Some(l) => write!(f, "{l}"),
+            None => f.write_str("inf"),
+        }
+    }
+}
+
 /// When a window restarts: `none`, `oracle` (at true place changes, evaluation only) or
 /// `auto` (a CUSUM change detector).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -618,6 +645,7 @@ pub fn round_trip_all(s: &str) -> Result<(), String> {
     round_trip::<SolverChoice>(s)?;
     round_trip::<PcaChoice>(s)?;
     round_trip::<CountOrNone>(s)?;
+    round_trip::<WindowLength>(s)?;
     Ok(())
 }
 
@@ -702,6 +730,9 @@ mod tests {
         for s in ["0", "-4", "big"] {
             assert!(s.parse::<CountOrNone>().is_err(), "{s}");
         }
+        for s in ["0", "-1", "window:5", "infinite"] {
+            assert!(s.parse::<WindowLength>().is_err(), "{s}");
+        }
         let e = "window:0".parse::<Integration>().unwrap_err();
         assert_eq!(e.given, "window:0");
         assert!(e.to_string().starts_with("`window:0`: expected"), "{e}");
@@ -723,6 +754,8 @@ mod tests {
             "",
             "som:18446744073709551615",
             "window:18446744073709551616",
+            "infinity",
+            "50",
         ] {
             round_trip_all(s).unwrap();
         }
