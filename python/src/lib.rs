@@ -499,7 +499,12 @@ impl PyModel {
             let evidence = sequences
                 .iter()
                 .map(|p| {
-                    placekit::experiment::read_sequence_evidence(&self.inner, p, scored, &NoProgress)
+                    placekit::experiment::read_sequence_evidence(
+                        &self.inner,
+                        p,
+                        scored,
+                        &NoProgress,
+                    )
                 })
                 .collect::<placekit::core::Result<Vec<_>>>()?;
             window_sweep(&self.inner, &evidence, &settings, scored)

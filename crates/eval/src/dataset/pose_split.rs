@@ -3,8 +3,9 @@
 //! Uršič et al. (2013, Sec. 5) and Mozos et al. (2005, Sec. V) train on one part of a building
 //! and test on the other. `AXIS:VALUE` (`x:median`, `y:12.5`) names the line: the scans with
 //! the pose coordinate below VALUE are one part ([`Side::Below`]), the rest the other.
-//! Both types read and print that text ([`FromStr`] and [`Display`] round-trip), so the CLI,
-//! the Python package and configuration files speak the same language.
+//! Both types read and print that text ([`FromStr`] and [`Display`](fmt::Display)
+//! round-trip), so the CLI, the Python package and configuration files speak the same
+//! language.
 
 use std::fmt;
 use std::str::FromStr;

@@ -26,8 +26,8 @@ use placekit_core::{Error, Result};
 
 use crate::pipeline::Model;
 
-mod document_reader;
-mod document_writer;
+pub mod document_reader;
+pub mod document_writer;
 pub mod legacy;
 pub mod safetensors_file;
 
