@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use placekit::eval::dataset::{PoseSplit, Side};
+use placekit::exploratory::RoomDecision;
 use placekit::learn::naive_bayes::Prior;
 use placekit::learn::som::{SomInit, SomTraining};
 use placekit::spec::{
@@ -475,7 +476,7 @@ pub struct EvalCmd {
     /// Exploratory: summary (the mean and sd of a room's scan descriptors, classified once;
     /// Uršič et al.) or vote (every scan classified, majority vote; their Mozos baseline).
     #[arg(long, default_value = "summary")]
-    pub room_decision: String,
+    pub room_decision: RoomDecision,
     /// Where the results go besides stdout (set by `placekit report`).
     #[arg(skip)]
     pub record: crate::report::Recorder,

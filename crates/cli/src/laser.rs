@@ -257,15 +257,7 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             let classes = set.classes(Some(&names))?;
             let (config, params) = laser_params(&c.train, &classes)?;
             record_config(&c, &config)?;
-            let decision = match c.room_decision.as_str() {
-                "summary" => RoomDecision::Summary,
-                "vote" | "majority" => RoomDecision::MajorityVote,
-                other => {
-                    return Err(usage(format!(
-                        "--room-decision `{other}`: expected summary or vote"
-                    )))
-                }
-            };
+            let decision = c.room_decision;
             let ep = ExploratoryParams {
                 trials: c.trials,
                 train_fraction: c.train_fraction,

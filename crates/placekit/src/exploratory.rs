@@ -42,6 +42,27 @@ pub enum RoomDecision {
     MajorityVote,
 }
 
+impl std::str::FromStr for RoomDecision {
+    type Err = placekit_core::ParseError;
+
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        match s {
+            "summary" => Ok(RoomDecision::Summary),
+            "vote" | "majority" => Ok(RoomDecision::MajorityVote),
+            _ => Err(placekit_core::ParseError::new(s, "summary or vote")),
+        }
+    }
+}
+
+impl std::fmt::Display for RoomDecision {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            RoomDecision::Summary => "summary",
+            RoomDecision::MajorityVote => "vote",
+        })
+    }
+}
+
 /// Settings of the exploratory protocol.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ExploratoryParams {

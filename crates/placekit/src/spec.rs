@@ -646,6 +646,7 @@ pub fn round_trip_all(s: &str) -> Result<(), String> {
     round_trip::<PcaChoice>(s)?;
     round_trip::<CountOrNone>(s)?;
     round_trip::<WindowLength>(s)?;
+    round_trip::<crate::exploratory::RoomDecision>(s)?;
     Ok(())
 }
 
@@ -756,6 +757,8 @@ mod tests {
             "window:18446744073709551616",
             "infinity",
             "50",
+            "majority",
+            "summary",
         ] {
             round_trip_all(s).unwrap();
         }
