@@ -26,6 +26,7 @@ from ._placekit import (
     load,
     random_splits,
     read_image,
+    sequence_pairs,
     train,
     train_scans,
 )
@@ -40,6 +41,7 @@ __all__ = [
     "load",
     "random_splits",
     "read_image",
+    "sequence_pairs",
     "train",
     "train_scans",
 ]

@@ -280,6 +280,27 @@ fn leave_one_group_out(
     })
 }
 
+/// Pronobis et al.'s protocol, as `placekit eval --protocol sequence-pairs` runs it: for every
+/// ordered pair of the labelled sequence files `sequences`, a model trained on the first
+/// (the training flags as keyword arguments) and run along the second, per frame and with
+/// its temporal integration. Returns the `--json` report as a dict.
+#[pyfunction]
+#[pyo3(signature = (sequences, **settings))]
+fn sequence_pairs(
+    py: Python<'_>,
+    sequences: Vec<PathBuf>,
+    settings: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Py<PyAny>> {
+    let config = config(py, settings)?;
+    report_dict(py, || {
+        let named = sequences
+            .iter()
+            .map(|p| Ok((p.display().to_string(), Sequence::read(p)?)))
+            .collect::<placekit::core::Result<Vec<_>>>()?;
+        placekit::experiment::sequence_pairs_report(&config.to_params()?, &named, &NoProgress)
+    })
+}
+
 /// Runs `work` with the GIL released and hands its report to Python as a dict (through JSON,
 /// so that the keys are the CLI's `--json` keys).
 fn report_dict<R: serde::Serialize>(
@@ -627,6 +648,7 @@ fn _placekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(train_scans, m)?)?;
     m.add_function(wrap_pyfunction!(random_splits, m)?)?;
     m.add_function(wrap_pyfunction!(leave_one_group_out, m)?)?;
+    m.add_function(wrap_pyfunction!(sequence_pairs, m)?)?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(read_image, m)?)?;
     Ok(())

@@ -282,6 +282,19 @@ def test_the_protocols_give_the_cli_reports(data, cli, tmp_path):
     assert sorted(r["groups"]) == ["home1", "home2", "home3"]
     with pytest.raises(placekit.PlacekitError, match="at least one split"):
         placekit.random_splits(data / "rooms6", splits=0)
+    # Two "tours" of different rooms6 photographs of the same rooms, train on one, test on the other.
+    tours = []
+    for t in range(2):
+        rows = ["path,label"]
+        for c in classes:
+            rows += [f"{f},{c}" for f in sorted((data / "rooms6" / "train" / c).iterdir())[t * 20:(t + 1) * 20]]
+        tours.append(tmp_path / f"tour{t}.csv")
+        tours[-1].write_text("\n".join(rows) + "\n")
+    out = tmp_path / "pairs.json"
+    run(cli, "eval", "--quiet", "--protocol", "sequence-pairs", "--sequence", tours[0], "--sequence", tours[1], "--k", 8, "--json", out)
+    r = placekit.sequence_pairs(tours, k=8)
+    assert r == json.loads(out.read_text())
+    assert [(p["train"], p["test"]) for p in r["pairs"]] == [(str(tours[0]), str(tours[1])), (str(tours[1]), str(tours[0]))]
 
 
 def test_the_window_sweep_gives_the_cli_report(data, cli, model, frames, tmp_path):

@@ -12,7 +12,7 @@ use placekit::eval::protocol::aggregate_groups;
 use placekit::eval::report::Section;
 use placekit::experiment::{
     check_scored_frames, evaluate_images, leave_one_group_out, random_splits_report, run_sequence,
-    sequence_pairs,
+    sequence_pairs_report,
 };
 use placekit::temporal::ChangePointParams;
 use placekit::vision::decode::ImageLoader;
@@ -150,55 +150,50 @@ fn eval_sequence_pairs(c: &EvalCmd, bars: &Bars) -> Result<()> {
     let config = c.train.config()?;
     let params = config.to_params()?;
     record_config(c, &config)?;
-    let sequences: Vec<Sequence> = c
+    let sequences: Vec<(String, Sequence)> = c
         .sequence
         .iter()
-        .map(|p| Sequence::read(p))
+        .map(|p| Ok((p.display().to_string(), Sequence::read(p)?)))
         .collect::<placekit::core::Result<_>>()?;
-    let pairs = sequence_pairs(&params, &sequences, bars)?;
+    let r = sequence_pairs_report(&params, &sequences, bars)?;
     bars.finish();
     outln!(
         "train on one sequence, test on another: per-room averaged rate, per frame (with temporal integration)"
     );
-    for p in &pairs {
+    for p in &r.pairs {
         outln!(
             "train {} -> test {}: {:.2}% ({:.2}%), {} frames",
-            c.sequence[p.train].display(),
-            c.sequence[p.test].display(),
-            100.0 * p.unfiltered.mean_class_accuracy(),
-            100.0 * p.filtered.mean_class_accuracy(),
-            p.unfiltered.total()
+            p.train,
+            p.test,
+            100.0 * p.unfiltered.mean_class_accuracy,
+            100.0 * p.filtered.mean_class_accuracy,
+            p.unfiltered.frames
         );
     }
-    let mean = |f: &dyn Fn(&placekit::experiment::SequencePair) -> f64| {
-        pairs.iter().map(f).sum::<f64>() / pairs.len() as f64
-    };
-    let (u, f) = (
-        mean(&|p| p.unfiltered.mean_class_accuracy()),
-        mean(&|p| p.filtered.mean_class_accuracy()),
-    );
+    let (u, f) = (r.mean_unfiltered, r.mean_filtered);
     outln!(
         "mean over {} ordered pairs: {:.2}% ({:.2}%)",
-        pairs.len(),
+        r.pairs.len(),
         100.0 * u,
         100.0 * f
     );
     c.record.section(|| {
         let pct = |a: f64| format!("{:.2}%", 100.0 * a);
-        let mut rows: Vec<Vec<String>> = pairs
+        let mut rows: Vec<Vec<String>> = r
+            .pairs
             .iter()
             .map(|p| {
                 vec![
-                    c.sequence[p.train].display().to_string(),
-                    c.sequence[p.test].display().to_string(),
-                    pct(p.unfiltered.mean_class_accuracy()),
-                    pct(p.filtered.mean_class_accuracy()),
-                    p.unfiltered.total().to_string(),
+                    p.train.clone(),
+                    p.test.clone(),
+                    pct(p.unfiltered.mean_class_accuracy),
+                    pct(p.filtered.mean_class_accuracy),
+                    p.unfiltered.frames.to_string(),
                 ]
             })
             .collect();
         rows.push(vec![
-            format!("mean over {} ordered pairs", pairs.len()),
+            format!("mean over {} ordered pairs", r.pairs.len()),
             String::new(),
             pct(u),
             pct(f),
@@ -219,21 +214,7 @@ fn eval_sequence_pairs(c: &EvalCmd, bars: &Bars) -> Result<()> {
         }
     });
     if let Some(j) = &c.json {
-        let rows: Vec<serde_json::Value> = pairs
-            .iter()
-            .map(|p| {
-                serde_json::json!({
-                    "train": c.sequence[p.train].to_string_lossy(),
-                    "test": c.sequence[p.test].to_string_lossy(),
-                    "unfiltered": p.unfiltered.report(),
-                    "filtered": p.filtered.report(),
-                })
-            })
-            .collect();
-        write_json(
-            j,
-            &serde_json::json!({"pairs": rows, "mean_unfiltered": u, "mean_filtered": f}),
-        )?;
+        write_json(j, &r)?;
     }
     Ok(())
 }

@@ -631,6 +631,55 @@ pub struct SequencePair {
     pub filtered: Confusion,
 }
 
+/// One ordered pair of [`SequencePairsReport`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PairReport {
+    /// The training sequence's name (its path, as given).
+    pub train: String,
+    /// The test sequence's name.
+    pub test: String,
+    /// Per frame.
+    pub unfiltered: Report,
+    /// With the model's temporal integration.
+    pub filtered: Report,
+}
+
+/// The sequence-pair protocol's outcome (the keys of `eval --protocol sequence-pairs --json`):
+/// every ordered pair, and the means over pairs of their mean class accuracies (0..1).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SequencePairsReport {
+    /// Every ordered pair (train, test).
+    pub pairs: Vec<PairReport>,
+    /// Mean over pairs, per frame.
+    pub mean_unfiltered: f64,
+    /// Mean over pairs, with temporal integration.
+    pub mean_filtered: f64,
+}
+
+/// [`sequence_pairs`] of named sequences, with the means over pairs.
+pub fn sequence_pairs_report(
+    params: &TrainParams,
+    sequences: &[(String, Sequence)],
+    progress: &dyn Progress,
+) -> Result<SequencePairsReport> {
+    let seqs: Vec<Sequence> = sequences.iter().map(|(_, s)| s.clone()).collect();
+    let pairs = sequence_pairs(params, &seqs, progress)?;
+    let mean = |f: fn(&SequencePair) -> f64| pairs.iter().map(f).sum::<f64>() / pairs.len() as f64;
+    Ok(SequencePairsReport {
+        mean_unfiltered: mean(|p| p.unfiltered.mean_class_accuracy()),
+        mean_filtered: mean(|p| p.filtered.mean_class_accuracy()),
+        pairs: pairs
+            .iter()
+            .map(|p| PairReport {
+                train: sequences[p.train].0.clone(),
+                test: sequences[p.test].0.clone(),
+                unfiltered: p.unfiltered.report(),
+                filtered: p.filtered.report(),
+            })
+            .collect(),
+    })
+}
+
 /// The labelled images of a sequence as a training set (classes in sorted order; frames
 /// without an image or a label left out).
 pub fn sequence_training_set(sequence: &Sequence) -> Result<ImageSet> {
