@@ -28,8 +28,11 @@ use super::document_writer::{to_document, Tensor};
 use super::Fnv1a64;
 use crate::pipeline::Model;
 
-/// The version of this layout.
+/// The version this build writes: the newest of this layout it reads.
 pub const VERSION: u32 = 6;
+/// The first version of this layout: files from it to [`VERSION`] are read (a field added
+/// since takes its serde default).
+pub const FIRST_VERSION: u32 = 6;
 /// The value of the document's `format` entry.
 pub const FORMAT: &str = "placekit-model";
 /// What every format-6 file holds right after its 8 length bytes.
@@ -145,9 +148,9 @@ fn parse(bytes: &[u8], verify_checksum: bool) -> Result<Parsed<'_>, Refusal> {
             "model format version {version} was written by a newer placekit; this build reads versions up to {VERSION}"
         ));
     }
-    if version != VERSION as u64 {
+    if version < FIRST_VERSION as u64 {
         return refuse(format!(
-            "corrupt model file: format version {version} is not a safetensors layout"
+            "corrupt model file: format version {version} is not a safetensors layout (formats before {FIRST_VERSION} are PLACEKIT envelopes)"
         ));
     }
     let said = document
