@@ -42,16 +42,19 @@ for who in base new; do
     start=$(date +%s.%N); train "$bin" "$OUT/crfh-$who.placekit"; end=$(date +%s.%N)
     echo "$who: $(echo "$end - $start" | bc) s"
 done
-cmp "$OUT/crfh-base.placekit" "$OUT/crfh-new.placekit" && echo "the two model files are identical"
+# The two builds write different model formats (the base's cannot read this build's), so each
+# classifies with its own model: the same answers and probabilities mean the same model.
 ls "$DATA/rooms6/test/kitchen" | sort | head -100 | sed "s|^|$DATA/rooms6/test/kitchen/|" > "$OUT/kitchen100.txt"
 for who in base new; do
     bin=./target/release/placekit; [ $who = base ] && bin="$WT/base/target/release/placekit"
     start=$(date +%s.%N)
-    RAYON_NUM_THREADS=1 "$bin" classify --model "$OUT/crfh-new.placekit" --list - --no-filter < "$OUT/kitchen100.txt" > "$OUT/kitchen-$who.csv"
+    RAYON_NUM_THREADS=1 "$bin" classify --model "$OUT/crfh-$who.placekit" --list - --no-filter < "$OUT/kitchen100.txt" > "$OUT/kitchen-$who.csv"
     end=$(date +%s.%N)
     echo "$who: 100 frames in $(echo "$end - $start" | bc) s (model load included)"
 done
-cmp "$OUT/kitchen-base.csv" "$OUT/kitchen-new.csv" && echo "the two outputs are identical"
+# Later builds add a status column: the first seven (frame to filtered_posterior) are compared.
+cmp <(cut -d, -f1-7 "$OUT/kitchen-base.csv") <(cut -d, -f1-7 "$OUT/kitchen-new.csv") \
+    && echo "the two outputs are identical (answers and probabilities)"
 git worktree remove --force "$WT/base"; rm -rf "$WT"
 fi
 

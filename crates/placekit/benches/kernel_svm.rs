@@ -4,8 +4,9 @@
 //! 1. CRFH 6-D (sparse) + χ² SVM, C = 100, trained on rooms6/train (3 000 images; γ = 1 /
 //!    the mean χ² distance, no probabilities): per frame on 100 rooms6/test images, the
 //!    kernel part by merging the frame with each support vector (the path before the
-//!    inverted index) and through the inverted index; the CRFH descriptor itself; the index
-//!    build (once per model load).
+//!    inverted index) and through the inverted index, both over the same 100 frames (until
+//!    2026-12-17 the merge was timed over the first 20 only, still printed); the CRFH
+//!    descriptor itself; the index build (once per model load).
 //! 2. Spatial-pyramid CENTRIST, square-rooted and scaled to [-1, 1] per dimension (the
 //!    README's `--power 0.5 --scale`), + RBF SVM, C = 10, on 15-scene/train (1 500 images):
 //!    prediction per frame pair by pair and blocked, and 1 000 test frames one by one (pair by
@@ -117,7 +118,16 @@ fn crfh_part(data: &std::path::Path) {
     black_box(svm.decision_values(frames[0])); // builds the index
     let first = t.elapsed().as_secs_f64();
     let worst = check(&svm, &frames);
+    // Both paths over the same frames (a frame's cost depends on the cells it holds).
     let pairwise = median3(|| {
+        let t = Instant::now();
+        frames.iter().for_each(|&f| {
+            black_box(svm.decision_values_pairwise(f));
+        });
+        t.elapsed().as_secs_f64() / frames.len() as f64
+    });
+    // What this bench timed before 2026-12-17: the merge over the first 20 frames only.
+    let pairwise_first20 = median3(|| {
         let t = Instant::now();
         frames.iter().take(20).for_each(|&f| {
             black_box(svm.decision_values_pairwise(f));
@@ -141,6 +151,10 @@ fn crfh_part(data: &std::path::Path) {
     println!(
         "  kernel part, pair by pair (merge)  {:>9.3} ms/frame   1.0x",
         pairwise * 1e3
+    );
+    println!(
+        "  (merge over the first 20 frames    {:>9.3} ms/frame: the bench's baseline before 2026-12-17)",
+        pairwise_first20 * 1e3
     );
     println!(
         "  kernel part, inverted index        {:>9.3} ms/frame   {:.1}x faster (max rel. diff {worst:.1e})",
