@@ -47,6 +47,19 @@ impl Confusion {
         Ok(())
     }
 
+    /// The sum of `all` (over the same classes); `None` when there is none.
+    pub fn sum<'a>(all: impl IntoIterator<Item = &'a Confusion>) -> Result<Option<Confusion>> {
+        let mut all = all.into_iter();
+        let Some(first) = all.next() else {
+            return Ok(None);
+        };
+        let mut sum = first.clone();
+        for c in all {
+            sum.merge(c)?;
+        }
+        Ok(Some(sum))
+    }
+
     /// The classes.
     pub fn classes(&self) -> &ClassSet {
         &self.classes
@@ -210,6 +223,20 @@ impl Report {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_sum_adds_every_matrix_and_refuses_other_classes() {
+        let ab = ClassSet::new(vec!["a".into(), "b".into()]).unwrap();
+        let (mut x, mut y) = (Confusion::new(ab.clone()), Confusion::new(ab));
+        x.add(0, 1);
+        y.add(0, 1);
+        y.add(1, 1);
+        let sum = Confusion::sum([&x, &y]).unwrap().unwrap();
+        assert_eq!(sum.overall_accuracy(), 1.0 / 3.0);
+        assert!(Confusion::sum(std::iter::empty()).unwrap().is_none());
+        let other = Confusion::new(ClassSet::new(vec!["c".into(), "d".into()]).unwrap());
+        assert!(Confusion::sum([&x, &other]).is_err());
+    }
 
     #[test]
     fn accuracies_follow_the_vpc_definitions() {

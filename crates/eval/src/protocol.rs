@@ -37,13 +37,8 @@ pub struct GroupedReport {
 
 /// Aggregates one confusion matrix per group.
 pub fn aggregate_groups(results: &[(String, Confusion)]) -> Result<GroupedReport> {
-    let first = results
-        .first()
+    let sum = Confusion::sum(results.iter().map(|(_, c)| c))?
         .ok_or_else(|| Error::InvalidData("no groups to aggregate".into()))?;
-    let mut sum = first.1.clone();
-    for (_, c) in &results[1..] {
-        sum.merge(c)?;
-    }
     let classes = sum.classes().clone();
     let mean = |v: Vec<f64>| {
         if v.is_empty() {

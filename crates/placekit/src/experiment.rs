@@ -556,13 +556,8 @@ pub fn random_splits_report(
     let percent = |f: fn(&Confusion) -> f64| -> Vec<f64> {
         confusions.iter().map(|c| 100.0 * f(c)).collect()
     };
-    let (first, rest) = confusions
-        .split_first()
-        .ok_or_else(|| Error::param("splits", "at least one split"))?;
-    let mut pooled = first.clone();
-    for c in rest {
-        pooled.merge(c)?;
-    }
+    let pooled =
+        Confusion::sum(&confusions)?.ok_or_else(|| Error::param("splits", "at least one split"))?;
     Ok(RandomSplitsReport {
         splits: confusions.iter().map(Confusion::report).collect(),
         seeds: (0..splits as u64).map(|s| seed + s).collect(),
