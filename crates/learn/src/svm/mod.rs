@@ -24,6 +24,7 @@
 
 pub mod cross_validation;
 mod dense_block;
+mod dense_columns;
 pub mod gram;
 pub mod kernel;
 pub mod kernel_map;

@@ -19,7 +19,8 @@
 //! A frame meets millions of (row, cell) pairs, most of them in the cells of flat and weakly
 //! textured regions that most rows hold; those cells are stored densely (every row's value and
 //! `t(0, value)`, 0 where absent) and walked four columns per pass in SIMD lanes, so that each
-//! row's sum is loaded and stored once per four cells. The pass reads tens of MB, more than
+//! row's sum is loaded and stored once per four cells (the `dense_columns` module: for χ² on
+//! AVX2, eight rows per instruction). The pass reads tens of MB, more than
 //! the caches hold, so the layout limits the streams: a light cell's postings are (row, value)
 //! pairs side by side (one stream; `t(0, value)` is recomputed, the same `f32` expression),
 //! their terms computed in lanes into a scratch buffer and then added to their rows; the
@@ -35,6 +36,7 @@
 use multiversion::multiversion;
 use rayon::prelude::*;
 
+use super::dense_columns::add_dense_columns;
 use super::kernel::{SumPart, Term};
 use super::vectors::{VectorRef, Vectors};
 
@@ -180,8 +182,11 @@ impl SparseIndex {
         for (v, c) in light {
             let p = self.starts[c] as usize..self.starts[c + 1] as usize;
             let mut postings = &self.postings[p];
-            if limit < self.rows() {
-                postings = &postings[..postings.partition_point(|&(r, _)| (r as usize) < limit)];
+            if postings.last().is_some_and(|&(r, _)| r as usize >= limit) {
+                // A linear scan: the prefix is read right after, and a binary search's probes
+                // miss the cache (the training kernel matrix's lower triangle).
+                let cut = postings.iter().position(|&(r, _)| r as usize >= limit);
+                postings = &postings[..cut.unwrap_or(postings.len())];
             }
             terms.resize(postings.len(), 0.0);
             shared_terms(self.term, v, postings, &mut terms);
@@ -212,29 +217,6 @@ const LIGHT: u32 = u32::MAX;
 const DENSE_FRACTION: usize = 4;
 /// ... and there are this many rows.
 const MIN_ROWS_FOR_DENSE: usize = 64;
-
-/// `out[r] += Σ_k t(v_k, s_kr) - t(0, s_kr)` over four dense cells `k` of the query, for every
-/// row (`t(v_k, 0)` where the row does not hold cell `k`: the caller subtracts the query's
-/// `t(v_k, 0)` from every row once). Four columns per pass: the rows' sums stay in registers
-/// while the columns stream in.
-#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+avx", "x86_64+avx2+avx"))]
-fn add_dense_columns(term: Term, v: [f32; 4], s: [&[f32]; 4], alone: [&[f32]; 4], out: &mut [f64]) {
-    #[inline(always)]
-    fn add(term: Term, v: [f32; 4], s: [&[f32]; 4], alone: [&[f32]; 4], out: &mut [f64]) {
-        let n = out.len();
-        let (s, alone) = (s.map(|c| &c[..n]), alone.map(|c| &c[..n]));
-        let t = |k: usize, r: usize| term.of(v[k], s[k][r]) as f64 - alone[k][r] as f64;
-        for (r, o) in out.iter_mut().enumerate() {
-            *o += (t(0, r) + t(1, r)) + (t(2, r) + t(3, r));
-        }
-    }
-    match term {
-        Term::Product => add(Term::Product, v, s, alone, out),
-        Term::SquaredDifference => add(Term::SquaredDifference, v, s, alone, out),
-        Term::ChiSquare => add(Term::ChiSquare, v, s, alone, out),
-        Term::Minimum => add(Term::Minimum, v, s, alone, out),
-    }
-}
 
 /// `out[j] = t(v, s_j) - t(v, 0) - t(0, s_j)`, in SIMD lanes (a light cell's postings, added
 /// to their scattered rows afterwards).
