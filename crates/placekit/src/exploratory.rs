@@ -342,10 +342,8 @@ pub fn exploratory(
             ))
         })
         .collect::<Result<_>>()?;
-    let mut pooled = Confusion::new(classes.clone());
-    for (_, c) in &outcomes {
-        pooled.merge(c)?;
-    }
+    let pooled = Confusion::sum(outcomes.iter().map(|(_, c)| c))?
+        .unwrap_or_else(|| Confusion::new(classes.clone()));
     let acc: Vec<f64> = outcomes.iter().map(|o| o.0.accuracy).collect();
     let msr: Vec<f64> = outcomes.iter().map(|o| o.0.mean_success_rate).collect();
     Ok(ExploratoryReport {
