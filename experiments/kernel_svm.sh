@@ -55,6 +55,8 @@ done
 # Later builds add a status column: the first seven (frame to filtered_posterior) are compared.
 cmp <(cut -d, -f1-7 "$OUT/kitchen-base.csv") <(cut -d, -f1-7 "$OUT/kitchen-new.csv") \
     && echo "the two outputs are identical (answers and probabilities)"
+# A base that writes this build's format must write the very same bytes.
+cmp -s "$OUT/crfh-base.placekit" "$OUT/crfh-new.placekit" && echo "the two model files are identical"
 git worktree remove --force "$WT/base"; rm -rf "$WT"
 fi
 
