@@ -65,6 +65,20 @@ def train_scans(
     lenient: bool = False,
     **settings: Any,
 ) -> Model: ...
+def exploratory(
+    laser_log: Union[_Path, Sequence[_Path]],
+    labels: Optional[Union[_Path, Sequence[_Path]]] = None,
+    classes: Optional[Sequence[str]] = None,
+    trials: int = 1000,
+    train_fraction: float = 0.8,
+    room_decision: str = "summary",
+    scan_stride: int = 1,
+    split: Optional[str] = None,
+    part: str = "below",
+    max_range: Optional[float] = None,
+    lenient: bool = False,
+    **settings: Any,
+) -> Dict[str, Any]: ...
 def random_splits(
     data: _Path,
     splits: int = 10,

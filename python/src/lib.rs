@@ -184,29 +184,11 @@ fn train_scans(
     lenient: bool,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyModel> {
-    use placekit::eval::dataset::{PoseSplit, ScanSet, Side};
-    use placekit::laser::io::{carmen::CarmenOptions, ReadOptions};
-    let paths = |v: &Bound<'_, PyAny>| -> PyResult<Vec<PathBuf>> {
-        match v.extract::<PathBuf>() {
-            Ok(p) => Ok(vec![p]),
-            Err(_) => v.extract::<Vec<PathBuf>>(),
-        }
-    };
-    let logs = paths(laser_log)?;
-    let labels = labels.map(paths).transpose()?.unwrap_or_default();
-    let split: Option<PoseSplit> = split.map(|s| s.parse()).transpose().map_err(err)?;
-    let side: Side = part.parse().map_err(err)?;
+    let scans = ScanSource::new(laser_log, labels, split, part, max_range, lenient)?;
     let config = config(py, settings)?;
-    let options = CarmenOptions {
-        read: ReadOptions { lenient },
-        max_range,
-    };
     let model = py
         .detach(|| -> placekit::core::Result<Model> {
-            let mut set = ScanSet::read_all(&logs, &labels, options)?;
-            if let Some(s) = split {
-                set = s.part(&set, side)?;
-            }
+            let set = scans.read()?;
             let classes = set.classes(classes.as_deref())?;
             placekit::experiment::train_scans_configured(
                 &config,
@@ -219,6 +201,99 @@ fn train_scans(
         .map_err(err)?;
     Ok(PyModel {
         inner: Arc::new(model),
+    })
+}
+
+/// Where the scans of `train_scans` and `exploratory` come from, as the CLI's `--laser-log`,
+/// `--labels`, `--split`, `--part`, `--max-range` and `--lenient` say.
+struct ScanSource {
+    logs: Vec<PathBuf>,
+    labels: Vec<PathBuf>,
+    split: Option<placekit::eval::dataset::PoseSplit>,
+    side: placekit::eval::dataset::Side,
+    options: placekit::laser::io::carmen::CarmenOptions,
+}
+
+impl ScanSource {
+    fn new(
+        laser_log: &Bound<'_, PyAny>,
+        labels: Option<&Bound<'_, PyAny>>,
+        split: Option<String>,
+        part: &str,
+        max_range: Option<f32>,
+        lenient: bool,
+    ) -> PyResult<ScanSource> {
+        let paths = |v: &Bound<'_, PyAny>| -> PyResult<Vec<PathBuf>> {
+            match v.extract::<PathBuf>() {
+                Ok(p) => Ok(vec![p]),
+                Err(_) => v.extract::<Vec<PathBuf>>(),
+            }
+        };
+        Ok(ScanSource {
+            logs: paths(laser_log)?,
+            labels: labels.map(paths).transpose()?.unwrap_or_default(),
+            split: split.map(|s| s.parse()).transpose().map_err(err)?,
+            side: part.parse().map_err(err)?,
+            options: placekit::laser::io::carmen::CarmenOptions {
+                read: placekit::laser::io::ReadOptions { lenient },
+                max_range,
+            },
+        })
+    }
+
+    /// Every log read whole, then the split's part.
+    fn read(&self) -> placekit::core::Result<placekit::eval::dataset::ScanSet> {
+        let set =
+            placekit::eval::dataset::ScanSet::read_all(&self.logs, &self.labels, self.options)?;
+        match &self.split {
+            Some(s) => s.part(&set, self.side),
+            None => Ok(set),
+        }
+    }
+}
+
+/// Uršič et al.'s exploratory room categorization, as `placekit eval --protocol exploratory`
+/// runs it: the scans as `train_scans` reads them (DR folders: one file per room), `trials`
+/// random splits of each category's rooms (`train_fraction` of them for training), a room
+/// decided by `room_decision` (`"summary"`: the mean and sd of its scans' descriptors, the
+/// paper's; `"vote"`: a majority vote of its scans, training on every `scan_stride`-th scan);
+/// `classes` by default the Domestic Rooms categories the data has; the training flags (and
+/// `seed`, the splits' seed) as keyword arguments. Returns the `--json` report as a dict: each
+/// trial's accuracy and mean success rate, their means and sds, the pooled confusion.
+#[pyfunction]
+#[pyo3(signature = (laser_log, labels=None, classes=None, trials=1000, train_fraction=0.8, room_decision="summary", scan_stride=1, split=None, part="below", max_range=None, lenient=false, **settings))]
+#[allow(clippy::too_many_arguments)]
+fn exploratory(
+    py: Python<'_>,
+    laser_log: &Bound<'_, PyAny>,
+    labels: Option<&Bound<'_, PyAny>>,
+    classes: Option<Vec<String>>,
+    trials: usize,
+    train_fraction: f64,
+    room_decision: &str,
+    scan_stride: usize,
+    split: Option<String>,
+    part: &str,
+    max_range: Option<f32>,
+    lenient: bool,
+    settings: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Py<PyAny>> {
+    use placekit::exploratory::{scored_classes, ExploratoryParams};
+    let scans = ScanSource::new(laser_log, labels, split, part, max_range, lenient)?;
+    let config = config(py, settings)?;
+    let decision = room_decision.parse().map_err(err)?;
+    report_dict(py, || {
+        let set = scans.read()?;
+        let classes = scored_classes(&set, classes.as_deref())?;
+        let (config, params) = config.laser_params(&classes)?;
+        let ep = ExploratoryParams {
+            trials,
+            train_fraction,
+            decision,
+            train_stride: scan_stride,
+            seed: config.seed,
+        };
+        placekit::exploratory::exploratory(&params, &set, &classes, &ep, &NoProgress)
     })
 }
 
@@ -646,6 +721,7 @@ fn _placekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(describe, m)?)?;
     m.add_function(wrap_pyfunction!(train, m)?)?;
     m.add_function(wrap_pyfunction!(train_scans, m)?)?;
+    m.add_function(wrap_pyfunction!(exploratory, m)?)?;
     m.add_function(wrap_pyfunction!(random_splits, m)?)?;
     m.add_function(wrap_pyfunction!(leave_one_group_out, m)?)?;
     m.add_function(wrap_pyfunction!(sequence_pairs, m)?)?;

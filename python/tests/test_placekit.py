@@ -318,3 +318,38 @@ def test_the_window_sweep_gives_the_cli_report(data, cli, model, frames, tmp_pat
     assert r["sweep"][0]["mean_class_accuracy"][0] == r["single_frames"]
     with pytest.raises(placekit.PlacekitError, match="window length"):
         model.sweep_window([seq], [0])
+
+
+def test_the_exploratory_protocol_reports_as_the_cli(cli, tmp_path):
+    # Twelve generated apartments toured room by room (one DR file per room; no real data).
+    dr = tmp_path / "dr"
+    run(cli, "simulate", "--generated", 12, "--scans", 120, "--out", dr, "-q")
+    runs = [
+        ("summary", {"classifier": "svm:linear", "c_grid": [0.1, 10]}, ["--classifier", "svm:linear", "--c-grid", "0.1,10"]),
+        ("vote", {"rounds": 20}, ["--rounds", 20]),
+    ]
+    for decision, flags, cli_flags in runs:
+        js = tmp_path / f"{decision}.json"
+        run(cli, "eval", "--protocol", "exploratory", "--laser-log", dr, "--trials", 4, "--scan-stride", 4,
+            "--room-decision", decision, "--seed", 5, "--json", js, "-q", *cli_flags)
+        report = placekit.exploratory(dr, trials=4, scan_stride=4, room_decision=decision, seed=5, **flags)
+        assert report == json.loads(js.read_text())
+        assert report["classes"] == ["living_room", "corridor", "bathroom", "bedroom"]
+        assert len(report["trials"]) == 4
+        # Four categories: chance is 25 %.
+        assert report["mean_success_rate"][0] > 0.6, report["mean_success_rate"]
+    with pytest.raises(placekit.PlacekitError, match="trials"):
+        placekit.exploratory(dr, trials=0)
+    with pytest.raises(placekit.PlacekitError, match="summary or vote"):
+        placekit.exploratory(dr, room_decision="median")
+    with pytest.raises(placekit.PlacekitError, match="Domestic Rooms"):
+        placekit.exploratory(room_of_another_category(tmp_path))
+
+
+def room_of_another_category(tmp_path):
+    """A DR folder whose one room is of a category that is not a Domestic Rooms one."""
+    src = next((tmp_path / "dr" / "bathroom").iterdir())
+    other = tmp_path / "other" / "garage"
+    other.mkdir(parents=True)
+    (other / src.name).write_text(src.read_text())
+    return other.parent

@@ -11,7 +11,9 @@ use placekit::eval::dataset::ScanSet;
 use placekit::eval::plot::{pose_map, timeline, PoseMap};
 use placekit::eval::report::Section;
 use placekit::experiment::{run_scans, train_scan_set, train_scans_configured, SequenceRun};
-use placekit::exploratory::{exploratory, ExploratoryParams, ExploratoryReport, RoomDecision};
+use placekit::exploratory::{
+    exploratory, scored_classes, ExploratoryParams, ExploratoryReport, RoomDecision, DR_CATEGORIES,
+};
 use placekit::laser::io::carmen::CarmenOptions;
 use placekit::laser::io::dr::{self, DrRow};
 use placekit::laser::io::ReadOptions;
@@ -29,9 +31,6 @@ use crate::commands::{
 };
 use crate::output::{print_run_reports, write_json, FrameWriter};
 use crate::progress::Bars;
-
-/// The default categories of the Domestic Rooms experiments (Uršič et al. 2013, Sec. 5).
-const DR_CATEGORIES: [&str; 4] = ["living_room", "corridor", "bathroom", "bedroom"];
 
 /// Reads every `--laser-log` (a CARMEN log takes the next `--labels` file), then keeps the
 /// `--split` part.
@@ -246,15 +245,7 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
     match c.protocol {
         Some(ProtocolArg::Exploratory) => {
             let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
-            let names: Vec<String> = match &c.classes.classes {
-                Some(n) => n.clone(),
-                None => DR_CATEGORIES
-                    .iter()
-                    .map(|s| s.to_string())
-                    .filter(|n| set.label_names().contains(n))
-                    .collect(),
-            };
-            let classes = set.classes(Some(&names))?;
+            let classes = scored_classes(&set, c.classes.classes.as_deref())?;
             let (config, params) = laser_params(&c.train, &classes)?;
             record_config(&c, &config)?;
             let decision = c.room_decision;

@@ -63,6 +63,37 @@ impl std::fmt::Display for RoomDecision {
     }
 }
 
+/// The default categories of the Domestic Rooms experiments (Uršič et al. 2013, Sec. 5).
+pub const DR_CATEGORIES: [&str; 4] = ["living_room", "corridor", "bathroom", "bedroom"];
+
+/// The categories the protocol scores on `set`: `names` (each must label some scan), or by
+/// default those of [`DR_CATEGORIES`] that label some scan of `set`, in that order.
+pub fn scored_classes(set: &ScanSet, names: Option<&[String]>) -> Result<ClassSet> {
+    match names {
+        Some(n) => set.classes(Some(n)),
+        None => {
+            let have = set.label_names();
+            let dr: Vec<String> = DR_CATEGORIES
+                .iter()
+                .map(|s| s.to_string())
+                .filter(|n| have.contains(n))
+                .collect();
+            if dr.is_empty() {
+                return Err(Error::param(
+                    "classes",
+                    format!(
+                        "no scan is labelled with a Domestic Rooms category ({}): name the \
+                         classes; the labels are [{}]",
+                        DR_CATEGORIES.join(", "),
+                        have.join(", ")
+                    ),
+                ));
+            }
+            set.classes(Some(&dr))
+        }
+    }
+}
+
 /// Settings of the exploratory protocol.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ExploratoryParams {
