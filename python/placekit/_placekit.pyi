@@ -27,6 +27,15 @@ class Model:
     def stream(self, **settings: Any) -> "Stream": ...
     def evaluate(self, data: _Path, classes: Optional[Sequence[str]] = None) -> Dict[str, Any]: ...
     def evaluate_sequence(self, path: _Path) -> Dict[str, Any]: ...
+    def evaluate_scans(
+        self,
+        laser_log: Union[_Path, Sequence[_Path]],
+        labels: Optional[Union[_Path, Sequence[_Path]]] = None,
+        split: Optional[str] = None,
+        part: str = "below",
+        max_range: Optional[float] = None,
+        lenient: bool = False,
+    ) -> Dict[str, Any]: ...
     def sweep_window(
         self,
         sequences: Sequence[_Path],

@@ -621,6 +621,34 @@ impl PyModel {
         })
     }
 
+    /// Runs a laser model along scans, as `placekit eval --model M --laser-log` does: the scans
+    /// as `train_scans` reads them (`split` and `part` keep one side of a line: with the
+    /// training's split and the other part, the single-shot protocol). Returns
+    /// `{"unfiltered": report, "filtered": report}`, per scan and with the model's temporal
+    /// integration.
+    #[pyo3(signature = (laser_log, labels=None, split=None, part="below", max_range=None, lenient=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn evaluate_scans(
+        &self,
+        py: Python<'_>,
+        laser_log: &Bound<'_, PyAny>,
+        labels: Option<&Bound<'_, PyAny>>,
+        split: Option<String>,
+        part: &str,
+        max_range: Option<f32>,
+        lenient: bool,
+    ) -> PyResult<Py<PyAny>> {
+        let scans = ScanSource::new(laser_log, labels, split, part, max_range, lenient)?;
+        report_dict(py, || {
+            let run =
+                placekit::experiment::run_scans(&self.inner, &scans.read()?, None, &NoProgress)?;
+            Ok(serde_json::json!({
+                "filtered": run.filtered.report(),
+                "unfiltered": run.unfiltered.report(),
+            }))
+        })
+    }
+
     /// The Rust stream over `frames` (a list of images), timed in Rust: the baseline of the
     /// Python-overhead benchmark. Returns the seconds spent and the filtered class names.
     fn _time_rust_stream(

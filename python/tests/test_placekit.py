@@ -206,6 +206,14 @@ def test_a_laser_model_trained_in_python_is_the_cli_models_bytes(data, cli, tmp_
     model = placekit.train_scans(log, labels=[labels], split="x:median", part="above", scan_stride=20, rounds=30)
     assert model.to_bytes() == out.read_bytes()
     assert "rounds = 30" in model.config
+    # Tested on the other side of the line: the single-shot protocol's report.
+    js = tmp_path / "single-shot.json"
+    run(cli, "eval", "--quiet", "--protocol", "single-shot", "--laser-log", log, "--labels", labels, "--split", "x:median",
+        "--part", "above", "--scan-stride", 20, "--rounds", 30, "--json", js)
+    report = model.evaluate_scans(log, labels=labels, split="x:median", part="below")
+    assert {**report["filtered"], "unfiltered": report["unfiltered"]} == json.loads(js.read_text())
+    # Three places (corridor, doorway, room): chance is 33 % (this model scores about 50 %).
+    assert report["unfiltered"]["mean_class_accuracy"] > 0.45, report["unfiltered"]["mean_class_accuracy"]
     with pytest.raises(placekit.PlacekitError, match="the axis is x or y"):
         placekit.train_scans(log, labels=labels, split="z:3")
     with pytest.raises(placekit.PlacekitError, match="below or above"):
