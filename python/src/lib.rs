@@ -432,14 +432,13 @@ fn load(py: Python<'_>, path: PathBuf) -> PyResult<PyModel> {
 /// A frame's answer as a dict: `predicted`, `filtered` (class names), `posterior`,
 /// `filtered_posterior` (numpy, per class, in `classes` order).
 fn answer(py: Python<'_>, model: &Model, o: &FrameOutput) -> PyResult<Py<PyAny>> {
-    let exp = |v: &[f64]| v.iter().map(|x| x.exp()).collect::<Vec<f64>>();
     let d = pyo3::types::PyDict::new(py);
     d.set_item("predicted", model.classes().name(o.predicted))?;
     d.set_item("filtered", model.classes().name(o.filtered))?;
-    d.set_item("posterior", PyArray1::from_vec(py, exp(&o.log_posterior)))?;
+    d.set_item("posterior", PyArray1::from_vec(py, o.posterior()))?;
     d.set_item(
         "filtered_posterior",
-        PyArray1::from_vec(py, exp(&o.filtered_log_posterior)),
+        PyArray1::from_vec(py, o.filtered_posterior()),
     )?;
     Ok(d.into_any().unbind())
 }

@@ -56,14 +56,13 @@ pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path) -> Result<()> {
                 let name = PathBuf::from(format!("{}#t={}", bag.display(), header.stamp.text()));
                 writer.write(i, &name, None, &o)?;
                 if let Some(b) = &mut beliefs {
-                    let exp = |v: &[f64]| v.iter().map(|x| x.exp()).collect::<Vec<f64>>();
                     b.write(
                         m.log_time,
                         &PlaceBelief {
                             header,
                             classes: classes.names().to_vec(),
-                            frame_posterior: exp(&o.log_posterior),
-                            posterior: exp(&o.filtered_log_posterior),
+                            frame_posterior: o.posterior(),
+                            posterior: o.filtered_posterior(),
                             predicted: classes.name(o.predicted).to_string(),
                             filtered: classes.name(o.filtered).to_string(),
                         },

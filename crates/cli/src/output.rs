@@ -91,7 +91,6 @@ impl<W: Write> FrameWriter<W> {
         o: &FrameOutput,
     ) -> Result<()> {
         let p = path.to_string_lossy();
-        let exp = |v: &[f64]| v.iter().map(|x| x.exp()).collect::<Vec<f64>>();
         match self.format {
             FrameFormat::Csv => {
                 writeln!(
@@ -116,8 +115,8 @@ impl<W: Write> FrameWriter<W> {
                     filtered: self.classes.name(o.filtered),
                     filtered_posterior: o.filtered_log_posterior[o.filtered].exp(),
                     classes: self.classes.names(),
-                    posteriors: exp(&o.log_posterior),
-                    filtered_posteriors: exp(&o.filtered_log_posterior),
+                    posteriors: o.posterior(),
+                    filtered_posteriors: o.filtered_posterior(),
                 };
                 serde_json::to_writer(&mut self.out, &line)?;
                 writeln!(self.out)?;

@@ -25,6 +25,21 @@ pub struct FrameOutput {
     pub filtered_log_posterior: Vec<f64>,
 }
 
+impl FrameOutput {
+    /// The frame classifier's posterior per class (`log_posterior` exponentiated).
+    pub fn posterior(&self) -> Vec<f64> {
+        self.log_posterior.iter().map(|l| l.exp()).collect()
+    }
+
+    /// The integrator's belief per class (`filtered_log_posterior` exponentiated).
+    pub fn filtered_posterior(&self) -> Vec<f64> {
+        self.filtered_log_posterior
+            .iter()
+            .map(|l| l.exp())
+            .collect()
+    }
+}
+
 /// A model running over a sequence of frames: `Stream<&Model>` from [`Model::stream`], or
 /// `Stream<Arc<Model>>` from [`Stream::shared`] for callers that cannot hold a borrow (the
 /// Python binding).
