@@ -429,6 +429,15 @@ fn load(py: Python<'_>, path: PathBuf) -> PyResult<PyModel> {
     })
 }
 
+/// A run's two reports, `{"filtered": ..., "unfiltered": ...}` (`evaluate_sequence`,
+/// `evaluate_scans`).
+fn run_reports(run: &placekit::experiment::SequenceRun) -> serde_json::Value {
+    serde_json::json!({
+        "filtered": run.filtered.report(),
+        "unfiltered": run.unfiltered.report(),
+    })
+}
+
 /// A frame's answer as a dict: `predicted`, `filtered` (class names), `posterior`,
 /// `filtered_posterior` (numpy, per class, in `classes` order).
 fn answer(py: Python<'_>, model: &Model, o: &FrameOutput) -> PyResult<Py<PyAny>> {
@@ -613,10 +622,7 @@ impl PyModel {
         report_dict(py, || {
             let seq = Sequence::read(&path)?;
             let run = placekit::experiment::run_sequence(&self.inner, &seq, None, &NoProgress)?;
-            Ok(serde_json::json!({
-                "filtered": run.filtered.report(),
-                "unfiltered": run.unfiltered.report(),
-            }))
+            Ok(run_reports(&run))
         })
     }
 
@@ -641,10 +647,7 @@ impl PyModel {
         report_dict(py, || {
             let run =
                 placekit::experiment::run_scans(&self.inner, &scans.read()?, None, &NoProgress)?;
-            Ok(serde_json::json!({
-                "filtered": run.filtered.report(),
-                "unfiltered": run.unfiltered.report(),
-            }))
+            Ok(run_reports(&run))
         })
     }
 

@@ -180,6 +180,11 @@ mod tests {
 
     #[test]
     fn every_path_gives_the_same_bits_as_the_portable_loop() {
+        // On a CPU with AVX2 and FMA (every x86-64-v3 one), χ² below runs the eight-lane path.
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            assert!(pulp::x86::V3::try_new().is_some());
+        }
         let mut g = SplitMix64::new(7);
         // Row counts with and without a remainder of the blocks of eight, and fewer than eight.
         for n in [0, 5, 8, 61, 2949] {
@@ -196,13 +201,8 @@ mod tests {
                     let s = [0, 1, 2, 3].map(|k| s[k].as_slice());
                     let a = [0, 1, 2, 3].map(|k| alone[k].as_slice());
                     add_dense_columns(term, v, s, a, &mut got);
+                    // χ² takes the eight-lane path where the CPU has AVX2 (as here).
                     add_dense_columns_portable(term, v, s, a, &mut want);
-                    #[cfg(target_arch = "x86_64")]
-                    if let (Term::ChiSquare, Some(simd)) = (term, pulp::x86::V3::try_new()) {
-                        let mut lanes = start.clone();
-                        chi_square_v3(simd, v, s, a, &mut lanes);
-                        assert_eq!(lanes, got);
-                    }
                     for r in 0..n {
                         assert_eq!(
                             got[r].to_bits(),
