@@ -6,8 +6,10 @@ use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use placekit::eval::dataset::{PoseSplit, Side};
 use placekit::exploratory::RoomDecision;
+use placekit::laser::hoc::Alignment;
 use placekit::learn::naive_bayes::Prior;
 use placekit::learn::som::{SomInit, SomTraining};
+use placekit::learn::svm::cross_validation::{CvScore, FoldScheme};
 use placekit::spec::{
     ClassifierChoice, CodebookChoice, CountOrNone, DescriptorChoice, GammaChoice, Integration,
     KernelChoice, PcaChoice, ResetChoice, SolverChoice, WindowLength,
@@ -74,6 +76,14 @@ pub struct DescriptorArgs {
     /// Mozos features: only the beam features (set A), not the polygon's (set B).
     #[arg(long)]
     pub mozos_beams_only: bool,
+    /// Mozos features: also the number of beams on lines extracted from the scan and the
+    /// number of lines (split-and-merge; Mozos et al.'s line feature).
+    #[arg(long)]
+    pub mozos_lines: bool,
+    /// Mozos features: also this many similarity-invariant Fourier descriptors of the
+    /// polygon (Mozos et al.: 200; at most 510).
+    #[arg(long, default_value_t = 0)]
+    pub mozos_fourier: usize,
     /// HoC: the part library (written by `placekit learn-parts`); not needed for layers 0, 1.
     #[arg(long)]
     pub parts: Option<PathBuf>,
@@ -83,6 +93,11 @@ pub struct DescriptorArgs {
     /// HoC: the 36-region variant with circles at 6 and 10 m (for 30-80 m lasers).
     #[arg(long)]
     pub hoc_long_range: bool,
+    /// HoC: whose principal axes turn the parts into the reference orientation, `points`
+    /// (the scan's returns, one steady frame for every layer) or `parts` (the layer's own
+    /// part positions, as the paper words it).
+    #[arg(long, default_value_t = Alignment::Points)]
+    pub hoc_align: Alignment,
     /// Sub-windows per side of the CENTRIST grid (VPC: 4, i.e. 16 sub-windows).
     #[arg(long, default_value_t = 4)]
     pub grid: usize,
@@ -225,6 +240,17 @@ pub struct ModelArgs {
     /// SVM: folds of the cross-validation.
     #[arg(long, default_value_t = 5)]
     pub folds: usize,
+    /// Cross-validation (SVM grid, boosting rounds, order and calibration): how samples are
+    /// dealt into folds, `shuffled` or `blocks` (contiguous runs of each class: consecutive
+    /// frames and scans are near-copies). [default: blocks for laser scans, shuffled for
+    /// images]
+    #[arg(long)]
+    pub folds_by: Option<FoldScheme>,
+    /// SVM cross-validation: what a validation sample scores, `votes` (the one-vs-one
+    /// winner) or `posteriors` (the arg max of the Platt probabilities, the model's own
+    /// decision). [default: posteriors for laser scans, votes for images]
+    #[arg(long)]
+    pub cv_score: Option<CvScore>,
     /// SVM: per-class weights on C, in class order (libsvm's -wi).
     #[arg(long, value_delimiter = ',')]
     pub class_weights: Vec<f64>,

@@ -14,9 +14,12 @@ impl DescriptorArgs {
         c.descriptor = self.descriptor;
         c.mozos_cut = self.mozos_cut;
         c.mozos_beams_only = self.mozos_beams_only;
+        c.mozos_lines = self.mozos_lines;
+        c.mozos_fourier = self.mozos_fourier;
         c.parts = self.parts.clone();
         c.hoc_layer = self.hoc_layer;
         c.hoc_long_range = self.hoc_long_range;
+        c.hoc_align = self.hoc_align;
         c.grid = self.grid;
         c.no_sobel = self.no_sobel;
         c.drop_extremes = self.drop_extremes;
@@ -77,6 +80,8 @@ impl ModelArgs {
         c.gamma_grid = self.gamma_grid.clone();
         c.c_grid = self.c_grid.clone();
         c.folds = self.folds;
+        c.folds_by = self.folds_by;
+        c.cv_score = self.cv_score;
         c.class_weights = self.class_weights.clone();
         c.svm_solver = self.svm_solver;
         c.map_order = self.map_order;

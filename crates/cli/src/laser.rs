@@ -413,19 +413,12 @@ pub fn describe(c: &DescribeCmd) -> Result<()> {
     } = &descriptor
     {
         let Some(path) = &c.picture else {
-            let stdout = std::io::stdout();
-            let mut out = std::io::BufWriter::new(stdout.lock());
-            for (i, s) in set.scans.iter().enumerate() {
-                let v = placekit::laser::hoc::describe(library, params, s)
-                    .with_context(|| format!("scan {i}"))?;
-                write!(out, "{i},{}", s.timestamp)?;
-                for x in v {
-                    write!(out, ",{x}")?;
-                }
-                writeln!(out)?;
-            }
-            out.flush()?;
-            return Ok(());
+            let names: Vec<String> = (0..params.len(library))
+                .map(|k| format!("hoc{k}"))
+                .collect();
+            return write_feature_rows(&set, &names, |s| {
+                placekit::laser::hoc::describe(library, params, s)
+            });
         };
         let scan = set
             .scans
@@ -446,13 +439,21 @@ pub fn describe(c: &DescribeCmd) -> Result<()> {
             "describe --laser-log prints laser features: use --descriptor mozos or hoc",
         ));
     };
+    write_feature_rows(&set, &features.names(), |s| features.describe(s))
+}
+
+/// One CSV row per scan, `scan,time,label,` then its features, under a header.
+fn write_feature_rows<N: AsRef<str>, V: IntoIterator<Item = f32>>(
+    set: &ScanSet,
+    names: &[N],
+    describe: impl Fn(&placekit::laser::scan::Scan) -> placekit::core::Result<V>,
+) -> Result<()> {
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
-    writeln!(out, "scan,time,label,{}", features.names().join(","))?;
+    let names: Vec<&str> = names.iter().map(|n| n.as_ref()).collect();
+    writeln!(out, "scan,time,label,{}", names.join(","))?;
     for (i, s) in set.scans.iter().enumerate() {
-        let v = features
-            .describe(s)
-            .with_context(|| format!("scan {i} of {}", set.groups[set.group[i]]))?;
+        let v = describe(s).with_context(|| format!("scan {i} of {}", set.groups[set.group[i]]))?;
         write!(
             out,
             "{i},{},{}",

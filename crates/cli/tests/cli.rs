@@ -846,6 +846,29 @@ fn bad_laser_logs_name_the_line_or_are_skipped_with_lenient() {
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert!(text(&out.stderr).contains("skipped 1 bad line"));
     assert_eq!(text(&out.stdout).lines().count(), 3);
+    // HoC rows have the same header and label columns as Mozos rows.
+    let out = placekit(&[
+        "describe",
+        "--laser-log",
+        l,
+        "--labels",
+        b,
+        "--lenient",
+        "--descriptor",
+        "hoc",
+        "--hoc-layer",
+        "0",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let csv = text(&out.stdout);
+    let rows: Vec<&str> = csv.lines().collect();
+    assert!(
+        rows[0].starts_with("scan,time,label,hoc0,hoc1,"),
+        "{}",
+        rows[0]
+    );
+    assert_eq!(rows[0].split(',').count(), 3 + 24);
+    assert!(rows[2].starts_with("1,1.2,corridor,"), "{}", rows[2]);
     // Two label files for one log is a usage error.
     let out = placekit(&["describe", "--laser-log", l, "--labels", b, "--labels", b]);
     assert_eq!(out.status.code(), Some(2));

@@ -13,6 +13,7 @@ mod classes;
 mod error;
 pub mod fsio;
 mod image;
+mod keyword;
 pub mod logspace;
 pub mod nesting;
 mod rng;

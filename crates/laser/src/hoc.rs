@@ -8,7 +8,8 @@
 //!    component analysis: the first principal axis of the positions becomes the x axis,
 //!    pointing from the robot towards their centroid (the sign PCA leaves open: a rotation by
 //!    180 degrees, never a reflection; when the centroid is within 5 cm of the robot along
-//!    the axis, towards the side of positive third moment).
+//!    the axis, towards the side of positive third moment). By default the axes are the scan
+//!    points' (as layer 0's), not the layer's parts' ([`Alignment`]).
 //! 3. Regions (Fig. 5): circles of radius 0.8, 1.5 and 2.5 m around the robot and lines from
 //!    it at 20, 90, 160, 200, 270 and 340 degrees make 6 sectors x 4 rings = 24 regions (the
 //!    last ring is everything beyond 2.5 m); the long-range variant for 30-80 m lasers adds
@@ -41,13 +42,42 @@ pub struct HocParams {
     pub layer: usize,
     /// The 36-region variant with circles at 6 and 10 m. By default, off.
     pub long_range: bool,
+    /// Whose principal axes give the reference orientation. By default, the scan's points
+    /// (files written before the choice existed read as the parts').
+    #[serde(default = "Alignment::legacy")]
+    pub align: Alignment,
 }
+
+/// Whose principal axes turn a scan's parts into the reference orientation (step 2).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Alignment {
+    /// The positions of the layer's parts, as the paper words it ("the positions of parts
+    /// ... are rotated into a reference position, with the use of PCA"). A few hundred
+    /// sampled positions: under a turn of the robot the axis of a near-square room wanders
+    /// (layer-1 HoC cosine 0.93 over 36 re-raycast headings).
+    Parts,
+    /// The scan's points (every return, as layer 0): one frame for every layer, as steady
+    /// as layer 0's (layer-1 cosine 0.99 over the same headings).
+    #[default]
+    Points,
+}
+
+impl Alignment {
+    /// The alignment of files written before the choice existed.
+    pub fn legacy() -> Self {
+        Alignment::Parts
+    }
+}
+
+placekit_core::keyword_enum!(Alignment { Parts => "parts", Points => "points" });
 
 impl Default for HocParams {
     fn default() -> Self {
         HocParams {
             layer: 3,
             long_range: false,
+            align: Alignment::Points,
         }
     }
 }
@@ -168,13 +198,28 @@ pub fn describe(library: &PartLibrary, params: &HocParams, scan: &Scan) -> Resul
         return Ok(histogram(&items, angle, rings, 1));
     }
     let parts = library.infer(scan, params.layer)?;
-    Ok(from_parts(&parts, params, library))
+    Ok(match params.align {
+        Alignment::Parts => from_parts(&parts, params, library),
+        Alignment::Points => {
+            aligned_parts(&parts, reference_angle(&scan.points()), params, library)
+        }
+    })
 }
 
-/// The HoC of parts already inferred (of the params' layer, 1 and up).
+/// The HoC of parts already inferred (of the params' layer, 1 and up), aligned by the
+/// principal axes of the parts' own positions ([`Alignment::Parts`]).
 pub fn from_parts(parts: &[Part], params: &HocParams, library: &PartLibrary) -> Vec<f32> {
     let pos: Vec<(f32, f32)> = parts.iter().map(|p| (p.x, p.y)).collect();
-    let angle = reference_angle(&pos);
+    aligned_parts(parts, reference_angle(&pos), params, library)
+}
+
+/// The HoC of parts already inferred, turned by `-angle` into the reference orientation.
+pub fn aligned_parts(
+    parts: &[Part],
+    angle: f32,
+    params: &HocParams,
+    library: &PartLibrary,
+) -> Vec<f32> {
     let bins = params.bins(library);
     let mut items: Vec<(f32, f32, usize, f32)> = Vec::with_capacity(2 * parts.len());
     for p in parts {
@@ -261,6 +306,7 @@ mod tests {
                 let p = HocParams {
                     layer: 0,
                     long_range,
+                    ..HocParams::default()
                 };
                 let h = describe(&lib, &p, &scan).unwrap();
                 let b = brute_layer0(&scan, p.rings());
@@ -285,7 +331,7 @@ mod tests {
                 &lib,
                 &HocParams {
                     layer,
-                    long_range: false,
+                    ..HocParams::default()
                 },
                 &scan,
             )
@@ -306,7 +352,8 @@ mod tests {
 
     #[test]
     fn hoc_is_rotation_invariant_up_to_the_raster() {
-        // A rectangular room seen with two headings: the same HoC (cosine similarity).
+        // A rectangular room seen with two headings: the same HoC (cosine similarity). The
+        // 36-heading version with part stability is shop::invariance's test.
         let mk = |heading: f32| rectangle_scan(5.0, 3.0, 1.7, 1.1, heading);
         let scans: Vec<Scan> = (0..8).map(|k| mk(0.4 * k as f32)).collect();
         let lib = PartLibrary::learn(
@@ -314,23 +361,23 @@ mod tests {
             &LibraryParams::up_to(3, 40),
         )
         .unwrap();
-        let cos = |a: &[f32], b: &[f32]| {
-            let dot: f32 = a.iter().zip(b).map(|(x, y)| x * y).sum();
-            let n = |v: &[f32]| v.iter().map(|x| x * x).sum::<f32>().sqrt();
-            dot / (n(a) * n(b)).max(1e-9)
-        };
         for layer in 0..=3 {
-            let p = HocParams {
-                layer,
-                long_range: false,
-            };
-            let a = describe(&lib, &p, &mk(0.0)).unwrap();
-            let b = describe(&lib, &p, &mk(1.0)).unwrap();
-            // Measured: 1.00, 0.84, 0.93, 0.81 on layers 0 to 3 (the raster draws a wall at
-            // 57 degrees with other pixel steps than one at 0); printed with --nocapture.
-            eprintln!("layer {layer}: cosine similarity {:.2}", cos(&a, &b));
-            assert!(cos(&a, &b) > 0.75, "layer {layer}: {}", cos(&a, &b));
-            assert_eq!(a, describe(&lib, &p, &mk(0.0)).unwrap(), "deterministic");
+            for align in [Alignment::Points, Alignment::Parts] {
+                let p = HocParams {
+                    layer,
+                    align,
+                    ..HocParams::default()
+                };
+                let a = describe(&lib, &p, &mk(0.0)).unwrap();
+                let b = describe(&lib, &p, &mk(1.0)).unwrap();
+                let cos = crate::shop::invariance::cosine(&a, &b);
+                // Measured: 1.00, 0.84, 0.93, 0.81 on layers 0 to 3 before issue 25's fixes
+                // (raster-order edges, flipping layer-2 directions); now 1.00 / 0.99 / 0.99
+                // / 0.98 aligned by the points, 1.00 / 0.96 / 0.99 / 0.98 by the parts.
+                eprintln!("layer {layer}, {align}: cosine similarity {cos:.3}");
+                assert!(cos > 0.94, "layer {layer}, {align}: {cos}");
+                assert_eq!(a, describe(&lib, &p, &mk(0.0)).unwrap(), "deterministic");
+            }
         }
     }
 }

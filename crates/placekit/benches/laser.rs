@@ -190,6 +190,7 @@ fn bench(c: &mut Criterion) {
     let hoc3 = placekit::laser::hoc::HocParams {
         layer: 3,
         long_range: false,
+        ..placekit::laser::hoc::HocParams::default()
     };
     group.bench_function("hoc_layer3", |b| {
         b.iter(|| {

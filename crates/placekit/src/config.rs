@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use placekit_core::{Error, Result};
 use placekit_laser::features::MozosParams;
-use placekit_laser::hoc::HocParams;
+use placekit_laser::hoc::{Alignment, HocParams};
 use placekit_laser::shop::image::ImageParams;
 use placekit_laser::shop::PartLibrary;
 use placekit_learn::adaboost::{BoostParams, RoundsSearch};
@@ -20,6 +20,7 @@ use placekit_learn::kmeans::KMeansParams;
 use placekit_learn::naive_bayes::{NaiveBayesParams, Prior};
 use placekit_learn::pca::Components;
 use placekit_learn::som::{SomInit, SomParams, SomTraining};
+use placekit_learn::svm::cross_validation::{CvScore, FoldScheme};
 use placekit_learn::svm::{Kernel, PartKernel, SmoParams, Solver, SvmParams};
 use placekit_temporal::{BayesFilterParams, ChangePointParams, WindowParams};
 use placekit_vision::centrist::CentristParams;
@@ -39,6 +40,10 @@ use crate::{
     TrainParams,
 };
 
+/// The C values a HoC linear SVM chooses among by cross-validation (Uršič et al. do not say
+/// theirs; with group-aware folds the choice falls low, so the grid reaches 10^-3).
+pub const HOC_C_GRID: [f64; 7] = [0.001, 0.01, 0.1, 1.0, 10.0, 100.0, 1000.0];
+
 /// Every training setting, keyed as the CLI's flags. See the `placekit train --help` text of
 /// each flag for what it does; the defaults here are the flags' defaults.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -50,12 +55,18 @@ pub struct TrainConfig {
     pub mozos_cut: f32,
     /// Mozos features: only the beam features.
     pub mozos_beams_only: bool,
+    /// Mozos features: also the beams on extracted lines and the number of lines.
+    pub mozos_lines: bool,
+    /// Mozos features: also this many Fourier descriptors of the polygon.
+    pub mozos_fourier: usize,
     /// HoC: the part library file.
     pub parts: Option<PathBuf>,
     /// HoC: the layer whose parts are counted.
     pub hoc_layer: usize,
     /// HoC: the 36-region long-range variant.
     pub hoc_long_range: bool,
+    /// HoC: whose principal axes align it, the scan's points or the layer's parts.
+    pub hoc_align: Alignment,
     /// CENTRIST sub-windows per side.
     pub grid: usize,
     /// Census of the intensity image instead of the Sobel image.
@@ -107,6 +118,14 @@ pub struct TrainConfig {
     pub c_grid: Vec<f64>,
     /// SVM: cross-validation folds.
     pub folds: usize,
+    /// How cross-validation (SVM grid, boosting rounds, order and calibration) deals
+    /// samples into folds: `shuffled`, or `blocks` (contiguous runs of each class, for
+    /// consecutive frames or scans). Default: blocks for laser scans, shuffled otherwise.
+    pub folds_by: Option<FoldScheme>,
+    /// What cross-validation of an SVM scores: `votes` (the one-vs-one winner) or
+    /// `posteriors` (the arg max of the probabilities, the model's own decision). Default:
+    /// posteriors for laser scans, votes otherwise.
+    pub cv_score: Option<CvScore>,
     /// SVM: per-class weights on C.
     pub class_weights: Vec<f64>,
     /// SVM: solver.
@@ -180,9 +199,12 @@ impl Default for TrainConfig {
             descriptor: None,
             mozos_cut: 3.0,
             mozos_beams_only: false,
+            mozos_lines: false,
+            mozos_fourier: 0,
             parts: None,
             hoc_layer: 3,
             hoc_long_range: false,
+            hoc_align: Alignment::Points,
             grid: 4,
             no_sobel: false,
             drop_extremes: false,
@@ -208,6 +230,8 @@ impl Default for TrainConfig {
             gamma_grid: Vec::new(),
             c_grid: Vec::new(),
             folds: 5,
+            folds_by: None,
+            cv_score: None,
             class_weights: Vec::new(),
             svm_solver: SolverChoice::Auto,
             map_order: 1,
@@ -271,15 +295,19 @@ impl TrainConfig {
 
     /// The same configuration with the laser defaults where nothing was chosen: Mozos
     /// features and boosting; for HoC, Uršič et al.'s linear SVM with C chosen among
-    /// 10^-2 .. 10^3 by 4-fold cross-validation.
+    /// 10^-3 .. 10^3 by 4-fold cross-validation; folds of contiguous blocks (consecutive
+    /// scans are near-copies, so shuffled folds would validate on copies of training scans)
+    /// scoring the probabilities' arg max (the decision the model makes).
     pub fn with_laser_defaults(&self) -> TrainConfig {
         let mut c = self.clone();
         let d = *c.descriptor.get_or_insert(DescriptorChoice::Mozos);
+        c.folds_by.get_or_insert(FoldScheme::Blocks);
+        c.cv_score.get_or_insert(CvScore::Posteriors);
         if c.classifier.is_none() {
             if d == DescriptorChoice::Hoc {
                 c.classifier = Some(ClassifierChoice::Svm(KernelChoice::Linear));
                 if c.c_grid.is_empty() {
-                    c.c_grid = vec![0.01, 0.1, 1.0, 10.0, 100.0, 1000.0];
+                    c.c_grid = HOC_C_GRID.to_vec();
                     c.folds = 4;
                 }
             } else {
@@ -390,6 +418,8 @@ impl TrainConfig {
                 features: MozosParams {
                     cut: self.mozos_cut,
                     polygon: !self.mozos_beams_only,
+                    lines: self.mozos_lines.then(Default::default),
+                    fourier: self.mozos_fourier,
                     ..Default::default()
                 },
                 sensor: None,
@@ -458,6 +488,7 @@ impl TrainConfig {
         let params = HocParams {
             layer: self.hoc_layer,
             long_range: self.hoc_long_range,
+            align: self.hoc_align,
         };
         params
             .check(&library)
@@ -487,6 +518,7 @@ impl TrainConfig {
             }),
             calibration_folds: self.calibration_folds,
             seed: self.seed,
+            fold_scheme: self.folds_by.unwrap_or_default(),
             ..BoostParams::default()
         }))
     }
@@ -602,11 +634,15 @@ impl TrainConfig {
                     && has_gamma
                     && part_kernels.is_empty(),
                 folds: self.folds,
+                fold_scheme: self.folds_by.unwrap_or_default(),
+                cv_score: self.cv_score.unwrap_or_default(),
             })
         } else if cross_validated && has_gamma {
             // A kernel sum already normalises each part's γ; the grid searches the shared factor.
             Some(GridSpec {
                 folds: self.folds,
+                fold_scheme: self.folds_by.unwrap_or_default(),
+                cv_score: self.cv_score.unwrap_or_default(),
                 relative_gamma: part_kernels.is_empty(),
                 ..GridSpec::relative_gamma(self.svm_c)
             })

@@ -32,7 +32,9 @@ use placekit_learn::kmeans::{KMeans, KMeansParams};
 use placekit_learn::naive_bayes::{CodewordNaiveBayes, NaiveBayesParams};
 use placekit_learn::pca::{Components, Pca};
 use placekit_learn::som::{Som, SomParams};
-use placekit_learn::svm::cross_validation::{best, grid_search_prepared, GridPoint};
+use placekit_learn::svm::cross_validation::{
+    best, grid_search_prepared, CvScore, FoldScheme, Folds, GridPoint,
+};
 use placekit_learn::svm::kernel::MAX_SUM_PARTS;
 use placekit_learn::svm::{
     Kernel, PartKernel, SmoParams, SumPart, Svm, SvmParams, VectorRef, Vectors,
@@ -109,7 +111,7 @@ pub struct SvmSpec {
     pub part_kernels: Vec<(PartKernel, f64)>,
 }
 
-/// A grid of C and γ values searched by stratified k-fold cross-validation.
+/// A grid of C and γ values searched by k-fold cross-validation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GridSpec {
     /// C values (the paper's C = 100 alone, by default).
@@ -121,6 +123,14 @@ pub struct GridSpec {
     pub relative_gamma: bool,
     /// Folds. By default, 5.
     pub folds: usize,
+    /// How samples are dealt into the folds. By default, shuffled (files written before it
+    /// existed read so); contiguous blocks for consecutive laser scans.
+    #[serde(default)]
+    pub fold_scheme: FoldScheme,
+    /// What a validation scan or frame scores: the vote (by default; files written before
+    /// the choice read so) or the arg max of the probabilities, the model's own decision.
+    #[serde(default)]
+    pub cv_score: CvScore,
 }
 
 impl GridSpec {
@@ -131,6 +141,8 @@ impl GridSpec {
             gammas: (-4..=4).map(|e| 2f64.powi(e)).collect(),
             relative_gamma: true,
             folds: 5,
+            fold_scheme: FoldScheme::Shuffled,
+            cv_score: CvScore::Votes,
         }
     }
 }
@@ -368,7 +380,8 @@ impl TrainParams {
 
     /// The laser baseline of Mozos et al. (2005): the geometric features of each scan,
     /// boosted decision stumps (100 rounds, decision list ordered on validation data), the
-    /// Bayesian filter over time.
+    /// Bayesian filter over time. Validation and calibration folds are contiguous blocks of
+    /// scans (consecutive scans are near-copies).
     pub fn mozos_adaboost() -> Self {
         TrainParams {
             descriptor: Descriptor::Mozos {
@@ -376,14 +389,18 @@ impl TrainParams {
                 sensor: None,
             },
             codebook: CodebookSpec::Features(FeatureSpec::default()),
-            classifier: ClassifierSpec::Boost(BoostParams::default()),
+            classifier: ClassifierSpec::Boost(BoostParams {
+                fold_scheme: FoldScheme::Blocks,
+                ..BoostParams::default()
+            }),
             ..TrainParams::default()
         }
     }
 
     /// Uršič et al.'s system: the Histogram of Compositions of `layer` over `library` (the
     /// 36-region variant with `long_range`), every dimension scaled to [-1, 1], a linear SVM
-    /// with C chosen by 4-fold cross-validation over 10^-2 .. 10^3, the Bayesian filter.
+    /// with C chosen over 10^-3 .. 10^3 by 4-fold cross-validation on contiguous blocks of
+    /// scans, scoring the probabilities' arg max; the Bayesian filter.
     pub fn hoc_linear_svm(
         library: placekit_laser::shop::PartLibrary,
         layer: usize,
@@ -391,7 +408,11 @@ impl TrainParams {
     ) -> Self {
         TrainParams::svm(
             Descriptor::Hoc {
-                params: placekit_laser::hoc::HocParams { layer, long_range },
+                params: placekit_laser::hoc::HocParams {
+                    layer,
+                    long_range,
+                    ..Default::default()
+                },
                 library: Box::new(library),
                 sensor: None,
             },
@@ -402,10 +423,12 @@ impl TrainParams {
             Kernel::Linear,
             100.0,
             Some(GridSpec {
-                cs: vec![0.01, 0.1, 1.0, 10.0, 100.0, 1000.0],
+                cs: crate::config::HOC_C_GRID.to_vec(),
                 gammas: vec![1.0],
                 relative_gamma: false,
                 folds: 4,
+                fold_scheme: FoldScheme::Blocks,
+                cv_score: CvScore::Posteriors,
             }),
         )
     }
@@ -1335,7 +1358,11 @@ fn train_svm(
             &classes,
             &x,
             labels,
-            g.folds,
+            Folds {
+                count: g.folds,
+                scheme: g.fold_scheme,
+                score: g.cv_score,
+            },
             chosen.seed,
             distances.as_ref(),
         )?;

@@ -146,6 +146,8 @@ fn exploratory_rc_on_simulated_apartments_beats_floor() {
                 gammas: vec![1.0],
                 relative_gamma: false,
                 folds: 4,
+                fold_scheme: placekit::learn::svm::cross_validation::FoldScheme::Blocks,
+                cv_score: placekit::learn::svm::cross_validation::CvScore::Posteriors,
             }),
             part_kernels: Vec::new(),
         })),

@@ -13,6 +13,8 @@
 //! [`MIN_BEAMS`] beams, or a polygon of (almost) zero area (every beam at zero range).
 
 pub mod beams;
+pub mod fourier;
+pub mod lines;
 pub mod polygon;
 
 use placekit_core::{Error, Result};
@@ -38,6 +40,14 @@ pub struct MozosParams {
     pub min_separation_deg: f32,
     /// Also compute set B (the polygon). By default, on.
     pub polygon: bool,
+    /// Also the beams on extracted lines and the number of lines ([`lines`]), with these
+    /// settings. By default, none (files written before they existed read so).
+    #[serde(default)]
+    pub lines: Option<lines::LineParams>,
+    /// Also this many Fourier descriptors of the polygon ([`fourier`]; Mozos et al.: 200).
+    /// By default, 0 (files written before they existed read so).
+    #[serde(default)]
+    pub fourier: usize,
 }
 
 impl Default for MozosParams {
@@ -48,6 +58,8 @@ impl Default for MozosParams {
             ratios: vec![0.5, 0.8],
             min_separation_deg: 45.0,
             polygon: true,
+            lines: None,
+            fourier: 0,
         }
     }
 }
@@ -72,6 +84,32 @@ impl MozosParams {
                 "an angle in [0, 180] degrees",
             ));
         }
+        if self.fourier > fourier::SAMPLES - 2 {
+            return Err(Error::param(
+                "mozos-fourier",
+                format!("at most {} descriptors", fourier::SAMPLES - 2),
+            ));
+        }
+        if self.fourier > 0 && !self.polygon {
+            return Err(Error::param(
+                "mozos-fourier",
+                "Fourier descriptors describe the polygon: not with the beam features only",
+            ));
+        }
+        if let Some(l) = &self.lines {
+            let positive = |x: f64| x.is_finite() && x > 0.0;
+            let valid = positive(l.tolerance)
+                && positive(l.gap)
+                && l.min_length.is_finite()
+                && l.min_length >= 0.0
+                && l.min_points >= 2;
+            if !valid {
+                return Err(Error::param(
+                    "mozos-lines",
+                    "positive tolerance and gap, a length of at least 0, at least 2 points",
+                ));
+            }
+        }
         Ok(())
     }
 
@@ -79,10 +117,14 @@ impl MozosParams {
     pub fn len(&self) -> usize {
         beams::beam_feature_count(self.gaps.len(), self.ratios.len())
             + if self.polygon {
-                polygon::POLYGON_FEATURE_NAMES.len()
+                polygon::POLYGON_FEATURE_NAMES.len() + self.fourier
             } else {
                 0
             }
+            + self
+                .lines
+                .as_ref()
+                .map_or(0, |_| lines::LINE_FEATURE_NAMES.len())
     }
 
     /// Always false.
@@ -95,6 +137,10 @@ impl MozosParams {
         let mut n = beams::beam_feature_names(&self.gaps, &self.ratios);
         if self.polygon {
             n.extend(polygon::POLYGON_FEATURE_NAMES.iter().map(|s| s.to_string()));
+            n.extend(fourier::fourier_feature_names(self.fourier));
+        }
+        if self.lines.is_some() {
+            n.extend(lines::LINE_FEATURE_NAMES.iter().map(|s| s.to_string()));
         }
         n
     }
@@ -152,6 +198,17 @@ impl MozosParams {
                     scan.timestamp
                 )));
             }
+            if self.fourier > 0 {
+                fourier::fourier_features(&v, self.fourier, &mut out);
+            }
+        }
+        if let Some(p) = &self.lines {
+            let ranges = scan.ranges();
+            let returns: Vec<(f64, f64)> = (0..n)
+                .filter(|&i| ranges[i].is_finite() && (ranges[i] as f64) < r_max)
+                .map(|i| (l[i] * dirs[i].1, l[i] * dirs[i].2))
+                .collect();
+            lines::line_features(&returns, p, &mut out);
         }
         debug_assert_eq!(out.len(), self.len());
         debug_assert_eq!(self.len(), self.names().len());

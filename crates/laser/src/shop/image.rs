@@ -80,6 +80,8 @@ pub struct ScanImage {
     on: Vec<u8>,
     /// The pixels that are on, in raster order of drawing (may repeat).
     drawn: Vec<u32>,
+    /// The joined runs of returns, in beam order, in the robot's frame (metres).
+    chains: Vec<Vec<(f32, f32)>>,
 }
 
 impl ScanImage {
@@ -92,6 +94,7 @@ impl ScanImage {
             resolution: params.resolution,
             on: vec![0; side * side],
             drawn: Vec::new(),
+            chains: Vec::new(),
         };
         let c = (side / 2) as f32;
         let to_px = |x: f32, y: f32| -> (i64, i64) {
@@ -118,16 +121,83 @@ impl ScanImage {
                 img.set(px, py);
             }
         }
+        let mut chain: Vec<(f32, f32)> = Vec::new();
+        let mut closes = false;
         for (a, b) in pairs {
-            if let (Some(p), Some(q)) = (point(a), point(b)) {
-                let d = ((p.0 - q.0).powi(2) + (p.1 - q.1).powi(2)).sqrt();
-                if d < params.gap {
-                    let (p, q) = (to_px(p.0, p.1), to_px(q.0, q.1));
-                    img.line(p, q);
+            let joined = match (point(a), point(b)) {
+                (Some(p), Some(q)) => {
+                    let d = ((p.0 - q.0).powi(2) + (p.1 - q.1).powi(2)).sqrt();
+                    if d < params.gap {
+                        img.line(to_px(p.0, p.1), to_px(q.0, q.1));
+                        if chain.is_empty() {
+                            chain.push(p);
+                        }
+                        if b != 0 {
+                            chain.push(q);
+                        } else {
+                            closes = true;
+                        }
+                        true
+                    } else {
+                        false
+                    }
                 }
+                _ => false,
+            };
+            if !joined {
+                if chain.is_empty() {
+                    if let Some(p) = point(a) {
+                        chain.push(p);
+                    }
+                }
+                img.chains.push(std::mem::take(&mut chain));
+            }
+        }
+        if !chain.is_empty() {
+            img.chains.push(chain);
+        } else if !full && n > 0 {
+            if let Some(p) = point(n - 1) {
+                img.chains.push(vec![p]);
+            }
+        }
+        img.chains.retain(|c| !c.is_empty());
+        // A full circle whose last return joins the first: the last run continues into the
+        // first (one closed run if every return is joined).
+        if closes && img.chains.len() > 1 {
+            let last = img.chains.pop().unwrap_or_default();
+            let first = &mut img.chains[0];
+            let mut merged = last;
+            merged.extend_from_slice(first);
+            *first = merged;
+        } else if closes && img.chains.len() == 1 {
+            // One closed loop: start it at its farthest return, not at beam 0, so that where
+            // parts are sampled along it does not depend on the robot's heading; repeat the
+            // start at the end to close it.
+            let loop_ = &mut img.chains[0];
+            let far = loop_
+                .iter()
+                .enumerate()
+                .fold((0, f32::NEG_INFINITY), |best, (i, p)| {
+                    let r = p.0 * p.0 + p.1 * p.1;
+                    if r > best.1 {
+                        (i, r)
+                    } else {
+                        best
+                    }
+                })
+                .0;
+            loop_.rotate_left(far);
+            if let Some(&p) = loop_.first() {
+                loop_.push(p);
             }
         }
         Ok(img)
+    }
+
+    /// The runs of joined returns (consecutive returns closer than the gap), in beam order, in
+    /// the robot's frame (metres); a return joined to neither neighbour is a run of one.
+    pub fn chains(&self) -> &[Vec<(f32, f32)>] {
+        &self.chains
     }
 
     fn set(&mut self, x: i64, y: i64) {

@@ -41,6 +41,35 @@ pub struct Layer1Params {
     pub threshold: f32,
     /// Non-maximum suppression radius (pixels). By default, 2.
     pub suppression: usize,
+    /// Where edges are placed and how their orientation is measured. By default,
+    /// [`Placement::Contour`]; files written before it existed read as [`Placement::Raster`].
+    #[serde(default = "Placement::legacy")]
+    pub placement: Placement,
+}
+
+/// Where layer-1 parts are placed and how their orientations are measured.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Placement {
+    /// Greedy non-maximum suppression of the Gabor maxima in raster order, orientation the
+    /// best filter's (10-degree steps). The raster decides where along a wall parts fall, so
+    /// a turn of the robot moves them by up to half their spacing and their orientations by
+    /// up to 5 degrees.
+    Raster,
+    /// Along the scan's runs of joined returns, every `suppression + 1` pixels of arc length
+    /// from the run's first return, each kept if its pixel's best Gabor response reaches the
+    /// threshold; the orientation is that of a local line fit (principal axis of the run
+    /// within two pixels either side). Positions and orientations then turn exactly with the
+    /// robot: only the responses see the raster.
+    Contour,
+    /// As [`Placement::Contour`], the orientation the best filter's.
+    ContourFilter,
+}
+
+impl Placement {
+    fn legacy() -> Placement {
+        Placement::Raster
+    }
 }
 
 impl Default for Layer1Params {
@@ -51,6 +80,7 @@ impl Default for Layer1Params {
             aspect: 0.5,
             threshold: 0.5,
             suppression: 2,
+            placement: Placement::Contour,
         }
     }
 }
@@ -134,6 +164,70 @@ impl GaborBank {
 
     /// The layer-1 parts of an image.
     pub fn parts(&self, img: &ScanImage) -> Vec<Part> {
+        match self.params.placement {
+            Placement::Raster => self.raster_parts(img),
+            Placement::Contour | Placement::ContourFilter => self.contour_parts(img),
+        }
+    }
+
+    /// The best orientation and response at pixel `(x, y)`.
+    fn best(&self, img: &ScanImage, x: i64, y: i64) -> (usize, f32) {
+        let r = self.responses(img, x, y);
+        let (mut o, mut v) = (0, r[0]);
+        for (k, &rk) in r.iter().enumerate().skip(1) {
+            if rk > v {
+                (o, v) = (k, rk);
+            }
+        }
+        (o, v)
+    }
+
+    /// [`Placement::Contour`] and [`Placement::ContourFilter`].
+    fn contour_parts(&self, img: &ScanImage) -> Vec<Part> {
+        let res = img.resolution();
+        let step = (self.params.suppression as f32 + 1.0) * res;
+        let fit = 2.0 * res;
+        let side = img.side() as i64;
+        let c = (img.side() / 2) as f32;
+        let mut parts = Vec::new();
+        for chain in img.chains() {
+            let arc = Arc::new(chain);
+            let mut s = 0.0;
+            while s <= arc.length + 1e-6 {
+                let (x, y) = arc.at(s);
+                let (px, py) = ((c + x / res).round() as i64, (c - y / res).round() as i64);
+                s += step;
+                if px < 0 || py < 0 || px >= side || py >= side {
+                    continue;
+                }
+                let (o, v) = self.best(img, px, py);
+                if v < self.params.threshold {
+                    continue;
+                }
+                let theta = match self.params.placement {
+                    Placement::ContourFilter => (o as f32 * 10.0).to_radians(),
+                    _ => arc
+                        .direction(s - step, fit)
+                        .unwrap_or((o as f32 * 10.0).to_radians()),
+                };
+                parts.push(Part {
+                    layer: 1,
+                    kind: 0,
+                    x,
+                    y,
+                    theta,
+                    response: v.min(1.0),
+                    precision: 1.0,
+                    undirected: true,
+                    seq: parts.len() as u32,
+                });
+            }
+        }
+        parts
+    }
+
+    /// [`Placement::Raster`].
+    fn raster_parts(&self, img: &ScanImage) -> Vec<Part> {
         let side = img.side();
         let mut best = vec![0f32; side * side];
         let mut orient = vec![0u8; side * side];
@@ -141,13 +235,7 @@ impl GaborBank {
         order.sort_unstable();
         for &at in &order {
             let (x, y) = ((at as usize % side) as i64, (at as usize / side) as i64);
-            let r = self.responses(img, x, y);
-            let (mut o, mut v) = (0, r[0]);
-            for (k, &rk) in r.iter().enumerate().skip(1) {
-                if rk > v {
-                    (o, v) = (k, rk);
-                }
-            }
+            let (o, v) = self.best(img, x, y);
             best[at as usize] = v;
             orient[at as usize] = o as u8;
         }
@@ -195,11 +283,95 @@ impl GaborBank {
                 theta: (orient[at as usize] as f32 * 10.0).to_radians(),
                 response: v.min(1.0),
                 precision: 1.0,
+                undirected: true,
+                seq: 0,
             });
         }
         // Raster order, so that the output does not depend on ties in the ranking.
         parts.sort_by(|a, b| b.y.total_cmp(&a.y).then(a.x.total_cmp(&b.x)));
+        for (k, p) in parts.iter_mut().enumerate() {
+            p.seq = k as u32;
+        }
         parts
+    }
+}
+
+/// A run of joined returns as a polyline parametrised by arc length.
+struct Arc<'a> {
+    points: &'a [(f32, f32)],
+    /// Arc length at each point.
+    at: Vec<f32>,
+    length: f32,
+}
+
+impl<'a> Arc<'a> {
+    fn new(points: &'a [(f32, f32)]) -> Arc<'a> {
+        let mut at = Vec::with_capacity(points.len());
+        let mut l = 0.0;
+        for (i, p) in points.iter().enumerate() {
+            if i > 0 {
+                let q = points[i - 1];
+                l += ((p.0 - q.0).powi(2) + (p.1 - q.1).powi(2)).sqrt();
+            }
+            at.push(l);
+        }
+        Arc {
+            points,
+            at,
+            length: l,
+        }
+    }
+
+    /// The point at arc length `s` (clamped to the ends).
+    fn at(&self, s: f32) -> (f32, f32) {
+        let n = self.points.len();
+        if n == 1 || s <= 0.0 {
+            return self.points[0];
+        }
+        if s >= self.length {
+            return self.points[n - 1];
+        }
+        let i = self.at.partition_point(|&a| a <= s).clamp(1, n - 1);
+        let (a, b) = (self.points[i - 1], self.points[i]);
+        let span = self.at[i] - self.at[i - 1];
+        let t = if span > 0.0 {
+            (s - self.at[i - 1]) / span
+        } else {
+            0.0
+        };
+        (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1))
+    }
+
+    /// The undirected direction, in [0, pi), of the principal axis of the polyline between arc
+    /// lengths `s - r` and `s + r` (sampled every `r / 8`); none for a single point.
+    fn direction(&self, s: f32, r: f32) -> Option<f32> {
+        if self.length <= 0.0 {
+            return None;
+        }
+        let (lo, hi) = ((s - r).max(0.0), (s + r).min(self.length));
+        let samples = 17;
+        let pts: Vec<(f64, f64)> = (0..samples)
+            .map(|k| {
+                let p = self.at(lo + (hi - lo) * k as f32 / (samples - 1) as f32);
+                (p.0 as f64, p.1 as f64)
+            })
+            .collect();
+        let n = pts.len() as f64;
+        let (mx, my) = pts
+            .iter()
+            .fold((0.0, 0.0), |(a, b), p| (a + p.0 / n, b + p.1 / n));
+        let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
+        for p in &pts {
+            let (dx, dy) = (p.0 - mx, p.1 - my);
+            sxx += dx * dx;
+            syy += dy * dy;
+            sxy += dx * dy;
+        }
+        if sxx + syy <= 0.0 {
+            return None;
+        }
+        let a = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+        Some((a.rem_euclid(std::f64::consts::PI) as f32).min(std::f32::consts::PI - 1e-6))
     }
 }
 
@@ -249,6 +421,10 @@ mod tests {
             .iter()
             .filter(|p| p.y > 1.9 && p.x.abs() < 1.5)
             .collect();
-        assert!(north.iter().all(|p| p.theta.to_degrees().abs() < 1.0));
+        // Undirected: 0 and 180 degrees are the same edge.
+        assert!(north.iter().all(|p| {
+            let d = p.theta.to_degrees().rem_euclid(180.0);
+            d.min(180.0 - d) < 1.0
+        }));
     }
 }

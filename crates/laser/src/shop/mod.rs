@@ -45,6 +45,7 @@
 //! "12 parts in Layer 2", 80, 200 or 500 in layer 3), minimum count 5.
 
 pub mod image;
+pub mod invariance;
 pub mod layer1;
 
 use std::collections::HashMap;
@@ -75,9 +76,25 @@ pub struct Part {
     pub response: f32,
     /// Second confidence: how precisely it rotates into its library part.
     pub precision: f32,
+    /// Whether its orientation is undirected (`theta` and `theta + pi` are the same part):
+    /// layer-1 edges, and parts that are their own reversal ([`Composition::symmetric`]).
+    pub undirected: bool,
+    /// Its place in the scan's order: at layer 1 the edge's index along the runs of returns
+    /// (beam order, which a turn of the robot does not change), above the smaller of its
+    /// subparts'. Ties between equally confident parts are broken by it.
+    pub seq: u32,
 }
 
 impl Part {
+    /// The period of its orientation: pi when undirected, 2 pi otherwise.
+    pub fn period(&self) -> f32 {
+        if self.undirected {
+            std::f32::consts::PI
+        } else {
+            std::f32::consts::TAU
+        }
+    }
+
     /// The product of the two confidences.
     pub fn confidence(&self) -> f32 {
         self.response * self.precision
@@ -102,6 +119,13 @@ pub struct Composition {
     /// The central part's most frequent orientation in the training images (radians): the
     /// orientation the part is drawn in.
     pub orientation: f32,
+    /// Whether the part is its own reversal: the neighbour, taken as the central part, sees
+    /// the central part where the central part sees it (a straight continuation of two
+    /// edges, two parts facing each other). Such a part is found from both ends at the same
+    /// place, with orientations 180 degrees apart: its orientation is undirected. Libraries
+    /// written before this field read it as false (every part above layer 1 directed).
+    #[serde(default)]
+    pub symmetric: bool,
 }
 
 /// How one layer is learned and inferred.
@@ -239,9 +263,9 @@ fn angle_error(a: f32, b: f32, period: f32) -> f32 {
     d.min(period - d)
 }
 
-/// The period of the orientations of layer-`layer` parts.
-fn period(layer: u8) -> f32 {
-    if layer <= 1 {
+/// The period of an orientation: pi when undirected, 2 pi otherwise.
+fn period(undirected: bool) -> f32 {
+    if undirected {
         std::f32::consts::PI
     } else {
         std::f32::consts::TAU
@@ -284,13 +308,24 @@ impl Buckets {
     }
 }
 
-/// Keeps, per type, the most confident of instances closer than `radius` (ties: the earlier).
-fn suppress(mut parts: Vec<Part>, radius: f32) -> Vec<Part> {
+/// Confidences closer than this are ties for suppression.
+const CONFIDENCE_STEP: f32 = 1.0 / 64.0;
+
+/// Keeps, per type, the most confident of instances closer than `radius` whose orientations
+/// differ by at most `angle` (a part seen along a wall in both directions is two instances,
+/// as a turn of the robot must not decide which of them survives). Confidences are
+/// compared in steps of [`CONFIDENCE_STEP`] and ties go to the earlier in the scan's order
+/// ([`Part::seq`]): along a wall, where a part is found at every edge with about the same
+/// confidence, which instances survive then depends on where the runs of returns begin, not
+/// on the raster (the robot's heading).
+fn suppress(mut parts: Vec<Part>, radius: f32, angle: f32) -> Vec<Part> {
     let mut order: Vec<usize> = (0..parts.len()).collect();
+    let level = |p: &Part| (p.confidence() / CONFIDENCE_STEP).round() as i64;
     order.sort_by(|&a, &b| {
-        parts[b]
-            .confidence()
-            .total_cmp(&parts[a].confidence())
+        level(&parts[b])
+            .cmp(&level(&parts[a]))
+            .then(parts[a].seq.cmp(&parts[b].seq))
+            .then(parts[b].confidence().total_cmp(&parts[a].confidence()))
             .then(a.cmp(&b))
     });
     let mut kept: Vec<Part> = Vec::new();
@@ -308,6 +343,7 @@ fn suppress(mut parts: Vec<Part>, radius: f32) -> Vec<Part> {
                     v.iter().any(|&k| {
                         let q = &kept[k];
                         (q.x - p.x).powi(2) + (q.y - p.y).powi(2) < radius * radius
+                            && angle_error(q.theta, p.theta, p.period()) <= angle
                     })
                 })
             })
@@ -317,10 +353,11 @@ fn suppress(mut parts: Vec<Part>, radius: f32) -> Vec<Part> {
             kept.push(p);
         }
     }
-    // Back to a deterministic spatial order.
+    // Back to a deterministic order: by type, then the scan's order.
     kept.sort_by(|a, b| {
         a.kind
             .cmp(&b.kind)
+            .then(a.seq.cmp(&b.seq))
             .then(a.x.total_cmp(&b.x))
             .then(a.y.total_cmp(&b.y))
     });
@@ -330,7 +367,7 @@ fn suppress(mut parts: Vec<Part>, radius: f32) -> Vec<Part> {
 
 /// The frames (orientations) a central part offers.
 fn frames(p: &Part) -> [Option<f32>; 2] {
-    if p.layer <= 1 {
+    if p.undirected {
         [Some(p.theta), Some(p.theta + std::f32::consts::PI)]
     } else {
         [Some(p.theta), None]
@@ -375,7 +412,7 @@ fn compose(below: &[Part], layer: &Layer, new_layer: u8) -> Vec<Part> {
                     if e_pos > tol {
                         continue;
                     }
-                    let e_ang = angle_error(n.theta, want, period(n.layer));
+                    let e_ang = angle_error(n.theta, want, n.period());
                     if e_ang > tol_a {
                         continue;
                     }
@@ -391,15 +428,17 @@ fn compose(below: &[Part], layer: &Layer, new_layer: u8) -> Vec<Part> {
                         kind: k as u32,
                         x: (c.x + n.x) / 2.0,
                         y: (c.y + n.y) / 2.0,
-                        theta: wrap(frame, std::f32::consts::TAU),
+                        theta: wrap(frame, period(comp.symmetric)),
                         response: (c.response + n.response) / 2.0,
                         precision: precision * (c.precision + n.precision) / 2.0,
+                        undirected: comp.symmetric,
+                        seq: c.seq.min(n.seq),
                     });
                 }
             }
         }
     }
-    suppress(out, tol)
+    suppress(out, tol, tol_a)
 }
 
 /// A key of the neighbourhood histograms: (central type, neighbour type, orientation bin).
@@ -430,13 +469,13 @@ fn neighbourhoods(parts: &[Part], p: &LayerParams, acc: &mut HashMap<Key, (Vec<u
             // the boundary of that choice).
             let mut frame = c.theta;
             let (mut dx, mut dy) = rotate(vx, vy, -frame);
-            if c.layer <= 1 && (dx < 0.0 || (dx == 0.0 && dy < 0.0)) {
+            if c.undirected && (dx < 0.0 || (dx == 0.0 && dy < 0.0)) {
                 frame += std::f32::consts::PI;
                 (dx, dy) = (-dx, -dy);
             }
-            let dtheta = wrap(n.theta - frame, period(n.layer));
-            let bin =
-                ((dtheta.to_degrees() / p.angle_bin_deg).round() as u32) % angle_bins(p, n.layer);
+            let dtheta = wrap(n.theta - frame, n.period());
+            let bin = ((dtheta.to_degrees() / p.angle_bin_deg).round() as u32)
+                % angle_bins(p, n.undirected);
             let (ix, iy) = (
                 (dx / p.grid).round() as i64 + half,
                 (dy / p.grid).round() as i64 + half,
@@ -454,10 +493,10 @@ fn neighbourhoods(parts: &[Part], p: &LayerParams, acc: &mut HashMap<Key, (Vec<u
     }
 }
 
-/// Relative-orientation bins for neighbours of layer `below` (undirected layer-1 edges span
-/// 180 degrees, parts above 360).
-fn angle_bins(p: &LayerParams, below: u8) -> u32 {
-    (period(below).to_degrees() / p.angle_bin_deg)
+/// Relative-orientation bins for neighbours (undirected ones span 180 degrees, the others
+/// 360).
+fn angle_bins(p: &LayerParams, undirected: bool) -> u32 {
+    (period(undirected).to_degrees() / p.angle_bin_deg)
         .round()
         .max(1.0) as u32
 }
@@ -474,20 +513,21 @@ fn rotate(x: f32, y: f32, a: f32) -> (f32, f32) {
 fn select(
     acc: &HashMap<Key, (Vec<u64>, [u64; 36])>,
     p: &LayerParams,
-    below: u8,
+    undirected: &[bool],
 ) -> Vec<Composition> {
     let side = 2 * (p.radius / p.grid).ceil() as usize + 1;
     let half = (side / 2) as f32;
-    let bins = angle_bins(p, below);
+    let undirected_type = |t: u32| undirected.get(t as usize).copied().unwrap_or(false);
     let mut keys: Vec<&Key> = acc.keys().collect();
     keys.sort_unstable();
     let empty = vec![0u64; side * side];
     let at = |c: u32, n: u32, b: i64| -> &Vec<u64> {
-        let b = b.rem_euclid(bins as i64) as u32;
+        let b = b.rem_euclid(angle_bins(p, undirected_type(n)) as i64) as u32;
         acc.get(&(c, n, b)).map_or(&empty, |e| &e.0)
     };
     let mut candidates: Vec<(u64, Key, usize, Composition)> = Vec::new();
     for key in keys {
+        let bins = angle_bins(p, undirected_type(key.1));
         let (h, orient) = &acc[key];
         let orientation = (0..36)
             .max_by_key(|&o| (orient[o], std::cmp::Reverse(o)))
@@ -551,13 +591,42 @@ fn select(
                         dtheta: (key.2 as f32 * p.angle_bin_deg).to_radians(),
                         count: sum,
                         orientation: orientation.to_radians(),
+                        symmetric: false,
                     },
                 ));
             }
         }
     }
     candidates.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
-    candidates.into_iter().take(p.parts).map(|c| c.3).collect()
+    candidates
+        .into_iter()
+        .take(p.parts)
+        .map(|c| {
+            let mut comp = c.3;
+            comp.symmetric = is_symmetric(&comp, undirected_type(comp.central), p);
+            comp
+        })
+        .collect()
+}
+
+/// Whether `c` is its own reversal within the layer's tolerances: seen from the neighbour
+/// (same type as the central part), in the neighbour's frame (either of its two frames when
+/// its type is undirected), the central part lies at `(dx, dy)` turned by `dtheta`.
+fn is_symmetric(c: &Composition, undirected: bool, p: &LayerParams) -> bool {
+    if c.central != c.neighbour {
+        return false;
+    }
+    let per = period(undirected);
+    // The neighbour's frame g = f + dtheta (or g + pi); the central part, at -R(f) d from
+    // it, sits at -R(-dtheta) d in that frame, turned by -dtheta.
+    let (rx, ry) = rotate(c.dx, c.dy, -c.dtheta);
+    let flips: &[f32] = if undirected { &[1.0, -1.0] } else { &[1.0] };
+    flips.iter().any(|&f| {
+        let (vx, vy) = (-f * rx, -f * ry);
+        let e_pos = ((vx - c.dx).powi(2) + (vy - c.dy).powi(2)).sqrt();
+        let e_ang = angle_error(-c.dtheta, c.dtheta, per);
+        e_pos <= p.position_tolerance && e_ang <= p.angle_tolerance_deg.to_radians()
+    })
 }
 
 impl PartLibrary {
@@ -601,7 +670,11 @@ impl PartLibrary {
                     }
                     a
                 });
-            let parts = select(&acc, lp, (k + 1) as u8);
+            let undirected: Vec<bool> = match library.layers.last() {
+                None => vec![true],
+                Some(l) => l.parts.iter().map(|c| c.symmetric).collect(),
+            };
+            let parts = select(&acc, lp, &undirected);
             if parts.is_empty() {
                 return Err(Error::InvalidData(format!(
                     "layer {}: no composition occurs {} times or more in {} scans",
@@ -687,6 +760,12 @@ impl PartLibrary {
             }
         }
         Ok(())
+    }
+
+    /// The period of a part's orientation: 180 degrees for undirected parts (layer-1 edges),
+    /// 360 for the others.
+    pub fn orientation_period(&self, part: &Part) -> f32 {
+        part.period()
     }
 
     /// Parts per layer, from layer 1.

@@ -37,7 +37,7 @@ use placekit_core::{ClassSet, Error, Result, SplitMix64};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::svm::cross_validation::stratified_folds;
+use crate::svm::cross_validation::FoldScheme;
 use crate::svm::Sigmoid;
 pub use binary::BinaryBoost;
 pub use stump::Stump;
@@ -79,6 +79,11 @@ pub struct BoostParams {
     pub calibration_folds: usize,
     /// Seed of the validation split, folds and calibration.
     pub seed: u64,
+    /// How samples are dealt into the folds of the calibration, the decision list's
+    /// validation split and the rounds search. By default, shuffled (files written before
+    /// it existed read so); contiguous blocks for consecutive scans.
+    #[serde(default)]
+    pub fold_scheme: FoldScheme,
 }
 
 impl Default for BoostParams {
@@ -90,6 +95,7 @@ impl Default for BoostParams {
             rounds_search: None,
             calibration_folds: 3,
             seed: 1,
+            fold_scheme: FoldScheme::Shuffled,
         }
     }
 }
@@ -492,7 +498,9 @@ fn train_stage(
             let sub_labels: Vec<usize> = mine.iter().map(|&i| usize::from(yes(i))).collect();
             let seed = SplitMix64::derive(params.seed, p.class as u64 * 131 + p.rest.len() as u64)
                 .next_u64();
-            let fold = stratified_folds(&sub_labels, params.calibration_folds, seed);
+            let fold = params
+                .fold_scheme
+                .assign(&sub_labels, params.calibration_folds, seed);
             let mut m = vec![0.0; mine.len()];
             for f in 0..params.calibration_folds {
                 let train: Vec<usize> = (0..mine.len())
@@ -532,7 +540,7 @@ fn choose_order(
     labels: &[usize],
 ) -> Result<Vec<usize>> {
     // 25 % of each class for validation.
-    let fold = stratified_folds(labels, 4, params.seed);
+    let fold = params.fold_scheme.assign(labels, 4, params.seed);
     let train: Vec<usize> = (0..labels.len()).filter(|&i| fold[i] != 0).collect();
     let valid: Vec<usize> = (0..labels.len()).filter(|&i| fold[i] == 0).collect();
     let orders = permutations(k);
@@ -590,7 +598,9 @@ fn choose_rounds(
     labels: &[usize],
 ) -> Result<(usize, Vec<(usize, f64)>)> {
     let max = *search.candidates.iter().max().unwrap_or(&params.rounds);
-    let fold = stratified_folds(labels, search.folds, params.seed ^ 0x5EED);
+    let fold = params
+        .fold_scheme
+        .assign(labels, search.folds, params.seed ^ 0x5EED);
     let no_calibration = BoostParams {
         calibration_folds: 0,
         ..params.clone()

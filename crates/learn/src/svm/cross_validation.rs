@@ -12,6 +12,66 @@ use serde::{Deserialize, Serialize};
 use super::gram::{DistanceMatrix, KernelMatrix, Source};
 use super::{check_labels, distances, on_mapped_vectors, Svm, SvmParams, Vectors};
 
+/// How samples are dealt into cross-validation folds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FoldScheme {
+    /// Each class's members shuffled and dealt round-robin ([`stratified_folds`]): for
+    /// independent samples (photographs, rooms).
+    #[default]
+    Shuffled,
+    /// Each class's members, in the samples' order, cut into `folds` contiguous blocks
+    /// ([`block_folds`]): consecutive frames or scans, near-copies of one another, stay in
+    /// one fold, so that a validation sample's neighbours in time are not in training (a
+    /// shuffled fold would validate on near-copies of training samples and choose the
+    /// settings that fit them best).
+    Blocks,
+}
+
+impl FoldScheme {
+    /// The fold index of every sample.
+    pub fn assign(self, labels: &[usize], folds: usize, seed: u64) -> Vec<usize> {
+        match self {
+            FoldScheme::Shuffled => stratified_folds(labels, folds, seed),
+            FoldScheme::Blocks => block_folds(labels, folds),
+        }
+    }
+}
+
+placekit_core::keyword_enum!(FoldScheme { Shuffled => "shuffled", Blocks => "blocks" });
+
+/// What a validation fold scores.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CvScore {
+    /// The one-vs-one vote winner (libsvm's `-v` without `-b`): machines trained without
+    /// probability outputs.
+    #[default]
+    Votes,
+    /// The arg max of the Platt-coupled class probabilities, the decision a model with
+    /// probability outputs makes (each fold's machines fit their own sigmoids). At small C
+    /// the two differ most: the votes fall to the largest class while the probabilities
+    /// still rank the classes.
+    Posteriors,
+}
+
+placekit_core::keyword_enum!(CvScore { Votes => "votes", Posteriors => "posteriors" });
+
+/// Fold index of every sample: each class's members in order, cut into `folds` contiguous
+/// blocks of (nearly) equal size; a class with fewer members than folds fills the first.
+pub fn block_folds(labels: &[usize], folds: usize) -> Vec<usize> {
+    let k = labels.iter().max().map_or(0, |&m| m + 1);
+    let mut out = vec![0; labels.len()];
+    for c in 0..k {
+        let members: Vec<usize> = (0..labels.len()).filter(|&i| labels[i] == c).collect();
+        let n = members.len();
+        for (t, i) in members.into_iter().enumerate() {
+            out[i] = t * folds / n.max(1);
+        }
+    }
+    out
+}
+
 /// Fold index of every sample: class members shuffled with `seed`, dealt round-robin.
 pub fn stratified_folds(labels: &[usize], folds: usize, seed: u64) -> Vec<usize> {
     let k = labels.iter().max().map_or(0, |&m| m + 1);
@@ -55,10 +115,32 @@ pub fn cross_validate(
         classes,
         x,
         labels,
-        folds,
+        Folds::shuffled(folds),
         seed,
     )?;
     Ok(g[0].accuracy)
+}
+
+/// How many folds, and how samples are dealt into them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Folds {
+    /// The number of folds (at least 2).
+    pub count: usize,
+    /// How samples are dealt.
+    pub scheme: FoldScheme,
+    /// What a validation sample scores.
+    pub score: CvScore,
+}
+
+impl Folds {
+    /// `count` shuffled, stratified folds scoring votes.
+    pub fn shuffled(count: usize) -> Folds {
+        Folds {
+            count,
+            scheme: FoldScheme::Shuffled,
+            score: CvScore::Votes,
+        }
+    }
 }
 
 /// Cross-validated accuracy at every (C, γ) of the grids, in grid order (C outer).
@@ -70,7 +152,7 @@ pub fn grid_search(
     classes: &ClassSet,
     x: &Vectors,
     labels: &[usize],
-    folds: usize,
+    folds: Folds,
     seed: u64,
 ) -> Result<Vec<GridPoint>> {
     let dm = distances(params, x);
@@ -99,10 +181,12 @@ pub fn grid_search_prepared(
     classes: &ClassSet,
     x: &Vectors,
     labels: &[usize],
-    folds: usize,
+    folds: Folds,
     seed: u64,
     distances: Option<&DistanceMatrix>,
 ) -> Result<Vec<GridPoint>> {
+    let (scheme, score) = (folds.scheme, folds.score);
+    let folds = folds.count;
     if folds < 2 || folds > labels.len() {
         return Err(Error::param(
             "folds",
@@ -116,10 +200,22 @@ pub fn grid_search_prepared(
     if let Some((linear, mapped)) = on_mapped_vectors(params, x)? {
         // The folds of a map's linear machine, on the mapped vectors.
         return grid_search_prepared(
-            &linear, cs, gammas, classes, &mapped, labels, folds, seed, None,
+            &linear,
+            cs,
+            gammas,
+            classes,
+            &mapped,
+            labels,
+            Folds {
+                count: folds,
+                scheme,
+                score,
+            },
+            seed,
+            None,
         );
     }
-    let fold_of = stratified_folds(labels, folds, seed);
+    let fold_of = scheme.assign(labels, folds, seed);
     let mut correct = vec![0usize; cs.len() * gammas.len() * folds];
     for (gi, &gamma) in gammas.iter().enumerate() {
         let kernel = params.smo.kernel.with_gamma(gamma);
@@ -134,17 +230,22 @@ pub fn grid_search_prepared(
                 let mut p = params.clone();
                 p.smo.c = cs[ci];
                 p.smo.kernel = kernel;
-                p.probability = false;
+                p.probability = score == CvScore::Posteriors;
                 let train: Vec<usize> = (0..labels.len()).filter(|&i| fold_of[i] != f).collect();
                 let (svm, sv) = Svm::fit_rows(&p, classes, x, &source, &train, labels)?;
-                Ok((0..labels.len())
-                    .filter(|&i| fold_of[i] == f)
-                    .filter(|&i| {
-                        let kv: Vec<f64> =
-                            sv.iter().map(|&s| source.k(p.smo.kernel, s, i)).collect();
-                        svm.winner(&svm.decision_values_from(&kv, x.row(i))) == labels[i]
-                    })
-                    .count())
+                let mut right = 0;
+                for i in (0..labels.len()).filter(|&i| fold_of[i] == f) {
+                    let kv: Vec<f64> = sv.iter().map(|&s| source.k(p.smo.kernel, s, i)).collect();
+                    let dv = svm.decision_values_from(&kv, x.row(i));
+                    let decision = match score {
+                        CvScore::Votes => svm.winner(&dv),
+                        CvScore::Posteriors => {
+                            placekit_core::logspace::arg_max(&svm.probabilities_from(&dv)?)
+                        }
+                    };
+                    right += usize::from(decision == labels[i]);
+                }
+                Ok(right)
             })
             .collect::<Result<_>>()?;
         for (&(ci, f), r) in jobs.iter().zip(right) {
@@ -181,6 +282,29 @@ mod tests {
     use crate::svm::{Kernel, SmoParams};
 
     #[test]
+    fn block_folds_keep_each_classs_neighbours_together() {
+        // Three visits: 10 of class 0, 7 of class 1, 5 of class 0 again.
+        let labels: Vec<usize> = [vec![0; 10], vec![1; 7], vec![0; 5]].concat();
+        let f = block_folds(&labels, 3);
+        // Class 0's 15 members in order: 5 per fold, each fold one contiguous run of them.
+        let zero: Vec<usize> = (0..22).filter(|&i| labels[i] == 0).map(|i| f[i]).collect();
+        assert_eq!(zero, [[0; 5], [1; 5], [2; 5]].concat());
+        let one: Vec<usize> = (0..22).filter(|&i| labels[i] == 1).map(|i| f[i]).collect();
+        assert_eq!(one, [0, 0, 0, 1, 1, 2, 2]);
+        // A fold index is non-decreasing along each class, whatever the class sizes.
+        for n in 1..40 {
+            let l = vec![0usize; n];
+            let f = block_folds(&l, 4);
+            assert!(f.windows(2).all(|w| w[0] <= w[1]) && f.iter().all(|&x| x < 4));
+        }
+        assert_eq!(FoldScheme::Blocks.assign(&labels, 3, 9), f);
+        for s in [FoldScheme::Shuffled, FoldScheme::Blocks] {
+            assert_eq!(s.to_string().parse::<FoldScheme>(), Ok(s));
+        }
+        assert!("random".parse::<FoldScheme>().is_err());
+    }
+
+    #[test]
     fn folds_are_stratified_and_the_grid_prefers_a_sensible_gamma() {
         let labels: Vec<usize> = (0..60).map(|i| i % 3).collect();
         let f = stratified_folds(&labels, 5, 1);
@@ -208,13 +332,32 @@ mod tests {
             },
             ..SvmParams::default()
         };
-        let grid =
-            grid_search(&p, &[1.0, 100.0], &[1.0, 1e4], &classes, &x, &labels, 5, 7).unwrap();
+        let grid = grid_search(
+            &p,
+            &[1.0, 100.0],
+            &[1.0, 1e4],
+            &classes,
+            &x,
+            &labels,
+            Folds::shuffled(5),
+            7,
+        )
+        .unwrap();
         assert_eq!(grid.len(), 4);
         let b = best(&grid).unwrap();
         assert!(b.gamma == 1.0 && b.c == 1.0 && b.accuracy > 0.8, "{grid:?}");
         // A γ so large that every test point is far from all training points cannot generalise.
         assert!(grid[1].accuracy < 0.6 && grid[3].accuracy < 0.6, "{grid:?}");
-        assert!(grid_search(&p, &[1.0], &[1.0], &classes, &x, &labels, 1, 7).is_err());
+        assert!(grid_search(
+            &p,
+            &[1.0],
+            &[1.0],
+            &classes,
+            &x,
+            &labels,
+            Folds::shuffled(1),
+            7
+        )
+        .is_err());
     }
 }

@@ -964,7 +964,7 @@ mod tests {
             &classes,
             &dense,
             &l,
-            3,
+            cross_validation::Folds::shuffled(3),
             1,
         )
         .unwrap();

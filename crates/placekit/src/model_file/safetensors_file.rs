@@ -29,7 +29,7 @@ use super::Fnv1a64;
 use crate::pipeline::Model;
 
 /// The version this build writes: the newest of this layout it reads.
-pub const VERSION: u32 = 6;
+pub const VERSION: u32 = 7;
 /// The first version of this layout: files from it to [`VERSION`] are read (a field added
 /// since takes its serde default).
 pub const FIRST_VERSION: u32 = 6;
