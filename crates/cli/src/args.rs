@@ -98,6 +98,10 @@ pub struct DescriptorArgs {
     /// part positions, as the paper words it).
     #[arg(long, default_value_t = Alignment::Points)]
     pub hoc_align: Alignment,
+    /// HoC, layers 2 and up: orientation bins per part type, the part's direction relative
+    /// to the reference axis (1: the paper's histogram of types alone).
+    #[arg(long, default_value_t = 1)]
+    pub hoc_orientations: usize,
     /// Sub-windows per side of the CENTRIST grid (VPC: 4, i.e. 16 sub-windows).
     #[arg(long, default_value_t = 4)]
     pub grid: usize,
@@ -778,7 +782,7 @@ pub struct LearnPartsCmd {
     /// Parts kept on layer 3 (the paper: 80, 200 or 500) and above.
     #[arg(long, default_value_t = 200)]
     pub layer3_parts: usize,
-    /// Image extent in metres each side of the robot [default: 5.6, 10.5 with --long-range].
+    /// Image extent in metres each side of the robot [default: 5.6, 30 with --long-range].
     #[arg(long)]
     pub extent: Option<f32>,
     /// Images for 30-80 m lasers (the long-range HoC's 10 m circle).

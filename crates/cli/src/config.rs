@@ -20,6 +20,7 @@ impl DescriptorArgs {
         c.hoc_layer = self.hoc_layer;
         c.hoc_long_range = self.hoc_long_range;
         c.hoc_align = self.hoc_align;
+        c.hoc_orientations = self.hoc_orientations;
         c.grid = self.grid;
         c.no_sobel = self.no_sobel;
         c.drop_extremes = self.drop_extremes;

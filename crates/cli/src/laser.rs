@@ -81,7 +81,9 @@ pub fn learn_parts(c: LearnPartsCmd, bars: &Bars) -> Result<()> {
     let mut params = LibraryParams::up_to(c.layers, c.layer3_parts);
     params.layers[0].parts = c.layer2_parts;
     params.image.resolution = c.resolution;
-    params.image.extent = c.extent.unwrap_or(if c.long_range { 10.5 } else { 5.6 });
+    params.image.extent = c
+        .extent
+        .unwrap_or(placekit::laser::shop::image::ImageParams::for_range(c.long_range).extent);
     bars.stage("learning the part library", 1);
     let lib = PartLibrary::learn(&scans, &params)?;
     bars.finish();

@@ -16,6 +16,7 @@ mod image;
 mod keyword;
 pub mod logspace;
 pub mod nesting;
+pub mod postcard_layout;
 mod rng;
 
 pub use classes::ClassSet;

@@ -37,6 +37,7 @@ pub const LONG_RANGE_RINGS: [f32; 5] = [0.8, 1.5, 2.5, 6.0, 10.0];
 
 /// HoC settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self")]
 pub struct HocParams {
     /// The layer whose parts are counted: 0 (scan points), 1 (edges), 2, 3, ... By default, 3.
     pub layer: usize,
@@ -46,7 +47,20 @@ pub struct HocParams {
     /// (files written before the choice existed read as the parts').
     #[serde(default = "Alignment::legacy")]
     pub align: Alignment,
+    /// Layers 2 and up: orientation bins per part type (the part's direction relative to
+    /// the reference axis, over 180 degrees for symmetric parts, 360 for the others, each
+    /// part shared linearly between the two nearest bins). 1: the paper's histogram of
+    /// types alone. Placekit's addition: layer 1's types are orientations, so without it
+    /// the higher layers know less of a wall's direction than layer 1 does.
+    #[serde(default = "one")]
+    pub orientations: usize,
 }
+
+fn one() -> usize {
+    1
+}
+
+placekit_core::postcard_layout!(HocParams { layer: usize, long_range: bool } since { align: Alignment::Parts, orientations: 1 });
 
 /// Whose principal axes turn a scan's parts into the reference orientation (step 2).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -78,6 +92,7 @@ impl Default for HocParams {
             layer: 3,
             long_range: false,
             align: Alignment::Points,
+            orientations: 1,
         }
     }
 }
@@ -100,6 +115,11 @@ impl HocParams {
     /// Bins per region with `library`.
     pub fn bins(&self, library: &PartLibrary) -> usize {
         library.layer_size(self.layer)
+            * if self.layer >= 2 {
+                self.orientations
+            } else {
+                1
+            }
     }
 
     /// The descriptor's length with `library`.
@@ -109,6 +129,12 @@ impl HocParams {
 
     /// Checks the settings against `library`.
     pub fn check(&self, library: &PartLibrary) -> Result<()> {
+        if self.orientations == 0 || self.orientations > 36 {
+            return Err(Error::param(
+                "hoc-orientations",
+                format!("{}: 1 to 36 bins", self.orientations),
+            ));
+        }
         if self.layer > library.top() {
             return Err(Error::param(
                 "hoc-layer",
@@ -237,12 +263,15 @@ pub fn aligned_parts(
             items.push((p.x, p.y, lo, p.confidence() * (1.0 - t)));
             items.push((p.x, p.y, (lo + 1) % ORIENTATIONS, p.confidence() * t));
         } else {
-            items.push((
-                p.x,
-                p.y,
-                (p.kind as usize).min(bins.saturating_sub(1)),
-                p.confidence(),
-            ));
+            let o = params.orientations.max(1);
+            let kind = (p.kind as usize).min(library.layer_size(params.layer).saturating_sub(1));
+            let period = library.orientation_period(p);
+            let rel = (p.theta - angle).rem_euclid(period) / period * o as f32;
+            let lo = rel.floor();
+            let t = rel - lo;
+            let lo = lo as usize % o;
+            items.push((p.x, p.y, kind * o + lo, p.confidence() * (1.0 - t)));
+            items.push((p.x, p.y, kind * o + (lo + 1) % o, p.confidence() * t));
         }
     }
     histogram(&items, angle, params.rings(), bins)
@@ -379,5 +408,51 @@ mod tests {
                 assert_eq!(a, describe(&lib, &p, &mk(0.0)).unwrap(), "deterministic");
             }
         }
+    }
+
+    #[test]
+    fn orientation_bins_share_each_part_between_the_two_nearest() {
+        let lib = PartLibrary::learn(
+            &(0..8)
+                .map(|k| rectangle_scan(5.0, 3.0, 1.7, 1.1, 0.4 * k as f32))
+                .collect::<Vec<_>>()
+                .iter()
+                .collect::<Vec<_>>(),
+            &LibraryParams::up_to(3, 40),
+        )
+        .unwrap();
+        let scan = rectangle_scan(5.0, 3.0, 1.7, 1.1, 0.3);
+        let parts = lib.infer(&scan, 2).unwrap();
+        let one = HocParams {
+            layer: 2,
+            ..HocParams::default()
+        };
+        let four = HocParams {
+            orientations: 4,
+            ..one.clone()
+        };
+        assert_eq!(four.bins(&lib), 4 * one.bins(&lib));
+        let angle = reference_angle(&scan.points());
+        let (h1, h4) = (
+            aligned_parts(&parts, angle, &one, &lib),
+            aligned_parts(&parts, angle, &four, &lib),
+        );
+        // Summing a type's four orientation bins gives the types-only histogram back.
+        for (i, v) in h1.iter().enumerate() {
+            let s: f32 = h4[4 * i..4 * i + 4].iter().sum();
+            assert!(
+                (s - v).abs() <= 1e-4 * v.max(1.0),
+                "bin {i}: {s} against {v}"
+            );
+        }
+        assert_ne!(
+            h4.iter().filter(|v| **v > 0.0).count(),
+            h1.iter().filter(|v| **v > 0.0).count()
+        );
+        let bad = HocParams {
+            orientations: 0,
+            ..one
+        };
+        assert!(bad.check(&lib).is_err());
     }
 }

@@ -44,6 +44,9 @@ use crate::{
 /// theirs; with group-aware folds the choice falls low, so the grid reaches 10^-3).
 pub const HOC_C_GRID: [f64; 7] = [0.001, 0.01, 0.1, 1.0, 10.0, 100.0, 1000.0];
 
+/// The power map of HoC counts before a laser SVM (the square root; docs/experiments.md).
+pub const HOC_POWER: f32 = 0.5;
+
 /// Every training setting, keyed as the CLI's flags. See the `placekit train --help` text of
 /// each flag for what it does; the defaults here are the flags' defaults.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -67,6 +70,8 @@ pub struct TrainConfig {
     pub hoc_long_range: bool,
     /// HoC: whose principal axes align it, the scan's points or the layer's parts.
     pub hoc_align: Alignment,
+    /// HoC, layers 2 and up: orientation bins per part type (1: types alone).
+    pub hoc_orientations: usize,
     /// CENTRIST sub-windows per side.
     pub grid: usize,
     /// Census of the intensity image instead of the Sobel image.
@@ -205,6 +210,7 @@ impl Default for TrainConfig {
             hoc_layer: 3,
             hoc_long_range: false,
             hoc_align: Alignment::Points,
+            hoc_orientations: 1,
             grid: 4,
             no_sobel: false,
             drop_extremes: false,
@@ -294,7 +300,8 @@ impl TrainConfig {
     }
 
     /// The same configuration with the laser defaults where nothing was chosen: Mozos
-    /// features and boosting; for HoC, Uršič et al.'s linear SVM with C chosen among
+    /// features and boosting; for HoC, the square root of its counts and Uršič et al.'s
+    /// linear SVM with C chosen among
     /// 10^-3 .. 10^3 by 4-fold cross-validation; folds of contiguous blocks (consecutive
     /// scans are near-copies, so shuffled folds would validate on copies of training scans)
     /// scoring the probabilities' arg max (the decision the model makes).
@@ -313,6 +320,14 @@ impl TrainConfig {
             } else {
                 c.classifier = Some(ClassifierChoice::Boost(BoostStructure::DecisionList));
             }
+        }
+        if d == DescriptorChoice::Hoc
+            && matches!(c.classifier, Some(ClassifierChoice::Svm(_)))
+            && c.power.is_empty()
+        {
+            // The square root of the counts before the [-1, 1] scaling (placekit's: on the
+            // 079 log +4 to +11 points at layers 0-3, and a CV choice of C that transfers).
+            c.power = vec![HOC_POWER];
         }
         c
     }
@@ -469,10 +484,7 @@ impl TrainConfig {
         let library = match &self.parts {
             Some(p) => crate::part_library_file::read(p)?,
             None if self.hoc_layer <= 1 => PartLibrary::layer1_only(
-                ImageParams {
-                    extent: if self.hoc_long_range { 10.5 } else { 5.6 },
-                    ..ImageParams::default()
-                },
+                ImageParams::for_range(self.hoc_long_range),
                 Default::default(),
             ),
             None => {
@@ -489,6 +501,7 @@ impl TrainConfig {
             layer: self.hoc_layer,
             long_range: self.hoc_long_range,
             align: self.hoc_align,
+            orientations: self.hoc_orientations,
         };
         params
             .check(&library)
@@ -893,5 +906,66 @@ mod tests {
             ..TrainConfig::default()
         };
         assert!(bad.to_params().is_err());
+    }
+
+    #[test]
+    fn laser_defaults_use_group_aware_folds_and_the_hoc_presets() {
+        // Mozos features: boosting whose folds are blocks of consecutive scans, as the preset.
+        let classes = placekit_core::ClassSet::new(vec!["a".into(), "b".into()]).unwrap();
+        let (c, p) = TrainConfig::default().laser_params(&classes).unwrap();
+        assert_eq!(c.folds_by, Some(FoldScheme::Blocks));
+        match (&p.classifier, &TrainParams::mozos_adaboost().classifier) {
+            (ClassifierSpec::Boost(b), ClassifierSpec::Boost(preset)) => {
+                assert_eq!(b.fold_scheme, FoldScheme::Blocks);
+                assert_eq!(b.fold_scheme, preset.fold_scheme);
+            }
+            other => panic!("{other:?}"),
+        }
+        // HoC layer 1 (no library file): the square root, [-1, 1], a linear SVM with C from
+        // 10^-3 by blocked folds scoring posteriors; images keep shuffled folds and votes.
+        let hoc = TrainConfig {
+            descriptor: Some(DescriptorChoice::Hoc),
+            hoc_layer: 1,
+            hoc_long_range: true,
+            ..TrainConfig::default()
+        };
+        let (_, p) = hoc.laser_params(&classes).unwrap();
+        assert!(
+            matches!(&p.codebook, CodebookSpec::Features(f) if f.power == Some(HOC_POWER) && f.scale)
+        );
+        let ClassifierSpec::Svm(svm) = &p.classifier else {
+            panic!("{:?}", p.classifier)
+        };
+        let grid = svm.search.as_ref().unwrap();
+        assert_eq!(grid.cs, HOC_C_GRID);
+        assert_eq!(
+            (grid.fold_scheme, grid.cv_score),
+            (FoldScheme::Blocks, CvScore::Posteriors)
+        );
+        let image = TrainConfig {
+            descriptor: Some(DescriptorChoice::PyramidCentrist),
+            classifier: Some(ClassifierChoice::Svm(KernelChoice::Rbf)),
+            ..TrainConfig::default()
+        };
+        let ClassifierSpec::Svm(svm) = image.to_params().unwrap().classifier else {
+            panic!()
+        };
+        let grid = svm.search.unwrap();
+        assert_eq!(
+            (grid.fold_scheme, grid.cv_score),
+            (FoldScheme::Shuffled, CvScore::Votes)
+        );
+        // A HoC descriptor's own settings.
+        let Descriptor::Hoc {
+            params, library, ..
+        } = &p.descriptor
+        else {
+            panic!()
+        };
+        assert_eq!(params.align, Alignment::Points);
+        assert_eq!(
+            library.image.extent,
+            placekit_laser::shop::image::LONG_RANGE_EXTENT
+        );
     }
 }

@@ -113,6 +113,7 @@ pub struct SvmSpec {
 
 /// A grid of C and γ values searched by k-fold cross-validation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self")]
 pub struct GridSpec {
     /// C values (the paper's C = 100 alone, by default).
     pub cs: Vec<f64>,
@@ -132,6 +133,8 @@ pub struct GridSpec {
     #[serde(default)]
     pub cv_score: CvScore,
 }
+
+placekit_core::postcard_layout!(GridSpec { cs: Vec<f64>, gammas: Vec<f64>, relative_gamma: bool, folds: usize } since { fold_scheme: FoldScheme::Shuffled, cv_score: CvScore::Votes });
 
 impl GridSpec {
     /// C fixed, γ = 2^-4 .. 2^4 / d̄ (nine values around the mean distance).
@@ -398,7 +401,8 @@ impl TrainParams {
     }
 
     /// Uršič et al.'s system: the Histogram of Compositions of `layer` over `library` (the
-    /// 36-region variant with `long_range`), every dimension scaled to [-1, 1], a linear SVM
+    /// 36-region variant with `long_range`), the square root of every count, every dimension
+    /// scaled to [-1, 1], a linear SVM
     /// with C chosen over 10^-3 .. 10^3 by 4-fold cross-validation on contiguous blocks of
     /// scans, scoring the probabilities' arg max; the Bayesian filter.
     pub fn hoc_linear_svm(
@@ -417,6 +421,7 @@ impl TrainParams {
                 sensor: None,
             },
             FeatureSpec {
+                power: Some(crate::config::HOC_POWER),
                 scale: true,
                 ..FeatureSpec::default()
             },

@@ -56,8 +56,9 @@ fn freiburg_079_single_shot_mozos_adaboost_beats_floor() {
     let run = run_scans(&model, &test, None, &NoProgress).unwrap();
     let single = run.unfiltered.report();
     let filtered = run.filtered.report();
-    // Measured: 87.60 % of the test scans single-shot, 90.11 % with the Bayes filter
-    // (mean class accuracy 65.47 %: doorways are rare and hard, as in Mozos et al.).
+    // Measured: 88.61 % of the test scans single-shot, 91.28 % with the Bayes filter (87.60 /
+    // 90.11 % with shuffled validation folds before issue 25; doorways are rare and hard, as
+    // in Mozos et al.).
     assert!(single.overall_accuracy > 0.84, "{}", single.table());
     assert!(single.mean_class_accuracy > 0.60, "{}", single.table());
     assert!(
@@ -246,9 +247,9 @@ fn freiburg_079_single_shot_long_range_hoc_beats_floor() {
     };
     let (train, test) = b79_halves(&data);
     let classes = train.classes(None).unwrap();
-    // The part library learned from every 4th training scan, images out to 10.5 m.
+    // The part library learned from every 4th training scan, long-range images (30 m).
     let mut lp = placekit::laser::shop::LibraryParams::up_to(3, 200);
-    lp.image.extent = 10.5;
+    lp.image = placekit::laser::shop::image::ImageParams::for_range(true);
     let lib_scans: Vec<&placekit::laser::Scan> = train.scans.iter().step_by(4).collect();
     let lib = placekit::laser::shop::PartLibrary::learn(&lib_scans, &lp).unwrap();
     assert_eq!(lib.sizes(), [18, 12, 200]);
@@ -261,8 +262,23 @@ fn freiburg_079_single_shot_long_range_hoc_beats_floor() {
         "long-range HoC, layer 3, library from the training half:\n{}",
         single.table()
     );
-    // Measured: 75.13 % of the test scans (Mozos + AdaBoost: 87.60 %; Uršič et al. report
-    // 98.32 % on their split of this building: docs/experiments.md says what does not
-    // reproduce).
-    assert!(single.overall_accuracy > 0.72, "{}", single.table());
+    // Measured 2026-12-22: 76.71 % of the test scans (72.41 % with 10.5 m images and no
+    // square root, 75.13 % before issue 25's fixes; Mozos + AdaBoost: 88.61 %; Uršič et al.
+    // report 98.32 % on their split of this building: docs/experiments.md says what does
+    // not reproduce).
+    assert!(single.overall_accuracy > 0.74, "{}", single.table());
+    // Layer 1 (edges, no library): measured 90.40 %, above the point counts (90.03 % by the
+    // CLI) and Mozos + AdaBoost; 79.51 % before issue 25's fixes.
+    let l1 = TrainParams::hoc_linear_svm(
+        placekit::laser::shop::PartLibrary::layer1_only(lp.image.clone(), Default::default()),
+        1,
+        true,
+    );
+    let model = train_scan_set(&l1, &train, &classes, 2, &NoProgress).unwrap();
+    let single = run_scans(&model, &test, None, &NoProgress)
+        .unwrap()
+        .unfiltered
+        .report();
+    eprintln!("long-range HoC, layer 1:\n{}", single.table());
+    assert!(single.overall_accuracy > 0.87, "{}", single.table());
 }

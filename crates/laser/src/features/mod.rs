@@ -29,6 +29,7 @@ pub const MIN_AREA: f64 = 1e-6;
 
 /// Settings of the Mozos features.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self")]
 pub struct MozosParams {
     /// The max-range cut `c` of features 3, 4, 7 and 8 (metres). By default, 3.
     pub cut: f32,
@@ -49,6 +50,8 @@ pub struct MozosParams {
     #[serde(default)]
     pub fourier: usize,
 }
+
+placekit_core::postcard_layout!(MozosParams { cut: f32, gaps: Vec<f32>, ratios: Vec<f32>, min_separation_deg: f32, polygon: bool } since { lines: None, fourier: 0 });
 
 impl Default for MozosParams {
     fn default() -> Self {

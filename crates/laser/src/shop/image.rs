@@ -7,7 +7,9 @@
 //! top). Consecutive returns closer than `gap` metres are joined by a one-pixel line
 //! (Bresenham); a gap wider than that (a doorway, the edge of the sensor's view) stays open.
 //! Defaults: 0.05 m per pixel (a Hokuyo's 1 % range accuracy at 5 m), gap 0.3 m, extent 5.6 m
-//! each side (the Hokuyo's range; 10.5 m for the long-range HoC regions).
+//! each side (the Hokuyo's range); for the long-range HoC regions of 30-80 m lasers, 30 m
+//! ([`LONG_RANGE_EXTENT`]: the outer ring beyond 10 m then holds parts as it holds layer 0's
+//! points; 10.5 m before issue 25, which left that ring nearly empty above layer 0).
 
 use placekit_core::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -32,6 +34,25 @@ impl Default for ImageParams {
             resolution: 0.05,
             extent: 5.6,
             gap: 0.3,
+        }
+    }
+}
+
+/// The extent of images for the long-range HoC (metres each side of the robot). Measured on
+/// the Freiburg 079 log (docs/experiments.md): layer 1 at 83.35 % with 30 m, 79.13 % with
+/// 10.5 m; the part inference's cost follows the returns, not the image, so it costs ~20 %.
+pub const LONG_RANGE_EXTENT: f32 = 30.0;
+
+impl ImageParams {
+    /// The default image settings, with the long-range extent when `long_range`.
+    pub fn for_range(long_range: bool) -> ImageParams {
+        ImageParams {
+            extent: if long_range {
+                LONG_RANGE_EXTENT
+            } else {
+                ImageParams::default().extent
+            },
+            ..ImageParams::default()
         }
     }
 }

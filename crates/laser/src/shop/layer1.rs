@@ -30,6 +30,7 @@ const WIDTH: usize = (2 * RADIUS + 1) as usize;
 
 /// Layer-1 settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self")]
 pub struct Layer1Params {
     /// Gaussian sigma (pixels). By default, 1.5.
     pub sigma: f32,
@@ -46,6 +47,8 @@ pub struct Layer1Params {
     #[serde(default = "Placement::legacy")]
     pub placement: Placement,
 }
+
+placekit_core::postcard_layout!(Layer1Params { sigma: f32, wavelength: f32, aspect: f32, threshold: f32, suppression: usize } since { placement: Placement::Raster });
 
 /// Where layer-1 parts are placed and how their orientations are measured.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -103,6 +103,7 @@ impl Part {
 
 /// A library part of layer 2 or above.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self")]
 pub struct Composition {
     /// Type of the central subpart (layer below).
     pub central: u32,
@@ -127,6 +128,8 @@ pub struct Composition {
     #[serde(default)]
     pub symmetric: bool,
 }
+
+placekit_core::postcard_layout!(Composition { central: u32, neighbour: u32, dx: f32, dy: f32, dtheta: f32, count: u64, orientation: f32 } since { symmetric: false });
 
 /// How one layer is learned and inferred.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -65,6 +65,7 @@ pub struct RoundsSearch {
 
 /// Training settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self")]
 pub struct BoostParams {
     /// Rounds per binary classifier (the most, when searched). By default, 100.
     pub rounds: usize,
@@ -85,6 +86,8 @@ pub struct BoostParams {
     #[serde(default)]
     pub fold_scheme: FoldScheme,
 }
+
+placekit_core::postcard_layout!(BoostParams { rounds: usize, balanced: bool, multiclass: MultiClass, rounds_search: Option<RoundsSearch>, calibration_folds: usize, seed: u64 } since { fold_scheme: FoldScheme::Shuffled });
 
 impl Default for BoostParams {
     fn default() -> Self {

@@ -47,7 +47,8 @@ pub fn envelope(version: u32, payload: &[u8]) -> Vec<u8> {
 /// A model in format 5 (for tests of the old reader).
 #[doc(hidden)]
 pub fn to_bytes_v5(model: &Model) -> Result<Vec<u8>, String> {
-    let payload = postcard::to_stdvec(model).map_err(|e| format!("cannot encode model: {e}"))?;
+    let payload = placekit_core::postcard_layout::within(|| postcard::to_stdvec(model))
+        .map_err(|e| format!("cannot encode model: {e}"))?;
     Ok(envelope(LAST_VERSION, &payload))
 }
 
@@ -105,20 +106,25 @@ pub(super) fn from_bytes(bytes: &[u8]) -> Result<Model, String> {
     if fnv1a64(payload) != word(20, 8) {
         return Err("corrupt model file: checksum mismatch".into());
     }
-    let decoded = if version == 2 {
-        postcard::from_bytes::<ModelV2>(payload)
-            .map_err(|e| format!("corrupt model payload: {e}"))?
-            .try_into()
-            .map_err(|e| format!("inconsistent model: {e}"))
-    } else if version < 5 {
-        // `Provenance::config`, the last field, as `None`.
-        let mut extended = Vec::with_capacity(payload.len() + 1);
-        extended.extend_from_slice(payload);
-        extended.push(0);
-        postcard::from_bytes::<Model>(&extended).map_err(|e| format!("corrupt model payload: {e}"))
-    } else {
-        postcard::from_bytes::<Model>(payload).map_err(|e| format!("corrupt model payload: {e}"))
-    };
+    // Structs that gained fields since read their format-5 layout (postcard has no names).
+    let decoded = placekit_core::postcard_layout::within(|| {
+        if version == 2 {
+            postcard::from_bytes::<ModelV2>(payload)
+                .map_err(|e| format!("corrupt model payload: {e}"))?
+                .try_into()
+                .map_err(|e| format!("inconsistent model: {e}"))
+        } else if version < 5 {
+            // `Provenance::config`, the last field, as `None`.
+            let mut extended = Vec::with_capacity(payload.len() + 1);
+            extended.extend_from_slice(payload);
+            extended.push(0);
+            postcard::from_bytes::<Model>(&extended)
+                .map_err(|e| format!("corrupt model payload: {e}"))
+        } else {
+            postcard::from_bytes::<Model>(payload)
+                .map_err(|e| format!("corrupt model payload: {e}"))
+        }
+    });
     let model: Model = decoded?;
     model
         .validate()
