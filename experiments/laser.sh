@@ -144,3 +144,29 @@ pk train --laser-log "$L/r2v-rooms-open" --classes $DR4 --scan-stride 10 --descr
     --out "$L/r2v-open-hoc.placekit" | tail -1
 pk eval --model "$L/r2v-open-hoc.placekit" "${TOURS[@]}" --classes $DR4 \
     --sweep-window 1,5,10,20,50,100,inf --sweep-reset none,auto --json "$L/tours-open-hoc.json"
+
+echo "## === issue 25: the part hierarchy on the 079 log, diagnosed (docs/experiments.md) ==="
+echo "## the rotation diagnostics (HoC cosine over 36 headings, part stability under 1 degree)"
+cargo test --release -q -p placekit-laser rotation_invariant -- --nocapture 2>&1 | grep "^layer"
+echo "## a library from six OTHER real Radish logs (unlabelled; never building 079)"
+RADISH=()
+for l in intel aces fhw orebro freiburg-101 seattle; do
+    RADISH+=(--laser-log "$DATA/laser/carmen/$l-corrected.log.gz")
+done
+pk learn-parts "${RADISH[@]}" --long-range --max-scans 3000 --out "$L/lib-real.json"
+SS=(eval --protocol single-shot --laser-log "$LOG" --labels "$LABELS" --split x:median
+    --descriptor hoc --hoc-long-range --scan-stride 2 --parts "$L/lib-real.json")
+ss() { echo "$* : $(pk "${SS[@]}" "$@" | grep -m1 overall)"; }
+for layer in 0 1 2 3; do ss --hoc-layer $layer; done
+ss --hoc-layer 1 --hoc-align parts
+ss --hoc-layer 3 --hoc-align parts
+ss --hoc-layer 0 --folds-by shuffled --cv-score votes
+ss --hoc-layer 1 --folds-by shuffled --cv-score votes
+ss --hoc-layer 3 --folds-by shuffled --cv-score votes
+for o in 2 4 8; do ss --hoc-layer 2 --hoc-orientations $o; ss --hoc-layer 3 --hoc-orientations $o; done
+echo "## Mozos + AdaBoost: shuffled against blocked folds, and the completed feature set"
+MZ=(eval --protocol single-shot --laser-log "$LOG" --labels "$LABELS" --split x:median)
+for extra in "--folds-by shuffled" "" "--mozos-lines" "--mozos-fourier 200" "--mozos-lines --mozos-fourier 200"; do
+    # shellcheck disable=SC2086
+    echo "$extra : $(pk "${MZ[@]}" $extra | grep overall | tr '\n' ' ')"
+done
