@@ -646,12 +646,13 @@ fn damaged_model_files_are_named_errors_and_nothing_runs() {
     let good = std::fs::read(d.join("model.placekit")).unwrap();
     // Format 6: the version is the document's (the safetensors metadata holds it as JSON in a
     // JSON string, its quotes escaped).
+    let needle = format!(r#"\"version\":{}"#, placekit::model_file::FORMAT_VERSION);
     let at = good
-        .windows(13)
-        .position(|w| w == br#"\"version\":6"#)
+        .windows(needle.len())
+        .position(|w| w == needle.as_bytes())
         .expect("the format version in the document");
     let mut newer = good.clone();
-    newer[at + 12] = b'9';
+    newer[at + needle.len() - 1] = b'9';
     let mut flipped = good.clone();
     let last = flipped.len() - 1;
     flipped[last] ^= 0x55;

@@ -310,8 +310,10 @@ impl TrainConfig {
         let d = *c.descriptor.get_or_insert(DescriptorChoice::Mozos);
         c.folds_by.get_or_insert(FoldScheme::Blocks);
         c.cv_score.get_or_insert(CvScore::Posteriors);
+        let hoc_in_combination =
+            d == DescriptorChoice::Combination && c.combine.contains(&DescriptorChoice::Hoc);
         if c.classifier.is_none() {
-            if d == DescriptorChoice::Hoc {
+            if d == DescriptorChoice::Hoc || hoc_in_combination {
                 c.classifier = Some(ClassifierChoice::Svm(KernelChoice::Linear));
                 if c.c_grid.is_empty() {
                     c.c_grid = HOC_C_GRID.to_vec();
@@ -328,6 +330,23 @@ impl TrainConfig {
             // The square root of the counts before the [-1, 1] scaling (placekit's: on the
             // 079 log +4 to +11 points at layers 0-3, and a CV choice of C that transfers).
             c.power = vec![HOC_POWER];
+        }
+        if hoc_in_combination
+            && matches!(c.classifier, Some(ClassifierChoice::Svm(_)))
+            && c.power.is_empty()
+        {
+            // The same root on the HoC part of a combination (Mozos + HoC), the rest as it is.
+            c.power = c
+                .combine
+                .iter()
+                .map(|&p| {
+                    if p == DescriptorChoice::Hoc {
+                        HOC_POWER
+                    } else {
+                        1.0
+                    }
+                })
+                .collect();
         }
         c
     }
@@ -955,6 +974,20 @@ mod tests {
             (grid.fold_scheme, grid.cv_score),
             (FoldScheme::Shuffled, CvScore::Votes)
         );
+        // Mozos + HoC: a linear SVM over both, the root on the HoC part only.
+        let both = TrainConfig {
+            descriptor: Some(DescriptorChoice::Combination),
+            combine: vec![DescriptorChoice::Mozos, DescriptorChoice::Hoc],
+            hoc_layer: 1,
+            ..TrainConfig::default()
+        };
+        let (c, both) = both.laser_params(&classes).unwrap();
+        assert_eq!(
+            c.classifier,
+            Some(ClassifierChoice::Svm(KernelChoice::Linear))
+        );
+        assert_eq!(c.power, [1.0, HOC_POWER]);
+        assert_eq!(both.descriptor.sense(), Sense::Laser);
         // A HoC descriptor's own settings.
         let Descriptor::Hoc {
             params, library, ..

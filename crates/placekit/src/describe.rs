@@ -104,6 +104,7 @@ impl Descriptor {
         match self {
             Descriptor::Mozos { .. } | Descriptor::Hoc { .. } => Sense::Laser,
             Descriptor::RoomSummary(inner) => inner.sense(),
+            Descriptor::Combination(parts) => parts.first().map_or(Sense::Camera, |p| p.sense()),
             _ => Sense::Camera,
         }
     }
@@ -113,6 +114,7 @@ impl Descriptor {
         match self {
             Descriptor::Mozos { sensor, .. } | Descriptor::Hoc { sensor, .. } => sensor.as_ref(),
             Descriptor::RoomSummary(inner) => inner.sensor(),
+            Descriptor::Combination(parts) => parts.iter().find_map(|p| p.sensor()),
             _ => None,
         }
     }
@@ -126,6 +128,9 @@ impl Descriptor {
             },
             Descriptor::RoomSummary(inner) => {
                 Descriptor::RoomSummary(Box::new(inner.with_sensor(geometry)))
+            }
+            Descriptor::Combination(parts) => {
+                Descriptor::Combination(parts.iter().map(|p| p.with_sensor(geometry)).collect())
             }
             Descriptor::Hoc {
                 params, library, ..
@@ -170,12 +175,13 @@ impl Descriptor {
                 if parts.is_empty()
                     || parts.len() > placekit_learn::svm::kernel::MAX_SUM_PARTS
                     || parts.iter().any(|p| {
-                        matches!(p, Descriptor::Combination(_)) || p.sense() != Sense::Camera
+                        matches!(p, Descriptor::Combination(_) | Descriptor::RoomSummary(_))
+                            || p.sense() != parts[0].sense()
                     })
                 {
                     return Err(Error::param(
                         "combine",
-                        "a combination has 1 to 4 camera descriptors, none itself a combination",
+                        "a combination has 1 to 4 descriptors of one sensor (camera or laser), none itself a combination",
                     ));
                 }
                 parts.iter().try_for_each(Descriptor::check)
@@ -501,6 +507,13 @@ impl Describer {
             }
             Describer::RoomSummary(_) => Err(Error::InvalidData(
                 "this model classifies whole rooms: give it a room's scans together".into(),
+            )),
+            // A laser combination (Mozos features and a HoC, say): every part of the scan.
+            Describer::Parts(parts) => Ok(Description::Parts(
+                parts
+                    .iter_mut()
+                    .map(|d| d.describe_scan(scan))
+                    .collect::<Result<_>>()?,
             )),
             _ => Err(Error::InvalidData(
                 "this model describes images, not laser scans".into(),

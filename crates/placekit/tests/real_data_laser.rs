@@ -281,4 +281,31 @@ fn freiburg_079_single_shot_long_range_hoc_beats_floor() {
         .report();
     eprintln!("long-range HoC, layer 1:\n{}", single.table());
     assert!(single.overall_accuracy > 0.87, "{}", single.table());
+    // Mozos features and the layer-1 HoC together (concatenated, the HoC part square-rooted,
+    // one linear SVM: the laser defaults of `--descriptor combination --combine mozos,hoc`):
+    // measured 91.15 %, above either alone.
+    let config = placekit::config::TrainConfig {
+        descriptor: Some(placekit::spec::DescriptorChoice::Combination),
+        combine: vec![
+            placekit::spec::DescriptorChoice::Mozos,
+            placekit::spec::DescriptorChoice::Hoc,
+        ],
+        hoc_layer: 1,
+        hoc_long_range: true,
+        ..Default::default()
+    };
+    let model =
+        placekit::experiment::train_scans_configured(&config, &train, &classes, 2, &NoProgress)
+            .unwrap();
+    let both = run_scans(&model, &test, None, &NoProgress)
+        .unwrap()
+        .unfiltered
+        .report();
+    eprintln!("Mozos + HoC layer 1:\n{}", both.table());
+    assert!(
+        both.overall_accuracy > single.overall_accuracy - 0.01,
+        "{}",
+        both.table()
+    );
+    assert!(both.overall_accuracy > 0.89, "{}", both.table());
 }

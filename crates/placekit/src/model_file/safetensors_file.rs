@@ -6,7 +6,7 @@
 //!
 //! ```json
 //! {"checksum": "fnv1a64:…", "format": "placekit-model", "model": {…},
-//!  "placekit_version": "0.1.0", "version": 6}
+//!  "placekit_version": "0.1.0", "version": 7}
 //! ```
 //!
 //! `model` is the model's serde tree ([`super::document_writer`]): parameters and small
