@@ -170,3 +170,7 @@ for extra in "--folds-by shuffled" "" "--mozos-lines" "--mozos-fourier 200" "--m
     # shellcheck disable=SC2086
     echo "$extra : $(pk "${MZ[@]}" $extra | grep overall | tr '\n' ' ')"
 done
+echo "## Mozos features and the layer-1 HoC in one linear SVM (beyond both papers)"
+pk eval --protocol single-shot --laser-log "$LOG" --labels "$LABELS" --split x:median \
+    --descriptor combination --combine mozos,hoc --hoc-layer 1 --hoc-long-range --scan-stride 2 \
+    | grep overall
