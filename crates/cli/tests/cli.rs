@@ -1130,7 +1130,8 @@ fn describe_model_upgrades_an_old_file_to_one_that_classifies_the_same() {
     let new = new.to_str().unwrap();
     let out = placekit(&["describe-model", old, "--upgrade", new]);
     assert!(out.status.success(), "{}", text(&out.stderr));
-    assert!(text(&out.stdout).contains("(format version 6)"));
+    let format = format!("(format version {})", placekit::model_file::FORMAT_VERSION);
+    assert!(text(&out.stdout).contains(&format), "{}", text(&out.stdout));
     let summary = |m: &str| {
         let out = placekit(&["describe-model", m]);
         assert!(out.status.success(), "{}", text(&out.stderr));
@@ -1141,10 +1142,13 @@ fn describe_model_upgrades_an_old_file_to_one_that_classifies_the_same() {
     let (old_first, old_rest) = summary(old);
     let (new_first, new_rest) = summary(new);
     assert!(
-        old_first.contains("format version 5, read as 6"),
+        old_first.contains(&format!(
+            "format version 5, read as {}",
+            placekit::model_file::FORMAT_VERSION
+        )),
         "{old_first}"
     );
-    assert!(new_first.contains("format version 6)"), "{new_first}");
+    assert!(new_first.contains(&format[1..]), "{new_first}");
     assert_eq!(old_rest, new_rest);
     let train = d.path().join("train").join("office");
     let classify = |m: &str| {
