@@ -155,8 +155,13 @@ for l in intel aces fhw orebro freiburg-101 seattle; do
 done
 pk learn-parts "${RADISH[@]}" --long-range --max-scans 3000 --out "$L/lib-real.json"
 SS=(eval --protocol single-shot --laser-log "$LOG" --labels "$LABELS" --split x:median
-    --descriptor hoc --hoc-long-range --scan-stride 2 --parts "$L/lib-real.json")
-ss() { echo "$* : $(pk "${SS[@]}" "$@" | grep -m1 overall)"; }
+    --descriptor hoc --hoc-long-range --scan-stride 2)
+# one 079 single-shot row; the library from the other logs unless a --parts is given
+ss() {
+    local lib=(--parts "$L/lib-real.json")
+    [[ " $* " == *" --parts "* ]] && lib=()
+    echo "$* : $(pk "${SS[@]}" "${lib[@]}" "$@" | grep -m1 overall)"
+}
 for layer in 0 1 2 3; do ss --hoc-layer $layer; done
 ss --hoc-layer 1 --hoc-align parts
 ss --hoc-layer 3 --hoc-align parts
@@ -164,6 +169,21 @@ ss --hoc-layer 0 --folds-by shuffled --cv-score votes
 ss --hoc-layer 1 --folds-by shuffled --cv-score votes
 ss --hoc-layer 3 --folds-by shuffled --cv-score votes
 for o in 2 4 8; do ss --hoc-layer 2 --hoc-orientations $o; ss --hoc-layer 3 --hoc-orientations $o; done
+echo "## library sizes, folds, and C chosen on the test half (a diagnostic bound, not a result)"
+for n in 4 24; do
+    pk learn-parts "${RADISH[@]}" --long-range --max-scans 3000 --layers 2 --layer2-parts $n \
+        --out "$L/lib-l2-$n.json"
+    ss --hoc-layer 2 --parts "$L/lib-l2-$n.json"
+done
+for n in 20 50 500; do
+    pk learn-parts "${RADISH[@]}" --long-range --max-scans 3000 --layer3-parts $n \
+        --out "$L/lib-l3-$n.json"
+    ss --hoc-layer 3 --parts "$L/lib-l3-$n.json"
+done
+for f in 2 3 8; do ss --hoc-layer 2 --folds $f; ss --hoc-layer 3 --folds $f; done
+for c in 0.0001 0.0003 0.001 0.003 0.01 0.1 1 10 100; do
+    for layer in 0 1 2 3; do ss --hoc-layer $layer --c-grid $c; done
+done
 echo "## Mozos + AdaBoost: shuffled against blocked folds, and the completed feature set"
 MZ=(eval --protocol single-shot --laser-log "$LOG" --labels "$LABELS" --split x:median)
 for extra in "--folds-by shuffled" "" "--mozos-lines" "--mozos-fourier 200" "--mozos-lines --mozos-fourier 200"; do

@@ -241,9 +241,9 @@ pub struct ModelArgs {
     /// SVM: cross-validate over these C values too.
     #[arg(long, value_delimiter = ',')]
     pub c_grid: Vec<f64>,
-    /// SVM: folds of the cross-validation.
-    #[arg(long, default_value_t = 5)]
-    pub folds: usize,
+    /// SVM: folds of the cross-validation. [default: 5; 4 for a laser HoC with no --c-grid]
+    #[arg(long)]
+    pub folds: Option<usize>,
     /// Cross-validation (SVM grid, boosting rounds, order and calibration): how samples are
     /// dealt into folds, `shuffled` or `blocks` (contiguous runs of each class: consecutive
     /// frames and scans are near-copies). [default: blocks for laser scans, shuffled for

@@ -46,6 +46,8 @@ pub const HOC_C_GRID: [f64; 7] = [0.001, 0.01, 0.1, 1.0, 10.0, 100.0, 1000.0];
 
 /// The power map of HoC counts before a laser SVM (the square root; docs/experiments.md).
 pub const HOC_POWER: f32 = 0.5;
+/// Cross-validation folds where none are chosen (and no preset chooses them).
+pub const DEFAULT_FOLDS: usize = 5;
 
 /// Every training setting, keyed as the CLI's flags. See the `placekit train --help` text of
 /// each flag for what it does; the defaults here are the flags' defaults.
@@ -121,8 +123,9 @@ pub struct TrainConfig {
     pub gamma_grid: Vec<f64>,
     /// SVM: C values to cross-validate over.
     pub c_grid: Vec<f64>,
-    /// SVM: cross-validation folds.
-    pub folds: usize,
+    /// SVM: cross-validation folds. By default, 5 ([`DEFAULT_FOLDS`]); 4 in the laser
+    /// preset for HoC (Uršič et al.'s 4-fold CV), when neither folds nor a C grid is chosen.
+    pub folds: Option<usize>,
     /// How cross-validation (SVM grid, boosting rounds, order and calibration) deals
     /// samples into folds: `shuffled`, or `blocks` (contiguous runs of each class, for
     /// consecutive frames or scans). Default: blocks for laser scans, shuffled otherwise.
@@ -235,7 +238,7 @@ impl Default for TrainConfig {
             gamma: GammaChoice::CrossValidated,
             gamma_grid: Vec::new(),
             c_grid: Vec::new(),
-            folds: 5,
+            folds: None,
             folds_by: None,
             cv_score: None,
             class_weights: Vec::new(),
@@ -317,7 +320,7 @@ impl TrainConfig {
                 c.classifier = Some(ClassifierChoice::Svm(KernelChoice::Linear));
                 if c.c_grid.is_empty() {
                     c.c_grid = HOC_C_GRID.to_vec();
-                    c.folds = 4;
+                    c.folds.get_or_insert(4);
                 }
             } else {
                 c.classifier = Some(ClassifierChoice::Boost(BoostStructure::DecisionList));
@@ -546,7 +549,7 @@ impl TrainConfig {
             multiclass: structure.multiclass(),
             rounds_search: (!self.rounds_grid.is_empty()).then(|| RoundsSearch {
                 candidates: self.rounds_grid.clone(),
-                folds: self.folds,
+                folds: self.folds.unwrap_or(DEFAULT_FOLDS),
             }),
             calibration_folds: self.calibration_folds,
             seed: self.seed,
@@ -665,14 +668,14 @@ impl TrainConfig {
                     && cross_validated
                     && has_gamma
                     && part_kernels.is_empty(),
-                folds: self.folds,
+                folds: self.folds.unwrap_or(DEFAULT_FOLDS),
                 fold_scheme: self.folds_by.unwrap_or_default(),
                 cv_score: self.cv_score.unwrap_or_default(),
             })
         } else if cross_validated && has_gamma {
             // A kernel sum already normalises each part's γ; the grid searches the shared factor.
             Some(GridSpec {
-                folds: self.folds,
+                folds: self.folds.unwrap_or(DEFAULT_FOLDS),
                 fold_scheme: self.folds_by.unwrap_or_default(),
                 cv_score: self.cv_score.unwrap_or_default(),
                 relative_gamma: part_kernels.is_empty(),
@@ -958,9 +961,20 @@ mod tests {
         let grid = svm.search.as_ref().unwrap();
         assert_eq!(grid.cs, HOC_C_GRID);
         assert_eq!(
-            (grid.fold_scheme, grid.cv_score),
-            (FoldScheme::Blocks, CvScore::Posteriors)
+            (grid.fold_scheme, grid.cv_score, grid.folds),
+            (FoldScheme::Blocks, CvScore::Posteriors, 4)
         );
+        // The preset's 4 folds never override the user's.
+        let eight = TrainConfig {
+            folds: Some(8),
+            ..hoc.clone()
+        };
+        let (c, p) = eight.laser_params(&classes).unwrap();
+        assert_eq!(c.folds, Some(8));
+        let ClassifierSpec::Svm(svm) = &p.classifier else {
+            panic!("{:?}", p.classifier)
+        };
+        assert_eq!(svm.search.as_ref().unwrap().folds, 8);
         let image = TrainConfig {
             descriptor: Some(DescriptorChoice::PyramidCentrist),
             classifier: Some(ClassifierChoice::Svm(KernelChoice::Rbf)),
