@@ -253,20 +253,7 @@ fn leave_one_group_out_protocol_on_synthetic_homes() {
     demo_into(d.path());
     // Three "homes": the demo's training images dealt round-robin.
     let homes = d.path().join("homes");
-    for class in std::fs::read_dir(d.path().join("train")).unwrap() {
-        let class = class.unwrap().path();
-        let name = class.file_name().unwrap().to_owned();
-        let mut files: Vec<_> = std::fs::read_dir(&class)
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .collect();
-        files.sort();
-        for (i, f) in files.iter().enumerate() {
-            let dst = homes.join(format!("home{}", i % 3 + 1)).join(&name);
-            std::fs::create_dir_all(&dst).unwrap();
-            std::fs::copy(f, dst.join(f.file_name().unwrap())).unwrap();
-        }
-    }
+    run::deal_round_robin(&d.path().join("train"), &homes, 3);
     let json = d.path().join("logo.json");
     let out = placekit(&[
         "eval",
@@ -615,28 +602,10 @@ fn sequence_pair_protocol_trains_on_each_and_tests_on_the_others() {
     let d = tempfile::tempdir().unwrap();
     demo_into(d.path());
     // Two "recordings": the demo's training images dealt alternately, as path,label CSVs.
-    let mut csv = [String::from("path,label\n"), String::from("path,label\n")];
-    let mut n = 0;
-    let mut classes: Vec<_> = std::fs::read_dir(d.path().join("train"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    classes.sort();
-    for class in classes {
-        let label = class.file_name().unwrap().to_string_lossy().into_owned();
-        let mut files: Vec<_> = std::fs::read_dir(&class)
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .collect();
-        files.sort();
-        for f in files {
-            csv[n % 2].push_str(&format!("{},{label}\n", f.display()));
-            n += 1;
-        }
-    }
+    let train = d.path().join("train");
     let (a, b) = (d.path().join("a.csv"), d.path().join("b.csv"));
-    std::fs::write(&a, &csv[0]).unwrap();
-    std::fs::write(&b, &csv[1]).unwrap();
+    std::fs::write(&a, run::sequence_csv(&train, 2, 0)).unwrap();
+    std::fs::write(&b, run::sequence_csv(&train, 2, 1)).unwrap();
     let json = d.path().join("pairs.json");
     let out = placekit(&[
         "eval",
