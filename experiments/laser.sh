@@ -184,6 +184,22 @@ for f in 2 3 8; do ss --hoc-layer 2 --folds $f; ss --hoc-layer 3 --folds $f; don
 for c in 0.0001 0.0003 0.001 0.003 0.01 0.1 1 10 100; do
     for layer in 0 1 2 3; do ss --hoc-layer $layer --c-grid $c; done
 done
+echo "## spatial validation inside the training half: its own median x splits it again"
+# (FLASER: x is the 9th field from the end, the logger time stamp the last)
+zcat "$LOG" | awk 'NR == FNR { if (FNR > 1) { split($0, f, ","); lab[f[1]] = f[2] }; next }
+    $1 == "FLASER" && ($NF in lab) { print $(NF-8), $NF "," lab[$NF] }' FS=' ' "$LABELS" - \
+    | sort -g > "$L/b79-x.txt"
+half=$(( $(wc -l < "$L/b79-x.txt") / 2 ))
+{ echo "logger_timestamp,label"; head -n "$half" "$L/b79-x.txt" | cut -d' ' -f2; } > "$L/b79-train-half.csv"
+inner=$(head -n "$half" "$L/b79-x.txt" | awk '{ x[NR] = $1 } END { print x[int((NR + 1) / 2)] }')
+for c in 0.0001 0.001 0.01 0.1 1 10; do
+    for layer in 0 1 2 3; do
+        echo "inner split x:$inner, layer $layer, C $c : $(pk eval --protocol single-shot \
+            --laser-log "$LOG" --labels "$L/b79-train-half.csv" --split "x:$inner" \
+            --descriptor hoc --hoc-long-range --scan-stride 2 --parts "$L/lib-real.json" \
+            --hoc-layer $layer --c-grid $c | grep -m1 overall)"
+    done
+done
 echo "## Mozos + AdaBoost: shuffled against blocked folds, and the completed feature set"
 MZ=(eval --protocol single-shot --laser-log "$LOG" --labels "$LABELS" --split x:median)
 for extra in "--folds-by shuffled" "" "--mozos-lines" "--mozos-fourier 200" "--mozos-lines --mozos-fourier 200"; do
