@@ -473,13 +473,10 @@ impl PyModel {
         self.inner.provenance().config.clone()
     }
 
-    /// One line on each stage: descriptor, codebook, classifier.
+    /// A line a stage (provenance, classes, descriptor, codebook, classifier, temporal
+    /// integration, images): `placekit describe-model`'s text after its first line.
     fn summary(&self) -> String {
-        format!(
-            "{}; classes {}",
-            self.inner.descriptor().summary(),
-            self.inner.classes().names().join(", ")
-        )
+        placekit::summary::model(&self.inner)
     }
 
     /// Writes the model file (atomically).

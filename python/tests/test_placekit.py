@@ -45,6 +45,10 @@ def test_a_model_trained_in_python_is_the_cli_models_bytes(data, cli, model, tmp
     assert again.classes == CLASSES
     assert again.to_bytes() == out.read_bytes()
     assert 'k = 20' in model.config and 'seed = 3' in model.config
+    # The summary is describe-model's text after its line on the file.
+    described = run(cli, "describe-model", saved)
+    assert described.split("\n", 1)[1] == model.summary()
+    assert "naive Bayes" in model.summary()
 
 
 def test_settings_with_dashes_and_other_descriptors_match_the_cli(data, cli, tmp_path):

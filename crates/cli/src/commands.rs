@@ -17,9 +17,7 @@ use placekit::experiment::{
 use placekit::temporal::ChangePointParams;
 use placekit::vision::decode::ImageLoader;
 use placekit::window_sweep::{window_sweep, SweepSettings};
-use placekit::{
-    model_file, ClassifierSpec, Describer, Description, Model, TemporalModel, TrainParams,
-};
+use placekit::{model_file, summary, Describer, Description, Model, TemporalModel, TrainParams};
 
 use crate::args::*;
 use crate::output::{print_run_reports, write_json, FrameWriter};
@@ -127,8 +125,8 @@ fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
             format!(", {} unreadable image(s) skipped", skipped.len())
         },
         model.descriptor().summary(),
-        quantizer_summary(&model),
-        classifier_summary(&model),
+        summary::codebook(&model),
+        summary::classifier(&model),
         c.out.display()
     );
     if let Some(test) = held_out {
@@ -595,7 +593,7 @@ pub(crate) fn print_report(
 pub(crate) fn record_model(c: &EvalCmd, path: &Path, model: &Model) -> Result<()> {
     c.record.model(|| {
         let bytes = std::fs::read(path).map_err(|e| placekit::core::Error::io(path, e))?;
-        Ok(model_summary(model, path, &bytes))
+        Ok(summary::model_file(model, path, &bytes))
     })
 }
 
@@ -636,88 +634,6 @@ pub(crate) fn apply_temporal(model: &mut Model, t: &TemporalArgs) -> Result<()> 
         model.set_temporal(tm)?;
     }
     Ok(())
-}
-
-pub(crate) fn quantizer_summary(m: &Model) -> String {
-    match m.quantizer() {
-        placekit::Quantizer::PerWindowKMeans(cb) => {
-            let iters: Vec<usize> = cb.iter().map(|k| k.iterations).collect();
-            format!(
-                "k-means++ per sub-window: {} codebooks of K = {}, Lloyd iterations {}..{}",
-                cb.len(),
-                cb.first().map(|k| k.k()).unwrap_or(0),
-                iters.iter().min().unwrap_or(&0),
-                iters.iter().max().unwrap_or(&0)
-            )
-        }
-        placekit::Quantizer::Som { pca, som } => format!(
-            "{}toroidal SOM {s}x{s}: quantization error {:.4}, topographic error {:.4}",
-            pca.as_ref()
-                .map(|p| format!(
-                    "PCA {} -> {} ({:.1}% of the variance), ",
-                    p.dim(),
-                    p.k(),
-                    100.0 * p.explained_variance.iter().sum::<f64>()
-                        / p.total_variance.max(f64::MIN_POSITIVE)
-                ))
-                .unwrap_or_default(),
-            som.quantization_error,
-            som.topographic_error,
-            s = som.side()
-        ),
-        placekit::Quantizer::Features(fm) => format!(
-            "no codebook: {} feature vectors of {} values{}{}{}{}",
-            if fm.is_sparse() { "sparse" } else { "dense" },
-            fm.dim(),
-            fm.spec()
-                .power
-                .map(|p| format!(", values to the power {p}"))
-                .unwrap_or_default(),
-            fm.spec()
-                .block_pca
-                .map(|k| format!(", PCA to {k} per block"))
-                .unwrap_or_default(),
-            if fm.spec().standardise {
-                ", blocks standardised"
-            } else {
-                ""
-            },
-            if fm.spec().scale {
-                ", scaled to [-1, 1]"
-            } else {
-                ""
-            }
-        ),
-    }
-}
-
-pub(crate) fn classifier_summary(m: &Model) -> String {
-    match (m.classifier(), &m.provenance().classifier) {
-        (placekit::Classifier::Svm(svm), ClassifierSpec::Svm(spec)) => {
-            let iters: usize = svm.machines().iter().map(|x| x.iterations).sum();
-            format!(
-                "one-vs-one SVM, {:?}, C = {}, {} machines, {} support vectors, {} solver iterations, Platt + pairwise coupling{}",
-                svm.kernel(),
-                spec.svm.smo.c,
-                svm.machines().len(),
-                svm.support_vectors(),
-                iters,
-                placekit::learn::svm::cross_validation::best(&m.provenance().grid)
-                    .map(|b| format!(
-                        "; {}-fold CV accuracy {:.2}% at the chosen point",
-                        spec.search.as_ref().map_or(0, |s| s.folds),
-                        100.0 * b.accuracy
-                    ))
-                    .unwrap_or_default()
-            )
-        }
-        (_, ClassifierSpec::NaiveBayes(nb)) => format!(
-            "naive Bayes over codewords, alpha = {}, {:?} prior",
-            nb.alpha, nb.prior
-        ),
-        (placekit::Classifier::Boost(b), _) => crate::laser::boost_summary(m, b),
-        _ => "inconsistent classifier".into(),
-    }
 }
 
 pub(crate) fn frames_from_inputs(inputs: &[PathBuf]) -> Result<Sequence> {
@@ -1000,7 +916,7 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
         out!("{text}");
         return Ok(());
     }
-    out!("{}", model_summary(&m, &c.model, &bytes));
+    out!("{}", summary::model_file(&m, &c.model, &bytes));
     if let Some(path) = &c.umatrix {
         let placekit::Quantizer::Som { som, .. } = m.quantizer() else {
             return Err(usage("--umatrix needs a model with a SOM codebook"));
@@ -1009,81 +925,6 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
         outln!("U-matrix        written to {}", path.display());
     }
     Ok(())
-}
-
-/// `describe-model`'s text: the file, provenance, classes, each stage and the images it reads.
-pub(crate) fn model_summary(m: &Model, path: &Path, bytes: &[u8]) -> String {
-    use std::fmt::Write as _;
-    let mut s = String::new();
-    macro_rules! line {
-        ($($arg:tt)*) => {{
-            let _ = writeln!(s, $($arg)*);
-        }};
-    }
-    let version = model_file::format_version(bytes).unwrap_or(model_file::FORMAT_VERSION);
-    let converted = if version == model_file::FORMAT_VERSION {
-        String::new()
-    } else {
-        format!(", read as {}", model_file::FORMAT_VERSION)
-    };
-    line!(
-        "model file      {} ({} bytes, format version {version}{converted})",
-        path.display(),
-        bytes.len(),
-    );
-    let p = m.provenance();
-    line!("trained by      placekit {}", p.placekit_version);
-    if p.config.is_some() {
-        line!("configuration   recorded (describe-model --config prints it)");
-    }
-    line!("classes         {}", m.classes().names().join(", "));
-    line!(
-        "training images {}",
-        m.classes()
-            .names()
-            .iter()
-            .zip(&p.images_per_class)
-            .map(|(n, c)| format!("{n} {c}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    line!("descriptor      {}", m.descriptor().summary());
-    line!(
-        "codebook        {} (seed {})",
-        quantizer_summary(m),
-        p.codebook.seed()
-    );
-    line!("classifier      {}", classifier_summary(m));
-    for g in &p.grid {
-        line!(
-            "  grid          C = {}, gamma = {:.6}: {:.2}% cross-validated",
-            g.c,
-            g.gamma,
-            100.0 * g.accuracy
-        );
-    }
-    match m.temporal() {
-        TemporalModel::None => line!("temporal        none"),
-        TemporalModel::BayesFilter(f) => {
-            line!("temporal        Bayesian filter, p_stay = {}", f.p_stay)
-        }
-        TemporalModel::Window(w) => line!(
-            "temporal        window of {} frames, reset {:?}",
-            w.length
-                .map(|l| l.to_string())
-                .unwrap_or_else(|| "all (L = inf)".into()),
-            w.reset
-        ),
-    }
-    let l = m.image_loader();
-    line!(
-        "images          {}, at most {} pixels",
-        l.width
-            .map(|w| format!("resized to width {w}"))
-            .unwrap_or_else(|| "full size".into()),
-        l.max_pixels
-    );
-    s
 }
 
 fn make_tour(c: MakeTourCmd) -> Result<()> {

@@ -21,14 +21,10 @@ use placekit::laser::sensor::SensorModel;
 use placekit::laser::simulate::{random_poses, simulate_rooms, RoomsParams, NO_ROOM};
 use placekit::laser::tour::{cross_room_tour, TourParams};
 use placekit::laser::world::{floorplan, labelled_map, World};
-use placekit::learn::adaboost::Boosted;
-use placekit::{model_file, Model, Progress, TrainParams};
+use placekit::{model_file, summary, Model, Progress, TrainParams};
 
 use crate::args::*;
-use crate::commands::{
-    apply_temporal, classifier_summary, quantizer_summary, record_config, record_model, tracks,
-    usage,
-};
+use crate::commands::{apply_temporal, record_config, record_model, tracks, usage};
 use crate::output::{print_run_reports, write_json, FrameWriter};
 use crate::progress::Bars;
 
@@ -142,8 +138,8 @@ pub fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
         scan_counts(&set, &classes),
         c.laser.scan_stride.max(1),
         model.descriptor().summary(),
-        quantizer_summary(&model),
-        classifier_summary(&model),
+        summary::codebook(&model),
+        summary::classifier(&model),
         c.out.display()
     );
     Ok(())
@@ -275,7 +271,7 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                     RoomDecision::MajorityVote => "a majority vote of its scans",
                 }
             );
-            outln!("classifier: {}", describe_params(&params));
+            outln!("classifier: {}", summary::training_params(&params));
             out!("{}", report.table());
             if let Some(j) = &c.json {
                 write_json(j, &report)?;
@@ -315,7 +311,7 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                 c.laser.scan_stride.max(1),
                 scan_counts(&train, &classes),
                 test.len(),
-                classifier_summary(&model)
+                summary::classifier(&model)
             );
             report_run(&model, &test, &run, &c)
         }
@@ -342,30 +338,6 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             bars.finish();
             report_run(&model, &set, &run, &c)
         }
-    }
-}
-
-fn describe_params(p: &TrainParams) -> String {
-    match &p.classifier {
-        placekit::ClassifierSpec::Boost(b) => format!(
-            "boosted stumps, {:?}, {} rounds{}",
-            b.multiclass,
-            b.rounds,
-            b.rounds_search
-                .as_ref()
-                .map(|s| format!(" (chosen among {:?} by {}-fold CV)", s.candidates, s.folds))
-                .unwrap_or_default()
-        ),
-        placekit::ClassifierSpec::Svm(s) => format!(
-            "SVM {:?}, C = {}{}",
-            s.svm.smo.kernel,
-            s.svm.smo.c,
-            s.search
-                .as_ref()
-                .map(|g| format!(" (C among {:?} by {}-fold CV)", g.cs, g.folds))
-                .unwrap_or_default()
-        ),
-        placekit::ClassifierSpec::NaiveBayes(_) => "naive Bayes".into(),
     }
 }
 
@@ -469,43 +441,6 @@ fn write_feature_rows<N: AsRef<str>, V: IntoIterator<Item = f32>>(
     }
     out.flush()?;
     Ok(())
-}
-
-/// What `describe-model` says of a boosted classifier.
-pub fn boost_summary(m: &Model, b: &Boosted) -> String {
-    let names = m.classes().names();
-    let structure = match b.order() {
-        Some(o) => format!(
-            "decision list {}",
-            o.iter()
-                .map(|&c| names[c].as_str())
-                .collect::<Vec<_>>()
-                .join(" > ")
-        ),
-        None => "one against the rest".into(),
-    };
-    let trained: Vec<String> = b
-        .stages()
-        .iter()
-        .map(|s| s.boost.rounds().to_string())
-        .collect();
-    let grid = if b.rounds_grid.is_empty() {
-        String::new()
-    } else {
-        format!(
-            "; rounds by CV: {}",
-            b.rounds_grid
-                .iter()
-                .map(|(t, a)| format!("{t} {:.2}%", 100.0 * a))
-                .collect::<Vec<_>>()
-                .join(", ")
-        )
-    };
-    format!(
-        "boosted decision stumps (Mozos et al. 2005): {structure}, {} rounds used (trained {}), Platt-calibrated margins{grid}",
-        b.rounds(),
-        trained.join("/")
-    )
 }
 
 /// Plan files under the given paths (folders searched recursively, sorted).

@@ -53,6 +53,7 @@ mod pipeline;
 mod progress;
 pub mod spec;
 mod stream;
+pub mod summary;
 pub mod window_sweep;
 
 pub use describe::{summarise_room, Frame, Sense};
