@@ -36,16 +36,12 @@ use crate::spec::{
     GammaChoice, Integration, KernelChoice, PcaChoice, ResetChoice, SolverChoice,
 };
 use crate::{
-    ClassifierSpec, CodebookSpec, Descriptor, FeatureSpec, GridSpec, Sense, SvmSpec, TemporalModel,
-    TrainParams,
+    ClassifierSpec, CodebookSpec, Descriptor, FeatureSpec, GridSpec, Model, Sense, SvmSpec,
+    TemporalModel, TrainParams,
 };
 
-/// The C values a HoC linear SVM chooses among by cross-validation (Uršič et al. do not say
-/// theirs; with group-aware folds the choice falls low, so the grid reaches 10^-3).
-pub const HOC_C_GRID: [f64; 7] = [0.001, 0.01, 0.1, 1.0, 10.0, 100.0, 1000.0];
+pub use crate::pipeline::{HOC_C_GRID, HOC_POWER};
 
-/// The power map of HoC counts before a laser SVM (the square root; docs/experiments.md).
-pub const HOC_POWER: f32 = 0.5;
 /// Cross-validation folds where none are chosen (and no preset chooses them).
 pub const DEFAULT_FOLDS: usize = 5;
 
@@ -867,6 +863,15 @@ fn part_features(d: &Descriptor, kernel: PartKernel) -> FeatureSpec {
 /// The feature map of `power = p`: none for p = 1 (x^1 is x).
 fn power_map(p: f32) -> Option<f32> {
     (p != 1.0).then_some(p)
+}
+
+impl Model {
+    /// Records the configuration the model was trained with (saved in its file, printed by
+    /// `describe-model --config`).
+    pub fn record_config(&mut self, config: &TrainConfig) -> Result<()> {
+        self.provenance.config = Some(config.to_toml()?);
+        Ok(())
+    }
 }
 
 #[cfg(test)]

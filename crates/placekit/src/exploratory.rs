@@ -33,35 +33,7 @@ use crate::describe::{summarise_room, Description, Descriptor};
 use crate::pipeline::{describe_scans, params_for_scans, Model, TrainParams};
 use crate::progress::Progress;
 
-/// How a room's category is decided from its scans.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum RoomDecision {
-    /// One vector per room (mean and sd of its scans' descriptors), classified once.
-    Summary,
-    /// Every scan classified; the most frequent category wins.
-    MajorityVote,
-}
-
-impl std::str::FromStr for RoomDecision {
-    type Err = placekit_core::ParseError;
-
-    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
-        match s {
-            "summary" => Ok(RoomDecision::Summary),
-            "vote" | "majority" => Ok(RoomDecision::MajorityVote),
-            _ => Err(placekit_core::ParseError::new(s, "summary or vote")),
-        }
-    }
-}
-
-impl std::fmt::Display for RoomDecision {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            RoomDecision::Summary => "summary",
-            RoomDecision::MajorityVote => "vote",
-        })
-    }
-}
+pub use crate::spec::RoomDecision;
 
 /// The default categories of the Domestic Rooms experiments (Uršič et al. 2013, Sec. 5).
 pub const DR_CATEGORIES: [&str; 4] = ["living_room", "corridor", "bathroom", "bedroom"];

@@ -50,7 +50,13 @@ use serde::{Deserialize, Serialize};
 pub use crate::describe::{Describer, Description, Descriptor};
 pub use crate::features::{FeatureMap, FeatureSpec};
 use crate::progress::Progress;
-use crate::stream::Stream;
+
+/// The C values a HoC linear SVM chooses among by cross-validation (Uršič et al. do not say
+/// theirs; with group-aware folds the choice falls low, so the grid reaches 10^-3).
+pub const HOC_C_GRID: [f64; 7] = [0.001, 0.01, 0.1, 1.0, 10.0, 100.0, 1000.0];
+
+/// The power map of HoC counts before a laser SVM (the square root; docs/experiments.md).
+pub const HOC_POWER: f32 = 0.5;
 
 /// Which codebook turns a description into words.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -421,14 +427,14 @@ impl TrainParams {
                 sensor: None,
             },
             FeatureSpec {
-                power: Some(crate::config::HOC_POWER),
+                power: Some(HOC_POWER),
                 scale: true,
                 ..FeatureSpec::default()
             },
             Kernel::Linear,
             100.0,
             Some(GridSpec {
-                cs: crate::config::HOC_C_GRID.to_vec(),
+                cs: HOC_C_GRID.to_vec(),
                 gammas: vec![1.0],
                 relative_gamma: false,
                 folds: 4,
@@ -542,7 +548,7 @@ pub struct Provenance {
     pub images_per_class: Vec<usize>,
     /// The cross-validated accuracy at each grid point, when C and γ were searched.
     pub grid: Vec<GridPoint>,
-    /// The training configuration as a TOML document ([`crate::config::TrainConfig`]), when
+    /// The training configuration as a TOML document (the `TrainConfig` of `config`), when
     /// the trainer recorded one (`placekit train` does; models of format 4 and older have
     /// none). `placekit describe-model --config` prints it, so the run can be repeated.
     pub config: Option<String>,
@@ -911,12 +917,6 @@ impl Model {
         &self.provenance
     }
 
-    /// Records the configuration the model was trained with (saved in its file).
-    pub fn record_config(&mut self, config: &crate::config::TrainConfig) -> Result<()> {
-        self.provenance.config = Some(config.to_toml()?);
-        Ok(())
-    }
-
     /// A fresh describer for this model.
     pub fn describer(&self) -> Result<Describer> {
         Describer::new(&self.descriptor)
@@ -1059,11 +1059,6 @@ impl Model {
                 Ok(placekit_core::logspace::arg_max(&self.log_posterior(&ll)))
             }
         }
-    }
-
-    /// A stream over frames with this model's temporal integration.
-    pub fn stream(&self) -> Result<Stream<&Model>> {
-        Stream::new(self)
     }
 
     /// Checks internal consistency (used after loading a file).

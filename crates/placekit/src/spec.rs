@@ -21,6 +21,7 @@ use placekit_learn::pca::Components;
 use placekit_learn::svm::kernel_map::{KernelMap, MappedKernel};
 use placekit_learn::svm::Kernel;
 use placekit_temporal::{ChangePointParams, ResetMode};
+use serde::{Deserialize, Serialize};
 
 pub use placekit_core::ParseError;
 
@@ -646,8 +647,38 @@ pub fn round_trip_all(s: &str) -> Result<(), String> {
     round_trip::<PcaChoice>(s)?;
     round_trip::<CountOrNone>(s)?;
     round_trip::<WindowLength>(s)?;
-    round_trip::<crate::exploratory::RoomDecision>(s)?;
+    round_trip::<RoomDecision>(s)?;
     Ok(())
+}
+
+/// How a room's category is decided from its scans.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum RoomDecision {
+    /// One vector per room (mean and sd of its scans' descriptors), classified once.
+    Summary,
+    /// Every scan classified; the most frequent category wins.
+    MajorityVote,
+}
+
+impl std::str::FromStr for RoomDecision {
+    type Err = placekit_core::ParseError;
+
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        match s {
+            "summary" => Ok(RoomDecision::Summary),
+            "vote" | "majority" => Ok(RoomDecision::MajorityVote),
+            _ => Err(placekit_core::ParseError::new(s, "summary or vote")),
+        }
+    }
+}
+
+impl std::fmt::Display for RoomDecision {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            RoomDecision::Summary => "summary",
+            RoomDecision::MajorityVote => "vote",
+        })
+    }
 }
 
 #[cfg(test)]

@@ -60,6 +60,13 @@ pub(crate) fn integrator(model: &Model) -> Result<Option<Box<dyn TemporalIntegra
     })
 }
 
+impl Model {
+    /// A stream over frames with this model's temporal integration.
+    pub fn stream(&self) -> Result<Stream<&Model>> {
+        Stream::new(self)
+    }
+}
+
 impl Stream<Arc<Model>> {
     /// A stream that shares ownership of its model.
     pub fn shared(model: Arc<Model>) -> Result<Self> {
