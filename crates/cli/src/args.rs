@@ -509,7 +509,7 @@ pub struct EvalCmd {
     pub room_decision: RoomDecision,
     /// Where the results go besides stdout (set by `placekit report`).
     #[arg(skip)]
-    pub record: crate::report::Recorder,
+    pub record: crate::recorder::Recorder,
 }
 
 #[derive(Args, Debug)]

@@ -9,8 +9,10 @@ use placekit::ros2::{BeliefWriter, PlaceBelief, TopicReader};
 use placekit::{Model, Sense};
 
 use crate::args::{BagEncoding, ClassifyCmd, MakeBagCmd};
-use crate::commands::{frames_from_inputs, tracks, usage};
+use crate::inputs::{frames_from_inputs, read_scans};
+use crate::output::tracks;
 use crate::output::FrameWriter;
+use crate::usage::usage;
 
 /// Classifies `--topic` of `bag`.
 pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path) -> Result<()> {
@@ -121,7 +123,7 @@ pub fn make_bag(c: MakeBagCmd) -> Result<()> {
         if !c.inputs.is_empty() || c.sequence.is_some() {
             return Err(usage("make-bag takes images or --laser-log, not both"));
         }
-        let set = crate::laser::read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
+        let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
         let kind = SensorType::LaserScan;
         let topic = c.topic.clone().unwrap_or_else(|| "/scan".into());
         let channel = bag.add_topic(&topic, kind.name(), &kind.definition())?;

@@ -4,59 +4,26 @@ use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use placekit::eval::dataset::folder::list_images;
 use placekit::eval::dataset::tour::{build_tour, TourParams};
-use placekit::eval::dataset::{Frame, ImageSet, Sequence};
-use placekit::eval::plot::{timeline, Track};
+use placekit::eval::dataset::{ImageSet, Sequence};
+use placekit::eval::plot::timeline;
 use placekit::eval::protocol::aggregate_groups;
 use placekit::eval::report::Section;
 use placekit::experiment::{
     check_scored_frames, evaluate_images, leave_one_group_out, random_splits_report, run_sequence,
     sequence_pairs_report,
 };
-use placekit::temporal::ChangePointParams;
 use placekit::vision::decode::ImageLoader;
-use placekit::window_sweep::{window_sweep, SweepSettings};
 use placekit::{model_file, summary, Describer, Description, Model, TemporalModel, TrainParams};
 
 use crate::args::*;
-use crate::output::{print_run_reports, write_json, FrameWriter};
+use crate::config::apply_temporal;
+use crate::inputs::frames_from_inputs;
+use crate::output::{
+    numbered, print_report, print_run_reports, sweep_sequences, tracks, write_json, FrameWriter,
+};
 use crate::progress::Bars;
-
-/// An error in how the command was called (exit code 2).
-#[derive(Debug)]
-pub struct UsageError(pub String);
-
-impl std::fmt::Display for UsageError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for UsageError {}
-
-pub(crate) fn usage(msg: impl Into<String>) -> anyhow::Error {
-    UsageError(msg.into()).into()
-}
-
-pub fn run(cli: Cli) -> Result<()> {
-    crate::preflight::check(&cli)?;
-    let bars = Bars::new(cli.quiet);
-    match cli.command {
-        Command::Train(c) => train(*c, &bars),
-        Command::Eval(c) => eval(*c, &bars),
-        Command::Report(c) => crate::report::report(*c, &bars),
-        Command::Classify(c) => classify(c, &bars),
-        Command::Describe(c) => describe(c),
-        Command::DescribeModel(c) => describe_model(c),
-        Command::MakeTour(c) => make_tour(c),
-        Command::Demo(c) => demo(c, &bars),
-        Command::Simulate(c) => crate::laser::simulate(c, &bars),
-        Command::Compare(c) => crate::laser::compare(c),
-        Command::LearnParts(c) => crate::laser::learn_parts(c, &bars),
-        Command::MakeBag(c) => crate::bag::make_bag(c),
-    }
-}
+use crate::usage::usage;
 
 fn restrict(set: ImageSet, classes: &ClassArgs) -> Result<ImageSet> {
     Ok(match &classes.classes {
@@ -87,7 +54,7 @@ fn warn_matrix_budget(params: &TrainParams, images: usize) {
     }
 }
 
-fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
+pub(crate) fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
     if !c.laser.laser_log.is_empty() {
         return crate::laser::train(c, bars);
     }
@@ -147,7 +114,7 @@ fn eval_sequence_pairs(c: &EvalCmd, bars: &Bars) -> Result<()> {
     }
     let config = c.train.config()?;
     let params = config.to_params()?;
-    record_config(c, &config)?;
+    c.record.protocol_config(&config)?;
     let sequences: Vec<(String, Sequence)> = c
         .sequence
         .iter()
@@ -240,7 +207,7 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             .ok_or_else(|| usage("--protocol needs --data"))?;
         let config = c.train.config()?;
         let params = config.to_params()?;
-        record_config(&c, &config)?;
+        c.record.protocol_config(&config)?;
         return match protocol {
             ProtocolArg::SequencePairs | ProtocolArg::Exploratory | ProtocolArg::SingleShot => {
                 unreachable!("handled above")
@@ -378,7 +345,7 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
         .ok_or_else(|| usage("eval needs --model (or --protocol to train per fold)"))?;
     let mut model = model_file::load(model_path)?;
     apply_temporal(&mut model, &c.train.temporal)?;
-    record_model(&c, model_path, &model)?;
+    c.record.model_file(model_path, &model)?;
     if !c.sequence.is_empty() && !c.sweep_window.is_empty() {
         let evidence = sequence_evidence(&model, &c, bars)?;
         return sweep_sequences(&model, &c, evidence, bars);
@@ -489,174 +456,7 @@ fn sequence_evidence(
     Ok(evidence)
 }
 
-/// Accuracy against the window length for each reset mode, on one evidence pass per sequence.
-pub(crate) fn sweep_sequences(
-    model: &Model,
-    c: &EvalCmd,
-    evidence: Vec<(Sequence, Vec<Vec<f64>>)>,
-    _bars: &Bars,
-) -> Result<()> {
-    let settings = SweepSettings {
-        lengths: c.sweep_window.clone(),
-        resets: c.sweep_reset.clone(),
-        cusum: ChangePointParams {
-            drift: c.train.temporal.cusum_drift,
-            threshold: c.train.temporal.cusum_threshold,
-        },
-    };
-    let r = window_sweep(model, &evidence, &settings, c.classes.classes.as_deref())?;
-    let ticks: Vec<String> = settings.lengths.iter().map(|l| l.to_string()).collect();
-    let series: Vec<(String, Vec<f64>)> = r
-        .sweep
-        .iter()
-        .map(|s| (s.integrator.clone(), s.mean_class_accuracy.clone()))
-        .collect();
-    let (bayes, single) = (r.bayes_filter, r.single_frames);
-    outln!(
-        "{} sequence(s); mean over sequences of the mean class accuracy (%), filtered decisions",
-        evidence.len()
-    );
-    out!("{:<22}", "L");
-    for t in &ticks {
-        out!(" {t:>7}");
-    }
-    outln!();
-    for (name, ys) in &series {
-        out!("{name:<22}");
-        for y in ys {
-            out!(" {:>7.2}", 100.0 * y);
-        }
-        outln!();
-    }
-    outln!("{:<22} {:>7.2}", "Bayes filter p=0.99", 100.0 * bayes);
-    outln!("{:<22} {:>7.2}", "single frames", 100.0 * single);
-    let mut all = series;
-    all.push((
-        "Bayes filter (p_stay 0.99)".into(),
-        vec![bayes; ticks.len()],
-    ));
-    all.push(("single frames".into(), vec![single; ticks.len()]));
-    const TITLE: &str = "accuracy against the integration window L";
-    const X_LABEL: &str = "window length L (frames)";
-    if let Some(p) = &c.plot {
-        placekit::eval::plot::lines(p, TITLE, X_LABEL, &ticks, &all)?;
-    }
-    c.record.section(|| Section::Sweep {
-        heading: TITLE.into(),
-        x_label: X_LABEL.into(),
-        ticks: ticks.clone(),
-        series: all.clone(),
-    });
-    if let Some(j) = &c.json {
-        let mut v = serde_json::to_value(&r)?;
-        v["sequences"] = serde_json::json!(c.sequence);
-        write_json(j, &v)?;
-    }
-    Ok(())
-}
-
-/// `dir/name.png` -> `dir/name-3.png`.
-pub(crate) fn numbered(p: &Path, k: usize) -> PathBuf {
-    let stem = p
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let ext = p
-        .extension()
-        .map(|e| format!(".{}", e.to_string_lossy()))
-        .unwrap_or_default();
-    p.with_file_name(format!("{stem}-{k}{ext}"))
-}
-
-/// Prints one evaluation's table (and confusion matrix with `--confusion`), writes its JSON,
-/// and records it under `heading`.
-pub(crate) fn print_report(
-    r: &placekit::eval::metrics::Report,
-    c: &EvalCmd,
-    heading: &str,
-) -> Result<()> {
-    out!("{}", r.table());
-    if c.confusion {
-        out!("{}", r.confusion_table());
-    }
-    if let Some(j) = &c.json {
-        write_json(j, r)?;
-    }
-    c.record.section(|| Section::Accuracy {
-        heading: heading.into(),
-        report: r.clone(),
-    });
-    Ok(())
-}
-
-/// Records the description of the model an evaluation runs (after its temporal flags).
-pub(crate) fn record_model(c: &EvalCmd, path: &Path, model: &Model) -> Result<()> {
-    c.record.model(|| {
-        let bytes = std::fs::read(path).map_err(|e| placekit::core::Error::io(path, e))?;
-        Ok(summary::model_file(model, path, &bytes))
-    })
-}
-
-/// Records the configuration of a protocol that trains one model per fold.
-pub(crate) fn record_config(c: &EvalCmd, config: &placekit::config::TrainConfig) -> Result<()> {
-    c.record.model(|| {
-        Ok(format!(
-            "each fold trains its own model with this configuration (train --config accepts it):\n\n{}",
-            config.to_toml()?
-        ))
-    })
-}
-
-pub(crate) fn tracks(
-    truth: Option<&[Option<usize>]>,
-    outputs: &[placekit::FrameOutput],
-) -> Vec<Track> {
-    let mut t = Vec::new();
-    if let Some(truth) = truth {
-        t.push(Track {
-            name: "ground truth".into(),
-            labels: truth.to_vec(),
-        });
-    }
-    t.push(Track {
-        name: "filtered".into(),
-        labels: outputs.iter().map(|o| Some(o.filtered)).collect(),
-    });
-    t.push(Track {
-        name: "unfiltered".into(),
-        labels: outputs.iter().map(|o| Some(o.predicted)).collect(),
-    });
-    t
-}
-
-pub(crate) fn apply_temporal(model: &mut Model, t: &TemporalArgs) -> Result<()> {
-    if let Some(tm) = t.temporal()? {
-        model.set_temporal(tm)?;
-    }
-    Ok(())
-}
-
-pub(crate) fn frames_from_inputs(inputs: &[PathBuf]) -> Result<Sequence> {
-    let mut frames = Vec::new();
-    for p in inputs {
-        let files = if p.is_dir() {
-            list_images(p)?
-        } else if p.is_file() || !p.exists() {
-            vec![p.clone()]
-        } else {
-            return Err(usage(format!("{}: not a file or folder", p.display())));
-        };
-        frames.extend(files.into_iter().map(|path| Frame {
-            path: Some(path),
-            label: None,
-            segment: 0,
-            time: None,
-        }));
-    }
-    Ok(Sequence { frames })
-}
-
-fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
+pub(crate) fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
     let mut model = model_file::load(&c.model)?;
     let explicit_temporal = c.temporal.temporal()?.is_some();
     apply_temporal(&mut model, &c.temporal)?;
@@ -801,7 +601,7 @@ fn classify_stdin<W: Write>(
     Ok(())
 }
 
-fn describe(c: DescribeCmd) -> Result<()> {
+pub(crate) fn describe(c: DescribeCmd) -> Result<()> {
     if !c.laser.laser_log.is_empty() {
         return crate::laser::describe(&c);
     }
@@ -892,7 +692,7 @@ fn describe(c: DescribeCmd) -> Result<()> {
     Ok(())
 }
 
-fn describe_model(c: DescribeModelCmd) -> Result<()> {
+pub(crate) fn describe_model(c: DescribeModelCmd) -> Result<()> {
     let bytes = std::fs::read(&c.model).map_err(|e| placekit::core::Error::io(&c.model, e))?;
     let m = model_file::from_bytes(&bytes, &c.model)?;
     if let Some(out) = &c.upgrade {
@@ -927,7 +727,7 @@ fn describe_model(c: DescribeModelCmd) -> Result<()> {
     Ok(())
 }
 
-fn make_tour(c: MakeTourCmd) -> Result<()> {
+pub(crate) fn make_tour(c: MakeTourCmd) -> Result<()> {
     let timeline = Sequence::read(&c.labels)?;
     let dir =
         std::fs::canonicalize(&c.images).with_context(|| format!("{}", c.images.display()))?;
@@ -974,7 +774,7 @@ fn make_tour(c: MakeTourCmd) -> Result<()> {
     Ok(())
 }
 
-fn demo(c: DemoCmd, bars: &Bars) -> Result<()> {
+pub(crate) fn demo(c: DemoCmd, bars: &Bars) -> Result<()> {
     let params = placekit::demo::DemoParams {
         seed: c.seed.unwrap_or(placekit::demo::DemoParams::default().seed),
         ..Default::default()

@@ -131,6 +131,14 @@ impl ModelArgs {
     }
 }
 
+/// Sets the model's temporal integration from the temporal flags, when any is given.
+pub(crate) fn apply_temporal(model: &mut placekit::Model, t: &TemporalArgs) -> Result<()> {
+    if let Some(tm) = t.temporal()? {
+        model.set_temporal(tm)?;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

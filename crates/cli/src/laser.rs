@@ -16,7 +16,6 @@ use placekit::exploratory::{
 };
 use placekit::laser::io::carmen::CarmenOptions;
 use placekit::laser::io::dr::{self, DrRow};
-use placekit::laser::io::ReadOptions;
 use placekit::laser::sensor::SensorModel;
 use placekit::laser::simulate::{random_poses, simulate_rooms, RoomsParams, NO_ROOM};
 use placekit::laser::tour::{cross_room_tour, TourParams};
@@ -24,43 +23,12 @@ use placekit::laser::world::{floorplan, labelled_map, World};
 use placekit::{model_file, summary, Model, Progress, TrainParams};
 
 use crate::args::*;
-use crate::commands::{apply_temporal, record_config, record_model, tracks, usage};
+use crate::config::apply_temporal;
+use crate::inputs::{read_all, read_scans, selected};
+use crate::output::tracks;
 use crate::output::{print_run_reports, write_json, FrameWriter};
 use crate::progress::Bars;
-
-/// Reads every `--laser-log` (a CARMEN log takes the next `--labels` file), then keeps the
-/// `--split` part.
-pub(crate) fn read_scans(logs: &[PathBuf], labels: &[PathBuf], a: &LaserArgs) -> Result<ScanSet> {
-    selected(read_all(logs, labels, a)?, a)
-}
-
-/// The `--split` / `--part` part of `set` (all of it without `--split`).
-fn selected(set: ScanSet, a: &LaserArgs) -> Result<ScanSet> {
-    Ok(match &a.split {
-        Some(s) => s.part(&set, a.part)?,
-        None => set,
-    })
-}
-
-/// Reads every log, DR file or folder of `logs`, whole, and says how many lines `--lenient`
-/// skipped.
-fn read_all(logs: &[PathBuf], labels: &[PathBuf], a: &LaserArgs) -> Result<ScanSet> {
-    let options = CarmenOptions {
-        read: ReadOptions { lenient: a.lenient },
-        max_range: a.max_range,
-    };
-    let set = ScanSet::read_all(logs, labels, options)?;
-    if !set.skipped.is_empty() {
-        eprintln!(
-            "placekit: skipped {} bad line(s) (--lenient); first: {}:{}: {}",
-            set.skipped.len(),
-            set.skipped[0].0,
-            set.skipped[0].1.line,
-            set.skipped[0].1.message
-        );
-    }
-    Ok(set)
-}
+use crate::usage::usage;
 
 /// `learn-parts`.
 pub fn learn_parts(c: LearnPartsCmd, bars: &Bars) -> Result<()> {
@@ -245,7 +213,7 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
             let classes = scored_classes(&set, c.classes.classes.as_deref())?;
             let (config, params) = laser_params(&c.train, &classes)?;
-            record_config(&c, &config)?;
+            c.record.protocol_config(&config)?;
             let decision = c.room_decision;
             let ep = ExploratoryParams {
                 trials: c.trials,
@@ -296,7 +264,7 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             let train = selected(all, &c.laser)?;
             let classes = train.classes(c.classes.classes.as_deref())?;
             let (config, params) = laser_params(&c.train, &classes)?;
-            record_config(&c, &config)?;
+            c.record.protocol_config(&config)?;
             let mut model = train_scan_set(&params, &train, &classes, c.laser.scan_stride, bars)?;
             apply_temporal(&mut model, &c.train.temporal)?;
             let run = run_scans(&model, &test, scored, bars)?;
@@ -321,13 +289,13 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             })?;
             let mut model = model_file::load(model_path)?;
             apply_temporal(&mut model, &c.train.temporal)?;
-            record_model(&c, model_path, &model)?;
+            c.record.model_file(model_path, &model)?;
             let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
             if !c.sweep_window.is_empty() {
                 let scans: Vec<&placekit::laser::Scan> = set.scans.iter().collect();
                 let lls = placekit::experiment::scan_log_likelihoods(&model, &scans, bars)?;
                 bars.finish();
-                return crate::commands::sweep_sequences(
+                return crate::output::sweep_sequences(
                     &model,
                     &c,
                     vec![(set.to_sequence(), lls)],

@@ -1,11 +1,16 @@
 //! The `placekit` command: a thin layer over the `placekit` library.
 //!
-//! Subcommands: `train`, `eval`, `classify`, `describe`, `describe-model`, `make-tour`,
-//! `demo`, `simulate`, `compare`, `learn-parts`, `report` (in `report.rs`); laser scans are handled in `laser.rs`. Every piece of logic lives in the library; this file parses arguments, shows
-//! progress on stderr (only when it is a terminal, and not with `--quiet`), prints results and
-//! maps errors to exit codes: 0 success, 1 failure while working, 2 for every invalid argument
-//! or parameter value (clap's own code for usage errors, and the library's invalid-parameter
-//! errors). A closed stdout (`placekit classify ... | head`) ends quietly with 0.
+//! `main` parses the arguments and hands each subcommand to its function: `commands.rs`
+//! (train, eval, classify, describe, describe-model, make-tour, demo), `laser.rs` (the same on
+//! scans, simulate, compare, learn-parts), `bag.rs` (make-bag, classify --bag), `report.rs`.
+//! Below them: `inputs.rs` reads what a command is given, `output.rs` prints results,
+//! `recorder.rs` keeps them for a report, `config.rs` turns flags into the library's
+//! configuration, `preflight.rs` checks flags before any work, `usage.rs` is the usage error.
+//! Every piece of logic lives in the library; the CLI shows progress on stderr (only when it
+//! is a terminal, and not with `--quiet`), prints results and maps errors to exit codes: 0
+//! success, 1 failure while working, 2 for every invalid argument or parameter value (clap's
+//! own code for usage errors, and the library's invalid-parameter errors). A closed stdout
+//! (`placekit classify ... | head`) ends quietly with 0.
 
 #[macro_use]
 mod output;
@@ -13,10 +18,13 @@ mod args;
 mod bag;
 mod commands;
 mod config;
+mod inputs;
 mod laser;
 mod preflight;
 mod progress;
+mod recorder;
 mod report;
+mod usage;
 
 use std::process::ExitCode;
 
@@ -42,7 +50,7 @@ fn main() -> ExitCode {
             return ExitCode::from(1);
         }
     }
-    match commands::run(cli) {
+    match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             if is_broken_pipe(&e) {
@@ -72,7 +80,7 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
 /// working (exit 1): the CLI's own usage errors and the library's invalid-parameter errors.
 fn is_usage(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
-        c.downcast_ref::<commands::UsageError>().is_some()
+        c.downcast_ref::<usage::UsageError>().is_some()
             || matches!(
                 c.downcast_ref::<placekit::core::Error>(),
                 Some(
@@ -81,4 +89,24 @@ fn is_usage(e: &anyhow::Error) -> bool {
                 )
             )
     })
+}
+
+/// Runs the parsed command line: one function per subcommand.
+fn run(cli: args::Cli) -> anyhow::Result<()> {
+    preflight::check(&cli)?;
+    let bars = progress::Bars::new(cli.quiet);
+    match cli.command {
+        args::Command::Train(c) => commands::train(*c, &bars),
+        args::Command::Eval(c) => commands::eval(*c, &bars),
+        args::Command::Report(c) => report::report(*c, &bars),
+        args::Command::Classify(c) => commands::classify(c, &bars),
+        args::Command::Describe(c) => commands::describe(c),
+        args::Command::DescribeModel(c) => commands::describe_model(c),
+        args::Command::MakeTour(c) => commands::make_tour(c),
+        args::Command::Demo(c) => commands::demo(c, &bars),
+        args::Command::Simulate(c) => laser::simulate(c, &bars),
+        args::Command::Compare(c) => laser::compare(c),
+        args::Command::LearnParts(c) => laser::learn_parts(c, &bars),
+        args::Command::MakeBag(c) => bag::make_bag(c),
+    }
 }

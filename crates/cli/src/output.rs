@@ -25,16 +25,21 @@ macro_rules! outln {
 }
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::Result;
 use placekit::core::ClassSet;
+use placekit::eval::dataset::Sequence;
 use placekit::eval::metrics::Report;
+use placekit::eval::plot::Track;
 use placekit::eval::report::Section;
-use placekit::FrameOutput;
+use placekit::temporal::ChangePointParams;
+use placekit::window_sweep::{window_sweep, SweepSettings};
+use placekit::{FrameOutput, Model};
 use serde::Serialize;
 
 use crate::args::{EvalCmd, FrameFormat};
+use crate::progress::Bars;
 
 /// Writes one line per frame: its answer (status `ok`), or why it has none (status `error`:
 /// an unreadable image, a path that is not UTF-8); a JSON line names the classes of its
@@ -230,4 +235,126 @@ pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
     s.push('\n');
     placekit::core::fsio::write_atomic(path, s.as_bytes())?;
     Ok(())
+}
+
+/// Accuracy against the window length for each reset mode, on one evidence pass per sequence.
+pub(crate) fn sweep_sequences(
+    model: &Model,
+    c: &EvalCmd,
+    evidence: Vec<(Sequence, Vec<Vec<f64>>)>,
+    _bars: &Bars,
+) -> Result<()> {
+    let settings = SweepSettings {
+        lengths: c.sweep_window.clone(),
+        resets: c.sweep_reset.clone(),
+        cusum: ChangePointParams {
+            drift: c.train.temporal.cusum_drift,
+            threshold: c.train.temporal.cusum_threshold,
+        },
+    };
+    let r = window_sweep(model, &evidence, &settings, c.classes.classes.as_deref())?;
+    let ticks: Vec<String> = settings.lengths.iter().map(|l| l.to_string()).collect();
+    let series: Vec<(String, Vec<f64>)> = r
+        .sweep
+        .iter()
+        .map(|s| (s.integrator.clone(), s.mean_class_accuracy.clone()))
+        .collect();
+    let (bayes, single) = (r.bayes_filter, r.single_frames);
+    outln!(
+        "{} sequence(s); mean over sequences of the mean class accuracy (%), filtered decisions",
+        evidence.len()
+    );
+    out!("{:<22}", "L");
+    for t in &ticks {
+        out!(" {t:>7}");
+    }
+    outln!();
+    for (name, ys) in &series {
+        out!("{name:<22}");
+        for y in ys {
+            out!(" {:>7.2}", 100.0 * y);
+        }
+        outln!();
+    }
+    outln!("{:<22} {:>7.2}", "Bayes filter p=0.99", 100.0 * bayes);
+    outln!("{:<22} {:>7.2}", "single frames", 100.0 * single);
+    let mut all = series;
+    all.push((
+        "Bayes filter (p_stay 0.99)".into(),
+        vec![bayes; ticks.len()],
+    ));
+    all.push(("single frames".into(), vec![single; ticks.len()]));
+    const TITLE: &str = "accuracy against the integration window L";
+    const X_LABEL: &str = "window length L (frames)";
+    if let Some(p) = &c.plot {
+        placekit::eval::plot::lines(p, TITLE, X_LABEL, &ticks, &all)?;
+    }
+    c.record.section(|| Section::Sweep {
+        heading: TITLE.into(),
+        x_label: X_LABEL.into(),
+        ticks: ticks.clone(),
+        series: all.clone(),
+    });
+    if let Some(j) = &c.json {
+        let mut v = serde_json::to_value(&r)?;
+        v["sequences"] = serde_json::json!(c.sequence);
+        write_json(j, &v)?;
+    }
+    Ok(())
+}
+
+/// `dir/name.png` -> `dir/name-3.png`.
+pub(crate) fn numbered(p: &Path, k: usize) -> PathBuf {
+    let stem = p
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let ext = p
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
+    p.with_file_name(format!("{stem}-{k}{ext}"))
+}
+
+/// Prints one evaluation's table (and confusion matrix with `--confusion`), writes its JSON,
+/// and records it under `heading`.
+pub(crate) fn print_report(
+    r: &placekit::eval::metrics::Report,
+    c: &EvalCmd,
+    heading: &str,
+) -> Result<()> {
+    out!("{}", r.table());
+    if c.confusion {
+        out!("{}", r.confusion_table());
+    }
+    if let Some(j) = &c.json {
+        write_json(j, r)?;
+    }
+    c.record.section(|| Section::Accuracy {
+        heading: heading.into(),
+        report: r.clone(),
+    });
+    Ok(())
+}
+
+pub(crate) fn tracks(
+    truth: Option<&[Option<usize>]>,
+    outputs: &[placekit::FrameOutput],
+) -> Vec<Track> {
+    let mut t = Vec::new();
+    if let Some(truth) = truth {
+        t.push(Track {
+            name: "ground truth".into(),
+            labels: truth.to_vec(),
+        });
+    }
+    t.push(Track {
+        name: "filtered".into(),
+        labels: outputs.iter().map(|o| Some(o.filtered)).collect(),
+    });
+    t.push(Track {
+        name: "unfiltered".into(),
+        labels: outputs.iter().map(|o| Some(o.predicted)).collect(),
+    });
+    t
 }

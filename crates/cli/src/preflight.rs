@@ -126,7 +126,7 @@ pub fn check_flags_used(matches: &clap::ArgMatches) -> Result<()> {
     if given.is_empty() {
         return Ok(());
     }
-    Err(anyhow::Error::new(crate::commands::UsageError(format!(
+    Err(anyhow::Error::new(crate::usage::UsageError(format!(
         "{} set{} how a model is trained, but `eval --model` evaluates a model already trained: drop {}, or train with them (placekit train, or eval --protocol)",
         given.join(", "),
         if given.len() == 1 { "s" } else { "" },
