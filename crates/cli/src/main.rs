@@ -1,8 +1,9 @@
 //! The `placekit` command: a thin layer over the `placekit` library.
 //!
-//! `main` parses the arguments and hands each subcommand to its function: `commands.rs`
-//! (train, eval, classify, describe, describe-model, make-tour, demo), `laser.rs` (the same on
-//! scans, simulate, compare, learn-parts), `bag.rs` (make-bag, classify --bag), `report.rs`.
+//! `main` parses the arguments and hands each subcommand to its function, one file each in
+//! `commands/` (train, eval, classify, describe, describe-model, make-tour, demo, simulate,
+//! compare, learn-parts), `bag.rs` (make-bag, classify --bag) and `report.rs`; `laser.rs` is
+//! train, eval, classify and describe on scans (`--laser-log`).
 //! Below them: `inputs.rs` reads what a command is given, `output.rs` prints results,
 //! `recorder.rs` keeps them for a report, `config.rs` turns flags into the library's
 //! configuration, `preflight.rs` checks flags before any work, `usage.rs` is the usage error.
@@ -104,9 +105,9 @@ fn run(cli: args::Cli) -> anyhow::Result<()> {
         args::Command::DescribeModel(c) => commands::describe_model(c),
         args::Command::MakeTour(c) => commands::make_tour(c),
         args::Command::Demo(c) => commands::demo(c, &bars),
-        args::Command::Simulate(c) => laser::simulate(c, &bars),
-        args::Command::Compare(c) => laser::compare(c),
-        args::Command::LearnParts(c) => laser::learn_parts(c, &bars),
+        args::Command::Simulate(c) => commands::simulate(c, &bars),
+        args::Command::Compare(c) => commands::compare(c),
+        args::Command::LearnParts(c) => commands::learn_parts(c, &bars),
         args::Command::MakeBag(c) => bag::make_bag(c),
     }
 }

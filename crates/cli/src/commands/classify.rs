@@ -1,0 +1,162 @@
+//! `placekit classify`: one line per frame (files, folders, a sequence, a list on stdin, a
+//! bag), through the model's stream.
+
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use placekit::eval::dataset::Sequence;
+use placekit::eval::plot::timeline;
+use placekit::{model_file, Model, TemporalModel};
+
+use crate::args::ClassifyCmd;
+use crate::config::apply_temporal;
+use crate::inputs::frames_from_inputs;
+use crate::output::{tracks, FrameWriter};
+use crate::progress::Bars;
+use crate::usage::usage;
+
+pub(crate) fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
+    let mut model = model_file::load(&c.model)?;
+    let explicit_temporal = c.temporal.temporal()?.is_some();
+    apply_temporal(&mut model, &c.temporal)?;
+    let sources = [
+        !c.inputs.is_empty(),
+        c.sequence.is_some(),
+        c.list.is_some(),
+        c.bag.is_some(),
+        !c.laser.laser_log.is_empty(),
+    ];
+    if sources.iter().filter(|&&s| s).count() != 1 {
+        return Err(usage("give exactly one of: image files/folders, --sequence FILE, --list FILE (or `-` for stdin), --bag FILE --topic T, --laser-log FILE"));
+    }
+    if !c.laser.laser_log.is_empty() {
+        return crate::laser::classify(&model, &c, bars);
+    }
+    if let Some(bag) = &c.bag {
+        return crate::bag::classify(&model, &c, bag);
+    }
+    let stdout = std::io::stdout();
+    let mut writer = FrameWriter::new(
+        std::io::BufWriter::new(stdout.lock()),
+        c.format,
+        model.classes().clone(),
+    )?;
+    if c.list.as_deref() == Some(Path::new("-")) {
+        return classify_stdin(&model, &mut writer, c.plot.as_deref(), c.strict);
+    }
+    let seq = if let Some(s) = &c.sequence {
+        Sequence::read(s)?
+    } else if let Some(l) = &c.list {
+        let text = std::fs::read_to_string(l)
+            .with_context(|| format!("{}: cannot read the list", l.display()))?;
+        let base = l.parent().unwrap_or(Path::new("."));
+        let paths: Vec<PathBuf> = text
+            .lines()
+            .map(str::trim)
+            .filter(|s| !s.is_empty())
+            .map(|s| base.join(s))
+            .collect();
+        frames_from_inputs(&paths)?
+    } else {
+        frames_from_inputs(&c.inputs)?
+    };
+    if seq.is_empty() {
+        return Err(usage("no images to classify"));
+    }
+    if !c.inputs.is_empty() && !explicit_temporal {
+        model.set_temporal(TemporalModel::None)?;
+        eprintln!(
+            "placekit: {} image(s) classified one by one: files and folders are not a sequence (--integrate bayes runs the filter over them in this order; --sequence and --list are sequences)",
+            seq.len()
+        );
+    }
+    let evidence = placekit::experiment::sequence_evidence(&model, &seq, bars)?;
+    bars.finish();
+    let oracle = model.temporal().wants_oracle_reset();
+    let mut stream = model.stream()?;
+    let frame_truth = placekit::experiment::truth(&model, &seq, None);
+    let (mut outputs, mut truth) = (Vec::new(), Vec::new());
+    for (i, f) in seq.frames.iter().enumerate() {
+        if seq.restarts_at(i, oracle) {
+            stream.reset();
+        }
+        let path = f.path.as_deref().unwrap_or(Path::new(""));
+        match evidence.frame(i) {
+            Ok(ll) => {
+                let o = stream.push_log_likelihood(ll)?;
+                writer.write(i, path, f.label.as_deref(), &o)?;
+                truth.push(frame_truth[i]);
+                outputs.push(o);
+            }
+            Err(e) if c.strict => return Err(anyhow::anyhow!("frame {i}: {e}")),
+            Err(e) => writer.write_error(i, &path.to_string_lossy(), &e.to_string())?,
+        }
+    }
+    writer.flush()?;
+    if let Some(p) = &c.plot {
+        let labelled = seq.frames.iter().any(|f| f.label.is_some());
+        let t = tracks(labelled.then_some(truth.as_slice()), &outputs);
+        timeline(p, model.classes().names(), &t, "placekit classify")?;
+    }
+    Ok(())
+}
+
+/// Frame by frame from stdin, printing each answer as soon as it is known. Blank lines are
+/// skipped (they use no frame number); a line whose image cannot be read or classified, or
+/// that is not UTF-8, gets an error line and the stream goes on (with `strict`, it ends the
+/// command).
+fn classify_stdin<W: Write>(
+    model: &Model,
+    writer: &mut FrameWriter<W>,
+    plot: Option<&Path>,
+    strict: bool,
+) -> Result<()> {
+    let mut stream = model.stream()?;
+    let mut outputs = Vec::new();
+    let mut frame = 0;
+    for line in std::io::stdin().lock().split(b'\n') {
+        let line = line.context("reading stdin")?;
+        let text = std::str::from_utf8(&line).map(str::trim);
+        if text.is_ok_and(str::is_empty) {
+            continue;
+        }
+        let i = frame;
+        frame += 1;
+        let result = match text {
+            Ok(p) => model
+                .image_loader()
+                .load_gray(Path::new(p))
+                .and_then(|img| stream.push(&img))
+                .map_err(|e| e.to_string()),
+            Err(_) => Err(format!(
+                "the path is not UTF-8 text (bytes {:02x?}); rename the file or list it in UTF-8",
+                line.trim_ascii()
+            )),
+        };
+        let shown = text.unwrap_or("");
+        match result {
+            Ok(o) => {
+                writer.write(i, Path::new(shown), None, &o)?;
+                if plot.is_some() {
+                    outputs.push(o);
+                }
+            }
+            Err(e) if strict => {
+                writer.flush()?;
+                return Err(anyhow::anyhow!("frame {i}: {e}"));
+            }
+            Err(e) => writer.write_error(i, shown, &e)?,
+        }
+        writer.flush()?;
+    }
+    if let Some(p) = plot {
+        timeline(
+            p,
+            model.classes().names(),
+            &tracks(None, &outputs),
+            "placekit classify",
+        )?;
+    }
+    Ok(())
+}

@@ -1,0 +1,374 @@
+//! `placekit eval`: a model on a test folder or sequences, or a protocol that trains per fold
+//! (leave one group out, random splits, sequence pairs); scans go to the laser side.
+
+use anyhow::Result;
+use placekit::eval::dataset::{ImageSet, Sequence};
+use placekit::eval::plot::timeline;
+use placekit::eval::protocol::aggregate_groups;
+use placekit::eval::report::Section;
+use placekit::experiment::{
+    check_scored_frames, evaluate_images, leave_one_group_out, random_splits_report, run_sequence,
+    sequence_pairs_report,
+};
+use placekit::{model_file, Model};
+
+use crate::args::{EvalCmd, ProtocolArg};
+use crate::config::apply_temporal;
+use crate::output::{
+    numbered, print_report, print_run_reports, sweep_sequences, tracks, write_json,
+};
+use crate::progress::Bars;
+use crate::usage::usage;
+
+use super::{restrict, warn_matrix_budget};
+
+/// `eval --protocol sequence-pairs`: the matrix of per-room averaged rates.
+fn eval_sequence_pairs(c: &EvalCmd, bars: &Bars) -> Result<()> {
+    if c.sequence.len() < 2 {
+        return Err(usage(
+            "--protocol sequence-pairs needs two --sequence or more",
+        ));
+    }
+    let config = c.train.config()?;
+    let params = config.to_params()?;
+    c.record.protocol_config(&config)?;
+    let sequences: Vec<(String, Sequence)> = c
+        .sequence
+        .iter()
+        .map(|p| Ok((p.display().to_string(), Sequence::read(p)?)))
+        .collect::<placekit::core::Result<_>>()?;
+    let r = sequence_pairs_report(&params, &sequences, bars)?;
+    bars.finish();
+    outln!(
+        "train on one sequence, test on another: per-room averaged rate, per frame (with temporal integration)"
+    );
+    for p in &r.pairs {
+        outln!(
+            "train {} -> test {}: {:.2}% ({:.2}%), {} frames",
+            p.train,
+            p.test,
+            100.0 * p.unfiltered.mean_class_accuracy,
+            100.0 * p.filtered.mean_class_accuracy,
+            p.unfiltered.frames
+        );
+    }
+    let (u, f) = (r.mean_unfiltered, r.mean_filtered);
+    outln!(
+        "mean over {} ordered pairs: {:.2}% ({:.2}%)",
+        r.pairs.len(),
+        100.0 * u,
+        100.0 * f
+    );
+    c.record.section(|| {
+        let pct = |a: f64| format!("{:.2}%", 100.0 * a);
+        let mut rows: Vec<Vec<String>> = r
+            .pairs
+            .iter()
+            .map(|p| {
+                vec![
+                    p.train.clone(),
+                    p.test.clone(),
+                    pct(p.unfiltered.mean_class_accuracy),
+                    pct(p.filtered.mean_class_accuracy),
+                    p.unfiltered.frames.to_string(),
+                ]
+            })
+            .collect();
+        rows.push(vec![
+            format!("mean over {} ordered pairs", r.pairs.len()),
+            String::new(),
+            pct(u),
+            pct(f),
+            String::new(),
+        ]);
+        Section::Table {
+            heading: "train on one sequence, test on another (per-room averaged rate)".into(),
+            header: [
+                "train",
+                "test",
+                "per frame",
+                "with temporal integration",
+                "frames",
+            ]
+            .map(String::from)
+            .to_vec(),
+            rows,
+        }
+    });
+    if let Some(j) = &c.json {
+        write_json(j, &r)?;
+    }
+    Ok(())
+}
+
+pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
+    if c.save_model.is_some() && c.protocol != Some(ProtocolArg::TrainTest) {
+        return Err(usage(
+            "--save-model saves the one model of --protocol train-test (other protocols train one per fold)",
+        ));
+    }
+    if c.protocol == Some(ProtocolArg::SequencePairs) {
+        return eval_sequence_pairs(&c, bars);
+    }
+    if matches!(
+        c.protocol,
+        Some(ProtocolArg::Exploratory | ProtocolArg::SingleShot)
+    ) || !c.laser.laser_log.is_empty()
+    {
+        return crate::laser::eval(c, bars);
+    }
+    if let Some(protocol) = c.protocol {
+        let data = c
+            .data
+            .as_ref()
+            .ok_or_else(|| usage("--protocol needs --data"))?;
+        let config = c.train.config()?;
+        let params = config.to_params()?;
+        c.record.protocol_config(&config)?;
+        return match protocol {
+            ProtocolArg::SequencePairs | ProtocolArg::Exploratory | ProtocolArg::SingleShot => {
+                unreachable!("handled above")
+            }
+            ProtocolArg::LeaveOneGroupOut => {
+                let mut groups = ImageSet::groups(data)?;
+                if let Some(names) = &c.classes.classes {
+                    for g in &mut groups {
+                        g.1 = g.1.restrict(names)?;
+                    }
+                }
+                let report = leave_one_group_out(&params, &groups, bars)?;
+                bars.finish();
+                outln!(
+                    "leave one group out over {} groups (accuracy in %, category x group):",
+                    groups.len()
+                );
+                out!("{}", report.table());
+                if let Some(j) = &c.json {
+                    write_json(j, &report)?;
+                }
+                c.record.section(|| Section::Grouped {
+                    heading: format!("leave one group out over {} groups", groups.len()),
+                    report,
+                });
+                Ok(())
+            }
+            ProtocolArg::RandomSplits => {
+                let all = restrict(ImageSet::pooled(data)?, &c.classes)?;
+                warn_matrix_budget(&params, c.train_per_class * all.classes.len());
+                let r = random_splits_report(
+                    &params,
+                    &all,
+                    c.splits,
+                    c.train_per_class,
+                    c.train.seed,
+                    bars,
+                )?;
+                bars.finish();
+                outln!(
+                    "{} random splits of {} images, {} training images per class ({} classes):",
+                    c.splits,
+                    all.items.len(),
+                    c.train_per_class,
+                    all.classes.len()
+                );
+                outln!("split   seed   mean class accuracy   overall accuracy");
+                let percent = |x: f64| format!("{:.2}%", 100.0 * x);
+                let rows: Vec<[String; 4]> = r
+                    .splits
+                    .iter()
+                    .zip(&r.seeds)
+                    .enumerate()
+                    .map(|(s, (report, seed))| {
+                        [
+                            (s + 1).to_string(),
+                            seed.to_string(),
+                            percent(report.mean_class_accuracy),
+                            percent(report.overall_accuracy),
+                        ]
+                    })
+                    .collect();
+                for [split, seed, m, o] in &rows {
+                    outln!("{split:>5} {seed:>6} {m:>21} {o:>18}");
+                }
+                let (m, o) = (r.mean_class_accuracy, r.overall_accuracy);
+                let (mm, om) = (
+                    format!("{:.2} ± {:.2}%", m.mean, m.sd),
+                    format!("{:.2} ± {:.2}%", o.mean, o.sd),
+                );
+                outln!(
+                    "mean ± sd    {:>14.2} ± {:.2}% {:>11.2} ± {:.2}%",
+                    m.mean,
+                    m.sd,
+                    o.mean,
+                    o.sd
+                );
+                c.record.section(|| {
+                    let mut rows: Vec<Vec<String>> = rows.iter().map(|r| r.to_vec()).collect();
+                    rows.push(vec!["mean ± sd".into(), String::new(), mm, om]);
+                    Section::Table {
+                        heading: format!(
+                            "{} random splits, {} training images per class",
+                            c.splits, c.train_per_class
+                        ),
+                        header: ["split", "seed", "mean class accuracy", "overall accuracy"]
+                            .map(String::from)
+                            .to_vec(),
+                        rows,
+                    }
+                });
+                c.record.section(|| Section::Accuracy {
+                    heading: "the test images of all splits together".into(),
+                    report: r.pooled.clone(),
+                });
+                if let Some(j) = &c.json {
+                    write_json(j, &r)?;
+                }
+                Ok(())
+            }
+            ProtocolArg::TrainTest => {
+                let split = match ImageSet::presplit(data)? {
+                    Some(s) => s,
+                    None => {
+                        ImageSet::from_class_folders(data)?.split(c.holdout, None, c.train.seed)?
+                    }
+                };
+                let train = restrict(split.train, &c.classes)?;
+                let test = restrict(split.test, &c.classes)?;
+                warn_matrix_budget(&params, train.items.len());
+                let mut model = Model::train_set(&params, &train, bars)?;
+                if let Some(p) = &c.save_model {
+                    model.record_config(&config)?;
+                    model_file::save(&model, p)?;
+                }
+                let confusion = evaluate_images(&model, &test, bars)?;
+                bars.finish();
+                outln!(
+                    "trained on {} images, tested on {} ({} classes){}:",
+                    train.items.len(),
+                    test.items.len(),
+                    train.classes.len(),
+                    c.save_model
+                        .as_ref()
+                        .map(|p| format!("; wrote {}", p.display()))
+                        .unwrap_or_default()
+                );
+                print_report(&confusion.report(), &c, "held-out test images")
+            }
+        };
+    }
+    let model_path = c
+        .model
+        .as_ref()
+        .ok_or_else(|| usage("eval needs --model (or --protocol to train per fold)"))?;
+    let mut model = model_file::load(model_path)?;
+    apply_temporal(&mut model, &c.train.temporal)?;
+    c.record.model_file(model_path, &model)?;
+    if !c.sequence.is_empty() && !c.sweep_window.is_empty() {
+        let evidence = sequence_evidence(&model, &c, bars)?;
+        return sweep_sequences(&model, &c, evidence, bars);
+    }
+    if !c.sequence.is_empty() {
+        return eval_sequences(&model, &c, bars);
+    }
+    let data = c
+        .data
+        .as_ref()
+        .ok_or_else(|| usage("eval needs --data or --sequence"))?;
+    let test = restrict(ImageSet::test_folder(data)?, &c.classes)?;
+    let confusion = evaluate_images(&model, &test, bars)?;
+    bars.finish();
+    outln!("{} test images:", test.items.len());
+    print_report(&confusion.report(), &c, "test images")
+}
+
+fn eval_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
+    let scored = c.classes.classes.as_deref();
+    let mut filtered = Vec::new();
+    let mut unfiltered = Vec::new();
+    for (i, seq_path) in c.sequence.iter().enumerate() {
+        let seq = Sequence::read(seq_path)?;
+        check_scored_frames(model, &seq, scored, seq_path)?;
+        let run = run_sequence(model, &seq, scored, bars)?;
+        bars.finish();
+        c.record.section(|| Section::Timeline {
+            heading: format!("{}: ground truth and predictions", seq_path.display()),
+            classes: model.classes().names().to_vec(),
+            tracks: tracks(Some(&run.truth), &run.outputs),
+        });
+        if let Some(p) = &c.plot {
+            let p = if c.sequence.len() > 1 {
+                numbered(p, i + 1)
+            } else {
+                p.clone()
+            };
+            let title = format!("{}: ground truth and predictions", seq_path.display());
+            timeline(
+                &p,
+                model.classes().names(),
+                &tracks(Some(&run.truth), &run.outputs),
+                &title,
+            )?;
+        }
+        let stem = seq_path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let name = if filtered.iter().any(|(n, _)| *n == stem) {
+            format!("{stem}-{}", i + 1)
+        } else {
+            stem
+        };
+        filtered.push((name.clone(), run.filtered));
+        unfiltered.push((name, run.unfiltered));
+    }
+    if let ([(name, f)], [(_, u)]) = (filtered.as_slice(), unfiltered.as_slice()) {
+        let (f, u) = (f.report(), u.report());
+        outln!("{name}: {} scored frames", f.frames);
+        return print_run_reports(
+            ("without the filter:", &u),
+            ("with the filter:", &f),
+            c.confusion.then_some(("", &f)),
+            c,
+        );
+    }
+    let (f, u) = (aggregate_groups(&filtered)?, aggregate_groups(&unfiltered)?);
+    outln!(
+        "{} sequences; accuracy in %, category x sequence",
+        c.sequence.len()
+    );
+    outln!("without the filter:");
+    out!("{}", u.table());
+    outln!("with the filter:");
+    out!("{}", f.table());
+    if let Some(j) = &c.json {
+        write_json(j, &serde_json::json!({ "filtered": f, "unfiltered": u }))?;
+    }
+    c.record.section(|| Section::Grouped {
+        heading: "per frame, without the filter (category x sequence)".into(),
+        report: u,
+    });
+    c.record.section(|| Section::Grouped {
+        heading: "with the filter (category x sequence)".into(),
+        report: f,
+    });
+    Ok(())
+}
+
+/// The evidence of every `--sequence`: the sequence and ln P(Z_t | c) per frame.
+fn sequence_evidence(
+    model: &Model,
+    c: &EvalCmd,
+    bars: &Bars,
+) -> Result<Vec<(Sequence, Vec<Vec<f64>>)>> {
+    let mut evidence = Vec::new();
+    for p in &c.sequence {
+        evidence.push(placekit::experiment::read_sequence_evidence(
+            model,
+            p,
+            c.classes.classes.as_deref(),
+            bars,
+        )?);
+        bars.finish();
+    }
+    Ok(evidence)
+}

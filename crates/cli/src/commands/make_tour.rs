@@ -1,0 +1,57 @@
+//! `placekit make-tour`: a virtual tour, a room timeline filled with labelled photographs.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use placekit::eval::dataset::tour::{build_tour, TourParams};
+use placekit::eval::dataset::{ImageSet, Sequence};
+
+use crate::args::MakeTourCmd;
+use crate::usage::usage;
+
+pub(crate) fn make_tour(c: MakeTourCmd) -> Result<()> {
+    let timeline = Sequence::read(&c.labels)?;
+    let dir =
+        std::fs::canonicalize(&c.images).with_context(|| format!("{}", c.images.display()))?;
+    let images = ImageSet::from_class_folders(&dir)?;
+    let map = c
+        .map
+        .iter()
+        .map(|m| {
+            m.split_once('=')
+                .map(|(a, b)| (a.to_string(), b.to_string()))
+                .ok_or_else(|| usage(format!("--map `{m}`: expected LABEL=CLASS")))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let params = TourParams {
+        seed: c.seed,
+        dwell: c.dwell,
+        map,
+        filler: c.filler.clone(),
+    };
+    // Image paths relative to the tour file, which then moves with the data.
+    let out_dir = match c.out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let out_dir =
+        std::fs::canonicalize(out_dir).with_context(|| format!("{}", out_dir.display()))?;
+    let tour = build_tour(&timeline, &images, &params)?.relative_to(&out_dir);
+    placekit::core::fsio::write_atomic(&c.out, tour.to_csv()?.as_bytes())?;
+    let scored = tour
+        .frames
+        .iter()
+        .filter(|f| {
+            f.label
+                .as_deref()
+                .is_some_and(|l| images.classes.index_of(l).is_some())
+        })
+        .count();
+    outln!(
+        "wrote {} ({} frames, {} with an image class label)",
+        c.out.display(),
+        tour.len(),
+        scored
+    );
+    Ok(())
+}

@@ -1,0 +1,63 @@
+//! `placekit train`: a model from labelled images (or, with `--laser-log`, scans), written to a model file.
+
+use anyhow::Result;
+use placekit::eval::dataset::ImageSet;
+use placekit::experiment::evaluate_images;
+use placekit::{model_file, summary, Model};
+
+use crate::args::TrainCmd;
+use crate::progress::Bars;
+use crate::usage::usage;
+
+use super::{class_summary, restrict, warn_matrix_budget};
+
+pub(crate) fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
+    if !c.laser.laser_log.is_empty() {
+        return crate::laser::train(c, bars);
+    }
+    let config = c.model.config()?;
+    let params = config.to_params()?;
+    let data = c
+        .data
+        .as_ref()
+        .ok_or_else(|| usage("train needs --data (images) or --laser-log (scans)"))?;
+    let set = restrict(ImageSet::training_folder(data)?, &c.classes)?;
+    let (set, held_out) = match c.holdout {
+        Some(f) => {
+            let s = set.split(f, None, c.model.seed)?;
+            (s.train, Some(s.test))
+        }
+        None => (set, None),
+    };
+    warn_matrix_budget(&params, set.items.len());
+    let (mut model, skipped) = if c.laser.lenient {
+        Model::train_set_skipping_unreadable(&params, &set, bars)?
+    } else {
+        (Model::train_set(&params, &set, bars)?, Vec::new())
+    };
+    model.record_config(&config)?;
+    model_file::save(&model, &c.out)?;
+    bars.finish();
+    crate::output::print_notes(skipped.iter().map(|e| format!("skipped {e}")), "");
+    outln!(
+        "trained on {} images ({}){}; {}; {}; {}; wrote {}",
+        set.items.len() - skipped.len(),
+        class_summary(&set),
+        if skipped.is_empty() {
+            String::new()
+        } else {
+            format!(", {} unreadable image(s) skipped", skipped.len())
+        },
+        model.descriptor().summary(),
+        summary::codebook(&model),
+        summary::classifier(&model),
+        c.out.display()
+    );
+    if let Some(test) = held_out {
+        let confusion = evaluate_images(&model, &test, bars)?;
+        bars.finish();
+        outln!("held-out images ({}):", test.items.len());
+        out!("{}", confusion.report().table());
+    }
+    Ok(())
+}
