@@ -6,7 +6,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use placekit::eval::dataset::ScanSet;
+use placekit::eval::dataset::{ScanSet, Sequence};
 use placekit::eval::plot::{pose_map, timeline, PoseMap};
 use placekit::eval::report::Section;
 use placekit::experiment::{run_scans, train_scan_set, train_scans_configured, SequenceRun};
@@ -253,7 +253,7 @@ pub fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                 return crate::output::sweep_sequences(
                     &model,
                     &c,
-                    vec![(set.to_sequence(), lls)],
+                    vec![(Sequence::from(&set), lls)],
                     bars,
                 );
             }

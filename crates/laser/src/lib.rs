@@ -35,7 +35,9 @@
 pub mod features;
 pub mod hoc;
 pub mod io;
+pub mod pose_split;
 pub mod scan;
+pub mod scan_set;
 pub mod sensor;
 pub mod shop;
 pub mod simulate;

@@ -350,7 +350,7 @@ pub fn run_scans(
     check_scored(model, scored)?;
     let scans: Vec<&Scan> = set.scans.iter().collect();
     let lls = scan_log_likelihoods(model, &scans, progress)?;
-    integrate_sequence(model, &set.to_sequence(), &lls, scored)
+    integrate_sequence(model, &Sequence::from(set), &lls, scored)
 }
 
 /// Trains on the scans of `set` labelled with one of `classes`, every `stride`-th of them

@@ -21,6 +21,7 @@
 use std::path::{Path, PathBuf};
 
 use placekit_core::{Error, Result};
+use placekit_laser::scan_set::ScanSet;
 
 /// The most frames a sequence file may declare (10 million: 93 hours at 30 frames per second;
 /// about 0.6 GB of frames). A larger count in a VPC `label.txt` is a damaged file, refused
@@ -403,9 +404,55 @@ fn is_end(line: &str) -> bool {
     f.len() == 3 && f[0] == "-1" && f[1] == "-1" && f[2] == "end"
 }
 
+/// A scan set as a frame sequence (no image paths): its labels, one segment per group (the
+/// integrators restart at each), the scans' time stamps.
+impl From<&ScanSet> for Sequence {
+    fn from(set: &ScanSet) -> Sequence {
+        Sequence {
+            frames: set
+                .scans
+                .iter()
+                .zip(&set.labels)
+                .zip(&set.group)
+                .map(|((s, l), &g)| Frame {
+                    path: None,
+                    label: l.clone(),
+                    segment: g as u32,
+                    time: Some(s.timestamp),
+                })
+                .collect(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_scan_set_is_a_sequence_of_one_segment_per_group() {
+        use placekit_laser::{Scan, ScanGeometry};
+        let g = ScanGeometry {
+            beams: 2,
+            start_angle: 0.0,
+            angle_step: 0.1,
+            max_range: 5.0,
+        };
+        let scan = |t| Scan::new(vec![1.0, 2.0], g, t, None).unwrap();
+        let set = ScanSet {
+            scans: vec![scan(0.5), scan(0.6), scan(7.0)],
+            labels: vec![Some("room".into()), None, Some("corridor".into())],
+            group: vec![0, 0, 1],
+            groups: vec!["a".into(), "b".into()],
+            skipped: Vec::new(),
+        };
+        let seq = Sequence::from(&set);
+        let seg: Vec<u32> = seq.frames.iter().map(|f| f.segment).collect();
+        assert_eq!(seg, [0, 0, 1]);
+        assert_eq!(seq.frames[1].label, None);
+        assert_eq!(seq.frames[2].time, Some(7.0));
+        assert!(seq.frames.iter().all(|f| f.path.is_none()));
+    }
 
     #[test]
     fn vpc_labels_floors_gaps_and_notes() {

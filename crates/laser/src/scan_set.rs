@@ -2,21 +2,19 @@
 //! file per room), a CARMEN log with its label file, a simulated tour.
 //!
 //! A [`ScanSet`] keeps every scan, labelled or not, in recording order, so that it can also be
-//! run as a sequence through a temporal integrator ([`ScanSet::to_sequence`]: one segment per
-//! group, the integrator restarts at each). Labels are kept as written; which of them are
+//! run as a sequence through a temporal integrator (`placekit_eval`'s `Sequence::from`: one
+//! segment per group, the integrator restarts at each). Labels are kept as written; which of them are
 //! classes is the caller's choice ([`ScanSet::labelled`]). The label `transition` (and `-`)
 //! written by simulated tours for poses in no room reads as unlabelled.
 
 use std::path::Path;
 
+use crate::io::carmen::{self, CarmenOptions};
+use crate::io::dr;
+use crate::io::labels::TimedLabels;
+use crate::io::{ReadOptions, SkippedLine};
+use crate::Scan;
 use placekit_core::{ClassSet, Error, Result};
-use placekit_laser::io::carmen::{self, CarmenOptions};
-use placekit_laser::io::dr;
-use placekit_laser::io::labels::TimedLabels;
-use placekit_laser::io::{ReadOptions, SkippedLine};
-use placekit_laser::Scan;
-
-use super::sequence::{Frame, Sequence};
 
 /// Labels that mean "no room" in DR rows.
 pub const UNLABELLED: &[&str] = &["transition", "-", "none"];
@@ -291,31 +289,13 @@ impl ScanSet {
         }
         m
     }
-
-    /// As a frame sequence (no image paths): labels, one segment per group, time stamps.
-    pub fn to_sequence(&self) -> Sequence {
-        Sequence {
-            frames: self
-                .scans
-                .iter()
-                .zip(&self.labels)
-                .zip(&self.group)
-                .map(|((s, l), &g)| Frame {
-                    path: None,
-                    label: l.clone(),
-                    segment: g as u32,
-                    time: Some(s.timestamp),
-                })
-                .collect(),
-        }
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use placekit_laser::io::dr::DrRow;
-    use placekit_laser::ScanGeometry;
+    use crate::io::dr::DrRow;
+    use crate::ScanGeometry;
 
     fn scan(t: f64) -> Scan {
         let g = ScanGeometry {
@@ -346,8 +326,6 @@ mod tests {
         assert_eq!(set.group, [0, 0, 1, 1, 1]);
         let classes = set.classes(None).unwrap();
         assert_eq!(classes.names(), ["bedroom", "corridor"]);
-        let seq = set.to_sequence();
-        assert_eq!(seq.frames[2].segment, 1);
         assert!(set.classes(Some(&["kitchen".to_string()])).is_err());
         let sub = set.select(&[4, 2]);
         assert_eq!(sub.groups, ["corridor/b"]);

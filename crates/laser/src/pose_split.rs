@@ -10,10 +10,9 @@
 use std::fmt;
 use std::str::FromStr;
 
+use crate::scan_set::ScanSet;
+use crate::Scan;
 use placekit_core::{Error, Result};
-use placekit_laser::Scan;
-
-use super::scans::ScanSet;
 
 /// The pose coordinate a split compares.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -177,7 +176,7 @@ impl PoseSplit {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use placekit_laser::scan::Pose;
+    use crate::scan::Pose;
 
     #[test]
     fn splits_and_sides_read_what_they_print() {
@@ -202,7 +201,7 @@ mod tests {
     }
 
     fn set(xs: &[Option<f64>]) -> ScanSet {
-        let g = placekit_laser::ScanGeometry {
+        let g = crate::ScanGeometry {
             beams: 4,
             start_angle: -1.0,
             angle_step: 0.5,
