@@ -106,6 +106,9 @@ HOC=(--protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --descript
 pk eval "${HOC[@]}" --hoc-layer 0 --json "$L/exploratory-hoc-l0.json"
 pk eval "${HOC[@]}" --hoc-layer 1 --json "$L/exploratory-hoc-l1.json"
 pk eval "${HOC[@]}" --hoc-layer 2 --parts "$L/lib-l3-200.json" --json "$L/exploratory-hoc-l2.json"
+echo "## the types pooled (an ablation: one bin per region for every type of the layer)"
+pk eval "${HOC[@]}" --hoc-layer 2 --parts "$L/lib-l3-200.json" --hoc-types pooled
+pk eval "${HOC[@]}" --hoc-layer 3 --parts "$L/lib-l3-200.json" --hoc-types pooled
 for n in 80 200 500; do
     pk eval "${HOC[@]}" --hoc-layer 3 --parts "$L/lib-l3-$n.json" --json "$L/exploratory-hoc-l3-$n.json"
 done
@@ -183,6 +186,11 @@ done
 for f in 2 3 8; do ss --hoc-layer 2 --folds $f; ss --hoc-layer 3 --folds $f; done
 for c in 0.0001 0.0003 0.001 0.003 0.01 0.1 1 10 100; do
     for layer in 0 1 2 3; do ss --hoc-layer $layer --c-grid $c; done
+done
+echo "## the types pooled: one bin per region for every type of the layer (its parts' density)"
+for layer in 1 2 3; do
+    ss --hoc-layer $layer --hoc-types pooled
+    ss --hoc-layer $layer --hoc-types pooled --c-grid 0.001
 done
 echo "## spatial validation inside the training half: its own median x splits it again"
 # (FLASER: x is the 9th field from the end, the logger time stamp the last)

@@ -6,7 +6,7 @@ use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use placekit::eval::dataset::{PoseSplit, Side};
 use placekit::exploratory::RoomDecision;
-use placekit::laser::hoc::Alignment;
+use placekit::laser::hoc::{Alignment, PartTypes};
 use placekit::learn::naive_bayes::Prior;
 use placekit::learn::som::{SomInit, SomTraining};
 use placekit::learn::svm::cross_validation::{CvScore, FoldScheme};
@@ -102,6 +102,10 @@ pub struct DescriptorArgs {
     /// to the reference axis (1: the paper's histogram of types alone).
     #[arg(long, default_value_t = 1)]
     pub hoc_orientations: usize,
+    /// HoC: `separate`, a bin per part type of the layer (the paper), or `pooled`, one bin
+    /// for all its types: the density of the layer's parts (placekit's ablation).
+    #[arg(long, default_value_t = PartTypes::Separate)]
+    pub hoc_types: PartTypes,
     /// Sub-windows per side of the CENTRIST grid (VPC: 4, i.e. 16 sub-windows).
     #[arg(long, default_value_t = 4)]
     pub grid: usize,

@@ -21,6 +21,7 @@ impl DescriptorArgs {
         c.hoc_long_range = self.hoc_long_range;
         c.hoc_align = self.hoc_align;
         c.hoc_orientations = self.hoc_orientations;
+        c.hoc_types = self.hoc_types;
         c.grid = self.grid;
         c.no_sobel = self.no_sobel;
         c.drop_extremes = self.drop_extremes;

@@ -20,6 +20,11 @@
 //!    edge shared linearly between the two nearest (placekit's choice: the reference axis is
 //!    continuous, the filters 10 degrees apart). The histograms are concatenated, region by
 //!    region (ring-major, sectors in angle order).
+//!
+//! [`PartTypes::Pooled`] (placekit's ablation, not the paper's) counts the layer's parts in one
+//! bin per region whatever their type: the density of the layer's structure. On the Freiburg
+//! 079 log it is what the learned layers' types add to that density that a linear SVM
+//! over-fits (docs/experiments.md, "The part hierarchy, diagnosed").
 
 use placekit_core::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -54,13 +59,30 @@ pub struct HocParams {
     /// the higher layers know less of a wall's direction than layer 1 does.
     #[serde(default = "one")]
     pub orientations: usize,
+    /// Whether a region keeps a bin per part type (the paper) or pools the types.
+    #[serde(default)]
+    pub types: PartTypes,
 }
 
 fn one() -> usize {
     1
 }
 
-placekit_core::postcard_layout!(HocParams { layer: usize, long_range: bool } since { align: Alignment::Parts, orientations: 1 });
+placekit_core::postcard_layout!(HocParams { layer: usize, long_range: bool } since { align: Alignment::Parts, orientations: 1, types: PartTypes::Separate });
+
+/// Whether the parts of a region are counted per type (step 4).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PartTypes {
+    /// One bin per part type of the layer (the paper; on layer 1, per edge orientation).
+    #[default]
+    Separate,
+    /// One bin for every type (per orientation bin with [`HocParams::orientations`] on
+    /// layers 2 and up): a region's bin is the sum of what its separate bins would hold.
+    Pooled,
+}
+
+placekit_core::keyword_enum!(PartTypes { Separate => "separate", Pooled => "pooled" });
 
 /// Whose principal axes turn a scan's parts into the reference orientation (step 2).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -93,6 +115,7 @@ impl Default for HocParams {
             long_range: false,
             align: Alignment::Points,
             orientations: 1,
+            types: PartTypes::Separate,
         }
     }
 }
@@ -114,7 +137,11 @@ impl HocParams {
 
     /// Bins per region with `library`.
     pub fn bins(&self, library: &PartLibrary) -> usize {
-        library.layer_size(self.layer)
+        let types = match self.types {
+            PartTypes::Separate => library.layer_size(self.layer),
+            PartTypes::Pooled => 1,
+        };
+        types
             * if self.layer >= 2 {
                 self.orientations
             } else {
@@ -247,6 +274,7 @@ pub fn aligned_parts(
     library: &PartLibrary,
 ) -> Vec<f32> {
     let bins = params.bins(library);
+    let pooled = params.types == PartTypes::Pooled;
     let mut items: Vec<(f32, f32, usize, f32)> = Vec::with_capacity(2 * parts.len());
     for p in parts {
         if params.layer == 1 {
@@ -260,11 +288,19 @@ pub fn aligned_parts(
             let lo = rel.floor();
             let t = rel - lo;
             let lo = lo as usize % ORIENTATIONS;
-            items.push((p.x, p.y, lo, p.confidence() * (1.0 - t)));
-            items.push((p.x, p.y, (lo + 1) % ORIENTATIONS, p.confidence() * t));
+            if pooled {
+                items.push((p.x, p.y, 0, p.confidence()));
+            } else {
+                items.push((p.x, p.y, lo, p.confidence() * (1.0 - t)));
+                items.push((p.x, p.y, (lo + 1) % ORIENTATIONS, p.confidence() * t));
+            }
         } else {
             let o = params.orientations.max(1);
-            let kind = (p.kind as usize).min(library.layer_size(params.layer).saturating_sub(1));
+            let kind = if pooled {
+                0
+            } else {
+                (p.kind as usize).min(library.layer_size(params.layer).saturating_sub(1))
+            };
             let period = library.orientation_period(p);
             let rel = (p.theta - angle).rem_euclid(period) / period * o as f32;
             let lo = rel.floor();
@@ -410,17 +446,21 @@ mod tests {
         }
     }
 
-    #[test]
-    fn orientation_bins_share_each_part_between_the_two_nearest() {
-        let lib = PartLibrary::learn(
-            &(0..8)
-                .map(|k| rectangle_scan(5.0, 3.0, 1.7, 1.1, 0.4 * k as f32))
-                .collect::<Vec<_>>()
-                .iter()
-                .collect::<Vec<_>>(),
+    /// A three-layer library learned from one 5 m x 3 m room seen under 8 headings.
+    fn rooms_library() -> PartLibrary {
+        let scans: Vec<_> = (0..8)
+            .map(|k| rectangle_scan(5.0, 3.0, 1.7, 1.1, 0.4 * k as f32))
+            .collect();
+        PartLibrary::learn(
+            &scans.iter().collect::<Vec<_>>(),
             &LibraryParams::up_to(3, 40),
         )
-        .unwrap();
+        .unwrap()
+    }
+
+    #[test]
+    fn orientation_bins_share_each_part_between_the_two_nearest() {
+        let lib = rooms_library();
         let scan = rectangle_scan(5.0, 3.0, 1.7, 1.1, 0.3);
         let parts = lib.infer(&scan, 2).unwrap();
         let one = HocParams {
@@ -454,5 +494,48 @@ mod tests {
             ..one
         };
         assert!(bad.check(&lib).is_err());
+    }
+
+    #[test]
+    fn pooled_types_sum_the_separate_bins_of_each_region() {
+        let lib = rooms_library();
+        let scan = rectangle_scan(5.0, 3.0, 1.7, 1.1, 0.3);
+        for (layer, orientations) in [(1, 1), (2, 1), (2, 3), (3, 1)] {
+            let separate = HocParams {
+                layer,
+                orientations,
+                ..HocParams::default()
+            };
+            let pooled = HocParams {
+                types: PartTypes::Pooled,
+                ..separate.clone()
+            };
+            let o = if layer >= 2 { orientations } else { 1 };
+            assert_eq!(pooled.bins(&lib), o);
+            assert_eq!(pooled.len(&lib), pooled.regions() * o);
+            let (hs, hp) = (
+                describe(&lib, &separate, &scan).unwrap(),
+                describe(&lib, &pooled, &scan).unwrap(),
+            );
+            let types = lib.layer_size(layer);
+            assert!(types > 1, "layer {layer}: {types} types");
+            assert_eq!(hp.len(), pooled.len(&lib));
+            for r in 0..separate.regions() {
+                for b in 0..o {
+                    // Region-major, then type, then orientation bin (layer 1: o = 1, its
+                    // types the edge orientations).
+                    let sum: f32 = (0..types).map(|t| hs[r * types * o + t * o + b]).sum();
+                    let v = hp[r * o + b];
+                    assert!(
+                        (sum - v).abs() <= 1e-4 * v.max(1.0),
+                        "layer {layer}, region {r}, bin {b}: {v} against {sum}"
+                    );
+                }
+            }
+            assert!(
+                hp.iter().sum::<f32>() > 0.0,
+                "layer {layer}: parts were found"
+            );
+        }
     }
 }

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use placekit_core::{Error, Result};
 use placekit_laser::features::MozosParams;
-use placekit_laser::hoc::{Alignment, HocParams};
+use placekit_laser::hoc::{Alignment, HocParams, PartTypes};
 use placekit_laser::shop::image::ImageParams;
 use placekit_laser::shop::PartLibrary;
 use placekit_learn::adaboost::{BoostParams, RoundsSearch};
@@ -70,6 +70,8 @@ pub struct TrainConfig {
     pub hoc_align: Alignment,
     /// HoC, layers 2 and up: orientation bins per part type (1: types alone).
     pub hoc_orientations: usize,
+    /// HoC: a bin per part type (the paper) or the types pooled (placekit's ablation).
+    pub hoc_types: PartTypes,
     /// CENTRIST sub-windows per side.
     pub grid: usize,
     /// Census of the intensity image instead of the Sobel image.
@@ -210,6 +212,7 @@ impl Default for TrainConfig {
             hoc_long_range: false,
             hoc_align: Alignment::Points,
             hoc_orientations: 1,
+            hoc_types: PartTypes::Separate,
             grid: 4,
             no_sobel: false,
             drop_extremes: false,
@@ -520,6 +523,7 @@ impl TrainConfig {
             long_range: self.hoc_long_range,
             align: self.hoc_align,
             orientations: self.hoc_orientations,
+            types: self.hoc_types,
         };
         params
             .check(&library)
