@@ -618,7 +618,7 @@ impl PyModel {
     fn evaluate_sequence(&self, py: Python<'_>, path: PathBuf) -> PyResult<Py<PyAny>> {
         report_dict(py, || {
             let seq = Sequence::read(&path)?;
-            let run = placekit::experiment::run_sequence(&self.inner, &seq, None, &NoProgress)?;
+            let run = placekit::experiment::run(&self.inner, &seq, None, &NoProgress)?;
             Ok(run_reports(&run))
         })
     }
@@ -642,8 +642,7 @@ impl PyModel {
     ) -> PyResult<Py<PyAny>> {
         let scans = ScanSource::new(laser_log, labels, split, part, max_range, lenient)?;
         report_dict(py, || {
-            let run =
-                placekit::experiment::run_scans(&self.inner, &scans.read()?, None, &NoProgress)?;
+            let run = placekit::experiment::run(&self.inner, &scans.read()?, None, &NoProgress)?;
             Ok(run_reports(&run))
         })
     }

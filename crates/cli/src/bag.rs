@@ -18,12 +18,7 @@ use crate::usage::usage;
 pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path) -> Result<()> {
     let topic = c.topic.as_deref().unwrap_or_default();
     let classes = model.classes().clone();
-    let stdout = std::io::stdout();
-    let mut writer = FrameWriter::new(
-        std::io::BufWriter::new(stdout.lock()),
-        c.format,
-        classes.clone(),
-    )?;
+    let mut writer = FrameWriter::stdout(c.format, classes.clone())?;
     let mut beliefs = match &c.out {
         Some(p) => Some(BeliefWriter::new(p, &c.out_topic)?),
         None => None,

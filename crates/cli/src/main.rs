@@ -2,8 +2,9 @@
 //!
 //! `main` parses the arguments and hands each subcommand to its function, one file each in
 //! `commands/` (train, eval, classify, describe, describe-model, make-tour, demo, simulate,
-//! compare, learn-parts), `bag.rs` (make-bag, classify --bag) and `report.rs`; `laser.rs` is
-//! train, eval, classify and describe on scans (`--laser-log`).
+//! compare, learn-parts; eval's runs over frames and its protocols on scans), `bag.rs`
+//! (make-bag, classify --bag) and `report.rs`. Images and scans (`--laser-log`) go through
+//! the same commands.
 //! Below them: `inputs.rs` reads what a command is given, `output.rs` prints results,
 //! `recorder.rs` keeps them for a report, `config.rs` turns flags into the library's
 //! configuration, `preflight.rs` checks flags before any work, `usage.rs` is the usage error.
@@ -20,7 +21,6 @@ mod bag;
 mod commands;
 mod config;
 mod inputs;
-mod laser;
 mod preflight;
 mod progress;
 mod recorder;

@@ -73,6 +73,17 @@ struct ErrorLine<'a> {
     error: &'a str,
 }
 
+impl FrameWriter<std::io::BufWriter<std::io::StdoutLock<'static>>> {
+    /// A writer of `classify`'s lines to standard output, buffered.
+    pub fn stdout(format: FrameFormat, classes: ClassSet) -> Result<Self> {
+        FrameWriter::new(
+            std::io::BufWriter::new(std::io::stdout().lock()),
+            format,
+            classes,
+        )
+    }
+}
+
 impl<W: Write> FrameWriter<W> {
     pub fn new(mut out: W, format: FrameFormat, classes: ClassSet) -> Result<Self> {
         if format == FrameFormat::Csv {

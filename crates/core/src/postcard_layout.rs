@@ -4,7 +4,7 @@
 //!
 //! The few structs that gained fields since format 5 keep their derived (de)serialisers as
 //! inherent functions (`#[serde(remote = "Self")]`) and implement the traits through
-//! [`postcard_layout!`]: while [`within`] runs, they read (and write) their format-5 fields as a
+//! [`postcard_layout!`](macro@crate::postcard_layout): while [`within`] runs, they read (and write) their format-5 fields as a
 //! tuple and give each later field the value that reproduces the old behaviour; otherwise
 //! they read and write as derived.
 

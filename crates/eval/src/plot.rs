@@ -13,6 +13,7 @@ use std::sync::OnceLock;
 
 use placekit_core::fsio::write_atomic;
 use placekit_core::{Error, Result};
+use placekit_laser::scan_set::ScanSet;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -410,6 +411,30 @@ pub struct PoseMap {
     pub background: Vec<(f64, f64)>,
     /// Poses in metres, each with its class (`None`: grey).
     pub poses: Vec<(f64, f64, Option<usize>)>,
+}
+
+impl PoseMap {
+    /// The map of a run over `set`: every pose coloured by its decision, the end points of
+    /// every 10th scan (within 30 m) in grey for the walls. `None` when a scan has no pose.
+    pub fn of_scans(set: &ScanSet, decisions: impl IntoIterator<Item = usize>) -> Option<PoseMap> {
+        let mut map = PoseMap::default();
+        for (s, d) in set.scans.iter().zip(decisions) {
+            let p = s.pose?;
+            map.poses.push((p.x, p.y, Some(d)));
+        }
+        for s in set.scans.iter().step_by(10) {
+            let p = s.pose.unwrap_or_default();
+            let (c, si) = (p.theta.cos(), p.theta.sin());
+            for (x, y) in s.points() {
+                let (x, y) = (x as f64, y as f64);
+                if x * x + y * y < 30.0 * 30.0 {
+                    map.background
+                        .push((p.x + c * x - si * y, p.y + si * x + c * y));
+                }
+            }
+        }
+        Some(map)
+    }
 }
 
 struct PoseMapFigure<'a> {

@@ -15,7 +15,7 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use placekit::eval::dataset::ScanSet;
-use placekit::experiment::{run_scans, train_scan_set};
+use placekit::experiment::{self, train_scan_set};
 use placekit::laser::io::carmen::CarmenOptions;
 use placekit::laser::sensor::SensorModel;
 use placekit::laser::simulate::{simulate_rooms, RoomsParams};
@@ -240,7 +240,7 @@ fn bench(c: &mut Criterion) {
         group.throughput(Throughput::Elements(log.len() as u64));
         group.bench_function("classify_4791_scans_with_filter", |b| {
             b.iter(|| {
-                run_scans(&m, black_box(&log), None, &NoProgress)
+                experiment::run(&m, black_box(&log), None, &NoProgress)
                     .unwrap()
                     .filtered
                     .total()

@@ -65,7 +65,7 @@ pub struct DemoReport {
     pub tour_frames: usize,
 }
 
-fn write_pgm(path: &Path, img: &GrayImage) -> Result<()> {
+pub(crate) fn write_pgm(path: &Path, img: &GrayImage) -> Result<()> {
     let mut bytes = format!("P5\n{} {}\n255\n", img.width(), img.height()).into_bytes();
     bytes.extend_from_slice(img.as_slice());
     write_atomic(path, &bytes)

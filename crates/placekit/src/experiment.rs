@@ -4,12 +4,10 @@
 //! et al. (2006, Sec. IV: train on one sequence, test on another recorded under other
 //! illumination or by another platform), which train one model per fold.
 //!
-//! Laser scans go through the same code once described: a [`ScanSet`] runs as a sequence
-//! (one segment per room or log) through [`integrate_sequence`], and its per-scan decisions
-//! are the single-shot evaluation.
-//!
-//! Images are read and described in parallel; a sequence that shows the same image more than
-//! once (a virtual tour) describes it once. Results do not depend on the thread count.
+//! Images and laser scans take one road ([`run`]): labelled frames
+//! ([`crate::frames::LabelledFrames`]) described to ln P(Z_t | c), then one timeline
+//! through [`integrate_sequence`]; a scan set's groups (rooms, logs) are its segments and its
+//! per-scan decisions the single-shot evaluation. Results do not depend on the thread count.
 
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -23,10 +21,8 @@ use placekit_laser::Scan;
 use serde::Serialize;
 
 use crate::config::TrainConfig;
-use crate::pipeline::{
-    describe_files, describe_files_as, describe_files_each, describe_scans, Description, Model,
-    TrainParams,
-};
+use crate::frames::{file_log_likelihoods, LabelledFrames};
+use crate::pipeline::{describe_files, describe_files_as, Description, Model, TrainParams};
 use crate::progress::Progress;
 use crate::stream::FrameOutput;
 
@@ -69,107 +65,6 @@ pub fn evaluate_images(
     Ok(confusion)
 }
 
-/// ln P(Z | c) for each file, in parallel; the first unreadable file (in order) is the error.
-fn file_log_likelihoods(
-    model: &Model,
-    paths: Vec<PathBuf>,
-    progress: &dyn Progress,
-) -> Result<Vec<Vec<f64>>> {
-    file_log_likelihoods_each(model, paths, progress)?
-        .into_iter()
-        .collect()
-}
-
-/// ln P(Z | c) for each file that can be read, in parallel; an unreadable file gets its error
-/// and the others are still classified.
-fn file_log_likelihoods_each(
-    model: &Model,
-    paths: Vec<PathBuf>,
-    progress: &dyn Progress,
-) -> Result<Vec<Result<Vec<f64>>>> {
-    progress.stage("classifying images", paths.len());
-    let refs: Vec<&std::path::Path> = paths.iter().map(|p| p.as_path()).collect();
-    let described = describe_files_each(
-        model.descriptor(),
-        model.image_loader(),
-        &refs,
-        false,
-        progress,
-    )?;
-    // The readable descriptions moved out (one batch for the classifier), errors left in place.
-    let mut readable = Vec::with_capacity(described.len());
-    let slots: Vec<Result<()>> = described
-        .into_iter()
-        .map(|d| d.map(|d| readable.push(d)))
-        .collect();
-    let mut lls = model.descriptions_log_likelihoods(&readable)?.into_iter();
-    Ok(slots
-        .into_iter()
-        .map(|s| s.map(|()| lls.next().unwrap_or_default()))
-        .collect())
-}
-
-/// Per-frame evidence of a sequence in which some images may be unreadable: each distinct
-/// image described once, its ln P(Z | c) or the error that stopped it.
-pub struct SequenceEvidence {
-    per_image: Vec<Result<Vec<f64>>>,
-    frame_image: Vec<usize>,
-}
-
-impl SequenceEvidence {
-    /// ln P(Z_t | c) of frame `i`, or why its image could not be classified.
-    pub fn frame(&self, i: usize) -> std::result::Result<&[f64], &Error> {
-        match &self.per_image[self.frame_image[i]] {
-            Ok(ll) => Ok(ll),
-            Err(e) => Err(e),
-        }
-    }
-
-    /// Number of frames.
-    pub fn len(&self) -> usize {
-        self.frame_image.len()
-    }
-
-    /// True if there is no frame.
-    pub fn is_empty(&self) -> bool {
-        self.frame_image.is_empty()
-    }
-}
-
-/// The evidence of every frame of `sequence`, going on past unreadable images (a robot's
-/// stream must not stop at one bad frame): [`SequenceEvidence::frame`] gives each frame's
-/// evidence or its error. A frame without an image path is an error for the whole sequence.
-pub fn sequence_evidence(
-    model: &Model,
-    sequence: &Sequence,
-    progress: &dyn Progress,
-) -> Result<SequenceEvidence> {
-    let (unique, frame_image) = distinct_images(sequence)?;
-    Ok(SequenceEvidence {
-        per_image: file_log_likelihoods_each(model, unique, progress)?,
-        frame_image,
-    })
-}
-
-/// The distinct image paths of `sequence` in first-seen order, and each frame's index into
-/// them.
-fn distinct_images(sequence: &Sequence) -> Result<(Vec<PathBuf>, Vec<usize>)> {
-    let mut unique: Vec<PathBuf> = Vec::new();
-    let mut index: HashMap<&std::path::Path, usize> = HashMap::new();
-    let mut frame_image = Vec::with_capacity(sequence.len());
-    for (i, f) in sequence.frames.iter().enumerate() {
-        let p = f.path.as_deref().ok_or_else(|| {
-            Error::InvalidData(format!("frame {i} of the sequence has no image path"))
-        })?;
-        let k = *index.entry(p).or_insert_with(|| {
-            unique.push(p.to_path_buf());
-            unique.len() - 1
-        });
-        frame_image.push(k);
-    }
-    Ok((unique, frame_image))
-}
-
 /// The outcome of running a model over a labelled sequence.
 #[derive(Clone, Debug)]
 pub struct SequenceRun {
@@ -183,30 +78,21 @@ pub struct SequenceRun {
     pub unfiltered: Confusion,
 }
 
-/// Per-frame evidence of a sequence: ln P(Z_t | c) for every frame, each distinct image
-/// described once, in parallel.
-pub fn sequence_log_likelihoods(
+/// Runs `model` over labelled `frames` (a sequence's images or a scan set), restarting the
+/// integrator at each new segment (a scan set's groups: rooms, logs) and, for a window with
+/// oracle reset, wherever the frame label changes. A frame is scored when its label is a model
+/// class and, if `scored` is given, among those names. Its `unfiltered` counts are the
+/// single-shot evaluation (one decision per frame).
+pub fn run<'a>(
     model: &Model,
-    sequence: &Sequence,
-    progress: &dyn Progress,
-) -> Result<Vec<Vec<f64>>> {
-    let (unique, frame_image) = distinct_images(sequence)?;
-    let lls = file_log_likelihoods(model, unique, progress)?;
-    Ok(frame_image.iter().map(|&k| lls[k].clone()).collect())
-}
-
-/// Runs `model` over `sequence`, restarting the integrator at each new segment (and, for a
-/// window with oracle reset, wherever the frame label changes). A frame is scored when its
-/// label is a model class and, if `scored` is given, among those names.
-pub fn run_sequence(
-    model: &Model,
-    sequence: &Sequence,
+    frames: impl Into<LabelledFrames<'a>>,
     scored: Option<&[String]>,
     progress: &dyn Progress,
 ) -> Result<SequenceRun> {
+    let frames = frames.into();
     check_scored(model, scored)?;
-    let lls = sequence_log_likelihoods(model, sequence, progress)?;
-    integrate_sequence(model, sequence, &lls, scored)
+    let lls = frames.log_likelihoods(model, progress)?;
+    integrate_sequence(model, &frames.timeline(), &lls, scored)
 }
 
 fn check_scored(model: &Model, scored: Option<&[String]>) -> Result<()> {
@@ -246,7 +132,7 @@ pub fn read_sequence_evidence(
 ) -> Result<(Sequence, Vec<Vec<f64>>)> {
     let seq = Sequence::read(path)?;
     check_scored_frames(model, &seq, scored, path)?;
-    let lls = sequence_log_likelihoods(model, &seq, progress)?;
+    let lls = LabelledFrames::Images(&seq).log_likelihoods(model, progress)?;
     Ok((seq, lls))
 }
 
@@ -286,8 +172,8 @@ pub fn check_scored_frames(
     Ok(n)
 }
 
-/// The temporal part of [`run_sequence`], on evidence already computed (by
-/// [`sequence_log_likelihoods`]): cheap, so one evidence pass can serve many integrators.
+/// The temporal part of [`run`], on evidence already computed (by
+/// [`LabelledFrames::log_likelihoods`]): cheap, so one evidence pass can serve many integrators.
 pub fn integrate_sequence(
     model: &Model,
     sequence: &Sequence,
@@ -325,32 +211,6 @@ pub fn integrate_sequence(
         filtered,
         unfiltered,
     })
-}
-
-/// ln P(Z_t | c) for every scan, described in parallel.
-pub fn scan_log_likelihoods(
-    model: &Model,
-    scans: &[&Scan],
-    progress: &dyn Progress,
-) -> Result<Vec<Vec<f64>>> {
-    progress.stage("classifying scans", scans.len());
-    let descriptions = describe_scans(model.descriptor(), scans, progress)?;
-    model.descriptions_log_likelihoods(&descriptions)
-}
-
-/// Runs `model` over a scan set as a sequence: the integrator restarts at each group (room,
-/// log) and, for a window with oracle reset, at each label change. Its `unfiltered` counts are
-/// the single-shot evaluation (one decision per scan).
-pub fn run_scans(
-    model: &Model,
-    set: &ScanSet,
-    scored: Option<&[String]>,
-    progress: &dyn Progress,
-) -> Result<SequenceRun> {
-    check_scored(model, scored)?;
-    let scans: Vec<&Scan> = set.scans.iter().collect();
-    let lls = scan_log_likelihoods(model, &scans, progress)?;
-    integrate_sequence(model, &Sequence::from(set), &lls, scored)
 }
 
 /// Trains on the scans of `set` labelled with one of `classes`, every `stride`-th of them
@@ -726,7 +586,7 @@ pub fn sequence_pairs(
         let model = Model::train_set(params, &set, progress)
             .map_err(|e| Error::InvalidData(format!("training on sequence {}: {e}", i + 1)))?;
         for (j, test) in sequences.iter().enumerate().filter(|&(j, _)| j != i) {
-            let run = run_sequence(&model, test, None, progress)?;
+            let run = run(&model, test, None, progress)?;
             out.push(SequencePair {
                 train: i,
                 test: j,

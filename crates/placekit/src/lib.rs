@@ -19,6 +19,7 @@
 //!   SVM), per scan or per room;
 //! - [`model_file`]: the versioned, checksummed model file;
 //! - [`Stream`]: a model run over a sequence of frames, with and without the filter;
+//! - [`frames`]: labelled frames of either sense on one timeline, and their evidence;
 //! - [`experiment`]: the evaluation protocols (test folder, leave one group out, sequences,
 //!   scan sets);
 //! - [`exploratory`]: exploratory room categorization over random splits of rooms (Uršič et
@@ -47,6 +48,7 @@ pub mod experiment;
 pub mod exploratory;
 mod features;
 mod format2;
+pub mod frames;
 pub mod model_file;
 pub mod part_library_file;
 mod pipeline;

@@ -89,6 +89,20 @@ pub fn model(m: &Model) -> String {
     s
 }
 
+/// The temporal integrator in a few words, its window counted in `unit` (frames, scans).
+pub fn integrator(m: &Model, unit: &str) -> String {
+    match m.temporal() {
+        TemporalModel::None => "none".into(),
+        TemporalModel::BayesFilter(b) => format!("Bayesian filter, p_stay = {}", b.p_stay),
+        TemporalModel::Window(w) => format!(
+            "window of {} {unit}",
+            w.length
+                .map(|l| l.to_string())
+                .unwrap_or_else(|| "all".into())
+        ),
+    }
+}
+
 /// The codebook stage (or the feature map of a discriminative model).
 pub fn codebook(m: &Model) -> String {
     match m.quantizer() {

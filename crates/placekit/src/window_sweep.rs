@@ -48,7 +48,7 @@ pub struct WindowSweep {
 }
 
 /// Runs the sweep of `settings` over `evidence` (each sequence with ln P(Z_t | c) per frame,
-/// from [`crate::experiment::sequence_log_likelihoods`]); `scored` as in
+/// from [`crate::frames::LabelledFrames::log_likelihoods`]); `scored` as in
 /// [`integrate_sequence`].
 pub fn window_sweep(
     model: &Model,

@@ -8,7 +8,7 @@ mod common;
 
 use placekit::eval::dataset::tour::{build_tour, TourParams};
 use placekit::eval::dataset::{ImageSet, Sequence};
-use placekit::experiment::{evaluate_images, run_sequence};
+use placekit::experiment::{self, evaluate_images};
 use placekit::{model_file, Model, NoProgress, TrainParams};
 
 const VPC_CLASSES: [&str; 5] = [
@@ -106,7 +106,7 @@ fn bayesian_filter_improves_the_home1_virtual_tour() {
     )
     .unwrap();
     let tour = home1_tour(&data);
-    let run = run_sequence(&model, &tour, None, &NoProgress).unwrap();
+    let run = experiment::run(&model, &tour, None, &NoProgress).unwrap();
     let (u, f) = (run.unfiltered.report(), run.filtered.report());
     // Scored frames: the five VPC categories of Home1's timeline.
     assert_eq!(u.frames, 3859);
@@ -268,8 +268,9 @@ fn temporal_bag_of_words_on_rooms_and_the_home1_tour() {
                 model
             );
         }
-        let lls =
-            placekit::experiment::sequence_log_likelihoods(&model, &tour, &NoProgress).unwrap();
+        let lls = placekit::frames::LabelledFrames::Images(&tour)
+            .log_likelihoods(&model, &NoProgress)
+            .unwrap();
         let scores: Vec<f64> = settings
             .iter()
             .map(|t| {

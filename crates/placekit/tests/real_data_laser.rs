@@ -8,7 +8,7 @@
 mod common;
 
 use placekit::eval::dataset::ScanSet;
-use placekit::experiment::{run_scans, train_scan_set};
+use placekit::experiment::{self, train_scan_set};
 use placekit::exploratory::{exploratory, ExploratoryParams, RoomDecision};
 use placekit::laser::io::carmen::CarmenOptions;
 use placekit::laser::sensor::SensorModel;
@@ -53,7 +53,7 @@ fn freiburg_079_single_shot_mozos_adaboost_beats_floor() {
         &NoProgress,
     )
     .unwrap();
-    let run = run_scans(&model, &test, None, &NoProgress).unwrap();
+    let run = experiment::run(&model, &test, None, &NoProgress).unwrap();
     let single = run.unfiltered.report();
     let filtered = run.filtered.report();
     // Measured: 88.61 % of the test scans single-shot, 91.28 % with the Bayes filter (87.60 /
@@ -72,7 +72,7 @@ fn freiburg_079_single_shot_mozos_adaboost_beats_floor() {
     model_file::save(&model, &path).unwrap();
     let again = model_file::load(&path).unwrap();
     assert_eq!(again, model);
-    let again_run = run_scans(&again, &test, None, &NoProgress).unwrap();
+    let again_run = experiment::run(&again, &test, None, &NoProgress).unwrap();
     assert_eq!(again_run.unfiltered, run.unfiltered);
 }
 
@@ -255,7 +255,7 @@ fn freiburg_079_single_shot_long_range_hoc_beats_floor() {
     assert_eq!(lib.sizes(), [18, 12, 200]);
     let params = TrainParams::hoc_linear_svm(lib, 3, true);
     let model = train_scan_set(&params, &train, &classes, 2, &NoProgress).unwrap();
-    let run = run_scans(&model, &test, None, &NoProgress).unwrap();
+    let run = experiment::run(&model, &test, None, &NoProgress).unwrap();
     let single = run.unfiltered.report();
     // docs/experiments.md quotes this table (run with --nocapture).
     eprintln!(
@@ -275,7 +275,7 @@ fn freiburg_079_single_shot_long_range_hoc_beats_floor() {
         true,
     );
     let model = train_scan_set(&l1, &train, &classes, 2, &NoProgress).unwrap();
-    let single = run_scans(&model, &test, None, &NoProgress)
+    let single = experiment::run(&model, &test, None, &NoProgress)
         .unwrap()
         .unfiltered
         .report();
@@ -297,7 +297,7 @@ fn freiburg_079_single_shot_long_range_hoc_beats_floor() {
     let model =
         placekit::experiment::train_scans_configured(&config, &train, &classes, 2, &NoProgress)
             .unwrap();
-    let both = run_scans(&model, &test, None, &NoProgress)
+    let both = experiment::run(&model, &test, None, &NoProgress)
         .unwrap()
         .unfiltered
         .report();

@@ -1,5 +1,5 @@
 //! `placekit classify`: one line per frame (files, folders, a sequence, a list on stdin, a
-//! bag), through the model's stream.
+//! bag, the scans of a laser log), through the model's stream.
 
 use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
@@ -7,14 +7,17 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use placekit::eval::dataset::Sequence;
 use placekit::eval::plot::timeline;
+use placekit::experiment::run;
 use placekit::{model_file, Model, TemporalModel};
 
 use crate::args::ClassifyCmd;
 use crate::config::apply_temporal;
-use crate::inputs::frames_from_inputs;
+use crate::inputs::{frames_from_inputs, read_scans};
 use crate::output::{tracks, FrameWriter};
 use crate::progress::Bars;
 use crate::usage::usage;
+
+use super::eval_frames::draw_scan_map;
 
 pub(crate) fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
     let mut model = model_file::load(&c.model)?;
@@ -31,17 +34,12 @@ pub(crate) fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
         return Err(usage("give exactly one of: image files/folders, --sequence FILE, --list FILE (or `-` for stdin), --bag FILE --topic T, --laser-log FILE"));
     }
     if !c.laser.laser_log.is_empty() {
-        return crate::laser::classify(&model, &c, bars);
+        return classify_scans(&model, &c, bars);
     }
     if let Some(bag) = &c.bag {
         return crate::bag::classify(&model, &c, bag);
     }
-    let stdout = std::io::stdout();
-    let mut writer = FrameWriter::new(
-        std::io::BufWriter::new(stdout.lock()),
-        c.format,
-        model.classes().clone(),
-    )?;
+    let mut writer = FrameWriter::stdout(c.format, model.classes().clone())?;
     if c.list.as_deref() == Some(Path::new("-")) {
         return classify_stdin(&model, &mut writer, c.plot.as_deref(), c.strict);
     }
@@ -71,7 +69,7 @@ pub(crate) fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
             seq.len()
         );
     }
-    let evidence = placekit::experiment::sequence_evidence(&model, &seq, bars)?;
+    let evidence = placekit::frames::sequence_evidence(&model, &seq, bars)?;
     bars.finish();
     let oracle = model.temporal().wants_oracle_reset();
     let mut stream = model.stream()?;
@@ -157,6 +155,32 @@ fn classify_stdin<W: Write>(
             &tracks(None, &outputs),
             "placekit classify",
         )?;
+    }
+    Ok(())
+}
+
+/// `classify --laser-log`: one line per scan, frame by frame through the stream.
+fn classify_scans(model: &Model, c: &ClassifyCmd, bars: &Bars) -> Result<()> {
+    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
+    let run = run(model, &set, None, bars)?;
+    bars.finish();
+    let mut writer = FrameWriter::stdout(c.format, model.classes().clone())?;
+    for (i, (s, o)) in set.scans.iter().zip(&run.outputs).enumerate() {
+        let name = PathBuf::from(format!("{}#t={}", set.groups[set.group[i]], s.timestamp));
+        writer.write(i, &name, set.labels[i].as_deref(), o)?;
+    }
+    writer.flush()?;
+    if let Some(p) = &c.plot {
+        let labelled = set.labels.iter().any(Option::is_some);
+        timeline(
+            p,
+            model.classes().names(),
+            &tracks(labelled.then_some(run.truth.as_slice()), &run.outputs),
+            "placekit classify (laser)",
+        )?;
+    }
+    if let Some(p) = &c.map {
+        draw_scan_map(p, model, &set, &run, true)?;
     }
     Ok(())
 }

@@ -2,16 +2,18 @@
 
 use std::io::Write;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
+use placekit::eval::dataset::ScanSet;
 use placekit::vision::decode::ImageLoader;
 use placekit::{model_file, Describer, Description};
 
 use crate::args::{DescribeCmd, VectorFormat};
+use crate::inputs::read_scans;
 use crate::usage::usage;
 
 pub(crate) fn describe(c: DescribeCmd) -> Result<()> {
     if !c.laser.laser_log.is_empty() {
-        return crate::laser::describe(&c);
+        return describe_scans(&c);
     }
     let model = c.model.as_deref().map(model_file::load).transpose()?;
     let (loader, mut describer) = match &model {
@@ -95,6 +97,77 @@ pub(crate) fn describe(c: DescribeCmd) -> Result<()> {
                 writeln!(out)?;
             }
         }
+    }
+    out.flush()?;
+    Ok(())
+}
+
+/// `describe --laser-log`: the features of every scan, CSV with a header.
+fn describe_scans(c: &DescribeCmd) -> Result<()> {
+    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
+    let mut d = c.descriptor.clone();
+    d.descriptor
+        .get_or_insert(placekit::spec::DescriptorChoice::Mozos);
+    let descriptor = match &c.model {
+        Some(m) => model_file::load(m)?.descriptor().clone(),
+        None => d.descriptor()?,
+    };
+    if let placekit::Descriptor::Hoc {
+        params, library, ..
+    } = &descriptor
+    {
+        let Some(path) = &c.picture else {
+            let names: Vec<String> = (0..params.len(library))
+                .map(|k| format!("hoc{k}"))
+                .collect();
+            return write_feature_rows(&set, &names, |s| {
+                placekit::laser::hoc::describe(library, params, s)
+            });
+        };
+        let scan = set
+            .scans
+            .get(c.scan)
+            .ok_or_else(|| usage(format!("--scan {}: there are {} scans", c.scan, set.len())))?;
+        let layer = params.layer.max(1);
+        let parts = library.infer(scan, layer)?;
+        let extent = if params.long_range { 10.0 } else { 5.6 };
+        let title = format!("layer {layer}: {} parts in scan {}", parts.len(), c.scan);
+        placekit::eval::parts_figure::scan_parts_figure(
+            path, library, scan, &parts, extent, &title,
+        )?;
+        outln!("{title}; drew {}", path.display());
+        return Ok(());
+    }
+    let placekit::Descriptor::Mozos { features, .. } = &descriptor else {
+        return Err(usage(
+            "describe --laser-log prints laser features: use --descriptor mozos or hoc",
+        ));
+    };
+    write_feature_rows(&set, &features.names(), |s| features.describe(s))
+}
+
+/// One CSV row per scan, `scan,time,label,` then its features, under a header.
+fn write_feature_rows<N: AsRef<str>, V: IntoIterator<Item = f32>>(
+    set: &ScanSet,
+    names: &[N],
+    describe: impl Fn(&placekit::laser::scan::Scan) -> placekit::core::Result<V>,
+) -> Result<()> {
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    let names: Vec<&str> = names.iter().map(|n| n.as_ref()).collect();
+    writeln!(out, "scan,time,label,{}", names.join(","))?;
+    for (i, s) in set.scans.iter().enumerate() {
+        let v = describe(s).with_context(|| format!("scan {i} of {}", set.groups[set.group[i]]))?;
+        write!(
+            out,
+            "{i},{},{}",
+            s.timestamp,
+            set.labels[i].as_deref().unwrap_or("")
+        )?;
+        for x in v {
+            write!(out, ",{x}")?;
+        }
+        writeln!(out)?;
     }
     out.flush()?;
     Ok(())

@@ -1,25 +1,24 @@
-//! `placekit eval`: a model on a test folder or sequences, or a protocol that trains per fold
-//! (leave one group out, random splits, sequence pairs); scans go to the laser side.
+//! `placekit eval`: a model on a test folder, on sequences or on scans (`eval_frames`), or a
+//! protocol that trains per fold (leave one group out, random splits, sequence pairs; on
+//! scans, exploratory and single-shot).
 
 use anyhow::Result;
 use placekit::eval::dataset::{ImageSet, Sequence};
-use placekit::eval::plot::timeline;
-use placekit::eval::protocol::aggregate_groups;
 use placekit::eval::report::Section;
 use placekit::experiment::{
-    check_scored_frames, evaluate_images, leave_one_group_out, random_splits_report, run_sequence,
-    sequence_pairs_report,
+    evaluate_images, leave_one_group_out, random_splits_report, sequence_pairs_report,
 };
 use placekit::{model_file, Model};
 
 use crate::args::{EvalCmd, ProtocolArg};
 use crate::config::apply_temporal;
-use crate::output::{
-    numbered, print_report, print_run_reports, sweep_sequences, tracks, write_json,
-};
+use crate::output::{print_report, write_json};
 use crate::progress::Bars;
 use crate::usage::usage;
 
+use super::eval_frames::eval_frames;
+use super::exploratory::eval_exploratory;
+use super::single_shot::eval_single_shot;
 use super::{restrict, warn_matrix_budget};
 
 /// `eval --protocol sequence-pairs`: the matrix of per-room averaged rates.
@@ -110,12 +109,19 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
     if c.protocol == Some(ProtocolArg::SequencePairs) {
         return eval_sequence_pairs(&c, bars);
     }
-    if matches!(
-        c.protocol,
-        Some(ProtocolArg::Exploratory | ProtocolArg::SingleShot)
-    ) || !c.laser.laser_log.is_empty()
-    {
-        return crate::laser::eval(c, bars);
+    let laser = !c.laser.laser_log.is_empty();
+    match c.protocol {
+        Some(ProtocolArg::Exploratory | ProtocolArg::SingleShot) if !laser => {
+            return Err(usage("this protocol reads laser scans: give --laser-log"));
+        }
+        Some(ProtocolArg::Exploratory) => return eval_exploratory(&c, bars),
+        Some(ProtocolArg::SingleShot) => return eval_single_shot(&c, bars),
+        Some(_) if laser => {
+            return Err(usage(
+                "eval --laser-log needs --model (or --protocol single-shot / exploratory)",
+            ))
+        }
+        _ => {}
     }
     if let Some(protocol) = c.protocol {
         let data = c
@@ -256,19 +262,18 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             }
         };
     }
-    let model_path = c
-        .model
-        .as_ref()
-        .ok_or_else(|| usage("eval needs --model (or --protocol to train per fold)"))?;
+    let model_path = c.model.as_ref().ok_or_else(|| {
+        usage(if laser {
+            "eval --laser-log needs --model (or --protocol single-shot / exploratory)"
+        } else {
+            "eval needs --model (or --protocol to train per fold)"
+        })
+    })?;
     let mut model = model_file::load(model_path)?;
     apply_temporal(&mut model, &c.train.temporal)?;
     c.record.model_file(model_path, &model)?;
-    if !c.sequence.is_empty() && !c.sweep_window.is_empty() {
-        let evidence = sequence_evidence(&model, &c, bars)?;
-        return sweep_sequences(&model, &c, evidence, bars);
-    }
-    if !c.sequence.is_empty() {
-        return eval_sequences(&model, &c, bars);
+    if !c.sequence.is_empty() || laser {
+        return eval_frames(&model, &c, bars);
     }
     let data = c
         .data
@@ -279,96 +284,4 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
     bars.finish();
     outln!("{} test images:", test.items.len());
     print_report(&confusion.report(), &c, "test images")
-}
-
-fn eval_sequences(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
-    let scored = c.classes.classes.as_deref();
-    let mut filtered = Vec::new();
-    let mut unfiltered = Vec::new();
-    for (i, seq_path) in c.sequence.iter().enumerate() {
-        let seq = Sequence::read(seq_path)?;
-        check_scored_frames(model, &seq, scored, seq_path)?;
-        let run = run_sequence(model, &seq, scored, bars)?;
-        bars.finish();
-        c.record.section(|| Section::Timeline {
-            heading: format!("{}: ground truth and predictions", seq_path.display()),
-            classes: model.classes().names().to_vec(),
-            tracks: tracks(Some(&run.truth), &run.outputs),
-        });
-        if let Some(p) = &c.plot {
-            let p = if c.sequence.len() > 1 {
-                numbered(p, i + 1)
-            } else {
-                p.clone()
-            };
-            let title = format!("{}: ground truth and predictions", seq_path.display());
-            timeline(
-                &p,
-                model.classes().names(),
-                &tracks(Some(&run.truth), &run.outputs),
-                &title,
-            )?;
-        }
-        let stem = seq_path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let name = if filtered.iter().any(|(n, _)| *n == stem) {
-            format!("{stem}-{}", i + 1)
-        } else {
-            stem
-        };
-        filtered.push((name.clone(), run.filtered));
-        unfiltered.push((name, run.unfiltered));
-    }
-    if let ([(name, f)], [(_, u)]) = (filtered.as_slice(), unfiltered.as_slice()) {
-        let (f, u) = (f.report(), u.report());
-        outln!("{name}: {} scored frames", f.frames);
-        return print_run_reports(
-            ("without the filter:", &u),
-            ("with the filter:", &f),
-            c.confusion.then_some(("", &f)),
-            c,
-        );
-    }
-    let (f, u) = (aggregate_groups(&filtered)?, aggregate_groups(&unfiltered)?);
-    outln!(
-        "{} sequences; accuracy in %, category x sequence",
-        c.sequence.len()
-    );
-    outln!("without the filter:");
-    out!("{}", u.table());
-    outln!("with the filter:");
-    out!("{}", f.table());
-    if let Some(j) = &c.json {
-        write_json(j, &serde_json::json!({ "filtered": f, "unfiltered": u }))?;
-    }
-    c.record.section(|| Section::Grouped {
-        heading: "per frame, without the filter (category x sequence)".into(),
-        report: u,
-    });
-    c.record.section(|| Section::Grouped {
-        heading: "with the filter (category x sequence)".into(),
-        report: f,
-    });
-    Ok(())
-}
-
-/// The evidence of every `--sequence`: the sequence and ln P(Z_t | c) per frame.
-fn sequence_evidence(
-    model: &Model,
-    c: &EvalCmd,
-    bars: &Bars,
-) -> Result<Vec<(Sequence, Vec<Vec<f64>>)>> {
-    let mut evidence = Vec::new();
-    for p in &c.sequence {
-        evidence.push(placekit::experiment::read_sequence_evidence(
-            model,
-            p,
-            c.classes.classes.as_deref(),
-            bars,
-        )?);
-        bars.finish();
-    }
-    Ok(evidence)
 }

@@ -1,8 +1,9 @@
-//! One file per subcommand; each calls the library and prints. The helpers here are shared by
-//! `train` and `eval`.
+//! One file per subcommand (`eval`'s protocols on scans and its runs over labelled frames in
+//! files of their own); each calls the library and prints, images and scans alike. The helpers
+//! here are shared by `train` and `eval`.
 
 use anyhow::Result;
-use placekit::eval::dataset::ImageSet;
+use placekit::eval::dataset::{ImageSet, ScanSet};
 use placekit::TrainParams;
 
 use crate::args::ClassArgs;
@@ -13,9 +14,12 @@ mod demo;
 mod describe;
 mod describe_model;
 mod eval;
+mod eval_frames;
+mod exploratory;
 mod learn_parts;
 mod make_tour;
 mod simulate;
+mod single_shot;
 mod train;
 
 pub(crate) use classify::classify;
@@ -56,4 +60,16 @@ fn warn_matrix_budget(params: &TrainParams, images: usize) {
             );
         }
     }
+}
+
+/// Scans per class, as `name count` pairs.
+fn scan_counts(set: &ScanSet, classes: &placekit::core::ClassSet) -> String {
+    let (_, labels) = set.labelled(classes);
+    classes
+        .names()
+        .iter()
+        .enumerate()
+        .map(|(c, n)| format!("{n} {}", labels.iter().filter(|&&l| l == c).count()))
+        .collect::<Vec<_>>()
+        .join(", ")
 }

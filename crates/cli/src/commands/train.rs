@@ -2,18 +2,19 @@
 
 use anyhow::Result;
 use placekit::eval::dataset::ImageSet;
-use placekit::experiment::evaluate_images;
+use placekit::experiment::{evaluate_images, train_scans_configured};
 use placekit::{model_file, summary, Model};
 
 use crate::args::TrainCmd;
+use crate::inputs::read_scans;
 use crate::progress::Bars;
 use crate::usage::usage;
 
-use super::{class_summary, restrict, warn_matrix_budget};
+use super::{class_summary, restrict, scan_counts, warn_matrix_budget};
 
 pub(crate) fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
     if !c.laser.laser_log.is_empty() {
-        return crate::laser::train(c, bars);
+        return train_scans(c, bars);
     }
     let config = c.model.config()?;
     let params = config.to_params()?;
@@ -59,5 +60,31 @@ pub(crate) fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
         outln!("held-out images ({}):", test.items.len());
         out!("{}", confusion.report().table());
     }
+    Ok(())
+}
+
+/// `train --laser-log ...`: every `--scan-stride`-th labelled scan, with the laser defaults.
+fn train_scans(c: TrainCmd, bars: &Bars) -> Result<()> {
+    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
+    let classes = set.classes(c.classes.classes.as_deref())?;
+    let model = train_scans_configured(
+        &c.model.config()?,
+        &set,
+        &classes,
+        c.laser.scan_stride,
+        bars,
+    )?;
+    model_file::save(&model, &c.out)?;
+    bars.finish();
+    outln!(
+        "trained on the scans of {} recording(s) ({}; every {}th); {}; {}; {}; wrote {}",
+        set.groups.len(),
+        scan_counts(&set, &classes),
+        c.laser.scan_stride.max(1),
+        model.descriptor().summary(),
+        summary::codebook(&model),
+        summary::classifier(&model),
+        c.out.display()
+    );
     Ok(())
 }

@@ -1,0 +1,201 @@
+//! `eval --model` on labelled frames, the images of each `--sequence` or the scans of
+//! `--laser-log`: one road for both senses (the library's [`run`]: the frames described, then
+//! the model's temporal integrator), or a sweep of window lengths on one evidence pass. Only
+//! what is printed is the sense's: a scan set's single-scan evaluation first and its pose map;
+//! a table per sequence.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Result;
+use placekit::eval::dataset::{ScanSet, Sequence};
+use placekit::eval::plot::{pose_map, timeline, PoseMap};
+use placekit::eval::protocol::aggregate_groups;
+use placekit::eval::report::Section;
+use placekit::experiment::{check_scored_frames, run, SequenceRun};
+use placekit::frames::LabelledFrames;
+use placekit::{summary, Model};
+
+use crate::args::EvalCmd;
+use crate::inputs::read_scans;
+use crate::output::{numbered, print_run_reports, sweep_sequences, tracks, write_json};
+use crate::progress::Bars;
+use crate::usage::usage;
+
+/// `eval --model M --sequence S...` or `eval --model M --laser-log L...`.
+pub(super) fn eval_frames(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
+    let scored = c.classes.classes.as_deref();
+    let (set, sequences);
+    let frames: Vec<(&Path, LabelledFrames)> = if c.laser.laser_log.is_empty() {
+        sequences = c
+            .sequence
+            .iter()
+            .map(|p| -> Result<Sequence> {
+                let s = Sequence::read(p)?;
+                check_scored_frames(model, &s, scored, p)?;
+                Ok(s)
+            })
+            .collect::<Result<Vec<_>>>()?;
+        c.sequence
+            .iter()
+            .map(PathBuf::as_path)
+            .zip(sequences.iter().map(LabelledFrames::from))
+            .collect()
+    } else {
+        set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
+        vec![(c.laser.laser_log[0].as_path(), LabelledFrames::from(&set))]
+    };
+    if !c.sweep_window.is_empty() {
+        let mut evidence = Vec::with_capacity(frames.len());
+        for (_, f) in &frames {
+            let lls = f.log_likelihoods(model, bars)?;
+            bars.finish();
+            evidence.push((f.timeline().into_owned(), lls));
+        }
+        return sweep_sequences(model, c, evidence, bars);
+    }
+    let mut runs = Vec::with_capacity(frames.len());
+    for (path, f) in &frames {
+        runs.push((*path, run(model, *f, scored, bars)?));
+        bars.finish();
+    }
+    match (frames.as_slice(), runs.as_slice()) {
+        ([(_, LabelledFrames::Scans(set))], [(_, run)]) => report_scan_run(model, set, run, c),
+        _ => report_sequence_runs(model, &runs, c),
+    }
+}
+
+/// Prints a scan set's two reports (single scans first: the single-shot evaluation) and
+/// writes its timeline, pose map and JSON.
+pub(super) fn report_scan_run(
+    model: &Model,
+    set: &ScanSet,
+    run: &SequenceRun,
+    c: &EvalCmd,
+) -> Result<()> {
+    let (f, u) = (run.filtered.report(), run.unfiltered.report());
+    outln!("{} scored scans", u.frames);
+    let integrated = format!(
+        "with temporal integration ({}):",
+        summary::integrator(model, "scans")
+    );
+    print_run_reports(
+        ("single scans (no temporal integration):", &u),
+        (&integrated, &f),
+        c.confusion.then_some(("confusion (single scans):\n", &u)),
+        c,
+    )?;
+    const TITLE: &str = "laser scans: ground truth and predictions";
+    if let Some(p) = &c.plot {
+        timeline(
+            p,
+            model.classes().names(),
+            &tracks(Some(&run.truth), &run.outputs),
+            TITLE,
+        )?;
+    }
+    c.record.section(|| Section::Timeline {
+        heading: TITLE.into(),
+        classes: model.classes().names().to_vec(),
+        tracks: tracks(Some(&run.truth), &run.outputs),
+    });
+    if let Some(p) = &c.map {
+        draw_scan_map(p, model, set, run, false)?;
+    }
+    Ok(())
+}
+
+/// The pose map of a run over scans: each pose coloured by its decision, filtered or not.
+pub(crate) fn draw_scan_map(
+    path: &Path,
+    model: &Model,
+    set: &ScanSet,
+    run: &SequenceRun,
+    filtered: bool,
+) -> Result<()> {
+    let decisions = run
+        .outputs
+        .iter()
+        .map(|o| if filtered { o.filtered } else { o.predicted });
+    let map = PoseMap::of_scans(set, decisions)
+        .ok_or_else(|| usage("--map needs a pose for every scan"))?;
+    let title = format!(
+        "predicted category at every scan pose ({})",
+        if filtered {
+            "with temporal integration"
+        } else {
+            "single scans"
+        }
+    );
+    pose_map(path, model.classes().names(), &map, &title)?;
+    Ok(())
+}
+
+/// Prints the runs over image sequences (one: its two reports; several: category x sequence
+/// tables) and writes a timeline per sequence.
+fn report_sequence_runs(model: &Model, runs: &[(&Path, SequenceRun)], c: &EvalCmd) -> Result<()> {
+    let mut filtered = Vec::new();
+    let mut unfiltered = Vec::new();
+    for (i, (seq_path, run)) in runs.iter().enumerate() {
+        let title = format!("{}: ground truth and predictions", seq_path.display());
+        c.record.section(|| Section::Timeline {
+            heading: title.clone(),
+            classes: model.classes().names().to_vec(),
+            tracks: tracks(Some(&run.truth), &run.outputs),
+        });
+        if let Some(p) = &c.plot {
+            let p = if runs.len() > 1 {
+                numbered(p, i + 1)
+            } else {
+                p.clone()
+            };
+            timeline(
+                &p,
+                model.classes().names(),
+                &tracks(Some(&run.truth), &run.outputs),
+                &title,
+            )?;
+        }
+        let stem = seq_path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let name = if filtered.iter().any(|(n, _)| *n == stem) {
+            format!("{stem}-{}", i + 1)
+        } else {
+            stem
+        };
+        filtered.push((name.clone(), run.filtered.clone()));
+        unfiltered.push((name, run.unfiltered.clone()));
+    }
+    if let ([(name, f)], [(_, u)]) = (filtered.as_slice(), unfiltered.as_slice()) {
+        let (f, u) = (f.report(), u.report());
+        outln!("{name}: {} scored frames", f.frames);
+        return print_run_reports(
+            ("without the filter:", &u),
+            ("with the filter:", &f),
+            c.confusion.then_some(("", &f)),
+            c,
+        );
+    }
+    let (f, u) = (aggregate_groups(&filtered)?, aggregate_groups(&unfiltered)?);
+    outln!(
+        "{} sequences; accuracy in %, category x sequence",
+        runs.len()
+    );
+    outln!("without the filter:");
+    out!("{}", u.table());
+    outln!("with the filter:");
+    out!("{}", f.table());
+    if let Some(j) = &c.json {
+        write_json(j, &serde_json::json!({ "filtered": f, "unfiltered": u }))?;
+    }
+    c.record.section(|| Section::Grouped {
+        heading: "per frame, without the filter (category x sequence)".into(),
+        report: u,
+    });
+    c.record.section(|| Section::Grouped {
+        heading: "with the filter (category x sequence)".into(),
+        report: f,
+    });
+    Ok(())
+}

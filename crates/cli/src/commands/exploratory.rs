@@ -1,0 +1,54 @@
+//! `eval --protocol exploratory`: room categorization over random splits of whole rooms
+//! (Uršič et al. 2013, Sec. 5.1), the scans of each room decided together.
+
+use anyhow::Result;
+use placekit::eval::report::Section;
+use placekit::exploratory::{exploratory, scored_classes, ExploratoryParams, RoomDecision};
+use placekit::summary;
+
+use crate::args::EvalCmd;
+use crate::inputs::read_scans;
+use crate::output::write_json;
+use crate::progress::Bars;
+
+pub(super) fn eval_exploratory(c: &EvalCmd, bars: &Bars) -> Result<()> {
+    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
+    let classes = scored_classes(&set, c.classes.classes.as_deref())?;
+    let (config, params) = c.train.config()?.laser_params(&classes)?;
+    c.record.protocol_config(&config)?;
+    let decision = c.room_decision;
+    let ep = ExploratoryParams {
+        trials: c.trials,
+        train_fraction: c.train_fraction,
+        decision,
+        train_stride: c.laser.scan_stride,
+        seed: c.train.seed,
+    };
+    let report = exploratory(&params, &set, &classes, &ep, bars)?;
+    bars.finish();
+    outln!(
+        "exploratory room categorization: {} rooms ({}), room decided by {}",
+        report.rooms_per_class.iter().sum::<usize>(),
+        classes
+            .names()
+            .iter()
+            .zip(&report.rooms_per_class)
+            .map(|(n, k)| format!("{n} {k}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        match decision {
+            RoomDecision::Summary => "the mean and sd of its scans' descriptors",
+            RoomDecision::MajorityVote => "a majority vote of its scans",
+        }
+    );
+    outln!("classifier: {}", summary::training_params(&params));
+    out!("{}", report.table());
+    if let Some(j) = &c.json {
+        write_json(j, &report)?;
+    }
+    c.record.section(|| Section::Text {
+        heading: format!("exploratory room categorization over {} trials", c.trials),
+        text: report.table(),
+    });
+    Ok(())
+}
