@@ -419,6 +419,35 @@ fn damaged_label_and_sequence_files_are_named_errors() {
         1,
         &["unscored.csv", "no frame to score", "garden", "bedroom"],
     );
+    // Scans take the same road: a log none of whose labels the model knows scores nothing.
+    let tour = std::fs::read_to_string(demo().join("laser-tour.txt")).unwrap();
+    let garden: String = tour
+        .lines()
+        .map(|l| {
+            let mut f: Vec<&str> = l.split(' ').collect();
+            if !l.starts_with('#') && f.len() > 1 {
+                f[1] = "garden";
+            }
+            f.join(" ") + "\n"
+        })
+        .collect();
+    let scans = file(dir, "garden.txt", garden.as_bytes());
+    let laser = s(&demo().join("laser.placekit")).to_string();
+    let out = placekit(&["eval", "--model", &laser, "--laser-log", &scans]);
+    expect(
+        &out,
+        1,
+        &["garden.txt", "no frame to score", "garden", "corridor"],
+    );
+    // A protocol of images with scans is a usage error, not ignored.
+    let out = placekit(&[
+        "eval",
+        "--laser-log",
+        &scans,
+        "--protocol",
+        "leave-one-group-out",
+    ]);
+    expect(&out, 2, &["--laser-log", "single-shot / exploratory"]);
 }
 
 #[test]

@@ -42,7 +42,10 @@ pub(super) fn eval_frames(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()>
             .collect()
     } else {
         set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
-        vec![(c.laser.laser_log[0].as_path(), LabelledFrames::from(&set))]
+        let origin = c.laser.laser_log[0].as_path();
+        let frames = LabelledFrames::from(&set);
+        check_scored_frames(model, &frames.timeline(), scored, origin)?;
+        vec![(origin, frames)]
     };
     if !c.sweep_window.is_empty() {
         let mut evidence = Vec::with_capacity(frames.len());
