@@ -13,6 +13,7 @@
 //!   range noise and random no-returns;
 //! - [`tour`]: seeded random walks inside a room and through doors across rooms;
 //! - [`simulate`]: per-room tours of floor plans and random poses in maps, as DR rows;
+//! - [`recordings`]: batches of worlds walked in parallel and written as DR files (`simulate`);
 //! - [`features`]: the single-scan geometric features of Mozos, Stachniss & Burgard (2005).
 //!
 //! ```
@@ -36,6 +37,7 @@ pub mod features;
 pub mod hoc;
 pub mod io;
 pub mod pose_split;
+pub mod recordings;
 pub mod scan;
 pub mod scan_set;
 pub mod sensor;
