@@ -57,7 +57,7 @@ pub(crate) fn read_all(logs: &[PathBuf], labels: &[PathBuf], a: &LaserArgs) -> R
     };
     let set = ScanSet::read_all(logs, labels, options)?;
     if !set.skipped.is_empty() {
-        eprintln!(
+        errln!(
             "placekit: skipped {} bad line(s) (--lenient); first: {}:{}: {}",
             set.skipped.len(),
             set.skipped[0].0,

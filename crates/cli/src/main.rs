@@ -39,7 +39,7 @@ fn main() -> ExitCode {
     };
     preflight::note_given_flags(&mut cli, &matches);
     if let Err(e) = preflight::check_flags_used(&matches) {
-        eprintln!("placekit: error: {e:#}");
+        errln!("placekit: error: {e:#}");
         return ExitCode::from(2);
     }
     if let Some(n) = cli.threads {
@@ -47,7 +47,7 @@ fn main() -> ExitCode {
             .num_threads(n)
             .build_global()
         {
-            eprintln!("placekit: cannot start {n} threads: {e}");
+            errln!("placekit: cannot start {n} threads: {e}");
             return ExitCode::from(1);
         }
     }
@@ -57,7 +57,7 @@ fn main() -> ExitCode {
             if is_broken_pipe(&e) {
                 return ExitCode::SUCCESS;
             }
-            eprintln!("placekit: error: {e:#}");
+            errln!("placekit: error: {e:#}");
             ExitCode::from(if is_usage(&e) { 2 } else { 1 })
         }
     }

@@ -12,6 +12,16 @@ macro_rules! out {
     }};
 }
 
+/// `eprintln!` that never panics: with stderr closed, full or piped into a reader that
+/// exited, the message is lost but the command goes on and keeps its exit code (issue 29,
+/// class 2). Every message of the CLI to stderr goes through it.
+macro_rules! errln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr().lock(), $($arg)*);
+    }};
+}
+
 /// `println!` that returns the write error (`?`) instead of panicking on a closed stdout.
 macro_rules! outln {
     () => {{
@@ -176,12 +186,12 @@ pub fn print_notes<T: std::fmt::Display>(notes: impl IntoIterator<Item = T>, wha
     let mut n = 0;
     for note in notes {
         if n < 10 {
-            eprintln!("placekit: {note}");
+            errln!("placekit: {note}");
         }
         n += 1;
     }
     if n > 10 {
-        eprintln!("placekit: ... and {} more{what}", n - 10);
+        errln!("placekit: ... and {} more{what}", n - 10);
     }
 }
 

@@ -41,16 +41,24 @@ fn expect(out: &Output, code: i32, says: &[&str]) {
     assert!(!err.contains("panicked"), "{err}");
 }
 
-/// Runs placekit with stdout a pipe that is closed before the command writes.
-fn with_closed_stdout(args: &[&str]) -> Output {
+/// Runs placekit with stdout (or stderr) a pipe that is closed before the command writes.
+fn with_closed(args: &[&str], stderr: bool) -> Output {
     let mut child = Command::new(env!("CARGO_BIN_EXE_placekit"))
         .args(args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    drop(child.stdout.take());
+    if stderr {
+        drop(child.stderr.take());
+    } else {
+        drop(child.stdout.take());
+    }
     child.wait_with_output().unwrap()
+}
+
+fn with_closed_stdout(args: &[&str]) -> Output {
+    with_closed(args, false)
 }
 
 #[test]
@@ -98,6 +106,48 @@ fn a_closed_stdout_ends_every_command_quietly() {
         );
         assert_eq!(text(&out.stderr), "", "{args:?}");
     }
+}
+
+/// Issue 29, class 2: printing an error to a stderr that is closed (a pipe whose reader has
+/// gone) must not panic (exit 101); the exit code stays the error's.
+#[test]
+fn a_closed_stderr_keeps_the_errors_exit_code() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad_model = dir.path().join("bad.placekit");
+    std::fs::write(&bad_model, b"not a model").unwrap();
+    let bad_config = dir.path().join("bad.toml");
+    std::fs::write(&bad_config, b"k = [").unwrap();
+    let out_model = dir.path().join("m.placekit");
+    let train = s(&demo().join("train")).to_string();
+    for (args, code) in [
+        (vec!["describe-model", s(&bad_model)], 1),
+        (
+            vec![
+                "train",
+                "--data",
+                &train,
+                "--config",
+                s(&bad_config),
+                "--out",
+                s(&out_model),
+            ],
+            2,
+        ),
+        (
+            vec![
+                "eval",
+                "--model",
+                s(&bad_model),
+                "--laser-log",
+                s(&bad_model),
+            ],
+            1,
+        ),
+    ] {
+        let out = with_closed(&args, true);
+        assert_eq!(out.status.code(), Some(code), "{args:?}");
+    }
+    assert!(!out_model.exists());
 }
 
 #[test]
@@ -264,6 +314,55 @@ fn model_writes_go_through_symlinks_and_clear_stale_temporaries() {
     expect(&out, 0, &[]);
     assert!(!stale.exists());
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+}
+
+/// Issue 29, class 1: an output that is a FIFO or a device is written in place, never
+/// replaced by a regular file (as root, `--out /dev/null` used to replace /dev/null).
+#[cfg(unix)]
+#[test]
+fn outputs_to_fifos_and_devices_are_written_in_place() {
+    use std::os::unix::fs::FileTypeExt;
+    let d = demo();
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("report.json");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    assert!(made.expect("mkfifo runs").success());
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read_to_string(&fifo).unwrap())
+    };
+    let model = s(&d.join("model.placekit")).to_string();
+    let tour = s(&d.join("tour.csv")).to_string();
+    let eval_json = |json: &str| {
+        placekit(&[
+            "eval",
+            "-q",
+            "--model",
+            &model,
+            "--sequence",
+            &tour,
+            "--json",
+            json,
+        ])
+    };
+    expect(&eval_json(s(&fifo)), 0, &[]);
+    let kind = std::fs::symlink_metadata(&fifo).unwrap().file_type();
+    assert!(kind.is_fifo(), "the FIFO is still a FIFO");
+    let json = reader.join().unwrap();
+    assert!(
+        json.contains("\"overall_accuracy\""),
+        "the reader got the report: {json}"
+    );
+    // /dev/stdout (a link to the pipe the test reads) gets the report as well.
+    let out = eval_json("/dev/stdout");
+    expect(&out, 0, &[]);
+    assert!(text(&out.stdout).contains("\"overall_accuracy\""));
+    assert!(std::fs::metadata("/dev/null")
+        .unwrap()
+        .file_type()
+        .is_char_device());
+    // Nothing was left beside the FIFO.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
 }
 
 #[test]

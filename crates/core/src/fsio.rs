@@ -2,7 +2,10 @@
 //! full disk never leaves a half-written model, report or plot under the real name.
 //!
 //! A target that is a symbolic link is written through (the link stays, its target gets the new
-//! content). Temporary files left by a writer that was killed (`NAME.<pid>.tmp` whose process
+//! content). A target that exists and is not a regular file — a device such as `/dev/null`, a
+//! FIFO, `/dev/stdout` — is written in place: renaming over it would replace the node (as
+//! root, `--out /dev/null` would leave a regular file there) and a FIFO's reader would get
+//! nothing. A folder is refused with a named error. Temporary files left by a writer that was killed (`NAME.<pid>.tmp` whose process
 //! is gone) are removed by the next write of the same target. [`check_output`] checks a path
 //! before the work that will fill it starts.
 
@@ -93,39 +96,73 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 /// symbolic link as [`write_atomic`] does.
 pub struct AtomicFile {
     file: Option<std::io::BufWriter<std::fs::File>>,
-    tmp: PathBuf,
-    target: PathBuf,
+    /// The temporary and the regular file it becomes; `None` for a target written in place.
+    rename: Option<(PathBuf, PathBuf)>,
     path: PathBuf,
+}
+
+/// What is at `path`, links followed: `Some(true)` a regular file, `Some(false)` something
+/// else that is not a folder (a device, a FIFO, a socket), `None` nothing; a folder is an
+/// error.
+fn existing_kind(path: &Path) -> Result<Option<bool>> {
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_dir() => Err(Error::Output {
+            path: path.to_path_buf(),
+            message: "it is a folder; give a file name".into(),
+        }),
+        Ok(m) => Ok(Some(m.is_file())),
+        Err(_) => Ok(None),
+    }
 }
 
 impl AtomicFile {
     /// Starts writing `path`.
     pub fn create(path: &Path) -> Result<Self> {
+        if existing_kind(path)? == Some(false) {
+            // A device or a FIFO: opened as it is (the kernel follows the links), not replaced.
+            let file = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(|e| Error::io(path, e))?;
+            return Ok(AtomicFile {
+                file: Some(std::io::BufWriter::new(file)),
+                rename: None,
+                path: path.to_path_buf(),
+            });
+        }
         let target = write_target(path);
         remove_stale_temporaries(&target);
         let tmp = temporary_name(&target, std::process::id());
         let file = std::fs::File::create(&tmp).map_err(|e| Error::io(path, e))?;
         Ok(AtomicFile {
             file: Some(std::io::BufWriter::new(file)),
-            tmp,
-            target,
+            rename: Some((tmp, target)),
             path: path.to_path_buf(),
         })
     }
 
-    /// Flushes, syncs and renames the file to its target.
+    /// Flushes, syncs and renames the file to its target (a target written in place is
+    /// flushed only).
     pub fn commit(mut self) -> Result<()> {
+        let rename = self.rename.take();
         let result = (|| {
             let f = self
                 .file
                 .take()
                 .ok_or_else(|| std::io::Error::other("already committed"))?;
             let f = f.into_inner().map_err(|e| e.into_error())?;
-            f.sync_all()?;
-            std::fs::rename(&self.tmp, &self.target)
+            match &rename {
+                Some((tmp, target)) => {
+                    f.sync_all()?;
+                    std::fs::rename(tmp, target)
+                }
+                None => Ok(()),
+            }
         })();
         result.map_err(|e| {
-            let _ = std::fs::remove_file(&self.tmp);
+            if let Some((tmp, _)) = &rename {
+                let _ = std::fs::remove_file(tmp);
+            }
             Error::io(&self.path, e)
         })
     }
@@ -155,8 +192,8 @@ impl std::io::Seek for AtomicFile {
 
 impl Drop for AtomicFile {
     fn drop(&mut self) {
-        if self.file.take().is_some() {
-            let _ = std::fs::remove_file(&self.tmp);
+        if let (Some(_), Some((tmp, _))) = (self.file.take(), &self.rename) {
+            let _ = std::fs::remove_file(tmp);
         }
     }
 }
@@ -171,12 +208,16 @@ fn same_file(a: &Path, b: &Path) -> bool {
 
 /// Checks, before any work, that [`write_atomic`] can write `path`: it is not a folder, its
 /// folder exists and accepts new files (a probe file is created and removed), and it is none
-/// of `inputs` (`eval --model M --json M` would replace the model with a report).
+/// of `inputs` (`eval --model M --json M` would replace the model with a report). A device or
+/// a FIFO, written in place, needs none of that.
 pub fn check_output(path: &Path, inputs: &[&Path]) -> Result<()> {
     let err = |message: String| Error::Output {
         path: path.to_path_buf(),
         message,
     };
+    if existing_kind(path)? == Some(false) {
+        return Ok(());
+    }
     let target = write_target(path);
     if target.is_dir() {
         return Err(err("it is a folder; give a file name".into()));
@@ -265,6 +306,52 @@ mod tests {
             .file_type()
             .is_symlink());
         assert_eq!(std::fs::read(&real).unwrap(), b"new");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn devices_and_fifos_are_written_in_place_and_folders_refused() {
+        use std::os::unix::fs::FileTypeExt;
+        let dir = std::env::temp_dir().join(format!("placekit-fifo-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let fifo = dir.join("pipe");
+        let made = std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .expect("mkfifo runs");
+        assert!(made.success());
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || std::fs::read(&fifo).unwrap())
+        };
+        check_output(&fifo, &[]).unwrap();
+        write_atomic(&fifo, b"belief").unwrap();
+        // Checked before joining: a reader left on a replaced FIFO would wait for ever.
+        let kind = std::fs::symlink_metadata(&fifo).unwrap().file_type();
+        assert!(kind.is_fifo(), "the FIFO is still a FIFO");
+        assert_eq!(
+            reader.join().unwrap(),
+            b"belief",
+            "the reader gets the bytes"
+        );
+        // A character device (through a symbolic link, as /dev/stdout is one).
+        let link = dir.join("null");
+        std::os::unix::fs::symlink("/dev/null", &link).unwrap();
+        write_atomic(&link, b"gone").unwrap();
+        assert!(std::fs::metadata("/dev/null")
+            .unwrap()
+            .file_type()
+            .is_char_device());
+        assert!(std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        // Nothing else was created beside them.
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2);
+        // A folder is a named error, for the writer as for the check.
+        let e = write_atomic(&dir, b"x").unwrap_err().to_string();
+        assert!(e.contains("is a folder"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

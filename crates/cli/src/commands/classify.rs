@@ -64,7 +64,7 @@ pub(crate) fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
     }
     if !c.inputs.is_empty() && !explicit_temporal {
         model.set_temporal(TemporalModel::None)?;
-        eprintln!(
+        errln!(
             "placekit: {} image(s) classified one by one: files and folders are not a sequence (--integrate bayes runs the filter over them in this order; --sequence and --list are sequences)",
             seq.len()
         );

@@ -54,7 +54,7 @@ fn class_summary(set: &ImageSet) -> String {
 fn warn_matrix_budget(params: &TrainParams, images: usize) {
     if let Some((need, budget)) = params.svm_matrix_budget(images) {
         if need > budget {
-            eprintln!(
+            errln!(
                 "placekit: note: the kernel matrices of {images} training images need {need:.0} MB, over --svm-cache-mb {budget}: the kernel parts left without a matrix (the cheapest to evaluate; all of them when not one matrix fits) will be evaluated on the fly (slower); raise --svm-cache-mb to {:.0} or more",
                 need.ceil() + 1.0
             );
