@@ -119,15 +119,8 @@ impl ModelArgs {
         let Some(path) = &self.config else {
             return Ok(flags);
         };
-        let file = TrainConfig::read(path)?;
-        let mut merged = serde_json::to_value(&file)?;
-        let typed = serde_json::to_value(&flags)?;
-        for key in &self.given {
-            if let Some(v) = typed.get(key) {
-                merged[key.as_str()] = v.clone();
-            }
-        }
-        serde_json::from_value(merged)
+        TrainConfig::read(path)?
+            .overridden_by(&flags, &self.given)
             .with_context(|| format!("{}: the flags do not combine with it", path.display()))
     }
 }

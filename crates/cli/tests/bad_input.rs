@@ -210,6 +210,22 @@ fn invalid_parameters_exit_2_before_reading_the_data() {
         args.extend(flags);
         expect(&placekit(&args), 2, &[says]);
     }
+    // Issue 29, class 6: the same values in a configuration file meet the same checks (a NaN
+    // used to become "unset", i.e. the default).
+    let dir = tempfile::tempdir().unwrap();
+    for (line, says) in [("p-stay = nan", "NaN"), ("p-stay = inf", "`p-stay`")] {
+        let config = dir.path().join("c.toml");
+        std::fs::write(&config, format!("{line}\n")).unwrap();
+        let args = [
+            "train",
+            "--data",
+            "/nonexistent/data",
+            "--out",
+            s(&out_model),
+        ];
+        let out = placekit(&[&args[..], &["--config", s(&config)]].concat());
+        expect(&out, 2, &["p-stay", says]);
+    }
     assert!(!out_model.exists());
 }
 

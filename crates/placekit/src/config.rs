@@ -301,6 +301,29 @@ impl TrainConfig {
         toml::to_string(self).map_err(|e| Error::InvalidData(format!("cannot write TOML: {e}")))
     }
 
+    /// This configuration (a file's) with the settings named in `given` (their TOML keys, e.g.
+    /// `p-stay`) taken from `flags`: flags typed on a command line override a configuration
+    /// file. The two are merged as TOML values, which keep NaN and infinities, so a value from
+    /// the file meets the same validation as the same value given as a flag (a JSON merge
+    /// turned `p-stay = nan` into "not set", i.e. the default 0.99; issue 29, class 6).
+    pub fn overridden_by(&self, flags: &TrainConfig, given: &[String]) -> Result<TrainConfig> {
+        let table = |c: &TrainConfig| -> Result<toml::Table> {
+            toml::Table::try_from(c)
+                .map_err(|e| Error::InvalidData(format!("cannot write TOML: {e}")))
+        };
+        let (mut merged, typed) = (table(self)?, table(flags)?);
+        for key in given {
+            match typed.get(key) {
+                Some(v) => merged.insert(key.clone(), v.clone()),
+                // A flag given without a value that TOML can hold (an unset option).
+                None => merged.remove(key),
+            };
+        }
+        merged
+            .try_into()
+            .map_err(|e: toml::de::Error| invalid("config", e.to_string().trim_end().to_string()))
+    }
+
     /// The same configuration with the laser defaults where nothing was chosen: Mozos
     /// features and boosting; for HoC, the square root of its counts and Uršič et al.'s
     /// linear SVM with C chosen among
@@ -907,6 +930,25 @@ mod tests {
         let e = TrainConfig::from_toml("codebook = \"som:3x4\"\n").unwrap_err();
         assert!(e.contains("a square map"), "{e}");
         assert!(TrainConfig::from_toml("k = \"fifty\"\n").is_err());
+    }
+
+    #[test]
+    fn a_file_merged_with_flags_keeps_its_values_and_nan_meets_validation() {
+        let file = TrainConfig::from_toml("p-stay = 0.9\nk = 8\nseed = 3\n").unwrap();
+        let flags = TrainConfig {
+            k: 12,
+            p_stay: Some(0.5),
+            ..TrainConfig::default()
+        };
+        let merged = file.overridden_by(&flags, &["k".to_string()]).unwrap();
+        assert_eq!((merged.k, merged.p_stay, merged.seed), (12, Some(0.9), 3));
+        assert_eq!(file.overridden_by(&flags, &[]).unwrap(), file);
+        // A file's NaN reaches the check the flag's NaN meets (it used to become "unset").
+        let nan = TrainConfig::from_toml("p-stay = nan\n").unwrap();
+        let merged = nan.overridden_by(&TrainConfig::default(), &[]).unwrap();
+        assert!(merged.p_stay.is_some_and(f64::is_nan));
+        let e = merged.to_params().unwrap_err().to_string();
+        assert!(e.contains("p-stay") && e.contains("NaN"), "{e}");
     }
 
     #[test]
