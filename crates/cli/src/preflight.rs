@@ -2,7 +2,8 @@
 //! (a folder that does not exist, a file that is the command's own input as in
 //! `eval --model M --json M`, a plot with an unknown extension fail in milliseconds, not after
 //! hours of training), and flags that would be silently ignored (training settings given to
-//! `eval --model`, whose model is already trained).
+//! `eval --model`, whose model is already trained), and the counts of a protocol's trials
+//! or splits (each trains a model: a mistyped count would run for ever).
 
 use std::path::Path;
 
@@ -10,7 +11,7 @@ use anyhow::Result;
 use placekit::core::fsio::check_output;
 use placekit::eval::plot::check_path as check_plot;
 
-use crate::args::{Cli, Command, EvalCmd, ModelArgs, TemporalArgs};
+use crate::args::{Cli, Command, EvalCmd, ModelArgs, ProtocolArg, TemporalArgs};
 
 /// Checks the output paths of `cli`'s command against its inputs.
 pub fn check(cli: &Cli) -> Result<()> {
@@ -77,6 +78,11 @@ fn check_eval(c: &EvalCmd) -> Result<()> {
     files(c.save_model.as_deref())?;
     plots(c.plot.as_deref())?;
     plots(c.map.as_deref())?;
+    match c.protocol {
+        Some(ProtocolArg::Exploratory) => placekit::exploratory::check_trials(c.trials)?,
+        Some(ProtocolArg::RandomSplits) => placekit::experiment::check_splits(c.splits)?,
+        _ => {}
+    }
     Ok(())
 }
 

@@ -195,6 +195,10 @@ fn invalid_parameters_exit_2_before_reading_the_data() {
         (vec!["--gamma=-1"], "cv or a finite number > 0"),
         (vec!["--pca", "80.5"], "a variance fraction in (0, 1)"),
         (
+            vec!["--descriptor", "gist", "--som-epochs", "1000000000000"],
+            "at most 100000",
+        ),
+        (
             vec!["--classifier", "svm:chi2", "--combine-kernels", "chi2-map"],
             "expected rbf, chi2",
         ),
@@ -209,6 +213,22 @@ fn invalid_parameters_exit_2_before_reading_the_data() {
         ];
         args.extend(flags);
         expect(&placekit(&args), 2, &[says]);
+    }
+    // Issue 29, class 5: counts of trials and splits (each trains a model) are bounded too,
+    // before the data is read.
+    for (protocol, count, says) in [
+        ("exploratory", "--trials", "use 1..=100000"),
+        ("random-splits", "--splits", "use 1..=10000"),
+    ] {
+        let args = ["eval", "--protocol", protocol, "--data", "/nonexistent"];
+        let out = placekit(
+            &[
+                &args[..],
+                &["--laser-log", "/nonexistent", count, "1000000000000"],
+            ]
+            .concat(),
+        );
+        expect(&out, 2, &[says]);
     }
     // Issue 29, class 6: the same values in a configuration file meet the same checks (a NaN
     // used to become "unset", i.e. the default).

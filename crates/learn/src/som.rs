@@ -173,6 +173,15 @@ impl SomParams {
         if self.epochs == 0 {
             return Err(Error::param("som-epochs", "train for at least one epoch"));
         }
+        if self.epochs > MAX_EPOCHS {
+            return Err(Error::param(
+                "som-epochs",
+                format!(
+                    "{} epochs; at most {MAX_EPOCHS} (TBoW's maps converge in tens; a mistyped count would run for days)",
+                    self.epochs
+                ),
+            ));
+        }
         let (l0, l1) = self.learning_rate;
         let radius_ok = self.radius.is_none_or(|(r0, r1)| r0 > 0.0 && r1 > 0.0);
         if !(radius_ok && l0 > 0.0 && l1 > 0.0) {
@@ -184,6 +193,9 @@ impl SomParams {
         Ok(())
     }
 }
+
+/// The most training epochs accepted (issue 29: an unbounded count ran for ever).
+pub const MAX_EPOCHS: usize = 100_000;
 
 impl Som {
     /// Trains a map on `data` (`n` rows of `dim`).

@@ -402,6 +402,20 @@ impl MeanSd {
     }
 }
 
+/// The most random splits accepted: each trains a model (issue 29).
+pub const MAX_SPLITS: usize = 10_000;
+
+/// Checks a number of random splits (before any data is read, by the CLI's preflight).
+pub fn check_splits(splits: usize) -> Result<()> {
+    if splits == 0 || splits > MAX_SPLITS {
+        return Err(Error::param(
+            "splits",
+            format!("{splits} splits; use 1..={MAX_SPLITS} (the benchmarks: 5 or 10)"),
+        ));
+    }
+    Ok(())
+}
+
 /// [`random_splits`] with its summary: the scene benchmarks' protocol as `eval --protocol
 /// random-splits` reports it.
 pub fn random_splits_report(
@@ -440,9 +454,7 @@ pub fn random_splits(
     seed: u64,
     progress: &dyn Progress,
 ) -> Result<Vec<Confusion>> {
-    if splits == 0 {
-        return Err(Error::param("splits", "at least one split"));
-    }
+    check_splits(splits)?;
     progress.stage("describing images", set.items.len());
     let paths: Vec<&std::path::Path> = set.items.iter().map(|i| i.path.as_path()).collect();
     let descriptors = describe_files(&params.descriptor, &params.image, &paths, progress)?;

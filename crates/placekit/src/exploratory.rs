@@ -66,6 +66,20 @@ pub fn scored_classes(set: &ScanSet, names: Option<&[String]>) -> Result<ClassSe
     }
 }
 
+/// The most trials accepted: each trains a model (issue 29: an unbounded count ran for ever).
+pub const MAX_TRIALS: usize = 100_000;
+
+/// Checks a number of trials (before any data is read, by the CLI's preflight).
+pub fn check_trials(trials: usize) -> Result<()> {
+    if trials == 0 || trials > MAX_TRIALS {
+        return Err(Error::param(
+            "trials",
+            format!("{trials} trials; use 1..={MAX_TRIALS} (the paper: 1000)"),
+        ));
+    }
+    Ok(())
+}
+
 /// Settings of the exploratory protocol.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ExploratoryParams {
@@ -229,9 +243,7 @@ pub fn exploratory(
     ep: &ExploratoryParams,
     progress: &dyn Progress,
 ) -> Result<ExploratoryReport> {
-    if ep.trials == 0 {
-        return Err(Error::param("trials", "at least one trial"));
-    }
+    check_trials(ep.trials)?;
     if !(ep.train_fraction > 0.0 && ep.train_fraction < 1.0) {
         return Err(Error::param(
             "train-fraction",
