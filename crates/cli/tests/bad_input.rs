@@ -230,6 +230,21 @@ fn invalid_parameters_exit_2_before_reading_the_data() {
         );
         expect(&out, 2, &[says]);
     }
+    // Issue 29, class 8: settings under which a simulation writes nothing useful.
+    let sim_dir = tempfile::tempdir().unwrap();
+    let sim = sim_dir.path().join("sim");
+    for (flags, code, says) in [
+        (vec!["--scans", "0"], 2, "`scans`"),
+        (vec!["--door-width", "0"], 2, "`door-width`"),
+        (
+            vec!["--categories", "garage"],
+            1,
+            "0 recordings from 1 world",
+        ),
+    ] {
+        let args = ["simulate", "-q", "--generated", "1", "--out", s(&sim)];
+        expect(&placekit(&[&args[..], &flags[..]].concat()), code, &[says]);
+    }
     // Issue 29, class 6: the same values in a configuration file meet the same checks (a NaN
     // used to become "unset", i.e. the default).
     let dir = tempfile::tempdir().unwrap();

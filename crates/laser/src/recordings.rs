@@ -132,14 +132,51 @@ pub fn plan_id(p: &Path, roots: &[PathBuf]) -> String {
         .replace(['/', '\\'], "-")
 }
 
+impl RecordingParams {
+    /// Checks the settings that would make every world record nothing (issue 29, class 8).
+    pub fn check(&self) -> Result<()> {
+        self.sensor.check()?;
+        let positive = |name: &'static str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(Error::param(
+                    name,
+                    format!("{v}: must be a finite number > 0"),
+                ))
+            }
+        };
+        positive("door-width", self.plan.door_width)?;
+        positive("map-resolution", self.map_resolution)?;
+        positive("radius", self.tour.radius)?;
+        match self.walk {
+            Walk::Rooms if self.tour.scans == Some(0) => {
+                Err(Error::param("scans", "0 scans per room: give at least 1"))
+            }
+            Walk::RandomPoses { scans: 0 } => {
+                Err(Error::param("scans", "0 scans per world: give at least 1"))
+            }
+            Walk::CrossRoom { visits: 0 } => {
+                Err(Error::param("visits", "a tour visits at least 1 room"))
+            }
+            Walk::Rooms if self.categories.is_empty() => {
+                Err(Error::param("categories", "no room category to tour"))
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 /// Walks every world of `sources` as `params` says and writes its DR files under `out`
-/// (created); `on_world` is called as each world is done (for a progress bar).
+/// (created); `on_world` is called as each world is done (for a progress bar). A batch that
+/// writes no file at all is an error that says why (the notes of its first worlds).
 pub fn record(
     sources: &[WorldSource],
     params: &RecordingParams,
     out: &Path,
     on_world: &(dyn Fn() + Sync),
 ) -> Result<Recorded> {
+    params.check()?;
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let results: Vec<Result<Recorded>> = sources
         .par_iter()
@@ -156,6 +193,24 @@ pub fn record(
         total.files += r.files;
         total.scans += r.scans;
         total.notes.extend(r.notes);
+    }
+    if total.files == 0 {
+        let why = match total.notes.len() {
+            0 => "no world has a room of the chosen categories".to_string(),
+            n => format!(
+                "{}{}",
+                total.notes[..n.min(3)].join("; "),
+                if n > 3 {
+                    format!("; and {} more", n - 3)
+                } else {
+                    String::new()
+                }
+            ),
+        };
+        return Err(Error::InvalidData(format!(
+            "0 recordings from {} world(s): {why}",
+            sources.len()
+        )));
     }
     Ok(total)
 }
@@ -323,6 +378,34 @@ mod tests {
             assert_eq!(rows.len(), 8, "{f}");
             assert!(rows.iter().all(|r| f.starts_with(&r.room)), "{f}");
         }
+    }
+
+    #[test]
+    fn settings_that_record_nothing_are_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let sources = [WorldSource::Generated(3)];
+        let record_with = |p: RecordingParams| {
+            record(&sources, &p, &dir.path().join("out"), &|| {})
+                .unwrap_err()
+                .to_string()
+        };
+        let mut p = params(Walk::Rooms);
+        p.tour.scans = Some(0);
+        assert!(record_with(p).contains("`scans`"));
+        assert!(record_with(params(Walk::RandomPoses { scans: 0 })).contains("`scans`"));
+        assert!(record_with(params(Walk::CrossRoom { visits: 0 })).contains("`visits`"));
+        let mut p = params(Walk::Rooms);
+        p.plan.door_width = 0.0;
+        assert!(record_with(p).contains("`door-width`"));
+        // Valid settings, but no world has a room to tour: an error saying so, not 0 files.
+        let mut p = params(Walk::Rooms);
+        p.categories = vec!["garage".into()];
+        let e = record_with(p);
+        assert!(e.contains("0 recordings from 1 world"), "{e}");
+        assert!(
+            !dir.path().join("out").exists()
+                || std::fs::read_dir(dir.path().join("out")).unwrap().count() == 0
+        );
     }
 
     #[test]
