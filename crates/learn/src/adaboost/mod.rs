@@ -419,8 +419,10 @@ impl Boosted {
                 || s.boost.stumps.len() != s.boost.alphas.len()
                 || s.boost.dim_needed() > self.dim
                 || s.boost.alphas.iter().any(|a| !a.is_finite())
+                || s.boost.stumps.iter().any(|t| !t.threshold.is_finite())
+                || !s.sigmoid.is_finite()
             {
-                return bad("a stage is malformed");
+                return bad("a stage is malformed (or holds a NaN or infinite number)");
             }
         }
         Ok(())
@@ -694,6 +696,17 @@ mod tests {
             };
             let b = Boosted::fit(&p, &classes(), &rows, 2, &labels).unwrap();
             b.validate().unwrap();
+            // Every number a model file holds is checked (issue 29, class 4).
+            let mut nan_sigmoid = b.clone();
+            nan_sigmoid.stages[0].sigmoid.a = f64::NAN;
+            let mut nan_threshold = b.clone();
+            nan_threshold.stages[0].boost.stumps[0].threshold = f32::NAN;
+            let mut inf_alpha = b.clone();
+            inf_alpha.stages[0].boost.alphas[0] = f64::INFINITY;
+            for bad in [nan_sigmoid, nan_threshold, inf_alpha] {
+                let e = bad.validate().unwrap_err().to_string();
+                assert!(e.contains("NaN or infinite"), "{e}");
+            }
             let wrong = (0..labels.len())
                 .filter(|&i| b.predict(&rows[2 * i..2 * i + 2]).unwrap() != labels[i])
                 .count();

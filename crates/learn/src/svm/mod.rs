@@ -748,6 +748,18 @@ impl Svm {
             if !ok {
                 return Err(Error::InvalidData("an SVM machine is malformed".into()));
             }
+            let finite = m.rho.is_finite()
+                && m.sigmoid.is_none_or(|s| s.is_finite())
+                && match &m.decision {
+                    Decision::Kernel { coef, .. } => coef.iter().all(|c| c.is_finite()),
+                    Decision::Linear { w } => w.iter().all(|c| c.is_finite()),
+                };
+            if !finite {
+                return Err(Error::InvalidData(format!(
+                    "SVM machine {} vs {}: a NaN or infinite coefficient, bias or sigmoid",
+                    m.a, m.b
+                )));
+            }
         }
         Ok(())
     }
@@ -935,6 +947,22 @@ mod tests {
         assert_eq!(svm.kernel(), Kernel::Map(map));
         assert_eq!(svm.dim(), 40);
         svm.validate().unwrap();
+        // Every number of a machine is checked (issue 29, class 4).
+        let mut nan_rho = svm.clone();
+        nan_rho.machines[0].rho = f64::NAN;
+        let mut nan_w = svm.clone();
+        if let Decision::Linear { w } = &mut nan_w.machines[1].decision {
+            w[3] = f64::NAN;
+        }
+        let mut nan_sigmoid = svm.clone();
+        nan_sigmoid.machines[2].sigmoid = Some(Sigmoid {
+            a: f64::NAN,
+            b: 0.0,
+        });
+        for bad in [nan_rho, nan_w, nan_sigmoid] {
+            let e = bad.validate().unwrap_err().to_string();
+            assert!(e.contains("NaN or infinite"), "{e}");
+        }
         assert!(svm
             .machines()
             .iter()

@@ -20,6 +20,12 @@ pub struct Sigmoid {
 }
 
 impl Sigmoid {
+    /// Whether A and B are finite numbers (a model file's NaN would make every probability
+    /// NaN, or coupling would spread them evenly).
+    pub fn is_finite(&self) -> bool {
+        self.a.is_finite() && self.b.is_finite()
+    }
+
     /// Fits A and B on decision values and their labels (+1 / -1).
     pub fn fit(decision: &[f64], positive: &[bool]) -> Sigmoid {
         let prior1 = positive.iter().filter(|&&p| p).count() as f64;
