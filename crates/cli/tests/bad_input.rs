@@ -198,6 +198,12 @@ fn invalid_parameters_exit_2_before_reading_the_data() {
             vec!["--descriptor", "gist", "--som-epochs", "1000000000000"],
             "at most 100000",
         ),
+        // Issue 29, class 3: sizes are bounded before allocation.
+        (
+            vec!["--descriptor", "gist", "--gist-size", "1000000"],
+            "at most 2048",
+        ),
+        (vec!["--config", "/dev/zero"], "over 1024 KB"),
         (
             vec!["--classifier", "svm:chi2", "--combine-kernels", "chi2-map"],
             "expected rbf, chi2",
@@ -245,6 +251,15 @@ fn invalid_parameters_exit_2_before_reading_the_data() {
         let args = ["simulate", "-q", "--generated", "1", "--out", s(&sim)];
         expect(&placekit(&[&args[..], &flags[..]].concat()), code, &[says]);
     }
+    let args = [
+        "simulate",
+        "-q",
+        "--generated",
+        "1000000000",
+        "--out",
+        s(&sim),
+    ];
+    expect(&placekit(&args), 2, &["at most 100000"]);
     // Issue 29, class 6: the same values in a configuration file meet the same checks (a NaN
     // used to become "unset", i.e. the default).
     let dir = tempfile::tempdir().unwrap();

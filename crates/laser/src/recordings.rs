@@ -90,6 +90,20 @@ pub struct Recorded {
     pub notes: Vec<String>,
 }
 
+/// The most worlds one batch walks (issue 29: `--generated 1000000000` asked for 24 GB).
+pub const MAX_WORLDS: usize = 100_000;
+
+/// Checks a number of worlds before their sources are listed.
+pub fn check_worlds(n: usize) -> Result<()> {
+    if n > MAX_WORLDS {
+        return Err(Error::param(
+            "generated",
+            format!("{n} worlds; at most {MAX_WORLDS} in one batch"),
+        ));
+    }
+    Ok(())
+}
+
 /// Plan files (`.txt`) under `paths`: files as given, folders searched recursively, each
 /// folder's entries sorted by name.
 pub fn plan_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
@@ -177,6 +191,7 @@ pub fn record(
     on_world: &(dyn Fn() + Sync),
 ) -> Result<Recorded> {
     params.check()?;
+    check_worlds(sources.len())?;
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let results: Vec<Result<Recorded>> = sources
         .par_iter()

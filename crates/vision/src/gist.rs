@@ -51,6 +51,9 @@ const FC: f32 = 4.0;
 const CONTRAST_EPS: f32 = 0.2;
 /// Smallest side LEAR accepts.
 const MIN_SIDE: usize = 8;
+/// The largest side GIST resizes images to (8x LEAR's 256; a bank of 32 filters then holds
+/// half a gigabyte): a size from a flag or a model file is bounded before allocation.
+pub const MAX_SIZE: usize = 2048;
 
 /// GIST settings.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -116,6 +119,15 @@ impl GistParams {
             return Err(Error::param(
                 "gist-size",
                 format!("images must be at least {MIN_SIDE} pixels wide"),
+            ));
+        }
+        if let Some(s) = self.size.filter(|&s| s > MAX_SIZE) {
+            return Err(Error::param(
+                "gist-size",
+                format!(
+                    "{s} pixels; at most {MAX_SIZE} (LEAR: 256): the filter bank of a {s}x{s} image would need {:.0} GB",
+                    (s as f64).powi(2) * self.filters().max(1) as f64 * 4.0 / 1e9
+                ),
             ));
         }
         Ok(())

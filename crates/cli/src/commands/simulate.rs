@@ -6,7 +6,7 @@ use placekit::eval::dataset::ScanSet;
 use placekit::exploratory::DR_CATEGORIES;
 use placekit::laser::io::carmen::CarmenOptions;
 use placekit::laser::recordings::{
-    plan_files, plan_id, record, RecordingParams, Walk, WorldSource,
+    check_worlds, plan_files, plan_id, record, RecordingParams, Walk, WorldSource,
 };
 use placekit::laser::sensor::SensorModel;
 use placekit::laser::tour::TourParams;
@@ -51,7 +51,10 @@ pub(crate) fn simulate(c: SimulateCmd, bars: &Bars) -> Result<()> {
     // Worlds, in order: plans (after --skip, up to --limit), maps, or generated apartments
     // (named by number).
     let sources: Vec<WorldSource> = if let Some(n) = c.generated {
-        (c.skip..c.skip + n).map(WorldSource::Generated).collect()
+        check_worlds(n)?;
+        (c.skip..c.skip.saturating_add(n))
+            .map(WorldSource::Generated)
+            .collect()
     } else if c.plans.is_empty() {
         c.map.iter().cloned().map(WorldSource::Map).collect()
     } else {
