@@ -407,7 +407,10 @@ pub const MAX_SPLITS: usize = 10_000;
 
 /// Checks a number of random splits (before any data is read, by the CLI's preflight).
 pub fn check_splits(splits: usize) -> Result<()> {
-    if splits == 0 || splits > MAX_SPLITS {
+    if splits == 0 {
+        return Err(Error::param("splits", "at least one split"));
+    }
+    if splits > MAX_SPLITS {
         return Err(Error::param(
             "splits",
             format!("{splits} splits; use 1..={MAX_SPLITS} (the benchmarks: 5 or 10)"),

@@ -71,7 +71,10 @@ pub const MAX_TRIALS: usize = 100_000;
 
 /// Checks a number of trials (before any data is read, by the CLI's preflight).
 pub fn check_trials(trials: usize) -> Result<()> {
-    if trials == 0 || trials > MAX_TRIALS {
+    if trials == 0 {
+        return Err(Error::param("trials", "at least one trial"));
+    }
+    if trials > MAX_TRIALS {
         return Err(Error::param(
             "trials",
             format!("{trials} trials; use 1..={MAX_TRIALS} (the paper: 1000)"),
