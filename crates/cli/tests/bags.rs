@@ -466,6 +466,20 @@ fn bad_bags_are_named_errors_and_what_was_classified_is_kept() {
     args.extend(c.images.iter().map(|p| s(p)));
     ok(placekit(&args));
     let bytes = std::fs::read(&full).unwrap();
+    // Issue 29, class 7: bytes zeroed inside a chunk fail the chunk's CRC: exit 1 naming the
+    // chunk, not a different answer with status ok.
+    let mut zeroed = bytes.clone();
+    let mid = zeroed.len() / 3;
+    zeroed[mid..mid + 64].fill(0);
+    let damaged = d.path().join("zeroed.mcap");
+    std::fs::write(&damaged, &zeroed).unwrap();
+    let out = classify_bag(&c.model, &damaged, "/camera/image_raw/compressed", &[]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("zeroed.mcap") && err.contains("chunk") && err.contains("CRC"),
+        "{err}"
+    );
     let cut = d.path().join("cut.mcap");
     std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
     let beliefs = d.path().join("beliefs.mcap");

@@ -57,6 +57,8 @@ pub struct BagReader<R: Read> {
     /// The chunk being read, decompressed, and its records not yet taken in (opcode, body).
     chunk: Vec<u8>,
     pending: std::collections::VecDeque<(u8, std::ops::Range<usize>)>,
+    /// Chunks met so far (an error names its chunk by number).
+    chunks: usize,
 }
 
 impl BagReader<std::fs::File> {
@@ -84,6 +86,7 @@ impl<R: Read> BagReader<R> {
             failed: false,
             chunk: Vec::new(),
             pending: std::collections::VecDeque::new(),
+            chunks: 0,
         }
     }
 
@@ -145,7 +148,9 @@ impl<R: Read> BagReader<R> {
                 LinearReadEvent::Record { opcode, data } => (opcode, data),
             };
             if opcode == CHUNK {
-                let (raw, records) = chunk_records(data).map_err(|e| self.damaged(e))?;
+                self.chunks += 1;
+                let (raw, records) = chunk_records(data)
+                    .map_err(|e| self.damaged(format!("chunk {}: {e}", self.chunks)))?;
                 self.chunk = raw;
                 self.pending.extend(records);
                 continue;
@@ -202,7 +207,7 @@ impl<R: Read> BagReader<R> {
 }
 
 /// The records of a chunk record: its header (start and end time, uncompressed size and CRC,
-/// compression), then its records, uncompressed or decompressed (zstd, lz4), each length
+/// compression), then its records (their CRC-32 checked when the writer stored one), uncompressed or decompressed (zstd, lz4), each length
 /// checked against what the chunk holds. Read here rather than by the `mcap` crate, whose
 /// walk through an uncompressed chunk subtracts an inner record's length from the chunk's
 /// without checking it (a damaged length wraps, and the reader then asks for exabytes).
@@ -216,7 +221,7 @@ fn chunk_records(
     let _start = f.u64().ok_or_else(damaged)?;
     let _end = f.u64().ok_or_else(damaged)?;
     let size = f.u64().ok_or_else(damaged)?;
-    let _crc = f.u32().ok_or_else(damaged)?;
+    let crc = f.u32().ok_or_else(damaged)?;
     let compression = f.string().ok_or_else(damaged)?;
     let len = f.u64().ok_or_else(damaged)?;
     let compressed = usize::try_from(len)
@@ -252,6 +257,15 @@ fn chunk_records(
             "a chunk of {} bytes where its header says {size}",
             raw.len()
         ));
+    }
+    // MCAP: the CRC-32 of the uncompressed records, 0 when the writer computed none.
+    if crc != 0 {
+        let actual = crc32fast::hash(&raw);
+        if actual != crc {
+            return Err(format!(
+                "a chunk whose records fail their CRC (stored {crc:08x}, computed {actual:08x}): its bytes are damaged"
+            ));
+        }
     }
     let mut f = Fields(&raw);
     let mut records = Vec::new();
@@ -383,6 +397,16 @@ mod tests {
         assert_eq!(bodies, vec![(MESSAGE, &b"abc"[..]), (CHANNEL, &b"x"[..])]);
         // An inner record longer than the chunk (what made mcap's own walk wrap around).
         let long = chunk(&[(MESSAGE, u64::MAX - 3, b"abc")]);
+        // A stored CRC is checked: the right one passes, one damaged byte of the records fails.
+        let inner_len = ok.len() - 40;
+        let mut with_crc = ok.clone();
+        let crc = crc32fast::hash(&ok[40..]);
+        with_crc[24..28].copy_from_slice(&crc.to_le_bytes());
+        assert!(chunk_records(&with_crc).is_ok());
+        let mut flipped = with_crc.clone();
+        flipped[40 + inner_len - 1] ^= 0xff;
+        let e = chunk_records(&flipped).unwrap_err();
+        assert!(e.contains("fail their CRC"), "{e}");
         let e = chunk_records(&long).unwrap_err();
         assert!(e.contains("a record of 18446744073709551612 bytes"), "{e}");
         // A chunk whose header claims more than the record holds, or too much uncompressed.
