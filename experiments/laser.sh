@@ -42,11 +42,16 @@ pk eval --protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --room-
 echo "## exploratory RC, Mozos features, room summary (mean and sd) + linear SVM, C by 4-fold CV"
 pk eval --protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --room-decision summary \
     --classifier svm:linear --c-grid 0.01,0.1,1,10,100,1000 --folds 4 --trials 1000 \
-    --json "$L/exploratory-mozos-summary.json"
+    --cv-score votes --json "$L/exploratory-mozos-summary.json"
+echo "## the same with the laser default, folds scoring posteriors (blocked, then shuffled folds)"
+for by in blocks shuffled; do
+    pk eval --protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --room-decision summary \
+        --classifier svm:linear --c-grid 0.01,0.1,1,10,100,1000 --folds 4 --trials 1000 --folds-by $by
+done
 echo "## the same with kitchens (5 categories)"
 pk eval --protocol exploratory --laser-log "$L/r2v-rooms5" --classes $DR4,kitchen \
     --room-decision summary --classifier svm:linear --c-grid 0.01,0.1,1,10,100,1000 --folds 4 \
-    --trials 1000 --json "$L/exploratory5-mozos-summary.json"
+    --trials 1000 --cv-score votes --json "$L/exploratory5-mozos-summary.json"
 pk compare "$L/exploratory-mozos-vote.json" "$L/exploratory-mozos-summary.json"
 
 echo "## single-shot RC, real Freiburg 079 log: train on scans with x < median, test on the rest"
