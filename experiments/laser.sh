@@ -42,8 +42,10 @@ pk eval --protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --room-
 echo "## exploratory RC, Mozos features, room summary (mean and sd) + linear SVM, C by 4-fold CV"
 pk eval --protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --room-decision summary \
     --classifier svm:linear --c-grid 0.01,0.1,1,10,100,1000 --folds 4 --trials 1000 \
-    --cv-score votes --json "$L/exploratory-mozos-summary.json"
-echo "## the same with the laser default, folds scoring posteriors (blocked, then shuffled folds)"
+    --cv-score votes --folds-by shuffled --json "$L/exploratory-mozos-summary.json"
+echo "## the same with blocked folds scoring votes, and with folds scoring posteriors (the laser default)"
+pk eval --protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --room-decision summary \
+    --classifier svm:linear --c-grid 0.01,0.1,1,10,100,1000 --folds 4 --trials 1000 --cv-score votes
 for by in blocks shuffled; do
     pk eval --protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --room-decision summary \
         --classifier svm:linear --c-grid 0.01,0.1,1,10,100,1000 --folds 4 --trials 1000 --folds-by $by
@@ -51,7 +53,7 @@ done
 echo "## the same with kitchens (5 categories)"
 pk eval --protocol exploratory --laser-log "$L/r2v-rooms5" --classes $DR4,kitchen \
     --room-decision summary --classifier svm:linear --c-grid 0.01,0.1,1,10,100,1000 --folds 4 \
-    --trials 1000 --cv-score votes --json "$L/exploratory5-mozos-summary.json"
+    --trials 1000 --cv-score votes --folds-by shuffled --json "$L/exploratory5-mozos-summary.json"
 pk compare "$L/exploratory-mozos-vote.json" "$L/exploratory-mozos-summary.json"
 
 echo "## single-shot RC, real Freiburg 079 log: train on scans with x < median, test on the rest"
@@ -114,6 +116,8 @@ pk eval "${HOC[@]}" --hoc-layer 2 --parts "$L/lib-l3-200.json" --json "$L/explor
 echo "## the types pooled (an ablation: one bin per region for every type of the layer)"
 pk eval "${HOC[@]}" --hoc-layer 2 --parts "$L/lib-l3-200.json" --hoc-types pooled
 pk eval "${HOC[@]}" --hoc-layer 3 --parts "$L/lib-l3-200.json" --hoc-types pooled
+echo "## layer 3 (500 parts) with folds scoring votes instead of posteriors"
+pk eval "${HOC[@]}" --hoc-layer 3 --parts "$L/lib-l3-500.json" --cv-score votes
 for n in 80 200 500; do
     pk eval "${HOC[@]}" --hoc-layer 3 --parts "$L/lib-l3-$n.json" --json "$L/exploratory-hoc-l3-$n.json"
 done
