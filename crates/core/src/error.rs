@@ -124,6 +124,22 @@ impl Error {
     }
 }
 
+/// Checks a count given by a user or read from a file (trials, splits: each costs a training
+/// run): `1..=max`, else an invalid-parameter error named `name`, saying `zero` for 0 and
+/// `N name; use 1..=max (hint)` above the bound.
+pub fn check_count(name: &'static str, n: usize, max: usize, zero: &str, hint: &str) -> Result<()> {
+    if n == 0 {
+        return Err(Error::param(name, zero));
+    }
+    if n > max {
+        return Err(Error::param(
+            name,
+            format!("{n} {name}; use 1..={max} ({hint})"),
+        ));
+    }
+    Ok(())
+}
+
 /// A string that is not a value of the choice it was given for.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ParseError {

@@ -407,16 +407,13 @@ pub const MAX_SPLITS: usize = 10_000;
 
 /// Checks a number of random splits (before any data is read, by the CLI's preflight).
 pub fn check_splits(splits: usize) -> Result<()> {
-    if splits == 0 {
-        return Err(Error::param("splits", "at least one split"));
-    }
-    if splits > MAX_SPLITS {
-        return Err(Error::param(
-            "splits",
-            format!("{splits} splits; use 1..={MAX_SPLITS} (the benchmarks: 5 or 10)"),
-        ));
-    }
-    Ok(())
+    placekit_core::check_count(
+        "splits",
+        splits,
+        MAX_SPLITS,
+        "at least one split",
+        "the benchmarks: 5 or 10",
+    )
 }
 
 /// [`random_splits`] with its summary: the scene benchmarks' protocol as `eval --protocol

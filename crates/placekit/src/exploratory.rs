@@ -71,16 +71,13 @@ pub const MAX_TRIALS: usize = 100_000;
 
 /// Checks a number of trials (before any data is read, by the CLI's preflight).
 pub fn check_trials(trials: usize) -> Result<()> {
-    if trials == 0 {
-        return Err(Error::param("trials", "at least one trial"));
-    }
-    if trials > MAX_TRIALS {
-        return Err(Error::param(
-            "trials",
-            format!("{trials} trials; use 1..={MAX_TRIALS} (the paper: 1000)"),
-        ));
-    }
-    Ok(())
+    placekit_core::check_count(
+        "trials",
+        trials,
+        MAX_TRIALS,
+        "at least one trial",
+        "the paper: 1000",
+    )
 }
 
 /// Settings of the exploratory protocol.
