@@ -19,8 +19,17 @@ pub fn report(c: ReportCmd, bars: &Bars) -> Result<()> {
     if recorded.sections.is_empty() {
         anyhow::bail!("{}: the evaluation gave nothing to report", c.out.display());
     }
+    // The program by its name, not the path it was run from: the page says what to rerun, and
+    // a path would make two machines' pages of one run differ.
     let command = std::env::args_os()
-        .map(|a| a.to_string_lossy().into_owned())
+        .enumerate()
+        .map(|(i, a)| {
+            let a = std::path::PathBuf::from(a);
+            match (i, a.file_name()) {
+                (0, Some(name)) => name.to_string_lossy().into_owned(),
+                _ => a.to_string_lossy().into_owned(),
+            }
+        })
         .collect();
     let mut page = RunReport::new(
         c.title.unwrap_or_else(|| "placekit evaluation".into()),
