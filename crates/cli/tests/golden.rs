@@ -49,8 +49,18 @@ fn fnv64(bytes: &[u8]) -> u64 {
 }
 
 /// Masks what cannot repeat: the scratch directory and the report's creation time.
+/// Fails on a text that names where the workspace was built: such an output cannot repeat on
+/// another machine (a report page once recorded the binary's absolute path; CI's clone lives
+/// elsewhere, so its hash differed there while it matched here).
 fn normalise(s: &str, dir: &Path) -> String {
     let s = s.replace(dir.to_str().unwrap(), "$D");
+    let workspace = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let workspace = workspace.canonicalize().unwrap();
+    assert!(
+        !s.contains(workspace.to_str().unwrap()),
+        "an output names the workspace's path {}: it would differ on another machine",
+        workspace.display()
+    );
     // The HTML report's "created 2026-12-22 06:55 UTC".
     let mut out = String::with_capacity(s.len());
     let mut rest = s.as_str();
