@@ -46,7 +46,7 @@ fn config(py: Python<'_>, settings: Option<&Bound<'_, PyDict>>) -> PyResult<Trai
         .import("json")?
         .call_method1("dumps", (renamed,))?
         .extract()?;
-    serde_json::from_str::<TrainConfig>(&json).map_err(|e| err(format!("settings: {e}")))
+    TrainConfig::from_json(&json).map_err(|e| err(format!("settings: {e}")))
 }
 
 /// A JSON text as Python objects (dicts, lists, numbers).
@@ -285,7 +285,8 @@ fn exploratory(
     report_dict(py, || {
         let set = scans.read()?;
         let classes = scored_classes(&set, classes.as_deref())?;
-        let (config, params) = config.laser_params(&classes)?;
+        let (config, params) =
+            placekit::exploratory::room_laser_params(&config, decision, &classes)?;
         let ep = ExploratoryParams {
             trials,
             train_fraction,

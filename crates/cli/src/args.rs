@@ -2,18 +2,11 @@
 
 use std::path::PathBuf;
 
-use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use placekit::config::{DescriptorConfig, TemporalConfig, TrainConfig};
 use placekit::eval::dataset::{PoseSplit, Side};
 use placekit::exploratory::RoomDecision;
-use placekit::laser::hoc::{Alignment, PartTypes};
-use placekit::learn::naive_bayes::Prior;
-use placekit::learn::som::{SomInit, SomTraining};
-use placekit::learn::svm::cross_validation::{CvScore, FoldScheme};
-use placekit::spec::{
-    ClassifierChoice, CodebookChoice, CountOrNone, DescriptorChoice, GammaChoice, Integration,
-    KernelChoice, PcaChoice, ResetChoice, SolverChoice, WindowLength,
-};
+use placekit::spec::WindowLength;
 
 /// placekit: visual place categorization for mobile robots (CENTRIST, per-window k-means++
 /// codebooks, naive Bayes, Bayesian filtering).
@@ -61,139 +54,6 @@ pub enum Command {
     MakeBag(MakeBagCmd),
 }
 
-/// Which descriptor and its settings.
-#[derive(Args, Debug, Clone)]
-pub struct DescriptorArgs {
-    /// Frame descriptor: spatial-centrist (VPC), global-centrist or gist (Temporal
-    /// Bag-of-Words), pyramid-centrist or crfh (for --classifier svm:...); for laser scans,
-    /// mozos (Mozos et al.'s geometric features).
-    /// [default: spatial-centrist for images, mozos for laser scans]
-    #[arg(long, value_parser = descriptor_name())]
-    pub descriptor: Option<DescriptorChoice>,
-    /// Mozos features: the max-range cut in metres.
-    #[arg(long, default_value_t = 3.0)]
-    pub mozos_cut: f32,
-    /// Mozos features: only the beam features (set A), not the polygon's (set B).
-    #[arg(long)]
-    pub mozos_beams_only: bool,
-    /// Mozos features: also the number of beams on lines extracted from the scan and the
-    /// number of lines (split-and-merge; Mozos et al.'s line feature).
-    #[arg(long)]
-    pub mozos_lines: bool,
-    /// Mozos features: also this many similarity-invariant Fourier descriptors of the
-    /// polygon (Mozos et al.: 200; at most 510).
-    #[arg(long, default_value_t = 0)]
-    pub mozos_fourier: usize,
-    /// HoC: the part library (written by `placekit learn-parts`); not needed for layers 0, 1.
-    #[arg(long)]
-    pub parts: Option<PathBuf>,
-    /// HoC: the layer whose parts are counted (0: scan points; 1: edges; 2, 3, ...).
-    #[arg(long, default_value_t = 3)]
-    pub hoc_layer: usize,
-    /// HoC: the 36-region variant with circles at 6 and 10 m (for 30-80 m lasers).
-    #[arg(long)]
-    pub hoc_long_range: bool,
-    /// HoC: whose principal axes turn the parts into the reference orientation, `points`
-    /// (the scan's returns, one steady frame for every layer) or `parts` (the layer's own
-    /// part positions, as the paper words it).
-    #[arg(long, default_value_t = Alignment::Points)]
-    pub hoc_align: Alignment,
-    /// HoC, layers 2 and up: orientation bins per part type, the part's direction relative
-    /// to the reference axis (1: the paper's histogram of types alone).
-    #[arg(long, default_value_t = 1)]
-    pub hoc_orientations: usize,
-    /// HoC: `separate`, a bin per part type of the layer (the paper), or `pooled`, one bin
-    /// for all its types: the density of the layer's parts (placekit's ablation).
-    #[arg(long, default_value_t = PartTypes::Separate)]
-    pub hoc_types: PartTypes,
-    /// Sub-windows per side of the CENTRIST grid (VPC: 4, i.e. 16 sub-windows).
-    #[arg(long, default_value_t = 4)]
-    pub grid: usize,
-    /// Census of the intensity image instead of the Sobel gradient image.
-    #[arg(long)]
-    pub no_sobel: bool,
-    /// Drop census bins 0 and 255 (CENTRIST journal paper).
-    #[arg(long)]
-    pub drop_extremes: bool,
-    /// GIST orientations per scale (LEAR default 8,8,4; the TBoW paper 6,6,6,6).
-    #[arg(long, value_delimiter = ',', default_value = "8,8,4")]
-    pub gist_orientations: Vec<usize>,
-    /// GIST blocks per side.
-    #[arg(long, default_value_t = 4)]
-    pub gist_blocks: usize,
-    /// GIST input size (square, bilinear), or `none` to keep the image size.
-    #[arg(long, default_value = "128")]
-    pub gist_size: CountOrNone,
-    /// Grey GIST instead of one per colour channel.
-    #[arg(long)]
-    pub gist_grey: bool,
-    /// Spatial-pyramid CENTRIST levels (3: 1 + 5 + 25 = 31 blocks).
-    #[arg(long, default_value_t = 3)]
-    pub pyramid_levels: usize,
-    /// Spatial-pyramid CENTRIST of the Sobel image (default: the intensity image).
-    #[arg(long)]
-    pub pyramid_sobel: bool,
-    /// Spatial-pyramid CENTRIST: keep census bins 0 and 255 (default: dropped).
-    #[arg(long)]
-    pub pyramid_keep_extremes: bool,
-    /// CRFH dimensions, CHANNEL(SCALE,BINS) joined by `+` (default: the paper's 6-D histogram).
-    #[arg(
-        long,
-        default_value = "Lxx(8,28)+Lxy(8,28)+Lyy(8,28)+Lxx(2,28)+Lxy(2,28)+Lyy(2,28)"
-    )]
-    pub crfh: String,
-    /// CRFH: pixels skipped at each border.
-    #[arg(long, default_value_t = 15)]
-    pub crfh_border: usize,
-    /// CRFH: drop cells whose normalised value is below this.
-    #[arg(long)]
-    pub crfh_min_value: Option<f64>,
-    /// With --descriptor combination: the parts, e.g. pyramid-centrist,crfh,gist (each with
-    /// the settings above).
-    #[arg(long, value_delimiter = ',', value_parser = descriptor_name())]
-    pub combine: Vec<DescriptorChoice>,
-}
-
-/// A library choice read by its `FromStr`, with its `names` listed in the help.
-fn named<T>(names: impl IntoIterator<Item = &'static str>) -> impl TypedValueParser<Value = T>
-where
-    T: std::str::FromStr + Clone + Send + Sync + 'static,
-    T::Err: std::error::Error + Send + Sync + 'static,
-{
-    PossibleValuesParser::new(names).try_map(|s| s.parse::<T>())
-}
-
-/// `--descriptor` and `--combine`: the names of [`DescriptorChoice`].
-fn descriptor_name() -> impl TypedValueParser<Value = DescriptorChoice> {
-    named(DescriptorChoice::ALL.map(DescriptorChoice::name))
-}
-
-/// How frames are integrated over time (also overrides a loaded model's setting in `eval`
-/// and `classify`).
-#[derive(Args, Debug, Clone)]
-pub struct TemporalArgs {
-    /// bayes (VPC filter), window:L or window:inf (TBoW sum over the last L frames), none.
-    /// [default: bayes]
-    #[arg(long)]
-    pub integrate: Option<Integration>,
-    /// Bayesian filter: probability of staying in the same class between frames [default: 0.99].
-    #[arg(long)]
-    pub p_stay: Option<f64>,
-    /// Window reset: none, oracle (at true place changes; evaluation only) or auto (CUSUM).
-    /// [default: none]
-    #[arg(long)]
-    pub reset: Option<ResetChoice>,
-    /// Automatic reset: evidence per frame (nats) absorbed as noise.
-    #[arg(long, default_value_t = 0.5)]
-    pub cusum_drift: f64,
-    /// Automatic reset: accumulated evidence (nats) that calls a change.
-    #[arg(long, default_value_t = 10.0)]
-    pub cusum_threshold: f64,
-    /// No temporal integration (same as --integrate none).
-    #[arg(long)]
-    pub no_filter: bool,
-}
-
 /// Descriptor, codebook, classifier and temporal settings.
 #[derive(Args, Debug, Clone)]
 pub struct ModelArgs {
@@ -205,155 +65,9 @@ pub struct ModelArgs {
     /// The flags given on the command line, by name (filled in from the parsed arguments).
     #[arg(skip)]
     pub given: Vec<String>,
+    /// Every training setting, each flag declared once, in the library.
     #[command(flatten)]
-    pub descriptor: DescriptorArgs,
-    /// Codebook: kmeans (one per sub-window, VPC), som:SxS (toroidal map, TBoW) or none (the
-    /// SVM reads the descriptor itself). [default: none with an SVM, kmeans for spatial
-    /// CENTRIST, som:10x10 otherwise]
-    #[arg(long)]
-    pub codebook: Option<CodebookChoice>,
-    /// Classifier: nb (naive Bayes over codewords), svm:KERNEL with KERNEL one of chi2,
-    /// rbf, linear, intersection (one-vs-one SVM with probability outputs), or boost (boosted
-    /// decision stumps, a decision list; boost:ovr for one against the rest).
-    /// [default: nb for images, boost for laser scans]
-    #[arg(long)]
-    pub classifier: Option<ClassifierChoice>,
-    /// Boosting: rounds per binary classifier (the most, with --rounds-grid).
-    #[arg(long, default_value_t = 100)]
-    pub rounds: usize,
-    /// Boosting: choose the rounds among these by cross-validation (--folds folds).
-    #[arg(long, value_delimiter = ',')]
-    pub rounds_grid: Vec<usize>,
-    /// Boosting: the decision list's order of classes (e.g. corridor,bathroom,living_room);
-    /// without it the order is chosen on validation data.
-    #[arg(long, value_delimiter = ',')]
-    pub boost_order: Vec<String>,
-    /// Boosting: folds of the cross-validation its probabilities are calibrated on (0: the
-    /// training margins).
-    #[arg(long, default_value_t = 3)]
-    pub calibration_folds: usize,
-    /// SVM: the box constraint C (Pronobis et al.: 100).
-    #[arg(long = "C", alias = "c", default_value_t = 100.0)]
-    pub svm_c: f64,
-    /// SVM: γ of the χ² / RBF kernel, or `cv`: 5-fold cross-validation over 2^-4..2^4 / d̄
-    /// (d̄ the mean kernel distance of the training vectors).
-    #[arg(long, default_value = "cv")]
-    pub gamma: GammaChoice,
-    /// SVM: cross-validate over these γ values instead (absolute).
-    #[arg(long, value_delimiter = ',')]
-    pub gamma_grid: Vec<f64>,
-    /// SVM: cross-validate over these C values too.
-    #[arg(long, value_delimiter = ',')]
-    pub c_grid: Vec<f64>,
-    /// SVM: folds of the cross-validation. [default: 5; 4 for a laser HoC with no --c-grid]
-    #[arg(long)]
-    pub folds: Option<usize>,
-    /// Cross-validation (SVM grid, boosting rounds, order and calibration): how samples are
-    /// dealt into folds, `shuffled` or `blocks` (contiguous runs of each class: consecutive
-    /// frames and scans are near-copies). [default: blocks for laser scans, shuffled for
-    /// images]
-    #[arg(long)]
-    pub folds_by: Option<FoldScheme>,
-    /// SVM cross-validation: what a validation sample scores, `votes` (the one-vs-one
-    /// winner) or `posteriors` (the arg max of the Platt probabilities, the model's own
-    /// decision). [default: posteriors for laser scans, votes for images]
-    #[arg(long)]
-    pub cv_score: Option<CvScore>,
-    /// SVM: per-class weights on C, in class order (libsvm's -wi).
-    #[arg(long, value_delimiter = ',')]
-    pub class_weights: Vec<f64>,
-    /// SVM: solver, smo (any kernel), cd (dual coordinate descent, linear kernel only) or
-    /// auto (cd for the kernel maps, smo otherwise).
-    #[arg(long, default_value = "auto")]
-    pub svm_solver: SolverChoice,
-    /// SVM: order n of the kernel maps `svm:chi2-map` and `svm:intersection-map` (each value
-    /// becomes 2n + 1; Vedaldi & Zisserman 2012), 0..=10.
-    #[arg(long, default_value_t = 1)]
-    pub map_order: u32,
-    /// SVM: stopping tolerance of SMO (libsvm's -e).
-    #[arg(long, default_value_t = 1e-3)]
-    pub svm_eps: f64,
-    /// SVM: memory budget in MB (libsvm's -m): the kernel-row cache of each binary machine,
-    /// the training set's precomputed distance matrices (n² floats per kernel part, shared by
-    /// all machines, folds and γ values) and, separately, the kernel values of the γ being
-    /// trained (n² doubles). Parts that do not fit (the cheapest to evaluate first) are
-    /// evaluated on the fly, which is slow for sparse CRFH: raise it for large training sets.
-    #[arg(long, default_value_t = 100.0)]
-    pub svm_cache_mb: f64,
-    /// SVM: turn off shrinking (libsvm's -h 0).
-    #[arg(long)]
-    pub no_shrinking: bool,
-    /// SVM features: first raise every value to this power, sign kept (0.5: the Hellinger,
-    /// square-root, map of a histogram; placekit's addition, not the papers'). With
-    /// --descriptor combination: one value per part (1 = unchanged), or one value for every
-    /// part read by an RBF or linear kernel. [default: none]
-    #[arg(long, value_delimiter = ',')]
-    pub power: Vec<f32>,
-    /// SVM features: principal components per block (the CENTRIST journal paper: 40), or none.
-    /// [default: 40 for pyramid-centrist with an RBF or linear kernel, none otherwise]
-    #[arg(long)]
-    pub block_pca: Option<CountOrNone>,
-    /// SVM features: each block to zero mean and unit norm after the PCA.
-    /// [default: on for pyramid-centrist with an RBF or linear kernel]
-    #[arg(long)]
-    pub standardise: Option<bool>,
-    /// SVM features: each block to zero mean and unit norm before the PCA.
-    /// [default: on for pyramid-centrist with an RBF or linear kernel]
-    #[arg(long)]
-    pub standardise_input: Option<bool>,
-    /// SVM features: finally map every dimension to [-1, 1] over the training set (svm-scale);
-    /// `--scale` alone means true.
-    /// [default: on for pyramid-centrist with an RBF or linear kernel]
-    #[arg(long, num_args = 0..=1, default_missing_value = "true")]
-    pub scale: Option<bool>,
-    /// With --descriptor combination: one kernel per part (rbf, chi2, linear, intersection),
-    /// summed; without it the parts are concatenated and --classifier's kernel reads them.
-    #[arg(long, value_delimiter = ',')]
-    pub combine_kernels: Vec<KernelChoice>,
-    /// With --descriptor combination: per-part weights (of the kernels in a sum, else of the
-    /// concatenated values).
-    #[arg(long, value_delimiter = ',')]
-    pub combine_weights: Vec<f64>,
-    /// Codewords per sub-window (VPC: 50).
-    #[arg(long, default_value_t = 50)]
-    pub k: usize,
-    /// Cap on Lloyd iterations of k-means.
-    #[arg(long, default_value_t = 100)]
-    pub max_iter: usize,
-    /// Random seed (k-means++ seeding, SOM, splits).
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// PCA before the SOM: a number of components, a variance fraction (0..1) or `none`.
-    /// [default: 80 for GIST, none for global CENTRIST]
-    #[arg(long)]
-    pub pca: Option<PcaChoice>,
-    /// SOM training epochs.
-    #[arg(long, default_value_t = 20)]
-    pub som_epochs: usize,
-    /// SOM training rule.
-    #[arg(long, default_value = "online", value_parser = named::<SomTraining>(["online", "batch"]))]
-    pub som_training: SomTraining,
-    /// SOM initialisation.
-    #[arg(long, default_value = "samples", value_parser = named::<SomInit>(["samples", "pca"]))]
-    pub som_init: SomInit,
-    /// Naive Bayes additive smoothing (1 = Laplace).
-    #[arg(long, default_value_t = 1.0)]
-    pub alpha: f64,
-    /// Class prior of naive Bayes.
-    #[arg(long, default_value = "uniform", value_parser = named::<Prior>(["uniform", "empirical"]))]
-    pub prior: Prior,
-    #[command(flatten)]
-    pub temporal: TemporalArgs,
-    /// Resize images to this width (bilinear, aspect kept) before describing them.
-    #[arg(long)]
-    pub width: Option<usize>,
-    /// Also train on each training image mirrored left to right (augmentation; doubles the
-    /// training set).
-    #[arg(long)]
-    pub mirror_training: bool,
-    /// Refuse images with more pixels than this.
-    #[arg(long, default_value_t = 100_000_000)]
-    pub max_pixels: u64,
+    pub settings: TrainConfig,
 }
 
 /// Laser scans: logs, DR files or DR folders, and label files.
@@ -488,7 +202,7 @@ pub struct EvalCmd {
     pub sweep_window: Vec<WindowLength>,
     /// Reset modes of the sweep.
     #[arg(long, value_delimiter = ',', default_value = "none,oracle,auto")]
-    pub sweep_reset: Vec<ResetChoice>,
+    pub sweep_reset: Vec<placekit::spec::ResetChoice>,
     #[command(flatten)]
     pub laser: LaserArgs,
     /// Single-shot: the test scans (logs, DR files or folders).
@@ -559,7 +273,7 @@ pub struct ClassifyCmd {
     #[arg(long, value_enum, default_value_t = FrameFormat::Csv)]
     pub format: FrameFormat,
     #[command(flatten)]
-    pub temporal: TemporalArgs,
+    pub temporal: TemporalConfig,
     /// Draw the timeline of the classified frames (.png or .svg).
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -607,7 +321,7 @@ pub struct DescribeCmd {
     pub model: Option<PathBuf>,
     /// Descriptor settings (without --model).
     #[command(flatten)]
-    pub descriptor: DescriptorArgs,
+    pub descriptor: DescriptorConfig,
     /// Output format.
     #[arg(long, value_enum, default_value_t = VectorFormat::Json)]
     pub format: VectorFormat,

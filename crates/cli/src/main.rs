@@ -6,8 +6,9 @@
 //! (make-bag, classify --bag) and `report.rs`. Images and scans (`--laser-log`) go through
 //! the same commands.
 //! Below them: `inputs.rs` reads what a command is given, `output.rs` prints results,
-//! `recorder.rs` keeps them for a report, `config.rs` turns flags into the library's
-//! configuration, `preflight.rs` checks flags before any work, `usage.rs` is the usage error.
+//! `recorder.rs` keeps them for a report, `config.rs` merges `--config`'s file with the typed
+//! training flags (declared once, in the library's `placekit::config`), `preflight.rs` checks
+//! flags before any work, `usage.rs` is the usage error.
 //! Every piece of logic lives in the library; the CLI shows progress on stderr (only when it
 //! is a terminal, and not with `--quiet`), prints results and maps errors to exit codes: 0
 //! success, 1 failure while working, 2 for every invalid argument or parameter value (clap's

@@ -269,8 +269,8 @@ pub(crate) fn sweep_sequences(
         lengths: c.sweep_window.clone(),
         resets: c.sweep_reset.clone(),
         cusum: ChangePointParams {
-            drift: c.train.temporal.cusum_drift,
-            threshold: c.train.temporal.cusum_threshold,
+            drift: c.train.settings.temporal.cusum_drift,
+            threshold: c.train.settings.temporal.cusum_threshold,
         },
     };
     let r = window_sweep(model, &evidence, &settings, c.classes.classes.as_deref())?;

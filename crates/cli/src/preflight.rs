@@ -11,7 +11,8 @@ use anyhow::Result;
 use placekit::core::fsio::check_output;
 use placekit::eval::plot::check_path as check_plot;
 
-use crate::args::{Cli, Command, EvalCmd, ModelArgs, ProtocolArg, TemporalArgs};
+use crate::args::{Cli, Command, EvalCmd, ModelArgs, ProtocolArg};
+use placekit::config::TemporalConfig;
 
 /// Checks the output paths of `cli`'s command against its inputs.
 pub fn check(cli: &Cli) -> Result<()> {
@@ -20,7 +21,7 @@ pub fn check(cli: &Cli) -> Result<()> {
     match &cli.command {
         Command::Train(c) => {
             let mut inputs: Vec<&Path> = c.laser.laser_log.iter().map(|p| p.as_path()).collect();
-            inputs.extend(c.model.descriptor.parts.as_deref());
+            inputs.extend(c.model.settings.describe.parts.as_deref());
             check_output(&c.out, &inputs)?;
         }
         Command::Report(r) => {
@@ -123,7 +124,7 @@ pub fn check_flags_used(matches: &clap::ArgMatches) -> Result<()> {
     if !m.contains_id("model") || m.value_source("model").is_none() {
         return Ok(());
     }
-    let temporal = typed_flags::<TemporalArgs>(m);
+    let temporal = typed_flags::<TemporalConfig>(m);
     let given: Vec<String> = typed_flags::<ModelArgs>(m)
         .into_iter()
         .filter(|f| !temporal.contains(f))

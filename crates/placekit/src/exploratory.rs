@@ -26,9 +26,11 @@ use placekit_eval::dataset::ScanSet;
 use placekit_eval::metrics::Confusion;
 use placekit_eval::stats::mean_sd;
 use placekit_laser::Scan;
+use placekit_learn::svm::cross_validation::CvScore;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::config::TrainConfig;
 use crate::describe::{summarise_room, Description, Descriptor};
 use crate::pipeline::{describe_scans, params_for_scans, Model, TrainParams};
 use crate::progress::Progress;
@@ -64,6 +66,26 @@ pub fn scored_classes(set: &ScanSet, names: Option<&[String]>) -> Result<ClassSe
             set.classes(Some(&dr))
         }
     }
+}
+
+/// The configuration and parameters a room-level run trains with: the laser defaults
+/// ([`TrainConfig::laser_params`]), except that with [`RoomDecision::Summary`] an SVM's
+/// cross-validation scores votes where nothing was chosen. A summary model sees one sample per
+/// room, a few hundred in all, so each fold's Platt sigmoids are fitted on tens of rooms and a
+/// score over their posteriors is noisy: on the simulated R2V rooms it cost Mozos et al.'s
+/// features 4.2 points (80.58 against 84.75 %, docs/experiments.md, issue 25) and made no
+/// difference to the HoC (82.63 against 82.60 %). Scans decided one by one keep the laser
+/// default (posteriors), chosen where votes fall to the largest class at small C.
+pub fn room_laser_params(
+    config: &TrainConfig,
+    decision: RoomDecision,
+    classes: &ClassSet,
+) -> Result<(TrainConfig, TrainParams)> {
+    let mut config = config.clone();
+    if decision == RoomDecision::Summary {
+        config.cv_score.get_or_insert(CvScore::Votes);
+    }
+    config.laser_params(classes)
 }
 
 /// The most trials accepted: each trains a model (issue 29: an unbounded count ran for ever).
@@ -389,5 +411,41 @@ mod tests {
         assert_eq!((count(&tr, 1), count(&te, 1)), (2, 1));
         assert_eq!((count(&tr, 2), count(&te, 2)), (1, 1));
         assert_eq!(split_rooms(&labels, 3, 0.8, 7), (tr, te));
+    }
+
+    #[test]
+    fn room_summaries_score_votes_unless_told_and_single_scans_posteriors() {
+        use crate::config::DescriptorConfig;
+        use crate::pipeline::ClassifierSpec;
+        use crate::spec::DescriptorChoice;
+        let classes = ClassSet::new(vec!["a".into(), "b".into()]).unwrap();
+        let hoc = TrainConfig {
+            describe: DescriptorConfig {
+                descriptor: Some(DescriptorChoice::Hoc),
+                hoc_layer: 1,
+                ..DescriptorConfig::default()
+            },
+            ..TrainConfig::default()
+        };
+        let score = |config: &TrainConfig, decision| {
+            let (c, p) = room_laser_params(config, decision, &classes).unwrap();
+            let ClassifierSpec::Svm(svm) = &p.classifier else {
+                panic!("{:?}", p.classifier)
+            };
+            let grid = svm.search.as_ref().unwrap().cv_score;
+            assert_eq!(
+                c.cv_score,
+                Some(grid),
+                "the recorded configuration says what ran"
+            );
+            grid
+        };
+        assert_eq!(score(&hoc, RoomDecision::Summary), CvScore::Votes);
+        assert_eq!(score(&hoc, RoomDecision::MajorityVote), CvScore::Posteriors);
+        let told = TrainConfig {
+            cv_score: Some(CvScore::Posteriors),
+            ..hoc
+        };
+        assert_eq!(score(&told, RoomDecision::Summary), CvScore::Posteriors);
     }
 }

@@ -285,13 +285,16 @@ fn freiburg_079_single_shot_long_range_hoc_beats_floor() {
     // one linear SVM: the laser defaults of `--descriptor combination --combine mozos,hoc`):
     // measured 91.15 %, above either alone.
     let config = placekit::config::TrainConfig {
-        descriptor: Some(placekit::spec::DescriptorChoice::Combination),
-        combine: vec![
-            placekit::spec::DescriptorChoice::Mozos,
-            placekit::spec::DescriptorChoice::Hoc,
-        ],
-        hoc_layer: 1,
-        hoc_long_range: true,
+        describe: placekit::config::DescriptorConfig {
+            descriptor: Some(placekit::spec::DescriptorChoice::Combination),
+            combine: vec![
+                placekit::spec::DescriptorChoice::Mozos,
+                placekit::spec::DescriptorChoice::Hoc,
+            ],
+            hoc_layer: 1,
+            hoc_long_range: true,
+            ..Default::default()
+        },
         ..Default::default()
     };
     let model =

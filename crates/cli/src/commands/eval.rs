@@ -166,7 +166,7 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                     &all,
                     c.splits,
                     c.train_per_class,
-                    c.train.seed,
+                    c.train.settings.seed,
                     bars,
                 )?;
                 bars.finish();
@@ -234,9 +234,11 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             ProtocolArg::TrainTest => {
                 let split = match ImageSet::presplit(data)? {
                     Some(s) => s,
-                    None => {
-                        ImageSet::from_class_folders(data)?.split(c.holdout, None, c.train.seed)?
-                    }
+                    None => ImageSet::from_class_folders(data)?.split(
+                        c.holdout,
+                        None,
+                        c.train.settings.seed,
+                    )?,
                 };
                 let train = restrict(split.train, &c.classes)?;
                 let test = restrict(split.test, &c.classes)?;
@@ -270,7 +272,7 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
         })
     })?;
     let mut model = model_file::load(model_path)?;
-    apply_temporal(&mut model, &c.train.temporal)?;
+    apply_temporal(&mut model, &c.train.settings.temporal)?;
     c.record.model_file(model_path, &model)?;
     if !c.sequence.is_empty() || laser {
         return eval_frames(&model, &c, bars);

@@ -3,7 +3,9 @@
 
 use anyhow::Result;
 use placekit::eval::report::Section;
-use placekit::exploratory::{exploratory, scored_classes, ExploratoryParams, RoomDecision};
+use placekit::exploratory::{
+    exploratory, room_laser_params, scored_classes, ExploratoryParams, RoomDecision,
+};
 use placekit::summary;
 
 use crate::args::EvalCmd;
@@ -14,15 +16,15 @@ use crate::progress::Bars;
 pub(super) fn eval_exploratory(c: &EvalCmd, bars: &Bars) -> Result<()> {
     let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
     let classes = scored_classes(&set, c.classes.classes.as_deref())?;
-    let (config, params) = c.train.config()?.laser_params(&classes)?;
-    c.record.protocol_config(&config)?;
     let decision = c.room_decision;
+    let (config, params) = room_laser_params(&c.train.config()?, decision, &classes)?;
+    c.record.protocol_config(&config)?;
     let ep = ExploratoryParams {
         trials: c.trials,
         train_fraction: c.train_fraction,
         decision,
         train_stride: c.laser.scan_stride,
-        seed: c.train.seed,
+        seed: c.train.settings.seed,
     };
     let report = exploratory(&params, &set, &classes, &ep, bars)?;
     bars.finish();

@@ -31,7 +31,7 @@ pub(super) fn eval_single_shot(c: &EvalCmd, bars: &Bars) -> Result<()> {
     let (config, params) = c.train.config()?.laser_params(&classes)?;
     c.record.protocol_config(&config)?;
     let mut model = train_scan_set(&params, &train, &classes, c.laser.scan_stride, bars)?;
-    apply_temporal(&mut model, &c.train.temporal)?;
+    apply_temporal(&mut model, &c.train.settings.temporal)?;
     let run = run(&model, &test, c.classes.classes.as_deref(), bars)?;
     bars.finish();
     outln!(

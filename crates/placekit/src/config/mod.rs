@@ -8,13 +8,15 @@
 //! transforms a kernel needs) and checking the result before any data is read. Unknown keys
 //! are errors, so a typo in a configuration file never silently keeps a default.
 
-use std::path::{Path, PathBuf};
+mod descriptor_config;
+#[cfg(feature = "cli")]
+mod flag_parsers;
+mod temporal_config;
+mod unknown_keys;
+
+use std::path::Path;
 
 use placekit_core::{Error, Result};
-use placekit_laser::features::MozosParams;
-use placekit_laser::hoc::{Alignment, HocParams, PartTypes};
-use placekit_laser::shop::image::ImageParams;
-use placekit_laser::shop::PartLibrary;
 use placekit_learn::adaboost::{BoostParams, RoundsSearch};
 use placekit_learn::kmeans::KMeansParams;
 use placekit_learn::naive_bayes::{NaiveBayesParams, Prior};
@@ -22,18 +24,18 @@ use placekit_learn::pca::Components;
 use placekit_learn::som::{SomInit, SomParams, SomTraining};
 use placekit_learn::svm::cross_validation::{CvScore, FoldScheme};
 use placekit_learn::svm::{Kernel, PartKernel, SmoParams, Solver, SvmParams};
-use placekit_temporal::{BayesFilterParams, ChangePointParams, WindowParams};
-use placekit_vision::centrist::CentristParams;
-use placekit_vision::crfh::CrfhParams;
 use placekit_vision::decode::ImageLoader;
-use placekit_vision::gist::GistParams;
-use placekit_vision::pyramid::PyramidParams;
-use placekit_vision::sift::SiftParams;
 use serde::{Deserialize, Serialize};
+
+pub use descriptor_config::DescriptorConfig;
+#[cfg(feature = "cli")]
+pub use flag_parsers::{descriptor_name, named};
+pub use temporal_config::TemporalConfig;
+pub use unknown_keys::UnknownKeys;
 
 use crate::spec::{
     as_string, BoostStructure, ClassifierChoice, CodebookChoice, CountOrNone, DescriptorChoice,
-    GammaChoice, Integration, KernelChoice, PcaChoice, ResetChoice, SolverChoice,
+    GammaChoice, KernelChoice, PcaChoice, SolverChoice,
 };
 use crate::{
     ClassifierSpec, CodebookSpec, Descriptor, FeatureSpec, GridSpec, Model, Sense, SvmSpec,
@@ -45,188 +47,192 @@ pub use crate::pipeline::{HOC_C_GRID, HOC_POWER};
 /// Cross-validation folds where none are chosen (and no preset chooses them).
 pub const DEFAULT_FOLDS: usize = 5;
 
-/// Every training setting, keyed as the CLI's flags. See the `placekit train --help` text of
-/// each flag for what it does; the defaults here are the flags' defaults.
+/// The defaults the flags show (`--help`) and start from.
+#[cfg(feature = "cli")]
+fn d() -> TrainConfig {
+    TrainConfig::default()
+}
+
+/// Every training setting, keyed as the CLI's flags: one flat document (a TOML file, a model's
+/// recorded configuration, Python's keyword arguments), one type whose descriptor and
+/// temporal settings are their own structs (flattened: their keys sit beside the others).
+/// Each field is declared once: its doc comment is the flag's help, its `arg` attribute the
+/// flag (the `cli` feature derives `clap::Args`), and the flag's default is read from
+/// [`TrainConfig::default`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields, rename_all = "kebab-case")]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[serde(default, rename_all = "kebab-case")]
 pub struct TrainConfig {
-    /// The descriptor (default: spatial CENTRIST for images, Mozos features for laser).
-    pub descriptor: Option<DescriptorChoice>,
-    /// Mozos features: the max-range cut in metres.
-    pub mozos_cut: f32,
-    /// Mozos features: only the beam features.
-    pub mozos_beams_only: bool,
-    /// Mozos features: also the beams on extracted lines and the number of lines.
-    pub mozos_lines: bool,
-    /// Mozos features: also this many Fourier descriptors of the polygon.
-    pub mozos_fourier: usize,
-    /// HoC: the part library file.
-    pub parts: Option<PathBuf>,
-    /// HoC: the layer whose parts are counted.
-    pub hoc_layer: usize,
-    /// HoC: the 36-region long-range variant.
-    pub hoc_long_range: bool,
-    /// HoC: whose principal axes align it, the scan's points or the layer's parts.
-    pub hoc_align: Alignment,
-    /// HoC, layers 2 and up: orientation bins per part type (1: types alone).
-    pub hoc_orientations: usize,
-    /// HoC: a bin per part type (the paper) or the types pooled (placekit's ablation).
-    pub hoc_types: PartTypes,
-    /// CENTRIST sub-windows per side.
-    pub grid: usize,
-    /// Census of the intensity image instead of the Sobel image.
-    pub no_sobel: bool,
-    /// Drop census bins 0 and 255.
-    pub drop_extremes: bool,
-    /// GIST orientations per scale.
-    pub gist_orientations: Vec<usize>,
-    /// GIST blocks per side.
-    pub gist_blocks: usize,
-    /// GIST input size, or none.
-    pub gist_size: CountOrNone,
-    /// Grey GIST.
-    pub gist_grey: bool,
-    /// Spatial-pyramid levels.
-    pub pyramid_levels: usize,
-    /// Spatial pyramid of the Sobel image.
-    pub pyramid_sobel: bool,
-    /// Spatial pyramid: keep census bins 0 and 255.
-    pub pyramid_keep_extremes: bool,
-    /// CRFH dimensions (`Lxx(8,28)+...`).
-    pub crfh: String,
-    /// CRFH: pixels skipped at each border.
-    pub crfh_border: usize,
-    /// CRFH: minimum cell value kept.
-    pub crfh_min_value: Option<f64>,
-    /// A combination's parts.
-    pub combine: Vec<DescriptorChoice>,
-    /// The codebook (default: by descriptor and classifier).
+    /// The descriptor's settings (flattened: their keys sit beside the others).
+    #[serde(flatten)]
+    #[cfg_attr(feature = "cli", command(flatten))]
+    pub describe: DescriptorConfig,
+    /// Codebook: kmeans (one per sub-window, VPC), som:SxS (toroidal map, TBoW) or none (the
+    /// SVM reads the descriptor itself). [default: none with an SVM, kmeans for spatial
+    /// CENTRIST, som:10x10 otherwise]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub codebook: Option<CodebookChoice>,
-    /// The classifier (default: naive Bayes for images, boosting for laser).
+    /// Classifier: nb (naive Bayes over codewords), svm:KERNEL with KERNEL one of chi2,
+    /// rbf, linear, intersection (one-vs-one SVM with probability outputs), or boost (boosted
+    /// decision stumps, a decision list; boost:ovr for one against the rest).
+    /// [default: nb for images, boost for laser scans]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub classifier: Option<ClassifierChoice>,
-    /// Boosting: rounds per binary classifier.
+    /// Boosting: rounds per binary classifier (the most, with --rounds-grid).
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().rounds))]
     pub rounds: usize,
-    /// Boosting: rounds chosen among these by cross-validation.
+    /// Boosting: choose the rounds among these by cross-validation (--folds folds).
+    #[cfg_attr(feature = "cli", arg(long, value_delimiter = ','))]
     pub rounds_grid: Vec<usize>,
-    /// Boosting: the decision list's class order (names).
+    /// Boosting: the decision list's order of classes (e.g. corridor,bathroom,living_room);
+    /// without it the order is chosen on validation data.
+    #[cfg_attr(feature = "cli", arg(long, value_delimiter = ','))]
     pub boost_order: Vec<String>,
-    /// Boosting: calibration folds.
+    /// Boosting: folds of the cross-validation its probabilities are calibrated on (0: the
+    /// training margins).
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().calibration_folds))]
     pub calibration_folds: usize,
-    /// SVM: C.
+    /// SVM: the box constraint C (Pronobis et al.: 100).
     #[serde(rename = "C")]
+    #[cfg_attr(feature = "cli", arg(long = "C", alias = "c", default_value_t = d().svm_c))]
     pub svm_c: f64,
-    /// SVM: γ, or `cv`.
+    /// SVM: γ of the χ² / RBF kernel, or `cv`: 5-fold cross-validation over 2^-4..2^4 / d̄
+    /// (d̄ the mean kernel distance of the training vectors).
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().gamma))]
     pub gamma: GammaChoice,
-    /// SVM: absolute γ values to cross-validate over.
+    /// SVM: cross-validate over these γ values instead (absolute).
+    #[cfg_attr(feature = "cli", arg(long, value_delimiter = ','))]
     pub gamma_grid: Vec<f64>,
-    /// SVM: C values to cross-validate over.
+    /// SVM: cross-validate over these C values too.
+    #[cfg_attr(feature = "cli", arg(long, value_delimiter = ','))]
     pub c_grid: Vec<f64>,
-    /// SVM: cross-validation folds. By default, 5 ([`DEFAULT_FOLDS`]); 4 in the laser
-    /// preset for HoC (Uršič et al.'s 4-fold CV), when neither folds nor a C grid is chosen.
+    /// SVM: folds of the cross-validation. [default: 5; 4 for a laser HoC with no --c-grid]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub folds: Option<usize>,
-    /// How cross-validation (SVM grid, boosting rounds, order and calibration) deals
-    /// samples into folds: `shuffled`, or `blocks` (contiguous runs of each class, for
-    /// consecutive frames or scans). Default: blocks for laser scans, shuffled otherwise.
+    /// Cross-validation (SVM grid, boosting rounds, order and calibration): how samples are
+    /// dealt into folds, `shuffled` or `blocks` (contiguous runs of each class: consecutive
+    /// frames and scans are near-copies). [default: blocks for laser scans, shuffled for
+    /// images]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub folds_by: Option<FoldScheme>,
-    /// What cross-validation of an SVM scores: `votes` (the one-vs-one winner) or
-    /// `posteriors` (the arg max of the probabilities, the model's own decision). Default:
-    /// posteriors for laser scans, votes otherwise.
+    /// SVM cross-validation: what a validation sample scores, `votes` (the one-vs-one
+    /// winner) or `posteriors` (the arg max of the Platt probabilities, the model's own
+    /// decision). [default: posteriors for laser scans, votes for images and for room
+    /// summaries]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub cv_score: Option<CvScore>,
-    /// SVM: per-class weights on C.
+    /// SVM: per-class weights on C, in class order (libsvm's -wi).
+    #[cfg_attr(feature = "cli", arg(long, value_delimiter = ','))]
     pub class_weights: Vec<f64>,
-    /// SVM: solver.
+    /// SVM: solver, smo (any kernel), cd (dual coordinate descent, linear kernel only) or
+    /// auto (cd for the kernel maps, smo otherwise).
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().svm_solver))]
     pub svm_solver: SolverChoice,
-    /// SVM: order of the kernel maps.
+    /// SVM: order n of the kernel maps `svm:chi2-map` and `svm:intersection-map` (each value
+    /// becomes 2n + 1; Vedaldi & Zisserman 2012), 0..=10.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().map_order))]
     pub map_order: u32,
-    /// SVM: SMO tolerance.
+    /// SVM: stopping tolerance of SMO (libsvm's -e).
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().svm_eps))]
     pub svm_eps: f64,
-    /// SVM: memory budget in MB.
+    /// SVM: memory budget in MB (libsvm's -m): the kernel-row cache of each binary machine,
+    /// the training set's precomputed distance matrices (n² floats per kernel part, shared by
+    /// all machines, folds and γ values) and, separately, the kernel values of the γ being
+    /// trained (n² doubles). Parts that do not fit (the cheapest to evaluate first) are
+    /// evaluated on the fly, which is slow for sparse CRFH: raise it for large training sets.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().svm_cache_mb))]
     pub svm_cache_mb: f64,
-    /// SVM: no shrinking.
+    /// SVM: turn off shrinking (libsvm's -h 0).
+    #[cfg_attr(feature = "cli", arg(long))]
     pub no_shrinking: bool,
-    /// SVM features: power map (one value, or one per combination part).
+    /// SVM features: first raise every value to this power, sign kept (0.5: the Hellinger,
+    /// square-root, map of a histogram; placekit's addition, not the papers'). With
+    /// --descriptor combination: one value per part (1 = unchanged), or one value for every
+    /// part read by an RBF or linear kernel. [default: none]
+    #[cfg_attr(feature = "cli", arg(long, value_delimiter = ','))]
     pub power: Vec<f32>,
-    /// SVM features: principal components per block, or none.
+    /// SVM features: principal components per block (the CENTRIST journal paper: 40), or none.
+    /// [default: 40 for pyramid-centrist with an RBF or linear kernel, none otherwise]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub block_pca: Option<CountOrNone>,
-    /// SVM features: standardise blocks after the PCA.
+    /// SVM features: each block to zero mean and unit norm after the PCA.
+    /// [default: on for pyramid-centrist with an RBF or linear kernel]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub standardise: Option<bool>,
-    /// SVM features: standardise blocks before the PCA.
+    /// SVM features: each block to zero mean and unit norm before the PCA.
+    /// [default: on for pyramid-centrist with an RBF or linear kernel]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub standardise_input: Option<bool>,
-    /// SVM features: scale every dimension to [-1, 1].
+    /// SVM features: finally map every dimension to [-1, 1] over the training set (svm-scale);
+    /// `--scale` alone means true.
+    /// [default: on for pyramid-centrist with an RBF or linear kernel]
+    #[cfg_attr(feature = "cli", arg(long, num_args = 0..=1, default_missing_value = "true"))]
     pub scale: Option<bool>,
-    /// Combination: one kernel per part.
+    /// With --descriptor combination: one kernel per part (rbf, chi2, linear, intersection),
+    /// summed; without it the parts are concatenated and --classifier's kernel reads them.
+    #[cfg_attr(feature = "cli", arg(long, value_delimiter = ','))]
     pub combine_kernels: Vec<KernelChoice>,
-    /// Combination: per-part weights.
+    /// With --descriptor combination: per-part weights (of the kernels in a sum, else of the
+    /// concatenated values).
+    #[cfg_attr(feature = "cli", arg(long, value_delimiter = ','))]
     pub combine_weights: Vec<f64>,
-    /// k-means: codewords per sub-window.
+    /// Codewords per sub-window (VPC: 50).
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().k))]
     pub k: usize,
-    /// k-means: Lloyd iterations cap.
+    /// Cap on Lloyd iterations of k-means.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().max_iter))]
     pub max_iter: usize,
-    /// Random seed.
+    /// Random seed (k-means++ seeding, SOM, splits).
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().seed))]
     pub seed: u64,
-    /// PCA before the SOM (default: 80 for GIST, none otherwise).
+    /// PCA before the SOM: a number of components, a variance fraction (0..1) or `none`.
+    /// [default: 80 for GIST, none for global CENTRIST]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub pca: Option<PcaChoice>,
-    /// SOM epochs.
+    /// SOM training epochs.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().som_epochs))]
     pub som_epochs: usize,
     /// SOM training rule.
     #[serde(with = "as_string")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().som_training, value_parser = named::<SomTraining>(["online", "batch"])))]
     pub som_training: SomTraining,
     /// SOM initialisation.
     #[serde(with = "as_string")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().som_init, value_parser = named::<SomInit>(["samples", "pca"])))]
     pub som_init: SomInit,
-    /// Naive Bayes smoothing.
+    /// Naive Bayes additive smoothing (1 = Laplace).
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().alpha))]
     pub alpha: f64,
-    /// Naive Bayes prior.
+    /// Class prior of naive Bayes.
     #[serde(with = "as_string")]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().prior, value_parser = named::<Prior>(["uniform", "empirical"])))]
     pub prior: Prior,
-    /// Temporal integration (default: the Bayesian filter).
-    pub integrate: Option<Integration>,
-    /// Bayesian filter: p(stay).
-    pub p_stay: Option<f64>,
-    /// Window reset.
-    pub reset: Option<ResetChoice>,
-    /// Automatic reset: drift.
-    pub cusum_drift: f64,
-    /// Automatic reset: threshold.
-    pub cusum_threshold: f64,
-    /// No temporal integration.
-    pub no_filter: bool,
-    /// Resize images to this width.
+    /// The temporal integrator's settings (flattened).
+    #[serde(flatten)]
+    #[cfg_attr(feature = "cli", command(flatten))]
+    pub temporal: TemporalConfig,
+    /// Resize images to this width (bilinear, aspect kept) before describing them.
+    #[cfg_attr(feature = "cli", arg(long))]
     pub width: Option<usize>,
-    /// Also train on mirrored images.
+    /// Also train on each training image mirrored left to right (augmentation; doubles the
+    /// training set).
+    #[cfg_attr(feature = "cli", arg(long))]
     pub mirror_training: bool,
-    /// Pixel limit per image.
+    /// Refuse images with more pixels than this.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().max_pixels))]
     pub max_pixels: u64,
+    /// The document's keys that no setting claimed (always empty after
+    /// [`TrainConfig::from_toml`], [`TrainConfig::from_json`] or [`TrainConfig::read`]).
+    #[serde(flatten)]
+    #[cfg_attr(feature = "cli", arg(skip))]
+    #[doc(hidden)]
+    pub unknown: UnknownKeys,
 }
 
 impl Default for TrainConfig {
     fn default() -> Self {
         TrainConfig {
-            descriptor: None,
-            mozos_cut: 3.0,
-            mozos_beams_only: false,
-            mozos_lines: false,
-            mozos_fourier: 0,
-            parts: None,
-            hoc_layer: 3,
-            hoc_long_range: false,
-            hoc_align: Alignment::Points,
-            hoc_orientations: 1,
-            hoc_types: PartTypes::Separate,
-            grid: 4,
-            no_sobel: false,
-            drop_extremes: false,
-            gist_orientations: vec![8, 8, 4],
-            gist_blocks: 4,
-            gist_size: CountOrNone(Some(128)),
-            gist_grey: false,
-            pyramid_levels: 3,
-            pyramid_sobel: false,
-            pyramid_keep_extremes: false,
-            crfh: "Lxx(8,28)+Lxy(8,28)+Lyy(8,28)+Lxx(2,28)+Lxy(2,28)+Lyy(2,28)".into(),
-            crfh_border: 15,
-            crfh_min_value: None,
-            combine: Vec::new(),
+            describe: DescriptorConfig::default(),
             codebook: None,
             classifier: None,
             rounds: 100,
@@ -262,20 +268,15 @@ impl Default for TrainConfig {
             som_init: SomInit::Samples,
             alpha: 1.0,
             prior: Prior::Uniform,
-            integrate: None,
-            p_stay: None,
-            reset: None,
-            cusum_drift: 0.5,
-            cusum_threshold: 10.0,
-            no_filter: false,
+            temporal: TemporalConfig::default(),
             width: None,
             mirror_training: false,
             max_pixels: 100_000_000,
+            unknown: UnknownKeys::default(),
         }
     }
 }
 
-/// A setting that does not fit the others.
 fn invalid(name: &'static str, message: impl Into<String>) -> Error {
     Error::param(name, message)
 }
@@ -313,7 +314,26 @@ impl TrainConfig {
 
     /// Parses a TOML document; the error is the parser's message (with the line and key).
     pub fn from_toml(text: &str) -> std::result::Result<TrainConfig, String> {
-        toml::from_str(text).map_err(|e| e.to_string().trim_end().to_string())
+        let config: TrainConfig =
+            toml::from_str(text).map_err(|e| e.to_string().trim_end().to_string())?;
+        config.unknown.refuse(Some(text), &TrainConfig::keys())?;
+        Ok(config)
+    }
+
+    /// Parses a JSON object of settings (Python's keyword arguments); an unknown key or a bad
+    /// value is an error naming it.
+    pub fn from_json(text: &str) -> std::result::Result<TrainConfig, String> {
+        let config: TrainConfig = serde_json::from_str(text).map_err(|e| e.to_string())?;
+        config.unknown.refuse(None, &TrainConfig::keys())?;
+        Ok(config)
+    }
+
+    /// Every key of the document (sorted; `C` for `--C`).
+    pub fn keys() -> Vec<String> {
+        match serde_json::to_value(TrainConfig::default()) {
+            Ok(serde_json::Value::Object(map)) => map.keys().cloned().collect(),
+            _ => Vec::new(),
+        }
     }
 
     /// The configuration as a TOML document (every key, unset optional ones left out), which
@@ -340,9 +360,14 @@ impl TrainConfig {
                 None => merged.remove(key),
             };
         }
+        let merged: TrainConfig = merged.try_into().map_err(|e: toml::de::Error| {
+            invalid("config", e.to_string().trim_end().to_string())
+        })?;
         merged
-            .try_into()
-            .map_err(|e: toml::de::Error| invalid("config", e.to_string().trim_end().to_string()))
+            .unknown
+            .refuse(None, &TrainConfig::keys())
+            .map_err(|message| invalid("config", message))?;
+        Ok(merged)
     }
 
     /// The same configuration with the laser defaults where nothing was chosen: Mozos
@@ -353,11 +378,11 @@ impl TrainConfig {
     /// scoring the probabilities' arg max (the decision the model makes).
     pub fn with_laser_defaults(&self) -> TrainConfig {
         let mut c = self.clone();
-        let d = *c.descriptor.get_or_insert(DescriptorChoice::Mozos);
+        let d = *c.describe.descriptor.get_or_insert(DescriptorChoice::Mozos);
         c.folds_by.get_or_insert(FoldScheme::Blocks);
         c.cv_score.get_or_insert(CvScore::Posteriors);
-        let hoc_in_combination =
-            d == DescriptorChoice::Combination && c.combine.contains(&DescriptorChoice::Hoc);
+        let hoc_in_combination = d == DescriptorChoice::Combination
+            && c.describe.combine.contains(&DescriptorChoice::Hoc);
         if c.classifier.is_none() {
             if d == DescriptorChoice::Hoc || hoc_in_combination {
                 c.classifier = Some(ClassifierChoice::Svm(KernelChoice::Linear));
@@ -383,6 +408,7 @@ impl TrainConfig {
         {
             // The same root on the HoC part of a combination (Mozos + HoC), the rest as it is.
             c.power = c
+                .describe
                 .combine
                 .iter()
                 .map(|&p| {
@@ -483,100 +509,7 @@ impl TrainConfig {
 
     /// The descriptor of `descriptor` and its settings.
     pub fn descriptor(&self) -> Result<Descriptor> {
-        self.descriptor_of(self.descriptor.unwrap_or(DescriptorChoice::SpatialCentrist))
-    }
-
-    fn descriptor_of(&self, choice: DescriptorChoice) -> Result<Descriptor> {
-        let centrist = CentristParams {
-            sobel: !self.no_sobel,
-            grid: self.grid,
-            drop_extremes: self.drop_extremes,
-        };
-        Ok(match choice {
-            DescriptorChoice::Hoc => self.hoc_descriptor()?,
-            DescriptorChoice::Mozos => Descriptor::Mozos {
-                features: MozosParams {
-                    cut: self.mozos_cut,
-                    polygon: !self.mozos_beams_only,
-                    lines: self.mozos_lines.then(Default::default),
-                    fourier: self.mozos_fourier,
-                    ..Default::default()
-                },
-                sensor: None,
-            },
-            DescriptorChoice::SpatialCentrist => Descriptor::SpatialCentrist(centrist),
-            DescriptorChoice::GlobalCentrist => Descriptor::GlobalCentrist(centrist),
-            DescriptorChoice::Gist => Descriptor::Gist(GistParams {
-                orientations: self.gist_orientations.clone(),
-                blocks: self.gist_blocks,
-                color: !self.gist_grey,
-                size: self.gist_size.0,
-            }),
-            DescriptorChoice::PyramidCentrist => Descriptor::PyramidCentrist(PyramidParams {
-                levels: self.pyramid_levels,
-                sobel: self.pyramid_sobel,
-                drop_extremes: !self.pyramid_keep_extremes,
-            }),
-            DescriptorChoice::SpatialSift => {
-                Descriptor::SpatialSift(SiftParams { grid: self.grid })
-            }
-            DescriptorChoice::Combination => {
-                if self.combine.is_empty() || self.combine.contains(&DescriptorChoice::Combination)
-                {
-                    return Err(invalid(
-                        "combine",
-                        "--descriptor combination needs --combine with 1 to 4 other descriptors",
-                    ));
-                }
-                Descriptor::Combination(
-                    self.combine
-                        .iter()
-                        .map(|&part| self.descriptor_of(part))
-                        .collect::<Result<_>>()?,
-                )
-            }
-            DescriptorChoice::Crfh => {
-                let mut p = CrfhParams::parse(&self.crfh)?;
-                p.skip_border = self.crfh_border;
-                p.min_value = self.crfh_min_value;
-                Descriptor::Crfh(p)
-            }
-        })
-    }
-
-    /// `hoc`: the part library read from `parts` (layers 0 and 1 need none).
-    fn hoc_descriptor(&self) -> Result<Descriptor> {
-        let library = match &self.parts {
-            Some(p) => crate::part_library_file::read(p)?,
-            None if self.hoc_layer <= 1 => PartLibrary::layer1_only(
-                ImageParams::for_range(self.hoc_long_range),
-                Default::default(),
-            ),
-            None => {
-                return Err(invalid(
-                    "parts",
-                    format!(
-                        "--hoc-layer {} needs a part library: --parts FILE (placekit learn-parts)",
-                        self.hoc_layer
-                    ),
-                ))
-            }
-        };
-        let params = HocParams {
-            layer: self.hoc_layer,
-            long_range: self.hoc_long_range,
-            align: self.hoc_align,
-            orientations: self.hoc_orientations,
-            types: self.hoc_types,
-        };
-        params
-            .check(&library)
-            .map_err(|e| invalid("hoc-layer", e.to_string()))?;
-        Ok(Descriptor::Hoc {
-            params,
-            library: Box::new(library),
-            sensor: None,
-        })
+        self.describe.descriptor()
     }
 
     /// `boost[:ovr]` and the boosting settings (a decision list's class order is set when
@@ -751,36 +684,7 @@ impl TrainConfig {
     /// The temporal integrator the settings choose (`None`: none chosen, the model's own or
     /// the default).
     pub fn temporal(&self) -> Result<Option<TemporalModel>> {
-        if self.no_filter {
-            return Ok(Some(TemporalModel::None));
-        }
-        let reset = self
-            .reset
-            .unwrap_or(ResetChoice::None)
-            .mode(ChangePointParams {
-                drift: self.cusum_drift,
-                threshold: self.cusum_threshold,
-            });
-        let bayes = || {
-            TemporalModel::BayesFilter(BayesFilterParams {
-                p_stay: self.p_stay.unwrap_or(BayesFilterParams::default().p_stay),
-            })
-        };
-        Ok(match self.integrate {
-            None if self.p_stay.is_some() => Some(bayes()),
-            None if self.reset.is_some() => {
-                return Err(invalid(
-                    "reset",
-                    "--reset applies to a window: add --integrate window:L or window:inf",
-                ))
-            }
-            None => None,
-            Some(Integration::Bayes) => Some(bayes()),
-            Some(Integration::None) => Some(TemporalModel::None),
-            Some(Integration::Window(length)) => {
-                Some(TemporalModel::Window(WindowParams { length, reset }))
-            }
-        })
+        self.temporal.temporal()
     }
 
     /// `codebook = "none"`: the SVM's (or boosting's) feature settings.
@@ -925,6 +829,8 @@ impl Model {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::spec::Integration;
+    use placekit_laser::hoc::Alignment;
 
     #[test]
     fn the_default_configuration_is_the_default_training() {
@@ -941,7 +847,7 @@ mod tests {
         )
         .unwrap();
         assert_eq!(c.codebook, Some(CodebookChoice::Som { side: 15 }));
-        assert_eq!(c.integrate, Some(Integration::Window(Some(50))));
+        assert_eq!(c.temporal.integrate, Some(Integration::Window(Some(50))));
         assert_eq!((c.svm_c, c.som_training), (10.0, SomTraining::Batch));
         let text = c.to_toml().unwrap();
         assert!(text.contains("codebook = \"som:15x15\""), "{text}");
@@ -957,17 +863,23 @@ mod tests {
     fn a_file_merged_with_flags_keeps_its_values_and_nan_meets_validation() {
         let file = TrainConfig::from_toml("p-stay = 0.9\nk = 8\nseed = 3\n").unwrap();
         let flags = TrainConfig {
+            temporal: TemporalConfig {
+                p_stay: Some(0.5),
+                ..TemporalConfig::default()
+            },
             k: 12,
-            p_stay: Some(0.5),
             ..TrainConfig::default()
         };
         let merged = file.overridden_by(&flags, &["k".to_string()]).unwrap();
-        assert_eq!((merged.k, merged.p_stay, merged.seed), (12, Some(0.9), 3));
+        assert_eq!(
+            (merged.k, merged.temporal.p_stay, merged.seed),
+            (12, Some(0.9), 3)
+        );
         assert_eq!(file.overridden_by(&flags, &[]).unwrap(), file);
         // A file's NaN reaches the check the flag's NaN meets (it used to become "unset").
         let nan = TrainConfig::from_toml("p-stay = nan\n").unwrap();
         let merged = nan.overridden_by(&TrainConfig::default(), &[]).unwrap();
-        assert!(merged.p_stay.is_some_and(f64::is_nan));
+        assert!(merged.temporal.p_stay.is_some_and(f64::is_nan));
         let e = merged.to_params().unwrap_err().to_string();
         assert!(e.contains("p-stay") && e.contains("NaN"), "{e}");
     }
@@ -975,7 +887,10 @@ mod tests {
     #[test]
     fn choices_give_the_settings_they_name() {
         let gist_som = TrainConfig {
-            descriptor: Some(DescriptorChoice::Gist),
+            describe: DescriptorConfig {
+                descriptor: Some(DescriptorChoice::Gist),
+                ..DescriptorConfig::default()
+            },
             codebook: Some(CodebookChoice::Som { side: 12 }),
             ..TrainConfig::default()
         };
@@ -987,7 +902,10 @@ mod tests {
             other => panic!("{other:?}"),
         }
         let svm = TrainConfig {
-            descriptor: Some(DescriptorChoice::PyramidCentrist),
+            describe: DescriptorConfig {
+                descriptor: Some(DescriptorChoice::PyramidCentrist),
+                ..DescriptorConfig::default()
+            },
             classifier: Some(ClassifierChoice::Svm(KernelChoice::Rbf)),
             ..TrainConfig::default()
         };
@@ -1018,9 +936,12 @@ mod tests {
         // HoC layer 1 (no library file): the square root, [-1, 1], a linear SVM with C from
         // 10^-3 by blocked folds scoring posteriors; images keep shuffled folds and votes.
         let hoc = TrainConfig {
-            descriptor: Some(DescriptorChoice::Hoc),
-            hoc_layer: 1,
-            hoc_long_range: true,
+            describe: DescriptorConfig {
+                descriptor: Some(DescriptorChoice::Hoc),
+                hoc_layer: 1,
+                hoc_long_range: true,
+                ..DescriptorConfig::default()
+            },
             ..TrainConfig::default()
         };
         let (_, p) = hoc.laser_params(&classes).unwrap();
@@ -1048,7 +969,10 @@ mod tests {
         };
         assert_eq!(svm.search.as_ref().unwrap().folds, 8);
         let image = TrainConfig {
-            descriptor: Some(DescriptorChoice::PyramidCentrist),
+            describe: DescriptorConfig {
+                descriptor: Some(DescriptorChoice::PyramidCentrist),
+                ..DescriptorConfig::default()
+            },
             classifier: Some(ClassifierChoice::Svm(KernelChoice::Rbf)),
             ..TrainConfig::default()
         };
@@ -1062,9 +986,12 @@ mod tests {
         );
         // Mozos + HoC: a linear SVM over both, the root on the HoC part only.
         let both = TrainConfig {
-            descriptor: Some(DescriptorChoice::Combination),
-            combine: vec![DescriptorChoice::Mozos, DescriptorChoice::Hoc],
-            hoc_layer: 1,
+            describe: DescriptorConfig {
+                descriptor: Some(DescriptorChoice::Combination),
+                combine: vec![DescriptorChoice::Mozos, DescriptorChoice::Hoc],
+                hoc_layer: 1,
+                ..DescriptorConfig::default()
+            },
             ..TrainConfig::default()
         };
         let (c, both) = both.laser_params(&classes).unwrap();
