@@ -1012,6 +1012,17 @@ fn a_config_file_trains_what_its_flags_train_and_typed_flags_override_it() {
     let mut flags4 = flags.to_vec();
     flags4[9] = "4";
     assert_eq!(seed4, train(&flags4, &at("flags4.placekit")));
+    // The file's seed also draws the held-out split (it once came from the flags alone).
+    let mut held = flags.to_vec();
+    held.extend(["--holdout", "0.3"]);
+    assert_eq!(
+        train(&held, &at("held-flags.placekit")),
+        train(
+            &["--config", &config, "--holdout", "0.3"],
+            &at("held-file.placekit")
+        ),
+        "the held-out split follows the file's seed"
+    );
     // An unknown key or a bad value: exit 2, naming the file and the key, before any work.
     for (content, says) in [
         ("codebok = \"kmeans\"\n", "codebok"),

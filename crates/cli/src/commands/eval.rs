@@ -166,7 +166,7 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                     &all,
                     c.splits,
                     c.train_per_class,
-                    c.train.settings.seed,
+                    config.seed,
                     bars,
                 )?;
                 bars.finish();
@@ -234,11 +234,9 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             ProtocolArg::TrainTest => {
                 let split = match ImageSet::presplit(data)? {
                     Some(s) => s,
-                    None => ImageSet::from_class_folders(data)?.split(
-                        c.holdout,
-                        None,
-                        c.train.settings.seed,
-                    )?,
+                    None => {
+                        ImageSet::from_class_folders(data)?.split(c.holdout, None, config.seed)?
+                    }
                 };
                 let train = restrict(split.train, &c.classes)?;
                 let test = restrict(split.test, &c.classes)?;

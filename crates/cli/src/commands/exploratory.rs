@@ -24,7 +24,7 @@ pub(super) fn eval_exploratory(c: &EvalCmd, bars: &Bars) -> Result<()> {
         train_fraction: c.train_fraction,
         decision,
         train_stride: c.laser.scan_stride,
-        seed: c.train.settings.seed,
+        seed: config.seed,
     };
     let report = exploratory(&params, &set, &classes, &ep, bars)?;
     bars.finish();

@@ -25,7 +25,7 @@ pub(crate) fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
     let set = restrict(ImageSet::training_folder(data)?, &c.classes)?;
     let (set, held_out) = match c.holdout {
         Some(f) => {
-            let s = set.split(f, None, c.model.settings.seed)?;
+            let s = set.split(f, None, config.seed)?;
             (s.train, Some(s.test))
         }
         None => (set, None),
