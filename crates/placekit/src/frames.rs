@@ -91,6 +91,37 @@ impl<'a> LabelledFrames<'a> {
     }
 }
 
+impl LabelledFrames<'_> {
+    /// The evidence of every frame, going on past frames that cannot be described (a robot's
+    /// stream must not stop at one bad image): [`SequenceEvidence::frame`] gives each frame's
+    /// ln P(Z_t | c) or its error. Scans are all described (a scan of another geometry is an
+    /// error for the whole set).
+    pub fn evidence(&self, model: &Model, progress: &dyn Progress) -> Result<SequenceEvidence> {
+        match *self {
+            LabelledFrames::Images(sequence) => sequence_evidence(model, sequence, progress),
+            LabelledFrames::Scans(_) => {
+                let lls = self.log_likelihoods(model, progress)?;
+                Ok(SequenceEvidence {
+                    frame_image: (0..lls.len()).collect(),
+                    per_image: lls.into_iter().map(Ok).collect(),
+                })
+            }
+        }
+    }
+
+    /// What names frame `i` in a classification's output: its image path, or the scan's
+    /// group (log, room file) and time stamp, `GROUP#t=SECONDS`.
+    pub fn frame_name(&self, i: usize) -> PathBuf {
+        match *self {
+            LabelledFrames::Images(sequence) => sequence.frames[i].path.clone().unwrap_or_default(),
+            LabelledFrames::Scans(set) => PathBuf::from(format!(
+                "{}#t={}",
+                set.groups[set.group[i]], set.scans[i].timestamp
+            )),
+        }
+    }
+}
+
 /// ln P(Z | c) for each file, in parallel; the first unreadable file (in order) is the error.
 pub(crate) fn file_log_likelihoods(
     model: &Model,

@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use placekit::eval::dataset::Sequence;
-use placekit::eval::plot::timeline;
-use placekit::experiment::run;
+use placekit::eval::plot::timeline as timeline_plot;
+use placekit::frames::LabelledFrames;
 use placekit::{model_file, Model, TemporalModel};
 
 use crate::args::ClassifyCmd;
@@ -69,33 +69,55 @@ pub(crate) fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
             seq.len()
         );
     }
-    let evidence = placekit::frames::sequence_evidence(&model, &seq, bars)?;
+    classify_frames(&model, LabelledFrames::Images(&seq), &c, &mut writer, bars)
+}
+
+/// Classifies labelled frames (a sequence's images, a log's scans) one line each, through the
+/// model's stream: the integrator restarts at each segment (and at label changes for an
+/// oracle reset); a frame that cannot be described gets an error line and is skipped by the
+/// integrator (with `--strict` it ends the command).
+fn classify_frames<W: Write>(
+    model: &Model,
+    frames: LabelledFrames,
+    c: &ClassifyCmd,
+    writer: &mut FrameWriter<W>,
+    bars: &Bars,
+) -> Result<()> {
+    let evidence = frames.evidence(model, bars)?;
     bars.finish();
+    let timeline = frames.timeline();
     let oracle = model.temporal().wants_oracle_reset();
     let mut stream = model.stream()?;
-    let frame_truth = placekit::experiment::truth(&model, &seq, None);
+    let frame_truth = placekit::experiment::truth(model, &timeline, None);
     let (mut outputs, mut truth) = (Vec::new(), Vec::new());
-    for (i, f) in seq.frames.iter().enumerate() {
-        if seq.restarts_at(i, oracle) {
+    for (i, f) in timeline.frames.iter().enumerate() {
+        if timeline.restarts_at(i, oracle) {
             stream.reset();
         }
-        let path = f.path.as_deref().unwrap_or(Path::new(""));
+        let name = frames.frame_name(i);
         match evidence.frame(i) {
             Ok(ll) => {
                 let o = stream.push_log_likelihood(ll)?;
-                writer.write(i, path, f.label.as_deref(), &o)?;
+                writer.write(i, &name, f.label.as_deref(), &o)?;
                 truth.push(frame_truth[i]);
                 outputs.push(o);
             }
             Err(e) if c.strict => return Err(anyhow::anyhow!("frame {i}: {e}")),
-            Err(e) => writer.write_error(i, &path.to_string_lossy(), &e.to_string())?,
+            Err(e) => writer.write_error(i, &name.to_string_lossy(), &e.to_string())?,
         }
     }
     writer.flush()?;
     if let Some(p) = &c.plot {
-        let labelled = seq.frames.iter().any(|f| f.label.is_some());
+        let labelled = timeline.frames.iter().any(|f| f.label.is_some());
         let t = tracks(labelled.then_some(truth.as_slice()), &outputs);
-        timeline(p, model.classes().names(), &t, "placekit classify")?;
+        let title = match frames {
+            LabelledFrames::Images(_) => "placekit classify",
+            LabelledFrames::Scans(_) => "placekit classify (laser)",
+        };
+        timeline_plot(p, model.classes().names(), &t, title)?;
+    }
+    if let (Some(p), LabelledFrames::Scans(set)) = (&c.map, frames) {
+        draw_scan_map(p, model, set, &outputs, true)?;
     }
     Ok(())
 }
@@ -149,7 +171,7 @@ fn classify_stdin<W: Write>(
         writer.flush()?;
     }
     if let Some(p) = plot {
-        timeline(
+        timeline_plot(
             p,
             model.classes().names(),
             &tracks(None, &outputs),
@@ -162,25 +184,6 @@ fn classify_stdin<W: Write>(
 /// `classify --laser-log`: one line per scan, frame by frame through the stream.
 fn classify_scans(model: &Model, c: &ClassifyCmd, bars: &Bars) -> Result<()> {
     let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
-    let run = run(model, &set, None, bars)?;
-    bars.finish();
     let mut writer = FrameWriter::stdout(c.format, model.classes().clone())?;
-    for (i, (s, o)) in set.scans.iter().zip(&run.outputs).enumerate() {
-        let name = PathBuf::from(format!("{}#t={}", set.groups[set.group[i]], s.timestamp));
-        writer.write(i, &name, set.labels[i].as_deref(), o)?;
-    }
-    writer.flush()?;
-    if let Some(p) = &c.plot {
-        let labelled = set.labels.iter().any(Option::is_some);
-        timeline(
-            p,
-            model.classes().names(),
-            &tracks(labelled.then_some(run.truth.as_slice()), &run.outputs),
-            "placekit classify (laser)",
-        )?;
-    }
-    if let Some(p) = &c.map {
-        draw_scan_map(p, model, &set, &run, true)?;
-    }
-    Ok(())
+    classify_frames(model, LabelledFrames::Scans(&set), c, &mut writer, bars)
 }

@@ -13,7 +13,7 @@ use placekit::eval::protocol::aggregate_groups;
 use placekit::eval::report::Section;
 use placekit::experiment::{check_scored_frames, run, SequenceRun};
 use placekit::frames::LabelledFrames;
-use placekit::{summary, Model};
+use placekit::{summary, FrameOutput, Model};
 
 use crate::args::EvalCmd;
 use crate::inputs::read_scans;
@@ -102,7 +102,7 @@ pub(super) fn report_scan_run(
         tracks: tracks(Some(&run.truth), &run.outputs),
     });
     if let Some(p) = &c.map {
-        draw_scan_map(p, model, set, run, false)?;
+        draw_scan_map(p, model, set, &run.outputs, false)?;
     }
     Ok(())
 }
@@ -112,11 +112,10 @@ pub(crate) fn draw_scan_map(
     path: &Path,
     model: &Model,
     set: &ScanSet,
-    run: &SequenceRun,
+    outputs: &[FrameOutput],
     filtered: bool,
 ) -> Result<()> {
-    let decisions = run
-        .outputs
+    let decisions = outputs
         .iter()
         .map(|o| if filtered { o.filtered } else { o.predicted });
     let map = PoseMap::of_scans(set, decisions)
