@@ -35,19 +35,25 @@ pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path) -> Result<()> {
                 break;
             }
         };
-        let answer = m.frame.and_then(|f| {
-            let is_image = matches!(f.data, placekit::ros2::SensorData::Image(_));
-            if is_image != camera {
-                return Err(placekit::core::Error::InvalidData(format!(
-                    "{}#{}: the topic carries {}, the model reads {}",
+        // The topic's schema says what every message is: a topic of the other sense is one
+        // wrong argument (exit 2), not an error per message with exit 0 (issue 29).
+        let is_image = m.kind != placekit::ros2::SensorType::LaserScan;
+        if is_image != camera {
+            failure = Some(placekit::core::Error::param(
+                "topic",
+                format!(
+                    "{}: {topic} carries {} ({}), the model reads {}",
                     bag.display(),
-                    m.index,
                     if is_image { "images" } else { "laser scans" },
+                    m.kind.name(),
                     if camera { "images" } else { "laser scans" }
-                )));
-            }
-            Ok((stream.push_sensor(&f)?, f.header))
-        });
+                ),
+            ));
+            break;
+        }
+        let answer = m
+            .frame
+            .and_then(|f| Ok((stream.push_sensor(&f)?, f.header)));
         match answer {
             Ok((o, header)) => {
                 let name = PathBuf::from(format!("{}#t={}", bag.display(), header.stamp.text()));
@@ -112,6 +118,10 @@ pub fn make_bag(c: MakeBagCmd) -> Result<()> {
         },
         frame_id: c.frame_id.clone(),
     };
+    if let Some(t) = &c.topic {
+        // Before anything is read or written.
+        placekit::ros2::bag_writer::check_topic(t)?;
+    }
     let mut bag = BagWriter::with_chunk_size(&c.out, c.chunk_size)?;
     let mut count = 0;
     if !c.laser.laser_log.is_empty() {

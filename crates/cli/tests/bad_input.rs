@@ -171,6 +171,10 @@ fn invalid_parameters_exit_2_before_reading_the_data() {
         ),
         (vec!["--width", "1000000000"], "`width`: 1000000000 pixels"),
         (
+            vec!["--max-pixels", "0"],
+            "`max-pixels`: 0 pixels refuses every image",
+        ),
+        (
             vec!["--classifier", "boost", "--rounds", "100000000000"],
             "at most 1000000 rounds",
         ),
@@ -260,6 +264,15 @@ fn invalid_parameters_exit_2_before_reading_the_data() {
         s(&sim),
     ];
     expect(&placekit(&args), 2, &["at most 100000"]);
+    // Issue 29, debatable, decided: a bag topic that ROS 2 cannot name is refused before
+    // anything is read or written.
+    let bag = sim_dir.path().join("b.mcap");
+    for topic in ["", "/scan ", "//scan", "/2d"] {
+        let args = ["make-bag", "--topic", topic, "--out", s(&bag)];
+        let out = placekit(&[&args[..], &["--laser-log", "/nonexistent.log"]].concat());
+        expect(&out, 2, &["`topic`"]);
+        assert!(!bag.exists());
+    }
     // Issue 29, class 6: the same values in a configuration file meet the same checks (a NaN
     // used to become "unset", i.e. the default).
     let dir = tempfile::tempdir().unwrap();

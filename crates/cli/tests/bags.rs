@@ -356,15 +356,24 @@ fn laser_scan_bags_classify_as_the_log_does() {
         assert_eq!(first["beams"], 360);
         assert!((first["angle_increment"].as_f64().unwrap() - 0.5f64.to_radians()).abs() < 1e-6);
     }
-    // An image model refuses the scans, message by message, by name.
+    // An image model refuses a topic of scans at its first message, by name, as a wrong
+    // argument (exit 2), strict or not (it used to fail message by message with exit 0).
     if let Some(c) = camera() {
-        let out = classify_bag(&c.model, &bag, "/scan", &["--strict"]);
-        assert_eq!(out.status.code(), Some(1));
-        assert!(
-            text(&out.stderr).contains("the model reads images"),
-            "{}",
-            text(&out.stderr)
-        );
+        for strict in [&["--strict"][..], &[]] {
+            let out = classify_bag(&c.model, &bag, "/scan", strict);
+            assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+            let err = text(&out.stderr);
+            assert!(
+                err.contains(
+                    "/scan carries laser scans (sensor_msgs/msg/LaserScan), the model reads images"
+                ),
+                "{err}"
+            );
+            assert!(
+                text(&out.stdout).lines().count() <= 1,
+                "no line per message"
+            );
+        }
     }
 }
 

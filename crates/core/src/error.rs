@@ -102,7 +102,9 @@ impl Error {
         }
     }
 
-    /// A dataset error at a given (1-based) line.
+    /// A dataset error at a given (1-based) line. A message that quotes a very long line or
+    /// field is cut to its first [`MAX_MESSAGE_CHARS`] characters and its size: an error
+    /// names the problem, it does not echo 400 KB of the file back (issue 29).
     pub fn dataset(
         path: impl Into<PathBuf>,
         line: Option<usize>,
@@ -111,7 +113,7 @@ impl Error {
         Error::Dataset {
             path: path.into(),
             line,
-            message: message.into(),
+            message: cut_message(message.into()),
         }
     }
 
@@ -121,6 +123,22 @@ impl Error {
             name,
             message: message.into(),
         }
+    }
+}
+
+/// The most characters of a dataset error's message.
+pub const MAX_MESSAGE_CHARS: usize = 300;
+
+/// `message`, or its first [`MAX_MESSAGE_CHARS`] characters and how long it was (what
+/// [`Error::dataset`] keeps, and what a lenient reader reports of a skipped line).
+pub fn cut_message(message: String) -> String {
+    match message.char_indices().nth(MAX_MESSAGE_CHARS) {
+        None => message,
+        Some((cut, _)) => format!(
+            "{}... (cut: the message is {} bytes)",
+            &message[..cut],
+            message.len()
+        ),
     }
 }
 
@@ -166,3 +184,18 @@ impl fmt::Display for ParseError {
 }
 
 impl std::error::Error for ParseError {}
+
+#[cfg(test)]
+mod message_tests {
+    use super::*;
+
+    #[test]
+    fn long_dataset_messages_are_cut_and_say_their_size() {
+        let short = Error::dataset("f.log", Some(3), "a range `x` is not a number").to_string();
+        assert!(short.ends_with("a range `x` is not a number"), "{short}");
+        let garbage = "é".repeat(200_000);
+        let e = Error::dataset("f.log", Some(3), format!("a range `{garbage}`")).to_string();
+        assert!(e.len() < 1000, "{} bytes", e.len());
+        assert!(e.contains("(cut: the message is 400010 bytes)"), "{e}");
+    }
+}

@@ -55,6 +55,7 @@ impl BagWriter {
     /// Declares `topic` with messages of type `schema_name` defined by `definition`
     /// (`ros2msg` text); returns its channel for [`BagWriter::write`].
     pub fn add_topic(&mut self, topic: &str, schema_name: &str, definition: &str) -> Result<u16> {
+        check_topic(topic)?;
         let schema = self
             .writer
             .add_schema(schema_name, "ros2msg", definition.as_bytes())
@@ -82,5 +83,59 @@ impl BagWriter {
     pub fn finish(mut self) -> Result<()> {
         self.writer.finish().map_err(|e| Self::err(&self.path, e))?;
         self.writer.into_inner().commit()
+    }
+}
+
+/// Checks a topic name by ROS 2's rules (design article "Topic and Service name mapping"):
+/// not empty; letters, digits, `_`, `/`, `~` and `{}` substitutions only; no `//`, no
+/// trailing `/`, no token that starts with a digit. An empty or spaced name used to be
+/// written into the bag, which ROS 2 tools then cannot subscribe to (issue 29).
+pub fn check_topic(topic: &str) -> Result<()> {
+    let bad = |why: &str| Err(Error::param("topic", format!("`{topic}`: {why}")));
+    if topic.is_empty() {
+        return bad("a topic name is not empty (e.g. /scan)");
+    }
+    if let Some(c) = topic
+        .chars()
+        .find(|c| !(c.is_ascii_alphanumeric() || "_/~{}".contains(*c)))
+    {
+        return bad(&format!(
+            "`{}` is not allowed in a ROS 2 topic name (letters, digits, _, /, ~)",
+            c.escape_default()
+        ));
+    }
+    if topic.contains("//") || (topic.len() > 1 && topic.ends_with('/')) || topic == "/" {
+        return bad("no empty token (`//`, a trailing `/`)");
+    }
+    if topic
+        .split('/')
+        .any(|t| t.starts_with(|c: char| c.is_ascii_digit()))
+    {
+        return bad("a token does not start with a digit");
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod topic_tests {
+    use super::check_topic;
+
+    #[test]
+    fn topic_names_follow_ros2_rules() {
+        for good in [
+            "/scan",
+            "scan",
+            "/camera/image_raw/compressed",
+            "~/beliefs",
+            "/a_1/b2",
+        ] {
+            assert!(check_topic(good).is_ok(), "{good}");
+        }
+        for bad in [
+            "", " ", "/scan ", "/", "//scan", "/scan/", "/2d/scan", "/scan-1", "/é",
+        ] {
+            let e = check_topic(bad).unwrap_err().to_string();
+            assert!(e.contains("topic"), "{bad}: {e}");
+        }
     }
 }

@@ -18,6 +18,8 @@ pub struct TopicMessage {
     pub index: usize,
     /// When it was recorded (nanoseconds).
     pub log_time: u64,
+    /// What the topic carries (from its schema, known even when the message does not decode).
+    pub kind: SensorType,
     /// The decoded message, or why it does not decode.
     pub frame: Result<SensorFrame>,
 }
@@ -92,6 +94,7 @@ impl TopicReader {
             return Ok(Some(TopicMessage {
                 index: m.index,
                 log_time: m.log_time,
+                kind,
                 frame,
             }));
         }

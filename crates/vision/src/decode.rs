@@ -139,6 +139,13 @@ pub const MAX_WIDTH: usize = 32_768;
 impl ImageLoader {
     /// Checks the settings: a resize width of 1 ..= [`MAX_WIDTH`] pixels.
     pub fn check(&self) -> Result<()> {
+        if self.max_pixels == 0 {
+            // No image has no pixels: 0 would refuse every frame at run time (issue 29).
+            return Err(Error::param(
+                "max-pixels",
+                "0 pixels refuses every image; at least 1 (default: 100000000)",
+            ));
+        }
         match self.width {
             Some(w) if w == 0 || w > MAX_WIDTH => Err(Error::param(
                 "width",

@@ -122,7 +122,12 @@ pub fn parse(text: &str, path: &Path, options: CarmenOptions) -> Result<CarmenLo
                     log.odometry.push(o);
                 }
             }
-            other => *log.ignored.entry(other.to_string()).or_default() += 1,
+            // A message kind is a short word; a longer "kind" is a damaged line, counted by
+            // its start (a 400 KB word must not become a 400 KB note).
+            other => {
+                let kind: String = other.chars().take(32).collect();
+                *log.ignored.entry(kind).or_default() += 1
+            }
         }
     }
     log.skipped = errors.skipped;
@@ -207,7 +212,7 @@ fn parse_odom(fields: &[&str]) -> std::result::Result<Odometry, String> {
             field(fields, 2, "y")?,
             field(fields, 3, "theta")?,
         ),
-        timestamp: field(fields, 9, "the logger time stamp")?,
+        timestamp: super::finite_time(field(fields, 9, "the logger time stamp")?)?,
     })
 }
 
@@ -262,5 +267,43 @@ ROBOTLASER1 0 -1.5 3.0 1.5 30 0.01 0 3 1 2 3 0 1 2 0.1 1 2 0.1 0 0 0 0 0 3.0 hos
             "{:?}",
             log.skipped[2]
         );
+    }
+
+    #[test]
+    fn time_stamps_must_be_finite_and_long_garbage_is_not_echoed() {
+        for stamp in ["nan", "inf", "-inf"] {
+            let line = format!("FLASER 2 1 2 0 0 0 0 0 0 1 h {stamp}\n");
+            let e = parse(&line, Path::new("t.log"), CarmenOptions::default())
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("t.log:1") && e.contains("not a finite number"),
+                "{e}"
+            );
+        }
+        let e = parse(
+            "ODOM 0 0 0 0 0 0 1 h nan\n",
+            Path::new("o.log"),
+            CarmenOptions::default(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("o.log:1") && e.contains("not a finite number"),
+            "{e}"
+        );
+        let garbage = "x".repeat(400_000);
+        let line = format!("FLASER 2 1 {garbage} 0 0 0 0 0 0 1 h 1\n");
+        let e = parse(&line, Path::new("g.log"), CarmenOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.len() < 1000 && e.contains("g.log:1"), "{} bytes", e.len());
+        let log = parse(
+            &format!("{garbage}\n"),
+            Path::new("g.log"),
+            CarmenOptions::default(),
+        )
+        .unwrap();
+        assert!(log.ignored.keys().all(|k| k.len() <= 32));
     }
 }

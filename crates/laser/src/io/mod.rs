@@ -92,6 +92,7 @@ impl<'a> LineErrors<'a> {
         match parsed {
             Ok(v) => Ok(Some(v)),
             Err(message) if self.options.lenient => {
+                let message = placekit_core::cut_message(message);
                 self.skipped.push(SkippedLine { line, message });
                 Ok(None)
             }
@@ -119,10 +120,21 @@ pub(crate) fn scan_from(
     timestamp: f64,
     pose: crate::scan::Pose,
 ) -> std::result::Result<crate::scan::Scan, String> {
+    finite_time(timestamp)?;
     crate::scan::Scan::new(ranges, geometry, timestamp, Some(pose)).map_err(|e| match e {
         Error::InvalidData(m) => m,
         other => other.to_string(),
     })
+}
+
+/// A time stamp that orders frames: NaN or an infinity is refused (label files refuse them
+/// too; a NaN used to sort scans anywhere; issue 29).
+pub(crate) fn finite_time(t: f64) -> std::result::Result<f64, String> {
+    if t.is_finite() {
+        Ok(t)
+    } else {
+        Err(format!("the time stamp {t} is not a finite number"))
+    }
 }
 
 /// Parses field `i` of `fields` as a number, naming it in the error.
