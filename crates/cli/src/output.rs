@@ -8,7 +8,9 @@
 macro_rules! out {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        write!(std::io::stdout().lock(), $($arg)*)?;
+        let mut o = $crate::output::stdout();
+        write!(o, $($arg)*)?;
+        o.flush()?;
     }};
 }
 
@@ -26,11 +28,15 @@ macro_rules! errln {
 macro_rules! outln {
     () => {{
         use std::io::Write as _;
-        writeln!(std::io::stdout().lock())?;
+        let mut o = $crate::output::stdout();
+        writeln!(o)?;
+        o.flush()?;
     }};
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        writeln!(std::io::stdout().lock(), $($arg)*)?;
+        let mut o = $crate::output::stdout();
+        writeln!(o, $($arg)*)?;
+        o.flush()?;
     }};
 }
 
@@ -83,14 +89,42 @@ struct ErrorLine<'a> {
     error: &'a str,
 }
 
-impl FrameWriter<std::io::BufWriter<std::io::StdoutLock<'static>>> {
+/// Standard output, buffered, whose errors say they are standard output's: a full disk under
+/// `> file` reads `stdout: No space left on device`, not a bare OS message (issue 29). The
+/// error keeps its kind, so a closed pipe still ends the command quietly. Every write of the
+/// CLI to stdout goes through it (`out!`, `outln!`, [`FrameWriter::stdout`], `describe`).
+pub struct Stdout(std::io::BufWriter<std::io::StdoutLock<'static>>);
+
+/// Standard output for one command's results (flushed when dropped, or by `flush`).
+pub fn stdout() -> Stdout {
+    Stdout(std::io::BufWriter::new(std::io::stdout().lock()))
+}
+
+fn named(e: std::io::Error) -> std::io::Error {
+    std::io::Error::new(e.kind(), format!("stdout: {e}"))
+}
+
+impl Write for Stdout {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.0.write(buf).map_err(named)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.0.flush().map_err(named)
+    }
+}
+
+impl Drop for Stdout {
+    fn drop(&mut self) {
+        // An error here was (or will be) reported by the write or flush that met it.
+        let _ = self.0.flush();
+    }
+}
+
+impl FrameWriter<Stdout> {
     /// A writer of `classify`'s lines to standard output, buffered.
     pub fn stdout(format: FrameFormat, classes: ClassSet) -> Result<Self> {
-        FrameWriter::new(
-            std::io::BufWriter::new(std::io::stdout().lock()),
-            format,
-            classes,
-        )
+        FrameWriter::new(stdout(), format, classes)
     }
 }
 

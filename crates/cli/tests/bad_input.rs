@@ -150,6 +150,60 @@ fn a_closed_stderr_keeps_the_errors_exit_code() {
     assert!(!out_model.exists());
 }
 
+/// A full stdout (`> file` on a full disk; /dev/full here) is an error that says it is stdout,
+/// exit 1, for every kind of output: tables, model descriptions, per-frame lines, CSV rows.
+#[test]
+fn a_full_stdout_is_an_error_that_names_stdout() {
+    let full = Path::new("/dev/full");
+    if !full.exists() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI runs on Linux: /dev/full is missing"
+        );
+        return;
+    }
+    let d = demo();
+    let model = s(&d.join("model.placekit")).to_string();
+    let office = s(&d.join("train/office")).to_string();
+    let mut images: Vec<PathBuf> = std::fs::read_dir(d.join("train/office"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    images.sort();
+    let image = s(&images[0]).to_string();
+    for args in [
+        vec![
+            "eval",
+            "-q",
+            "--model",
+            &model,
+            "--data",
+            s(&d.join("train")),
+        ],
+        vec!["describe-model", &model],
+        vec!["classify", "-q", "--model", &model, &office],
+        vec!["describe", &image],
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_placekit"))
+            .args(&args)
+            .stdout(Stdio::from(std::fs::File::create(full).unwrap()))
+            .stderr(Stdio::piped())
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(1),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
+        let err = text(&out.stderr);
+        assert!(
+            err.contains("stdout: No space left on device"),
+            "{args:?}: {err}"
+        );
+    }
+}
+
 #[test]
 fn invalid_parameters_exit_2_before_reading_the_data() {
     let d = demo();

@@ -23,8 +23,7 @@ pub(crate) fn describe(c: DescribeCmd) -> Result<()> {
             Describer::new(&c.descriptor.descriptor()?)?,
         ),
     };
-    let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::new(stdout.lock());
+    let mut out = crate::output::stdout();
     let mut header_written = false;
     for path in &c.images {
         let d = describer.describe_file(&loader, path)?;
@@ -152,8 +151,7 @@ fn write_feature_rows<N: AsRef<str>, V: IntoIterator<Item = f32>>(
     names: &[N],
     describe: impl Fn(&placekit::laser::scan::Scan) -> placekit::core::Result<V>,
 ) -> Result<()> {
-    let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::new(stdout.lock());
+    let mut out = crate::output::stdout();
     let names: Vec<&str> = names.iter().map(|n| n.as_ref()).collect();
     writeln!(out, "scan,time,label,{}", names.join(","))?;
     for (i, s) in set.scans.iter().enumerate() {
