@@ -40,15 +40,17 @@ echo "## the same, 10 trials, each choosing its own decision-list order on its t
 pk eval --protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --room-decision vote \
     --trials 10 --scan-stride 5 --calibration-folds 0
 echo "## exploratory RC, Mozos features, room summary (mean and sd) + linear SVM, C by 4-fold CV"
+echo "## (the defaults: blocked folds scoring votes, the room summaries' default)"
 pk eval --protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --room-decision summary \
     --classifier svm:linear --c-grid 0.01,0.1,1,10,100,1000 --folds 4 --trials 1000 \
-    --cv-score votes --folds-by shuffled --json "$L/exploratory-mozos-summary.json"
-echo "## the same with blocked folds scoring votes, and with folds scoring posteriors (the laser default)"
+    --json "$L/exploratory-mozos-summary.json"
+echo "## the same with shuffled folds, and with folds scoring posteriors (single scans' default)"
 pk eval --protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --room-decision summary \
-    --classifier svm:linear --c-grid 0.01,0.1,1,10,100,1000 --folds 4 --trials 1000 --cv-score votes
+    --classifier svm:linear --c-grid 0.01,0.1,1,10,100,1000 --folds 4 --trials 1000 --folds-by shuffled
 for by in blocks shuffled; do
     pk eval --protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --room-decision summary \
-        --classifier svm:linear --c-grid 0.01,0.1,1,10,100,1000 --folds 4 --trials 1000 --folds-by $by
+        --classifier svm:linear --c-grid 0.01,0.1,1,10,100,1000 --folds 4 --trials 1000 --folds-by $by \
+        --cv-score posteriors
 done
 echo "## the same with kitchens (5 categories)"
 pk eval --protocol exploratory --laser-log "$L/r2v-rooms5" --classes $DR4,kitchen \
@@ -116,15 +118,15 @@ pk eval "${HOC[@]}" --hoc-layer 2 --parts "$L/lib-l3-200.json" --json "$L/explor
 echo "## the types pooled (an ablation: one bin per region for every type of the layer)"
 pk eval "${HOC[@]}" --hoc-layer 2 --parts "$L/lib-l3-200.json" --hoc-types pooled
 pk eval "${HOC[@]}" --hoc-layer 3 --parts "$L/lib-l3-200.json" --hoc-types pooled
-echo "## layer 3 (500 parts) with folds scoring votes instead of posteriors"
-pk eval "${HOC[@]}" --hoc-layer 3 --parts "$L/lib-l3-500.json" --cv-score votes
+echo "## layer 3 (500 parts) with folds scoring posteriors instead of votes (the default before 2026-12-24)"
+pk eval "${HOC[@]}" --hoc-layer 3 --parts "$L/lib-l3-500.json" --cv-score posteriors
 for n in 80 200 500; do
     pk eval "${HOC[@]}" --hoc-layer 3 --parts "$L/lib-l3-$n.json" --json "$L/exploratory-hoc-l3-$n.json"
 done
 echo "## the t-test matrix (Fig. 8 c): accuracy above the diagonal, mean success rate below"
 pk compare "$L/exploratory-hoc-l0.json" "$L/exploratory-hoc-l1.json" "$L/exploratory-hoc-l2.json" \
     "$L/exploratory-hoc-l3-80.json" "$L/exploratory-hoc-l3-200.json" "$L/exploratory-hoc-l3-500.json" \
-    "$L/exploratory-mozos-vote.json" "$L/exploratory-mozos-summary.json"
+    "$L/exploratory-mozos-summary.json"
 pk describe --laser-log "$L/r2v-rooms/living_room" --descriptor hoc --hoc-layer 3 \
     --parts "$L/lib-l3-200.json" --picture "$L/parts-living-room.png" --scan 40 2>/dev/null \
     || pk describe --laser-log "$(ls "$L"/r2v-rooms/living_room/*.gz | head -1)" --descriptor hoc \
