@@ -194,6 +194,13 @@ fn laser_scan(r: &mut CdrReader<'_>, header: &Header) -> Result<Scan, String> {
     if !(range_max.is_finite() && range_max > 0.0) {
         return Err(format!("range_max {range_max}: not a positive distance"));
     }
+    if range_min > range_max {
+        // Every range would be both too close and too far: a damaged or misconfigured driver
+        // (issue 29), not a scan to read as all no-returns.
+        return Err(format!(
+            "range_min {range_min} is above range_max {range_max}"
+        ));
+    }
     let floor = if range_min.is_finite() {
         range_min.max(0.0)
     } else {
@@ -383,6 +390,26 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.contains("ranges") || e.contains("intensities"), "{e}");
+        // range_min above range_max: the message's error, not a scan of no-returns.
+        let mut w = CdrWriter::new();
+        write_header(&mut w, &h());
+        w.f32(0.0)
+            .f32(3.0)
+            .f32(1.0)
+            .f32(0.0)
+            .f32(0.0)
+            .f32(12.0)
+            .f32(10.0)
+            .f32_seq(&[1.0, 2.0, 3.0, 4.0])
+            .f32_seq(&[]);
+        let e = decode(
+            SensorType::LaserScan,
+            &w.finish(),
+            &ImageLoader::default(),
+            Path::new("x"),
+        )
+        .unwrap_err();
+        assert!(e.contains("range_min 12 is above range_max 10"), "{e}");
     }
 
     #[test]

@@ -184,6 +184,15 @@ pub fn read_rooms(dir: &Path, options: ReadOptions) -> Result<Vec<Room>> {
             })
             .collect();
         files.sort();
+        if files.is_empty() {
+            // An empty image class folder is an error; so is an empty room type (it used to
+            // vanish from the classes without a word; issue 29).
+            return Err(Error::dataset(
+                &cat,
+                None,
+                format!("the room type `{category}` has no room files (<room>.txt or .txt.gz)"),
+            ));
+        }
         for path in files {
             let file = read(&path, options)?;
             if file.rows.is_empty() {
@@ -280,5 +289,11 @@ mod tests {
         let names: Vec<&str> = rooms.iter().map(|r| r.name.as_str()).collect();
         assert_eq!(names, ["bathroom/c", "bedroom/a", "bedroom/b"]);
         assert!(read_rooms(&dir.path().join("bedroom"), ReadOptions::default()).is_err());
+        // An empty room type is an error naming it, not a class that silently vanishes.
+        std::fs::create_dir_all(dir.path().join("kitchen")).unwrap();
+        let e = read_rooms(dir.path(), ReadOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("kitchen") && e.contains("no room files"), "{e}");
     }
 }

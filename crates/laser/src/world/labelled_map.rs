@@ -47,15 +47,8 @@ pub fn load(path: &Path, resolution: f64) -> Result<World> {
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;
-    if w as usize > super::MAX_SIDE || h as usize > super::MAX_SIDE {
-        return Err(Error::Decode {
-            path: path.to_path_buf(),
-            message: format!(
-                "map of {w} x {h} pixels: each side must be at most {}",
-                super::MAX_SIDE
-            ),
-        });
-    }
+    // From the header, before the pixels are decoded.
+    super::check_size(&path.display().to_string(), w as usize, h as usize)?;
     let grey = image::open(path)
         .map_err(|e| Error::Decode {
             path: path.to_path_buf(),
@@ -83,6 +76,12 @@ pub fn from_grey(
         return Err(Error::InvalidData(format!(
             "{name}: {} pixels for {width} x {height}",
             px.len()
+        )));
+    }
+    if !px.contains(&OCCUPIED) {
+        // A map without a wall gives scans without returns (a 1x1 map did, exit 0; issue 29).
+        return Err(Error::InvalidData(format!(
+            "{name}: no occupied pixel (grey {OCCUPIED}): a map needs walls to be scanned"
         )));
     }
     let mut world = World::new(name, width, height, resolution)?;
@@ -156,5 +155,23 @@ mod tests {
         assert_eq!(w.category_at(2.25, 0.75), Some("corridor"));
         assert!(w.is_blocked(0, 0));
         assert!(from_grey("m", 6, 3, &px, 0.5).is_err());
+    }
+
+    #[test]
+    fn maps_without_walls_or_over_the_cell_budget_are_refused() {
+        let e = from_grey("one", 1, 1, &[255], 0.05)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no occupied pixel"), "{e}");
+        let e = from_grey("free", 2, 2, &[77, 77, 255, 115], 0.05)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no occupied pixel"), "{e}");
+        // 20 000 x 20 000: each side is allowed, the whole is not (checked before allocating).
+        let e = super::super::check_size("big", 20_000, 20_000)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("over the budget of 50000000"), "{e}");
+        assert!(super::super::check_size("ok", 7_000, 7_000).is_ok());
     }
 }

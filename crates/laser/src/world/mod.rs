@@ -72,14 +72,34 @@ pub struct World {
 /// gigabytes: 20 000 cells is 1 km at 5 cm.
 pub const MAX_SIDE: usize = 20_000;
 
+/// Largest raster accepted (cells): a world keeps about 20 bytes per cell while it is built
+/// (the decoded map, its cells, regions, components and clearance), so 50 million cells
+/// (7 000 x 7 000, a building 350 m square at 5 cm) stay near 1 GB. A valid 20 000 x 20 000
+/// map PNG used to abort under a 4 GB memory limit (issue 29).
+pub const MAX_CELLS: usize = 50_000_000;
+
+/// Checks a raster's size before anything of that size is allocated: each side 1 to
+/// [`MAX_SIDE`], at most [`MAX_CELLS`] cells in all.
+pub fn check_size(name: &str, width: usize, height: usize) -> Result<()> {
+    if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
+        return Err(Error::InvalidData(format!(
+            "{name}: a world of {width} x {height} cells; each side must be 1 to {MAX_SIDE}"
+        )));
+    }
+    if width.saturating_mul(height) > MAX_CELLS {
+        return Err(Error::InvalidData(format!(
+            "{name}: a world of {width} x {height} = {} cells, over the budget of {MAX_CELLS} \
+             (about 20 bytes each while it is built); crop the map or use coarser cells",
+            width * height
+        )));
+    }
+    Ok(())
+}
+
 impl World {
     /// An empty (all free, unlabelled) world of `width x height` cells of `resolution` metres.
     pub fn new(name: &str, width: usize, height: usize, resolution: f64) -> Result<World> {
-        if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
-            return Err(Error::InvalidData(format!(
-                "{name}: a world of {width} x {height} cells; each side must be 1 to {MAX_SIDE}"
-            )));
-        }
+        check_size(name, width, height)?;
         if !(resolution.is_finite() && resolution > 0.0) {
             return Err(Error::param(
                 "resolution",
