@@ -172,16 +172,18 @@ impl Descriptor {
             Descriptor::PyramidCentrist(p) => p.check(),
             Descriptor::SpatialSift(p) => p.check(),
             Descriptor::Combination(parts) => {
+                let summary = |p: &Descriptor| matches!(p, Descriptor::RoomSummary(_));
                 if parts.is_empty()
                     || parts.len() > placekit_learn::svm::kernel::MAX_SUM_PARTS
                     || parts.iter().any(|p| {
-                        matches!(p, Descriptor::Combination(_) | Descriptor::RoomSummary(_))
+                        matches!(p, Descriptor::Combination(_))
                             || p.sense() != parts[0].sense()
+                            || summary(p) != summary(&parts[0])
                     })
                 {
                     return Err(Error::param(
                         "combine",
-                        "a combination has 1 to 4 descriptors of one sensor (camera or laser), none itself a combination",
+                        "a combination has 1 to 4 descriptors of one sensor (camera or laser), none itself a combination, all or none of them room summaries",
                     ));
                 }
                 parts.iter().try_for_each(Descriptor::check)
@@ -630,8 +632,26 @@ impl Describer {
 }
 
 /// The room summary of frame descriptions: per dimension, the mean, then the sample
-/// standard deviation (0 for a single frame).
+/// standard deviation (0 for a single frame). The frames of a combination are summarised part
+/// by part (its parts stay apart, each summary read with its part's feature settings).
 pub fn summarise_room(frames: &[Description]) -> Result<Description> {
+    if let Some(Description::Parts(first)) = frames.first() {
+        let parts = (0..first.len())
+            .map(|k| {
+                let part: Vec<Description> = frames
+                    .iter()
+                    .map(|f| match f {
+                        Description::Parts(p) if p.len() == first.len() => Ok(p[k].clone()),
+                        _ => Err(Error::InvalidData(
+                            "the room's frame descriptions differ in their parts".into(),
+                        )),
+                    })
+                    .collect::<Result<_>>()?;
+                summarise_room(&part)
+            })
+            .collect::<Result<_>>()?;
+        return Ok(Description::Parts(parts));
+    }
     let rows: Vec<&[f32]> = frames
         .iter()
         .map(|d| {
@@ -723,5 +743,39 @@ mod tests {
             "a room model needs whole rooms"
         );
         assert!(d.describe_room(&loader, &frames).is_err());
+    }
+
+    #[test]
+    fn a_combination_of_frames_is_summarised_part_by_part() {
+        let part = |v: &[f32]| Description::Global(v.to_vec());
+        let frames = [
+            Description::Parts(vec![part(&[1.0, 2.0]), part(&[10.0])]),
+            Description::Parts(vec![part(&[3.0, 2.0]), part(&[20.0])]),
+        ];
+        let s = summarise_room(&frames).unwrap();
+        let sd = std::f32::consts::SQRT_2;
+        assert_eq!(
+            s,
+            Description::Parts(vec![
+                part(&[2.0, 2.0, sd, 0.0]),
+                part(&[15.0, 50f32.sqrt()])
+            ])
+        );
+        // The room descriptor of a combination: each part's summary; mixed parts are refused.
+        let mozos = Descriptor::Mozos {
+            features: MozosParams::default(),
+            sensor: None,
+        };
+        let summary = |d: &Descriptor| Descriptor::RoomSummary(Box::new(d.clone()));
+        let both = Descriptor::Combination(vec![summary(&mozos), summary(&mozos)]);
+        assert!(both.check().is_ok());
+        assert_eq!(both.len(), 4 * MozosParams::default().len());
+        assert!(
+            Descriptor::Combination(vec![summary(&mozos), mozos.clone()])
+                .check()
+                .is_err()
+        );
+        let ragged = [frames[0].clone(), part(&[1.0])];
+        assert!(summarise_room(&ragged).is_err());
     }
 }

@@ -88,6 +88,21 @@ pub fn room_laser_params(
     config.laser_params(classes)
 }
 
+/// The descriptor of a room summarised from scans described by `scan`: its summary, or for a
+/// combination (Mozos + HoC) the summary of each part, so that each keeps its own feature
+/// settings (the root on the HoC part).
+fn room_descriptor(scan: &Descriptor) -> Descriptor {
+    match scan {
+        Descriptor::Combination(parts) => Descriptor::Combination(
+            parts
+                .iter()
+                .map(|p| Descriptor::RoomSummary(Box::new(p.clone())))
+                .collect(),
+        ),
+        d => Descriptor::RoomSummary(Box::new(d.clone())),
+    }
+}
+
 /// The most trials accepted: each trains a model (issue 29: an unbounded count ran for ever).
 pub const MAX_TRIALS: usize = 100_000;
 
@@ -310,7 +325,7 @@ pub fn exploratory(
                 .map(|d| summarise_room(d))
                 .collect::<Result<_>>()?;
             let p = TrainParams {
-                descriptor: Descriptor::RoomSummary(Box::new(params.descriptor.clone())),
+                descriptor: room_descriptor(&params.descriptor),
                 ..params.clone()
             };
             (p, summaries)
