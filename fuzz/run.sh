@@ -10,7 +10,7 @@ RUNS=${1:-10000000}
 SECS=${2:-3600}
 shift 2 || true
 TARGETS=("$@")
-[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(model_file sequence_files laser_logs spec_strings decode_describe ros2_bags)
+[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(model_file sequence_files laser_logs spec_strings decode_describe ros2_bags config_files)
 DATA=${PLACEKIT_DATA:-../../shared/data}
 command -v cargo-fuzz >/dev/null || cargo install cargo-fuzz --locked
 seed() { # target -> corpus folder, filled once from the real data
@@ -48,6 +48,14 @@ seed() { # target -> corpus folder, filled once from the real data
       done ;;
     decode_describe)
       for f in $(find "$DATA/rooms6" -name '*.jpg' | head -20) $(find "$DATA/laser" -name '*.png' | head -5) $(find "$DATA/reference-vectors" -name '*.p?m' | head -3); do cp "$f" "$c/"; done ;;
+    config_files) # the documented configurations and their keys one by one
+      printf 'descriptor = "gist"\ncodebook = "som:15x15"\nC = 10\nintegrate = "window:50"\n' > "$c/tbow"
+      printf 'descriptor = "hoc"\nhoc-layer = 1\nhoc-long-range = true\nc-grid = [0.001, 1, 1000]\nfolds-by = "blocks"\ncv-score = "votes"\n' > "$c/hoc"
+      printf 'descriptor = "combination"\ncombine = ["mozos", "hoc"]\nhoc-layer = 1\npower = [1, 0.5]\n' > "$c/both"
+      printf 'p-stay = nan\nk = 8\nseed = 3\ngist-orientations = [6, 6, 6, 6]\nsom-training = "batch"\n' > "$c/misc"
+      cargo run -q --release --manifest-path ../Cargo.toml -- demo --quiet --out "$c.demo" >/dev/null
+      cargo run -q --release --manifest-path ../Cargo.toml -- describe-model --config "$c.demo/model.placekit" > "$c/recorded" 2>/dev/null || rm -f "$c/recorded"
+      rm -rf "$c.demo" ;;
     ros2_bags) # small bags placekit writes: grey and compressed images, DR scans
       local pk=(cargo run -q --release --manifest-path ../Cargo.toml --)
       local imgs=($(find "$DATA/rooms6" -name '*.jpg' | sort | head -2))

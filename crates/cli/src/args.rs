@@ -85,8 +85,8 @@ pub struct LaserArgs {
     /// robot_front_laser_max, else 81.9].
     #[arg(long)]
     pub max_range: Option<f32>,
-    /// Skip bad lines of logs and label files, and training images that cannot be read (and
-    /// say how many), instead of failing.
+    /// Skip bad lines of logs and label files, training images that cannot be read and the
+    /// damaged chunks of a bag (and say how many), instead of failing.
     #[arg(long)]
     pub lenient: bool,
     /// Use only the scans whose pose lies on one side of a line: AXIS:VALUE with AXIS x or y

@@ -27,7 +27,13 @@ pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path) -> Result<()> {
     let mut outputs = Vec::new();
     let camera = model.descriptor().sense() == Sense::Camera;
     let mut failure = None;
-    for (i, m) in TopicReader::open(bag, topic, model.image_loader().clone())?.enumerate() {
+    let loader = model.image_loader().clone();
+    let mut reader = if c.laser.lenient {
+        TopicReader::open_lenient(bag, topic, loader)?
+    } else {
+        TopicReader::open(bag, topic, loader)?
+    };
+    for (i, m) in reader.by_ref().enumerate() {
         let m = match m {
             Ok(m) => m,
             Err(e) => {
@@ -83,6 +89,31 @@ pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path) -> Result<()> {
         }
     }
     writer.flush()?;
+    let (skipped, orphans) = reader.skipped();
+    if !skipped.is_empty() {
+        crate::output::print_notes(
+            skipped.iter().map(|s| {
+                format!(
+                    "{}: skipped damaged chunk {} (after message {}): {}",
+                    bag.display(),
+                    s.chunk,
+                    s.after_messages,
+                    s.message
+                )
+            }),
+            " skipped chunks",
+        );
+        errln!(
+            "placekit: {}: skipped {} damaged chunk(s) (--lenient){}",
+            bag.display(),
+            skipped.len(),
+            if orphans > 0 {
+                format!(", and {orphans} later message(s) on channels declared only inside them")
+            } else {
+                String::new()
+            }
+        );
+    }
     // What was classified is kept, even when the bag ends in damage.
     if let Some(b) = beliefs {
         b.finish()?;

@@ -489,6 +489,28 @@ fn bad_bags_are_named_errors_and_what_was_classified_is_kept() {
         err.contains("zeroed.mcap") && err.contains("chunk") && err.contains("CRC"),
         "{err}"
     );
+    // With --lenient the damaged chunk is skipped and said, the others are classified, exit 0.
+    let all = classify_bag(&c.model, &full, "/camera/image_raw/compressed", &[]);
+    assert_eq!(all.status.code(), Some(0), "{}", text(&all.stderr));
+    let out = classify_bag(
+        &c.model,
+        &damaged,
+        "/camera/image_raw/compressed",
+        &["--lenient"],
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("skipped damaged chunk")
+            && err.contains("CRC")
+            && err.contains("skipped 1 damaged chunk(s) (--lenient)"),
+        "{err}"
+    );
+    let (kept, every) = (
+        text(&out.stdout).lines().count(),
+        text(&all.stdout).lines().count(),
+    );
+    assert!(kept > 1 && kept < every, "{kept} of {every} lines");
     let cut = d.path().join("cut.mcap");
     std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
     let beliefs = d.path().join("beliefs.mcap");

@@ -59,6 +59,23 @@ pub struct BagReader<R: Read> {
     pending: std::collections::VecDeque<(u8, std::ops::Range<usize>)>,
     /// Chunks met so far (an error names its chunk by number).
     chunks: usize,
+    /// Skip a chunk that is damaged (a failed CRC, a bad compression) instead of failing.
+    lenient: bool,
+    /// The chunks skipped, each with why.
+    skipped: Vec<SkippedChunk>,
+    /// Messages after a skipped chunk on a channel it declared (so never declared to us).
+    orphans: usize,
+}
+
+/// A damaged chunk a lenient reader skipped.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SkippedChunk {
+    /// Its number, counting the bag's chunks from 1.
+    pub chunk: usize,
+    /// Messages read before it.
+    pub after_messages: usize,
+    /// Why it was skipped.
+    pub message: String,
 }
 
 impl BagReader<std::fs::File> {
@@ -87,7 +104,30 @@ impl<R: Read> BagReader<R> {
             chunk: Vec::new(),
             pending: std::collections::VecDeque::new(),
             chunks: 0,
+            lenient: false,
+            skipped: Vec::new(),
+            orphans: 0,
         }
+    }
+
+    /// The same reader skipping damaged chunks (a chunk's records are framed by the chunk
+    /// record, so the records after it are still found): the messages in them are lost and
+    /// listed by [`BagReader::skipped`]. Damage outside a chunk (a truncated file, a broken
+    /// record length) still ends the stream with an error.
+    pub fn lenient(mut self) -> Self {
+        self.lenient = true;
+        self
+    }
+
+    /// The damaged chunks skipped so far (lenient readers only).
+    pub fn skipped(&self) -> &[SkippedChunk] {
+        &self.skipped
+    }
+
+    /// Messages a lenient reader dropped because their channel was declared only inside a
+    /// skipped chunk.
+    pub fn orphaned_messages(&self) -> usize {
+        self.orphans
     }
 
     /// The channels seen so far (all of them once the bag is read).
@@ -149,10 +189,18 @@ impl<R: Read> BagReader<R> {
             };
             if opcode == CHUNK {
                 self.chunks += 1;
-                let (raw, records) = chunk_records(data)
-                    .map_err(|e| self.damaged(format!("chunk {}: {e}", self.chunks)))?;
-                self.chunk = raw;
-                self.pending.extend(records);
+                match chunk_records(data) {
+                    Ok((raw, records)) => {
+                        self.chunk = raw;
+                        self.pending.extend(records);
+                    }
+                    Err(e) if self.lenient => self.skipped.push(SkippedChunk {
+                        chunk: self.chunks,
+                        after_messages: self.next,
+                        message: e,
+                    }),
+                    Err(e) => return Err(self.damaged(format!("chunk {}: {e}", self.chunks))),
+                }
                 continue;
             }
             let data = data.to_vec();
@@ -186,6 +234,10 @@ impl<R: Read> BagReader<R> {
                 let (channel_id, log_time, payload) =
                     message(data).ok_or_else(|| self.damaged("a damaged message record"))?;
                 let Some(channel) = self.channels.get(&channel_id).cloned() else {
+                    if self.lenient && !self.skipped.is_empty() {
+                        self.orphans += 1;
+                        return Ok(None);
+                    }
                     return Err(self.error(format!(
                         "message {} is on channel {channel_id}, which the file never declares",
                         self.next

@@ -37,8 +37,28 @@ pub struct TopicReader {
 impl TopicReader {
     /// The messages of `topic` in the bag at `path`; images decoded by `loader`.
     pub fn open(path: &Path, topic: &str, loader: ImageLoader) -> Result<Self> {
+        Self::with_bag(BagReader::open(path)?, path, topic, loader)
+    }
+
+    /// [`TopicReader::open`] that skips the bag's damaged chunks ([`BagReader::lenient`]);
+    /// [`TopicReader::skipped`] says what was lost.
+    pub fn open_lenient(path: &Path, topic: &str, loader: ImageLoader) -> Result<Self> {
+        Self::with_bag(BagReader::open(path)?.lenient(), path, topic, loader)
+    }
+
+    /// The damaged chunks skipped so far, and the messages lost with their channels.
+    pub fn skipped(&self) -> (&[crate::bag_reader::SkippedChunk], usize) {
+        (self.bag.skipped(), self.bag.orphaned_messages())
+    }
+
+    fn with_bag(
+        bag: BagReader<std::fs::File>,
+        path: &Path,
+        topic: &str,
+        loader: ImageLoader,
+    ) -> Result<Self> {
         Ok(TopicReader {
-            bag: BagReader::open(path)?,
+            bag,
             path: path.to_path_buf(),
             topic: topic.to_string(),
             loader,
