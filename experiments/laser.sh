@@ -124,8 +124,9 @@ for n in 80 200 500; do
     pk eval "${HOC[@]}" --hoc-layer 3 --parts "$L/lib-l3-$n.json" --json "$L/exploratory-hoc-l3-$n.json"
 done
 echo "## beyond the paper: Mozos + HoC, each part's room summary, one linear SVM"
-pk eval "${HOC[@]}" --descriptor combination --combine mozos,hoc --hoc-layer 3 --parts "$L/lib-l3-500.json"
-pk eval "${HOC[@]}" --descriptor combination --combine mozos,hoc --hoc-layer 1
+BOTH=(--protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --descriptor combination --combine mozos,hoc --trials 1000)
+pk eval "${BOTH[@]}" --hoc-layer 3 --parts "$L/lib-l3-500.json"
+pk eval "${BOTH[@]}" --hoc-layer 1
 echo "## the t-test matrix (Fig. 8 c): accuracy above the diagonal, mean success rate below"
 pk compare "$L/exploratory-hoc-l0.json" "$L/exploratory-hoc-l1.json" "$L/exploratory-hoc-l2.json" \
     "$L/exploratory-hoc-l3-80.json" "$L/exploratory-hoc-l3-200.json" "$L/exploratory-hoc-l3-500.json" \
