@@ -20,6 +20,6 @@ pub mod postcard_layout;
 mod rng;
 
 pub use classes::ClassSet;
-pub use error::{check_count, cut_message, Error, ParseError, Result};
+pub use error::{check_count, cut_message, Error, ParseError, Result, MAX_MESSAGE_CHARS};
 pub use image::{GrayImage, RgbImage};
 pub use rng::SplitMix64;
