@@ -101,6 +101,16 @@ pk train --laser-log "$L/r2v-rooms-open" --classes $DR4 --scan-stride 5 \
     --out "$L/r2v-open.placekit" | tail -1
 pk eval --model "$L/r2v-open.placekit" "${TOURS[@]}" --classes $DR4 \
     --sweep-window 1,5,10,20,50,100,inf --sweep-reset none,auto --json "$L/tours-open.json"
+echo "## the same with shuffled folds (the decision list's order they choose differs)"
+pk train --laser-log "$L/r2v-rooms-open" --classes $DR4 --scan-stride 5 --folds-by shuffled \
+    --out "$L/r2v-open-shuffled.placekit" | tail -1
+pk eval --model "$L/r2v-open-shuffled.placekit" "${TOURS[@]}" --classes $DR4 \
+    --sweep-window 1,5,10,20,50,100,inf --sweep-reset none,auto
+echo "## HoC layer 1 (no library), every 10th scan, the dual CD solver"
+pk train --laser-log "$L/r2v-rooms-open" --classes $DR4 --scan-stride 10 --descriptor hoc \
+    --hoc-layer 1 --svm-solver cd --out "$L/r2v-open-hoc1.placekit" | tail -1
+pk eval --model "$L/r2v-open-hoc1.placekit" "${TOURS[@]}" --classes $DR4 \
+    --sweep-window 1,5,10,20,50,100,inf --sweep-reset none,auto
 
 echo "## === Uršič et al.'s own system: sHoP part libraries and the Histogram of Compositions ==="
 echo "## libraries learned from 60 OTHER apartments (plans 200-259), at most 10 000 scans each"
