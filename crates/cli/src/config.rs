@@ -51,8 +51,7 @@ mod tests {
 
     #[test]
     fn every_training_flag_is_a_config_key_of_the_same_name() {
-        let value = serde_json::to_value(TrainConfig::default()).unwrap();
-        let mut keys: Vec<String> = value.as_object().unwrap().keys().cloned().collect();
+        let mut keys = TrainConfig::keys();
         let mut flags = flag_names();
         keys.sort();
         flags.sort();

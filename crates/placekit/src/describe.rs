@@ -631,6 +631,22 @@ impl Describer {
     }
 }
 
+/// Part `k` of each description of a combination of `parts` parts, or `None` when one is not
+/// such a combination (descriptions computed with other settings).
+pub(crate) fn part_of_each(
+    descriptions: &[Description],
+    parts: usize,
+    k: usize,
+) -> Option<Vec<Description>> {
+    descriptions
+        .iter()
+        .map(|d| match d {
+            Description::Parts(p) if p.len() == parts => Some(p[k].clone()),
+            _ => None,
+        })
+        .collect()
+}
+
 /// The room summary of frame descriptions: per dimension, the mean, then the sample
 /// standard deviation (0 for a single frame). The frames of a combination are summarised part
 /// by part (its parts stay apart, each summary read with its part's feature settings).
@@ -638,15 +654,9 @@ pub fn summarise_room(frames: &[Description]) -> Result<Description> {
     if let Some(Description::Parts(first)) = frames.first() {
         let parts = (0..first.len())
             .map(|k| {
-                let part: Vec<Description> = frames
-                    .iter()
-                    .map(|f| match f {
-                        Description::Parts(p) if p.len() == first.len() => Ok(p[k].clone()),
-                        _ => Err(Error::InvalidData(
-                            "the room's frame descriptions differ in their parts".into(),
-                        )),
-                    })
-                    .collect::<Result<_>>()?;
+                let part = part_of_each(frames, first.len(), k).ok_or_else(|| {
+                    Error::InvalidData("the room's frame descriptions differ in their parts".into())
+                })?;
                 summarise_room(&part)
             })
             .collect::<Result<_>>()?;

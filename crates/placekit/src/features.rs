@@ -144,15 +144,12 @@ impl FeatureMap {
                 .iter()
                 .enumerate()
                 .map(|(i, part)| {
-                    let own: Vec<Description> = descriptions
-                        .iter()
-                        .map(|d| match d {
-                            Description::Parts(p) if p.len() == parts.len() => Ok(p[i].clone()),
-                            _ => Err(Error::InvalidData(
+                    let own = crate::describe::part_of_each(descriptions, parts.len(), i)
+                        .ok_or_else(|| {
+                            Error::InvalidData(
                                 "descriptions were computed with other settings".into(),
-                            )),
-                        })
-                        .collect::<Result<_>>()?;
+                            )
+                        })?;
                     FeatureMap::fit(&spec.parts.get(i).cloned().unwrap_or_default(), part, &own)
                 })
                 .collect::<Result<Vec<_>>>()?;

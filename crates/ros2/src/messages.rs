@@ -358,25 +358,28 @@ mod tests {
         assert_eq!(s.ranges(), scan.ranges());
         assert!(s.geometry().matches(&g));
         assert_eq!(s.timestamp, h().stamp.seconds());
+        // A LaserScan of angles 0..3 by 1 with these range limits and ranges.
+        let scan_message = |range_min: f32, range_max: f32, ranges: &[f32]| {
+            let mut w = CdrWriter::new();
+            write_header(&mut w, &h());
+            w.f32(0.0)
+                .f32(3.0)
+                .f32(1.0)
+                .f32(0.0)
+                .f32(0.0)
+                .f32(range_min)
+                .f32(range_max)
+                .f32_seq(ranges)
+                .f32_seq(&[]);
+            decode(
+                SensorType::LaserScan,
+                &w.finish(),
+                &ImageLoader::default(),
+                Path::new("x"),
+            )
+        };
         // NaN and above range_max: no-return; -inf and below range_min: range_min.
-        let mut w = CdrWriter::new();
-        write_header(&mut w, &h());
-        w.f32(0.0)
-            .f32(3.0)
-            .f32(1.0)
-            .f32(0.0)
-            .f32(0.0)
-            .f32(0.5)
-            .f32(10.0)
-            .f32_seq(&[f32::NAN, 11.0, f32::NEG_INFINITY, 0.1])
-            .f32_seq(&[]);
-        let f = decode(
-            SensorType::LaserScan,
-            &w.finish(),
-            &ImageLoader::default(),
-            Path::new("x"),
-        )
-        .unwrap();
+        let f = scan_message(0.5, 10.0, &[f32::NAN, 11.0, f32::NEG_INFINITY, 0.1]).unwrap();
         let SensorData::Scan(s) = f.data else {
             panic!("a scan")
         };
@@ -391,24 +394,7 @@ mod tests {
         .unwrap_err();
         assert!(e.contains("ranges") || e.contains("intensities"), "{e}");
         // range_min above range_max: the message's error, not a scan of no-returns.
-        let mut w = CdrWriter::new();
-        write_header(&mut w, &h());
-        w.f32(0.0)
-            .f32(3.0)
-            .f32(1.0)
-            .f32(0.0)
-            .f32(0.0)
-            .f32(12.0)
-            .f32(10.0)
-            .f32_seq(&[1.0, 2.0, 3.0, 4.0])
-            .f32_seq(&[]);
-        let e = decode(
-            SensorType::LaserScan,
-            &w.finish(),
-            &ImageLoader::default(),
-            Path::new("x"),
-        )
-        .unwrap_err();
+        let e = scan_message(12.0, 10.0, &[1.0, 2.0, 3.0, 4.0]).unwrap_err();
         assert!(e.contains("range_min 12 is above range_max 10"), "{e}");
     }
 

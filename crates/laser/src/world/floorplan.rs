@@ -222,10 +222,7 @@ pub fn build(rows: &[PlanRow], name: &str, params: &FloorplanParams) -> Result<W
     let w_m = (max_x - min_x) * scale + 2.0 * margin;
     let h_m = (max_y - min_y) * scale + 2.0 * margin;
     let (width, height) = ((w_m / res).ceil() as usize, (h_m / res).ceil() as usize);
-    if width > super::MAX_SIDE
-        || height > super::MAX_SIDE
-        || width.saturating_mul(height) > super::MAX_CELLS
-    {
+    if super::check_size(name, width, height).is_err() {
         return Err(Error::InvalidData(format!(
             "the plan is {w_m:.0} m x {h_m:.0} m: over {} cells of {res} m per side or {} in all \
              (wrong scale?)",

@@ -316,7 +316,7 @@ impl TrainConfig {
     pub fn from_toml(text: &str) -> std::result::Result<TrainConfig, String> {
         let config: TrainConfig =
             toml::from_str(text).map_err(|e| e.to_string().trim_end().to_string())?;
-        config.unknown.refuse(Some(text), &TrainConfig::keys())?;
+        config.unknown.refuse(Some(text), TrainConfig::keys)?;
         Ok(config)
     }
 
@@ -324,7 +324,7 @@ impl TrainConfig {
     /// value is an error naming it.
     pub fn from_json(text: &str) -> std::result::Result<TrainConfig, String> {
         let config: TrainConfig = serde_json::from_str(text).map_err(|e| e.to_string())?;
-        config.unknown.refuse(None, &TrainConfig::keys())?;
+        config.unknown.refuse(None, TrainConfig::keys)?;
         Ok(config)
     }
 
@@ -365,7 +365,7 @@ impl TrainConfig {
         })?;
         merged
             .unknown
-            .refuse(None, &TrainConfig::keys())
+            .refuse(None, TrainConfig::keys)
             .map_err(|message| invalid("config", message))?;
         Ok(merged)
     }

@@ -17,11 +17,16 @@ pub struct UnknownKeys(pub Vec<String>);
 impl UnknownKeys {
     /// An error naming the unknown keys (and, for a TOML `document`, the line of the first;
     /// with the nearest of the `known` keys when one is close), or nothing when every key was
-    /// claimed.
-    pub fn refuse(&self, document: Option<&str>, known: &[String]) -> Result<(), String> {
+    /// claimed. `known` is asked for only when there is an error to write.
+    pub fn refuse(
+        &self,
+        document: Option<&str>,
+        known: impl FnOnce() -> Vec<String>,
+    ) -> Result<(), String> {
         let Some(first) = self.0.first() else {
             return Ok(());
         };
+        let known = known();
         let line = document.and_then(|text| {
             text.lines().position(|l| {
                 let l = l.trim_start().trim_start_matches(['"', '\'']);
@@ -107,16 +112,20 @@ mod tests {
     #[test]
     fn unknown_keys_are_named_with_their_line_and_the_nearest_known_key() {
         let known = ["codebook".to_string(), "k".to_string(), "C".to_string()];
-        assert_eq!(UnknownKeys::default().refuse(None, &known), Ok(()));
+        let known = || known.to_vec();
+        assert_eq!(
+            UnknownKeys::default().refuse(None, || unreachable!()),
+            Ok(())
+        );
         let e = UnknownKeys(vec!["codebok".into()])
-            .refuse(Some("k = 8\ncodebok = \"kmeans\"\n"), &known)
+            .refuse(Some("k = 8\ncodebok = \"kmeans\"\n"), known)
             .unwrap_err();
         assert!(
             e.starts_with("line 2: unknown key `codebok` (did you mean `codebook`?)"),
             "{e}"
         );
         let e = UnknownKeys(vec!["zzzzzz".into(), "y".into()])
-            .refuse(None, &known)
+            .refuse(None, known)
             .unwrap_err();
         assert!(e.starts_with("unknown keys `zzzzzz`, `y`: "), "{e}");
         assert_eq!(edit_distance("kitten", "sitting"), 3);
