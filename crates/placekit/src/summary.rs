@@ -59,10 +59,11 @@ pub fn model(m: &Model) -> String {
     line!("classifier      {}", classifier(m));
     for g in &p.grid {
         line!(
-            "  grid          C = {}, gamma = {:.6}: {:.2}% cross-validated",
+            "  grid          C = {}, gamma = {:.6}: {:.2}% cross-validated (± {:.2} over the folds)",
             g.c,
             g.gamma,
-            100.0 * g.accuracy
+            100.0 * g.accuracy,
+            100.0 * g.se
         );
     }
     match m.temporal() {
@@ -169,7 +170,12 @@ pub fn classifier(m: &Model) -> String {
                 svm.machines().len(),
                 svm.support_vectors(),
                 iters,
-                placekit_learn::svm::cross_validation::best(&m.provenance().grid)
+                spec.search
+                    .as_ref()
+                    .and_then(|s| placekit_learn::svm::cross_validation::choose(
+                        &m.provenance().grid,
+                        s.c_rule
+                    ))
                     .map(|b| format!(
                         "; {}-fold CV accuracy {:.2}% at the chosen point",
                         spec.search.as_ref().map_or(0, |s| s.folds),

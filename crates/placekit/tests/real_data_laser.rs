@@ -149,6 +149,7 @@ fn exploratory_rc_on_simulated_apartments_beats_floor() {
                 folds: 4,
                 fold_scheme: placekit::learn::svm::cross_validation::FoldScheme::Blocks,
                 cv_score: placekit::learn::svm::cross_validation::CvScore::Posteriors,
+                c_rule: placekit::learn::svm::cross_validation::CRule::Best,
             }),
             part_kernels: Vec::new(),
         })),

@@ -4,6 +4,13 @@
 //! the class proportions; the γ values run in turn, each (C, fold) of one γ in parallel on the
 //! kernel values of that γ, computed once; the result does not depend on the thread count. Ties go to the first grid point (smallest C, then smallest γ,
 //! when the grids are increasing).
+//!
+//! Which point is chosen ([`CRule`]): the best mean accuracy, or the one-standard-error rule
+//! (Breiman et al. 1984, *Classification and Regression Trees*, Sec. 3.4.3; Hastie,
+//! Tibshirani and Friedman, *The Elements of Statistical Learning*, Sec. 7.10): the smallest C,
+//! at the best point's γ, whose accuracy is within one standard error of the folds' accuracies
+//! of the best. Where the accuracy is flat over C (the higher HoC layers on consecutive scans),
+//! the best point is a coin toss among near-equals and the rule takes the most regularised.
 
 use placekit_core::{ClassSet, Error, Result, SplitMix64};
 use rayon::prelude::*;
@@ -88,8 +95,22 @@ pub fn stratified_folds(labels: &[usize], folds: usize, seed: u64) -> Vec<usize>
     out
 }
 
+/// Which point of the grid is chosen.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CRule {
+    /// The best cross-validated accuracy (the first on ties).
+    #[default]
+    Best,
+    /// The smallest C, at the best point's γ, within one standard error of the best.
+    OneSe,
+}
+
+placekit_core::keyword_enum!(CRule { Best => "best", OneSe => "one-se" });
+
 /// One point of the grid.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self")]
 pub struct GridPoint {
     /// C.
     pub c: f64,
@@ -97,7 +118,13 @@ pub struct GridPoint {
     pub gamma: f64,
     /// Cross-validated accuracy, 0..1.
     pub accuracy: f64,
+    /// The standard error of the mean of the folds' accuracies (their sample standard
+    /// deviation over √folds); 0 in files written before it was kept.
+    #[serde(default)]
+    pub se: f64,
 }
+
+placekit_core::postcard_layout!(GridPoint { c: f64, gamma: f64, accuracy: f64 } since { se: 0.0 });
 
 /// The cross-validated accuracy of `params` with `folds` folds.
 pub fn cross_validate(
@@ -216,6 +243,10 @@ pub fn grid_search_prepared(
         );
     }
     let fold_of = scheme.assign(labels, folds, seed);
+    let mut fold_size = vec![0usize; folds];
+    for &f in &fold_of {
+        fold_size[f] += 1;
+    }
     let mut correct = vec![0usize; cs.len() * gammas.len() * folds];
     for (gi, &gamma) in gammas.iter().enumerate() {
         let kernel = params.smo.kernel.with_gamma(gamma);
@@ -257,13 +288,44 @@ pub fn grid_search_prepared(
         .map(|(ci, gi)| {
             let base = (ci * gammas.len() + gi) * folds;
             let right: usize = correct[base..base + folds].iter().sum();
+            let per_fold: Vec<f64> = (0..folds)
+                .map(|f| correct[base + f] as f64 / fold_size[f].max(1) as f64)
+                .collect();
             GridPoint {
                 c: cs[ci],
                 gamma: gammas[gi],
                 accuracy: right as f64 / labels.len() as f64,
+                se: standard_error(&per_fold),
             }
         })
         .collect())
+}
+
+/// The standard error of the mean of `values` (sample standard deviation / √n).
+fn standard_error(values: &[f64]) -> f64 {
+    let n = values.len() as f64;
+    if values.len() < 2 {
+        return 0.0;
+    }
+    let mean = values.iter().sum::<f64>() / n;
+    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (var / n).sqrt()
+}
+
+/// The point `rule` chooses from a grid.
+pub fn choose(grid: &[GridPoint], rule: CRule) -> Option<GridPoint> {
+    let b = best(grid)?;
+    match rule {
+        CRule::Best => Some(b),
+        CRule::OneSe => grid
+            .iter()
+            .copied()
+            .filter(|p| p.gamma == b.gamma && p.accuracy >= b.accuracy - b.se)
+            .fold(None, |m: Option<GridPoint>, p| match m {
+                Some(m) if m.c <= p.c => Some(m),
+                _ => Some(p),
+            }),
+    }
 }
 
 /// The best point of a grid (the first on ties).
@@ -302,6 +364,37 @@ mod tests {
             assert_eq!(s.to_string().parse::<FoldScheme>(), Ok(s));
         }
         assert!("random".parse::<FoldScheme>().is_err());
+    }
+
+    #[test]
+    fn the_one_se_rule_takes_the_smallest_c_within_one_standard_error() {
+        let p = |c: f64, gamma: f64, accuracy: f64, se: f64| GridPoint {
+            c,
+            gamma,
+            accuracy,
+            se,
+        };
+        // A flat curve over C at γ = 1, its best at C = 10 (se 0.02), and a better-looking
+        // small C at another γ that the rule must not take.
+        let grid = [
+            p(0.001, 1.0, 0.70, 0.01),
+            p(0.01, 1.0, 0.79, 0.01),
+            p(0.1, 1.0, 0.80, 0.03),
+            p(10.0, 1.0, 0.81, 0.02),
+            p(0.001, 2.0, 0.80, 0.01),
+        ];
+        assert_eq!(choose(&grid, CRule::Best), Some(grid[3]));
+        assert_eq!(choose(&grid, CRule::OneSe), Some(grid[1]));
+        // With no spread the rule is the best point.
+        let sharp: Vec<GridPoint> = grid.iter().map(|g| GridPoint { se: 0.0, ..*g }).collect();
+        assert_eq!(choose(&sharp, CRule::OneSe), Some(sharp[3]));
+        assert_eq!(choose(&[], CRule::OneSe), None);
+        assert!(
+            (standard_error(&[0.5, 0.7, 0.6, 0.6]) - (0.02f64 / 3.0 / 4.0).sqrt()).abs() < 1e-12
+        );
+        for r in [CRule::Best, CRule::OneSe] {
+            assert_eq!(r.to_string().parse::<CRule>(), Ok(r));
+        }
     }
 
     #[test]
@@ -346,6 +439,8 @@ mod tests {
         assert_eq!(grid.len(), 4);
         let b = best(&grid).unwrap();
         assert!(b.gamma == 1.0 && b.c == 1.0 && b.accuracy > 0.8, "{grid:?}");
+        // Five folds' accuracies spread a little: a standard error, not a hundredth of one.
+        assert!(grid.iter().all(|g| (0.0..0.3).contains(&g.se)), "{grid:?}");
         // A γ so large that every test point is far from all training points cannot generalise.
         assert!(grid[1].accuracy < 0.6 && grid[3].accuracy < 0.6, "{grid:?}");
         assert!(grid_search(

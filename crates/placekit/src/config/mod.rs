@@ -22,7 +22,7 @@ use placekit_learn::kmeans::KMeansParams;
 use placekit_learn::naive_bayes::{NaiveBayesParams, Prior};
 use placekit_learn::pca::Components;
 use placekit_learn::som::{SomInit, SomParams, SomTraining};
-use placekit_learn::svm::cross_validation::{CvScore, FoldScheme};
+use placekit_learn::svm::cross_validation::{CRule, CvScore, FoldScheme};
 use placekit_learn::svm::{Kernel, PartKernel, SmoParams, Solver, SvmParams};
 use placekit_vision::decode::ImageLoader;
 use serde::{Deserialize, Serialize};
@@ -121,6 +121,11 @@ pub struct TrainConfig {
     /// summaries]
     #[cfg_attr(feature = "cli", arg(long))]
     pub cv_score: Option<CvScore>,
+    /// SVM cross-validation: which grid point is chosen, `best` (the best accuracy) or
+    /// `one-se` (the smallest C within one standard error of the folds' accuracies of the
+    /// best: the most regularised of the near-equals). [default: best]
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub c_rule: Option<CRule>,
     /// SVM: per-class weights on C, in class order (libsvm's -wi).
     #[cfg_attr(feature = "cli", arg(long, value_delimiter = ','))]
     pub class_weights: Vec<f64>,
@@ -246,6 +251,7 @@ impl Default for TrainConfig {
             folds: None,
             folds_by: None,
             cv_score: None,
+            c_rule: None,
             class_weights: Vec::new(),
             svm_solver: SolverChoice::Auto,
             map_order: 1,
@@ -648,6 +654,7 @@ impl TrainConfig {
                 folds: self.folds.unwrap_or(DEFAULT_FOLDS),
                 fold_scheme: self.folds_by.unwrap_or_default(),
                 cv_score: self.cv_score.unwrap_or_default(),
+                c_rule: self.c_rule.unwrap_or_default(),
             })
         } else if cross_validated && has_gamma {
             // A kernel sum already normalises each part's γ; the grid searches the shared factor.
@@ -655,6 +662,7 @@ impl TrainConfig {
                 folds: self.folds.unwrap_or(DEFAULT_FOLDS),
                 fold_scheme: self.folds_by.unwrap_or_default(),
                 cv_score: self.cv_score.unwrap_or_default(),
+                c_rule: self.c_rule.unwrap_or_default(),
                 relative_gamma: part_kernels.is_empty(),
                 ..GridSpec::relative_gamma(self.svm_c)
             })
@@ -968,6 +976,17 @@ mod tests {
             panic!("{:?}", p.classifier)
         };
         assert_eq!(svm.search.as_ref().unwrap().folds, 8);
+        // The grid's rule: the best point unless told, the one-SE rule from a config file.
+        assert_eq!(grid.c_rule, CRule::Best);
+        let one_se =
+            TrainConfig::from_toml(&format!("{}c-rule = \"one-se\"\n", hoc.to_toml().unwrap()))
+                .unwrap();
+        let (_, p) = one_se.laser_params(&classes).unwrap();
+        let ClassifierSpec::Svm(svm) = &p.classifier else {
+            panic!("{:?}", p.classifier)
+        };
+        assert_eq!(svm.search.as_ref().unwrap().c_rule, CRule::OneSe);
+        assert!(TrainConfig::from_toml("c-rule = \"widest\"\n").is_err());
         let image = TrainConfig {
             describe: DescriptorConfig {
                 descriptor: Some(DescriptorChoice::PyramidCentrist),

@@ -6,7 +6,7 @@
 //!
 //! ```json
 //! {"checksum": "fnv1a64:…", "format": "placekit-model", "model": {…},
-//!  "placekit_version": "0.1.0", "version": 8}
+//!  "placekit_version": "0.1.0", "version": 9}
 //! ```
 //!
 //! `model` is the model's serde tree ([`super::document_writer`]): parameters and small
@@ -29,7 +29,7 @@ use super::Fnv1a64;
 use crate::pipeline::Model;
 
 /// The version this build writes: the newest of this layout it reads.
-pub const VERSION: u32 = 8;
+pub const VERSION: u32 = 9;
 /// The first version of this layout: files from it to [`VERSION`] are read (a field added
 /// since takes its serde default).
 pub const FIRST_VERSION: u32 = 6;

@@ -8,7 +8,7 @@ use placekit_learn::kmeans::KMeansParams;
 use placekit_learn::naive_bayes::NaiveBayesParams;
 use placekit_learn::pca::Components;
 use placekit_learn::som::SomParams;
-use placekit_learn::svm::cross_validation::{CvScore, FoldScheme};
+use placekit_learn::svm::cross_validation::{CRule, CvScore, FoldScheme};
 use placekit_learn::svm::{Kernel, PartKernel, SmoParams, SvmParams};
 use placekit_temporal::{BayesFilterParams, WindowParams};
 use placekit_vision::centrist::CentristParams;
@@ -107,9 +107,13 @@ pub struct GridSpec {
     /// the choice read so) or the arg max of the probabilities, the model's own decision.
     #[serde(default)]
     pub cv_score: CvScore,
+    /// Which grid point is chosen: the best (by default; files written before the choice
+    /// read so) or the smallest C within one standard error of it.
+    #[serde(default)]
+    pub c_rule: CRule,
 }
 
-placekit_core::postcard_layout!(GridSpec { cs: Vec<f64>, gammas: Vec<f64>, relative_gamma: bool, folds: usize } since { fold_scheme: FoldScheme::Shuffled, cv_score: CvScore::Votes });
+placekit_core::postcard_layout!(GridSpec { cs: Vec<f64>, gammas: Vec<f64>, relative_gamma: bool, folds: usize } since { fold_scheme: FoldScheme::Shuffled, cv_score: CvScore::Votes, c_rule: CRule::Best });
 
 impl GridSpec {
     /// C fixed, γ = 2^-4 .. 2^4 / d̄ (nine values around the mean distance).
@@ -121,6 +125,7 @@ impl GridSpec {
             folds: 5,
             fold_scheme: FoldScheme::Shuffled,
             cv_score: CvScore::Votes,
+            c_rule: CRule::Best,
         }
     }
 }
@@ -386,6 +391,7 @@ impl TrainParams {
                 folds: 4,
                 fold_scheme: FoldScheme::Blocks,
                 cv_score: CvScore::Posteriors,
+                c_rule: CRule::Best,
             }),
         )
     }

@@ -10,7 +10,7 @@ use placekit_learn::kmeans::{KMeans, KMeansParams};
 use placekit_learn::naive_bayes::CodewordNaiveBayes;
 use placekit_learn::pca::{Components, Pca};
 use placekit_learn::som::{Som, SomParams};
-use placekit_learn::svm::cross_validation::{best, grid_search_prepared, Folds, GridPoint};
+use placekit_learn::svm::cross_validation::{choose, grid_search_prepared, Folds, GridPoint};
 use placekit_learn::svm::kernel::MAX_SUM_PARTS;
 use placekit_learn::svm::{Kernel, PartKernel, SumPart, Svm, VectorRef, Vectors};
 use rayon::prelude::*;
@@ -408,7 +408,7 @@ pub(super) fn train_svm(
             chosen.seed,
             distances.as_ref(),
         )?;
-        if let Some(b) = best(&grid) {
+        if let Some(b) = choose(&grid, g.c_rule) {
             chosen.smo.c = b.c;
             chosen.smo.kernel = chosen.smo.kernel.with_gamma(b.gamma);
         }
