@@ -7,8 +7,8 @@
 //!   - a **decision list** (Mozos et al.'s "sequential" multi-class classifier): binary
 //!     classifier k separates class `c_k` from the classes after it in the list, trained only
 //!     on the samples of `c_k..c_K`; a sample takes the first class whose classifier says yes,
-//!     else the last. The order is given, or chosen on validation data (25 % of each class,
-//!     seeded) among all K! orders (Mozos et al.: "the optimal order ... was determined"; on
+//!     else the last. The order is given, or chosen by 4-fold cross-validation (every order
+//!     scored on every fold, [`ORDER_FOLDS`]) among all K! orders (Mozos et al.: "the optimal order ... was determined"; on
 //!     their data corridor, room, doorway; Uršič et al. 2013 Sec. 6.1.2: corridor, bathroom,
 //!     living room), at most [`MAX_ORDER_SEARCH`] classes;
 //!   - **one against the rest**: one binary classifier per class, the arg max of the margins.
@@ -535,8 +535,14 @@ fn train_stage(
     }
 }
 
-/// The decision-list order of best validation accuracy (ties: the first in lexicographic
-/// order).
+/// Folds of the decision-list order's cross-validation.
+pub const ORDER_FOLDS: usize = 4;
+
+/// The decision-list order of best cross-validated accuracy: every order scored on every one
+/// of [`ORDER_FOLDS`] folds (dealt by the parameters' fold scheme), its binary classifiers
+/// trained on the other folds; ties go to the first order in lexicographic order. One
+/// validation fold alone (placekit before 2026-12-24) is one block of each class's run with
+/// blocked folds, and its choice followed that block.
 fn choose_order(
     params: &BoostParams,
     k: usize,
@@ -544,10 +550,7 @@ fn choose_order(
     dim: usize,
     labels: &[usize],
 ) -> Result<Vec<usize>> {
-    // 25 % of each class for validation.
-    let fold = params.fold_scheme.assign(labels, 4, params.seed);
-    let train: Vec<usize> = (0..labels.len()).filter(|&i| fold[i] != 0).collect();
-    let valid: Vec<usize> = (0..labels.len()).filter(|&i| fold[i] == 0).collect();
+    let fold = params.fold_scheme.assign(labels, ORDER_FOLDS, params.seed);
     let orders = permutations(k);
     let mut problems: Vec<Problem> = orders
         .iter()
@@ -555,35 +558,40 @@ fn choose_order(
         .collect();
     problems.sort();
     problems.dedup();
-    let trained: BTreeMap<Problem, BinaryBoost> = problems
+    let jobs: Vec<(usize, &Problem)> = (0..ORDER_FOLDS)
+        .flat_map(|f| problems.iter().map(move |p| (f, p)))
+        .collect();
+    let trained: BTreeMap<(usize, &Problem), BinaryBoost> = jobs
         .par_iter()
-        .map(|p| {
+        .map(|&(f, p)| {
+            let train: Vec<usize> = (0..labels.len()).filter(|&i| fold[i] != f).collect();
             let mine = problem_members(p, labels, &train);
             let yes = |i: usize| labels[i] == p.class;
             (
-                p.clone(),
+                (f, p),
                 BinaryBoost::fit(rows, dim, &mine, &yes, params.rounds, params.balanced),
             )
         })
         .collect();
     let mut best: Option<(usize, Vec<usize>)> = None;
     for o in &orders {
-        let stages: Vec<&BinaryBoost> = structure_problems(k, Some(o))
-            .iter()
-            .map(|p| &trained[p])
-            .collect();
-        let correct = valid
-            .iter()
-            .filter(|&&i| {
-                let x = &rows[i * dim..(i + 1) * dim];
-                let pred = stages
-                    .iter()
-                    .zip(o)
-                    .find(|(b, _)| b.margin(x) > 0.0)
-                    .map_or(o[k - 1], |(_, &c)| c);
-                pred == labels[i]
-            })
-            .count();
+        let structure = structure_problems(k, Some(o));
+        let mut correct = 0;
+        for f in 0..ORDER_FOLDS {
+            let stages: Vec<&BinaryBoost> = structure.iter().map(|p| &trained[&(f, p)]).collect();
+            correct += (0..labels.len())
+                .filter(|&i| fold[i] == f)
+                .filter(|&i| {
+                    let x = &rows[i * dim..(i + 1) * dim];
+                    let pred = stages
+                        .iter()
+                        .zip(o)
+                        .find(|(b, _)| b.margin(x) > 0.0)
+                        .map_or(o[k - 1], |(_, &c)| c);
+                    pred == labels[i]
+                })
+                .count();
+        }
         if best.as_ref().is_none_or(|(b, _)| correct > *b) {
             best = Some((correct, o.clone()));
         }
