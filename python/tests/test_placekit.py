@@ -252,7 +252,7 @@ def test_a_model_file_is_read_by_safetensors_and_numpy_alone(model, frames, tmp_
     path = tmp_path / "m.placekit"
     model.save(path)
     doc, m = read_without_placekit(path)
-    assert doc["format"] == "placekit-model" and doc["version"] == 8
+    assert doc["format"] == "placekit-model" and doc["version"] == 9
     assert m["classes"]["names"] == CLASSES
     codebooks = m["quantizer"]["PerWindowKMeans"]
     nb = m["classifier"]["NaiveBayes"]

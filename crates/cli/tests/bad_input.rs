@@ -912,8 +912,21 @@ fn damaged_model_files_are_named_errors_and_nothing_runs() {
         .windows(needle.len())
         .position(|w| w == needle.as_bytes())
         .expect("the format version in the document");
-    let mut newer = good.clone();
-    newer[at + needle.len() - 1] = b'9';
+    // The header (its length first, 8 bytes little-endian) rewritten with the next version,
+    // padded with spaces to its old length's multiple of 8 as safetensors pads it.
+    let n = u64::from_le_bytes(good[..8].try_into().unwrap()) as usize;
+    let mut header = String::from_utf8(good[8..8 + n].to_vec()).unwrap().replacen(
+        &needle,
+        &format!(r#"\"version\":{}"#, placekit::model_file::FORMAT_VERSION + 1),
+        1,
+    );
+    while header.len() % 8 != 0 {
+        header.push(' ');
+    }
+    let mut newer = (header.len() as u64).to_le_bytes().to_vec();
+    newer.extend_from_slice(header.as_bytes());
+    newer.extend_from_slice(&good[8 + n..]);
+    assert!(at > 8);
     let mut flipped = good.clone();
     let last = flipped.len() - 1;
     flipped[last] ^= 0x55;
