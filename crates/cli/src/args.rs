@@ -225,9 +225,6 @@ pub struct EvalCmd {
     /// Uršič et al.) or vote (every scan classified, majority vote; their Mozos baseline).
     #[arg(long, default_value = "summary")]
     pub room_decision: RoomDecision,
-    /// Where the results go besides stdout (set by `placekit report`).
-    #[arg(skip)]
-    pub record: crate::recorder::Recorder,
 }
 
 #[derive(Args, Debug)]

@@ -5,8 +5,9 @@
 //! compare, learn-parts; eval's runs over frames and its protocols on scans), `bag.rs`
 //! (make-bag, classify --bag) and `report.rs`. Images and scans (`--laser-log`) go through
 //! the same commands.
-//! Below them: `inputs.rs` reads what a command is given, `output.rs` prints results,
-//! `recorder.rs` keeps them for a report, `config.rs` merges `--config`'s file with the typed
+//! Below them: `inputs.rs` reads what a command is given, `output.rs` prints results (an
+//! evaluation's one [`Outcome`](placekit::eval::report::Outcome), which `report` also draws),
+//! `config.rs` merges `--config`'s file with the typed
 //! training flags (declared once, in the library's `placekit::config`), `preflight.rs` checks
 //! flags before any work, `usage.rs` is the usage error.
 //! Every piece of logic lives in the library; the CLI shows progress on stderr (only when it
@@ -24,7 +25,6 @@ mod config;
 mod inputs;
 mod preflight;
 mod progress;
-mod recorder;
 mod report;
 mod usage;
 

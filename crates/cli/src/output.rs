@@ -48,14 +48,13 @@ use placekit::core::ClassSet;
 use placekit::eval::dataset::Sequence;
 use placekit::eval::metrics::Report;
 use placekit::eval::plot::Track;
-use placekit::eval::report::Section;
+use placekit::eval::report::{Outcome, Section};
 use placekit::temporal::ChangePointParams;
-use placekit::window_sweep::{window_sweep, SweepSettings};
+use placekit::window_sweep::{window_sweep, SweepSettings, SWEEP_TITLE, SWEEP_X_LABEL};
 use placekit::{FrameOutput, Model};
 use serde::Serialize;
 
 use crate::args::{EvalCmd, FrameFormat};
-use crate::progress::Bars;
 
 /// Writes one line per frame: its answer (status `ok`), or why it has none (status `error`:
 /// an unreadable image, a path that is not UTF-8); a JSON line names the classes of its
@@ -246,22 +245,20 @@ pub struct SequenceReport<'a> {
     pub unfiltered: &'a Report,
 }
 
-/// Prints a run's two reports under their headings (per frame, then with temporal
-/// integration), the confusion matrix of one of them when `confusion` is given, writes both
-/// as a [`SequenceReport`] to `c.json`, and records both for `placekit report`.
-pub fn print_run_reports(
+/// A run's two reports under their headings (per frame, then with temporal integration), the
+/// confusion matrix of one of them when `confusion` is given; both written as a
+/// [`SequenceReport`] to `c.json`.
+pub fn run_reports(
+    out: &mut Outcome,
     (unfiltered_heading, unfiltered): (&str, &Report),
     (filtered_heading, filtered): (&str, &Report),
     confusion: Option<(&str, &Report)>,
     c: &EvalCmd,
 ) -> Result<()> {
-    outln!("{unfiltered_heading}");
-    out!("{}", unfiltered.table());
-    outln!("{filtered_heading}");
-    out!("{}", filtered.table());
+    out.accuracy(unfiltered_heading, unfiltered);
+    out.accuracy(filtered_heading, filtered);
     if let Some((heading, r)) = confusion {
-        out!("{heading}");
-        out!("{}", r.confusion_table());
+        out.text(format!("{heading}{}", r.confusion_table()));
     }
     if let Some(j) = &c.json {
         write_json(
@@ -271,15 +268,6 @@ pub fn print_run_reports(
                 unfiltered,
             },
         )?;
-    }
-    for (heading, r) in [
-        (unfiltered_heading, unfiltered),
-        (filtered_heading, filtered),
-    ] {
-        c.record.section(|| Section::Accuracy {
-            heading: heading.trim_end_matches(':').into(),
-            report: r.clone(),
-        });
     }
     Ok(())
 }
@@ -294,10 +282,10 @@ pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
 
 /// Accuracy against the window length for each reset mode, on one evidence pass per sequence.
 pub(crate) fn sweep_sequences(
+    out: &mut Outcome,
     model: &Model,
     c: &EvalCmd,
     evidence: Vec<(Sequence, Vec<Vec<f64>>)>,
-    _bars: &Bars,
 ) -> Result<()> {
     let settings = SweepSettings {
         lengths: c.sweep_window.clone(),
@@ -308,48 +296,10 @@ pub(crate) fn sweep_sequences(
         },
     };
     let r = window_sweep(model, &evidence, &settings, c.classes.classes.as_deref())?;
-    let ticks: Vec<String> = settings.lengths.iter().map(|l| l.to_string()).collect();
-    let series: Vec<(String, Vec<f64>)> = r
-        .sweep
-        .iter()
-        .map(|s| (s.integrator.clone(), s.mean_class_accuracy.clone()))
-        .collect();
-    let (bayes, single) = (r.bayes_filter, r.single_frames);
-    outln!(
-        "{} sequence(s); mean over sequences of the mean class accuracy (%), filtered decisions",
-        evidence.len()
-    );
-    out!("{:<22}", "L");
-    for t in &ticks {
-        out!(" {t:>7}");
-    }
-    outln!();
-    for (name, ys) in &series {
-        out!("{name:<22}");
-        for y in ys {
-            out!(" {:>7.2}", 100.0 * y);
-        }
-        outln!();
-    }
-    outln!("{:<22} {:>7.2}", "Bayes filter p=0.99", 100.0 * bayes);
-    outln!("{:<22} {:>7.2}", "single frames", 100.0 * single);
-    let mut all = series;
-    all.push((
-        "Bayes filter (p_stay 0.99)".into(),
-        vec![bayes; ticks.len()],
-    ));
-    all.push(("single frames".into(), vec![single; ticks.len()]));
-    const TITLE: &str = "accuracy against the integration window L";
-    const X_LABEL: &str = "window length L (frames)";
     if let Some(p) = &c.plot {
-        placekit::eval::plot::lines(p, TITLE, X_LABEL, &ticks, &all)?;
+        placekit::eval::plot::lines(p, SWEEP_TITLE, SWEEP_X_LABEL, &r.window, &r.curves())?;
     }
-    c.record.section(|| Section::Sweep {
-        heading: TITLE.into(),
-        x_label: X_LABEL.into(),
-        ticks: ticks.clone(),
-        series: all.clone(),
-    });
+    out.section(r.table(evidence.len()), r.section());
     if let Some(j) = &c.json {
         let mut v = serde_json::to_value(&r)?;
         v["sequences"] = serde_json::json!(c.sequence);
@@ -371,24 +321,28 @@ pub(crate) fn numbered(p: &Path, k: usize) -> PathBuf {
     p.with_file_name(format!("{stem}-{k}{ext}"))
 }
 
-/// Prints one evaluation's table (and confusion matrix with `--confusion`), writes its JSON,
-/// and records it under `heading`.
-pub(crate) fn print_report(
+/// One evaluation's table (and confusion matrix with `--confusion`), on the page under
+/// `heading`; its JSON written.
+pub(crate) fn test_report(
+    out: &mut Outcome,
     r: &placekit::eval::metrics::Report,
     c: &EvalCmd,
     heading: &str,
 ) -> Result<()> {
-    out!("{}", r.table());
+    let mut text = r.table();
     if c.confusion {
-        out!("{}", r.confusion_table());
+        text.push_str(&r.confusion_table());
     }
+    out.section(
+        text,
+        Section::Accuracy {
+            heading: heading.into(),
+            report: r.clone(),
+        },
+    );
     if let Some(j) = &c.json {
         write_json(j, r)?;
     }
-    c.record.section(|| Section::Accuracy {
-        heading: heading.into(),
-        report: r.clone(),
-    });
     Ok(())
 }
 

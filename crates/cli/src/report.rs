@@ -1,22 +1,20 @@
-//! `placekit report`: runs `eval` with the same flags, and writes what it printed, with its
-//! figures, the model's description and the command line, as one self-contained HTML page
-//! (the library's [`placekit::eval::report`]).
+//! `placekit report`: runs `eval` with the same flags, prints what it found, and writes it,
+//! with its figures, the model's description and the command line, as one self-contained
+//! HTML page (the library's [`placekit::eval::report`]): two exports of one
+//! [`Outcome`](placekit::eval::report::Outcome).
 
 use anyhow::Result;
 use placekit::eval::report::RunReport;
 
 use crate::args::ReportCmd;
 use crate::progress::Bars;
-use crate::recorder::Recorder;
 
 /// `placekit report`.
 pub fn report(c: ReportCmd, bars: &Bars) -> Result<()> {
-    let recorder = Recorder::enabled();
-    let mut eval = c.eval;
-    eval.record = recorder.clone();
-    crate::commands::eval(eval, bars)?;
-    let recorded = recorder.take();
-    if recorded.sections.is_empty() {
+    let outcome = crate::commands::evaluate(&c.eval, bars)?;
+    out!("{}", outcome.printed());
+    let sections = outcome.sections();
+    if sections.is_empty() {
         anyhow::bail!("{}: the evaluation gave nothing to report", c.out.display());
     }
     // The program by its name, not the path it was run from: the page says what to rerun, and
@@ -35,8 +33,8 @@ pub fn report(c: ReportCmd, bars: &Bars) -> Result<()> {
         c.title.unwrap_or_else(|| "placekit evaluation".into()),
         command,
     );
-    page.model = recorded.model;
-    page.sections = recorded.sections;
+    page.model = outcome.model().map(str::to_string);
+    page.sections = sections;
     page.write(&c.out)?;
     outln!("wrote {}", c.out.display());
     Ok(())

@@ -7,6 +7,7 @@
 
 use placekit_core::{Error, Result};
 use placekit_eval::dataset::Sequence;
+use placekit_eval::report::Section;
 use placekit_temporal::{BayesFilterParams, ChangePointParams, WindowParams};
 use serde::Serialize;
 
@@ -45,6 +46,74 @@ pub struct WindowSweep {
     pub bayes_filter: f64,
     /// Single frames, no integration.
     pub single_frames: f64,
+    /// The window lengths, in order (`inf` for L = ∞).
+    #[serde(skip)]
+    pub window: Vec<String>,
+}
+
+/// The title of the sweep's figure.
+pub const SWEEP_TITLE: &str = "accuracy against the integration window L";
+/// The x axis of the sweep's figure.
+pub const SWEEP_X_LABEL: &str = "window length L (frames)";
+
+impl WindowSweep {
+    /// The table `eval --sweep-window` prints, over `sequences` sequences: a row per curve
+    /// (accuracy in %), then the Bayes filter and single frames.
+    pub fn table(&self, sequences: usize) -> String {
+        use std::fmt::Write as _;
+        let mut t = format!(
+            "{sequences} sequence(s); mean over sequences of the mean class accuracy (%), filtered decisions\n"
+        );
+        let _ = write!(t, "{:<22}", "L");
+        for w in &self.window {
+            let _ = write!(t, " {w:>7}");
+        }
+        t.push('\n');
+        for s in &self.sweep {
+            let _ = write!(t, "{:<22}", s.integrator);
+            for y in &s.mean_class_accuracy {
+                let _ = write!(t, " {:>7.2}", 100.0 * y);
+            }
+            t.push('\n');
+        }
+        let _ = writeln!(
+            t,
+            "{:<22} {:>7.2}",
+            "Bayes filter p=0.99",
+            100.0 * self.bayes_filter
+        );
+        let _ = writeln!(
+            t,
+            "{:<22} {:>7.2}",
+            "single frames",
+            100.0 * self.single_frames
+        );
+        t
+    }
+
+    /// Every curve with the Bayes filter and single frames as flat lines: (name, one accuracy
+    /// per window length), what the figure draws.
+    pub fn curves(&self) -> Vec<(String, Vec<f64>)> {
+        let flat = |y: f64| vec![y; self.window.len()];
+        let mut all: Vec<(String, Vec<f64>)> = self
+            .sweep
+            .iter()
+            .map(|s| (s.integrator.clone(), s.mean_class_accuracy.clone()))
+            .collect();
+        all.push(("Bayes filter (p_stay 0.99)".into(), flat(self.bayes_filter)));
+        all.push(("single frames".into(), flat(self.single_frames)));
+        all
+    }
+
+    /// The report's section: the figure of [`WindowSweep::curves`] and its numbers.
+    pub fn section(&self) -> Section {
+        Section::Sweep {
+            heading: SWEEP_TITLE.into(),
+            x_label: SWEEP_X_LABEL.into(),
+            ticks: self.window.clone(),
+            series: self.curves(),
+        }
+    }
 }
 
 /// Runs the sweep of `settings` over `evidence` (each sequence with ln P(Z_t | c) per frame,
@@ -102,5 +171,6 @@ pub fn window_sweep(
         sweep,
         bayes_filter: score(TemporalModel::BayesFilter(BayesFilterParams::default()))?,
         single_frames: score(TemporalModel::None)?,
+        window,
     })
 }

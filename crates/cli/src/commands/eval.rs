@@ -4,25 +4,25 @@
 
 use anyhow::Result;
 use placekit::eval::dataset::{ImageSet, Sequence};
-use placekit::eval::report::Section;
+use placekit::eval::report::{Outcome, Section};
 use placekit::experiment::{
     evaluate_images, leave_one_group_out, random_splits_report, sequence_pairs_report,
 };
-use placekit::{model_file, Model};
+use placekit::{model_file, summary, Model};
 
 use crate::args::{EvalCmd, ProtocolArg};
 use crate::config::apply_temporal;
-use crate::output::{print_report, write_json};
+use crate::output::{test_report, write_json};
 use crate::progress::Bars;
 use crate::usage::usage;
 
 use super::eval_frames::eval_frames;
 use super::exploratory::eval_exploratory;
 use super::single_shot::eval_single_shot;
-use super::{restrict, warn_matrix_budget};
+use super::{protocol_config, restrict, warn_matrix_budget};
 
 /// `eval --protocol sequence-pairs`: the matrix of per-room averaged rates.
-fn eval_sequence_pairs(c: &EvalCmd, bars: &Bars) -> Result<()> {
+fn eval_sequence_pairs(out: &mut Outcome, c: &EvalCmd, bars: &Bars) -> Result<()> {
     if c.sequence.len() < 2 {
         return Err(usage(
             "--protocol sequence-pairs needs two --sequence or more",
@@ -30,7 +30,7 @@ fn eval_sequence_pairs(c: &EvalCmd, bars: &Bars) -> Result<()> {
     }
     let config = c.train.config()?;
     let params = config.to_params()?;
-    c.record.protocol_config(&config)?;
+    out.set_model(protocol_config(&config)?);
     let sequences: Vec<(String, Sequence)> = c
         .sequence
         .iter()
@@ -38,27 +38,27 @@ fn eval_sequence_pairs(c: &EvalCmd, bars: &Bars) -> Result<()> {
         .collect::<placekit::core::Result<_>>()?;
     let r = sequence_pairs_report(&params, &sequences, bars)?;
     bars.finish();
-    outln!(
-        "train on one sequence, test on another: per-room averaged rate, per frame (with temporal integration)"
+    let mut text = String::from(
+        "train on one sequence, test on another: per-room averaged rate, per frame (with temporal integration)\n",
     );
     for p in &r.pairs {
-        outln!(
-            "train {} -> test {}: {:.2}% ({:.2}%), {} frames",
+        text.push_str(&format!(
+            "train {} -> test {}: {:.2}% ({:.2}%), {} frames\n",
             p.train,
             p.test,
             100.0 * p.unfiltered.mean_class_accuracy,
             100.0 * p.filtered.mean_class_accuracy,
             p.unfiltered.frames
-        );
+        ));
     }
     let (u, f) = (r.mean_unfiltered, r.mean_filtered);
-    outln!(
-        "mean over {} ordered pairs: {:.2}% ({:.2}%)",
+    text.push_str(&format!(
+        "mean over {} ordered pairs: {:.2}% ({:.2}%)\n",
         r.pairs.len(),
         100.0 * u,
         100.0 * f
-    );
-    c.record.section(|| {
+    ));
+    out.section(text, {
         let pct = |a: f64| format!("{:.2}%", 100.0 * a);
         let mut rows: Vec<Vec<String>> = r
             .pairs
@@ -100,22 +100,37 @@ fn eval_sequence_pairs(c: &EvalCmd, bars: &Bars) -> Result<()> {
     Ok(())
 }
 
+/// `placekit eval`: the evaluation, then what it found printed.
 pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
+    let outcome = evaluate(&c, bars)?;
+    out!("{}", outcome.printed());
+    Ok(())
+}
+
+/// What `eval` finds with `c` (what it prints and what `placekit report` draws), its files
+/// (`--json`, `--plot`, `--map`, `--save-model`) written.
+pub(crate) fn evaluate(c: &EvalCmd, bars: &Bars) -> Result<Outcome> {
+    let mut out = Outcome::new();
+    evaluate_into(&mut out, c, bars)?;
+    Ok(out)
+}
+
+fn evaluate_into(out: &mut Outcome, c: &EvalCmd, bars: &Bars) -> Result<()> {
     if c.save_model.is_some() && c.protocol != Some(ProtocolArg::TrainTest) {
         return Err(usage(
             "--save-model saves the one model of --protocol train-test (other protocols train one per fold)",
         ));
     }
     if c.protocol == Some(ProtocolArg::SequencePairs) {
-        return eval_sequence_pairs(&c, bars);
+        return eval_sequence_pairs(out, c, bars);
     }
     let laser = !c.laser.laser_log.is_empty();
     match c.protocol {
         Some(ProtocolArg::Exploratory | ProtocolArg::SingleShot) if !laser => {
             return Err(usage("this protocol reads laser scans: give --laser-log"));
         }
-        Some(ProtocolArg::Exploratory) => return eval_exploratory(&c, bars),
-        Some(ProtocolArg::SingleShot) => return eval_single_shot(&c, bars),
+        Some(ProtocolArg::Exploratory) => return eval_exploratory(out, c, bars),
+        Some(ProtocolArg::SingleShot) => return eval_single_shot(out, c, bars),
         Some(_) if laser => {
             return Err(usage(
                 "eval --laser-log needs --model (or --protocol single-shot / exploratory)",
@@ -130,7 +145,7 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             .ok_or_else(|| usage("--protocol needs --data"))?;
         let config = c.train.config()?;
         let params = config.to_params()?;
-        c.record.protocol_config(&config)?;
+        out.set_model(protocol_config(&config)?);
         return match protocol {
             ProtocolArg::SequencePairs | ProtocolArg::Exploratory | ProtocolArg::SingleShot => {
                 unreachable!("handled above")
@@ -144,18 +159,20 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                 }
                 let report = leave_one_group_out(&params, &groups, bars)?;
                 bars.finish();
-                outln!(
-                    "leave one group out over {} groups (accuracy in %, category x group):",
-                    groups.len()
-                );
-                out!("{}", report.table());
                 if let Some(j) = &c.json {
                     write_json(j, &report)?;
                 }
-                c.record.section(|| Section::Grouped {
-                    heading: format!("leave one group out over {} groups", groups.len()),
-                    report,
-                });
+                out.section(
+                    format!(
+                        "leave one group out over {} groups (accuracy in %, category x group):\n{}",
+                        groups.len(),
+                        report.table()
+                    ),
+                    Section::Grouped {
+                        heading: format!("leave one group out over {} groups", groups.len()),
+                        report,
+                    },
+                );
                 Ok(())
             }
             ProtocolArg::RandomSplits => {
@@ -170,14 +187,14 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                     bars,
                 )?;
                 bars.finish();
-                outln!(
-                    "{} random splits of {} images, {} training images per class ({} classes):",
+                let mut text = format!(
+                    "{} random splits of {} images, {} training images per class ({} classes):\n",
                     c.splits,
                     all.items.len(),
                     c.train_per_class,
                     all.classes.len()
                 );
-                outln!("split   seed   mean class accuracy   overall accuracy");
+                text.push_str("split   seed   mean class accuracy   overall accuracy\n");
                 let percent = |x: f64| format!("{:.2}%", 100.0 * x);
                 let rows: Vec<[String; 4]> = r
                     .splits
@@ -194,21 +211,18 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                     })
                     .collect();
                 for [split, seed, m, o] in &rows {
-                    outln!("{split:>5} {seed:>6} {m:>21} {o:>18}");
+                    text.push_str(&format!("{split:>5} {seed:>6} {m:>21} {o:>18}\n"));
                 }
                 let (m, o) = (r.mean_class_accuracy, r.overall_accuracy);
                 let (mm, om) = (
                     format!("{:.2} ± {:.2}%", m.mean, m.sd),
                     format!("{:.2} ± {:.2}%", o.mean, o.sd),
                 );
-                outln!(
-                    "mean ± sd    {:>14.2} ± {:.2}% {:>11.2} ± {:.2}%",
-                    m.mean,
-                    m.sd,
-                    o.mean,
-                    o.sd
-                );
-                c.record.section(|| {
+                text.push_str(&format!(
+                    "mean ± sd    {:>14.2} ± {:.2}% {:>11.2} ± {:.2}%\n",
+                    m.mean, m.sd, o.mean, o.sd
+                ));
+                out.section(text, {
                     let mut rows: Vec<Vec<String>> = rows.iter().map(|r| r.to_vec()).collect();
                     rows.push(vec!["mean ± sd".into(), String::new(), mm, om]);
                     Section::Table {
@@ -222,7 +236,7 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                         rows,
                     }
                 });
-                c.record.section(|| Section::Accuracy {
+                out.figure(Section::Accuracy {
                     heading: "the test images of all splits together".into(),
                     report: r.pooled.clone(),
                 });
@@ -248,7 +262,7 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                 }
                 let confusion = evaluate_images(&model, &test, bars)?;
                 bars.finish();
-                outln!(
+                out.line(format!(
                     "trained on {} images, tested on {} ({} classes){}:",
                     train.items.len(),
                     test.items.len(),
@@ -257,8 +271,8 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
                         .as_ref()
                         .map(|p| format!("; wrote {}", p.display()))
                         .unwrap_or_default()
-                );
-                print_report(&confusion.report(), &c, "held-out test images")
+                ));
+                test_report(out, &confusion.report(), c, "held-out test images")
             }
         };
     }
@@ -269,11 +283,12 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
             "eval needs --model (or --protocol to train per fold)"
         })
     })?;
-    let mut model = model_file::load(model_path)?;
+    let bytes = std::fs::read(model_path).map_err(|e| placekit::core::Error::io(model_path, e))?;
+    let mut model = model_file::from_bytes(&bytes, model_path)?;
     apply_temporal(&mut model, &c.train.settings.temporal)?;
-    c.record.model_file(model_path, &model)?;
+    out.set_model(summary::model_file(&model, model_path, &bytes));
     if !c.sequence.is_empty() || laser {
-        return eval_frames(&model, &c, bars);
+        return eval_frames(out, &model, c, bars);
     }
     let data = c
         .data
@@ -282,6 +297,6 @@ pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
     let test = restrict(ImageSet::test_folder(data)?, &c.classes)?;
     let confusion = evaluate_images(&model, &test, bars)?;
     bars.finish();
-    outln!("{} test images:", test.items.len());
-    print_report(&confusion.report(), &c, "test images")
+    out.line(format!("{} test images:", test.items.len()));
+    test_report(out, &confusion.report(), c, "test images")
 }

@@ -10,19 +10,24 @@ use anyhow::Result;
 use placekit::eval::dataset::{ScanSet, Sequence};
 use placekit::eval::plot::{pose_map, timeline, PoseMap};
 use placekit::eval::protocol::aggregate_groups;
-use placekit::eval::report::Section;
+use placekit::eval::report::{Outcome, Section};
 use placekit::experiment::{check_scored_frames, run, SequenceRun};
 use placekit::frames::LabelledFrames;
 use placekit::{summary, FrameOutput, Model};
 
 use crate::args::EvalCmd;
 use crate::inputs::read_scans;
-use crate::output::{numbered, print_run_reports, sweep_sequences, tracks, write_json};
+use crate::output::{numbered, run_reports, sweep_sequences, tracks, write_json};
 use crate::progress::Bars;
 use crate::usage::usage;
 
 /// `eval --model M --sequence S...` or `eval --model M --laser-log L...`.
-pub(super) fn eval_frames(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()> {
+pub(super) fn eval_frames(
+    out: &mut Outcome,
+    model: &Model,
+    c: &EvalCmd,
+    bars: &Bars,
+) -> Result<()> {
     let scored = c.classes.classes.as_deref();
     let (set, sequences);
     let frames: Vec<(&Path, LabelledFrames)> = if c.laser.laser_log.is_empty() {
@@ -54,7 +59,7 @@ pub(super) fn eval_frames(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()>
             bars.finish();
             evidence.push((f.timeline().into_owned(), lls));
         }
-        return sweep_sequences(model, c, evidence, bars);
+        return sweep_sequences(out, model, c, evidence);
     }
     let mut runs = Vec::with_capacity(frames.len());
     for (path, f) in &frames {
@@ -62,27 +67,29 @@ pub(super) fn eval_frames(model: &Model, c: &EvalCmd, bars: &Bars) -> Result<()>
         bars.finish();
     }
     match (frames.as_slice(), runs.as_slice()) {
-        ([(_, LabelledFrames::Scans(set))], [(_, run)]) => report_scan_run(model, set, run, c),
-        _ => report_sequence_runs(model, &runs, c),
+        ([(_, LabelledFrames::Scans(set))], [(_, run)]) => report_scan_run(out, model, set, run, c),
+        _ => report_sequence_runs(out, model, &runs, c),
     }
 }
 
-/// Prints a scan set's two reports (single scans first: the single-shot evaluation) and
-/// writes its timeline, pose map and JSON.
+/// A scan set's two reports (single scans first: the single-shot evaluation) and its
+/// timeline; its pose map and JSON written.
 pub(super) fn report_scan_run(
+    out: &mut Outcome,
     model: &Model,
     set: &ScanSet,
     run: &SequenceRun,
     c: &EvalCmd,
 ) -> Result<()> {
     let (f, u) = (run.filtered.report(), run.unfiltered.report());
-    outln!("{} scored scans", u.frames);
+    out.line(format!("{} scored scans", u.frames));
     let integrated = format!(
-        "with temporal integration ({}):",
+        "with temporal integration ({})",
         summary::integrator(model, "scans")
     );
-    print_run_reports(
-        ("single scans (no temporal integration):", &u),
+    run_reports(
+        out,
+        ("single scans (no temporal integration)", &u),
         (&integrated, &f),
         c.confusion.then_some(("confusion (single scans):\n", &u)),
         c,
@@ -96,7 +103,7 @@ pub(super) fn report_scan_run(
             TITLE,
         )?;
     }
-    c.record.section(|| Section::Timeline {
+    out.figure(Section::Timeline {
         heading: TITLE.into(),
         classes: model.classes().names().to_vec(),
         tracks: tracks(Some(&run.truth), &run.outputs),
@@ -132,14 +139,19 @@ pub(crate) fn draw_scan_map(
     Ok(())
 }
 
-/// Prints the runs over image sequences (one: its two reports; several: category x sequence
-/// tables) and writes a timeline per sequence.
-fn report_sequence_runs(model: &Model, runs: &[(&Path, SequenceRun)], c: &EvalCmd) -> Result<()> {
+/// The runs over image sequences (one: its two reports; several: category x sequence
+/// tables), with a timeline per sequence (written with `--plot`).
+fn report_sequence_runs(
+    out: &mut Outcome,
+    model: &Model,
+    runs: &[(&Path, SequenceRun)],
+    c: &EvalCmd,
+) -> Result<()> {
     let mut filtered = Vec::new();
     let mut unfiltered = Vec::new();
     for (i, (seq_path, run)) in runs.iter().enumerate() {
         let title = format!("{}: ground truth and predictions", seq_path.display());
-        c.record.section(|| Section::Timeline {
+        out.figure(Section::Timeline {
             heading: title.clone(),
             classes: model.classes().names().to_vec(),
             tracks: tracks(Some(&run.truth), &run.outputs),
@@ -171,33 +183,36 @@ fn report_sequence_runs(model: &Model, runs: &[(&Path, SequenceRun)], c: &EvalCm
     }
     if let ([(name, f)], [(_, u)]) = (filtered.as_slice(), unfiltered.as_slice()) {
         let (f, u) = (f.report(), u.report());
-        outln!("{name}: {} scored frames", f.frames);
-        return print_run_reports(
-            ("without the filter:", &u),
-            ("with the filter:", &f),
+        out.line(format!("{name}: {} scored frames", f.frames));
+        return run_reports(
+            out,
+            ("without the filter", &u),
+            ("with the filter", &f),
             c.confusion.then_some(("", &f)),
             c,
         );
     }
     let (f, u) = (aggregate_groups(&filtered)?, aggregate_groups(&unfiltered)?);
-    outln!(
+    out.line(format!(
         "{} sequences; accuracy in %, category x sequence",
         runs.len()
-    );
-    outln!("without the filter:");
-    out!("{}", u.table());
-    outln!("with the filter:");
-    out!("{}", f.table());
+    ));
     if let Some(j) = &c.json {
         write_json(j, &serde_json::json!({ "filtered": f, "unfiltered": u }))?;
     }
-    c.record.section(|| Section::Grouped {
-        heading: "per frame, without the filter (category x sequence)".into(),
-        report: u,
-    });
-    c.record.section(|| Section::Grouped {
-        heading: "with the filter (category x sequence)".into(),
-        report: f,
-    });
+    out.section(
+        format!("without the filter:\n{}", u.table()),
+        Section::Grouped {
+            heading: "per frame, without the filter (category x sequence)".into(),
+            report: u,
+        },
+    );
+    out.section(
+        format!("with the filter:\n{}", f.table()),
+        Section::Grouped {
+            heading: "with the filter (category x sequence)".into(),
+            report: f,
+        },
+    );
     Ok(())
 }

@@ -2,7 +2,7 @@
 //! (Uršič et al. 2013, Sec. 5.1), the scans of each room decided together.
 
 use anyhow::Result;
-use placekit::eval::report::Section;
+use placekit::eval::report::{Outcome, Section};
 use placekit::exploratory::{
     exploratory, room_laser_params, scored_classes, ExploratoryParams, RoomDecision,
 };
@@ -13,12 +13,14 @@ use crate::inputs::read_scans;
 use crate::output::write_json;
 use crate::progress::Bars;
 
-pub(super) fn eval_exploratory(c: &EvalCmd, bars: &Bars) -> Result<()> {
+use super::protocol_config;
+
+pub(super) fn eval_exploratory(out: &mut Outcome, c: &EvalCmd, bars: &Bars) -> Result<()> {
     let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
     let classes = scored_classes(&set, c.classes.classes.as_deref())?;
     let decision = c.room_decision;
     let (config, params) = room_laser_params(&c.train.config()?, decision, &classes)?;
-    c.record.protocol_config(&config)?;
+    out.set_model(protocol_config(&config)?);
     let ep = ExploratoryParams {
         trials: c.trials,
         train_fraction: c.train_fraction,
@@ -28,7 +30,7 @@ pub(super) fn eval_exploratory(c: &EvalCmd, bars: &Bars) -> Result<()> {
     };
     let report = exploratory(&params, &set, &classes, &ep, bars)?;
     bars.finish();
-    outln!(
+    out.line(format!(
         "exploratory room categorization: {} rooms ({}), room decided by {}",
         report.rooms_per_class.iter().sum::<usize>(),
         classes
@@ -42,15 +44,17 @@ pub(super) fn eval_exploratory(c: &EvalCmd, bars: &Bars) -> Result<()> {
             RoomDecision::Summary => "the mean and sd of its scans' descriptors",
             RoomDecision::MajorityVote => "a majority vote of its scans",
         }
-    );
-    outln!("classifier: {}", summary::training_params(&params));
-    out!("{}", report.table());
+    ));
+    out.line(format!("classifier: {}", summary::training_params(&params)));
     if let Some(j) = &c.json {
         write_json(j, &report)?;
     }
-    c.record.section(|| Section::Text {
-        heading: format!("exploratory room categorization over {} trials", c.trials),
-        text: report.table(),
-    });
+    out.section(
+        report.table(),
+        Section::Text {
+            heading: format!("exploratory room categorization over {} trials", c.trials),
+            text: report.table(),
+        },
+    );
     Ok(())
 }

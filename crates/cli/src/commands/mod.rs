@@ -27,11 +27,19 @@ pub(crate) use compare::compare;
 pub(crate) use demo::demo;
 pub(crate) use describe::describe;
 pub(crate) use describe_model::describe_model;
-pub(crate) use eval::eval;
+pub(crate) use eval::{eval, evaluate};
 pub(crate) use learn_parts::learn_parts;
 pub(crate) use make_tour::make_tour;
 pub(crate) use simulate::simulate;
 pub(crate) use train::train;
+
+/// The description of a protocol that trains one model per fold, for a report's page.
+fn protocol_config(config: &placekit::config::TrainConfig) -> Result<String> {
+    Ok(format!(
+        "each fold trains its own model with this configuration (train --config accepts it):\n\n{}",
+        config.to_toml()?
+    ))
+}
 
 fn restrict(set: ImageSet, classes: &ClassArgs) -> Result<ImageSet> {
     Ok(match &classes.classes {

@@ -3,6 +3,7 @@
 //! al. 2005, Sec. VI; Uršič et al. 2013, Sec. 5.2), and with the temporal integrator.
 
 use anyhow::Result;
+use placekit::eval::report::Outcome;
 use placekit::experiment::{run, train_scan_set};
 use placekit::summary;
 
@@ -13,9 +14,9 @@ use crate::progress::Bars;
 use crate::usage::usage;
 
 use super::eval_frames::report_scan_run;
-use super::scan_counts;
+use super::{protocol_config, scan_counts};
 
-pub(super) fn eval_single_shot(c: &EvalCmd, bars: &Bars) -> Result<()> {
+pub(super) fn eval_single_shot(out: &mut Outcome, c: &EvalCmd, bars: &Bars) -> Result<()> {
     let all = read_all(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
     let test = if !c.test_laser_log.is_empty() {
         read_all(&c.test_laser_log, &c.test_labels, &c.laser)?
@@ -29,12 +30,12 @@ pub(super) fn eval_single_shot(c: &EvalCmd, bars: &Bars) -> Result<()> {
     let train = selected(all, &c.laser)?;
     let classes = train.classes(c.classes.classes.as_deref())?;
     let (config, params) = c.train.config()?.laser_params(&classes)?;
-    c.record.protocol_config(&config)?;
+    out.set_model(protocol_config(&config)?);
     let mut model = train_scan_set(&params, &train, &classes, c.laser.scan_stride, bars)?;
     apply_temporal(&mut model, &c.train.settings.temporal)?;
     let run = run(&model, &test, c.classes.classes.as_deref(), bars)?;
     bars.finish();
-    outln!(
+    out.line(format!(
         "trained on {} scans (every {}th of the labelled {}), tested on {} scans; {}",
         train
             .labelled(&classes)
@@ -45,6 +46,6 @@ pub(super) fn eval_single_shot(c: &EvalCmd, bars: &Bars) -> Result<()> {
         scan_counts(&train, &classes),
         test.len(),
         summary::classifier(&model)
-    );
-    report_scan_run(&model, &test, &run, c)
+    ));
+    report_scan_run(out, &model, &test, &run, c)
 }

@@ -7,6 +7,7 @@
 
 mod confusion;
 mod html;
+mod outcome;
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -17,6 +18,7 @@ use placekit_core::Result;
 
 pub use confusion::confusion_svg;
 pub use html::escape;
+pub use outcome::Outcome;
 
 use crate::metrics::Report;
 use crate::plot::{lines_svg, timeline_svg, Track};
