@@ -1,7 +1,8 @@
 //! Reading an MCAP file (rosbag2's default storage) message by message, with bounded memory:
 //! the `mcap` crate's sans-io linear reader is fed from the file as it asks, so a bag of any
 //! size streams, chunks (zstd, lz4 or none) are decompressed one at a time, and a truncated
-//! file gives every message before the damage and then an error that says so. No record may
+//! file gives every message before the damage and then an error that says so. Each chunk's
+//! CRC and the data section's CRC are checked when the writer stored them. No record may
 //! exceed [`RECORD_LIMIT`], and reads go in pieces of a few MiB: a damaged length field
 //! cannot make the reader allocate more than the file holds, or than the limit.
 
@@ -92,11 +93,7 @@ impl<R: Read> BagReader<R> {
         BagReader {
             input,
             path: path.to_path_buf(),
-            reader: LinearReader::new_with_options(
-                LinearReaderOptions::default()
-                    .with_record_length_limit(RECORD_LIMIT)
-                    .with_emit_chunks(true),
-            ),
+            reader: linear_reader(true),
             schemas: HashMap::new(),
             channels: HashMap::new(),
             next: 0,
@@ -114,8 +111,11 @@ impl<R: Read> BagReader<R> {
     /// record, so the records after it are still found): the messages in them are lost and
     /// listed by [`BagReader::skipped`]. Damage outside a chunk (a truncated file, a broken
     /// record length) still ends the stream with an error.
+    /// The data section's CRC (what the writer stored in the Data End record) is not checked
+    /// by a lenient reader: a chunk it skips already says the bytes are damaged.
     pub fn lenient(mut self) -> Self {
         self.lenient = true;
+        self.reader = linear_reader(false);
         self
     }
 
@@ -169,6 +169,12 @@ impl<R: Read> BagReader<R> {
                     return Err(self.damaged(
                         "the file ends in the middle of a record: it is truncated (a recording cut short, or a copy not finished)",
                     ))
+                }
+                Some(Err(mcap::McapError::BadDataCrc { saved, calculated })) => {
+                    return Err(self.error(format!(
+                        "the data section fails its CRC (stored {saved:08x}, computed {calculated:08x}) after {} message(s): bytes outside the chunks' checked records (a chunk's header, a record between chunks) are damaged; a lenient reader keeps the messages",
+                        self.next
+                    )))
                 }
                 Some(Err(e)) => return Err(self.damaged(e)),
                 Some(Ok(e)) => e,
@@ -256,6 +262,18 @@ impl<R: Read> BagReader<R> {
         }
         Ok(None)
     }
+}
+
+/// The sans-io reader: chunks emitted whole (their records are taken in here), records
+/// bounded by [`RECORD_LIMIT`], the data section's CRC checked when `check_data_crc` (the
+/// writer's, 0 when it stored none).
+fn linear_reader(check_data_crc: bool) -> LinearReader {
+    LinearReader::new_with_options(
+        LinearReaderOptions::default()
+            .with_record_length_limit(RECORD_LIMIT)
+            .with_emit_chunks(true)
+            .with_validate_data_section_crc(check_data_crc),
+    )
 }
 
 /// The records of a chunk record: its header (start and end time, uncompressed size and CRC,

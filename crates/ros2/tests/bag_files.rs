@@ -228,3 +228,50 @@ fn a_bag_cut_anywhere_gives_the_messages_before_the_cut_then_a_named_error() {
         "most messages come before the summary at the end"
     );
 }
+
+#[test]
+fn a_damaged_byte_outside_the_chunks_records_fails_the_data_sections_crc() {
+    let d = tempfile::tempdir().unwrap();
+    let full = d.path().join("full.mcap");
+    write_with_placekit(&full);
+    let all = read_all(&full);
+    let mut bytes = std::fs::read(&full).unwrap();
+    // Walk the records after the 8-byte magic to the first chunk (opcode 0x06) and damage its
+    // message start time: a chunk header field, outside the records its own CRC covers.
+    let mut at = 8;
+    loop {
+        let op = bytes[at];
+        let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap()) as usize;
+        if op == 0x06 {
+            bytes[at + 9] ^= 0x01;
+            break;
+        }
+        at += 9 + len;
+    }
+    let damaged = d.path().join("damaged.mcap");
+    std::fs::write(&damaged, &bytes).unwrap();
+    let mut got = Vec::new();
+    let mut error = None;
+    for m in BagReader::open(&damaged).unwrap() {
+        match m {
+            Ok(m) => got.push((m.channel.topic.clone(), m.log_time, m.data)),
+            Err(e) => error = Some(e.to_string()),
+        }
+    }
+    // Every message is read (the chunks' records are sound), then the file is named damaged.
+    assert_eq!(got, all);
+    let e = error.expect("an error for the data section's CRC");
+    assert!(
+        e.contains("damaged.mcap") && e.contains("the data section fails its CRC"),
+        "{e}"
+    );
+    // A lenient reader keeps the messages and says nothing of it.
+    let lenient: Vec<_> = BagReader::open(&damaged)
+        .unwrap()
+        .lenient()
+        .collect::<Result<Vec<_>, _>>()
+        .unwrap();
+    assert_eq!(lenient.len(), all.len());
+    // The undamaged file passes its CRC.
+    assert!(BagReader::open(&full).unwrap().all(|m| m.is_ok()));
+}
