@@ -44,6 +44,9 @@ echo "## (the defaults: blocked folds scoring votes, the room summaries' default
 pk eval --protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --room-decision summary \
     --classifier svm:linear --c-grid 0.01,0.1,1,10,100,1000 --folds 4 --trials 1000 \
     --json "$L/exploratory-mozos-summary.json"
+echo "## the same with the grid's best C (the default before 2026-12-24: the one-SE rule since)"
+pk eval --protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --room-decision summary \
+    --classifier svm:linear --c-grid 0.01,0.1,1,10,100,1000 --folds 4 --trials 1000 --c-rule best
 echo "## the same with shuffled folds, and with folds scoring posteriors (single scans' default)"
 pk eval --protocol exploratory --laser-log "$L/r2v-rooms" --classes $DR4 --room-decision summary \
     --classifier svm:linear --c-grid 0.01,0.1,1,10,100,1000 --folds 4 --trials 1000 --folds-by shuffled
@@ -130,6 +133,10 @@ pk eval "${HOC[@]}" --hoc-layer 2 --parts "$L/lib-l3-200.json" --hoc-types poole
 pk eval "${HOC[@]}" --hoc-layer 3 --parts "$L/lib-l3-200.json" --hoc-types pooled
 echo "## layer 3 (500 parts) with folds scoring posteriors instead of votes (the default before 2026-12-24)"
 pk eval "${HOC[@]}" --hoc-layer 3 --parts "$L/lib-l3-500.json" --cv-score posteriors
+echo "## layers 0, 1 and 3 (500 parts) with the grid's best C (the default before 2026-12-24)"
+pk eval "${HOC[@]}" --hoc-layer 0 --c-rule best
+pk eval "${HOC[@]}" --hoc-layer 1 --c-rule best
+pk eval "${HOC[@]}" --hoc-layer 3 --parts "$L/lib-l3-500.json" --c-rule best
 for n in 80 200 500; do
     pk eval "${HOC[@]}" --hoc-layer 3 --parts "$L/lib-l3-$n.json" --json "$L/exploratory-hoc-l3-$n.json"
 done
@@ -191,6 +198,8 @@ ss() {
     echo "$* : $(pk "${SS[@]}" "${lib[@]}" "$@" | grep -m1 overall)"
 }
 for layer in 0 1 2 3; do ss --hoc-layer $layer; done
+echo "## the grid's best C instead of the one-standard-error rule (the default before 2026-12-24)"
+for layer in 0 1 2 3; do ss --hoc-layer $layer --c-rule best; done
 ss --hoc-layer 1 --hoc-align parts
 ss --hoc-layer 3 --hoc-align parts
 ss --hoc-layer 0 --folds-by shuffled --cv-score votes
@@ -239,7 +248,12 @@ for extra in "--folds-by shuffled" "" "--mozos-lines" "--mozos-fourier 200" "--m
     # shellcheck disable=SC2086
     echo "$extra : $(pk "${MZ[@]}" $extra | grep overall | tr '\n' ' ')"
 done
-echo "## Mozos features and the layer-1 HoC in one linear SVM (beyond both papers)"
-pk eval --protocol single-shot --laser-log "$LOG" --labels "$LABELS" --split x:median \
-    --descriptor combination --combine mozos,hoc --hoc-layer 1 --hoc-long-range --scan-stride 2 \
-    | grep overall
+echo "## Mozos features and the HoC of layers 0-3 in one linear SVM (beyond both papers)"
+for layer in 0 1 2 3; do
+    for rule in one-se best; do
+        echo "layer $layer, --c-rule $rule : $(pk eval --protocol single-shot --laser-log "$LOG" \
+            --labels "$LABELS" --split x:median --descriptor combination --combine mozos,hoc \
+            --hoc-layer $layer --hoc-long-range --scan-stride 2 --parts "$L/lib-real.json" \
+            --c-rule $rule | grep overall | tr '\n' ' ')"
+    done
+done

@@ -63,6 +63,7 @@ for opts in "--descriptor crfh --classifier svm:chi2" "--descriptor crfh --crfh-
     for p in 0.99 0.9; do
         echo "[$opts --p-stay $p] $(pk eval "${pairs[@]}" $opts --p-stay $p | tail -1)"
     done
+    echo "[$opts --folds-by shuffled] $(pk eval "${pairs[@]}" $opts --folds-by shuffled | tail -1)"
 done
 
 echo "## combinations on 15-scene (fixed split): one kernel per descriptor, summed"

@@ -367,7 +367,7 @@ fn sequence_pairs(
     sequences: Vec<PathBuf>,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Py<PyAny>> {
-    let config = config(py, settings)?;
+    let config = config(py, settings)?.with_sequence_defaults();
     report_dict(py, || {
         let named = sequences
             .iter()

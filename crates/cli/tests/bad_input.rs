@@ -915,11 +915,16 @@ fn damaged_model_files_are_named_errors_and_nothing_runs() {
     // The header (its length first, 8 bytes little-endian) rewritten with the next version,
     // padded with spaces to its old length's multiple of 8 as safetensors pads it.
     let n = u64::from_le_bytes(good[..8].try_into().unwrap()) as usize;
-    let mut header = String::from_utf8(good[8..8 + n].to_vec()).unwrap().replacen(
-        &needle,
-        &format!(r#"\"version\":{}"#, placekit::model_file::FORMAT_VERSION + 1),
-        1,
-    );
+    let mut header = String::from_utf8(good[8..8 + n].to_vec())
+        .unwrap()
+        .replacen(
+            &needle,
+            &format!(
+                r#"\"version\":{}"#,
+                placekit::model_file::FORMAT_VERSION + 1
+            ),
+            1,
+        );
     while header.len() % 8 != 0 {
         header.push(' ');
     }

@@ -28,7 +28,7 @@ fn eval_sequence_pairs(out: &mut Outcome, c: &EvalCmd, bars: &Bars) -> Result<()
             "--protocol sequence-pairs needs two --sequence or more",
         ));
     }
-    let config = c.train.config()?;
+    let config = c.train.config()?.with_sequence_defaults();
     let params = config.to_params()?;
     out.set_model(protocol_config(&config)?);
     let sequences: Vec<(String, Sequence)> = c

@@ -111,8 +111,8 @@ pub struct TrainConfig {
     pub folds: Option<usize>,
     /// Cross-validation (SVM grid, boosting rounds, order and calibration): how samples are
     /// dealt into folds, `shuffled` or `blocks` (contiguous runs of each class: consecutive
-    /// frames and scans are near-copies). [default: blocks for laser scans, shuffled for
-    /// images]
+    /// frames and scans are near-copies). [default: blocks for laser scans and for training
+    /// on a sequence (sequence pairs), shuffled for image folders]
     #[cfg_attr(feature = "cli", arg(long))]
     pub folds_by: Option<FoldScheme>,
     /// SVM cross-validation: what a validation sample scores, `votes` (the one-vs-one
@@ -123,7 +123,8 @@ pub struct TrainConfig {
     pub cv_score: Option<CvScore>,
     /// SVM cross-validation: which grid point is chosen, `best` (the best accuracy) or
     /// `one-se` (the smallest C within one standard error of the folds' accuracies of the
-    /// best: the most regularised of the near-equals). [default: best]
+    /// best: the most regularised of the near-equals). [default: one-se for laser scans,
+    /// best for images]
     #[cfg_attr(feature = "cli", arg(long))]
     pub c_rule: Option<CRule>,
     /// SVM: per-class weights on C, in class order (libsvm's -wi).
@@ -376,17 +377,30 @@ impl TrainConfig {
         Ok(merged)
     }
 
+    /// The same configuration for training on a sequence (consecutive frames of one run, as
+    /// the sequence-pairs protocol does): cross-validation in contiguous blocks of each
+    /// class's frames unless folds were chosen, since neighbouring frames are near-copies
+    /// (the ground rule for every model selection on runs; issue 25, item 3).
+    pub fn with_sequence_defaults(&self) -> TrainConfig {
+        let mut c = self.clone();
+        c.folds_by.get_or_insert(FoldScheme::Blocks);
+        c
+    }
+
     /// The same configuration with the laser defaults where nothing was chosen: Mozos
     /// features and boosting; for HoC, the square root of its counts and Uršič et al.'s
     /// linear SVM with C chosen among
     /// 10^-3 .. 10^3 by 4-fold cross-validation; folds of contiguous blocks (consecutive
     /// scans are near-copies, so shuffled folds would validate on copies of training scans)
-    /// scoring the probabilities' arg max (the decision the model makes).
+    /// scoring the probabilities' arg max (the decision the model makes), the smallest C
+    /// within one standard error of the best (blocks of one log give curves flat over C:
+    /// on the 079 log +2.4 points at HoC layer 2, +1 to +5 for Mozos + HoC, none lost).
     pub fn with_laser_defaults(&self) -> TrainConfig {
         let mut c = self.clone();
         let d = *c.describe.descriptor.get_or_insert(DescriptorChoice::Mozos);
         c.folds_by.get_or_insert(FoldScheme::Blocks);
         c.cv_score.get_or_insert(CvScore::Posteriors);
+        c.c_rule.get_or_insert(CRule::OneSe);
         let hoc_in_combination = d == DescriptorChoice::Combination
             && c.describe.combine.contains(&DescriptorChoice::Hoc);
         if c.classifier.is_none() {
@@ -909,14 +923,7 @@ mod tests {
             }
             other => panic!("{other:?}"),
         }
-        let svm = TrainConfig {
-            describe: DescriptorConfig {
-                descriptor: Some(DescriptorChoice::PyramidCentrist),
-                ..DescriptorConfig::default()
-            },
-            classifier: Some(ClassifierChoice::Svm(KernelChoice::Rbf)),
-            ..TrainConfig::default()
-        };
+        let svm = rbf_svm_config();
         let p = svm.to_params().unwrap();
         assert!(
             matches!(&p.codebook, CodebookSpec::Features(f) if f.block_pca == Some(40) && f.scale)
@@ -926,6 +933,36 @@ mod tests {
             ..TrainConfig::default()
         };
         assert!(bad.to_params().is_err());
+    }
+
+    /// SP-CENTRIST and an RBF SVM (γ by cross-validation).
+    fn rbf_svm_config() -> TrainConfig {
+        TrainConfig {
+            describe: DescriptorConfig {
+                descriptor: Some(DescriptorChoice::PyramidCentrist),
+                ..DescriptorConfig::default()
+            },
+            classifier: Some(ClassifierChoice::Svm(KernelChoice::Rbf)),
+            ..TrainConfig::default()
+        }
+    }
+
+    #[test]
+    fn training_on_a_sequence_validates_on_blocks_of_frames() {
+        let svm = rbf_svm_config();
+        let grid = |c: &TrainConfig| match c.to_params().unwrap().classifier {
+            ClassifierSpec::Svm(s) => s.search.unwrap().fold_scheme,
+            other => panic!("{other:?}"),
+        };
+        // An image folder keeps shuffled folds; a sequence's frames are dealt in blocks.
+        assert_eq!(grid(&svm), FoldScheme::Shuffled);
+        assert_eq!(grid(&svm.with_sequence_defaults()), FoldScheme::Blocks);
+        // The user's choice stands.
+        let told = TrainConfig {
+            folds_by: Some(FoldScheme::Shuffled),
+            ..svm
+        };
+        assert_eq!(grid(&told.with_sequence_defaults()), FoldScheme::Shuffled);
     }
 
     #[test]
@@ -976,8 +1013,17 @@ mod tests {
             panic!("{:?}", p.classifier)
         };
         assert_eq!(svm.search.as_ref().unwrap().folds, 8);
-        // The grid's rule: the best point unless told, the one-SE rule from a config file.
-        assert_eq!(grid.c_rule, CRule::Best);
+        // The grid's rule: one-SE for scans, unless told; images keep the best point.
+        assert_eq!(grid.c_rule, CRule::OneSe);
+        let told = TrainConfig {
+            c_rule: Some(CRule::Best),
+            ..hoc.clone()
+        };
+        let (_, p) = told.laser_params(&classes).unwrap();
+        let ClassifierSpec::Svm(svm) = &p.classifier else {
+            panic!("{:?}", p.classifier)
+        };
+        assert_eq!(svm.search.as_ref().unwrap().c_rule, CRule::Best);
         let one_se =
             TrainConfig::from_toml(&format!("{}c-rule = \"one-se\"\n", hoc.to_toml().unwrap()))
                 .unwrap();
@@ -987,21 +1033,14 @@ mod tests {
         };
         assert_eq!(svm.search.as_ref().unwrap().c_rule, CRule::OneSe);
         assert!(TrainConfig::from_toml("c-rule = \"widest\"\n").is_err());
-        let image = TrainConfig {
-            describe: DescriptorConfig {
-                descriptor: Some(DescriptorChoice::PyramidCentrist),
-                ..DescriptorConfig::default()
-            },
-            classifier: Some(ClassifierChoice::Svm(KernelChoice::Rbf)),
-            ..TrainConfig::default()
-        };
+        let image = rbf_svm_config();
         let ClassifierSpec::Svm(svm) = image.to_params().unwrap().classifier else {
             panic!()
         };
         let grid = svm.search.unwrap();
         assert_eq!(
-            (grid.fold_scheme, grid.cv_score),
-            (FoldScheme::Shuffled, CvScore::Votes)
+            (grid.fold_scheme, grid.cv_score, grid.c_rule),
+            (FoldScheme::Shuffled, CvScore::Votes, CRule::Best)
         );
         // Mozos + HoC: a linear SVM over both, the root on the HoC part only.
         let both = TrainConfig {

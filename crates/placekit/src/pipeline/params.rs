@@ -361,7 +361,8 @@ impl TrainParams {
     /// 36-region variant with `long_range`), the square root of every count, every dimension
     /// scaled to [-1, 1], a linear SVM
     /// with C chosen over 10^-3 .. 10^3 by 4-fold cross-validation on contiguous blocks of
-    /// scans, scoring the probabilities' arg max; the Bayesian filter.
+    /// scans, scoring the probabilities' arg max, the smallest C within one standard error
+    /// of the best; the Bayesian filter.
     pub fn hoc_linear_svm(
         library: placekit_laser::shop::PartLibrary,
         layer: usize,
@@ -391,7 +392,7 @@ impl TrainParams {
                 folds: 4,
                 fold_scheme: FoldScheme::Blocks,
                 cv_score: CvScore::Posteriors,
-                c_rule: CRule::Best,
+                c_rule: CRule::OneSe,
             }),
         )
     }
