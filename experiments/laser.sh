@@ -114,6 +114,11 @@ pk train --laser-log "$L/r2v-rooms-open" --classes $DR4 --scan-stride 10 --descr
     --hoc-layer 1 --svm-solver cd --out "$L/r2v-open-hoc1.placekit" | tail -1
 pk eval --model "$L/r2v-open-hoc1.placekit" "${TOURS[@]}" --classes $DR4 \
     --sweep-window 1,5,10,20,50,100,inf --sweep-reset none,auto
+echo "## the same with the grid's best C (the default before 2026-12-24)"
+pk train --laser-log "$L/r2v-rooms-open" --classes $DR4 --scan-stride 10 --descriptor hoc \
+    --hoc-layer 1 --svm-solver cd --c-rule best --out "$L/r2v-open-hoc1-best.placekit" | tail -1
+pk eval --model "$L/r2v-open-hoc1-best.placekit" "${TOURS[@]}" --classes $DR4 \
+    --sweep-window 1,5,10,20,50,100,inf --sweep-reset none,auto
 
 echo "## === Uršič et al.'s own system: sHoP part libraries and the Histogram of Compositions ==="
 echo "## libraries learned from 60 OTHER apartments (plans 200-259), at most 10 000 scans each"
