@@ -258,10 +258,43 @@ impl<R: Read> BagReader<R> {
                     data: payload.to_vec(),
                 }));
             }
+            ATTACHMENT => {
+                // Not read by placekit, but a damaged one says the file is: its CRC is checked
+                // (strict readers only; 0 means none stored).
+                if let Err(e) = attachment_crc(data) {
+                    if !self.lenient {
+                        return Err(self.damaged(e));
+                    }
+                }
+            }
             _ => {}
         }
         Ok(None)
     }
+}
+
+/// Attachment: log time, create time, name, media type, data (u64 length), then the CRC-32 of
+/// every field before it (0 when the writer computed none). `Ok` when it matches or is 0.
+fn attachment_crc(data: &[u8]) -> std::result::Result<(), String> {
+    let mut f = Fields(data);
+    let parsed = (|| {
+        let (_log, _create) = (f.u64()?, f.u64()?);
+        let name = f.string()?;
+        let _media_type = f.string()?;
+        let n = usize::try_from(f.u64()?).ok()?;
+        f.take(n)?;
+        let covered = data.len() - f.0.len();
+        Some((name, covered, f.u32()?))
+    })();
+    let (name, covered, stored) =
+        parsed.ok_or_else(|| "a damaged attachment record".to_string())?;
+    let computed = crc32fast::hash(&data[..covered]);
+    if stored != 0 && stored != computed {
+        return Err(format!(
+            "attachment {name:?} fails its CRC (stored {stored:08x}, computed {computed:08x}): its bytes are damaged"
+        ));
+    }
+    Ok(())
 }
 
 /// The sans-io reader: chunks emitted whole (their records are taken in here), records
@@ -361,6 +394,7 @@ const SCHEMA: u8 = 0x03;
 const CHANNEL: u8 = 0x04;
 const MESSAGE: u8 = 0x05;
 const CHUNK: u8 = 0x06;
+const ATTACHMENT: u8 = 0x09;
 
 /// Little-endian fields of one record, each length checked against what is left.
 struct Fields<'a>(&'a [u8]);
@@ -452,6 +486,44 @@ mod tests {
         c.extend_from_slice(&(inner.len() as u64).to_le_bytes());
         c.extend_from_slice(&inner);
         c
+    }
+
+    #[test]
+    fn attachments_are_checked_by_their_crc() {
+        let mut body = Vec::new();
+        body.extend_from_slice(&1u64.to_le_bytes());
+        body.extend_from_slice(&2u64.to_le_bytes());
+        for s in ["calibration.yaml", "text/yaml"] {
+            body.extend_from_slice(&(s.len() as u32).to_le_bytes());
+            body.extend_from_slice(s.as_bytes());
+        }
+        body.extend_from_slice(&5u64.to_le_bytes());
+        body.extend_from_slice(b"k: 1\n");
+        let mut good = body.clone();
+        good.extend_from_slice(&crc32fast::hash(&body).to_le_bytes());
+        let mut none = body.clone();
+        none.extend_from_slice(&0u32.to_le_bytes());
+        let mut flipped = good.clone();
+        flipped[body.len() - 2] ^= 0x20;
+        assert_eq!(attachment_crc(&good), Ok(()));
+        assert_eq!(
+            attachment_crc(&none),
+            Ok(()),
+            "no CRC stored: nothing to check"
+        );
+        let e = attachment_crc(&flipped).unwrap_err();
+        assert!(e.contains("\"calibration.yaml\" fails its CRC"), "{e}");
+        assert!(attachment_crc(&good[..10])
+            .unwrap_err()
+            .contains("damaged attachment"));
+        // A strict reader stops with the file's name; a lenient one reads on (no message).
+        let path = Path::new("b.mcap");
+        let mut strict = BagReader::new(std::io::empty(), path);
+        let e = strict.record(ATTACHMENT, &flipped).unwrap_err().to_string();
+        assert!(e.contains("b.mcap") && e.contains("fails its CRC"), "{e}");
+        assert!(strict.record(ATTACHMENT, &good).unwrap().is_none());
+        let mut lenient = BagReader::new(std::io::empty(), path).lenient();
+        assert!(lenient.record(ATTACHMENT, &flipped).unwrap().is_none());
     }
 
     #[test]

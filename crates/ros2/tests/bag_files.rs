@@ -275,3 +275,44 @@ fn a_damaged_byte_outside_the_chunks_records_fails_the_data_sections_crc() {
     // The undamaged file passes its CRC.
     assert!(BagReader::open(&full).unwrap().all(|m| m.is_ok()));
 }
+
+#[test]
+fn a_damaged_attachment_fails_its_crc() {
+    let d = tempfile::tempdir().unwrap();
+    let mut bytes = Vec::new();
+    {
+        let mut w = mcap::Writer::new(std::io::Cursor::new(&mut bytes)).unwrap();
+        w.attach(&mcap::Attachment {
+            log_time: 1,
+            create_time: 2,
+            name: "calibration.yaml".into(),
+            media_type: "text/yaml".into(),
+            data: std::borrow::Cow::Borrowed(b"ATTACHED-BYTES"),
+        })
+        .unwrap();
+        w.finish().unwrap();
+    }
+    let good = d.path().join("good.mcap");
+    std::fs::write(&good, &bytes).unwrap();
+    assert!(BagReader::open(&good).unwrap().all(|m| m.is_ok()));
+    let at = bytes
+        .windows(14)
+        .position(|w| w == b"ATTACHED-BYTES")
+        .unwrap();
+    bytes[at] ^= 0x20;
+    let damaged = d.path().join("damaged.mcap");
+    std::fs::write(&damaged, &bytes).unwrap();
+    let e = BagReader::open(&damaged)
+        .unwrap()
+        .find_map(|m| m.err())
+        .expect("an error for the attachment")
+        .to_string();
+    assert!(
+        e.contains("damaged.mcap") && e.contains("\"calibration.yaml\" fails its CRC"),
+        "{e}"
+    );
+    assert!(BagReader::open(&damaged)
+        .unwrap()
+        .lenient()
+        .all(|m| m.is_ok()));
+}
