@@ -9,7 +9,7 @@ use std::path::Path;
 
 use placekit_core::{Error, Result};
 
-use super::{field, read_text, LineErrors, ReadOptions, SkippedLine};
+use super::{field, finite_time, read_text, LineErrors, ReadOptions, SkippedLine};
 use crate::scan::Scan;
 
 /// The largest time difference (seconds) between a scan and the label row it takes: the label
@@ -52,10 +52,7 @@ impl TimedLabels {
                         f.len()
                     ));
                 }
-                let t: f64 = field(&f, 0, "the time stamp")?;
-                if !t.is_finite() {
-                    return Err(format!("time stamp `{}` is not finite", f[0]));
-                }
+                let t = finite_time(field(&f, 0, "the time stamp")?)?;
                 if f[1].is_empty() {
                     return Err("empty label".into());
                 }
@@ -134,5 +131,16 @@ mod tests {
             TimedLabels::parse(text, Path::new("l.csv"), ReadOptions { lenient: true }).unwrap();
         assert_eq!(l.rows.len(), 1);
         assert_eq!(l.skipped.len(), 3);
+        // A time stamp that cannot order frames, in the words of the logs' own check.
+        for stamp in ["nan", "inf", "-inf"] {
+            let text = format!("logger_timestamp,label\n0.1,room\n{stamp},room\n");
+            let e = TimedLabels::parse(&text, Path::new("l.csv"), ReadOptions::default())
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("l.csv:3") && e.contains("not a finite number"),
+                "{e}"
+            );
+        }
     }
 }
