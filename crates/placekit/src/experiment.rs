@@ -172,6 +172,32 @@ pub fn check_scored_frames(
     Ok(n)
 }
 
+/// Walks the frames of `sequence` through the model's stream, in order: the integrator restarts
+/// at each segment (and at a label change for an oracle reset); `visit` receives each frame's
+/// output, or the error `evidence` gave for it (a frame without evidence, e.g. an unreadable
+/// image, is skipped by the integrator). The one loop of [`integrate_sequence`] and of
+/// `placekit classify` over labelled frames, images or scans alike.
+pub fn walk_frames<'a, E, X: From<Error>>(
+    model: &Model,
+    sequence: &Sequence,
+    evidence: impl Fn(usize) -> std::result::Result<&'a [f64], E>,
+    mut visit: impl FnMut(usize, std::result::Result<FrameOutput, E>) -> std::result::Result<(), X>,
+) -> std::result::Result<(), X> {
+    let oracle = model.temporal().wants_oracle_reset();
+    let mut stream = model.stream()?;
+    for i in 0..sequence.len() {
+        if sequence.restarts_at(i, oracle) {
+            stream.reset();
+        }
+        let out = match evidence(i) {
+            Ok(ll) => Ok(stream.push_log_likelihood(ll)?),
+            Err(e) => Err(e),
+        };
+        visit(i, out)?;
+    }
+    Ok(())
+}
+
 /// The temporal part of [`run`], on evidence already computed (by
 /// [`LabelledFrames::log_likelihoods`]): cheap, so one evidence pass can serve many integrators.
 pub fn integrate_sequence(
@@ -189,22 +215,23 @@ pub fn integrate_sequence(
         )));
     }
     let truth = truth(model, sequence, scored);
-    let oracle = model.temporal().wants_oracle_reset();
-    let mut stream = model.stream()?;
     let mut outputs = Vec::with_capacity(sequence.len());
     let mut filtered = Confusion::new(model.classes().clone());
     let mut unfiltered = Confusion::new(model.classes().clone());
-    for i in 0..sequence.len() {
-        if sequence.restarts_at(i, oracle) {
-            stream.reset();
-        }
-        let out = stream.push_log_likelihood(&lls[i])?;
-        if let Some(t) = truth[i] {
-            filtered.add(t, out.filtered);
-            unfiltered.add(t, out.predicted);
-        }
-        outputs.push(out);
-    }
+    walk_frames(
+        model,
+        sequence,
+        |i| Ok::<_, Error>(lls[i].as_slice()),
+        |i, out| -> Result<()> {
+            let out = out?;
+            if let Some(t) = truth[i] {
+                filtered.add(t, out.filtered);
+                unfiltered.add(t, out.predicted);
+            }
+            outputs.push(out);
+            Ok(())
+        },
+    )?;
     Ok(SequenceRun {
         outputs,
         truth,

@@ -295,6 +295,42 @@ mod tests {
         let lls = frames.log_likelihoods(&model, &NoProgress).unwrap();
         assert_eq!(lls[1], lls[2], "one image, one description");
         assert_run_is_the_stream(&model, frames, |s, i| s.push(&images[order[i]].1));
+        // A frame without evidence reaches the visitor as its error and is skipped by the
+        // integrator: the others are what a stream fed without it gives.
+        let mut seen = Vec::new();
+        crate::experiment::walk_frames(
+            &model,
+            &sequence,
+            |i| {
+                if i == 3 {
+                    Err("unreadable")
+                } else {
+                    Ok(lls[i].as_slice())
+                }
+            },
+            |i, o| -> Result<()> {
+                seen.push((i, o.map(|o| o.filtered_log_posterior)));
+                Ok(())
+            },
+        )
+        .unwrap();
+        assert_eq!(seen.len(), 12);
+        let mut stream = model.stream().unwrap();
+        for (i, got) in seen {
+            if sequence.restarts_at(i, false) {
+                stream.reset();
+            }
+            match got {
+                Err(e) => assert_eq!((i, e), (3, "unreadable")),
+                Ok(p) => assert_eq!(
+                    p,
+                    stream
+                        .push_log_likelihood(&lls[i])
+                        .unwrap()
+                        .filtered_log_posterior
+                ),
+            }
+        }
     }
 
     #[test]

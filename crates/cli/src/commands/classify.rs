@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use placekit::eval::dataset::Sequence;
 use placekit::eval::plot::timeline as timeline_plot;
+use placekit::experiment::walk_frames;
 use placekit::frames::LabelledFrames;
 use placekit::{model_file, Model, TemporalModel};
 
@@ -86,26 +87,27 @@ fn classify_frames<W: Write>(
     let evidence = frames.evidence(model, bars)?;
     bars.finish();
     let timeline = frames.timeline();
-    let oracle = model.temporal().wants_oracle_reset();
-    let mut stream = model.stream()?;
     let frame_truth = placekit::experiment::truth(model, &timeline, None);
     let (mut outputs, mut truth) = (Vec::new(), Vec::new());
-    for (i, f) in timeline.frames.iter().enumerate() {
-        if timeline.restarts_at(i, oracle) {
-            stream.reset();
-        }
-        let name = frames.frame_name(i);
-        match evidence.frame(i) {
-            Ok(ll) => {
-                let o = stream.push_log_likelihood(ll)?;
-                writer.write(i, &name, f.label.as_deref(), &o)?;
-                truth.push(frame_truth[i]);
-                outputs.push(o);
+    walk_frames(
+        model,
+        &timeline,
+        |i| evidence.frame(i),
+        |i, out| -> Result<()> {
+            let name = frames.frame_name(i);
+            match out {
+                Ok(o) => {
+                    let label = timeline.frames[i].label.as_deref();
+                    writer.write(i, &name, label, &o)?;
+                    truth.push(frame_truth[i]);
+                    outputs.push(o);
+                }
+                Err(e) if c.strict => return Err(anyhow::anyhow!("frame {i}: {e}")),
+                Err(e) => writer.write_error(i, &name.to_string_lossy(), &e.to_string())?,
             }
-            Err(e) if c.strict => return Err(anyhow::anyhow!("frame {i}: {e}")),
-            Err(e) => writer.write_error(i, &name.to_string_lossy(), &e.to_string())?,
-        }
-    }
+            Ok(())
+        },
+    )?;
     writer.flush()?;
     if let Some(p) = &c.plot {
         let labelled = timeline.frames.iter().any(|f| f.label.is_some());
