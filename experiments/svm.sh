@@ -99,6 +99,7 @@ pk eval --model "$OUT/rooms5-sp-root-svm.placekit" "${tours[@]}" --json "$OUT/to
 for p in 0.99 0.9; do
     echo "[corridor pairs, $ROOT --p-stay $p] $(pk eval "${pairs[@]}" $ROOT --p-stay $p | tail -1)"
 done
+echo "[corridor pairs, $ROOT --folds-by shuffled] $(pk eval "${pairs[@]}" $ROOT --folds-by shuffled | tail -1)"
 BEST="$COMBO $GIST256 --crfh-border 5 --mirror-training"
 echo "the best combination, SP-CENTRIST part mapped: $(pk eval --protocol train-test --data "$DATA/scene15" $BEST --power 0.5,1,1 | mean)"
 echo "and the GIST part too:                   $(pk eval --protocol train-test --data "$DATA/scene15" $BEST --power 0.5 | mean)"

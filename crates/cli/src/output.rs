@@ -50,7 +50,7 @@ use placekit::eval::metrics::Report;
 use placekit::eval::plot::Track;
 use placekit::eval::report::{Outcome, Section};
 use placekit::temporal::ChangePointParams;
-use placekit::window_sweep::{window_sweep, SweepSettings, SWEEP_TITLE, SWEEP_X_LABEL};
+use placekit::window_sweep::{window_sweep, SweepSettings};
 use placekit::{FrameOutput, Model};
 use serde::Serialize;
 
@@ -296,10 +296,20 @@ pub(crate) fn sweep_sequences(
         },
     };
     let r = window_sweep(model, &evidence, &settings, c.classes.classes.as_deref())?;
-    if let Some(p) = &c.plot {
-        placekit::eval::plot::lines(p, SWEEP_TITLE, SWEEP_X_LABEL, &r.window, &r.curves())?;
+    let section = r.section();
+    if let (
+        Some(p),
+        Section::Sweep {
+            heading,
+            x_label,
+            ticks,
+            series,
+        },
+    ) = (&c.plot, &section)
+    {
+        placekit::eval::plot::lines(p, heading, x_label, ticks, series)?;
     }
-    out.section(r.table(evidence.len()), r.section());
+    out.section(r.table(evidence.len()), section);
     if let Some(j) = &c.json {
         let mut v = serde_json::to_value(&r)?;
         v["sequences"] = serde_json::json!(c.sequence);

@@ -13,7 +13,8 @@ use crate::progress::Bars;
 pub fn report(c: ReportCmd, bars: &Bars) -> Result<()> {
     let outcome = crate::commands::evaluate(&c.eval, bars)?;
     out!("{}", outcome.printed());
-    let sections = outcome.sections();
+    let model = outcome.model().map(str::to_string);
+    let sections = outcome.into_sections();
     if sections.is_empty() {
         anyhow::bail!("{}: the evaluation gave nothing to report", c.out.display());
     }
@@ -33,7 +34,7 @@ pub fn report(c: ReportCmd, bars: &Bars) -> Result<()> {
         c.title.unwrap_or_else(|| "placekit evaluation".into()),
         command,
     );
-    page.model = outcome.model().map(str::to_string);
+    page.model = model;
     page.sections = sections;
     page.write(&c.out)?;
     outln!("wrote {}", c.out.display());

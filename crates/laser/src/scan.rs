@@ -118,9 +118,20 @@ pub struct Scan {
     pub pose: Option<Pose>,
 }
 
+/// A time stamp that orders frames: NaN or an infinity is refused (a NaN used to sort scans
+/// anywhere; issue 29). Every scan's, and the label files' and odometry's of a log.
+pub(crate) fn finite_time(t: f64) -> std::result::Result<f64, String> {
+    if t.is_finite() {
+        Ok(t)
+    } else {
+        Err(format!("the time stamp {t} is not a finite number"))
+    }
+}
+
 impl Scan {
-    /// A scan of `ranges` (metres) over `geometry`. A range at or beyond the maximum range,
-    /// or `f32::INFINITY`, is a no-return; NaN and negative ranges are refused.
+    /// A scan of `ranges` (metres) over `geometry` at `timestamp` (finite). A range at or
+    /// beyond the maximum range, or `f32::INFINITY`, is a no-return; NaN and negative ranges
+    /// are refused.
     pub fn new(
         ranges: Vec<f32>,
         geometry: ScanGeometry,
@@ -128,6 +139,7 @@ impl Scan {
         pose: Option<Pose>,
     ) -> Result<Scan> {
         geometry.check()?;
+        finite_time(timestamp).map_err(Error::InvalidData)?;
         if ranges.len() != geometry.beams {
             return Err(Error::InvalidData(format!(
                 "{} ranges for {} beams",
@@ -244,6 +256,11 @@ mod tests {
         assert!(Scan::new(vec![1.0, -0.1], geometry(2, 1.0), 0.0, None).is_err());
         assert!(Scan::new(vec![1.0], geometry(2, 1.0), 0.0, None).is_err());
         assert!(Scan::new(vec![], geometry(0, 1.0), 0.0, None).is_err());
+        // A scan's time stamp orders frames: whatever builds the scan (a log, a bag, Python).
+        for t in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let e = Scan::new(vec![1.0, 2.0], geometry(2, 1.0), t, None).unwrap_err();
+            assert!(e.to_string().contains("not a finite number"), "{e}");
+        }
     }
 
     #[test]

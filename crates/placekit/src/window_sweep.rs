@@ -52,9 +52,9 @@ pub struct WindowSweep {
 }
 
 /// The title of the sweep's figure.
-pub const SWEEP_TITLE: &str = "accuracy against the integration window L";
+const SWEEP_TITLE: &str = "accuracy against the integration window L";
 /// The x axis of the sweep's figure.
-pub const SWEEP_X_LABEL: &str = "window length L (frames)";
+const SWEEP_X_LABEL: &str = "window length L (frames)";
 
 impl WindowSweep {
     /// The table `eval --sweep-window` prints, over `sequences` sequences: a row per curve
@@ -93,7 +93,7 @@ impl WindowSweep {
 
     /// Every curve with the Bayes filter and single frames as flat lines: (name, one accuracy
     /// per window length), what the figure draws.
-    pub fn curves(&self) -> Vec<(String, Vec<f64>)> {
+    fn curves(&self) -> Vec<(String, Vec<f64>)> {
         let flat = |y: f64| vec![y; self.window.len()];
         let mut all: Vec<(String, Vec<f64>)> = self
             .sweep
@@ -105,7 +105,7 @@ impl WindowSweep {
         all
     }
 
-    /// The report's section: the figure of [`WindowSweep::curves`] and its numbers.
+    /// The report's section: the figure of its curves and their numbers.
     pub fn section(&self) -> Section {
         Section::Sweep {
             heading: SWEEP_TITLE.into(),

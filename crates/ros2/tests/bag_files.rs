@@ -111,14 +111,26 @@ fn write_compressed(path: &Path, compression: mcap::Compression) {
     w.finish().unwrap();
 }
 
-fn read_all(path: &Path) -> Vec<(String, u64, Vec<u8>)> {
-    BagReader::open(path)
-        .unwrap()
-        .map(|m| {
-            let m = m.unwrap();
-            (m.channel.topic.clone(), m.log_time, m.data)
-        })
-        .collect()
+/// A message as the tests compare them: topic, log time, bytes.
+type ReadMessage = (String, u64, Vec<u8>);
+
+fn read_all(path: &Path) -> Vec<ReadMessage> {
+    let (messages, error) = read_to_error(path);
+    assert_eq!(error, None, "{}", path.display());
+    messages
+}
+
+/// The messages (topic, log time, bytes) a strict reader gives, and the error that ends it.
+fn read_to_error(path: &Path) -> (Vec<ReadMessage>, Option<String>) {
+    let mut got = Vec::new();
+    let mut error = None;
+    for m in BagReader::open(path).unwrap() {
+        match m {
+            Ok(m) => got.push((m.channel.topic.clone(), m.log_time, m.data)),
+            Err(e) => error = Some(e.to_string()),
+        }
+    }
+    (got, error)
 }
 
 #[test]
@@ -199,14 +211,7 @@ fn a_bag_cut_anywhere_gives_the_messages_before_the_cut_then_a_named_error() {
     let mut previous = 0;
     for at in (0..bytes.len()).step_by(97).chain([bytes.len() - 1]) {
         std::fs::write(&cut, &bytes[..at]).unwrap();
-        let mut got = Vec::new();
-        let mut error = None;
-        for m in BagReader::open(&cut).unwrap() {
-            match m {
-                Ok(m) => got.push((m.channel.topic.clone(), m.log_time, m.data)),
-                Err(e) => error = Some(e.to_string()),
-            }
-        }
+        let (got, error) = read_to_error(&cut);
         assert_eq!(
             got[..],
             all[..got.len()],
@@ -250,14 +255,7 @@ fn a_damaged_byte_outside_the_chunks_records_fails_the_data_sections_crc() {
     }
     let damaged = d.path().join("damaged.mcap");
     std::fs::write(&damaged, &bytes).unwrap();
-    let mut got = Vec::new();
-    let mut error = None;
-    for m in BagReader::open(&damaged).unwrap() {
-        match m {
-            Ok(m) => got.push((m.channel.topic.clone(), m.log_time, m.data)),
-            Err(e) => error = Some(e.to_string()),
-        }
-    }
+    let (got, error) = read_to_error(&damaged);
     // Every message is read (the chunks' records are sound), then the file is named damaged.
     assert_eq!(got, all);
     let e = error.expect("an error for the data section's CRC");

@@ -49,11 +49,12 @@ pub(super) fn eval_exploratory(out: &mut Outcome, c: &EvalCmd, bars: &Bars) -> R
     if let Some(j) = &c.json {
         write_json(j, &report)?;
     }
+    let table = report.table();
     out.section(
-        report.table(),
+        table.clone(),
         Section::Text {
             heading: format!("exploratory room categorization over {} trials", c.trials),
-            text: report.table(),
+            text: table,
         },
     );
     Ok(())

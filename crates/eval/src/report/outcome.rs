@@ -94,13 +94,13 @@ impl Outcome {
             .collect()
     }
 
-    /// The page's sections, in order.
-    pub fn sections(&self) -> Vec<Section> {
+    /// The page's sections, in order (after [`Outcome::printed`]: the outcome is used up).
+    pub fn into_sections(self) -> Vec<Section> {
         self.entries
-            .iter()
+            .into_iter()
             .filter_map(|e| match e {
                 Entry::Text(_) => None,
-                Entry::Section { section, .. } => Some(section.clone()),
+                Entry::Section { section, .. } => Some(section),
             })
             .collect()
     }
@@ -134,16 +134,16 @@ mod tests {
                 report.table()
             )
         );
-        let sections = o.sections();
+        assert_eq!(o.model(), None);
+        o.set_model("first".into());
+        o.set_model("classes corridor, room".into());
+        assert_eq!(o.model(), Some("classes corridor, room"));
+        let sections = o.into_sections();
         assert_eq!(sections.len(), 2);
         assert!(
             matches!(&sections[0], Section::Accuracy { heading, report: r } if heading == "single scans" && *r == report)
         );
         assert!(matches!(&sections[1], Section::Text { heading, .. } if heading == "a figure"));
-        assert_eq!(o.model(), None);
-        o.set_model("first".into());
-        o.set_model("classes corridor, room".into());
-        assert_eq!(o.model(), Some("classes corridor, room"));
         assert_eq!(Outcome::new().printed(), "");
     }
 }

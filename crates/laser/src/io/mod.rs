@@ -120,22 +120,13 @@ pub(crate) fn scan_from(
     timestamp: f64,
     pose: crate::scan::Pose,
 ) -> std::result::Result<crate::scan::Scan, String> {
-    finite_time(timestamp)?;
     crate::scan::Scan::new(ranges, geometry, timestamp, Some(pose)).map_err(|e| match e {
         Error::InvalidData(m) => m,
         other => other.to_string(),
     })
 }
 
-/// A time stamp that orders frames: NaN or an infinity is refused (label files refuse them
-/// too; a NaN used to sort scans anywhere; issue 29).
-pub(crate) fn finite_time(t: f64) -> std::result::Result<f64, String> {
-    if t.is_finite() {
-        Ok(t)
-    } else {
-        Err(format!("the time stamp {t} is not a finite number"))
-    }
-}
+pub(crate) use crate::scan::finite_time;
 
 /// Parses field `i` of `fields` as a number, naming it in the error.
 pub(crate) fn field<T: std::str::FromStr>(

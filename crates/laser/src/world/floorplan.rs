@@ -222,14 +222,15 @@ pub fn build(rows: &[PlanRow], name: &str, params: &FloorplanParams) -> Result<W
     let w_m = (max_x - min_x) * scale + 2.0 * margin;
     let h_m = (max_y - min_y) * scale + 2.0 * margin;
     let (width, height) = ((w_m / res).ceil() as usize, (h_m / res).ceil() as usize);
-    if super::check_size(name, width, height).is_err() {
-        return Err(Error::InvalidData(format!(
-            "the plan is {w_m:.0} m x {h_m:.0} m: over {} cells of {res} m per side or {} in all \
-             (wrong scale?)",
-            super::MAX_SIDE,
-            super::MAX_CELLS
-        )));
-    }
+    super::check_size(name, width, height).map_err(|e| {
+        let why = match e {
+            Error::InvalidData(m) => m,
+            other => other.to_string(),
+        };
+        Error::InvalidData(format!(
+            "the plan is {w_m:.0} m x {h_m:.0} m at {res} m per cell (wrong scale?): {why}"
+        ))
+    })?;
     let mut world = World::new(name, width, height, res)?;
     // Plan pixels (y down) to metres (y up).
     let to_m = |p: (f64, f64)| {
@@ -619,5 +620,16 @@ mod tests {
             .contains("scale"));
         assert!(build(&[], "x", &p).is_err());
         assert!(parse_plan("0 0 a 0 wall", Path::new("x")).is_err());
+        // A plan whose scale makes it larger than the cell budget: the budget's own words.
+        let wall = parse_plan("0 0 100 0 wall 1 1\n0 0 0 100 wall 1 1\n", Path::new("x")).unwrap();
+        let huge = FloorplanParams {
+            scale: Some(5.0),
+            ..FloorplanParams::default()
+        };
+        let e = build(&wall, "big", &huge).unwrap_err().to_string();
+        assert!(
+            e.contains("wrong scale?") && e.contains("over the budget of"),
+            "{e}"
+        );
     }
 }
