@@ -1002,6 +1002,14 @@ mod tests {
             (grid.fold_scheme, grid.cv_score, grid.folds),
             (FoldScheme::Blocks, CvScore::Posteriors, 4)
         );
+        // The library's preset (`TrainParams::hoc_linear_svm`) searches the same grid the
+        // same way: the two spellings of Uršič et al.'s system cannot drift apart.
+        let library =
+            placekit_laser::shop::PartLibrary::layer1_only(Default::default(), Default::default());
+        match &TrainParams::hoc_linear_svm(library, 1, true).classifier {
+            ClassifierSpec::Svm(preset) => assert_eq!(preset.search.as_ref(), Some(grid)),
+            other => panic!("{other:?}"),
+        }
         // The preset's 4 folds never override the user's.
         let eight = TrainConfig {
             folds: Some(8),
