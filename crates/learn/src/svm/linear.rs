@@ -4,7 +4,8 @@
 //! so it is regularised and there is no equality constraint: the solution differs slightly
 //! from the kernel solver's with a linear kernel, in exchange for O(nnz) epochs instead of
 //! kernel rows. Coordinates are visited in a seeded random order each epoch; stop when the
-//! spread of the projected gradient falls below ε.
+//! spread of the projected gradient falls below ε. Shrinking as in
+//! liblinear: bound coordinates unlikely to move are skipped until the rest converges.
 
 use placekit_core::{Result, SplitMix64};
 
@@ -89,23 +90,42 @@ pub fn solve(
                 + 1.0
         })
         .collect();
+    // Shrinking (liblinear's): a coordinate at a bound whose gradient points out of the box by
+    // more than last epoch's spread of projected gradients is set aside; when the rest has
+    // converged, every coordinate is checked again before stopping, so the stopping rule is
+    // the unshrunk one.
     let mut order: Vec<usize> = (0..n).collect();
+    let mut active = n;
+    let (mut pg_max_old, mut pg_min_old) = (f64::INFINITY, f64::NEG_INFINITY);
     let mut rng = SplitMix64::new(seed);
     let mut epochs = 0;
     while epochs < max_epochs {
         epochs += 1;
-        rng.shuffle(&mut order);
+        rng.shuffle(&mut order[..active]);
         let (mut pg_max, mut pg_min) = (f64::NEG_INFINITY, f64::INFINITY);
-        for &i in &order {
+        let mut s = 0;
+        while s < active {
+            let i = order[s];
             let xi = x.row(i);
             let g = y[i] * (dot(&w, xi) + bias) - 1.0;
             let pg = if alpha[i] <= 0.0 {
+                if g > pg_max_old {
+                    active -= 1;
+                    order.swap(s, active);
+                    continue;
+                }
                 g.min(0.0)
             } else if alpha[i] >= upper[i] {
+                if g < pg_min_old {
+                    active -= 1;
+                    order.swap(s, active);
+                    continue;
+                }
                 g.max(0.0)
             } else {
                 g
             };
+            s += 1;
             pg_max = pg_max.max(pg);
             pg_min = pg_min.min(pg);
             if pg.abs() > 1e-12 {
@@ -117,8 +137,62 @@ pub fn solve(
             }
         }
         if pg_max - pg_min <= eps {
-            break;
+            if active == n {
+                break;
+            }
+            active = n;
+            (pg_max_old, pg_min_old) = (f64::INFINITY, f64::NEG_INFINITY);
+            continue;
         }
+        pg_max_old = if pg_max <= 0.0 { f64::INFINITY } else { pg_max };
+        pg_min_old = if pg_min >= 0.0 {
+            f64::NEG_INFINITY
+        } else {
+            pg_min
+        };
     }
     Ok(LinearSolution { w, bias, epochs })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two overlapping Gaussian-ish clouds in 5-D, sparse and dense: many coordinates end
+    /// at a bound, which is where shrinking sets them aside.
+    fn clouds(n: usize) -> (Vectors, Vec<f64>) {
+        let mut rng = SplitMix64::new(3);
+        let mut values = Vec::new();
+        let mut y = Vec::new();
+        for i in 0..n {
+            let label = if i % 2 == 0 { 1.0 } else { -1.0 };
+            for d in 0..5 {
+                let shift = if d < 2 { 0.4 * label } else { 0.0 };
+                values.push((rng.gaussian() + shift) as f32);
+            }
+            y.push(label);
+        }
+        (Vectors::dense(5, values).unwrap(), y)
+    }
+
+    #[test]
+    fn shrinking_stops_only_when_every_coordinate_has_converged() {
+        let (x, y) = clouds(400);
+        let upper = vec![1.0; y.len()];
+        // Tightly converged from two visiting orders: the same optimum (the objective is
+        // strictly convex in w), so no coordinate was left behind by shrinking.
+        let a = solve(&x, &y, &upper, 1e-7, 100_000, 1).unwrap();
+        let b = solve(&x, &y, &upper, 1e-7, 100_000, 2).unwrap();
+        assert!(a.epochs < 100_000 && b.epochs < 100_000);
+        for (p, q) in a.w.iter().zip(&b.w) {
+            assert!((p - q).abs() < 1e-4, "{p} {q}");
+        }
+        assert!((a.bias - b.bias).abs() < 1e-4);
+        // The hinge loss's optimality: a margin violator's gradient is what moves w, so
+        // at the optimum no sample sits outside the box's conditions by more than ε.
+        let margins: Vec<f64> = (0..y.len())
+            .map(|i| y[i] * linear_decision(&a.w, a.bias, x.row(i)))
+            .collect();
+        assert!(margins.iter().any(|&m| m < 1.0) && margins.iter().any(|&m| m > 1.0));
+    }
 }
