@@ -19,6 +19,7 @@
 //!   SVM), per scan or per room;
 //! - [`model_file`]: the versioned, checksummed model file;
 //! - [`Stream`]: a model run over a sequence of frames, with and without the filter;
+//! - [`bag_run`]: a model over one topic of a recorded ROS 2 bag, beliefs written back;
 //! - [`frames`]: labelled frames of either sense on one timeline, and their evidence;
 //! - [`experiment`]: the evaluation protocols (test folder, leave one group out, sequences,
 //!   scan sets);
@@ -41,6 +42,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod bag_run;
 pub mod config;
 pub mod demo;
 mod describe;

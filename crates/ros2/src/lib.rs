@@ -4,7 +4,7 @@
 //! read message by message ([`bag_reader`]), the CDR encoding of ROS 2 messages ([`cdr`]),
 //! `sensor_msgs` images, compressed images and laser scans decoded into placekit's frames
 //! ([`messages`]) and read topic by topic ([`topic`]), and placekit's beliefs written back as a bag topic ([`belief`], on
-//! [`bag_writer`]).
+//! [`bag_writer`]); scans and image files written as a topic ([`sensor_bag`]).
 #![deny(missing_docs)]
 
 pub mod bag_reader;
@@ -12,6 +12,7 @@ pub mod bag_writer;
 pub mod belief;
 pub mod cdr;
 pub mod messages;
+pub mod sensor_bag;
 pub mod topic;
 
 pub use bag_reader::{BagReader, Channel, Message};

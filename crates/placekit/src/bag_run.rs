@@ -1,0 +1,147 @@
+//! A model run over one topic of a recorded ROS 2 bag: every message decoded, through the
+//! model's [`Stream`](crate::Stream) (its evidence and the temporal integrator's belief), each
+//! answer handed to the caller and, optionally, written back as a `placekit_msgs/PlaceBelief`
+//! topic stamped like the classified message. The topic's schema must match the model's sense;
+//! a message that does not decode is the caller's to report or (`strict`) the end of the run;
+//! what was classified before a failure is kept (the belief bag is finished either way).
+
+use std::path::Path;
+
+use placekit_core::{Error, Result};
+use placekit_ros2::bag_reader::SkippedChunk;
+use placekit_ros2::{BeliefWriter, Header, PlaceBelief, SensorType, TopicReader};
+
+use crate::describe::Sense;
+use crate::pipeline::Model;
+use crate::stream::FrameOutput;
+
+/// How a bag's topic is read.
+#[derive(Clone, Debug, Default)]
+pub struct BagRunOptions {
+    /// Skip damaged chunks (the messages of every complete chunk are classified).
+    pub lenient: bool,
+    /// A message that does not decode or classify ends the run (by default it is reported
+    /// and skipped).
+    pub strict: bool,
+}
+
+/// One message's answer, as handed to the caller.
+pub struct BagAnswer<'a> {
+    /// Its position among the topic's messages (from 0).
+    pub index: usize,
+    /// `BAG#t=STAMP` (the message's header stamp) for an answer, `BAG#INDEX` (its place in
+    /// the bag) for a message that failed.
+    pub name: String,
+    /// The answer, or why there is none.
+    pub output: std::result::Result<&'a FrameOutput, &'a Error>,
+}
+
+/// What a run leaves once the topic is read.
+#[derive(Debug)]
+pub struct BagRun {
+    /// Every answer, in message order.
+    pub outputs: Vec<FrameOutput>,
+    /// The damaged chunks skipped (`lenient`), and the later messages lost with them.
+    pub skipped: (Vec<SkippedChunk>, usize),
+    /// What ended the run early: a damaged bag, a topic of the other sense, or (`strict`) a
+    /// message that failed.
+    pub failure: Option<Error>,
+}
+
+/// The belief message for one answer.
+pub fn place_belief(model: &Model, header: Header, o: &FrameOutput) -> PlaceBelief {
+    let classes = model.classes();
+    PlaceBelief {
+        header,
+        classes: classes.names().to_vec(),
+        frame_posterior: o.posterior(),
+        posterior: o.filtered_posterior(),
+        predicted: classes.name(o.predicted).to_string(),
+        filtered: classes.name(o.filtered).to_string(),
+    }
+}
+
+/// Runs `model` over `topic` of `bag`, calling `visit` with every message's answer, and
+/// writing the beliefs to `beliefs` when given. An error of `visit` (its output failing)
+/// ends the run at once.
+pub fn classify_topic<E: From<Error>>(
+    model: &Model,
+    bag: &Path,
+    topic: &str,
+    options: &BagRunOptions,
+    mut beliefs: Option<BeliefWriter>,
+    mut visit: impl FnMut(BagAnswer) -> std::result::Result<(), E>,
+) -> std::result::Result<BagRun, E> {
+    let mut stream = model.stream()?;
+    let camera = model.descriptor().sense() == Sense::Camera;
+    let loader = model.image_loader().clone();
+    let mut reader = if options.lenient {
+        TopicReader::open_lenient(bag, topic, loader)?
+    } else {
+        TopicReader::open(bag, topic, loader)?
+    };
+    let mut outputs = Vec::new();
+    let mut failure = None;
+    for (index, m) in reader.by_ref().enumerate() {
+        let m = match m {
+            Ok(m) => m,
+            Err(e) => {
+                failure = Some(e);
+                break;
+            }
+        };
+        // The topic's schema says what every message is: a topic of the other sense is one
+        // wrong argument (exit 2), not an error per message with exit 0 (issue 29).
+        let is_image = m.kind != SensorType::LaserScan;
+        if is_image != camera {
+            let what = |image: bool| if image { "images" } else { "laser scans" };
+            failure = Some(Error::param(
+                "topic",
+                format!(
+                    "{}: {topic} carries {} ({}), the model reads {}",
+                    bag.display(),
+                    what(is_image),
+                    m.kind.name(),
+                    what(camera)
+                ),
+            ));
+            break;
+        }
+        let answer: Result<(FrameOutput, Header)> = m
+            .frame
+            .and_then(|f| Ok((stream.push_sensor(&f)?, f.header)));
+        match answer {
+            Ok((o, header)) => {
+                let name = format!("{}#t={}", bag.display(), header.stamp.text());
+                visit(BagAnswer {
+                    index,
+                    name,
+                    output: Ok(&o),
+                })?;
+                if let Some(b) = &mut beliefs {
+                    b.write(m.log_time, &place_belief(model, header, &o))?;
+                }
+                outputs.push(o);
+            }
+            Err(e) if options.strict => {
+                failure = Some(e);
+                break;
+            }
+            Err(e) => visit(BagAnswer {
+                index,
+                name: format!("{}#{}", bag.display(), m.index),
+                output: Err(&e),
+            })?,
+        }
+    }
+    // What was classified is kept, even when the bag ends in damage.
+    if let Some(b) = beliefs {
+        b.finish()?;
+    }
+    let (skipped, orphans) = reader.skipped();
+    Ok(BagRun {
+        outputs,
+        skipped: (skipped.to_vec(), orphans),
+        failure,
+    })
+}
