@@ -11,7 +11,6 @@ use placekit::Model;
 
 use crate::args::{BagEncoding, ClassifyCmd, MakeBagCmd};
 use crate::inputs::{frames_from_inputs, read_scans};
-use crate::output::tracks;
 use crate::output::FrameWriter;
 use crate::usage::usage;
 
@@ -61,7 +60,7 @@ pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path) -> Result<()> {
         placekit::eval::plot::timeline(
             p,
             model.classes().names(),
-            &tracks(None, &run.outputs),
+            &placekit::timeline_tracks(None, &run.outputs),
             "placekit classify (bag)",
         )?;
     }

@@ -47,7 +47,6 @@ use anyhow::Result;
 use placekit::core::ClassSet;
 use placekit::eval::dataset::Sequence;
 use placekit::eval::metrics::Report;
-use placekit::eval::plot::Track;
 use placekit::eval::report::{Outcome, Section};
 use placekit::temporal::ChangePointParams;
 use placekit::window_sweep::{window_sweep, SweepSettings};
@@ -354,26 +353,4 @@ pub(crate) fn test_report(
         write_json(j, r)?;
     }
     Ok(())
-}
-
-pub(crate) fn tracks(
-    truth: Option<&[Option<usize>]>,
-    outputs: &[placekit::FrameOutput],
-) -> Vec<Track> {
-    let mut t = Vec::new();
-    if let Some(truth) = truth {
-        t.push(Track {
-            name: "ground truth".into(),
-            labels: truth.to_vec(),
-        });
-    }
-    t.push(Track {
-        name: "filtered".into(),
-        labels: outputs.iter().map(|o| Some(o.filtered)).collect(),
-    });
-    t.push(Track {
-        name: "unfiltered".into(),
-        labels: outputs.iter().map(|o| Some(o.predicted)).collect(),
-    });
-    t
 }

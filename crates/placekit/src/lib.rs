@@ -66,7 +66,7 @@ pub use pipeline::{
     FeatureSpec, GridSpec, Model, Provenance, Quantizer, SvmSpec, TemporalModel, TrainParams,
 };
 pub use progress::{NoProgress, Progress};
-pub use stream::{FrameOutput, Stream};
+pub use stream::{timeline_tracks, FrameOutput, Stream};
 
 pub use placekit_core as core;
 pub use placekit_eval as eval;

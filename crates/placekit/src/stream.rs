@@ -40,6 +40,31 @@ impl FrameOutput {
     }
 }
 
+/// A run's timeline bars for [`placekit_eval::plot::timeline`]: the ground truth (when
+/// known), then the filtered and the unfiltered decisions.
+pub fn timeline_tracks(
+    truth: Option<&[Option<usize>]>,
+    outputs: &[FrameOutput],
+) -> Vec<placekit_eval::plot::Track> {
+    use placekit_eval::plot::Track;
+    let mut t = Vec::new();
+    if let Some(truth) = truth {
+        t.push(Track {
+            name: "ground truth".into(),
+            labels: truth.to_vec(),
+        });
+    }
+    t.push(Track {
+        name: "filtered".into(),
+        labels: outputs.iter().map(|o| Some(o.filtered)).collect(),
+    });
+    t.push(Track {
+        name: "unfiltered".into(),
+        labels: outputs.iter().map(|o| Some(o.predicted)).collect(),
+    });
+    t
+}
+
 /// A model running over a sequence of frames: `Stream<&Model>` from [`Model::stream`], or
 /// `Stream<Arc<Model>>` from [`Stream::shared`] for callers that cannot hold a borrow (the
 /// Python binding).
@@ -153,4 +178,27 @@ fn integrate(
         filtered,
         filtered_log_posterior,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn timeline_tracks_are_the_truth_then_filtered_then_unfiltered() {
+        let out = |predicted, filtered| FrameOutput {
+            predicted,
+            log_posterior: vec![0.0; 3],
+            filtered,
+            filtered_log_posterior: vec![0.0; 3],
+        };
+        let outputs = [out(0, 1), out(2, 1)];
+        let t = timeline_tracks(Some(&[Some(1), None]), &outputs);
+        let names: Vec<&str> = t.iter().map(|t| t.name.as_str()).collect();
+        assert_eq!(names, ["ground truth", "filtered", "unfiltered"]);
+        assert_eq!(t[0].labels, [Some(1), None]);
+        assert_eq!(t[1].labels, [Some(1), Some(1)]);
+        assert_eq!(t[2].labels, [Some(0), Some(2)]);
+        assert_eq!(timeline_tracks(None, &outputs).len(), 2);
+    }
 }

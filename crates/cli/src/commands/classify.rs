@@ -14,7 +14,7 @@ use placekit::{model_file, Model, TemporalModel};
 use crate::args::ClassifyCmd;
 use crate::config::apply_temporal;
 use crate::inputs::{frames_from_inputs, read_scans};
-use crate::output::{tracks, FrameWriter};
+use crate::output::FrameWriter;
 use crate::progress::Bars;
 use crate::usage::usage;
 
@@ -111,7 +111,7 @@ fn classify_frames<W: Write>(
     writer.flush()?;
     if let Some(p) = &c.plot {
         let labelled = timeline.frames.iter().any(|f| f.label.is_some());
-        let t = tracks(labelled.then_some(truth.as_slice()), &outputs);
+        let t = placekit::timeline_tracks(labelled.then_some(truth.as_slice()), &outputs);
         let title = match frames {
             LabelledFrames::Images(_) => "placekit classify",
             LabelledFrames::Scans(_) => "placekit classify (laser)",
@@ -176,7 +176,7 @@ fn classify_stdin<W: Write>(
         timeline_plot(
             p,
             model.classes().names(),
-            &tracks(None, &outputs),
+            &placekit::timeline_tracks(None, &outputs),
             "placekit classify",
         )?;
     }

@@ -17,7 +17,7 @@ use placekit::{summary, FrameOutput, Model};
 
 use crate::args::EvalCmd;
 use crate::inputs::read_scans;
-use crate::output::{numbered, run_reports, sweep_sequences, tracks, write_json};
+use crate::output::{numbered, run_reports, sweep_sequences, write_json};
 use crate::progress::Bars;
 use crate::usage::usage;
 
@@ -99,14 +99,14 @@ pub(super) fn report_scan_run(
         timeline(
             p,
             model.classes().names(),
-            &tracks(Some(&run.truth), &run.outputs),
+            &placekit::timeline_tracks(Some(&run.truth), &run.outputs),
             TITLE,
         )?;
     }
     out.figure(Section::Timeline {
         heading: TITLE.into(),
         classes: model.classes().names().to_vec(),
-        tracks: tracks(Some(&run.truth), &run.outputs),
+        tracks: placekit::timeline_tracks(Some(&run.truth), &run.outputs),
     });
     if let Some(p) = &c.map {
         draw_scan_map(p, model, set, &run.outputs, false)?;
@@ -154,7 +154,7 @@ fn report_sequence_runs(
         out.figure(Section::Timeline {
             heading: title.clone(),
             classes: model.classes().names().to_vec(),
-            tracks: tracks(Some(&run.truth), &run.outputs),
+            tracks: placekit::timeline_tracks(Some(&run.truth), &run.outputs),
         });
         if let Some(p) = &c.plot {
             let p = if runs.len() > 1 {
@@ -165,7 +165,7 @@ fn report_sequence_runs(
             timeline(
                 &p,
                 model.classes().names(),
-                &tracks(Some(&run.truth), &run.outputs),
+                &placekit::timeline_tracks(Some(&run.truth), &run.outputs),
                 &title,
             )?;
         }
