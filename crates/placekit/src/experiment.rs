@@ -17,6 +17,7 @@ use placekit_core::{Error, Result};
 use placekit_eval::dataset::{ImageSet, ScanSet, Sequence};
 use placekit_eval::metrics::{Confusion, Report};
 use placekit_eval::protocol::{aggregate_groups, GroupedReport};
+use placekit_eval::report::Section;
 use placekit_laser::Scan;
 use serde::Serialize;
 
@@ -548,6 +549,69 @@ pub struct SequencePairsReport {
     pub mean_unfiltered: f64,
     /// Mean over pairs, with temporal integration.
     pub mean_filtered: f64,
+}
+
+impl SequencePairsReport {
+    /// The printed table: a line per ordered pair, then the means.
+    pub fn table(&self) -> String {
+        let mut text = String::from(
+            "train on one sequence, test on another: per-room averaged rate, per frame (with temporal integration)\n",
+        );
+        for p in &self.pairs {
+            text.push_str(&format!(
+                "train {} -> test {}: {:.2}% ({:.2}%), {} frames\n",
+                p.train,
+                p.test,
+                100.0 * p.unfiltered.mean_class_accuracy,
+                100.0 * p.filtered.mean_class_accuracy,
+                p.unfiltered.frames
+            ));
+        }
+        text.push_str(&format!(
+            "mean over {} ordered pairs: {:.2}% ({:.2}%)\n",
+            self.pairs.len(),
+            100.0 * self.mean_unfiltered,
+            100.0 * self.mean_filtered
+        ));
+        text
+    }
+
+    /// The report's section: the same rows as a table.
+    pub fn section(&self) -> Section {
+        let pct = |a: f64| format!("{:.2}%", 100.0 * a);
+        let mut rows: Vec<Vec<String>> = self
+            .pairs
+            .iter()
+            .map(|p| {
+                vec![
+                    p.train.clone(),
+                    p.test.clone(),
+                    pct(p.unfiltered.mean_class_accuracy),
+                    pct(p.filtered.mean_class_accuracy),
+                    p.unfiltered.frames.to_string(),
+                ]
+            })
+            .collect();
+        rows.push(vec![
+            format!("mean over {} ordered pairs", self.pairs.len()),
+            String::new(),
+            pct(self.mean_unfiltered),
+            pct(self.mean_filtered),
+            String::new(),
+        ]);
+        let header = [
+            "train",
+            "test",
+            "per frame",
+            "with temporal integration",
+            "frames",
+        ];
+        Section::Table {
+            heading: "train on one sequence, test on another (per-room averaged rate)".into(),
+            header: header.map(String::from).to_vec(),
+            rows,
+        }
+    }
 }
 
 /// [`sequence_pairs`] of named sequences, with the means over pairs.

@@ -38,62 +38,7 @@ fn eval_sequence_pairs(out: &mut Outcome, c: &EvalCmd, bars: &Bars) -> Result<()
         .collect::<placekit::core::Result<_>>()?;
     let r = sequence_pairs_report(&params, &sequences, bars)?;
     bars.finish();
-    let mut text = String::from(
-        "train on one sequence, test on another: per-room averaged rate, per frame (with temporal integration)\n",
-    );
-    for p in &r.pairs {
-        text.push_str(&format!(
-            "train {} -> test {}: {:.2}% ({:.2}%), {} frames\n",
-            p.train,
-            p.test,
-            100.0 * p.unfiltered.mean_class_accuracy,
-            100.0 * p.filtered.mean_class_accuracy,
-            p.unfiltered.frames
-        ));
-    }
-    let (u, f) = (r.mean_unfiltered, r.mean_filtered);
-    text.push_str(&format!(
-        "mean over {} ordered pairs: {:.2}% ({:.2}%)\n",
-        r.pairs.len(),
-        100.0 * u,
-        100.0 * f
-    ));
-    out.section(text, {
-        let pct = |a: f64| format!("{:.2}%", 100.0 * a);
-        let mut rows: Vec<Vec<String>> = r
-            .pairs
-            .iter()
-            .map(|p| {
-                vec![
-                    p.train.clone(),
-                    p.test.clone(),
-                    pct(p.unfiltered.mean_class_accuracy),
-                    pct(p.filtered.mean_class_accuracy),
-                    p.unfiltered.frames.to_string(),
-                ]
-            })
-            .collect();
-        rows.push(vec![
-            format!("mean over {} ordered pairs", r.pairs.len()),
-            String::new(),
-            pct(u),
-            pct(f),
-            String::new(),
-        ]);
-        Section::Table {
-            heading: "train on one sequence, test on another (per-room averaged rate)".into(),
-            header: [
-                "train",
-                "test",
-                "per frame",
-                "with temporal integration",
-                "frames",
-            ]
-            .map(String::from)
-            .to_vec(),
-            rows,
-        }
-    });
+    out.section(r.table(), r.section());
     if let Some(j) = &c.json {
         write_json(j, &r)?;
     }
