@@ -45,11 +45,14 @@ fn eval_sequence_pairs(out: &mut Outcome, c: &EvalCmd, bars: &Bars) -> Result<()
     Ok(())
 }
 
-/// `placekit eval`: the evaluation, then what it found printed.
+/// `placekit eval`: the evaluation, then what it found printed: also when a later step fails
+/// (a figure, a map, a JSON file that cannot be written), what was computed before it is
+/// printed, then the error.
 pub(crate) fn eval(c: EvalCmd, bars: &Bars) -> Result<()> {
-    let outcome = evaluate(&c, bars)?;
+    let mut outcome = Outcome::new();
+    let result = evaluate_into(&mut outcome, &c, bars);
     out!("{}", outcome.printed());
-    Ok(())
+    result
 }
 
 /// What `eval` finds with `c` (what it prints and what `placekit report` draws), its files
