@@ -239,13 +239,7 @@ pub struct ReportCmd {
     pub eval: EvalCmd,
 }
 
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
-pub enum FrameFormat {
-    /// frame,path,label,predicted,posterior,filtered,filtered_posterior,status
-    Csv,
-    /// One JSON object per line, with full posteriors and the class names they follow.
-    Jsonl,
-}
+pub use placekit::frame_lines::FrameFormat;
 
 #[derive(Args, Debug)]
 pub struct ClassifyCmd {

@@ -11,13 +11,12 @@ use placekit::Model;
 
 use crate::args::{BagEncoding, ClassifyCmd, MakeBagCmd};
 use crate::inputs::{frames_from_inputs, read_scans};
-use crate::output::FrameWriter;
 use crate::usage::usage;
 
 /// Classifies `--topic` of `bag`.
 pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path) -> Result<()> {
     let topic = c.topic.as_deref().unwrap_or_default();
-    let mut writer = FrameWriter::stdout(c.format, model.classes().clone())?;
+    let mut writer = crate::output::frame_writer(c.format, model.classes().clone())?;
     let beliefs = match &c.out {
         Some(p) => Some(BeliefWriter::new(p, &c.out_topic)?),
         None => None,
@@ -26,9 +25,12 @@ pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path) -> Result<()> {
         lenient: c.laser.lenient,
         strict: c.strict,
     };
-    let run = classify_topic(model, bag, topic, &options, beliefs, |a| match a.output {
-        Ok(o) => writer.write(a.index, Path::new(&a.name), None, o),
-        Err(e) => writer.write_error(a.index, &a.name, &e.to_string()),
+    let run = classify_topic(model, bag, topic, &options, beliefs, |a| -> Result<()> {
+        match a.output {
+            Ok(o) => writer.write(a.index, Path::new(&a.name), None, o)?,
+            Err(e) => writer.write_error(a.index, &a.name, &e.to_string())?,
+        }
+        Ok(())
     })?;
     writer.flush()?;
     let (skipped, orphans) = &run.skipped;

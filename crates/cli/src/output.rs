@@ -50,47 +50,16 @@ use placekit::eval::metrics::Report;
 use placekit::eval::report::{Outcome, Section};
 use placekit::temporal::ChangePointParams;
 use placekit::window_sweep::{window_sweep, SweepSettings};
-use placekit::{FrameOutput, Model};
+use placekit::Model;
 use serde::Serialize;
 
-use crate::args::{EvalCmd, FrameFormat};
-
-/// Writes one line per frame: its answer (status `ok`), or why it has none (status `error`:
-/// an unreadable image, a path that is not UTF-8); a JSON line names the classes of its
-/// posterior arrays.
-pub struct FrameWriter<W: Write> {
-    out: W,
-    format: FrameFormat,
-    classes: ClassSet,
-}
-
-#[derive(Serialize)]
-struct FrameLine<'a> {
-    frame: usize,
-    path: &'a str,
-    status: &'static str,
-    label: Option<&'a str>,
-    predicted: &'a str,
-    posterior: f64,
-    filtered: &'a str,
-    filtered_posterior: f64,
-    classes: &'a [String],
-    posteriors: Vec<f64>,
-    filtered_posteriors: Vec<f64>,
-}
-
-#[derive(Serialize)]
-struct ErrorLine<'a> {
-    frame: usize,
-    path: &'a str,
-    status: &'static str,
-    error: &'a str,
-}
+use crate::args::EvalCmd;
+pub use placekit::frame_lines::{csv_field, FrameFormat, FrameWriter};
 
 /// Standard output, buffered, whose errors say they are standard output's: a full disk under
 /// `> file` reads `stdout: No space left on device`, not a bare OS message (issue 29). The
 /// error keeps its kind, so a closed pipe still ends the command quietly. Every write of the
-/// CLI to stdout goes through it (`out!`, `outln!`, [`FrameWriter::stdout`], `describe`).
+/// CLI to stdout goes through it (`out!`, `outln!`, [`frame_writer`], `describe`).
 pub struct Stdout(std::io::BufWriter<std::io::StdoutLock<'static>>);
 
 /// Standard output for one command's results (flushed when dropped, or by `flush`).
@@ -119,97 +88,9 @@ impl Drop for Stdout {
     }
 }
 
-impl FrameWriter<Stdout> {
-    /// A writer of `classify`'s lines to standard output, buffered.
-    pub fn stdout(format: FrameFormat, classes: ClassSet) -> Result<Self> {
-        FrameWriter::new(stdout(), format, classes)
-    }
-}
-
-impl<W: Write> FrameWriter<W> {
-    pub fn new(mut out: W, format: FrameFormat, classes: ClassSet) -> Result<Self> {
-        if format == FrameFormat::Csv {
-            writeln!(
-                out,
-                "frame,path,label,predicted,posterior,filtered,filtered_posterior,status"
-            )?;
-        }
-        Ok(FrameWriter {
-            out,
-            format,
-            classes,
-        })
-    }
-
-    pub fn write(
-        &mut self,
-        frame: usize,
-        path: &Path,
-        label: Option<&str>,
-        o: &FrameOutput,
-    ) -> Result<()> {
-        let p = path.to_string_lossy();
-        match self.format {
-            FrameFormat::Csv => {
-                writeln!(
-                    self.out,
-                    "{frame},{},{},{},{:.6},{},{:.6},ok",
-                    csv_field(&p),
-                    csv_field(label.unwrap_or("")),
-                    self.classes.name(o.predicted),
-                    o.log_posterior[o.predicted].exp(),
-                    self.classes.name(o.filtered),
-                    o.filtered_log_posterior[o.filtered].exp()
-                )?;
-            }
-            FrameFormat::Jsonl => {
-                let line = FrameLine {
-                    frame,
-                    path: &p,
-                    status: "ok",
-                    label,
-                    predicted: self.classes.name(o.predicted),
-                    posterior: o.log_posterior[o.predicted].exp(),
-                    filtered: self.classes.name(o.filtered),
-                    filtered_posterior: o.filtered_log_posterior[o.filtered].exp(),
-                    classes: self.classes.names(),
-                    posteriors: o.posterior(),
-                    filtered_posteriors: o.filtered_posterior(),
-                };
-                serde_json::to_writer(&mut self.out, &line)?;
-                writeln!(self.out)?;
-            }
-        }
-        Ok(())
-    }
-
-    /// A frame without an answer: its number, its path as given and the error.
-    pub fn write_error(&mut self, frame: usize, path: &str, error: &str) -> Result<()> {
-        match self.format {
-            FrameFormat::Csv => writeln!(
-                self.out,
-                "{frame},{},,,,,,{}",
-                csv_field(path),
-                csv_field(&format!("error: {error}"))
-            )?,
-            FrameFormat::Jsonl => {
-                let line = ErrorLine {
-                    frame,
-                    path,
-                    status: "error",
-                    error,
-                };
-                serde_json::to_writer(&mut self.out, &line)?;
-                writeln!(self.out)?;
-            }
-        }
-        Ok(())
-    }
-
-    pub fn flush(&mut self) -> Result<()> {
-        self.out.flush()?;
-        Ok(())
-    }
+/// A writer of `classify`'s lines to standard output, buffered.
+pub fn frame_writer(format: FrameFormat, classes: ClassSet) -> Result<FrameWriter<Stdout>> {
+    Ok(FrameWriter::new(stdout(), format, classes)?)
 }
 
 /// Prints the first 10 of `notes` on stderr, then how many more there are (`... and N
@@ -224,15 +105,6 @@ pub fn print_notes<T: std::fmt::Display>(notes: impl IntoIterator<Item = T>, wha
     }
     if n > 10 {
         errln!("placekit: ... and {} more{what}", n - 10);
-    }
-}
-
-/// `s` as one CSV field (quoted when it holds a comma, a quote or a newline).
-pub fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
     }
 }
 

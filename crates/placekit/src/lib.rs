@@ -20,6 +20,7 @@
 //! - [`model_file`]: the versioned, checksummed model file;
 //! - [`Stream`]: a model run over a sequence of frames, with and without the filter;
 //! - [`bag_run`]: a model over one topic of a recorded ROS 2 bag, beliefs written back;
+//! - [`frame_lines`]: a run's answers as CSV or JSON lines, one per frame;
 //! - [`frames`]: labelled frames of either sense on one timeline, and their evidence;
 //! - [`experiment`]: the evaluation protocols (test folder, leave one group out, sequences,
 //!   scan sets);
@@ -50,6 +51,7 @@ pub mod experiment;
 pub mod exploratory;
 mod features;
 mod format2;
+pub mod frame_lines;
 pub mod frames;
 pub mod model_file;
 pub mod part_library_file;

@@ -40,7 +40,7 @@ pub(crate) fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
     if let Some(bag) = &c.bag {
         return crate::bag::classify(&model, &c, bag);
     }
-    let mut writer = FrameWriter::stdout(c.format, model.classes().clone())?;
+    let mut writer = crate::output::frame_writer(c.format, model.classes().clone())?;
     if c.list.as_deref() == Some(Path::new("-")) {
         return classify_stdin(&model, &mut writer, c.plot.as_deref(), c.strict);
     }
@@ -186,6 +186,6 @@ fn classify_stdin<W: Write>(
 /// `classify --laser-log`: one line per scan, frame by frame through the stream.
 fn classify_scans(model: &Model, c: &ClassifyCmd, bars: &Bars) -> Result<()> {
     let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
-    let mut writer = FrameWriter::stdout(c.format, model.classes().clone())?;
+    let mut writer = crate::output::frame_writer(c.format, model.classes().clone())?;
     classify_frames(model, LabelledFrames::Scans(&set), c, &mut writer, bars)
 }
