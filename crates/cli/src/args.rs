@@ -508,17 +508,7 @@ pub struct LearnPartsCmd {
     pub picture: Option<PathBuf>,
 }
 
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
-pub enum BagEncoding {
-    /// sensor_msgs/msg/CompressedImage holding each file's own bytes (JPEG or PNG files).
-    Compressed,
-    /// sensor_msgs/msg/Image, 8-bit RGB.
-    Rgb8,
-    /// sensor_msgs/msg/Image, 8-bit BGR (OpenCV's order).
-    Bgr8,
-    /// sensor_msgs/msg/Image, 8-bit grey.
-    Mono8,
-}
+pub use placekit::ros2::sensor_bag::ImageEncoding as BagEncoding;
 
 #[derive(Args, Debug)]
 pub struct MakeBagCmd {

@@ -9,7 +9,7 @@ use placekit::bag_run::{classify_topic, BagRunOptions};
 use placekit::ros2::BeliefWriter;
 use placekit::Model;
 
-use crate::args::{BagEncoding, ClassifyCmd, MakeBagCmd};
+use crate::args::{ClassifyCmd, MakeBagCmd};
 use crate::inputs::{frames_from_inputs, read_scans};
 use crate::usage::usage;
 
@@ -74,7 +74,7 @@ pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path) -> Result<()> {
 
 /// `make-bag`: images (files, folders, a sequence) or laser scans as one topic of a bag.
 pub fn make_bag(c: MakeBagCmd) -> Result<()> {
-    use placekit::ros2::sensor_bag::{self, ImageEncoding, SCAN_TOPIC};
+    use placekit::ros2::sensor_bag::{self, SCAN_TOPIC};
     if let Some(t) = &c.topic {
         // Before anything is read or written.
         placekit::ros2::bag_writer::check_topic(t)?;
@@ -97,12 +97,7 @@ pub fn make_bag(c: MakeBagCmd) -> Result<()> {
                 ))
             }
         };
-        let encoding = match c.encoding {
-            BagEncoding::Compressed => ImageEncoding::Compressed,
-            BagEncoding::Rgb8 => ImageEncoding::Rgb8,
-            BagEncoding::Bgr8 => ImageEncoding::Bgr8,
-            BagEncoding::Mono8 => ImageEncoding::Mono8,
-        };
+        let encoding = c.encoding;
         let topic = c.topic.as_deref().unwrap_or(encoding.default_topic());
         let images = seq.frames.iter().filter_map(|f| f.path.as_deref());
         sensor_bag::write_images(

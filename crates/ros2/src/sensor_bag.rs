@@ -13,16 +13,17 @@ use crate::bag_writer::BagWriter;
 use crate::messages::{encode_compressed_image, encode_image, encode_laser_scan};
 use crate::messages::{Header, SensorType, Stamp};
 
-/// How images are stored in the bag.
+/// How images are stored in the bag (the variants' comments are `make-bag --encoding`'s help).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum ImageEncoding {
-    /// `sensor_msgs/msg/CompressedImage` holding each file's own bytes (JPEG or PNG files).
+    /// sensor_msgs/msg/CompressedImage holding each file's own bytes (JPEG or PNG files).
     Compressed,
-    /// `sensor_msgs/msg/Image`, 8-bit RGB.
+    /// sensor_msgs/msg/Image, 8-bit RGB.
     Rgb8,
-    /// `sensor_msgs/msg/Image`, 8-bit BGR (OpenCV's order).
+    /// sensor_msgs/msg/Image, 8-bit BGR (OpenCV's order).
     Bgr8,
-    /// `sensor_msgs/msg/Image`, 8-bit grey.
+    /// sensor_msgs/msg/Image, 8-bit grey.
     Mono8,
 }
 
