@@ -12,6 +12,7 @@ use std::sync::Arc;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use placekit::config::TrainConfig;
 use placekit::eval::dataset::{ImageSet, Sequence};
+use placekit::experiment::{train_configured, TrainingFrames};
 use placekit::vision::decode::{Decoded, ImageLoader, PixelLayout};
 use placekit::{model_file, Describer, Description, FrameOutput, Model, NoProgress, Stream};
 use pyo3::create_exception;
@@ -147,14 +148,15 @@ fn train(
     let config = config(py, settings)?;
     let model = py
         .detach(|| -> placekit::core::Result<Model> {
-            let params = config.to_params()?;
             let mut set = ImageSet::training_folder(&data)?;
             if let Some(names) = &classes {
                 set = set.restrict(names)?;
             }
-            let mut model = Model::train_set(&params, &set, &NoProgress)?;
-            model.record_config(&config)?;
-            Ok(model)
+            let frames = TrainingFrames::Images {
+                set: &set,
+                skip_unreadable: false,
+            };
+            Ok(train_configured(&config, frames, &NoProgress)?.0)
         })
         .map_err(err)?;
     Ok(PyModel {
@@ -190,13 +192,12 @@ fn train_scans(
         .detach(|| -> placekit::core::Result<Model> {
             let set = scans.read()?;
             let classes = set.classes(classes.as_deref())?;
-            placekit::experiment::train_scans_configured(
-                &config,
-                &set,
-                &classes,
-                scan_stride,
-                &NoProgress,
-            )
+            let frames = TrainingFrames::Scans {
+                set: &set,
+                classes: &classes,
+                stride: scan_stride,
+            };
+            Ok(train_configured(&config, frames, &NoProgress)?.0)
         })
         .map_err(err)?;
     Ok(PyModel {

@@ -263,21 +263,63 @@ pub fn train_scan_set(
     Model::train_scans(params, classes.clone(), &scans, &labels, progress)
 }
 
-/// Trains a laser model as `placekit train --laser-log` does: `config` with the laser
-/// defaults ([`TrainConfig::laser_params`]), every `stride`-th scan of `set` labelled with one
-/// of `classes`, and the configuration recorded in the model (so that the CLI, the Python
-/// package and a configuration file give the same model file).
-pub fn train_scans_configured(
+/// What a model is trained on, as `placekit train` (and Python's `train` / `train_scans`)
+/// reads it: labelled image files, or the labelled scans of a scan set.
+#[derive(Clone, Copy)]
+pub enum TrainingFrames<'a> {
+    /// The images of an image set; `skip_unreadable`: a file that cannot be read or decoded
+    /// is left out (and returned) instead of failing the training.
+    Images {
+        /// The labelled images.
+        set: &'a ImageSet,
+        /// Skip (and return) unreadable images.
+        skip_unreadable: bool,
+    },
+    /// Every `stride`-th scan of `set` labelled with one of `classes`.
+    Scans {
+        /// The scans.
+        set: &'a ScanSet,
+        /// The classes, in the model's order.
+        classes: &'a placekit_core::ClassSet,
+        /// 1 keeps every labelled scan.
+        stride: usize,
+    },
+}
+
+/// Trains as `placekit train` does, one entry point for both senses: `config`'s parameters
+/// (for scans with the laser defaults, [`TrainConfig::laser_params`]), and the configuration
+/// recorded in the model, so that the CLI, the Python package and a configuration file give
+/// the same model file. Returns the images left out as unreadable beside the model.
+pub fn train_configured(
     config: &TrainConfig,
-    set: &ScanSet,
-    classes: &placekit_core::ClassSet,
-    stride: usize,
+    frames: TrainingFrames,
     progress: &dyn Progress,
-) -> Result<Model> {
-    let (config, params) = config.laser_params(classes)?;
-    let mut model = train_scan_set(&params, set, classes, stride, progress)?;
+) -> Result<(Model, Vec<Error>)> {
+    let (config, (mut model, skipped)) = match frames {
+        TrainingFrames::Images {
+            set,
+            skip_unreadable,
+        } => {
+            let params = config.to_params()?;
+            let trained = if skip_unreadable {
+                Model::train_set_skipping_unreadable(&params, set, progress)?
+            } else {
+                (Model::train_set(&params, set, progress)?, Vec::new())
+            };
+            (config.clone(), trained)
+        }
+        TrainingFrames::Scans {
+            set,
+            classes,
+            stride,
+        } => {
+            let (config, params) = config.laser_params(classes)?;
+            let model = train_scan_set(&params, set, classes, stride, progress)?;
+            (config, (model, Vec::new()))
+        }
+    };
     model.record_config(&config)?;
-    Ok(model)
+    Ok((model, skipped))
 }
 
 /// The VPC protocol: for each group, train on all other groups and test on it (single

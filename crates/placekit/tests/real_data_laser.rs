@@ -298,9 +298,12 @@ fn freiburg_079_single_shot_long_range_hoc_beats_floor() {
         },
         ..Default::default()
     };
-    let model =
-        placekit::experiment::train_scans_configured(&config, &train, &classes, 2, &NoProgress)
-            .unwrap();
+    let frames = experiment::TrainingFrames::Scans {
+        set: &train,
+        classes: &classes,
+        stride: 2,
+    };
+    let (model, _) = experiment::train_configured(&config, frames, &NoProgress).unwrap();
     let both = experiment::run(&model, &test, None, &NoProgress)
         .unwrap()
         .unfiltered

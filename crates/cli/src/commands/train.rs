@@ -2,8 +2,8 @@
 
 use anyhow::Result;
 use placekit::eval::dataset::ImageSet;
-use placekit::experiment::{evaluate_images, train_scans_configured};
-use placekit::{model_file, summary, Model};
+use placekit::experiment::{evaluate_images, train_configured, TrainingFrames};
+use placekit::{model_file, summary};
 
 use crate::args::TrainCmd;
 use crate::inputs::read_scans;
@@ -31,12 +31,11 @@ pub(crate) fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
         None => (set, None),
     };
     warn_matrix_budget(&params, set.items.len());
-    let (mut model, skipped) = if c.laser.lenient {
-        Model::train_set_skipping_unreadable(&params, &set, bars)?
-    } else {
-        (Model::train_set(&params, &set, bars)?, Vec::new())
+    let frames = TrainingFrames::Images {
+        set: &set,
+        skip_unreadable: c.laser.lenient,
     };
-    model.record_config(&config)?;
+    let (model, skipped) = train_configured(&config, frames, bars)?;
     model_file::save(&model, &c.out)?;
     bars.finish();
     crate::output::print_notes(skipped.iter().map(|e| format!("skipped {e}")), "");
@@ -67,13 +66,12 @@ pub(crate) fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
 fn train_scans(c: TrainCmd, bars: &Bars) -> Result<()> {
     let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
     let classes = set.classes(c.classes.classes.as_deref())?;
-    let model = train_scans_configured(
-        &c.model.config()?,
-        &set,
-        &classes,
-        c.laser.scan_stride,
-        bars,
-    )?;
+    let frames = TrainingFrames::Scans {
+        set: &set,
+        classes: &classes,
+        stride: c.laser.scan_stride,
+    };
+    let (model, _) = train_configured(&c.model.config()?, frames, bars)?;
     model_file::save(&model, &c.out)?;
     bars.finish();
     outln!(
