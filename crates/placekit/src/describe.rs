@@ -192,6 +192,25 @@ impl Descriptor {
         }
     }
 
+    /// The names of a laser descriptor's values, in order (Mozos et al.'s feature names,
+    /// `hoc0`, `hoc1`, ... for a HoC): the columns of `placekit describe --laser-log`. None
+    /// for the camera's descriptors and for combinations.
+    pub fn value_names(&self) -> Option<Vec<String>> {
+        match self {
+            Descriptor::Mozos { features, .. } => {
+                Some(features.names().iter().map(|n| n.to_string()).collect())
+            }
+            Descriptor::Hoc {
+                params, library, ..
+            } => Some(
+                (0..params.len(library))
+                    .map(|k| format!("hoc{k}"))
+                    .collect(),
+            ),
+            _ => None,
+        }
+    }
+
     /// The length of the descriptor's vector (cells of a CRFH).
     pub fn len(&self) -> usize {
         match self {
@@ -753,6 +772,25 @@ mod tests {
             "a room model needs whole rooms"
         );
         assert!(d.describe_room(&loader, &frames).is_err());
+    }
+
+    #[test]
+    fn value_names_name_every_value_of_a_laser_description() {
+        let scans = scans();
+        let mozos = Descriptor::Mozos {
+            features: MozosParams::default(),
+            sensor: None,
+        };
+        let names = mozos.value_names().unwrap();
+        let v = Describer::new(&mozos)
+            .unwrap()
+            .describe_scan(&scans[0])
+            .unwrap();
+        assert_eq!(names.len(), v.dense().unwrap().len());
+        assert_eq!(names.len(), mozos.len());
+        assert!(Descriptor::Combination(vec![mozos.clone(), mozos])
+            .value_names()
+            .is_none());
     }
 
     #[test]

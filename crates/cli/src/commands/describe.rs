@@ -3,7 +3,6 @@
 use std::io::Write;
 
 use anyhow::{Context, Result};
-use placekit::eval::dataset::ScanSet;
 use placekit::vision::decode::ImageLoader;
 use placekit::{model_file, Describer, Description};
 
@@ -101,7 +100,8 @@ pub(crate) fn describe(c: DescribeCmd) -> Result<()> {
     Ok(())
 }
 
-/// `describe --laser-log`: the features of every scan, CSV with a header.
+/// `describe --laser-log`: the features of every scan, CSV with a header (through the
+/// model's describer, as classification sees them); with `--picture`, a HoC's parts drawn.
 fn describe_scans(c: &DescribeCmd) -> Result<()> {
     let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
     let mut d = c.descriptor.clone();
@@ -111,18 +111,13 @@ fn describe_scans(c: &DescribeCmd) -> Result<()> {
         Some(m) => model_file::load(m)?.descriptor().clone(),
         None => d.descriptor()?,
     };
-    if let placekit::Descriptor::Hoc {
-        params, library, ..
-    } = &descriptor
+    if let (
+        Some(path),
+        placekit::Descriptor::Hoc {
+            params, library, ..
+        },
+    ) = (&c.picture, &descriptor)
     {
-        let Some(path) = &c.picture else {
-            let names: Vec<String> = (0..params.len(library))
-                .map(|k| format!("hoc{k}"))
-                .collect();
-            return write_feature_rows(&set, &names, |s| {
-                placekit::laser::hoc::describe(library, params, s)
-            });
-        };
         let scan = set
             .scans
             .get(c.scan)
@@ -137,25 +132,20 @@ fn describe_scans(c: &DescribeCmd) -> Result<()> {
         outln!("{title}; drew {}", path.display());
         return Ok(());
     }
-    let placekit::Descriptor::Mozos { features, .. } = &descriptor else {
-        return Err(usage(
-            "describe --laser-log prints laser features: use --descriptor mozos or hoc",
-        ));
-    };
-    write_feature_rows(&set, &features.names(), |s| features.describe(s))
-}
-
-/// One CSV row per scan, `scan,time,label,` then its features, under a header.
-fn write_feature_rows<N: AsRef<str>, V: IntoIterator<Item = f32>>(
-    set: &ScanSet,
-    names: &[N],
-    describe: impl Fn(&placekit::laser::scan::Scan) -> placekit::core::Result<V>,
-) -> Result<()> {
+    let names = descriptor.value_names().ok_or_else(|| {
+        usage("describe --laser-log prints laser features: use --descriptor mozos or hoc")
+    })?;
+    let mut describer = Describer::new(&descriptor)?;
     let mut out = crate::output::stdout();
-    let names: Vec<&str> = names.iter().map(|n| n.as_ref()).collect();
     writeln!(out, "scan,time,label,{}", names.join(","))?;
     for (i, s) in set.scans.iter().enumerate() {
-        let v = describe(s).with_context(|| format!("scan {i} of {}", set.groups[set.group[i]]))?;
+        let v = match describer.describe_scan(s) {
+            Ok(Description::Global(v)) => v,
+            Ok(_) => return Err(anyhow::anyhow!("scan {i}: not one feature vector")),
+            Err(e) => {
+                Err(e).with_context(|| format!("scan {i} of {}", set.groups[set.group[i]]))?
+            }
+        };
         write!(
             out,
             "{i},{},{}",
