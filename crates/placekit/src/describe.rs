@@ -727,6 +727,14 @@ mod tests {
     use placekit_laser::sensor::SensorModel;
     use placekit_laser::world::floorplan::{build, FloorplanParams};
 
+    /// Mozos et al.'s features with the default settings.
+    fn mozos() -> Descriptor {
+        Descriptor::Mozos {
+            features: MozosParams::default(),
+            sensor: None,
+        }
+    }
+
     /// Ten Hokuyo scans in a generated apartment's first room.
     fn scans() -> Vec<Scan> {
         let p = FloorplanParams {
@@ -748,10 +756,7 @@ mod tests {
     #[test]
     fn frames_and_rooms_describe_as_their_parts_do() {
         let scans = scans();
-        let mozos = Descriptor::Mozos {
-            features: MozosParams::default(),
-            sensor: None,
-        };
+        let mozos = mozos();
         let loader = ImageLoader::default();
         let mut d = Describer::new(&mozos).unwrap();
         let each: Vec<Description> = scans.iter().map(|s| d.describe_scan(s).unwrap()).collect();
@@ -777,10 +782,7 @@ mod tests {
     #[test]
     fn value_names_name_every_value_of_a_laser_description() {
         let scans = scans();
-        let mozos = Descriptor::Mozos {
-            features: MozosParams::default(),
-            sensor: None,
-        };
+        let mozos = mozos();
         let names = mozos.value_names().unwrap();
         let v = Describer::new(&mozos)
             .unwrap()
@@ -810,10 +812,7 @@ mod tests {
             ])
         );
         // The room descriptor of a combination: each part's summary; mixed parts are refused.
-        let mozos = Descriptor::Mozos {
-            features: MozosParams::default(),
-            sensor: None,
-        };
+        let mozos = mozos();
         let summary = |d: &Descriptor| Descriptor::RoomSummary(Box::new(d.clone()));
         let both = Descriptor::Combination(vec![summary(&mozos), summary(&mozos)]);
         assert!(both.check().is_ok());
