@@ -231,6 +231,10 @@ for layer in 1 2 3; do
     ss --hoc-layer $layer --hoc-types pooled
     ss --hoc-layer $layer --hoc-types pooled --c-grid 0.001
 done
+echo "## no [-1, 1] scaling (2026-12-24 evening): the default grid, a grid down to 1e-5, per-HoC standardisation"
+for layer in 1 3; do ss --hoc-layer $layer --scale false; done
+for layer in 0 1 2 3; do ss --hoc-layer $layer --scale false --c-grid 0.00001,0.0001,0.001,0.01,0.1,1,10; done
+for layer in 1 3; do ss --hoc-layer $layer --scale false --standardise true; done
 echo "## spatial validation inside the training half: its own median x splits it again"
 # (FLASER: x is the 9th field from the end, the logger time stamp the last)
 zcat "$LOG" | awk 'NR == FNR { if (FNR > 1) { split($0, f, ","); lab[f[1]] = f[2] }; next }
@@ -261,4 +265,12 @@ for layer in 0 1 2 3; do
             --hoc-layer $layer --hoc-long-range --scan-stride 2 --parts "$L/lib-real.json" \
             --c-rule $rule | grep overall | tr '\n' ' ')"
     done
+done
+echo "## ... with the HoC part down-weighted (its values outnumber Mozos' 43)"
+for lw in "3 0.1" "3 0.2" "3 0.4" "1 0.3"; do
+    set -- $lw
+    echo "layer $1, HoC weight $2 : $(pk eval --protocol single-shot --laser-log "$LOG" \
+        --labels "$LABELS" --split x:median --descriptor combination --combine mozos,hoc \
+        --hoc-layer $1 --hoc-long-range --scan-stride 2 --parts "$L/lib-real.json" \
+        --combine-weights 1,$2 | grep overall | tr '\n' ' ')"
 done
