@@ -178,7 +178,7 @@ pk eval --model "$L/b79-hoc-left.placekit" --laser-log "$LOG" --labels "$LABELS"
     --part above --sweep-window 1,5,10,20,50,100,inf --sweep-reset none,auto
 echo "## ... and the cross-room tours (a layer-3 HoC model trained on the open-door room tours)"
 # (8 500 training scans of 4 800 values: the linear dual coordinate-descent solver and C up to
-# 1; SMO, or C up to 1000, take over half an hour here)
+# 1, about 40 minutes on 2 cores; SMO, or C up to 1000, take hours)
 pk train --laser-log "$L/r2v-rooms-open" --classes $DR4 --scan-stride 10 --descriptor hoc \
     --hoc-layer 3 --parts "$L/lib-l3-200.json" --svm-solver cd --c-grid 0.01,0.1,1 \
     --out "$L/r2v-open-hoc.placekit" | tail -1
