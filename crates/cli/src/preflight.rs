@@ -12,6 +12,7 @@ use placekit::core::fsio::check_output;
 use placekit::eval::plot::check_path as check_plot;
 
 use crate::args::{Cli, Command, EvalCmd, ModelArgs, ProtocolArg};
+use crate::usage::usage;
 use placekit::config::TemporalConfig;
 
 /// Checks the output paths of `cli`'s command against its inputs.
@@ -37,6 +38,11 @@ pub fn check(cli: &Cli) -> Result<()> {
             files(c.out.as_deref(), &inputs)?;
             plots(c.plot.as_deref(), &inputs)?;
             plots(c.map.as_deref(), &inputs)?;
+            if c.map.is_some() && c.laser.laser_log.is_empty() {
+                return Err(usage(
+                    "--map draws the scans' poses: it needs --laser-log (images and bag messages have no poses)",
+                ));
+            }
         }
         Command::Describe(c) => {
             let inputs: Vec<&Path> = c.images.iter().map(|p| p.as_path()).collect();
@@ -79,6 +85,13 @@ fn check_eval(c: &EvalCmd) -> Result<()> {
     files(c.save_model.as_deref())?;
     plots(c.plot.as_deref())?;
     plots(c.map.as_deref())?;
+    if c.map.is_some()
+        && (c.laser.laser_log.is_empty() || c.protocol == Some(ProtocolArg::Exploratory))
+    {
+        return Err(usage(
+            "--map draws the test scans' poses: it needs --laser-log (images have no poses; exploratory decides whole rooms)",
+        ));
+    }
     match c.protocol {
         Some(ProtocolArg::Exploratory) => placekit::exploratory::check_trials(c.trials)?,
         Some(ProtocolArg::RandomSplits) => placekit::experiment::check_splits(c.splits)?,

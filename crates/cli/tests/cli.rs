@@ -103,6 +103,23 @@ fn demo_files_train_classify_describe_and_evaluate() {
     let p: f64 = fields[4].parse().unwrap();
     assert!((0.0..=1.0).contains(&p));
 
+    // A pose map of images is refused before any work, not silently skipped.
+    let map = d.path().join("m.png");
+    let tour_csv = format!("{dir}/tour.csv");
+    for args in [
+        vec!["classify", "--model", &model, "--sequence", &tour_csv],
+        vec!["eval", "--model", &model, "--sequence", &tour_csv],
+    ] {
+        let out = placekit(&[args, vec!["--map", map.to_str().unwrap()]].concat());
+        assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+        assert!(
+            text(&out.stderr).contains("--map draws"),
+            "{}",
+            text(&out.stderr)
+        );
+        assert!(!map.exists());
+    }
+
     // classify the labelled tour as JSON lines, with a plot; posteriors sum to one.
     let plot = d.path().join("t.svg");
     let out = placekit(&[
