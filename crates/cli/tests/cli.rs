@@ -111,12 +111,7 @@ fn demo_files_train_classify_describe_and_evaluate() {
         vec!["eval", "--model", &model, "--sequence", &tour_csv],
     ] {
         let out = placekit(&[args, vec!["--map", map.to_str().unwrap()]].concat());
-        assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
-        assert!(
-            text(&out.stderr).contains("--map draws"),
-            "{}",
-            text(&out.stderr)
-        );
+        run::assert_fails(&out, 2, "--map draws");
         assert!(!map.exists());
     }
 

@@ -302,12 +302,7 @@ fn a_report_that_cannot_be_made_is_a_named_error_and_writes_nothing() {
         )
     };
     let out = report(&[]);
-    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
-    assert!(
-        text(&out.stderr).contains("m.placekit"),
-        "{}",
-        text(&out.stderr)
-    );
+    run::assert_fails(&out, 1, "m.placekit");
     assert!(!page.exists());
     // Training flags with --model would be ignored: refused as in eval.
     let out = report(&["--k", "10"]);

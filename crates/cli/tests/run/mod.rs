@@ -27,6 +27,13 @@ pub fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
 
+/// Asserts that a run exited with `code` and said `needle` on stderr.
+pub fn assert_fails(out: &Output, code: i32, needle: &str) {
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(code), "{err}");
+    assert!(err.contains(needle), "expected `{needle}` in: {err}");
+}
+
 /// The image files of each class folder of `train`, classes and files in name order.
 fn classes_and_files(train: &Path) -> Vec<(String, Vec<PathBuf>)> {
     let sorted = |dir: &Path| {
