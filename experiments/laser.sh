@@ -231,6 +231,8 @@ for layer in 1 2 3; do
     ss --hoc-layer $layer --hoc-types pooled
     ss --hoc-layer $layer --hoc-types pooled --c-grid 0.001
 done
+echo "## soft region borders (2026-12-24 evening)"
+for layer in 0 1 2 3; do ss --hoc-layer $layer --hoc-borders soft; done
 echo "## no [-1, 1] scaling (2026-12-24 evening): the default grid, a grid down to 1e-5, per-HoC standardisation"
 for layer in 1 3; do ss --hoc-layer $layer --scale false; done
 for layer in 0 1 2 3; do ss --hoc-layer $layer --scale false --c-grid 0.00001,0.0001,0.001,0.01,0.1,1,10; done

@@ -62,13 +62,46 @@ pub struct HocParams {
     /// Whether a region keeps a bin per part type (the paper) or pools the types.
     #[serde(default)]
     pub types: PartTypes,
+    /// Whether a part near a region's border counts in its region only (the paper) or is
+    /// shared with the region across the border. Left out of model files when hard, so
+    /// that their bytes stay those of files written before the choice existed.
+    #[serde(default, skip_serializing_if = "RegionBorders::is_hard")]
+    pub borders: RegionBorders,
 }
+
+/// How a part near the border between two regions is counted (step 3).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RegionBorders {
+    /// In the region it falls in (the paper's Fig. 5).
+    #[default]
+    Hard,
+    /// Shared linearly with the neighbouring region within [`SOFT_BORDER_DEG`] of a sector
+    /// line and [`SOFT_BORDER_RADIAL`] (relative) of a circle, half and half on the border
+    /// itself: a part that a degree of heading or a centimetre of position moves across a
+    /// border moves only a little of its weight (placekit's ablation).
+    Soft,
+}
+
+impl RegionBorders {
+    /// The paper's borders (what files written before the choice existed hold).
+    pub fn is_hard(&self) -> bool {
+        *self == RegionBorders::Hard
+    }
+}
+
+placekit_core::keyword_enum!(RegionBorders { Hard => "hard", Soft => "soft" });
+
+/// Half-width of a soft sector border, in degrees (the smallest sector spans 40).
+pub const SOFT_BORDER_DEG: f32 = 10.0;
+/// Half-width of a soft circle border, relative to the circle's radius.
+pub const SOFT_BORDER_RADIAL: f32 = 0.1;
 
 fn one() -> usize {
     1
 }
 
-placekit_core::postcard_layout!(HocParams { layer: usize, long_range: bool } since { align: Alignment::Parts, orientations: 1, types: PartTypes::Separate });
+placekit_core::postcard_layout!(HocParams { layer: usize, long_range: bool } since { align: Alignment::Parts, orientations: 1, types: PartTypes::Separate, borders: RegionBorders::Hard });
 
 /// Whether the parts of a region are counted per type (step 4).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -116,6 +149,7 @@ impl Default for HocParams {
             align: Alignment::Points,
             orientations: 1,
             types: PartTypes::Separate,
+            borders: RegionBorders::Hard,
         }
     }
 }
@@ -228,16 +262,77 @@ pub fn reference_angle(points: &[(f32, f32)]) -> f32 {
 }
 
 /// Counts of the parts (or points, each with weight 1 and type 0) per region and type.
-fn histogram(items: &[(f32, f32, usize, f32)], angle: f32, rings: &[f32], bins: usize) -> Vec<f32> {
+fn histogram(
+    items: &[(f32, f32, usize, f32)],
+    angle: f32,
+    rings: &[f32],
+    bins: usize,
+    borders: RegionBorders,
+) -> Vec<f32> {
     let regions = SECTOR_LINES_DEG.len() * (rings.len() + 1);
     let mut h = vec![0f32; regions * bins];
     let (c, s) = (angle.cos(), angle.sin());
     for &(x, y, kind, w) in items {
         // Rotate by -angle: the reference axis becomes x.
         let (rx, ry) = (c * x + s * y, -s * x + c * y);
-        h[region(rx, ry, rings) * bins + kind] += w;
+        match borders {
+            RegionBorders::Hard => h[region(rx, ry, rings) * bins + kind] += w,
+            RegionBorders::Soft => {
+                for (r, share) in soft_regions(rx, ry, rings) {
+                    h[r * bins + kind] += w * share;
+                }
+            }
+        }
     }
     h
+}
+
+/// The share of a point in each region with soft borders: (sector, share) x (ring, share),
+/// at most four regions, shares summing to 1.
+pub fn soft_regions(x: f32, y: f32, rings: &[f32]) -> Vec<(usize, f32)> {
+    let n = SECTOR_LINES_DEG.len();
+    let r = (x * x + y * y).sqrt();
+    let ring = rings.iter().take_while(|&&b| r >= b).count();
+    let deg = y.atan2(x).to_degrees().rem_euclid(360.0);
+    let sector = SECTOR_LINES_DEG.iter().take_while(|&&l| deg >= l).count() % n;
+    // The nearest sector line: line k separates sector k (before it) from sector k + 1.
+    let (line, d) = SECTOR_LINES_DEG
+        .iter()
+        .enumerate()
+        .map(|(k, &l)| {
+            let d = (deg - l + 180.0).rem_euclid(360.0) - 180.0;
+            (k, d)
+        })
+        .min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+        .unwrap_or((0, f32::INFINITY));
+    let mut sectors = vec![(sector, 1.0f32)];
+    if d.abs() < SOFT_BORDER_DEG {
+        let other = if d >= 0.0 { line % n } else { (line + 1) % n };
+        let share = 0.5 * (1.0 - d.abs() / SOFT_BORDER_DEG);
+        sectors = vec![(sector, 1.0 - share), (other, share)];
+    }
+    // The nearest circle.
+    let mut ring_shares = vec![(ring, 1.0f32)];
+    if let Some((j, rel)) = rings
+        .iter()
+        .enumerate()
+        .map(|(j, &b)| (j, (r - b) / b))
+        .min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+    {
+        if rel.abs() < SOFT_BORDER_RADIAL {
+            // Circle j separates ring j (inside) from ring j + 1.
+            let other = if rel >= 0.0 { j } else { j + 1 };
+            let share = 0.5 * (1.0 - rel.abs() / SOFT_BORDER_RADIAL);
+            ring_shares = vec![(ring, 1.0 - share), (other, share)];
+        }
+    }
+    let mut out = Vec::with_capacity(4);
+    for &(rg, a) in &ring_shares {
+        for &(sc, b) in &sectors {
+            out.push((rg * n + sc, a * b));
+        }
+    }
+    out
 }
 
 /// The HoC of `scan` (the library's parts; for layer 0 only its image settings are unused).
@@ -248,7 +343,7 @@ pub fn describe(library: &PartLibrary, params: &HocParams, scan: &Scan) -> Resul
         let pts = scan.points();
         let angle = reference_angle(&pts);
         let items: Vec<(f32, f32, usize, f32)> = pts.iter().map(|&(x, y)| (x, y, 0, 1.0)).collect();
-        return Ok(histogram(&items, angle, rings, 1));
+        return Ok(histogram(&items, angle, rings, 1, params.borders));
     }
     let parts = library.infer(scan, params.layer)?;
     Ok(match params.align {
@@ -310,7 +405,7 @@ pub fn aligned_parts(
             items.push((p.x, p.y, kind * o + (lo + 1) % o, p.confidence() * t));
         }
     }
-    histogram(&items, angle, params.rings(), bins)
+    histogram(&items, angle, params.rings(), bins, params.borders)
 }
 
 #[cfg(test)]
@@ -413,6 +508,55 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn soft_borders_share_a_part_continuously_across_a_border() {
+        let r = &LONG_RANGE_RINGS;
+        let at = |deg: f32, dist: f32| {
+            let a = deg.to_radians();
+            soft_regions(dist * a.cos(), dist * a.sin(), r)
+        };
+        let total = |v: &[(usize, f32)]| v.iter().map(|&(_, s)| s).sum::<f32>();
+        for deg in (0..360).map(|d| d as f32 + 0.37) {
+            for dist in [0.3, 0.79, 0.81, 2.0, 2.4, 5.5, 6.2, 11.0] {
+                let v = at(deg, dist);
+                assert!((total(&v) - 1.0).abs() < 1e-5, "{deg} {dist}: {v:?}");
+                // Most of the weight stays in the hard region.
+                let own = region(
+                    dist * deg.to_radians().cos(),
+                    dist * deg.to_radians().sin(),
+                    r,
+                );
+                let mine: f32 = v.iter().filter(|&&(k, _)| k == own).map(|&(_, s)| s).sum();
+                assert!(mine >= 0.25 - 1e-5, "{deg} {dist}: {v:?}");
+            }
+        }
+        // Far from every border: one region, all of the weight.
+        assert_eq!(
+            at(55.0, 1.1),
+            vec![(
+                region(
+                    1.1 * 55f32.to_radians().cos(),
+                    1.1 * 55f32.to_radians().sin(),
+                    r
+                ),
+                1.0
+            )]
+        );
+        // Either side of the 90-degree line, close to it: the same two sectors, nearly half
+        // and half (continuous across the line).
+        let share = |v: &[(usize, f32)], k: usize| {
+            v.iter()
+                .filter(|&&(j, _)| j == k)
+                .map(|&(_, s)| s)
+                .sum::<f32>()
+        };
+        let (below, above) = (at(89.9, 1.1), at(90.1, 1.1));
+        let (s1, s2) = (6 + 1, 6 + 2); // ring 1, sectors 1 and 2
+        assert!((share(&below, s1) - share(&above, s1)).abs() < 0.02);
+        assert!((share(&below, s2) - share(&above, s2)).abs() < 0.02);
+        assert!((share(&below, s1) - 0.5).abs() < 0.01);
     }
 
     #[test]

@@ -780,6 +780,27 @@ mod tests {
     }
 
     #[test]
+    fn hard_borders_leave_the_serialised_params_as_they_were() {
+        let hard = placekit_laser::hoc::HocParams::default();
+        let text = serde_json::to_string(&hard).unwrap();
+        assert!(!text.contains("borders"), "{text}");
+        assert_eq!(
+            serde_json::from_str::<placekit_laser::hoc::HocParams>(&text).unwrap(),
+            hard
+        );
+        let soft = placekit_laser::hoc::HocParams {
+            borders: placekit_laser::hoc::RegionBorders::Soft,
+            ..placekit_laser::hoc::HocParams::default()
+        };
+        let text = serde_json::to_string(&soft).unwrap();
+        assert!(text.contains("\"borders\":\"soft\""), "{text}");
+        assert_eq!(
+            serde_json::from_str::<placekit_laser::hoc::HocParams>(&text).unwrap(),
+            soft
+        );
+    }
+
+    #[test]
     fn value_names_name_every_value_of_a_laser_description() {
         let scans = scans();
         let mozos = mozos();

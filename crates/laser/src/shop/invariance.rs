@@ -145,6 +145,7 @@ pub fn heading_cosines(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::hoc::RegionBorders;
     use crate::shop::tests::rectangle_scan;
     use crate::shop::LibraryParams;
 
@@ -186,9 +187,12 @@ mod tests {
     #[test]
     fn parts_and_hoc_are_rotation_invariant() {
         let lib = library();
-        for layer in 0..=3 {
+        for (layer, borders) in
+            (0..=3).flat_map(|l| [(l, RegionBorders::Hard), (l, RegionBorders::Soft)])
+        {
             let p = HocParams {
                 layer,
+                borders,
                 ..HocParams::default()
             };
             let (rot_min, rot_mean) = min_mean(&heading_cosines(&lib, &p, &room(0.0), 36).unwrap());
@@ -216,7 +220,7 @@ mod tests {
                 },
             );
             eprintln!(
-                "layer {layer}: HoC cosine, turned min {rot_min:.3} mean {rot_mean:.3}, re-raycast \
+                "layer {layer} ({borders} borders): HoC cosine, turned min {rot_min:.3} mean {rot_mean:.3}, re-raycast \
                  min {ray_min:.3} mean {ray_mean:.3}; layer-{} parts per scan {:.1}, stable under \
                  1 degree {:.3}",
                 layer.max(1),

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use placekit_core::{Error, Result};
 use placekit_laser::features::MozosParams;
-use placekit_laser::hoc::{Alignment, HocParams, PartTypes};
+use placekit_laser::hoc::{Alignment, HocParams, PartTypes, RegionBorders};
 use placekit_laser::shop::image::ImageParams;
 use placekit_laser::shop::PartLibrary;
 use placekit_vision::centrist::CentristParams;
@@ -77,6 +77,12 @@ pub struct DescriptorConfig {
     /// for all its types: the density of the layer's parts (placekit's ablation).
     #[cfg_attr(feature = "cli", arg(long, default_value_t = d().hoc_types))]
     pub hoc_types: PartTypes,
+    /// HoC: `hard`, a part counts in the region it falls in (the paper), or `soft`, a part
+    /// near a border is shared with the region across it (placekit's ablation).
+    // Left out of a recorded configuration when hard: models keep their bytes.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().hoc_borders))]
+    #[serde(skip_serializing_if = "RegionBorders::is_hard")]
+    pub hoc_borders: RegionBorders,
     /// Sub-windows per side of the CENTRIST grid (VPC: 4, i.e. 16 sub-windows).
     #[cfg_attr(feature = "cli", arg(long, default_value_t = d().grid))]
     pub grid: usize,
@@ -144,6 +150,7 @@ impl Default for DescriptorConfig {
             hoc_align: Alignment::Points,
             hoc_orientations: 1,
             hoc_types: PartTypes::Separate,
+            hoc_borders: RegionBorders::Hard,
             grid: 4,
             no_sobel: false,
             drop_extremes: false,
@@ -255,6 +262,7 @@ impl DescriptorConfig {
             align: self.hoc_align,
             orientations: self.hoc_orientations,
             types: self.hoc_types,
+            borders: self.hoc_borders,
         };
         params
             .check(&library)
