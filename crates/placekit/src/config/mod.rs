@@ -337,7 +337,11 @@ impl TrainConfig {
 
     /// Every key of the document (sorted; `C` for `--C`).
     pub fn keys() -> Vec<String> {
-        match serde_json::to_value(TrainConfig::default()) {
+        // Keys left out when they hold their default (so that recorded configurations keep
+        // their bytes) are set to another value here, so that they are listed too.
+        let mut every = TrainConfig::default();
+        every.describe.hoc_borders = placekit_laser::hoc::RegionBorders::Soft;
+        match serde_json::to_value(every) {
             Ok(serde_json::Value::Object(map)) => map.keys().cloned().collect(),
             _ => Vec::new(),
         }
