@@ -212,13 +212,27 @@ impl HocParams {
 
 /// The region of a point in the reference frame.
 pub fn region(x: f32, y: f32, rings: &[f32]) -> usize {
-    let r = (x * x + y * y).sqrt();
-    let ring = rings.iter().take_while(|&&b| r >= b).count();
-    let deg = y.atan2(x).to_degrees().rem_euclid(360.0);
-    // Sector k spans [line k-1, line k); sector 0 wraps around 0 degrees: [340, 20).
-    let sector =
-        SECTOR_LINES_DEG.iter().take_while(|&&l| deg >= l).count() % SECTOR_LINES_DEG.len();
-    ring * SECTOR_LINES_DEG.len() + sector
+    let (r, deg) = polar(x, y);
+    ring_of(r, rings) * SECTOR_LINES_DEG.len() + sector_of(deg)
+}
+
+/// A point's distance from the robot and its direction in degrees, 0..360.
+fn polar(x: f32, y: f32) -> (f32, f32) {
+    (
+        (x * x + y * y).sqrt(),
+        y.atan2(x).to_degrees().rem_euclid(360.0),
+    )
+}
+
+/// The ring at distance `r`: how many circles lie at or inside it.
+fn ring_of(r: f32, rings: &[f32]) -> usize {
+    rings.iter().take_while(|&&b| r >= b).count()
+}
+
+/// The sector at `deg`: sector k spans [line k-1, line k); sector 0 wraps around 0 degrees,
+/// [340, 20).
+fn sector_of(deg: f32) -> usize {
+    SECTOR_LINES_DEG.iter().take_while(|&&l| deg >= l).count() % SECTOR_LINES_DEG.len()
 }
 
 /// The reference angle of points (radians): the first principal axis, pointing from the robot
@@ -291,10 +305,8 @@ fn histogram(
 /// at most four regions, shares summing to 1.
 pub fn soft_regions(x: f32, y: f32, rings: &[f32]) -> Vec<(usize, f32)> {
     let n = SECTOR_LINES_DEG.len();
-    let r = (x * x + y * y).sqrt();
-    let ring = rings.iter().take_while(|&&b| r >= b).count();
-    let deg = y.atan2(x).to_degrees().rem_euclid(360.0);
-    let sector = SECTOR_LINES_DEG.iter().take_while(|&&l| deg >= l).count() % n;
+    let (r, deg) = polar(x, y);
+    let (ring, sector) = (ring_of(r, rings), sector_of(deg));
     // The nearest sector line: line k separates sector k (before it) from sector k + 1.
     let (line, d) = SECTOR_LINES_DEG
         .iter()
