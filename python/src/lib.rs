@@ -186,11 +186,11 @@ fn train_scans(
     lenient: bool,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyModel> {
-    let scans = ScanSource::new(laser_log, labels, split, part, max_range, lenient)?;
+    let scans = scan_input(laser_log, labels, split, part, max_range, lenient)?;
     let config = config(py, settings)?;
     let model = py
         .detach(|| -> placekit::core::Result<Model> {
-            let set = scans.read()?;
+            let set = scans.read(&NoProgress)?;
             let classes = set.classes(classes.as_deref())?;
             let frames = TrainingFrames::Scans {
                 set: &set,
@@ -206,51 +206,31 @@ fn train_scans(
 }
 
 /// Where the scans of `train_scans` and `exploratory` come from, as the CLI's `--laser-log`,
-/// `--labels`, `--split`, `--part`, `--max-range` and `--lenient` say.
-struct ScanSource {
-    logs: Vec<PathBuf>,
-    labels: Vec<PathBuf>,
-    split: Option<placekit::eval::dataset::PoseSplit>,
-    side: placekit::eval::dataset::Side,
-    options: placekit::laser::io::carmen::CarmenOptions,
-}
-
-impl ScanSource {
-    fn new(
-        laser_log: &Bound<'_, PyAny>,
-        labels: Option<&Bound<'_, PyAny>>,
-        split: Option<String>,
-        part: &str,
-        max_range: Option<f32>,
-        lenient: bool,
-    ) -> PyResult<ScanSource> {
-        let paths = |v: &Bound<'_, PyAny>| -> PyResult<Vec<PathBuf>> {
-            match v.extract::<PathBuf>() {
-                Ok(p) => Ok(vec![p]),
-                Err(_) => v.extract::<Vec<PathBuf>>(),
-            }
-        };
-        Ok(ScanSource {
-            logs: paths(laser_log)?,
-            labels: labels.map(paths).transpose()?.unwrap_or_default(),
-            split: split.map(|s| s.parse()).transpose().map_err(err)?,
-            side: part.parse().map_err(err)?,
-            options: placekit::laser::io::carmen::CarmenOptions {
-                read: placekit::laser::io::ReadOptions { lenient },
-                max_range,
-            },
-        })
-    }
-
-    /// Every log read whole, then the split's part.
-    fn read(&self) -> placekit::core::Result<placekit::eval::dataset::ScanSet> {
-        let set =
-            placekit::eval::dataset::ScanSet::read_all(&self.logs, &self.labels, self.options)?;
-        match &self.split {
-            Some(s) => s.part(&set, self.side),
-            None => Ok(set),
+/// `--labels`, `--split`, `--part`, `--max-range` and `--lenient` say: the library's
+/// [`ScanInput`](placekit::scan_input::ScanInput), read as every command reads it.
+fn scan_input(
+    laser_log: &Bound<'_, PyAny>,
+    labels: Option<&Bound<'_, PyAny>>,
+    split: Option<String>,
+    part: &str,
+    max_range: Option<f32>,
+    lenient: bool,
+) -> PyResult<placekit::scan_input::ScanInput> {
+    let paths = |v: &Bound<'_, PyAny>| -> PyResult<Vec<PathBuf>> {
+        match v.extract::<PathBuf>() {
+            Ok(p) => Ok(vec![p]),
+            Err(_) => v.extract::<Vec<PathBuf>>(),
         }
-    }
+    };
+    Ok(placekit::scan_input::ScanInput {
+        laser_log: paths(laser_log)?,
+        labels: labels.map(paths).transpose()?.unwrap_or_default(),
+        max_range,
+        lenient,
+        split: split.map(|s| s.parse()).transpose().map_err(err)?,
+        part: part.parse().map_err(err)?,
+        scan_stride: 1,
+    })
 }
 
 /// Uršič et al.'s exploratory room categorization, as `placekit eval --protocol exploratory`
@@ -280,11 +260,11 @@ fn exploratory(
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Py<PyAny>> {
     use placekit::exploratory::{scored_classes, ExploratoryParams};
-    let scans = ScanSource::new(laser_log, labels, split, part, max_range, lenient)?;
+    let scans = scan_input(laser_log, labels, split, part, max_range, lenient)?;
     let config = config(py, settings)?;
     let decision = room_decision.parse().map_err(err)?;
     report_dict(py, || {
-        let set = scans.read()?;
+        let set = scans.read(&NoProgress)?;
         let classes = scored_classes(&set, classes.as_deref())?;
         let (config, params) =
             placekit::exploratory::room_laser_params(&config, decision, &classes)?;
@@ -642,9 +622,14 @@ impl PyModel {
         max_range: Option<f32>,
         lenient: bool,
     ) -> PyResult<Py<PyAny>> {
-        let scans = ScanSource::new(laser_log, labels, split, part, max_range, lenient)?;
+        let scans = scan_input(laser_log, labels, split, part, max_range, lenient)?;
         report_dict(py, || {
-            let run = placekit::experiment::run(&self.inner, &scans.read()?, None, &NoProgress)?;
+            let run = placekit::experiment::run(
+                &self.inner,
+                &scans.read(&NoProgress)?,
+                None,
+                &NoProgress,
+            )?;
             Ok(run_reports(&run))
         })
     }

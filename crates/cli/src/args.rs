@@ -3,10 +3,10 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use placekit::config::{DescriptorConfig, TemporalConfig, TrainConfig};
-use placekit::eval::dataset::{PoseSplit, Side};
-use placekit::exploratory::RoomDecision;
-use placekit::spec::WindowLength;
+pub use placekit::config::{ClassChoice, TrainSettings};
+use placekit::config::{DescriptorConfig, TemporalConfig};
+pub use placekit::evaluation::EvalRequest;
+pub use placekit::scan_input::ScanInput;
 
 /// placekit: visual place categorization for mobile robots (CENTRIST, per-window k-means++
 /// codebooks, naive Bayes, Bayesian filtering).
@@ -28,7 +28,7 @@ pub enum Command {
     /// Train a model on labelled images (DIR/<class>/*.jpg, or DIR/train/<class>/...).
     Train(Box<TrainCmd>),
     /// Evaluate: a model on a test folder or a sequence, or a protocol that trains per fold.
-    Eval(Box<EvalCmd>),
+    Eval(Box<EvalRequest>),
     /// Evaluate as `eval` does (the same flags) and write the results as one self-contained
     /// HTML page: tables, confusion heatmaps, timelines, the accuracy-vs-L sweep, the model
     /// and the command.
@@ -54,177 +54,23 @@ pub enum Command {
     MakeBag(MakeBagCmd),
 }
 
-/// Descriptor, codebook, classifier and temporal settings.
-#[derive(Args, Debug, Clone)]
-pub struct ModelArgs {
-    /// Training settings from a TOML file whose keys are these flags' names (e.g.
-    /// `descriptor = "gist"`, `codebook = "som:15x15"`, `C = 10`, `integrate = "window:50"`);
-    /// flags given on the command line override its values.
-    #[arg(long)]
-    pub config: Option<PathBuf>,
-    /// The flags given on the command line, by name (filled in from the parsed arguments).
-    #[arg(skip)]
-    pub given: Vec<String>,
-    /// Every training setting, each flag declared once, in the library.
-    #[command(flatten)]
-    pub settings: TrainConfig,
-}
-
-/// Laser scans: logs, DR files or DR folders, and label files.
-#[derive(Args, Debug, Clone, Default)]
-pub struct LaserArgs {
-    /// Laser data: a CARMEN log (.log, .log.gz), a DR row file, or a DR folder
-    /// (DIR/<room_type>/<room>.txt). Repeat it for several.
-    #[arg(long)]
-    pub laser_log: Vec<PathBuf>,
-    /// Per-scan labels by time stamp (CSV logger_timestamp,label) for the CARMEN logs, in
-    /// the order of --laser-log.
-    #[arg(long)]
-    pub labels: Vec<PathBuf>,
-    /// Readings at or beyond this range (metres) are no-returns [default: the log's
-    /// robot_front_laser_max, else 81.9].
-    #[arg(long)]
-    pub max_range: Option<f32>,
-    /// Skip bad lines of logs and label files, training images that cannot be read and the
-    /// damaged chunks of a bag (and say how many), instead of failing.
-    #[arg(long)]
-    pub lenient: bool,
-    /// Use only the scans whose pose lies on one side of a line: AXIS:VALUE with AXIS x or y
-    /// and VALUE a coordinate in metres or `median`; with --part.
-    #[arg(long)]
-    pub split: Option<PoseSplit>,
-    /// With --split: below (coordinate < VALUE) or above.
-    #[arg(long, default_value = "below")]
-    pub part: Side,
-    /// Train on every n-th labelled scan (consecutive scans at 10 Hz are nearly the same).
-    #[arg(long, default_value_t = 1)]
-    pub scan_stride: usize,
-}
-
-/// Which classes to use.
-#[derive(Args, Debug, Clone)]
-pub struct ClassArgs {
-    /// Use only these classes, in this order (comma-separated).
-    #[arg(long, value_delimiter = ',')]
-    pub classes: Option<Vec<String>>,
-}
-
 #[derive(Args, Debug)]
 pub struct TrainCmd {
     /// Labelled images: DIR/<class>/*, or DIR/train/<class>/* (then DIR/train is used).
     #[arg(long, required_unless_present = "laser_log")]
     pub data: Option<PathBuf>,
     #[command(flatten)]
-    pub laser: LaserArgs,
+    pub laser: ScanInput,
     /// Where to write the model.
     #[arg(long)]
     pub out: PathBuf,
     #[command(flatten)]
-    pub classes: ClassArgs,
+    pub classes: ClassChoice,
     /// Hold out this fraction of each class (seeded) instead of training on everything.
     #[arg(long)]
     pub holdout: Option<f64>,
     #[command(flatten)]
-    pub model: ModelArgs,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
-pub enum ProtocolArg {
-    /// VPC protocol: DIR/<group>/<class>/*; train on all groups but one, test on it.
-    LeaveOneGroupOut,
-    /// DIR/train and DIR/test (or a seeded split of DIR): train, then test.
-    TrainTest,
-    /// The scene benchmarks' protocol: --splits random splits of all images (DIR/train and
-    /// DIR/test pooled) with --train-per-class training images per class, the rest tested;
-    /// mean and standard deviation over the splits.
-    RandomSplits,
-    /// Pronobis et al.: with two or more --sequence, train on each and test on every other
-    /// (all ordered pairs); per-room averaged rates, per frame and with temporal integration.
-    SequencePairs,
-    /// Uršič et al.: with --laser-log DR folders, --trials random 80/20 splits of the rooms;
-    /// each room decided from all its scans (--room-decision); accuracy and mean success
-    /// rate, mean ± sd over trials.
-    Exploratory,
-    /// One decision per scan: train on --laser-log (with --split, the part --part names),
-    /// test on --test-laser-log (or, with --split, the other part); with and without
-    /// temporal integration along the test scans.
-    SingleShot,
-}
-
-#[derive(Args, Debug)]
-pub struct EvalCmd {
-    /// The model to evaluate (not with --protocol, which trains its own).
-    #[arg(long, conflicts_with = "protocol")]
-    pub model: Option<PathBuf>,
-    /// Test images (DIR/test/<class>/* or DIR/<class>/*), or the protocol's data.
-    #[arg(long)]
-    pub data: Option<PathBuf>,
-    /// A labelled sequence (CSV path,label[,segment]; VPC label.txt; COLD places.lst):
-    /// per-frame accuracy with and without the filter. Repeat it for several sequences (one
-    /// per home): category accuracies are then averaged per sequence, sequences averaged,
-    /// as in the VPC paper's Tables II and III.
-    #[arg(long, conflicts_with = "data")]
-    pub sequence: Vec<PathBuf>,
-    /// Train and test per fold with this protocol.
-    #[arg(long, value_enum)]
-    pub protocol: Option<ProtocolArg>,
-    /// With train-test on a folder that is not pre-split: the held-out fraction per class.
-    #[arg(long, default_value_t = 0.3)]
-    pub holdout: f64,
-    /// With random-splits: how many splits (seeds --seed, --seed + 1, ...).
-    #[arg(long, default_value_t = 5)]
-    pub splits: usize,
-    /// With random-splits: training images per class (15-scene: 100).
-    #[arg(long, default_value_t = 100)]
-    pub train_per_class: usize,
-    #[command(flatten)]
-    pub classes: ClassArgs,
-    #[command(flatten)]
-    pub train: ModelArgs,
-    /// Also write the results as JSON.
-    #[arg(long)]
-    pub json: Option<PathBuf>,
-    /// With --protocol train-test: also save the model trained on the training part (the one
-    /// the printed accuracy is of).
-    #[arg(long)]
-    pub save_model: Option<PathBuf>,
-    /// With --sequence: draw the timeline (.png or .svg); with several sequences, one file
-    /// per sequence named FILE-1.png, FILE-2.png, ...
-    #[arg(long)]
-    pub plot: Option<PathBuf>,
-    /// Print the confusion matrix too.
-    #[arg(long)]
-    pub confusion: bool,
-    /// With --sequence: evaluate windows of these lengths (e.g. 1,5,10,20,50,100,inf) on one
-    /// pass of evidence, for each --sweep-reset, plus the Bayesian filter for comparison;
-    /// the table (and --plot) shows accuracy against L (TBoW Fig. 2 and 4).
-    #[arg(long, value_delimiter = ',')]
-    pub sweep_window: Vec<WindowLength>,
-    /// Reset modes of the sweep.
-    #[arg(long, value_delimiter = ',', default_value = "none,oracle,auto")]
-    pub sweep_reset: Vec<placekit::spec::ResetChoice>,
-    #[command(flatten)]
-    pub laser: LaserArgs,
-    /// Single-shot: the test scans (logs, DR files or folders).
-    #[arg(long)]
-    pub test_laser_log: Vec<PathBuf>,
-    /// Single-shot: labels of the test CARMEN logs, in order.
-    #[arg(long)]
-    pub test_labels: Vec<PathBuf>,
-    /// With laser scans that have poses: draw the map of the predicted category at every
-    /// test scan pose over the scans' end points (.png or .svg).
-    #[arg(long)]
-    pub map: Option<PathBuf>,
-    /// Exploratory: number of random splits.
-    #[arg(long, default_value_t = 1000)]
-    pub trials: usize,
-    /// Exploratory: fraction of each category's rooms for training.
-    #[arg(long, default_value_t = 0.8)]
-    pub train_fraction: f64,
-    /// Exploratory: summary (the mean and sd of a room's scan descriptors, classified once;
-    /// Uršič et al.) or vote (every scan classified, majority vote; their Mozos baseline).
-    #[arg(long, default_value = "summary")]
-    pub room_decision: RoomDecision,
+    pub model: TrainSettings,
 }
 
 #[derive(Args, Debug)]
@@ -236,7 +82,7 @@ pub struct ReportCmd {
     #[arg(long)]
     pub title: Option<String>,
     #[command(flatten)]
-    pub eval: EvalCmd,
+    pub eval: EvalRequest,
 }
 
 pub use placekit::frame_lines::FrameFormat;
@@ -269,7 +115,7 @@ pub struct ClassifyCmd {
     #[arg(long)]
     pub plot: Option<PathBuf>,
     #[command(flatten)]
-    pub laser: LaserArgs,
+    pub laser: ScanInput,
     /// With laser scans that have poses: draw the predicted category at every pose (.png or
     /// .svg).
     #[arg(long)]
@@ -299,7 +145,7 @@ pub struct DescribeCmd {
     #[arg(required_unless_present = "laser_log")]
     pub images: Vec<PathBuf>,
     #[command(flatten)]
-    pub laser: LaserArgs,
+    pub laser: ScanInput,
     /// With --laser-log and --descriptor hoc: draw the parts found in scan --scan, coloured
     /// by type (.png or .svg), instead of printing features.
     #[arg(long)]
@@ -478,7 +324,7 @@ pub struct CompareCmd {
 #[derive(Args, Debug)]
 pub struct LearnPartsCmd {
     #[command(flatten)]
-    pub laser: LaserArgs,
+    pub laser: ScanInput,
     /// Where to write the library (JSON).
     #[arg(long)]
     pub out: PathBuf,
@@ -518,7 +364,7 @@ pub struct MakeBagCmd {
     #[arg(long)]
     pub sequence: Option<PathBuf>,
     #[command(flatten)]
-    pub laser: LaserArgs,
+    pub laser: ScanInput,
     /// The topic [default: /camera/image_raw for images, /camera/image_raw/compressed for
     /// compressed images, /scan for laser scans].
     #[arg(long)]

@@ -6,11 +6,11 @@ use std::path::Path;
 
 use anyhow::Result;
 use placekit::bag_run::{classify_topic, BagRunOptions};
+use placekit::eval::dataset::Sequence;
 use placekit::ros2::BeliefWriter;
 use placekit::Model;
 
 use crate::args::{ClassifyCmd, MakeBagCmd};
-use crate::inputs::{frames_from_inputs, read_scans};
 use crate::usage::usage;
 
 /// Classifies `--topic` of `bag`.
@@ -73,7 +73,7 @@ pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path) -> Result<()> {
 }
 
 /// `make-bag`: images (files, folders, a sequence) or laser scans as one topic of a bag.
-pub fn make_bag(c: MakeBagCmd) -> Result<()> {
+pub fn make_bag(c: MakeBagCmd, bars: &crate::progress::Bars) -> Result<()> {
     use placekit::ros2::sensor_bag::{self, SCAN_TOPIC};
     if let Some(t) = &c.topic {
         // Before anything is read or written.
@@ -84,13 +84,13 @@ pub fn make_bag(c: MakeBagCmd) -> Result<()> {
         if !c.inputs.is_empty() || c.sequence.is_some() {
             return Err(usage("make-bag takes images or --laser-log, not both"));
         }
-        let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
+        let set = c.laser.read(bars)?;
         let topic = c.topic.as_deref().unwrap_or(SCAN_TOPIC);
         sensor_bag::write_scans(&mut bag, topic, &c.frame_id, &set.scans)?
     } else {
         let seq = match (&c.sequence, c.inputs.is_empty()) {
             (Some(s), true) => placekit::eval::dataset::Sequence::read(s)?,
-            (None, false) => frames_from_inputs(&c.inputs)?,
+            (None, false) => Sequence::of_images(&c.inputs)?,
             _ => {
                 return Err(usage(
                     "make-bag takes image files/folders, --sequence FILE or --laser-log FILE (one of them)",

@@ -21,8 +21,6 @@ mod output;
 mod args;
 mod bag;
 mod commands;
-mod config;
-mod inputs;
 mod preflight;
 mod progress;
 mod report;
@@ -79,17 +77,17 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
 }
 
 /// Whether `e` is an invalid argument or parameter value (exit 2) rather than a failure while
-/// working (exit 1): the CLI's own usage errors and the library's invalid-parameter errors.
+/// working (exit 1): usage errors (the CLI's and the library's) and invalid parameters.
 fn is_usage(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
-        c.downcast_ref::<usage::UsageError>().is_some()
-            || matches!(
-                c.downcast_ref::<placekit::core::Error>(),
-                Some(
-                    placekit::core::Error::InvalidParameter { .. }
-                        | placekit::core::Error::Output { .. }
-                )
+        matches!(
+            c.downcast_ref::<placekit::core::Error>(),
+            Some(
+                placekit::core::Error::InvalidParameter { .. }
+                    | placekit::core::Error::Output { .. }
+                    | placekit::core::Error::Usage(_)
             )
+        )
     })
 }
 
@@ -102,13 +100,13 @@ fn run(cli: args::Cli) -> anyhow::Result<()> {
         args::Command::Eval(c) => commands::eval(*c, &bars),
         args::Command::Report(c) => report::report(*c, &bars),
         args::Command::Classify(c) => commands::classify(c, &bars),
-        args::Command::Describe(c) => commands::describe(c),
+        args::Command::Describe(c) => commands::describe(c, &bars),
         args::Command::DescribeModel(c) => commands::describe_model(c),
         args::Command::MakeTour(c) => commands::make_tour(c),
         args::Command::Demo(c) => commands::demo(c, &bars),
         args::Command::Simulate(c) => commands::simulate(c, &bars),
         args::Command::Compare(c) => commands::compare(c),
         args::Command::LearnParts(c) => commands::learn_parts(c, &bars),
-        args::Command::MakeBag(c) => bag::make_bag(c),
+        args::Command::MakeBag(c) => bag::make_bag(c, &bars),
     }
 }

@@ -11,7 +11,7 @@ use anyhow::Result;
 use placekit::core::fsio::check_output;
 use placekit::eval::plot::check_path as check_plot;
 
-use crate::args::{Cli, Command, EvalCmd, ModelArgs, ProtocolArg};
+use crate::args::{Cli, Command, TrainSettings};
 use crate::usage::usage;
 use placekit::config::TemporalConfig;
 
@@ -26,10 +26,10 @@ pub fn check(cli: &Cli) -> Result<()> {
             check_output(&c.out, &inputs)?;
         }
         Command::Report(r) => {
-            check_output(&r.out, &eval_inputs(&r.eval))?;
-            check_eval(&r.eval)?;
+            check_output(&r.out, &r.eval.inputs())?;
+            r.eval.check()?;
         }
-        Command::Eval(c) => check_eval(c)?,
+        Command::Eval(c) => c.check()?,
         Command::Classify(c) => {
             let mut inputs: Vec<&Path> = vec![&c.model];
             inputs.extend(c.sequence.as_deref());
@@ -67,39 +67,6 @@ pub fn check(cli: &Cli) -> Result<()> {
     Ok(())
 }
 
-/// The files an evaluation reads (none of its outputs may be one of them).
-fn eval_inputs(c: &EvalCmd) -> Vec<&Path> {
-    let mut inputs: Vec<&Path> = c.sequence.iter().map(|p| p.as_path()).collect();
-    inputs.extend(c.model.as_deref());
-    inputs.extend(c.laser.laser_log.iter().map(|p| p.as_path()));
-    inputs.extend(c.test_laser_log.iter().map(|p| p.as_path()));
-    inputs
-}
-
-/// Checks an evaluation's output paths against its inputs.
-fn check_eval(c: &EvalCmd) -> Result<()> {
-    let inputs = eval_inputs(c);
-    let files = |o: Option<&Path>| o.map_or(Ok(()), |p| check_output(p, &inputs));
-    let plots = |o: Option<&Path>| o.map_or(Ok(()), |p| check_plot(p, &inputs));
-    files(c.json.as_deref())?;
-    files(c.save_model.as_deref())?;
-    plots(c.plot.as_deref())?;
-    plots(c.map.as_deref())?;
-    if c.map.is_some()
-        && (c.laser.laser_log.is_empty() || c.protocol == Some(ProtocolArg::Exploratory))
-    {
-        return Err(usage(
-            "--map draws the test scans' poses: it needs --laser-log (images have no poses; exploratory decides whole rooms)",
-        ));
-    }
-    match c.protocol {
-        Some(ProtocolArg::Exploratory) => placekit::exploratory::check_trials(c.trials)?,
-        Some(ProtocolArg::RandomSplits) => placekit::experiment::check_splits(c.splits)?,
-        _ => {}
-    }
-    Ok(())
-}
-
 /// The long names of the arguments of `group` (an `Args` type) typed on the command line of
 /// the subcommand whose matches are `m`.
 fn typed_flags<A: clap::Args>(m: &clap::ArgMatches) -> Vec<String> {
@@ -114,12 +81,12 @@ fn typed_flags<A: clap::Args>(m: &clap::ArgMatches) -> Vec<String> {
 }
 
 /// The long names of the training flags typed on the command line of `train` or `eval`, into
-/// their `ModelArgs::given` (so that they, and only they, override `--config`'s file).
+/// their `TrainSettings::given` (so that they, and only they, override `--config`'s file).
 pub fn note_given_flags(cli: &mut Cli, matches: &clap::ArgMatches) {
     let Some((_, m)) = matches.subcommand() else {
         return;
     };
-    let given = typed_flags::<ModelArgs>(m);
+    let given = typed_flags::<TrainSettings>(m);
     match &mut cli.command {
         Command::Train(c) => c.model.given = given,
         Command::Eval(c) => c.train.given = given,
@@ -138,7 +105,7 @@ pub fn check_flags_used(matches: &clap::ArgMatches) -> Result<()> {
         return Ok(());
     }
     let temporal = typed_flags::<TemporalConfig>(m);
-    let given: Vec<String> = typed_flags::<ModelArgs>(m)
+    let given: Vec<String> = typed_flags::<TrainSettings>(m)
         .into_iter()
         .filter(|f| !temporal.contains(f))
         .map(|f| format!("--{f}"))
@@ -146,10 +113,10 @@ pub fn check_flags_used(matches: &clap::ArgMatches) -> Result<()> {
     if given.is_empty() {
         return Ok(());
     }
-    Err(anyhow::Error::new(crate::usage::UsageError(format!(
+    Err(usage(format!(
         "{} set{} how a model is trained, but `eval --model` evaluates a model already trained: drop {}, or train with them (placekit train, or eval --protocol)",
         given.join(", "),
         if given.len() == 1 { "s" } else { "" },
         if given.len() == 1 { "it" } else { "them" }
-    ))))
+    )))
 }

@@ -18,19 +18,11 @@ impl Bars {
             bar: Mutex::new(None),
         }
     }
-
-    pub fn finish(&self) {
-        if let Ok(mut b) = self.bar.lock() {
-            if let Some(b) = b.take() {
-                b.finish_and_clear();
-            }
-        }
-    }
 }
 
 impl Drop for Bars {
     fn drop(&mut self) {
-        self.finish();
+        placekit::Progress::finish(self);
     }
 }
 
@@ -61,5 +53,19 @@ impl placekit::Progress for Bars {
                 b.inc(n as u64);
             }
         }
+    }
+
+    fn finish(&self) {
+        if let Ok(mut b) = self.bar.lock() {
+            if let Some(b) = b.take() {
+                b.finish_and_clear();
+            }
+        }
+    }
+
+    /// The bar cleared, then the note on stderr.
+    fn note(&self, message: &str) {
+        self.finish();
+        errln!("placekit: {message}");
     }
 }

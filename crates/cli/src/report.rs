@@ -11,7 +11,8 @@ use crate::progress::Bars;
 
 /// `placekit report`.
 pub fn report(c: ReportCmd, bars: &Bars) -> Result<()> {
-    let outcome = crate::commands::evaluate(&c.eval, bars)?;
+    let mut outcome = placekit::eval::report::Outcome::new();
+    placekit::evaluation::evaluate(&c.eval, &mut outcome, bars)?;
     out!("{}", outcome.printed());
     let model = outcome.model().map(str::to_string);
     let sections = outcome.into_sections();

@@ -83,6 +83,10 @@ pub enum Error {
         /// Why not.
         message: String,
     },
+    /// Options that do not combine, or a needed one missing (`--protocol needs --data`): how a
+    /// run was asked for, found before any work (the CLI's exit code 2).
+    #[error("{0}")]
+    Usage(String),
     /// A plot that could not be drawn.
     #[error("{path}: cannot draw plot: {message}")]
     Plot {
@@ -115,6 +119,11 @@ impl Error {
             line,
             message: cut_message(message.into()),
         }
+    }
+
+    /// A usage error: options that do not combine.
+    pub fn usage(message: impl Into<String>) -> Self {
+        Error::Usage(message.into())
     }
 
     /// An invalid-parameter error.

@@ -574,7 +574,7 @@ mod tests {
     #[test]
     fn hoc_is_rotation_invariant_up_to_the_raster() {
         // A rectangular room seen with two headings: the same HoC (cosine similarity). The
-        // 36-heading version with part stability is shop::invariance's test.
+        // 36-heading version with part stability is rotation_invariance's test.
         let mk = |heading: f32| rectangle_scan(5.0, 3.0, 1.7, 1.1, heading);
         let scans: Vec<Scan> = (0..8).map(|k| mk(0.4 * k as f32)).collect();
         let lib = PartLibrary::learn(
@@ -591,7 +591,7 @@ mod tests {
                 };
                 let a = describe(&lib, &p, &mk(0.0)).unwrap();
                 let b = describe(&lib, &p, &mk(1.0)).unwrap();
-                let cos = crate::shop::invariance::cosine(&a, &b);
+                let cos = crate::rotation_invariance::cosine(&a, &b);
                 // Measured: 1.00, 0.84, 0.93, 0.81 on layers 0 to 3 before issue 25's fixes
                 // (raster-order edges, flipping layer-2 directions); now 1.00 / 0.99 / 0.99
                 // / 0.98 aligned by the points, 1.00 / 0.96 / 0.99 / 0.98 by the parts.

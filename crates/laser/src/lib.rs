@@ -14,7 +14,9 @@
 //! - [`tour`]: seeded random walks inside a room and through doors across rooms;
 //! - [`simulate`]: per-room tours of floor plans and random poses in maps, as DR rows;
 //! - [`recordings`]: batches of worlds walked in parallel and written as DR files (`simulate`);
-//! - [`features`]: the single-scan geometric features of Mozos, Stachniss & Burgard (2005).
+//! - [`features`]: the single-scan geometric features of Mozos, Stachniss & Burgard (2005);
+//! - [`shop`], [`hoc`]: Uršič et al.'s (2013) hierarchy of rotation-invariant parts and its
+//!   Histogram of Compositions; [`rotation_invariance`]: what a turn of the robot does to both.
 //!
 //! ```
 //! use placekit_laser::{features::MozosParams, sensor::SensorModel, world::World, Pose};
@@ -38,6 +40,7 @@ pub mod hoc;
 pub mod io;
 pub mod pose_split;
 pub mod recordings;
+pub mod rotation_invariance;
 pub mod scan;
 pub mod scan_set;
 pub mod sensor;

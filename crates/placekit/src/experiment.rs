@@ -472,6 +472,71 @@ impl MeanSd {
     }
 }
 
+impl RandomSplitsReport {
+    /// A row per split (its number, seed and the two accuracies), then the mean ± sd.
+    fn rows(&self) -> Vec<[String; 4]> {
+        let percent = |x: f64| format!("{:.2}%", 100.0 * x);
+        let mut rows: Vec<[String; 4]> = self
+            .splits
+            .iter()
+            .zip(&self.seeds)
+            .enumerate()
+            .map(|(s, (report, seed))| {
+                [
+                    (s + 1).to_string(),
+                    seed.to_string(),
+                    percent(report.mean_class_accuracy),
+                    percent(report.overall_accuracy),
+                ]
+            })
+            .collect();
+        let (m, o) = (self.mean_class_accuracy, self.overall_accuracy);
+        rows.push([
+            "mean ± sd".into(),
+            String::new(),
+            format!("{:.2} ± {:.2}%", m.mean, m.sd),
+            format!("{:.2} ± {:.2}%", o.mean, o.sd),
+        ]);
+        rows
+    }
+
+    /// The text table `eval --protocol random-splits` prints, for a set of `images` images
+    /// of `classes` classes.
+    pub fn table(&self, images: usize, classes: usize) -> String {
+        let mut text = format!(
+            "{} random splits of {images} images, {} training images per class ({classes} classes):\n",
+            self.splits.len(),
+            self.train_per_class,
+        );
+        text.push_str("split   seed   mean class accuracy   overall accuracy\n");
+        let rows = self.rows();
+        for [split, seed, m, o] in &rows[..rows.len() - 1] {
+            text.push_str(&format!("{split:>5} {seed:>6} {m:>21} {o:>18}\n"));
+        }
+        let (m, o) = (self.mean_class_accuracy, self.overall_accuracy);
+        text.push_str(&format!(
+            "mean ± sd    {:>14.2} ± {:.2}% {:>11.2} ± {:.2}%\n",
+            m.mean, m.sd, o.mean, o.sd
+        ));
+        text
+    }
+
+    /// The same table as a report's section.
+    pub fn section(&self) -> Section {
+        Section::Table {
+            heading: format!(
+                "{} random splits, {} training images per class",
+                self.splits.len(),
+                self.train_per_class
+            ),
+            header: ["split", "seed", "mean class accuracy", "overall accuracy"]
+                .map(String::from)
+                .to_vec(),
+            rows: self.rows().iter().map(|r| r.to_vec()).collect(),
+        }
+    }
+}
+
 /// The most random splits accepted: each trains a model (issue 29).
 pub const MAX_SPLITS: usize = 10_000;
 

@@ -22,6 +22,9 @@
 //! - [`bag_run`]: a model over one topic of a recorded ROS 2 bag, beliefs written back;
 //! - [`frame_lines`]: a run's answers as CSV or JSON lines, one per frame;
 //! - [`frames`]: labelled frames of either sense on one timeline, and their evidence;
+//! - [`scan_input`]: where a run's laser scans come from (logs, DR files, labels, a part);
+//! - [`evaluation`]: an evaluation as one value: what to evaluate, and what it found (the
+//!   text `placekit eval` prints and the sections `placekit report` draws);
 //! - [`experiment`]: the evaluation protocols (test folder, leave one group out, sequences,
 //!   scan sets);
 //! - [`exploratory`]: exploratory room categorization over random splits of rooms (Uršič et
@@ -47,6 +50,7 @@ pub mod bag_run;
 pub mod config;
 pub mod demo;
 mod describe;
+pub mod evaluation;
 pub mod experiment;
 pub mod exploratory;
 mod features;
@@ -57,6 +61,7 @@ pub mod model_file;
 pub mod part_library_file;
 mod pipeline;
 mod progress;
+pub mod scan_input;
 pub mod spec;
 mod stream;
 pub mod summary;

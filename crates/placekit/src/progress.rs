@@ -1,6 +1,6 @@
 //! Progress reporting for long library calls, without tying the library to a terminal.
 //!
-//! The CLI implements [`Progress`] with progress bars; library users pass [`NoProgress`] or
+//! The CLI implements [`Progress`] with progress bars (and prints its notes on stderr); library users pass [`NoProgress`] or
 //! their own logger. Calls may come from several threads at once.
 
 /// Receives progress from long-running calls.
@@ -9,6 +9,13 @@ pub trait Progress: Sync {
     fn stage(&self, name: &str, total: usize);
     /// `n` more steps of the current stage are done.
     fn advance(&self, n: usize);
+    /// The current stage is over (a bar is cleared before results are printed).
+    fn finish(&self) {}
+    /// Something the user should know while the work goes on (a memory budget exceeded,
+    /// lines skipped by `--lenient`); the CLI prints it on stderr, `placekit: {message}`.
+    fn note(&self, message: &str) {
+        let _ = message;
+    }
 }
 
 /// Ignores all progress.

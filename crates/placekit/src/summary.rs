@@ -254,3 +254,47 @@ pub fn training_params(p: &TrainParams) -> String {
         crate::ClassifierSpec::NaiveBayes(_) => "naive Bayes".into(),
     }
 }
+
+/// How a protocol that trains one model per fold is configured, for a report's page.
+pub fn protocol_config(config: &crate::config::TrainConfig) -> placekit_core::Result<String> {
+    Ok(format!(
+        "each fold trains its own model with this configuration (train --config accepts it):\n\n{}",
+        config.to_toml()?
+    ))
+}
+
+/// Images per class of `set`, as `name count` pairs.
+pub fn image_counts(set: &placekit_eval::dataset::ImageSet) -> String {
+    set.classes
+        .names()
+        .iter()
+        .zip(set.class_counts())
+        .map(|(n, c)| format!("{n} {c}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Scans per class of `set`, as `name count` pairs.
+pub fn scan_counts(
+    set: &placekit_eval::dataset::ScanSet,
+    classes: &placekit_core::ClassSet,
+) -> String {
+    let (_, labels) = set.labelled(classes);
+    classes
+        .names()
+        .iter()
+        .enumerate()
+        .map(|(c, n)| format!("{n} {}", labels.iter().filter(|&&l| l == c).count()))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The note that an SVM's kernel matrices for `images` training images will not fit the
+/// memory budget, when they will not.
+pub fn matrix_budget_note(params: &TrainParams, images: usize) -> Option<String> {
+    let (need, budget) = params.svm_matrix_budget(images)?;
+    (need > budget).then(|| format!(
+        "note: the kernel matrices of {images} training images need {need:.0} MB, over --svm-cache-mb {budget}: the kernel parts left without a matrix (the cheapest to evaluate; all of them when not one matrix fits) will be evaluated on the fly (slower); raise --svm-cache-mb to {:.0} or more",
+        need.ceil() + 1.0
+    ))
+}

@@ -9,21 +9,20 @@ use placekit::eval::dataset::Sequence;
 use placekit::eval::plot::timeline as timeline_plot;
 use placekit::experiment::walk_frames;
 use placekit::frames::LabelledFrames;
+use placekit::Progress as _;
 use placekit::{model_file, Model, TemporalModel};
 
 use crate::args::ClassifyCmd;
-use crate::config::apply_temporal;
-use crate::inputs::{frames_from_inputs, read_scans};
 use crate::output::FrameWriter;
 use crate::progress::Bars;
 use crate::usage::usage;
 
-use super::eval_frames::draw_scan_map;
+use placekit::evaluation::draw_scan_map;
 
 pub(crate) fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
     let mut model = model_file::load(&c.model)?;
     let explicit_temporal = c.temporal.temporal()?.is_some();
-    apply_temporal(&mut model, &c.temporal)?;
+    c.temporal.apply_to(&mut model)?;
     let sources = [
         !c.inputs.is_empty(),
         c.sequence.is_some(),
@@ -56,9 +55,9 @@ pub(crate) fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
             .filter(|s| !s.is_empty())
             .map(|s| base.join(s))
             .collect();
-        frames_from_inputs(&paths)?
+        Sequence::of_images(&paths)?
     } else {
-        frames_from_inputs(&c.inputs)?
+        Sequence::of_images(&c.inputs)?
     };
     if seq.is_empty() {
         return Err(usage("no images to classify"));
@@ -185,7 +184,7 @@ fn classify_stdin<W: Write>(
 
 /// `classify --laser-log`: one line per scan, frame by frame through the stream.
 fn classify_scans(model: &Model, c: &ClassifyCmd, bars: &Bars) -> Result<()> {
-    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
+    let set = c.laser.read(bars)?;
     let mut writer = crate::output::frame_writer(c.format, model.classes().clone())?;
     classify_frames(model, LabelledFrames::Scans(&set), c, &mut writer, bars)
 }

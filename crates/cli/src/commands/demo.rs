@@ -2,6 +2,7 @@
 //! and scans.
 
 use anyhow::{Context, Result};
+use placekit::Progress as _;
 
 use crate::args::DemoCmd;
 use crate::progress::Bars;

@@ -7,12 +7,11 @@ use placekit::vision::decode::ImageLoader;
 use placekit::{model_file, Describer, Description};
 
 use crate::args::{DescribeCmd, VectorFormat};
-use crate::inputs::read_scans;
 use crate::usage::usage;
 
-pub(crate) fn describe(c: DescribeCmd) -> Result<()> {
+pub(crate) fn describe(c: DescribeCmd, bars: &crate::progress::Bars) -> Result<()> {
     if !c.laser.laser_log.is_empty() {
-        return describe_scans(&c);
+        return describe_scans(&c, bars);
     }
     let model = c.model.as_deref().map(model_file::load).transpose()?;
     let (loader, mut describer) = match &model {
@@ -102,8 +101,8 @@ pub(crate) fn describe(c: DescribeCmd) -> Result<()> {
 
 /// `describe --laser-log`: the features of every scan, CSV with a header (through the
 /// model's describer, as classification sees them); with `--picture`, a HoC's parts drawn.
-fn describe_scans(c: &DescribeCmd) -> Result<()> {
-    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
+fn describe_scans(c: &DescribeCmd, bars: &crate::progress::Bars) -> Result<()> {
+    let set = c.laser.read(bars)?;
     let mut d = c.descriptor.clone();
     d.descriptor
         .get_or_insert(placekit::spec::DescriptorChoice::Mozos);

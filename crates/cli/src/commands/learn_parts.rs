@@ -4,7 +4,6 @@ use anyhow::Result;
 use placekit::Progress;
 
 use crate::args::LearnPartsCmd;
-use crate::inputs::read_scans;
 use crate::progress::Bars;
 use crate::usage::usage;
 
@@ -14,7 +13,7 @@ pub(crate) fn learn_parts(c: LearnPartsCmd, bars: &Bars) -> Result<()> {
     if !(2..=6).contains(&c.layers) {
         return Err(usage("--layers: 2 to 6"));
     }
-    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
+    let set = c.laser.read(bars)?;
     let stride = match c.max_scans {
         Some(m) if m > 0 => set.len().div_ceil(m).max(c.laser.scan_stride.max(1)),
         _ => c.laser.scan_stride.max(1),

@@ -3,14 +3,11 @@
 use anyhow::Result;
 use placekit::eval::dataset::ImageSet;
 use placekit::experiment::{evaluate_images, train_configured, TrainingFrames};
-use placekit::{model_file, summary};
+use placekit::{model_file, summary, Progress};
 
 use crate::args::TrainCmd;
-use crate::inputs::read_scans;
 use crate::progress::Bars;
 use crate::usage::usage;
-
-use super::{class_summary, restrict, scan_counts, warn_matrix_budget};
 
 pub(crate) fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
     if !c.laser.laser_log.is_empty() {
@@ -22,7 +19,7 @@ pub(crate) fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
         .data
         .as_ref()
         .ok_or_else(|| usage("train needs --data (images) or --laser-log (scans)"))?;
-    let set = restrict(ImageSet::training_folder(data)?, &c.classes)?;
+    let set = c.classes.restrict(ImageSet::training_folder(data)?)?;
     let (set, held_out) = match c.holdout {
         Some(f) => {
             let s = set.split(f, None, config.seed)?;
@@ -30,7 +27,9 @@ pub(crate) fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
         }
         None => (set, None),
     };
-    warn_matrix_budget(&params, set.items.len());
+    if let Some(note) = summary::matrix_budget_note(&params, set.items.len()) {
+        bars.note(&note);
+    }
     let frames = TrainingFrames::Images {
         set: &set,
         skip_unreadable: c.laser.lenient,
@@ -42,7 +41,7 @@ pub(crate) fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
     outln!(
         "trained on {} images ({}){}; {}; {}; {}; wrote {}",
         set.items.len() - skipped.len(),
-        class_summary(&set),
+        summary::image_counts(&set),
         if skipped.is_empty() {
             String::new()
         } else {
@@ -64,8 +63,8 @@ pub(crate) fn train(c: TrainCmd, bars: &Bars) -> Result<()> {
 
 /// `train --laser-log ...`: every `--scan-stride`-th labelled scan, with the laser defaults.
 fn train_scans(c: TrainCmd, bars: &Bars) -> Result<()> {
-    let set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
-    let classes = set.classes(c.classes.classes.as_deref())?;
+    let set = c.laser.read(bars)?;
+    let classes = set.classes(c.classes.names())?;
     let frames = TrainingFrames::Scans {
         set: &set,
         classes: &classes,
@@ -77,7 +76,7 @@ fn train_scans(c: TrainCmd, bars: &Bars) -> Result<()> {
     outln!(
         "trained on the scans of {} recording(s) ({}; every {}th); {}; {}; {}; wrote {}",
         set.groups.len(),
-        scan_counts(&set, &classes),
+        summary::scan_counts(&set, &classes),
         c.laser.scan_stride.max(1),
         model.descriptor().summary(),
         summary::codebook(&model),

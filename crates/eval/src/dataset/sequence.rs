@@ -83,6 +83,31 @@ fn read_text(path: &Path) -> Result<String> {
 }
 
 impl Sequence {
+    /// Image files and folders (a folder's images in name order) as one unlabelled sequence.
+    /// A path that does not exist stays a frame (reading it is the frame's error).
+    pub fn of_images(inputs: &[PathBuf]) -> Result<Sequence> {
+        let mut frames = Vec::new();
+        for p in inputs {
+            let files = if p.is_dir() {
+                super::folder::list_images(p)?
+            } else if p.is_file() || !p.exists() {
+                vec![p.clone()]
+            } else {
+                return Err(Error::usage(format!(
+                    "{}: not a file or folder",
+                    p.display()
+                )));
+            };
+            frames.extend(files.into_iter().map(|path| Frame {
+                path: Some(path),
+                label: None,
+                segment: 0,
+                time: None,
+            }));
+        }
+        Ok(Sequence { frames })
+    }
+
     /// Reads `path` in the format its name suggests ([`SequenceFormat::guess`]).
     pub fn read(path: &Path) -> Result<Sequence> {
         Sequence::read_as(path, SequenceFormat::guess(path))

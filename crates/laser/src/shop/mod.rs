@@ -45,7 +45,6 @@
 //! "12 parts in Layer 2", 80, 200 or 500 in layer 3), minimum count 5.
 
 pub mod image;
-pub mod invariance;
 pub mod layer1;
 
 use std::collections::HashMap;
@@ -261,7 +260,7 @@ fn wrap(a: f32, period: f32) -> f32 {
 }
 
 /// The smallest angle between `a` and `b` modulo `period`.
-fn angle_error(a: f32, b: f32, period: f32) -> f32 {
+pub(crate) fn angle_error(a: f32, b: f32, period: f32) -> f32 {
     let d = wrap(a - b, period);
     d.min(period - d)
 }

@@ -8,10 +8,12 @@
 //! transforms a kernel needs) and checking the result before any data is read. Unknown keys
 //! are errors, so a typo in a configuration file never silently keeps a default.
 
+mod class_choice;
 mod descriptor_config;
 #[cfg(feature = "cli")]
 mod flag_parsers;
 mod temporal_config;
+mod train_settings;
 mod unknown_keys;
 
 use std::path::Path;
@@ -27,10 +29,12 @@ use placekit_learn::svm::{Kernel, PartKernel, SmoParams, Solver, SvmParams};
 use placekit_vision::decode::ImageLoader;
 use serde::{Deserialize, Serialize};
 
+pub use class_choice::ClassChoice;
 pub use descriptor_config::DescriptorConfig;
 #[cfg(feature = "cli")]
 pub use flag_parsers::{descriptor_name, named};
 pub use temporal_config::TemporalConfig;
+pub use train_settings::TrainSettings;
 pub use unknown_keys::UnknownKeys;
 
 use crate::spec::{

@@ -60,6 +60,15 @@ impl Default for TemporalConfig {
 }
 
 impl TemporalConfig {
+    /// Sets `model`'s integrator to the one these settings choose, when they choose one (a
+    /// loaded model's own is kept otherwise).
+    pub fn apply_to(&self, model: &mut crate::Model) -> Result<()> {
+        if let Some(t) = self.temporal()? {
+            model.set_temporal(t)?;
+        }
+        Ok(())
+    }
+
     /// The temporal integrator the settings choose (`None`: none chosen, the model's own or
     /// the default).
     pub fn temporal(&self) -> Result<Option<TemporalModel>> {

@@ -1,37 +1,43 @@
-//! `eval --model` on labelled frames, the images of each `--sequence` or the scans of
-//! `--laser-log`: one road for both senses (the library's [`run`]: the frames described, then
-//! the model's temporal integrator), or a sweep of window lengths on one evidence pass. Only
-//! what is printed is the sense's: a scan set's single-scan evaluation first and its pose map;
-//! a table per sequence.
+//! A trained model on labelled frames, the images of each `--sequence` or the scans of
+//! `--laser-log`: one road for both senses (the frames described, then the model's temporal
+//! integrator: [`crate::experiment::run`]), or a sweep of window lengths on one evidence pass
+//! (Guillaume et al. 2011, Fig. 2 and 4). Only what is reported is the sense's: a scan set's
+//! single-scan evaluation first and its pose map; a table per sequence.
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Result;
-use placekit::eval::dataset::{ScanSet, Sequence};
-use placekit::eval::plot::{pose_map, timeline, PoseMap};
-use placekit::eval::protocol::aggregate_groups;
-use placekit::eval::report::{Outcome, Section};
-use placekit::experiment::{check_scored_frames, run, SequenceRun};
-use placekit::frames::LabelledFrames;
-use placekit::{summary, FrameOutput, Model};
+use placekit_core::{Error, Result};
+use placekit_eval::dataset::{ScanSet, Sequence};
+use placekit_eval::plot::{pose_map, timeline, PoseMap};
+use placekit_eval::protocol::aggregate_groups;
+use placekit_eval::report::{Outcome, Section};
+use placekit_temporal::ChangePointParams;
 
-use crate::args::EvalCmd;
-use crate::inputs::read_scans;
-use crate::output::{numbered, run_reports, sweep_sequences, write_json};
-use crate::progress::Bars;
-use crate::usage::usage;
+use super::exports::{numbered, run_reports, write_json};
+use super::EvalRequest;
+use crate::experiment::{check_scored_frames, run, SequenceRun};
+use crate::frames::LabelledFrames;
+use crate::progress::Progress;
+use crate::window_sweep::{window_sweep, SweepSettings};
+use crate::{summary, timeline_tracks, FrameOutput, Model};
 
 /// `eval --model M --sequence S...` or `eval --model M --laser-log L...`.
-pub(super) fn eval_frames(
+pub(super) fn evaluate(
     out: &mut Outcome,
     model: &Model,
-    c: &EvalCmd,
-    bars: &Bars,
+    r: &EvalRequest,
+    progress: &dyn Progress,
 ) -> Result<()> {
-    let scored = c.classes.classes.as_deref();
+    let scored = r.classes.names();
     let (set, sequences);
-    let frames: Vec<(&Path, LabelledFrames)> = if c.laser.laser_log.is_empty() {
-        sequences = c
+    let frames: Vec<(&Path, LabelledFrames)> = if r.laser.is_given() {
+        set = r.laser.read(progress)?;
+        let origin = r.laser.laser_log[0].as_path();
+        let frames = LabelledFrames::from(&set);
+        check_scored_frames(model, &frames.timeline(), scored, origin)?;
+        vec![(origin, frames)]
+    } else {
+        sequences = r
             .sequence
             .iter()
             .map(|p| -> Result<Sequence> {
@@ -40,46 +46,40 @@ pub(super) fn eval_frames(
                 Ok(s)
             })
             .collect::<Result<Vec<_>>>()?;
-        c.sequence
+        r.sequence
             .iter()
             .map(PathBuf::as_path)
             .zip(sequences.iter().map(LabelledFrames::from))
             .collect()
-    } else {
-        set = read_scans(&c.laser.laser_log, &c.laser.labels, &c.laser)?;
-        let origin = c.laser.laser_log[0].as_path();
-        let frames = LabelledFrames::from(&set);
-        check_scored_frames(model, &frames.timeline(), scored, origin)?;
-        vec![(origin, frames)]
     };
-    if !c.sweep_window.is_empty() {
+    if !r.sweep_window.is_empty() {
         let mut evidence = Vec::with_capacity(frames.len());
         for (_, f) in &frames {
-            let lls = f.log_likelihoods(model, bars)?;
-            bars.finish();
+            let lls = f.log_likelihoods(model, progress)?;
+            progress.finish();
             evidence.push((f.timeline().into_owned(), lls));
         }
-        return sweep_sequences(out, model, c, evidence);
+        return sweep(out, model, r, evidence);
     }
     let mut runs = Vec::with_capacity(frames.len());
     for (path, f) in &frames {
-        runs.push((*path, run(model, *f, scored, bars)?));
-        bars.finish();
+        runs.push((*path, run(model, *f, scored, progress)?));
+        progress.finish();
     }
     match (frames.as_slice(), runs.as_slice()) {
-        ([(_, LabelledFrames::Scans(set))], [(_, run)]) => report_scan_run(out, model, set, run, c),
-        _ => report_sequence_runs(out, model, &runs, c),
+        ([(_, LabelledFrames::Scans(set))], [(_, run)]) => scan_run(out, model, set, run, r),
+        _ => sequence_runs(out, model, &runs, r),
     }
 }
 
 /// A scan set's two reports (single scans first: the single-shot evaluation) and its
 /// timeline; its pose map and JSON written.
-pub(super) fn report_scan_run(
+pub(super) fn scan_run(
     out: &mut Outcome,
     model: &Model,
     set: &ScanSet,
     run: &SequenceRun,
-    c: &EvalCmd,
+    r: &EvalRequest,
 ) -> Result<()> {
     let (f, u) = (run.filtered.report(), run.unfiltered.report());
     out.line(format!("{} scored scans", u.frames));
@@ -91,31 +91,28 @@ pub(super) fn report_scan_run(
         out,
         ("single scans (no temporal integration)", &u),
         (&integrated, &f),
-        c.confusion.then_some(("confusion (single scans):\n", &u)),
-        c,
+        r.confusion.then_some(("confusion (single scans):\n", &u)),
+        r,
     )?;
     const TITLE: &str = "laser scans: ground truth and predictions";
-    if let Some(p) = &c.plot {
-        timeline(
-            p,
-            model.classes().names(),
-            &placekit::timeline_tracks(Some(&run.truth), &run.outputs),
-            TITLE,
-        )?;
+    let tracks = timeline_tracks(Some(&run.truth), &run.outputs);
+    if let Some(p) = &r.plot {
+        timeline(p, model.classes().names(), &tracks, TITLE)?;
     }
     out.figure(Section::Timeline {
         heading: TITLE.into(),
         classes: model.classes().names().to_vec(),
-        tracks: placekit::timeline_tracks(Some(&run.truth), &run.outputs),
+        tracks,
     });
-    if let Some(p) = &c.map {
+    if let Some(p) = &r.map {
         draw_scan_map(p, model, set, &run.outputs, false)?;
     }
     Ok(())
 }
 
-/// The pose map of a run over scans: each pose coloured by its decision, filtered or not.
-pub(crate) fn draw_scan_map(
+/// The pose map of a run over scans (.png or .svg): each pose coloured by its decision,
+/// filtered or not.
+pub fn draw_scan_map(
     path: &Path,
     model: &Model,
     set: &ScanSet,
@@ -126,7 +123,7 @@ pub(crate) fn draw_scan_map(
         .iter()
         .map(|o| if filtered { o.filtered } else { o.predicted });
     let map = PoseMap::of_scans(set, decisions)
-        .ok_or_else(|| usage("--map needs a pose for every scan"))?;
+        .ok_or_else(|| Error::usage("--map needs a pose for every scan"))?;
     let title = format!(
         "predicted category at every scan pose ({})",
         if filtered {
@@ -135,40 +132,35 @@ pub(crate) fn draw_scan_map(
             "single scans"
         }
     );
-    pose_map(path, model.classes().names(), &map, &title)?;
-    Ok(())
+    pose_map(path, model.classes().names(), &map, &title)
 }
 
 /// The runs over image sequences (one: its two reports; several: category x sequence
 /// tables), with a timeline per sequence (written with `--plot`).
-fn report_sequence_runs(
+fn sequence_runs(
     out: &mut Outcome,
     model: &Model,
     runs: &[(&Path, SequenceRun)],
-    c: &EvalCmd,
+    r: &EvalRequest,
 ) -> Result<()> {
     let mut filtered = Vec::new();
     let mut unfiltered = Vec::new();
     for (i, (seq_path, run)) in runs.iter().enumerate() {
         let title = format!("{}: ground truth and predictions", seq_path.display());
-        out.figure(Section::Timeline {
-            heading: title.clone(),
-            classes: model.classes().names().to_vec(),
-            tracks: placekit::timeline_tracks(Some(&run.truth), &run.outputs),
-        });
-        if let Some(p) = &c.plot {
+        let tracks = timeline_tracks(Some(&run.truth), &run.outputs);
+        if let Some(p) = &r.plot {
             let p = if runs.len() > 1 {
                 numbered(p, i + 1)
             } else {
                 p.clone()
             };
-            timeline(
-                &p,
-                model.classes().names(),
-                &placekit::timeline_tracks(Some(&run.truth), &run.outputs),
-                &title,
-            )?;
+            timeline(&p, model.classes().names(), &tracks, &title)?;
         }
+        out.figure(Section::Timeline {
+            heading: title,
+            classes: model.classes().names().to_vec(),
+            tracks,
+        });
         let stem = seq_path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -188,8 +180,8 @@ fn report_sequence_runs(
             out,
             ("without the filter", &u),
             ("with the filter", &f),
-            c.confusion.then_some(("", &f)),
-            c,
+            r.confusion.then_some(("", &f)),
+            r,
         );
     }
     let (f, u) = (aggregate_groups(&filtered)?, aggregate_groups(&unfiltered)?);
@@ -197,7 +189,7 @@ fn report_sequence_runs(
         "{} sequences; accuracy in %, category x sequence",
         runs.len()
     ));
-    if let Some(j) = &c.json {
+    if let Some(j) = &r.json {
         write_json(j, &serde_json::json!({ "filtered": f, "unfiltered": u }))?;
     }
     out.section(
@@ -214,5 +206,44 @@ fn report_sequence_runs(
             report: f,
         },
     );
+    Ok(())
+}
+
+/// Accuracy against the window length for each reset mode, on one evidence pass per sequence.
+fn sweep(
+    out: &mut Outcome,
+    model: &Model,
+    r: &EvalRequest,
+    evidence: Vec<(Sequence, Vec<Vec<f64>>)>,
+) -> Result<()> {
+    let settings = SweepSettings {
+        lengths: r.sweep_window.clone(),
+        resets: r.sweep_reset.clone(),
+        cusum: ChangePointParams {
+            drift: r.train.settings.temporal.cusum_drift,
+            threshold: r.train.settings.temporal.cusum_threshold,
+        },
+    };
+    let report = window_sweep(model, &evidence, &settings, r.classes.names())?;
+    let section = report.section();
+    if let (
+        Some(p),
+        Section::Sweep {
+            heading,
+            x_label,
+            ticks,
+            series,
+        },
+    ) = (&r.plot, &section)
+    {
+        placekit_eval::plot::lines(p, heading, x_label, ticks, series)?;
+    }
+    out.section(report.table(evidence.len()), section);
+    if let Some(j) = &r.json {
+        let mut v = serde_json::to_value(&report)
+            .map_err(|e| Error::InvalidData(format!("cannot write JSON: {e}")))?;
+        v["sequences"] = serde_json::json!(r.sequence);
+        write_json(j, &v)?;
+    }
     Ok(())
 }

@@ -17,9 +17,9 @@
 
 use placekit_core::Result;
 
-use super::{angle_error, Part, PartLibrary};
 use crate::hoc::{describe, HocParams};
 use crate::scan::Scan;
+use crate::shop::{angle_error, Part, PartLibrary};
 
 /// Parts of one layer found in a scan and in the same scan turned.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,0 +1,94 @@
+//! What an evaluation writes beside its [`Outcome`]: JSON files, and the report pieces shared
+//! by its protocols (a test's table, a run's two reports).
+
+use std::path::{Path, PathBuf};
+
+use placekit_core::{Error, Result};
+use placekit_eval::metrics::Report;
+use placekit_eval::report::{Outcome, Section};
+use serde::Serialize;
+
+use super::EvalRequest;
+
+/// Writes `value` as pretty JSON to `path` (atomically).
+pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
+    let mut s = serde_json::to_string_pretty(value)
+        .map_err(|e| Error::InvalidData(format!("cannot write JSON: {e}")))?;
+    s.push('\n');
+    placekit_core::fsio::write_atomic(path, s.as_bytes())
+}
+
+/// `dir/name.png` -> `dir/name-3.png`.
+pub fn numbered(p: &Path, k: usize) -> PathBuf {
+    let stem = p
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let ext = p
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
+    p.with_file_name(format!("{stem}-{k}{ext}"))
+}
+
+/// A sequence's report: the filtered figures at the top level, the unfiltered ones nested.
+#[derive(Serialize)]
+pub struct SequenceReport<'a> {
+    /// With temporal integration.
+    #[serde(flatten)]
+    pub filtered: &'a Report,
+    /// Frame by frame.
+    pub unfiltered: &'a Report,
+}
+
+/// A run's two reports under their headings (per frame, then with temporal integration), the
+/// confusion matrix of one of them when `confusion` is given; both written as a
+/// [`SequenceReport`] to `--json`.
+pub(super) fn run_reports(
+    out: &mut Outcome,
+    (unfiltered_heading, unfiltered): (&str, &Report),
+    (filtered_heading, filtered): (&str, &Report),
+    confusion: Option<(&str, &Report)>,
+    r: &EvalRequest,
+) -> Result<()> {
+    out.accuracy(unfiltered_heading, unfiltered);
+    out.accuracy(filtered_heading, filtered);
+    if let Some((heading, report)) = confusion {
+        out.text(format!("{heading}{}", report.confusion_table()));
+    }
+    if let Some(j) = &r.json {
+        write_json(
+            j,
+            &SequenceReport {
+                filtered,
+                unfiltered,
+            },
+        )?;
+    }
+    Ok(())
+}
+
+/// One evaluation's table (and confusion matrix with `--confusion`), on the page under
+/// `heading`; its JSON written.
+pub(super) fn test_report(
+    out: &mut Outcome,
+    report: &Report,
+    r: &EvalRequest,
+    heading: &str,
+) -> Result<()> {
+    let mut text = report.table();
+    if r.confusion {
+        text.push_str(&report.confusion_table());
+    }
+    out.section(
+        text,
+        Section::Accuracy {
+            heading: heading.into(),
+            report: report.clone(),
+        },
+    );
+    if let Some(j) = &r.json {
+        write_json(j, report)?;
+    }
+    Ok(())
+}
