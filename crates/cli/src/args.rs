@@ -3,10 +3,12 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-pub use placekit::config::{ClassChoice, TrainSettings};
+pub use placekit::config::TrainSettings;
 use placekit::config::{DescriptorConfig, TemporalConfig};
 pub use placekit::evaluation::EvalRequest;
 pub use placekit::scan_input::ScanInput;
+pub use placekit::simulation::SimulationRequest;
+pub use placekit::training::TrainRequest;
 
 /// placekit: visual place categorization for mobile robots (CENTRIST, per-window k-means++
 /// codebooks, naive Bayes, Bayesian filtering).
@@ -26,7 +28,7 @@ pub struct Cli {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Train a model on labelled images (DIR/<class>/*.jpg, or DIR/train/<class>/...).
-    Train(Box<TrainCmd>),
+    Train(Box<TrainRequest>),
     /// Evaluate: a model on a test folder or a sequence, or a protocol that trains per fold.
     Eval(Box<EvalRequest>),
     /// Evaluate as `eval` does (the same flags) and write the results as one self-contained
@@ -44,7 +46,7 @@ pub enum Command {
     /// Run the whole pipeline on a synthetic world the project draws itself.
     Demo(DemoCmd),
     /// Simulate laser scans in floor plans or labelled maps, written as DR rows.
-    Simulate(SimulateCmd),
+    Simulate(Box<SimulationRequest>),
     /// Compare protocol reports (--json of eval --protocol exploratory) by paired t-tests.
     Compare(CompareCmd),
     /// Learn a compositional hierarchy of parts (sHoP) from laser scans, for --descriptor hoc.
@@ -52,25 +54,6 @@ pub enum Command {
     /// Write images or laser scans as a ROS 2 bag (MCAP): sensor_msgs Image, CompressedImage
     /// or LaserScan messages on one topic, for `classify --bag` and ROS 2 tools.
     MakeBag(MakeBagCmd),
-}
-
-#[derive(Args, Debug)]
-pub struct TrainCmd {
-    /// Labelled images: DIR/<class>/*, or DIR/train/<class>/* (then DIR/train is used).
-    #[arg(long, required_unless_present = "laser_log")]
-    pub data: Option<PathBuf>,
-    #[command(flatten)]
-    pub laser: ScanInput,
-    /// Where to write the model.
-    #[arg(long)]
-    pub out: PathBuf,
-    #[command(flatten)]
-    pub classes: ClassChoice,
-    /// Hold out this fraction of each class (seeded) instead of training on everything.
-    #[arg(long)]
-    pub holdout: Option<f64>,
-    #[command(flatten)]
-    pub model: TrainSettings,
 }
 
 #[derive(Args, Debug)]
@@ -223,92 +206,6 @@ pub struct DemoCmd {
     /// the apartments].
     #[arg(long)]
     pub seed: Option<u64>,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
-pub enum SimTour {
-    /// Every room of the chosen categories toured on its own, doors closed: one DR file per
-    /// room, OUT/<category>/<plan>-<room>.txt (the DR dataset's layout).
-    Rooms,
-    /// A walk through open doors across rooms: one DR file per world, OUT/<world>.txt.
-    CrossRoom,
-    /// Scans at random poses over the whole world, doors open: OUT/<world>.txt.
-    RandomPoses,
-}
-
-#[derive(Args, Debug)]
-pub struct SimulateCmd {
-    /// R2V floor plans: plan files, or folders searched for them (sorted).
-    #[arg(long)]
-    pub plans: Vec<PathBuf>,
-    /// Labelled occupancy maps (ipa_room_segmentation PNGs: 77 room, 115 corridor, 179
-    /// doorway).
-    #[arg(long)]
-    pub map: Vec<PathBuf>,
-    /// Metres per pixel of --map.
-    #[arg(long, default_value_t = 0.05)]
-    pub map_resolution: f64,
-    /// Instead of plans or maps: N procedurally generated apartments (a corridor, a living
-    /// room, two bedrooms, a bathroom; needs no data), numbered from --skip.
-    #[arg(long)]
-    pub generated: Option<usize>,
-    /// Room tours: leave the doors open (the robot stays in its room but sees through them).
-    #[arg(long)]
-    pub doors_open: bool,
-    /// The sensor's beam geometry and range taken from the first scan of this log or DR file
-    /// (so that simulated scans match a real recording); noise and dropout stay --sensor's.
-    #[arg(long)]
-    pub geometry_from: Option<PathBuf>,
-    /// Skip the first N plans found (to keep training and test apartments apart).
-    #[arg(long, default_value_t = 0)]
-    pub skip: usize,
-    /// Use at most N plans.
-    #[arg(long)]
-    pub limit: Option<usize>,
-    /// Where to write the DR files.
-    #[arg(long)]
-    pub out: PathBuf,
-    /// What the robot does.
-    #[arg(long, value_enum, default_value_t = SimTour::Rooms)]
-    pub tour: SimTour,
-    /// Sensor: hokuyo (URG-04LX, 240 degrees, 5.6 m), sick (180 degrees, 1 degree, 80 m),
-    /// sick-0.5, 360.
-    #[arg(long, default_value = "hokuyo")]
-    pub sensor: String,
-    /// Range noise (metres, one sigma) [default: the sensor's, 0.01].
-    #[arg(long)]
-    pub noise: Option<f32>,
-    /// Probability of a random no-return per beam [default: the sensor's, 0.002].
-    #[arg(long)]
-    pub dropout: Option<f64>,
-    /// Room categories toured (rooms tour) [default: living_room,corridor,bathroom,bedroom].
-    #[arg(long, value_delimiter = ',')]
-    pub categories: Vec<String>,
-    /// Scans per room (rooms tour; default: 30 per square metre, 100..600), per world
-    /// (random poses; default 2000).
-    #[arg(long)]
-    pub scans: Option<usize>,
-    /// Rooms visited by a cross-room tour.
-    #[arg(long, default_value_t = 20)]
-    pub visits: usize,
-    /// Random furniture pieces per room (plans).
-    #[arg(long, default_value_t = 0)]
-    pub furniture: usize,
-    /// Do not draw the plans' furniture icons (bathtub, toilet, basin, counter).
-    #[arg(long)]
-    pub no_icons: bool,
-    /// Door width in metres, which sets a plan's scale.
-    #[arg(long, default_value_t = 0.85)]
-    pub door_width: f64,
-    /// Robot radius in metres.
-    #[arg(long, default_value_t = 0.2)]
-    pub radius: f64,
-    /// Write gzipped files (.txt.gz).
-    #[arg(long)]
-    pub gzip: bool,
-    /// Seed of everything random.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
 }
 
 #[derive(Args, Debug)]

@@ -8,13 +8,14 @@ use anyhow::Result;
 use placekit::bag_run::{classify_topic, BagRunOptions};
 use placekit::eval::dataset::Sequence;
 use placekit::ros2::BeliefWriter;
-use placekit::Model;
+use placekit::{note_all, Model, Progress};
 
 use crate::args::{ClassifyCmd, MakeBagCmd};
+use crate::progress::Bars;
 use crate::usage::usage;
 
 /// Classifies `--topic` of `bag`.
-pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path) -> Result<()> {
+pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path, bars: &Bars) -> Result<()> {
     let topic = c.topic.as_deref().unwrap_or_default();
     let mut writer = crate::output::frame_writer(c.format, model.classes().clone())?;
     let beliefs = match &c.out {
@@ -35,7 +36,8 @@ pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path) -> Result<()> {
     writer.flush()?;
     let (skipped, orphans) = &run.skipped;
     if !skipped.is_empty() {
-        crate::output::print_notes(
+        note_all(
+            bars,
             skipped.iter().map(|s| {
                 format!(
                     "{}: skipped damaged chunk {} (after message {}): {}",
@@ -47,8 +49,8 @@ pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path) -> Result<()> {
             }),
             " skipped chunks",
         );
-        errln!(
-            "placekit: {}: skipped {} damaged chunk(s) (--lenient){}",
+        bars.note(&format!(
+            "{}: skipped {} damaged chunk(s) (--lenient){}",
             bag.display(),
             skipped.len(),
             if *orphans > 0 {
@@ -56,7 +58,7 @@ pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path) -> Result<()> {
             } else {
                 String::new()
             }
-        );
+        ));
     }
     if let Some(p) = &c.plot {
         placekit::eval::plot::timeline(
@@ -73,7 +75,7 @@ pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path) -> Result<()> {
 }
 
 /// `make-bag`: images (files, folders, a sequence) or laser scans as one topic of a bag.
-pub fn make_bag(c: MakeBagCmd, bars: &crate::progress::Bars) -> Result<()> {
+pub fn make_bag(c: MakeBagCmd, bars: &Bars) -> Result<()> {
     use placekit::ros2::sensor_bag::{self, SCAN_TOPIC};
     if let Some(t) = &c.topic {
         // Before anything is read or written.

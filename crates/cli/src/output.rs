@@ -83,18 +83,3 @@ impl Drop for Stdout {
 pub fn frame_writer(format: FrameFormat, classes: ClassSet) -> Result<FrameWriter<Stdout>> {
     Ok(FrameWriter::new(stdout(), format, classes)?)
 }
-
-/// Prints the first 10 of `notes` on stderr, then how many more there are (`... and N
-/// more{what}`).
-pub fn print_notes<T: std::fmt::Display>(notes: impl IntoIterator<Item = T>, what: &str) {
-    let mut n = 0;
-    for note in notes {
-        if n < 10 {
-            errln!("placekit: {note}");
-        }
-        n += 1;
-    }
-    if n > 10 {
-        errln!("placekit: ... and {} more{what}", n - 10);
-    }
-}

@@ -23,6 +23,9 @@
 //! - [`frame_lines`]: a run's answers as CSV or JSON lines, one per frame;
 //! - [`frames`]: labelled frames of either sense on one timeline, and their evidence;
 //! - [`scan_input`]: where a run's laser scans come from (logs, DR files, labels, a part);
+//! - [`training`]: training as one request (images or scans, the run's settings), the model
+//!   written;
+//! - [`simulation`]: simulated laser recordings of floor plans, maps or generated apartments;
 //! - [`evaluation`]: an evaluation as one value: what to evaluate, and what it found (the
 //!   text `placekit eval` prints and the sections `placekit report` draws);
 //! - [`experiment`]: the evaluation protocols (test folder, leave one group out, sequences,
@@ -62,9 +65,11 @@ pub mod part_library_file;
 mod pipeline;
 mod progress;
 pub mod scan_input;
+pub mod simulation;
 pub mod spec;
 mod stream;
 pub mod summary;
+pub mod training;
 pub mod window_sweep;
 
 pub use describe::{summarise_room, Frame, Sense};
@@ -72,7 +77,7 @@ pub use pipeline::{
     Classifier, ClassifierSpec, CodebookSpec, Describer, Description, Descriptor, FeatureMap,
     FeatureSpec, GridSpec, Model, Provenance, Quantizer, SvmSpec, TemporalModel, TrainParams,
 };
-pub use progress::{NoProgress, Progress};
+pub use progress::{note_all, NoProgress, Progress};
 pub use stream::{timeline_tracks, FrameOutput, Stream};
 
 pub use placekit_core as core;

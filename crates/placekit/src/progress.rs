@@ -26,3 +26,21 @@ impl Progress for NoProgress {
     fn stage(&self, _: &str, _: usize) {}
     fn advance(&self, _: usize) {}
 }
+
+/// Notes the first 10 of `notes`, then how many more there are (`... and N more{what}`).
+pub fn note_all<T: std::fmt::Display>(
+    progress: &dyn Progress,
+    notes: impl IntoIterator<Item = T>,
+    what: &str,
+) {
+    let mut n = 0;
+    for note in notes {
+        if n < 10 {
+            progress.note(&note.to_string());
+        }
+        n += 1;
+    }
+    if n > 10 {
+        progress.note(&format!("... and {} more{what}", n - 10));
+    }
+}

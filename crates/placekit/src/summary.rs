@@ -298,3 +298,14 @@ pub fn matrix_budget_note(params: &TrainParams, images: usize) -> Option<String>
         need.ceil() + 1.0
     ))
 }
+
+/// A trained model's stages on one line: descriptor; codebook; classifier (what `train` says
+/// it trained).
+pub fn stages(m: &Model) -> String {
+    format!(
+        "{}; {}; {}",
+        m.descriptor().summary(),
+        codebook(m),
+        classifier(m)
+    )
+}

@@ -37,7 +37,7 @@ pub(crate) fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
         return classify_scans(&model, &c, bars);
     }
     if let Some(bag) = &c.bag {
-        return crate::bag::classify(&model, &c, bag);
+        return crate::bag::classify(&model, &c, bag, bars);
     }
     let mut writer = crate::output::frame_writer(c.format, model.classes().clone())?;
     if c.list.as_deref() == Some(Path::new("-")) {
