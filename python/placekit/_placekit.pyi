@@ -1,4 +1,8 @@
-"""Type stubs of the native module; see each function's docstring."""
+"""Type stubs of the native module; see each function's docstring.
+
+An option given as None takes the library's default, the same as the CLI flag's (declared once,
+in Rust: `placekit eval --help` shows it).
+"""
 
 from os import PathLike
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
@@ -32,7 +36,7 @@ class Model:
         laser_log: Union[_Path, Sequence[_Path]],
         labels: Optional[Union[_Path, Sequence[_Path]]] = None,
         split: Optional[str] = None,
-        part: str = "below",
+        part: Optional[str] = None,
         max_range: Optional[float] = None,
         lenient: bool = False,
     ) -> Dict[str, Any]: ...
@@ -40,7 +44,7 @@ class Model:
         self,
         sequences: Sequence[_Path],
         windows: Sequence[Union[int, str]],
-        resets: Sequence[str] = ("none", "oracle", "auto"),
+        resets: Optional[Sequence[str]] = None,
         classes: Optional[Sequence[str]] = None,
         cusum_drift: Optional[float] = None,
         cusum_threshold: Optional[float] = None,
@@ -68,8 +72,8 @@ def train_scans(
     labels: Optional[Union[_Path, Sequence[_Path]]] = None,
     classes: Optional[Sequence[str]] = None,
     split: Optional[str] = None,
-    part: str = "below",
-    scan_stride: int = 1,
+    part: Optional[str] = None,
+    scan_stride: Optional[int] = None,
     max_range: Optional[float] = None,
     lenient: bool = False,
     **settings: Any,
@@ -78,20 +82,20 @@ def exploratory(
     laser_log: Union[_Path, Sequence[_Path]],
     labels: Optional[Union[_Path, Sequence[_Path]]] = None,
     classes: Optional[Sequence[str]] = None,
-    trials: int = 1000,
-    train_fraction: float = 0.8,
-    room_decision: str = "summary",
-    scan_stride: int = 1,
+    trials: Optional[int] = None,
+    train_fraction: Optional[float] = None,
+    room_decision: Optional[str] = None,
+    scan_stride: Optional[int] = None,
     split: Optional[str] = None,
-    part: str = "below",
+    part: Optional[str] = None,
     max_range: Optional[float] = None,
     lenient: bool = False,
     **settings: Any,
 ) -> Dict[str, Any]: ...
 def random_splits(
     data: _Path,
-    splits: int = 10,
-    train_per_class: int = 100,
+    splits: Optional[int] = None,
+    train_per_class: Optional[int] = None,
     classes: Optional[Sequence[str]] = None,
     **settings: Any,
 ) -> Dict[str, Any]: ...

@@ -10,8 +10,9 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use placekit::config::TrainConfig;
+use placekit::config::{ClassChoice, TrainConfig, TrainSettings};
 use placekit::eval::dataset::{ImageSet, Sequence};
+use placekit::evaluation::{EvalRequest, Protocol};
 use placekit::experiment::{train_configured, TrainingFrames};
 use placekit::vision::decode::{Decoded, ImageLoader, PixelLayout};
 use placekit::{model_file, Describer, Description, FrameOutput, Model, NoProgress, Stream};
@@ -172,7 +173,7 @@ fn train(
 /// arguments (Mozos features and boosting by default). The same arguments give the CLI's
 /// model file, byte for byte.
 #[pyfunction]
-#[pyo3(signature = (laser_log, labels=None, classes=None, split=None, part="below", scan_stride=1, max_range=None, lenient=false, **settings))]
+#[pyo3(signature = (laser_log, labels=None, classes=None, split=None, part=None, scan_stride=None, max_range=None, lenient=false, **settings))]
 #[allow(clippy::too_many_arguments)]
 fn train_scans(
     py: Python<'_>,
@@ -180,13 +181,14 @@ fn train_scans(
     labels: Option<&Bound<'_, PyAny>>,
     classes: Option<Vec<String>>,
     split: Option<String>,
-    part: &str,
-    scan_stride: usize,
+    part: Option<&str>,
+    scan_stride: Option<usize>,
     max_range: Option<f32>,
     lenient: bool,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyModel> {
-    let scans = scan_input(laser_log, labels, split, part, max_range, lenient)?;
+    let mut scans = scan_input(laser_log, labels, split, part, max_range, lenient)?;
+    scans.scan_stride = scan_stride.unwrap_or(scans.scan_stride);
     let config = config(py, settings)?;
     let model = py
         .detach(|| -> placekit::core::Result<Model> {
@@ -195,7 +197,7 @@ fn train_scans(
             let frames = TrainingFrames::Scans {
                 set: &set,
                 classes: &classes,
-                stride: scan_stride,
+                stride: scans.scan_stride,
             };
             Ok(train_configured(&config, frames, &NoProgress)?.0)
         })
@@ -212,7 +214,7 @@ fn scan_input(
     laser_log: &Bound<'_, PyAny>,
     labels: Option<&Bound<'_, PyAny>>,
     split: Option<String>,
-    part: &str,
+    part: Option<&str>,
     max_range: Option<f32>,
     lenient: bool,
 ) -> PyResult<placekit::scan_input::ScanInput> {
@@ -222,14 +224,19 @@ fn scan_input(
             Err(_) => v.extract::<Vec<PathBuf>>(),
         }
     };
+    let d = placekit::scan_input::ScanInput::default();
     Ok(placekit::scan_input::ScanInput {
         laser_log: paths(laser_log)?,
         labels: labels.map(paths).transpose()?.unwrap_or_default(),
         max_range,
         lenient,
         split: split.map(|s| s.parse()).transpose().map_err(err)?,
-        part: part.parse().map_err(err)?,
-        scan_stride: 1,
+        part: part
+            .map(str::parse)
+            .transpose()
+            .map_err(err)?
+            .unwrap_or(d.part),
+        ..d
     })
 }
 
@@ -242,41 +249,41 @@ fn scan_input(
 /// `seed`, the splits' seed) as keyword arguments. Returns the `--json` report as a dict: each
 /// trial's accuracy and mean success rate, their means and sds, the pooled confusion.
 #[pyfunction]
-#[pyo3(signature = (laser_log, labels=None, classes=None, trials=1000, train_fraction=0.8, room_decision="summary", scan_stride=1, split=None, part="below", max_range=None, lenient=false, **settings))]
+#[pyo3(signature = (laser_log, labels=None, classes=None, trials=None, train_fraction=None, room_decision=None, scan_stride=None, split=None, part=None, max_range=None, lenient=false, **settings))]
 #[allow(clippy::too_many_arguments)]
 fn exploratory(
     py: Python<'_>,
     laser_log: &Bound<'_, PyAny>,
     labels: Option<&Bound<'_, PyAny>>,
     classes: Option<Vec<String>>,
-    trials: usize,
-    train_fraction: f64,
-    room_decision: &str,
-    scan_stride: usize,
+    trials: Option<usize>,
+    train_fraction: Option<f64>,
+    room_decision: Option<&str>,
+    scan_stride: Option<usize>,
     split: Option<String>,
-    part: &str,
+    part: Option<&str>,
     max_range: Option<f32>,
     lenient: bool,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Py<PyAny>> {
-    use placekit::exploratory::{scored_classes, ExploratoryParams};
-    let scans = scan_input(laser_log, labels, split, part, max_range, lenient)?;
-    let config = config(py, settings)?;
-    let decision = room_decision.parse().map_err(err)?;
-    report_dict(py, || {
-        let set = scans.read(&NoProgress)?;
-        let classes = scored_classes(&set, classes.as_deref())?;
-        let (config, params) =
-            placekit::exploratory::room_laser_params(&config, decision, &classes)?;
-        let ep = ExploratoryParams {
-            trials,
-            train_fraction,
-            decision,
-            train_stride: scan_stride,
-            seed: config.seed,
-        };
-        placekit::exploratory::exploratory(&params, &set, &classes, &ep, &NoProgress)
-    })
+    let d = EvalRequest::default();
+    let mut laser = scan_input(laser_log, labels, split, part, max_range, lenient)?;
+    laser.scan_stride = scan_stride.unwrap_or(laser.scan_stride);
+    let request = EvalRequest {
+        protocol: Some(Protocol::Exploratory),
+        laser,
+        classes: ClassChoice { classes },
+        trials: trials.unwrap_or(d.trials),
+        train_fraction: train_fraction.unwrap_or(d.train_fraction),
+        room_decision: room_decision
+            .map(str::parse)
+            .transpose()
+            .map_err(err)?
+            .unwrap_or(d.room_decision),
+        train: trained_as(py, settings)?,
+        ..d
+    };
+    protocol_dict(py, &request)
 }
 
 /// The scene benchmarks' protocol, as `placekit eval --protocol random-splits` runs it:
@@ -286,31 +293,26 @@ fn exploratory(
 /// the training flags. Returns the `--json` report as a dict: each split's report, the mean
 /// and sd of the accuracies (percent), the pooled report.
 #[pyfunction]
-#[pyo3(signature = (data, splits=10, train_per_class=100, classes=None, **settings))]
+#[pyo3(signature = (data, splits=None, train_per_class=None, classes=None, **settings))]
 fn random_splits(
     py: Python<'_>,
     data: PathBuf,
-    splits: usize,
-    train_per_class: usize,
+    splits: Option<usize>,
+    train_per_class: Option<usize>,
     classes: Option<Vec<String>>,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Py<PyAny>> {
-    let config = config(py, settings)?;
-    report_dict(py, || {
-        let set = ImageSet::pooled(&data)?;
-        let set = match &classes {
-            Some(names) => set.restrict(names)?,
-            None => set,
-        };
-        placekit::experiment::random_splits_report(
-            &config.to_params()?,
-            &set,
-            splits,
-            train_per_class,
-            config.seed,
-            &NoProgress,
-        )
-    })
+    let d = EvalRequest::default();
+    let request = EvalRequest {
+        protocol: Some(Protocol::RandomSplits),
+        data: Some(data),
+        splits: splits.unwrap_or(d.splits),
+        train_per_class: train_per_class.unwrap_or(d.train_per_class),
+        classes: ClassChoice { classes },
+        train: trained_as(py, settings)?,
+        ..d
+    };
+    protocol_dict(py, &request)
 }
 
 /// The VPC protocol, as `placekit eval --protocol leave-one-group-out` runs it: `data` is
@@ -325,16 +327,14 @@ fn leave_one_group_out(
     classes: Option<Vec<String>>,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Py<PyAny>> {
-    let config = config(py, settings)?;
-    report_dict(py, || {
-        let mut groups = ImageSet::groups(&data)?;
-        if let Some(names) = &classes {
-            for g in &mut groups {
-                g.1 = g.1.restrict(names)?;
-            }
-        }
-        placekit::experiment::leave_one_group_out(&config.to_params()?, &groups, &NoProgress)
-    })
+    let request = EvalRequest {
+        protocol: Some(Protocol::LeaveOneGroupOut),
+        data: Some(data),
+        classes: ClassChoice { classes },
+        train: trained_as(py, settings)?,
+        ..EvalRequest::default()
+    };
+    protocol_dict(py, &request)
 }
 
 /// Pronobis et al.'s protocol, as `placekit eval --protocol sequence-pairs` runs it: for every
@@ -348,14 +348,37 @@ fn sequence_pairs(
     sequences: Vec<PathBuf>,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Py<PyAny>> {
-    let config = config(py, settings)?.with_sequence_defaults();
-    report_dict(py, || {
-        let named = sequences
-            .iter()
-            .map(|p| Ok((p.display().to_string(), Sequence::read(p)?)))
-            .collect::<placekit::core::Result<Vec<_>>>()?;
-        placekit::experiment::sequence_pairs_report(&config.to_params()?, &named, &NoProgress)
+    let request = EvalRequest {
+        protocol: Some(Protocol::SequencePairs),
+        sequence: sequences,
+        train: trained_as(py, settings)?,
+        ..EvalRequest::default()
+    };
+    protocol_dict(py, &request)
+}
+
+/// The training settings of keyword arguments (no configuration file).
+fn trained_as(py: Python<'_>, settings: Option<&Bound<'_, PyDict>>) -> PyResult<TrainSettings> {
+    Ok(TrainSettings {
+        settings: config(py, settings)?,
+        ..TrainSettings::default()
     })
+}
+
+/// Runs the evaluation `request` as `placekit eval` does (the library's `evaluate`), with the
+/// GIL released, and hands its report to Python as the dict of its `--json` text.
+fn protocol_dict(py: Python<'_>, request: &EvalRequest) -> PyResult<Py<PyAny>> {
+    let json = py
+        .detach(|| -> placekit::core::Result<String> {
+            request.check()?;
+            let mut outcome = placekit::eval::report::Outcome::new();
+            placekit::evaluation::evaluate(request, &mut outcome, &NoProgress)?;
+            outcome.json().map(str::to_string).ok_or_else(|| {
+                placekit::core::Error::InvalidData("the evaluation gave no report".into())
+            })
+        })
+        .map_err(err)?;
+    from_json(py, &json)
 }
 
 /// Runs `work` with the GIL released and hands its report to Python as a dict (through JSON,
@@ -541,14 +564,14 @@ impl PyModel {
     /// "oracle", "auto" with the CUSUM settings), against the Bayesian filter and single
     /// frames. Returns `--json`'s report as a dict (mean over sequences of the mean class
     /// accuracy, 0..1).
-    #[pyo3(signature = (sequences, windows, resets=vec!["none".to_string(), "oracle".to_string(), "auto".to_string()], classes=None, cusum_drift=None, cusum_threshold=None))]
+    #[pyo3(signature = (sequences, windows, resets=None, classes=None, cusum_drift=None, cusum_threshold=None))]
     #[allow(clippy::too_many_arguments)]
     fn sweep_window(
         &self,
         py: Python<'_>,
         sequences: Vec<PathBuf>,
         windows: Vec<Bound<'_, PyAny>>,
-        resets: Vec<String>,
+        resets: Option<Vec<String>>,
         classes: Option<Vec<String>>,
         cusum_drift: Option<f64>,
         cusum_threshold: Option<f64>,
@@ -565,10 +588,13 @@ impl PyModel {
                 text.parse().map_err(err)
             })
             .collect::<PyResult<Vec<_>>>()?;
-        let resets = resets
-            .iter()
-            .map(|r| r.parse::<ResetChoice>().map_err(err))
-            .collect::<PyResult<Vec<_>>>()?;
+        let resets = match resets {
+            Some(names) => names
+                .iter()
+                .map(|r| r.parse::<ResetChoice>().map_err(err))
+                .collect::<PyResult<Vec<_>>>()?,
+            None => EvalRequest::default().sweep_reset,
+        };
         let mut cusum = placekit::temporal::ChangePointParams::default();
         cusum.drift = cusum_drift.unwrap_or(cusum.drift);
         cusum.threshold = cusum_threshold.unwrap_or(cusum.threshold);
@@ -610,7 +636,7 @@ impl PyModel {
     /// training's split and the other part, the single-shot protocol). Returns
     /// `{"unfiltered": report, "filtered": report}`, per scan and with the model's temporal
     /// integration.
-    #[pyo3(signature = (laser_log, labels=None, split=None, part="below", max_range=None, lenient=false))]
+    #[pyo3(signature = (laser_log, labels=None, split=None, part=None, max_range=None, lenient=false))]
     #[allow(clippy::too_many_arguments)]
     fn evaluate_scans(
         &self,
@@ -618,7 +644,7 @@ impl PyModel {
         laser_log: &Bound<'_, PyAny>,
         labels: Option<&Bound<'_, PyAny>>,
         split: Option<String>,
-        part: &str,
+        part: Option<&str>,
         max_range: Option<f32>,
         lenient: bool,
     ) -> PyResult<Py<PyAny>> {

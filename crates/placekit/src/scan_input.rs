@@ -18,8 +18,14 @@ use placekit_laser::io::ReadOptions;
 
 use crate::progress::Progress;
 
+/// The defaults the flags show (`--help`) and start from.
+#[cfg(feature = "cli")]
+fn d() -> ScanInput {
+    ScanInput::default()
+}
+
 /// Laser scans: logs, DR files or DR folders, and label files.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 #[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct ScanInput {
     /// Laser data: a CARMEN log (.log, .log.gz), a DR row file, or a DR folder
@@ -43,11 +49,26 @@ pub struct ScanInput {
     #[cfg_attr(feature = "cli", arg(long))]
     pub split: Option<PoseSplit>,
     /// With --split: below (coordinate < VALUE) or above.
-    #[cfg_attr(feature = "cli", arg(long, default_value = "below"))]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().part))]
     pub part: Side,
     /// Train on every n-th labelled scan (consecutive scans at 10 Hz are nearly the same).
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1))]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().scan_stride))]
     pub scan_stride: usize,
+}
+
+impl Default for ScanInput {
+    /// No data; the part below a split; every scan.
+    fn default() -> Self {
+        ScanInput {
+            laser_log: Vec::new(),
+            labels: Vec::new(),
+            max_range: None,
+            lenient: false,
+            split: None,
+            part: Side::Below,
+            scan_stride: 1,
+        }
+    }
 }
 
 impl ScanInput {

@@ -2,7 +2,8 @@
 //! page, in the order it tells them, with the description of the model it ran (issue 26,
 //! "reports as values"). A command builds it once; standard output and `placekit report`'s
 //! page ([`RunReport`](super::RunReport)) are two exports of it, so a result never reaches the
-//! page by a second road. Each entry is made by one call from the result it tells (an
+//! page by a second road; the protocol's own report as JSON (`--json`, Python's dict) is the
+//! third. Each entry is made by one call from the result it tells (an
 //! evaluation's [`Report`], a protocol's table), whose text and section say the same.
 
 use super::Section;
@@ -13,6 +14,7 @@ use crate::metrics::Report;
 pub struct Outcome {
     entries: Vec<Entry>,
     model: Option<String>,
+    json: Option<String>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -30,6 +32,16 @@ impl Outcome {
     /// Nothing found yet.
     pub fn new() -> Self {
         Outcome::default()
+    }
+
+    /// The protocol's report as JSON text (its keys the protocol's own; what `--json` writes).
+    pub fn set_json(&mut self, text: String) {
+        self.json = Some(text);
+    }
+
+    /// The protocol's report as JSON text, once one was set.
+    pub fn json(&self) -> Option<&str> {
+        self.json.as_deref()
     }
 
     /// A line of text (its newline added), printed only.

@@ -10,12 +10,22 @@ use serde::Serialize;
 
 use super::EvalRequest;
 
-/// Writes `value` as pretty JSON to `path` (atomically).
-pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
-    let mut s = serde_json::to_string_pretty(value)
+/// `value` as the protocol's JSON report: kept in `out` (Python's dict) and, with `--json`,
+/// written there (atomically), pretty-printed.
+pub(super) fn export_json<T: Serialize>(
+    out: &mut Outcome,
+    r: &EvalRequest,
+    value: &T,
+) -> Result<()> {
+    let mut text = serde_json::to_string_pretty(value)
         .map_err(|e| Error::InvalidData(format!("cannot write JSON: {e}")))?;
-    s.push('\n');
-    placekit_core::fsio::write_atomic(path, s.as_bytes())
+    text.push('\n');
+    let written = match &r.json {
+        Some(path) => placekit_core::fsio::write_atomic(path, text.as_bytes()),
+        None => Ok(()),
+    };
+    out.set_json(text);
+    written
 }
 
 /// `dir/name.png` -> `dir/name-3.png`.
@@ -56,16 +66,14 @@ pub(super) fn run_reports(
     if let Some((heading, report)) = confusion {
         out.text(format!("{heading}{}", report.confusion_table()));
     }
-    if let Some(j) = &r.json {
-        write_json(
-            j,
-            &SequenceReport {
-                filtered,
-                unfiltered,
-            },
-        )?;
-    }
-    Ok(())
+    export_json(
+        out,
+        r,
+        &SequenceReport {
+            filtered,
+            unfiltered,
+        },
+    )
 }
 
 /// One evaluation's table (and confusion matrix with `--confusion`), on the page under
@@ -87,8 +95,5 @@ pub(super) fn test_report(
             report: report.clone(),
         },
     );
-    if let Some(j) = &r.json {
-        write_json(j, report)?;
-    }
-    Ok(())
+    export_json(out, r, report)
 }

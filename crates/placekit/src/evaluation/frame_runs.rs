@@ -13,7 +13,7 @@ use placekit_eval::protocol::aggregate_groups;
 use placekit_eval::report::{Outcome, Section};
 use placekit_temporal::ChangePointParams;
 
-use super::exports::{numbered, run_reports, write_json};
+use super::exports::{export_json, numbered, run_reports};
 use super::EvalRequest;
 use crate::experiment::{check_scored_frames, run, SequenceRun};
 use crate::frames::LabelledFrames;
@@ -189,9 +189,11 @@ fn sequence_runs(
         "{} sequences; accuracy in %, category x sequence",
         runs.len()
     ));
-    if let Some(j) = &r.json {
-        write_json(j, &serde_json::json!({ "filtered": f, "unfiltered": u }))?;
-    }
+    export_json(
+        out,
+        r,
+        &serde_json::json!({ "filtered": f, "unfiltered": u }),
+    )?;
     out.section(
         format!("without the filter:\n{}", u.table()),
         Section::Grouped {
@@ -239,11 +241,8 @@ fn sweep(
         placekit_eval::plot::lines(p, heading, x_label, ticks, series)?;
     }
     out.section(report.table(evidence.len()), section);
-    if let Some(j) = &r.json {
-        let mut v = serde_json::to_value(&report)
-            .map_err(|e| Error::InvalidData(format!("cannot write JSON: {e}")))?;
-        v["sequences"] = serde_json::json!(r.sequence);
-        write_json(j, &v)?;
-    }
-    Ok(())
+    let mut v = serde_json::to_value(&report)
+        .map_err(|e| Error::InvalidData(format!("cannot write JSON: {e}")))?;
+    v["sequences"] = serde_json::json!(r.sequence);
+    export_json(out, r, &v)
 }

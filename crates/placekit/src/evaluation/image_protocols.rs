@@ -8,7 +8,7 @@ use placekit_core::{Error, Result};
 use placekit_eval::dataset::{ImageSet, Sequence};
 use placekit_eval::report::{Outcome, Section};
 
-use super::exports::{test_report, write_json};
+use super::exports::{export_json, test_report};
 use super::{EvalRequest, Protocol};
 use crate::experiment::{
     evaluate_images, leave_one_group_out, random_splits_report, sequence_pairs_report,
@@ -58,9 +58,7 @@ pub(super) fn sequence_pairs(
     let report = sequence_pairs_report(&params, &sequences, progress)?;
     progress.finish();
     out.section(report.table(), report.section());
-    if let Some(j) = &r.json {
-        write_json(j, &report)?;
-    }
+    export_json(out, r, &report)?;
     Ok(())
 }
 
@@ -88,9 +86,7 @@ pub(super) fn run(
                 .collect::<Result<Vec<_>>>()?;
             let report = leave_one_group_out(&params, &groups, progress)?;
             progress.finish();
-            if let Some(j) = &r.json {
-                write_json(j, &report)?;
-            }
+            export_json(out, r, &report)?;
             let heading = format!("leave one group out over {} groups", groups.len());
             out.section(
                 format!(
@@ -121,9 +117,7 @@ pub(super) fn run(
                 heading: "the test images of all splits together".into(),
                 report: report.pooled.clone(),
             });
-            if let Some(j) = &r.json {
-                write_json(j, &report)?;
-            }
+            export_json(out, r, &report)?;
             Ok(())
         }
         Protocol::TrainTest => {

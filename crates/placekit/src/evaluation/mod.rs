@@ -33,7 +33,7 @@ use crate::scan_input::ScanInput;
 use crate::spec::{ResetChoice, RoomDecision, WindowLength};
 use crate::{model_file, summary};
 
-pub use exports::{numbered, write_json, SequenceReport};
+pub use exports::{numbered, SequenceReport};
 pub use frame_runs::draw_scan_map;
 
 /// A protocol that trains and tests per fold.
@@ -61,6 +61,12 @@ pub enum Protocol {
     SingleShot,
 }
 
+/// The defaults the flags show (`--help`) and start from.
+#[cfg(feature = "cli")]
+fn d() -> EvalRequest {
+    EvalRequest::default()
+}
+
 /// What to evaluate, and how.
 #[derive(Debug, Clone)]
 #[cfg_attr(feature = "cli", derive(clap::Args))]
@@ -81,13 +87,13 @@ pub struct EvalRequest {
     #[cfg_attr(feature = "cli", arg(long, value_enum))]
     pub protocol: Option<Protocol>,
     /// With train-test on a folder that is not pre-split: the held-out fraction per class.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0.3))]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().holdout))]
     pub holdout: f64,
     /// With random-splits: how many splits (seeds --seed, --seed + 1, ...).
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 5))]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().splits))]
     pub splits: usize,
     /// With random-splits: training images per class (15-scene: 100).
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 100))]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().train_per_class))]
     pub train_per_class: usize,
     #[cfg_attr(feature = "cli", command(flatten))]
     #[allow(missing_docs)]
@@ -117,7 +123,7 @@ pub struct EvalRequest {
     /// Reset modes of the sweep.
     #[cfg_attr(
         feature = "cli",
-        arg(long, value_delimiter = ',', default_value = "none,oracle,auto")
+        arg(long, value_delimiter = ',', default_values_t = d().sweep_reset)
     )]
     pub sweep_reset: Vec<ResetChoice>,
     #[cfg_attr(feature = "cli", command(flatten))]
@@ -134,15 +140,47 @@ pub struct EvalRequest {
     #[cfg_attr(feature = "cli", arg(long))]
     pub map: Option<PathBuf>,
     /// Exploratory: number of random splits.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1000))]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().trials))]
     pub trials: usize,
     /// Exploratory: fraction of each category's rooms for training.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0.8))]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().train_fraction))]
     pub train_fraction: f64,
     /// Exploratory: summary (the mean and sd of a room's scan descriptors, classified once;
     /// Uršič et al.) or vote (every scan classified, majority vote; their Mozos baseline).
-    #[cfg_attr(feature = "cli", arg(long, default_value = "summary"))]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().room_decision))]
     pub room_decision: RoomDecision,
+}
+
+impl Default for EvalRequest {
+    /// The papers' protocols' settings: 30 % held out, 5 random splits of 100 training images
+    /// per class, 1000 exploratory trials of 80 % of the rooms decided by their summary, and
+    /// the sweep's three reset modes.
+    fn default() -> Self {
+        EvalRequest {
+            model: None,
+            data: None,
+            sequence: Vec::new(),
+            protocol: None,
+            holdout: 0.3,
+            splits: 5,
+            train_per_class: 100,
+            classes: ClassChoice::default(),
+            train: TrainSettings::default(),
+            json: None,
+            save_model: None,
+            plot: None,
+            confusion: false,
+            sweep_window: Vec::new(),
+            sweep_reset: vec![ResetChoice::None, ResetChoice::Oracle, ResetChoice::Auto],
+            laser: ScanInput::default(),
+            test_laser_log: Vec::new(),
+            test_labels: Vec::new(),
+            map: None,
+            trials: 1000,
+            train_fraction: 0.8,
+            room_decision: RoomDecision::Summary,
+        }
+    }
 }
 
 impl EvalRequest {
@@ -223,4 +261,30 @@ pub fn evaluate(r: &EvalRequest, out: &mut Outcome, progress: &dyn Progress) -> 
         return frame_runs::evaluate(out, &model, r, progress);
     }
     image_protocols::test_folder(out, &model, r, progress)
+}
+
+/// The flags' defaults are the structs' `Default` (declared once: `--help`, the CLI and Python
+/// start from the same values).
+#[cfg(all(test, feature = "cli"))]
+mod tests {
+    use super::*;
+    use clap::{Args, Command, FromArgMatches};
+
+    fn parsed<A: Args + FromArgMatches>() -> clap::error::Result<A> {
+        let m = A::augment_args(Command::new("m")).get_matches_from(["m"]);
+        A::from_arg_matches(&m)
+    }
+
+    #[test]
+    fn eval_flags_default_to_the_requests_default() {
+        let (flags, default) = (parsed::<EvalRequest>().unwrap(), EvalRequest::default());
+        assert_eq!(format!("{flags:?}"), format!("{default:?}"));
+    }
+
+    #[test]
+    fn laser_flags_default_to_the_inputs_default() {
+        let (flags, default) = (parsed::<ScanInput>().unwrap(), ScanInput::default());
+        assert_eq!(format!("{flags:?}"), format!("{default:?}"));
+        assert_eq!(default.scan_stride, 1);
+    }
 }

@@ -7,7 +7,7 @@
 use placekit_core::{Error, Result};
 use placekit_eval::report::{Outcome, Section};
 
-use super::exports::write_json;
+use super::exports::export_json;
 use super::frame_runs::scan_run;
 use super::EvalRequest;
 use crate::experiment::{run, train_scan_set};
@@ -54,9 +54,7 @@ pub(super) fn exploratory(
         }
     ));
     out.line(format!("classifier: {}", summary::training_params(&params)));
-    if let Some(j) = &r.json {
-        write_json(j, &report)?;
-    }
+    export_json(out, r, &report)?;
     let table = report.table();
     out.section(
         table.clone(),
