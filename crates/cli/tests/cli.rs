@@ -188,6 +188,47 @@ fn demo_files_train_classify_describe_and_evaluate() {
     assert!(acc > r["unfiltered"]["mean_class_accuracy"].as_f64().unwrap());
     assert!((0.0..=1.0).contains(&acc));
     assert_eq!(r["confusion"].as_array().unwrap().len(), 4);
+    assert!(
+        r["smoothed"].is_null(),
+        "smoothing is asked for, not done by default"
+    );
+
+    // --smooth: the same evidence decided offline, forward-backward and Viterbi, on the same
+    // scored frames; knowing the frames after each one, they beat the frame-by-frame answer.
+    let out = placekit(&[
+        "eval",
+        "--model",
+        &model,
+        "--sequence",
+        &format!("{dir}/tour.csv"),
+        "--smooth",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let printed = text(&out.stdout);
+    assert!(
+        printed.contains("smoothed offline (forward-backward, p_stay 0.99):"),
+        "{printed}"
+    );
+    assert!(
+        printed.contains("Viterbi path (offline, p_stay 0.99):"),
+        "{printed}"
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(
+        s["mean_class_accuracy"], r["mean_class_accuracy"],
+        "filtering unchanged"
+    );
+    for key in ["smoothed", "viterbi"] {
+        assert_eq!(s[key]["frames"], s["frames"], "{key}");
+        let a = s[key]["mean_class_accuracy"].as_f64().unwrap();
+        assert!(
+            a > s["unfiltered"]["mean_class_accuracy"].as_f64().unwrap(),
+            "{key}: {a}"
+        );
+    }
 
     // retrain on the demo's folder and evaluate on held-out images.
     let again = d.path().join("again.placekit");

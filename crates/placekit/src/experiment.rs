@@ -96,6 +96,25 @@ pub fn run<'a>(
     integrate_sequence(model, &frames.timeline(), &lls, scored)
 }
 
+/// Checks that `lls` holds one evidence row per frame of `sequence` and that `scored` names
+/// model classes.
+fn check_evidence(
+    model: &Model,
+    sequence: &Sequence,
+    lls: &[Vec<f64>],
+    scored: Option<&[String]>,
+) -> Result<()> {
+    check_scored(model, scored)?;
+    if lls.len() != sequence.len() {
+        return Err(Error::InvalidData(format!(
+            "{} evidence rows for {} frames",
+            lls.len(),
+            sequence.len()
+        )));
+    }
+    Ok(())
+}
+
 fn check_scored(model: &Model, scored: Option<&[String]>) -> Result<()> {
     if let Some(names) = scored {
         if let Some(n) = names.iter().find(|n| model.classes().index_of(n).is_none()) {
@@ -207,14 +226,7 @@ pub fn integrate_sequence(
     lls: &[Vec<f64>],
     scored: Option<&[String]>,
 ) -> Result<SequenceRun> {
-    check_scored(model, scored)?;
-    if lls.len() != sequence.len() {
-        return Err(Error::InvalidData(format!(
-            "{} evidence rows for {} frames",
-            lls.len(),
-            sequence.len()
-        )));
-    }
+    check_evidence(model, sequence, lls, scored)?;
     let truth = truth(model, sequence, scored);
     let mut outputs = Vec::with_capacity(sequence.len());
     let mut filtered = Confusion::new(model.classes().clone());
@@ -238,6 +250,75 @@ pub fn integrate_sequence(
         truth,
         filtered,
         unfiltered,
+    })
+}
+
+/// A run smoothed offline: every frame decided knowing the whole run (issue 27, item 4).
+#[derive(Clone, Debug)]
+pub struct SmoothedRun {
+    /// The transition model both use.
+    pub params: placekit_temporal::BayesFilterParams,
+    /// Per frame, the arg max of its forward-backward marginal.
+    pub marginal: Vec<usize>,
+    /// Per frame, its class on Viterbi's path.
+    pub path: Vec<usize>,
+    /// Counts of the marginals' decisions on scored frames.
+    pub smoothed: Confusion,
+    /// Counts of the path's classes on scored frames.
+    pub viterbi: Confusion,
+}
+
+/// The transition model smoothing uses with `model`: its Bayes filter's, else the VPC
+/// default (p_stay = 0.99).
+pub fn smoothing_params(model: &Model) -> placekit_temporal::BayesFilterParams {
+    match model.temporal() {
+        crate::TemporalModel::BayesFilter(p) => p.clone(),
+        _ => placekit_temporal::BayesFilterParams::default(),
+    }
+}
+
+/// Smooths the evidence `lls` of `sequence`'s frames with `params` (forward-backward and
+/// Viterbi, each segment on its own from a uniform prior), scored as [`integrate_sequence`]
+/// scores (`scored`).
+pub fn smooth_sequence(
+    model: &Model,
+    sequence: &Sequence,
+    lls: &[Vec<f64>],
+    scored: Option<&[String]>,
+    params: &placekit_temporal::BayesFilterParams,
+) -> Result<SmoothedRun> {
+    check_evidence(model, sequence, lls, scored)?;
+    let (mut marginal, mut path) = (Vec::with_capacity(lls.len()), Vec::with_capacity(lls.len()));
+    let mut start = 0;
+    while start < lls.len() {
+        let segment = sequence.frames[start].segment;
+        let end = (start..lls.len())
+            .find(|&i| sequence.frames[i].segment != segment)
+            .unwrap_or(lls.len());
+        let part = &lls[start..end];
+        marginal.extend(
+            placekit_temporal::forward_backward(params, part)?
+                .iter()
+                .map(|row| arg_max(row)),
+        );
+        path.extend(placekit_temporal::viterbi(params, part)?);
+        start = end;
+    }
+    let truth = truth(model, sequence, scored);
+    let mut smoothed = Confusion::new(model.classes().clone());
+    let mut viterbi = Confusion::new(model.classes().clone());
+    for ((t, &m), &v) in truth.iter().zip(&marginal).zip(&path) {
+        if let Some(t) = *t {
+            smoothed.add(t, m);
+            viterbi.add(t, v);
+        }
+    }
+    Ok(SmoothedRun {
+        params: params.clone(),
+        marginal,
+        path,
+        smoothed,
+        viterbi,
     })
 }
 

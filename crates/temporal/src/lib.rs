@@ -4,13 +4,16 @@
 //! [`TemporalIntegrator`]: it is fed, frame by frame, the per-class observation
 //! log-likelihoods ln P(Z_t | X_t = c) of any frame classifier and answers, at every frame, a
 //! normalised log-belief over the classes. [`BayesFilter`] is the VPC system's recursive
-//! Bayesian filter (Wu et al. 2009, Sec. IV-B, Eq. 4-6).
+//! Bayesian filter (Wu et al. 2009, Sec. IV-B, Eq. 4-6). Offline, a whole run is smoothed over
+//! the same transitions: [`forward_backward`] marginals and [`viterbi`]'s path.
 #![deny(missing_docs)]
 
 mod bayes_filter;
+mod smoothing;
 mod window;
 
 pub use bayes_filter::{BayesFilter, BayesFilterParams};
+pub use smoothing::{forward_backward, viterbi};
 pub use window::{ChangePointParams, ResetMode, WindowIntegrator, WindowParams};
 
 /// A frame-by-frame integrator of per-class evidence.

@@ -9,6 +9,7 @@ use placekit_eval::report::{Outcome, Section};
 use serde::Serialize;
 
 use super::EvalRequest;
+use crate::experiment::SmoothedRun;
 
 /// `value` as the protocol's JSON report: kept in `out` (Python's dict) and, with `--json`,
 /// written there (atomically), pretty-printed.
@@ -41,7 +42,8 @@ pub fn numbered(p: &Path, k: usize) -> PathBuf {
     p.with_file_name(format!("{stem}-{k}{ext}"))
 }
 
-/// A sequence's report: the filtered figures at the top level, the unfiltered ones nested.
+/// A sequence's report: the filtered figures at the top level, the unfiltered ones nested
+/// (and, smoothed offline, the forward-backward and Viterbi ones).
 #[derive(Serialize)]
 pub struct SequenceReport<'a> {
     /// With temporal integration.
@@ -49,20 +51,35 @@ pub struct SequenceReport<'a> {
     pub filtered: &'a Report,
     /// Frame by frame.
     pub unfiltered: &'a Report,
+    /// Each frame decided by its forward-backward marginal (with `--smooth`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub smoothed: Option<Report>,
+    /// The frames' classes on Viterbi's path (with `--smooth`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub viterbi: Option<Report>,
 }
 
 /// A run's two reports under their headings (per frame, then with temporal integration), the
-/// confusion matrix of one of them when `confusion` is given; both written as a
-/// [`SequenceReport`] to `--json`.
+/// smoothed ones when there are, the confusion matrix of one of them when `confusion` is
+/// given; all written as a [`SequenceReport`] to `--json`.
 pub(super) fn run_reports(
     out: &mut Outcome,
     (unfiltered_heading, unfiltered): (&str, &Report),
     (filtered_heading, filtered): (&str, &Report),
+    smoothed: Option<&SmoothedRun>,
     confusion: Option<(&str, &Report)>,
     r: &EvalRequest,
 ) -> Result<()> {
     out.accuracy(unfiltered_heading, unfiltered);
     out.accuracy(filtered_heading, filtered);
+    let offline = smoothed.map(|s| (s.smoothed.report(), s.viterbi.report(), s.params.p_stay));
+    if let Some((s, v, p_stay)) = &offline {
+        out.accuracy(
+            &format!("smoothed offline (forward-backward, p_stay {p_stay})"),
+            s,
+        );
+        out.accuracy(&format!("Viterbi path (offline, p_stay {p_stay})"), v);
+    }
     if let Some((heading, report)) = confusion {
         out.text(format!("{heading}{}", report.confusion_table()));
     }
@@ -72,6 +89,8 @@ pub(super) fn run_reports(
         &SequenceReport {
             filtered,
             unfiltered,
+            smoothed: offline.as_ref().map(|o| o.0.clone()),
+            viterbi: offline.map(|o| o.1),
         },
     )
 }

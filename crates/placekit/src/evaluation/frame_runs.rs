@@ -15,7 +15,10 @@ use placekit_temporal::ChangePointParams;
 
 use super::exports::{export_json, numbered, run_reports};
 use super::EvalRequest;
-use crate::experiment::{check_scored_frames, run, SequenceRun};
+use crate::experiment::{
+    check_scored_frames, integrate_sequence, smooth_sequence, smoothing_params, SequenceRun,
+    SmoothedRun,
+};
 use crate::frames::LabelledFrames;
 use crate::progress::Progress;
 use crate::window_sweep::{window_sweep, SweepSettings};
@@ -63,13 +66,46 @@ pub(super) fn evaluate(
     }
     let mut runs = Vec::with_capacity(frames.len());
     for (path, f) in &frames {
-        runs.push((*path, run(model, *f, scored, progress)?));
-        progress.finish();
+        runs.push((*path, run_frames(model, *f, r, progress)?));
     }
     match (frames.as_slice(), runs.as_slice()) {
         ([(_, LabelledFrames::Scans(set))], [(_, run)]) => scan_run(out, model, set, run, r),
         _ => sequence_runs(out, model, &runs, r),
     }
+}
+
+/// A model's run over labelled frames and, with `--smooth`, the same evidence smoothed
+/// offline.
+pub(super) struct FrameRun {
+    /// Frame by frame, and with the model's integrator.
+    pub run: SequenceRun,
+    /// Forward-backward and Viterbi over the whole run.
+    pub smoothed: Option<SmoothedRun>,
+}
+
+/// Runs `model` over `frames` (their evidence computed once), smoothed too with `--smooth`.
+pub(super) fn run_frames(
+    model: &Model,
+    frames: LabelledFrames,
+    r: &EvalRequest,
+    progress: &dyn Progress,
+) -> Result<FrameRun> {
+    let scored = r.classes.names();
+    let lls = frames.log_likelihoods(model, progress)?;
+    progress.finish();
+    let timeline = frames.timeline();
+    let run = integrate_sequence(model, &timeline, &lls, scored)?;
+    let smoothed = match r.smooth {
+        true => Some(smooth_sequence(
+            model,
+            &timeline,
+            &lls,
+            scored,
+            &smoothing_params(model),
+        )?),
+        false => None,
+    };
+    Ok(FrameRun { run, smoothed })
 }
 
 /// A scan set's two reports (single scans first: the single-shot evaluation) and its
@@ -78,9 +114,10 @@ pub(super) fn scan_run(
     out: &mut Outcome,
     model: &Model,
     set: &ScanSet,
-    run: &SequenceRun,
+    frame_run: &FrameRun,
     r: &EvalRequest,
 ) -> Result<()> {
+    let run = &frame_run.run;
     let (f, u) = (run.filtered.report(), run.unfiltered.report());
     out.line(format!("{} scored scans", u.frames));
     let integrated = format!(
@@ -91,6 +128,7 @@ pub(super) fn scan_run(
         out,
         ("single scans (no temporal integration)", &u),
         (&integrated, &f),
+        frame_run.smoothed.as_ref(),
         r.confusion.then_some(("confusion (single scans):\n", &u)),
         r,
     )?;
@@ -140,12 +178,14 @@ pub fn draw_scan_map(
 fn sequence_runs(
     out: &mut Outcome,
     model: &Model,
-    runs: &[(&Path, SequenceRun)],
+    runs: &[(&Path, FrameRun)],
     r: &EvalRequest,
 ) -> Result<()> {
     let mut filtered = Vec::new();
     let mut unfiltered = Vec::new();
-    for (i, (seq_path, run)) in runs.iter().enumerate() {
+    let (mut smoothed, mut viterbi) = (Vec::new(), Vec::new());
+    for (i, (seq_path, frame_run)) in runs.iter().enumerate() {
+        let run = &frame_run.run;
         let title = format!("{}: ground truth and predictions", seq_path.display());
         let tracks = timeline_tracks(Some(&run.truth), &run.outputs);
         if let Some(p) = &r.plot {
@@ -170,16 +210,22 @@ fn sequence_runs(
         } else {
             stem
         };
+        if let Some(s) = &frame_run.smoothed {
+            smoothed.push((name.clone(), s.smoothed.clone()));
+            viterbi.push((name.clone(), s.viterbi.clone()));
+        }
         filtered.push((name.clone(), run.filtered.clone()));
         unfiltered.push((name, run.unfiltered.clone()));
     }
-    if let ([(name, f)], [(_, u)]) = (filtered.as_slice(), unfiltered.as_slice()) {
+    if let ([(name, f)], [(_, u)], [(_, one)]) = (filtered.as_slice(), unfiltered.as_slice(), runs)
+    {
         let (f, u) = (f.report(), u.report());
         out.line(format!("{name}: {} scored frames", f.frames));
         return run_reports(
             out,
             ("without the filter", &u),
             ("with the filter", &f),
+            one.smoothed.as_ref(),
             r.confusion.then_some(("", &f)),
             r,
         );
@@ -189,11 +235,16 @@ fn sequence_runs(
         "{} sequences; accuracy in %, category x sequence",
         runs.len()
     ));
-    export_json(
-        out,
-        r,
-        &serde_json::json!({ "filtered": f, "unfiltered": u }),
-    )?;
+    let mut json = serde_json::json!({ "filtered": f, "unfiltered": u });
+    let offline = match smoothed.is_empty() {
+        true => None,
+        false => Some((aggregate_groups(&smoothed)?, aggregate_groups(&viterbi)?)),
+    };
+    if let Some((s, v)) = &offline {
+        json["smoothed"] = serde_json::json!(s);
+        json["viterbi"] = serde_json::json!(v);
+    }
+    export_json(out, r, &json)?;
     out.section(
         format!("without the filter:\n{}", u.table()),
         Section::Grouped {
@@ -208,6 +259,20 @@ fn sequence_runs(
             report: f,
         },
     );
+    if let Some((s, v)) = offline {
+        for (what, report) in [
+            ("smoothed offline (forward-backward)", s),
+            ("Viterbi path (offline)", v),
+        ] {
+            out.section(
+                format!("{what}:\n{}", report.table()),
+                Section::Grouped {
+                    heading: format!("{what} (category x sequence)"),
+                    report,
+                },
+            );
+        }
+    }
     Ok(())
 }
 

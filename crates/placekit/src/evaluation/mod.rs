@@ -120,6 +120,11 @@ pub struct EvalRequest {
     /// the table (and --plot) shows accuracy against L (TBoW Fig. 2 and 4).
     #[cfg_attr(feature = "cli", arg(long, value_delimiter = ','))]
     pub sweep_window: Vec<WindowLength>,
+    /// With --sequence or --laser-log (and single-shot): also decide every frame knowing the
+    /// whole run, offline: the forward-backward marginals and Viterbi's path over the Bayes
+    /// filter's transitions (the model's p_stay, else 0.99), each segment on its own.
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub smooth: bool,
     /// Reset modes of the sweep.
     #[cfg_attr(
         feature = "cli",
@@ -171,6 +176,7 @@ impl Default for EvalRequest {
             plot: None,
             confusion: false,
             sweep_window: Vec::new(),
+            smooth: false,
             sweep_reset: vec![ResetChoice::None, ResetChoice::Oracle, ResetChoice::Auto],
             laser: ScanInput::default(),
             test_laser_log: Vec::new(),

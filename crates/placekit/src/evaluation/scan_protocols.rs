@@ -8,9 +8,9 @@ use placekit_core::{Error, Result};
 use placekit_eval::report::{Outcome, Section};
 
 use super::exports::export_json;
-use super::frame_runs::scan_run;
+use super::frame_runs::{run_frames, scan_run};
 use super::EvalRequest;
-use crate::experiment::{run, train_scan_set};
+use crate::experiment::train_scan_set;
 use crate::exploratory::{
     exploratory as run_exploratory, room_laser_params, scored_classes, ExploratoryParams,
     RoomDecision,
@@ -89,8 +89,7 @@ pub(super) fn single_shot(
     out.set_model(summary::protocol_config(&config)?);
     let mut model = train_scan_set(&params, &train, &classes, laser.scan_stride, progress)?;
     r.train.settings.temporal.apply_to(&mut model)?;
-    let test_run = run(&model, &test, r.classes.names(), progress)?;
-    progress.finish();
+    let test_run = run_frames(&model, (&test).into(), r, progress)?;
     out.line(format!(
         "trained on {} scans (every {}th of the labelled {}), tested on {} scans; {}",
         train.labelled(&classes).0.len().div_ceil(laser.stride()),
