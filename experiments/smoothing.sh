@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Offline smoothing (issue 27, item 4; docs/experiments.md, "Offline smoothing"): each run
+# Offline smoothing and calibration (issue 27, items 4 and 2; docs/experiments.md, 5b): each run
 # evaluated per frame, with the Bayes filter (forward only), and smoothed offline by
 # forward-backward and Viterbi over the same transitions (p_stay), with `eval --smooth`.
 #
@@ -32,11 +32,17 @@ for name in centrist-nb sp-svm; do
     done
 done
 
+echo "## calibration of the posteriors (NLL, ECE over 15 bins), the six one-photograph tours pooled"
+for name in centrist-nb sp-svm; do
+    echo "### $name"
+    pk eval --model "$OUT/rooms5-$name.placekit" "${tours[@]}" | grep "^  "
+done
+
 echo "## Freiburg 079 log, single-shot (train on x < median, test on the rest), Mozos + AdaBoost"
 C=$DATA/laser/carmen
 for p in 0.99 0.9; do
     echo "### p_stay $p"
     pk eval --protocol single-shot --laser-log "$C/freiburg-079-corrected.log.gz" \
         --labels "$C/freiburg-079-place-labels.csv" --split x:median --p-stay $p --smooth \
-        --json "$OUT/smooth-079-$p.json" | grep "^overall\|^single\|^with\|^smoothed\|^Viterbi"
+        --json "$OUT/smooth-079-$p.json" | grep "^overall\|^single\|^with\|^smoothed\|^Viterbi\|^  "
 done

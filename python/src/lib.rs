@@ -440,6 +440,7 @@ fn run_reports(run: &placekit::experiment::SequenceRun) -> serde_json::Value {
     serde_json::json!({
         "filtered": run.filtered.report(),
         "unfiltered": run.unfiltered.report(),
+        "calibration": placekit::evaluation::RunCalibration::of(&[run]),
     })
 }
 

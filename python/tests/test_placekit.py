@@ -124,6 +124,9 @@ def test_evaluation_reports_are_the_cli_reports(data, cli, model, tmp_path):
     run(cli, "eval", "--quiet", "--model", path, "--sequence", tour, "--json", js2)
     cli_report = json.loads(js2.read_text())
     assert seq["unfiltered"] == cli_report["unfiltered"]
+    assert seq["calibration"] == cli_report["calibration"]
+    # Naive Bayes over 16 codewords is over-confident: its best temperature is above 1.
+    assert seq["calibration"]["temperature"] > 1.5, seq["calibration"]
     assert seq["filtered"]["mean_class_accuracy"] == cli_report["mean_class_accuracy"]
     assert seq["filtered"]["mean_class_accuracy"] > seq["unfiltered"]["mean_class_accuracy"]
 
@@ -215,7 +218,8 @@ def test_a_laser_model_trained_in_python_is_the_cli_models_bytes(data, cli, tmp_
     run(cli, "eval", "--quiet", "--protocol", "single-shot", "--laser-log", log, "--labels", labels, "--split", "x:median",
         "--part", "above", "--scan-stride", 20, "--rounds", 30, "--json", js)
     report = model.evaluate_scans(log, labels=labels, split="x:median", part="below")
-    assert {**report["filtered"], "unfiltered": report["unfiltered"]} == json.loads(js.read_text())
+    both = {**report["filtered"], "unfiltered": report["unfiltered"], "calibration": report["calibration"]}
+    assert both == json.loads(js.read_text())
     # Three places (corridor, doorway, room): chance is 33 % (this model scores about 50 %).
     assert report["unfiltered"]["mean_class_accuracy"] > 0.45, report["unfiltered"]["mean_class_accuracy"]
     with pytest.raises(placekit.PlacekitError, match="the axis is x or y"):

@@ -7,6 +7,8 @@
 //!   `label.txt` frame ranges, COLD `places.lst`), virtual tours, and a synthetic world for
 //!   the demo;
 //! - [`metrics`]: confusion matrices, per-class and mean accuracies, JSON reports;
+//! - [`calibration`]: how far posteriors can be believed (NLL, expected calibration error)
+//!   and the temperature that calibrates them;
 //! - [`protocol`]: leave-one-group-out aggregation (the VPC protocol, Wu et al. 2009, Sec. V);
 //! - [`stats`]: mean and standard deviation over trials, paired t-tests (Uršič et al. 2013);
 //! - [`parts_figure`]: pictures of a part library and of the parts found in a scan;
@@ -14,6 +16,7 @@
 //! - [`report`]: a run's report as one self-contained HTML page (`placekit report`).
 #![deny(missing_docs)]
 
+pub mod calibration;
 pub mod dataset;
 pub mod metrics;
 pub mod parts_figure;

@@ -8,7 +8,7 @@ use placekit_eval::metrics::Report;
 use placekit_eval::report::{Outcome, Section};
 use serde::Serialize;
 
-use super::EvalRequest;
+use super::{EvalRequest, RunCalibration};
 use crate::experiment::SmoothedRun;
 
 /// `value` as the protocol's JSON report: kept in `out` (Python's dict) and, with `--json`,
@@ -57,6 +57,8 @@ pub struct SequenceReport<'a> {
     /// The frames' classes on Viterbi's path (with `--smooth`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub viterbi: Option<Report>,
+    /// How far the posteriors can be believed.
+    pub calibration: &'a RunCalibration,
 }
 
 /// A run's two reports under their headings (per frame, then with temporal integration), the
@@ -66,7 +68,7 @@ pub(super) fn run_reports(
     out: &mut Outcome,
     (unfiltered_heading, unfiltered): (&str, &Report),
     (filtered_heading, filtered): (&str, &Report),
-    smoothed: Option<&SmoothedRun>,
+    (smoothed, calibration): (Option<&SmoothedRun>, &RunCalibration),
     confusion: Option<(&str, &Report)>,
     r: &EvalRequest,
 ) -> Result<()> {
@@ -80,6 +82,7 @@ pub(super) fn run_reports(
         );
         out.accuracy(&format!("Viterbi path (offline, p_stay {p_stay})"), v);
     }
+    out.text(calibration.text());
     if let Some((heading, report)) = confusion {
         out.text(format!("{heading}{}", report.confusion_table()));
     }
@@ -91,6 +94,7 @@ pub(super) fn run_reports(
             unfiltered,
             smoothed: offline.as_ref().map(|o| o.0.clone()),
             viterbi: offline.map(|o| o.1),
+            calibration,
         },
     )
 }

@@ -14,7 +14,7 @@ use placekit_eval::report::{Outcome, Section};
 use placekit_temporal::ChangePointParams;
 
 use super::exports::{export_json, numbered, run_reports};
-use super::EvalRequest;
+use super::{EvalRequest, RunCalibration};
 use crate::experiment::{
     check_scored_frames, integrate_sequence, smooth_sequence, smoothing_params, SequenceRun,
     SmoothedRun,
@@ -128,7 +128,10 @@ pub(super) fn scan_run(
         out,
         ("single scans (no temporal integration)", &u),
         (&integrated, &f),
-        frame_run.smoothed.as_ref(),
+        (
+            frame_run.smoothed.as_ref(),
+            &RunCalibration::of(&[&frame_run.run]),
+        ),
         r.confusion.then_some(("confusion (single scans):\n", &u)),
         r,
     )?;
@@ -225,7 +228,7 @@ fn sequence_runs(
             out,
             ("without the filter", &u),
             ("with the filter", &f),
-            one.smoothed.as_ref(),
+            (one.smoothed.as_ref(), &RunCalibration::of(&[&one.run])),
             r.confusion.then_some(("", &f)),
             r,
         );
@@ -235,7 +238,10 @@ fn sequence_runs(
         "{} sequences; accuracy in %, category x sequence",
         runs.len()
     ));
-    let mut json = serde_json::json!({ "filtered": f, "unfiltered": u });
+    let all: Vec<&SequenceRun> = runs.iter().map(|(_, fr)| &fr.run).collect();
+    let calibration = RunCalibration::of(&all);
+    let mut json =
+        serde_json::json!({ "filtered": f, "unfiltered": u, "calibration": calibration });
     let offline = match smoothed.is_empty() {
         true => None,
         false => Some((aggregate_groups(&smoothed)?, aggregate_groups(&viterbi)?)),
@@ -259,6 +265,7 @@ fn sequence_runs(
             report: f,
         },
     );
+    out.text(calibration.text());
     if let Some((s, v)) = offline {
         for (what, report) in [
             ("smoothed offline (forward-backward)", s),

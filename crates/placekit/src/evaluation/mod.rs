@@ -18,6 +18,7 @@
 mod exports;
 mod frame_runs;
 mod image_protocols;
+mod run_calibration;
 mod scan_protocols;
 
 use std::path::{Path, PathBuf};
@@ -35,6 +36,7 @@ use crate::{model_file, summary};
 
 pub use exports::{numbered, SequenceReport};
 pub use frame_runs::draw_scan_map;
+pub use run_calibration::RunCalibration;
 
 /// A protocol that trains and tests per fold.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
