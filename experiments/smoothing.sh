@@ -6,7 +6,7 @@
 #   experiments/smoothing.sh [OUT_DIR]      (default: /tmp/placekit-experiments)
 #
 # Reads ../shared/data (or $PLACEKIT_DATA), writes models, tours and JSON reports to OUT_DIR.
-# About 15 minutes on 2 cores.
+# About 10 minutes on 2 cores (the two --calibrate models train 4 and 5 extra times).
 source "$(dirname "$0")/common.sh"
 SP="--descriptor pyramid-centrist --classifier svm:rbf --scale"
 
@@ -15,10 +15,12 @@ vpc_tours tours
 vpc_tours dwell dwell5- --dwell 5
 # the mean class accuracy over the six homes (the last column), per frame (without the
 # filter), filtered, smoothed and on Viterbi's path
-for name in centrist-nb sp-svm; do
+for name in centrist-nb sp-svm centrist-nb-cal sp-svm-cal; do
     case $name in
         centrist-nb) opts="" ;;
         sp-svm) opts="$SP" ;;
+        centrist-nb-cal) opts="--calibrate" ;;
+        sp-svm-cal) opts="$SP --calibrate" ;;
     esac
     [ -f "$OUT/rooms5-$name.placekit" ] ||
         pk train --data "$DATA/rooms6" --classes $VPC5 --out "$OUT/rooms5-$name.placekit" $opts >/dev/null
@@ -33,16 +35,16 @@ for name in centrist-nb sp-svm; do
 done
 
 echo "## calibration of the posteriors (NLL, ECE over 15 bins), the six one-photograph tours pooled"
-for name in centrist-nb sp-svm; do
+for name in centrist-nb sp-svm centrist-nb-cal sp-svm-cal; do
     echo "### $name"
     pk eval --model "$OUT/rooms5-$name.placekit" "${tours[@]}" | grep "^  "
 done
 
 echo "## Freiburg 079 log, single-shot (train on x < median, test on the rest), Mozos + AdaBoost"
 C=$DATA/laser/carmen
-for p in 0.99 0.9; do
+for p in 0.99 0.9 "0.99 --calibrate"; do
     echo "### p_stay $p"
     pk eval --protocol single-shot --laser-log "$C/freiburg-079-corrected.log.gz" \
         --labels "$C/freiburg-079-place-labels.csv" --split x:median --p-stay $p --smooth \
-        --json "$OUT/smooth-079-$p.json" | grep "^overall\|^single\|^with\|^smoothed\|^Viterbi\|^  "
+        --json "$OUT/smooth-079-${p// /}.json" | grep "^overall\|^single\|^with\|^smoothed\|^Viterbi\|^  "
 done

@@ -246,6 +246,48 @@ fn demo_files_train_classify_describe_and_evaluate() {
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert!(text(&out.stdout).contains("held-out images"));
 
+    // --calibrate: a temperature fitted on the training folds, shown and recorded, so that
+    // the recorded configuration trains the same model again.
+    let calibrated = d.path().join("cal.placekit");
+    let out = placekit(&[
+        "train",
+        "--data",
+        &format!("{dir}/train"),
+        "--out",
+        calibrated.to_str().unwrap(),
+        "--k",
+        "16",
+        "--calibrate",
+        "--folds",
+        "3",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let cal = calibrated.to_str().unwrap();
+    let summary = text(&placekit(&["describe-model", cal]).stdout);
+    assert!(
+        summary.contains("divided by the temperature T = "),
+        "{summary}"
+    );
+    let config = text(&placekit(&["describe-model", cal, "--config"]).stdout);
+    assert!(config.contains("calibrate = true"), "{config}");
+    let toml = d.path().join("cal.toml");
+    std::fs::write(&toml, &config).unwrap();
+    let again = d.path().join("cal-again.placekit");
+    let out = placekit(&[
+        "train",
+        "--data",
+        &format!("{dir}/train"),
+        "--config",
+        toml.to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert_eq!(
+        std::fs::read(&again).unwrap(),
+        std::fs::read(&calibrated).unwrap()
+    );
+
     // describe: 16 x 256 values and 16 codewords with --model.
     let out = placekit(&[
         "describe",

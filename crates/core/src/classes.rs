@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{Error, Result};
+use crate::error::{Error, Result};
 
 /// Ordered, duplicate-free list of class names. Decoding one (from a model file, say) goes
 /// through [`ClassSet::new`]'s checks.

@@ -12,7 +12,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use crate::{Error, Result};
+use crate::error::{Error, Result};
 
 /// The temporary name used by process `pid` while writing `path`.
 fn temporary_name(path: &Path, pid: u32) -> PathBuf {

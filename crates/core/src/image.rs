@@ -3,7 +3,7 @@
 //! A concrete, contiguous, row-major buffer with a fallible constructor (kornia-rs style):
 //! no generic pixel type, no strides.
 
-use crate::{Error, Result};
+use crate::error::{Error, Result};
 
 /// A row-major 8-bit greyscale image.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -55,7 +55,7 @@ impl GrayImage {
     /// A deterministic test pattern (checkerboard of 37x23 cells, a horizontal ramp, noise from
     /// `seed`) for benchmarks and tests that need a realistic mix of edges and flat areas.
     pub fn test_pattern(width: usize, height: usize, seed: u64) -> Result<Self> {
-        let mut g = crate::SplitMix64::new(seed);
+        let mut g = crate::rng::SplitMix64::new(seed);
         let w = width.max(1) as u64;
         GrayImage::from_fn(width, height, |x, y| {
             let structure = ((x / 37 + y / 23) % 2) as u64 * 90 + (x as u64 * 255 / w) / 3;

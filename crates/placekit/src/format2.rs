@@ -174,6 +174,7 @@ impl TryFrom<ModelV2> for Model {
                 grid: p.grid,
                 config: None,
             },
+            temperature: 1.0,
         })
     }
 }

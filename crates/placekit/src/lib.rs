@@ -74,8 +74,9 @@ pub mod window_sweep;
 
 pub use describe::{summarise_room, Frame, Sense};
 pub use pipeline::{
-    Classifier, ClassifierSpec, CodebookSpec, Describer, Description, Descriptor, FeatureMap,
-    FeatureSpec, GridSpec, Model, Provenance, Quantizer, SvmSpec, TemporalModel, TrainParams,
+    Classifier, ClassifierSpec, CodebookSpec, Describer, Description, Descriptor,
+    EvidenceCalibration, FeatureMap, FeatureSpec, GridSpec, Model, Provenance, Quantizer, SvmSpec,
+    TemporalModel, TrainParams,
 };
 pub use progress::{note_all, NoProgress, Progress};
 pub use stream::{timeline_tracks, FrameOutput, Stream};

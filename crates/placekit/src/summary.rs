@@ -66,6 +66,12 @@ pub fn model(m: &Model) -> String {
             100.0 * g.se
         );
     }
+    if m.temperature() != 1.0 {
+        line!(
+            "evidence        divided by the temperature T = {:.4} (fitted by cross-validation on the training frames)",
+            m.temperature()
+        );
+    }
     match m.temporal() {
         TemporalModel::None => line!("temporal        none"),
         TemporalModel::BayesFilter(f) => {

@@ -13,7 +13,7 @@ use placekit_core::logspace::{log_sum_exp, normalise_log};
 use placekit_core::{Error, Result};
 use serde::{Deserialize, Serialize};
 
-use crate::TemporalIntegrator;
+use crate::integrator::TemporalIntegrator;
 
 /// Settings of the Bayesian filter.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

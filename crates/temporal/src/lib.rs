@@ -9,19 +9,11 @@
 #![deny(missing_docs)]
 
 mod bayes_filter;
+mod integrator;
 mod smoothing;
 mod window;
 
 pub use bayes_filter::{BayesFilter, BayesFilterParams};
+pub use integrator::TemporalIntegrator;
 pub use smoothing::{forward_backward, viterbi};
 pub use window::{ChangePointParams, ResetMode, WindowIntegrator, WindowParams};
-
-/// A frame-by-frame integrator of per-class evidence.
-pub trait TemporalIntegrator {
-    /// Feeds one frame's log-likelihoods (one per class); returns the normalised log-belief.
-    fn update(&mut self, log_likelihood: &[f64]) -> placekit_core::Result<&[f64]>;
-    /// Forgets all evidence (back to the prior).
-    fn reset(&mut self);
-    /// The current normalised log-belief.
-    fn log_belief(&self) -> &[f64];
-}

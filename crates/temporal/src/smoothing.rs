@@ -16,7 +16,7 @@ use placekit_core::logspace::normalise_log;
 use placekit_core::{Error, Result};
 
 use crate::bayes_filter::{BayesFilter, BayesFilterParams};
-use crate::TemporalIntegrator;
+use crate::integrator::TemporalIntegrator;
 
 /// ln p_e and ln q of `params` over `classes` classes (q = -inf with one class).
 fn log_transitions(params: &BayesFilterParams, classes: usize) -> Result<(f64, f64)> {

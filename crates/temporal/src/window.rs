@@ -29,7 +29,7 @@ use placekit_core::logspace::{arg_max, normalise_log};
 use placekit_core::{Error, Result};
 use serde::{Deserialize, Serialize};
 
-use crate::TemporalIntegrator;
+use crate::integrator::TemporalIntegrator;
 
 /// Settings of the CUSUM change-point test.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -42,8 +42,8 @@ use crate::spec::{
     GammaChoice, KernelChoice, PcaChoice, SolverChoice,
 };
 use crate::{
-    ClassifierSpec, CodebookSpec, Descriptor, FeatureSpec, GridSpec, Model, Sense, SvmSpec,
-    TemporalModel, TrainParams,
+    ClassifierSpec, CodebookSpec, Descriptor, EvidenceCalibration, FeatureSpec, GridSpec, Model,
+    Sense, SvmSpec, TemporalModel, TrainParams,
 };
 
 pub use crate::pipeline::{HOC_C_GRID, HOC_POWER};
@@ -228,6 +228,13 @@ pub struct TrainConfig {
     /// training set).
     #[cfg_attr(feature = "cli", arg(long))]
     pub mirror_training: bool,
+    /// Calibrate the evidence: a temperature T (every log-likelihood divided by it), fitted
+    /// to the held-out folds of a cross-validation on the training frames (--folds,
+    /// --folds-by), stored in the model and read by every integrator. Costs --folds more
+    /// trainings. (Left out of recorded configurations when off.)
+    #[cfg_attr(feature = "cli", arg(long))]
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub calibrate: bool,
     /// Refuse images with more pixels than this.
     #[cfg_attr(feature = "cli", arg(long, default_value_t = d().max_pixels))]
     pub max_pixels: u64,
@@ -282,6 +289,7 @@ impl Default for TrainConfig {
             temporal: TemporalConfig::default(),
             width: None,
             mirror_training: false,
+            calibrate: false,
             max_pixels: 100_000_000,
             unknown: UnknownKeys::default(),
         }
@@ -345,6 +353,7 @@ impl TrainConfig {
         // their bytes) are set to another value here, so that they are listed too.
         let mut every = TrainConfig::default();
         every.describe.hoc_borders = placekit_laser::hoc::RegionBorders::Soft;
+        every.calibrate = true;
         match serde_json::to_value(every) {
             Ok(serde_json::Value::Object(map)) => map.keys().cloned().collect(),
             _ => Vec::new(),
@@ -530,6 +539,11 @@ impl TrainConfig {
             classifier,
             temporal: self.temporal()?.unwrap_or_default(),
             mirror_training: self.mirror_training,
+            calibration: self.calibrate.then(|| EvidenceCalibration {
+                folds: self.folds.unwrap_or(DEFAULT_FOLDS),
+                fold_scheme: self.folds_by.unwrap_or_default(),
+                seed: self.seed,
+            }),
         };
         params.check()?;
         Ok(params)

@@ -157,6 +157,61 @@ mod tests {
     }
 
     #[test]
+    fn calibrated_training_fits_a_temperature_that_tempers_the_evidence_and_round_trips() {
+        let w = SyntheticWorld::new(3);
+        let set = w.training_set(12, 0.0).unwrap();
+        let mut p = TrainParams {
+            codebook: crate::CodebookSpec::PerWindowKMeans(placekit_learn::kmeans::KMeansParams {
+                k: 5,
+                ..Default::default()
+            }),
+            ..TrainParams::default()
+        };
+        let plain = Model::train_images(&p, w.classes(), &set, &NoProgress).unwrap();
+        assert_eq!(plain.temperature(), 1.0);
+        p.calibration = Some(crate::EvidenceCalibration {
+            folds: 3,
+            fold_scheme: placekit_learn::svm::cross_validation::FoldScheme::Shuffled,
+            seed: 1,
+        });
+        let cal = Model::train_images(&p, w.classes(), &set, &NoProgress).unwrap();
+        let t = cal.temperature();
+        assert!(t.is_finite() && t > 0.0 && t != 1.0, "T = {t}");
+        // The same classifier, its evidence divided by T.
+        let frame = w.image(2, 991).unwrap();
+        let d = cal.describer().unwrap().describe_gray(&frame).unwrap();
+        let (a, b) = (
+            plain.description_log_likelihood(&d).unwrap(),
+            cal.description_log_likelihood(&d).unwrap(),
+        );
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x / t - y).abs() < 1e-12);
+        }
+        let batch = cal
+            .descriptions_log_likelihoods(std::slice::from_ref(&d))
+            .unwrap();
+        assert_eq!(batch[0], b);
+        // Training again gives the same model; the file keeps T; format 5 cannot (T = 1).
+        assert_eq!(
+            Model::train_images(&p, w.classes(), &set, &NoProgress).unwrap(),
+            cal
+        );
+        let back = from_bytes(&to_bytes(&cal).unwrap(), Path::new("cal")).unwrap();
+        assert_eq!(back, cal);
+        let v5 = from_bytes(&legacy::to_bytes_v5(&cal).unwrap(), Path::new("v5")).unwrap();
+        assert_eq!(v5.temperature(), 1.0);
+        // An uncalibrated model's file is the one written before the temperature existed.
+        let doc = String::from_utf8_lossy(&to_bytes(&plain).unwrap()).into_owned();
+        assert!(!doc.contains("temperature"));
+        // A file whose temperature is not positive and finite is refused, naming it.
+        let mut bad = cal.clone();
+        bad.temperature = f64::NAN;
+        let e = from_bytes(&to_bytes(&bad).unwrap(), Path::new("bad.placekit")).unwrap_err();
+        assert!(e.to_string().contains("temperature"), "{e}");
+        assert!(bad.set_temperature(0.0).is_err() && bad.set_temperature(f64::INFINITY).is_err());
+    }
+
+    #[test]
     fn temporal_bag_of_words_model_round_trips() {
         let w = SyntheticWorld::new(5);
         let mut p = TrainParams::temporal_bag_of_words(4, Some(20));

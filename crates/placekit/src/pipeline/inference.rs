@@ -77,7 +77,12 @@ impl Model {
                         Ok(svm
                             .probabilities_batch(&rows)?
                             .into_iter()
-                            .map(|p| p.into_iter().map(|p| p.max(1e-12).ln()).collect())
+                            .map(|p| {
+                                let mut ll: Vec<f64> =
+                                    p.into_iter().map(|p| p.max(1e-12).ln()).collect();
+                                self.temper(&mut ll);
+                                ll
+                            })
                             .collect())
                     })
                     .collect::<Result<_>>()?;
@@ -92,6 +97,25 @@ impl Model {
 
     /// [`Model::description_log_likelihood`] into a buffer of one value per class.
     pub fn description_log_likelihood_into(
+        &self,
+        description: &Description,
+        out: &mut [f64],
+    ) -> Result<()> {
+        self.untempered_log_likelihood_into(description, out)?;
+        self.temper(out);
+        Ok(())
+    }
+
+    /// The evidence divided by the model's temperature (nothing to do at 1).
+    fn temper(&self, ll: &mut [f64]) {
+        if self.temperature != 1.0 {
+            let inverse = 1.0 / self.temperature;
+            ll.iter_mut().for_each(|v| *v *= inverse);
+        }
+    }
+
+    /// The classifier's own log-likelihoods, before the temperature.
+    fn untempered_log_likelihood_into(
         &self,
         description: &Description,
         out: &mut [f64],

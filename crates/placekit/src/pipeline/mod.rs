@@ -38,8 +38,8 @@ pub(crate) use batch::{describe_files, describe_files_as, describe_files_each, d
 pub use model::{Classifier, Model, Provenance, Quantizer};
 pub(crate) use params::params_for_scans;
 pub use params::{
-    ClassifierSpec, CodebookSpec, GridSpec, SvmSpec, TemporalModel, TrainParams, HOC_C_GRID,
-    HOC_POWER,
+    ClassifierSpec, CodebookSpec, EvidenceCalibration, GridSpec, SvmSpec, TemporalModel,
+    TrainParams, HOC_C_GRID, HOC_POWER,
 };
 
 pub use crate::describe::{Describer, Description, Descriptor};

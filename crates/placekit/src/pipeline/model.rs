@@ -66,6 +66,7 @@ pub struct Provenance {
 
 /// A trained place model: descriptor, codebooks, classifier, class names, temporal settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self")]
 pub struct Model {
     pub(crate) classes: ClassSet,
     pub(crate) image: ImageLoader,
@@ -74,7 +75,24 @@ pub struct Model {
     pub(crate) classifier: Classifier,
     pub(crate) temporal: TemporalModel,
     pub(crate) provenance: Provenance,
+    /// The evidence's temperature T: every log-likelihood is divided by it before any
+    /// integrator (or posterior) reads it; 1 leaves the classifier's own (and is left out of
+    /// model files, so that their bytes stay those written before it existed).
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub(crate) temperature: f64,
 }
+
+fn one() -> f64 {
+    1.0
+}
+
+fn is_one(t: &f64) -> bool {
+    *t == 1.0
+}
+
+placekit_core::postcard_layout!(Model { classes: ClassSet, image: ImageLoader, descriptor: Descriptor,
+    quantizer: Quantizer, classifier: Classifier, temporal: TemporalModel, provenance: Provenance }
+    since { temperature: 1.0 });
 
 impl Model {
     /// The class names, in the order of all per-class outputs.
@@ -107,6 +125,23 @@ impl Model {
         &self.classifier
     }
 
+    /// The evidence's temperature (1: the classifier's own log-likelihoods).
+    pub fn temperature(&self) -> f64 {
+        self.temperature
+    }
+
+    /// Sets the evidence's temperature (finite and positive; 1: the classifier's own).
+    pub fn set_temperature(&mut self, temperature: f64) -> Result<()> {
+        if !(temperature.is_finite() && temperature > 0.0) {
+            return Err(Error::param(
+                "temperature",
+                format!("{temperature} (must be finite and positive)"),
+            ));
+        }
+        self.temperature = temperature;
+        Ok(())
+    }
+
     /// The temporal integration saved with the model.
     pub fn temporal(&self) -> &TemporalModel {
         &self.temporal
@@ -125,6 +160,12 @@ impl Model {
     }
     /// Checks internal consistency (used after loading a file).
     pub fn validate(&self) -> Result<()> {
+        if !(self.temperature.is_finite() && self.temperature > 0.0) {
+            return Err(Error::InvalidData(format!(
+                "the evidence temperature is {} (it must be finite and positive)",
+                self.temperature
+            )));
+        }
         self.descriptor.check()?;
         self.temporal.check()?;
         match (&self.descriptor, &self.quantizer) {

@@ -151,6 +151,24 @@ pub struct TrainParams {
     /// Also train on every training image mirrored left to right (placekit's augmentation,
     /// not the papers'; doubles the training set). By default, off.
     pub mirror_training: bool,
+    /// Fit the evidence's temperature by cross-validation on the training frames (issue 27,
+    /// item 2). By default, off (T = 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<EvidenceCalibration>,
+}
+
+/// How the evidence's temperature is fitted: the training frames dealt into `folds` folds by
+/// `fold_scheme` (blocks for runs of near-copies, shuffled for independent photographs); a
+/// model trained without each fold gives that fold's log-likelihoods; the temperature
+/// minimises their NLL (Guo et al. 2017, temperature scaling).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvidenceCalibration {
+    /// Folds (at least 2).
+    pub folds: usize,
+    /// How frames are dealt into folds.
+    pub fold_scheme: FoldScheme,
+    /// Seed of a shuffled deal.
+    pub seed: u64,
 }
 
 impl Default for TrainParams {
@@ -162,6 +180,7 @@ impl Default for TrainParams {
             classifier: ClassifierSpec::default(),
             temporal: TemporalModel::default(),
             mirror_training: false,
+            calibration: None,
         }
     }
 }
@@ -186,6 +205,21 @@ impl TrainParams {
         self.image.check()?;
         self.descriptor.check()?;
         self.temporal.check()?;
+        if let Some(c) = &self.calibration {
+            placekit_core::check_count(
+                "folds",
+                c.folds,
+                100,
+                "at least two folds to calibrate on",
+                "4 or 5",
+            )?;
+            if c.folds < 2 {
+                return Err(Error::param(
+                    "folds",
+                    "calibrating the evidence needs two folds or more",
+                ));
+            }
+        }
         match self.route()? {
             Route::Boost(_, boost) => boost.check_settings(),
             Route::Svm(_, svm) => svm.svm.smo.check(),

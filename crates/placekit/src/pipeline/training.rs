@@ -155,8 +155,70 @@ impl Model {
         Model::train_descriptions(&params, classes, &descriptions, labels, progress)
     }
 
-    /// Trains from descriptions already computed with `params.descriptor`.
+    /// Trains from descriptions already computed with `params.descriptor`; with
+    /// `params.calibration`, the evidence's temperature fitted too
+    /// ([`EvidenceCalibration`](crate::EvidenceCalibration)): the integrators read
+    /// ln P(Z | c) / T, T minimising the NLL of the held-out folds' frames.
     pub fn train_descriptions(
+        params: &TrainParams,
+        classes: ClassSet,
+        descriptions: &[Description],
+        labels: &[usize],
+        progress: &dyn Progress,
+    ) -> Result<Model> {
+        let Some(calibration) = &params.calibration else {
+            return Model::train_uncalibrated(params, classes, descriptions, labels, progress);
+        };
+        let mut model =
+            Model::train_uncalibrated(params, classes.clone(), descriptions, labels, progress)?;
+        let folds = calibration
+            .fold_scheme
+            .assign(labels, calibration.folds, calibration.seed);
+        let mut held_out: Vec<(Vec<f64>, usize)> = Vec::with_capacity(labels.len());
+        for f in 0..calibration.folds {
+            let (train, test): (Vec<usize>, Vec<usize>) =
+                (0..labels.len()).partition(|&i| folds[i] != f);
+            if test.is_empty() {
+                continue;
+            }
+            progress.stage(
+                &format!("calibrating: fold {} of {}", f + 1, calibration.folds),
+                1,
+            );
+            let pick = |idx: &[usize]| -> (Vec<Description>, Vec<usize>) {
+                idx.iter()
+                    .map(|&i| (descriptions[i].clone(), labels[i]))
+                    .unzip()
+            };
+            let ((train_d, train_l), (test_d, test_l)) = (pick(&train), pick(&test));
+            let fold_model = Model::train_uncalibrated(
+                params,
+                classes.clone(),
+                &train_d,
+                &train_l,
+                &crate::progress::NoProgress,
+            )
+            .map_err(|e| {
+                Error::InvalidData(format!(
+                    "calibrating the evidence, fold {} of {}: {e}",
+                    f + 1,
+                    calibration.folds
+                ))
+            })?;
+            let lls = fold_model.descriptions_log_likelihoods(&test_d)?;
+            held_out.extend(lls.into_iter().zip(test_l));
+            progress.advance(1);
+        }
+        let frames: Vec<(&[f64], usize)> =
+            held_out.iter().map(|(p, t)| (p.as_slice(), *t)).collect();
+        if let Some(t) = placekit_eval::calibration::fit_temperature(&frames) {
+            model.set_temperature(t)?;
+        }
+        Ok(model)
+    }
+
+    /// Trains the classifier alone (no temperature fitted).
+    fn train_uncalibrated(
         params: &TrainParams,
         classes: ClassSet,
         descriptions: &[Description],
@@ -246,6 +308,7 @@ impl Model {
                 grid,
                 config: None,
             },
+            temperature: 1.0,
         }
     }
 }
