@@ -6,6 +6,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 pub use placekit::config::TrainSettings;
 use placekit::config::{DescriptorConfig, TemporalConfig};
 pub use placekit::evaluation::EvalRequest;
+pub use placekit::part_learning::PartLearningRequest;
 pub use placekit::scan_input::ScanInput;
 pub use placekit::simulation::SimulationRequest;
 pub use placekit::training::TrainRequest;
@@ -50,7 +51,7 @@ pub enum Command {
     /// Compare protocol reports (--json of eval --protocol exploratory) by paired t-tests.
     Compare(CompareCmd),
     /// Learn a compositional hierarchy of parts (sHoP) from laser scans, for --descriptor hoc.
-    LearnParts(LearnPartsCmd),
+    LearnParts(Box<PartLearningRequest>),
     /// Write images or laser scans as a ROS 2 bag (MCAP): sensor_msgs Image, CompressedImage
     /// or LaserScan messages on one topic, for `classify --bag` and ROS 2 tools.
     MakeBag(MakeBagCmd),
@@ -216,39 +217,6 @@ pub struct CompareCmd {
     /// Significance level.
     #[arg(long, default_value_t = 0.01)]
     pub alpha: f64,
-}
-
-#[derive(Args, Debug)]
-pub struct LearnPartsCmd {
-    #[command(flatten)]
-    pub laser: ScanInput,
-    /// Where to write the library (JSON).
-    #[arg(long)]
-    pub out: PathBuf,
-    /// The highest layer to learn (2 to 6; the paper's HoC uses up to 3).
-    #[arg(long, default_value_t = 3)]
-    pub layers: usize,
-    /// Parts kept on layer 2 (the paper learned 12).
-    #[arg(long, default_value_t = 12)]
-    pub layer2_parts: usize,
-    /// Parts kept on layer 3 (the paper: 80, 200 or 500) and above.
-    #[arg(long, default_value_t = 200)]
-    pub layer3_parts: usize,
-    /// Image extent in metres each side of the robot [default: 5.6, 30 with --long-range].
-    #[arg(long)]
-    pub extent: Option<f32>,
-    /// Images for 30-80 m lasers (the long-range HoC's 10 m circle).
-    #[arg(long)]
-    pub long_range: bool,
-    /// Image resolution in metres per pixel.
-    #[arg(long, default_value_t = 0.05)]
-    pub resolution: f32,
-    /// Learn from at most this many scans (evenly spaced over the data).
-    #[arg(long)]
-    pub max_scans: Option<usize>,
-    /// Also draw the library's parts, layer by layer (.png or .svg).
-    #[arg(long)]
-    pub picture: Option<PathBuf>,
 }
 
 pub use placekit::ros2::sensor_bag::ImageEncoding as BagEncoding;

@@ -106,7 +106,7 @@ fn run(cli: args::Cli) -> anyhow::Result<()> {
         args::Command::Demo(c) => commands::demo(c, &bars),
         args::Command::Simulate(c) => commands::simulate(*c, &bars),
         args::Command::Compare(c) => commands::compare(c),
-        args::Command::LearnParts(c) => commands::learn_parts(c, &bars),
+        args::Command::LearnParts(c) => commands::learn_parts(*c, &bars),
         args::Command::MakeBag(c) => bag::make_bag(c, &bars),
     }
 }

@@ -25,6 +25,7 @@
 //! - [`scan_input`]: where a run's laser scans come from (logs, DR files, labels, a part);
 //! - [`training`]: training as one request (images or scans, the run's settings), the model
 //!   written;
+//! - [`part_learning`]: a part library (sHoP) learned from scans, for the HoC descriptor;
 //! - [`simulation`]: simulated laser recordings of floor plans, maps or generated apartments;
 //! - [`evaluation`]: an evaluation as one value: what to evaluate, and what it found (the
 //!   text `placekit eval` prints and the sections `placekit report` draws);
@@ -61,6 +62,7 @@ mod format2;
 pub mod frame_lines;
 pub mod frames;
 pub mod model_file;
+pub mod part_learning;
 pub mod part_library_file;
 mod pipeline;
 mod progress;

@@ -22,6 +22,18 @@ use placekit_laser::world::floorplan;
 use crate::exploratory::DR_CATEGORIES;
 use crate::progress::{note_all, Progress};
 
+/// The defaults the flags show (`--help`) and start from.
+#[cfg(feature = "cli")]
+fn d() -> SimulationRequest {
+    SimulationRequest::default()
+}
+
+/// Scans per world of a random-poses walk without `--scans`.
+pub const RANDOM_POSE_SCANS: usize = 2000;
+
+/// Rooms a cross-room tour visits without `--visits`.
+pub const CROSS_ROOM_VISITS: usize = 20;
+
 /// What the robot does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
@@ -36,7 +48,7 @@ pub enum SimTour {
 }
 
 /// What to simulate, and where to write it.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct SimulationRequest {
     /// R2V floor plans: plan files, or folders searched for them (sorted).
@@ -47,7 +59,7 @@ pub struct SimulationRequest {
     #[cfg_attr(feature = "cli", arg(long))]
     pub map: Vec<PathBuf>,
     /// Metres per pixel of --map.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0.05))]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().map_resolution))]
     pub map_resolution: f64,
     /// Instead of plans or maps: N procedurally generated apartments (a corridor, a living
     /// room, two bedrooms, a bathroom; needs no data), numbered from --skip.
@@ -61,7 +73,7 @@ pub struct SimulationRequest {
     #[cfg_attr(feature = "cli", arg(long))]
     pub geometry_from: Option<PathBuf>,
     /// Skip the first N plans found (to keep training and test apartments apart).
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0))]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().skip))]
     pub skip: usize,
     /// Use at most N plans.
     #[cfg_attr(feature = "cli", arg(long))]
@@ -70,11 +82,11 @@ pub struct SimulationRequest {
     #[cfg_attr(feature = "cli", arg(long))]
     pub out: PathBuf,
     /// What the robot does.
-    #[cfg_attr(feature = "cli", arg(long, value_enum, default_value_t = SimTour::Rooms))]
+    #[cfg_attr(feature = "cli", arg(long, value_enum, default_value_t = d().tour))]
     pub tour: SimTour,
     /// Sensor: hokuyo (URG-04LX, 240 degrees, 5.6 m), sick (180 degrees, 1 degree, 80 m),
     /// sick-0.5, 360.
-    #[cfg_attr(feature = "cli", arg(long, default_value = "hokuyo"))]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().sensor))]
     pub sensor: String,
     /// Range noise (metres, one sigma) [default: the sensor's, 0.01].
     #[cfg_attr(feature = "cli", arg(long))]
@@ -90,26 +102,57 @@ pub struct SimulationRequest {
     #[cfg_attr(feature = "cli", arg(long))]
     pub scans: Option<usize>,
     /// Rooms visited by a cross-room tour.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 20))]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().visits))]
     pub visits: usize,
     /// Random furniture pieces per room (plans).
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0))]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().furniture))]
     pub furniture: usize,
     /// Do not draw the plans' furniture icons (bathtub, toilet, basin, counter).
     #[cfg_attr(feature = "cli", arg(long))]
     pub no_icons: bool,
     /// Door width in metres, which sets a plan's scale.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0.85))]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().door_width))]
     pub door_width: f64,
     /// Robot radius in metres.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0.2))]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().radius))]
     pub radius: f64,
     /// Write gzipped files (.txt.gz).
     #[cfg_attr(feature = "cli", arg(long))]
     pub gzip: bool,
     /// Seed of everything random.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0))]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = d().seed))]
     pub seed: u64,
+}
+
+impl Default for SimulationRequest {
+    /// No worlds yet; the laser crate's tour, floor-plan and furniture defaults, the Hokuyo.
+    fn default() -> Self {
+        let (tour, plan) = (TourParams::default(), floorplan::FloorplanParams::default());
+        SimulationRequest {
+            plans: Vec::new(),
+            map: Vec::new(),
+            map_resolution: placekit_laser::world::labelled_map::IPA_RESOLUTION,
+            generated: None,
+            doors_open: tour.doors_open,
+            geometry_from: None,
+            skip: 0,
+            limit: None,
+            out: PathBuf::new(),
+            tour: SimTour::Rooms,
+            sensor: SensorModel::hokuyo_urg04lx().name,
+            noise: None,
+            dropout: None,
+            categories: Vec::new(),
+            scans: None,
+            visits: CROSS_ROOM_VISITS,
+            furniture: plan.furniture.per_room,
+            no_icons: !plan.icons,
+            door_width: plan.door_width,
+            radius: tour.radius,
+            gzip: false,
+            seed: tour.seed,
+        }
+    }
 }
 
 impl SimulationRequest {
@@ -183,7 +226,7 @@ impl SimulationRequest {
                     visits: self.visits,
                 },
                 SimTour::RandomPoses => Walk::RandomPoses {
-                    scans: self.scans.unwrap_or(2000),
+                    scans: self.scans.unwrap_or(RANDOM_POSE_SCANS),
                 },
             },
             tour: TourParams {
@@ -234,4 +277,27 @@ pub fn simulate(r: &SimulationRequest, progress: &dyn Progress) -> Result<String
         recorded.scans,
         r.out.display()
     ))
+}
+
+/// The flags' defaults are the request's `Default` (itself the laser crate's defaults).
+#[cfg(all(test, feature = "cli"))]
+mod tests {
+    use super::*;
+    use clap::{Args, Command, FromArgMatches};
+
+    #[test]
+    fn simulate_flags_default_to_the_requests_default() {
+        let m = SimulationRequest::augment_args(Command::new("m"))
+            .get_matches_from(["m", "--out", "o"]);
+        let flags = SimulationRequest::from_arg_matches(&m).unwrap();
+        let d = SimulationRequest {
+            out: "o".into(),
+            ..SimulationRequest::default()
+        };
+        assert_eq!(flags, d);
+        assert_eq!(
+            (d.radius, d.door_width, d.map_resolution, d.sensor.as_str()),
+            (0.2, 0.85, 0.05, "hokuyo")
+        );
+    }
 }
