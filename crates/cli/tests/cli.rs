@@ -230,38 +230,29 @@ fn demo_files_train_classify_describe_and_evaluate() {
         );
     }
 
+    // `train --data DEMO/train --out OUT ARGS...`, which must succeed; its stdout.
+    let train_demo = |out: &Path, args: &[&str]| -> String {
+        let train = format!("{dir}/train");
+        let run = placekit(
+            &[
+                &["train", "--data", &train, "--out", out.to_str().unwrap()][..],
+                args,
+            ]
+            .concat(),
+        );
+        assert!(run.status.success(), "{}", text(&run.stderr));
+        text(&run.stdout)
+    };
+
     // retrain on the demo's folder and evaluate on held-out images.
     let again = d.path().join("again.placekit");
-    let out = placekit(&[
-        "train",
-        "--data",
-        &format!("{dir}/train"),
-        "--out",
-        again.to_str().unwrap(),
-        "--k",
-        "16",
-        "--holdout",
-        "0.25",
-    ]);
-    assert!(out.status.success(), "{}", text(&out.stderr));
-    assert!(text(&out.stdout).contains("held-out images"));
+    let printed = train_demo(&again, &["--k", "16", "--holdout", "0.25"]);
+    assert!(printed.contains("held-out images"));
 
     // --calibrate: a temperature fitted on the training folds, shown and recorded, so that
     // the recorded configuration trains the same model again.
     let calibrated = d.path().join("cal.placekit");
-    let out = placekit(&[
-        "train",
-        "--data",
-        &format!("{dir}/train"),
-        "--out",
-        calibrated.to_str().unwrap(),
-        "--k",
-        "16",
-        "--calibrate",
-        "--folds",
-        "3",
-    ]);
-    assert!(out.status.success(), "{}", text(&out.stderr));
+    train_demo(&calibrated, &["--k", "16", "--calibrate", "--folds", "3"]);
     let cal = calibrated.to_str().unwrap();
     let summary = text(&placekit(&["describe-model", cal]).stdout);
     assert!(
@@ -273,16 +264,7 @@ fn demo_files_train_classify_describe_and_evaluate() {
     let toml = d.path().join("cal.toml");
     std::fs::write(&toml, &config).unwrap();
     let again = d.path().join("cal-again.placekit");
-    let out = placekit(&[
-        "train",
-        "--data",
-        &format!("{dir}/train"),
-        "--config",
-        toml.to_str().unwrap(),
-        "--out",
-        again.to_str().unwrap(),
-    ]);
-    assert!(out.status.success(), "{}", text(&out.stderr));
+    train_demo(&again, &["--config", toml.to_str().unwrap()]);
     assert_eq!(
         std::fs::read(&again).unwrap(),
         std::fs::read(&calibrated).unwrap()

@@ -278,16 +278,23 @@ pub fn smoothing_params(model: &Model) -> placekit_temporal::BayesFilterParams {
 }
 
 /// Smooths the evidence `lls` of `sequence`'s frames with `params` (forward-backward and
-/// Viterbi, each segment on its own from a uniform prior), scored as [`integrate_sequence`]
-/// scores (`scored`).
+/// Viterbi, each segment on its own from a uniform prior), scored against `run`'s truth (the
+/// run [`integrate_sequence`] made of the same evidence).
 pub fn smooth_sequence(
     model: &Model,
     sequence: &Sequence,
     lls: &[Vec<f64>],
-    scored: Option<&[String]>,
+    run: &SequenceRun,
     params: &placekit_temporal::BayesFilterParams,
 ) -> Result<SmoothedRun> {
-    check_evidence(model, sequence, lls, scored)?;
+    if lls.len() != sequence.len() || run.truth.len() != sequence.len() {
+        return Err(Error::InvalidData(format!(
+            "{} evidence rows and {} scored frames for {} frames",
+            lls.len(),
+            run.truth.len(),
+            sequence.len()
+        )));
+    }
     let (mut marginal, mut path) = (Vec::with_capacity(lls.len()), Vec::with_capacity(lls.len()));
     let mut start = 0;
     while start < lls.len() {
@@ -304,10 +311,9 @@ pub fn smooth_sequence(
         path.extend(placekit_temporal::viterbi(params, part)?);
         start = end;
     }
-    let truth = truth(model, sequence, scored);
     let mut smoothed = Confusion::new(model.classes().clone());
     let mut viterbi = Confusion::new(model.classes().clone());
-    for ((t, &m), &v) in truth.iter().zip(&marginal).zip(&path) {
+    for ((t, &m), &v) in run.truth.iter().zip(&marginal).zip(&path) {
         if let Some(t) = *t {
             smoothed.add(t, m);
             viterbi.add(t, v);

@@ -100,7 +100,7 @@ pub(super) fn run_frames(
             model,
             &timeline,
             &lls,
-            scored,
+            &run,
             &smoothing_params(model),
         )?),
         false => None,
