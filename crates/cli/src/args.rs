@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 pub use placekit::config::TrainSettings;
 use placekit::config::{DescriptorConfig, TemporalConfig};
+use placekit::eval::dataset::multimodal::CameraParams;
 pub use placekit::evaluation::EvalRequest;
 pub use placekit::part_learning::PartLearningRequest;
 pub use placekit::scan_input::ScanInput;
@@ -73,9 +74,17 @@ pub use placekit::frame_lines::FrameFormat;
 
 #[derive(Args, Debug)]
 pub struct ClassifyCmd {
-    /// The model.
-    #[arg(long)]
-    pub model: PathBuf,
+    /// The model. Twice or more (or --fusion) fuses the models over a bag: one --topic per
+    /// model, in order.
+    #[arg(long, required_unless_present = "fusion")]
+    pub model: Vec<PathBuf>,
+    /// With --bag: the models, weights, class map and switch rate of a fusion (a file of
+    /// `eval --save-fusion`), one --topic per model in its order.
+    #[arg(long, conflicts_with_all = ["model", "class_map"], requires = "bag")]
+    pub fusion: Option<PathBuf>,
+    /// Fusing --model's: a model's class name -> the fused name (e.g. entrance_hall=corridor).
+    #[arg(long, value_delimiter = ',')]
+    pub class_map: Vec<String>,
     /// Image files or folders (a folder's images in name order).
     pub inputs: Vec<PathBuf>,
     /// A labelled sequence file (CSV, VPC label.txt with images, COLD places.lst).
@@ -110,9 +119,9 @@ pub struct ClassifyCmd {
     /// message header's stamp.
     #[arg(long, requires = "topic")]
     pub bag: Option<PathBuf>,
-    /// With --bag: the topic to classify (e.g. /camera/image_raw).
+    /// With --bag: the topic to classify (e.g. /camera/image_raw); fusing, one per model.
     #[arg(long, requires = "bag")]
-    pub topic: Option<String>,
+    pub topic: Vec<String>,
     /// With --bag: also write the beliefs as a bag, one placekit_msgs/msg/PlaceBelief per
     /// classified message on --out-topic (its definition is in the bag's schema and in
     /// docs/ros2.md), stamped as the message it answers.
@@ -176,20 +185,39 @@ pub struct DescribeModelCmd {
 #[derive(Args, Debug)]
 pub struct MakeTourCmd {
     /// The room timeline: VPC label.txt, COLD places.lst or CSV.
+    #[arg(
+        long,
+        required_unless_present = "laser_tour",
+        conflicts_with = "laser_tour"
+    )]
+    pub labels: Option<PathBuf>,
+    /// A multi-modal tour: the camera's track along this laser tour (a DR file of
+    /// `simulate --tour cross-room`, or a labelled log), one photograph of the pose's room
+    /// every 1/--camera-hz seconds, time-stamped (CSV path,label,segment,time). `make-bag
+    /// --laser-log TOUR --sequence OUT` then writes both as one bag.
     #[arg(long)]
-    pub labels: PathBuf,
+    pub laser_tour: Option<PathBuf>,
+    /// With --laser-tour: camera frames per second.
+    #[arg(long, default_value_t = CameraParams::default().rate_hz)]
+    pub camera_hz: f64,
+    /// With --laser-tour: the share of held views replaced, for their dwell, by an
+    /// uninformative frame (a blur of the view or a close-up filling the frame), written as
+    /// PNG files into OUT's folder, under <OUT stem>-uninformative/.
+    #[arg(long, default_value_t = CameraParams::default().uninformative)]
+    pub uninformative: f64,
     /// Labelled images to fill it with (DIR/<class>/*).
     #[arg(long)]
     pub images: PathBuf,
-    /// Where to write the tour (CSV path,label,segment).
+    /// Where to write the tour (CSV path,label,segment, and time with --laser-tour).
     #[arg(long)]
     pub out: PathBuf,
     /// Seed of the image draws.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Hold each drawn image for this many frames.
-    #[arg(long, default_value_t = 1)]
-    pub dwell: usize,
+    /// Hold each drawn image for this many frames [default: 1; 5 with --laser-tour, a
+    /// second at 5 Hz].
+    #[arg(long)]
+    pub dwell: Option<usize>,
     /// Timeline label to image class, e.g. `KT=kitchen,1PO=Office` (else matched by name).
     #[arg(long, value_delimiter = ',')]
     pub map: Vec<String>,
@@ -226,10 +254,15 @@ pub struct MakeBagCmd {
     /// Image files or folders (a folder's images in name order).
     pub inputs: Vec<PathBuf>,
     /// A sequence file (CSV, VPC label.txt with images, COLD places.lst): its frames in order.
+    /// With --laser-log too (a multi-modal tour of `make-tour --laser-tour`): both topics in
+    /// one bag, each image at its sequence's time stamp.
     #[arg(long)]
     pub sequence: Option<PathBuf>,
     #[command(flatten)]
     pub laser: ScanInput,
+    /// With --sequence and --laser-log: the laser's topic (the images' is --topic).
+    #[arg(long, default_value = placekit::ros2::sensor_bag::SCAN_TOPIC)]
+    pub scan_topic: String,
     /// The topic [default: /camera/image_raw for images, /camera/image_raw/compressed for
     /// compressed images, /scan for laser scans].
     #[arg(long)]

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use anyhow::Result;
-use placekit::bag_run::{classify_topic, BagRunOptions};
+use placekit::bag_run::{classify_fused, classify_topic, BagRun, BagRunOptions};
 use placekit::eval::dataset::Sequence;
 use placekit::ros2::BeliefWriter;
 use placekit::{note_all, Model, Progress};
@@ -14,10 +14,8 @@ use crate::args::{ClassifyCmd, MakeBagCmd};
 use crate::progress::Bars;
 use crate::usage::usage;
 
-/// Classifies `--topic` of `bag`.
-pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path, bars: &Bars) -> Result<()> {
-    let topic = c.topic.as_deref().unwrap_or_default();
-    let mut writer = crate::output::frame_writer(c.format, model.classes().clone())?;
+/// The belief bag `--out` asks for, and how the bag is read.
+fn run_options(c: &ClassifyCmd) -> Result<(Option<BeliefWriter>, BagRunOptions)> {
     let beliefs = match &c.out {
         Some(p) => Some(BeliefWriter::new(p, &c.out_topic)?),
         None => None,
@@ -26,6 +24,17 @@ pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path, bars: &Bars) -> Resu
         lenient: c.laser.lenient,
         strict: c.strict,
     };
+    Ok((beliefs, options))
+}
+
+/// Classifies `--topic` of `bag`.
+pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path, bars: &Bars) -> Result<()> {
+    let topic = match c.topic.as_slice() {
+        [t] => t.as_str(),
+        _ => return Err(usage("classify --bag with one model takes one --topic")),
+    };
+    let mut writer = crate::output::frame_writer(c.format, model.classes().clone())?;
+    let (beliefs, options) = run_options(c)?;
     let run = classify_topic(model, bag, topic, &options, beliefs, |a| -> Result<()> {
         match a.output {
             Ok(o) => writer.write(a.index, Path::new(&a.name), None, o)?,
@@ -34,6 +43,47 @@ pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path, bars: &Bars) -> Resu
         Ok(())
     })?;
     writer.flush()?;
+    finish(run, model.classes().names(), c, bag, bars)
+}
+
+/// `classify --model A --model B --bag X --topic TA --topic TB` (or `--fusion F`): the
+/// models fused over the bag's topics, one line per message over the fused classes.
+pub fn classify_fused_bag(c: &ClassifyCmd, bag: &Path, bars: &Bars) -> Result<()> {
+    use placekit::fusion::{FusedClasses, FusedStream, FusionConfig};
+    let config = FusionConfig::of_flags(c.fusion.as_deref(), &c.model, &c.class_map)?;
+    let models = config
+        .models
+        .iter()
+        .map(|p| placekit::model_file::load(p))
+        .collect::<placekit::core::Result<Vec<Model>>>()?;
+    let refs: Vec<&Model> = models.iter().collect();
+    let fused = FusedClasses::new(&refs, &config.class_map())?;
+    let mut stream = FusedStream::new(&refs, fused, &config.weights(), config.switch_rate)?;
+    let classes = stream.classes().clone();
+    let mut writer = crate::output::frame_writer(c.format, classes.clone())?;
+    let (beliefs, options) = run_options(c)?;
+    let topics: Vec<&str> = c.topic.iter().map(String::as_str).collect();
+    let run = classify_fused(
+        &mut stream,
+        bag,
+        &topics,
+        &options,
+        beliefs,
+        |a| -> Result<()> {
+            match a.output {
+                Ok(o) => writer.write(a.index, Path::new(&a.name), None, o)?,
+                Err(e) => writer.write_error(a.index, &a.name, &e.to_string())?,
+            }
+            Ok(())
+        },
+    )?;
+    writer.flush()?;
+    finish(run, classes.names(), c, bag, bars)
+}
+
+/// What both bag runs say once the bag is read: the chunks skipped, the timeline drawn, the
+/// failure that ended the run.
+fn finish(run: BagRun, classes: &[String], c: &ClassifyCmd, bag: &Path, bars: &Bars) -> Result<()> {
     let (skipped, orphans) = &run.skipped;
     if !skipped.is_empty() {
         note_all(
@@ -63,7 +113,7 @@ pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path, bars: &Bars) -> Resu
     if let Some(p) = &c.plot {
         placekit::eval::plot::timeline(
             p,
-            model.classes().names(),
+            classes,
             &placekit::timeline_tracks(None, &run.outputs),
             "placekit classify (bag)",
         )?;
@@ -82,8 +132,41 @@ pub fn make_bag(c: MakeBagCmd, bars: &Bars) -> Result<()> {
         placekit::ros2::bag_writer::check_topic(t)?;
     }
     let mut bag = placekit::ros2::BagWriter::with_chunk_size(&c.out, c.chunk_size)?;
-    let count = if !c.laser.laser_log.is_empty() {
-        if !c.inputs.is_empty() || c.sequence.is_some() {
+    let count = if let (false, Some(s)) = (c.laser.laser_log.is_empty(), &c.sequence) {
+        if !c.inputs.is_empty() {
+            return Err(usage(
+                "make-bag takes image files/folders or a multi-modal --sequence with --laser-log, not both",
+            ));
+        }
+        let set = c.laser.read(bars)?;
+        let seq = placekit::eval::dataset::Sequence::read(s)?;
+        let images = seq
+            .frames
+            .iter()
+            .enumerate()
+            .map(|(i, f)| match (f.time, f.path.as_deref()) {
+                (Some(t), Some(p)) => Ok((t, p)),
+                _ => Err(usage(format!(
+                    "{}: frame {} has no time stamp (a multi-modal bag needs the time column of make-tour --laser-tour)",
+                    s.display(),
+                    i + 1
+                ))),
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let encoding = c.encoding;
+        let camera = sensor_bag::TopicSpec {
+            topic: c.topic.as_deref().unwrap_or(encoding.default_topic()),
+            frame_id: "camera",
+        };
+        let laser = sensor_bag::TopicSpec {
+            topic: &c.scan_topic,
+            frame_id: "laser",
+        };
+        let (scans, frames) =
+            sensor_bag::write_tour(&mut bag, (laser, &set.scans), (camera, &images), encoding)?;
+        scans + frames
+    } else if !c.laser.laser_log.is_empty() {
+        if !c.inputs.is_empty() {
             return Err(usage("make-bag takes images or --laser-log, not both"));
         }
         let set = c.laser.read(bars)?;

@@ -31,7 +31,8 @@ pub fn check(cli: &Cli) -> Result<()> {
         }
         Command::Eval(c) => c.check()?,
         Command::Classify(c) => {
-            let mut inputs: Vec<&Path> = vec![&c.model];
+            let mut inputs: Vec<&Path> = c.model.iter().map(|p| p.as_path()).collect();
+            inputs.extend(c.fusion.as_deref());
             inputs.extend(c.sequence.as_deref());
             inputs.extend(c.list.as_deref());
             inputs.extend(c.bag.as_deref());
@@ -49,7 +50,15 @@ pub fn check(cli: &Cli) -> Result<()> {
             plots(c.picture.as_deref(), &inputs)?;
         }
         Command::DescribeModel(c) => files(c.umatrix.as_deref(), &[&c.model])?,
-        Command::MakeTour(c) => check_output(&c.out, &[&c.labels])?,
+        Command::MakeTour(c) => {
+            let inputs: Vec<&Path> = c
+                .labels
+                .iter()
+                .chain(&c.laser_tour)
+                .map(|p| p.as_path())
+                .collect();
+            check_output(&c.out, &inputs)?
+        }
         Command::LearnParts(c) => {
             let inputs: Vec<&Path> = c.laser.laser_log.iter().map(|p| p.as_path()).collect();
             check_output(&c.out, &inputs)?;

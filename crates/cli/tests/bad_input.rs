@@ -641,10 +641,20 @@ fn damaged_label_and_sequence_files_are_named_errors() {
     expect(
         &eval(&nocomma),
         1,
-        &["nocomma.csv:1", "expected `path,label[,segment]`"],
+        &["nocomma.csv:1", "expected `path,label[,segment[,time]]`"],
     );
+    let five = file(
+        dir,
+        "five.csv",
+        format!("{frame},bedroom,0,1.5,x\n").as_bytes(),
+    );
+    expect(&eval(&five), 1, &["five.csv:1", "found 5 fields"]);
     let four = file(dir, "four.csv", format!("{frame},bedroom,0,x\n").as_bytes());
-    expect(&eval(&four), 1, &["four.csv:1", "found 4 fields"]);
+    expect(
+        &eval(&four),
+        1,
+        &["four.csv:1", "time `x` is not a finite number"],
+    );
     let unscored = file(dir, "unscored.csv", format!("{frame},garden\n").as_bytes());
     expect(
         &eval(&unscored),

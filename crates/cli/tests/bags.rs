@@ -574,3 +574,256 @@ fn bad_bags_are_named_errors_and_what_was_classified_is_kept() {
         Some(2)
     );
 }
+
+/// The mean class accuracy of `decisions` (class names, one per message) against `truth`.
+fn mean_class_accuracy(truth: &[Option<String>], decisions: &[String]) -> f64 {
+    let mut per: std::collections::BTreeMap<&str, (usize, usize)> = Default::default();
+    for (t, d) in truth.iter().zip(decisions) {
+        if let Some(t) = t {
+            let e = per.entry(t.as_str()).or_default();
+            e.0 += (t == d) as usize;
+            e.1 += 1;
+        }
+    }
+    per.values()
+        .map(|(r, n)| *r as f64 / *n as f64)
+        .sum::<f64>()
+        / per.len() as f64
+}
+
+/// A JSON row of a fusion report by its name's start.
+fn fusion_row<'a>(report: &'a serde_json::Value, starts: &str) -> &'a serde_json::Value {
+    report["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["name"].as_str().unwrap().starts_with(starts))
+        .unwrap_or_else(|| panic!("no row `{starts}` in {report}"))
+}
+
+#[test]
+fn multimodal_tours_fuse_camera_and_laser_offline_and_over_a_bag() {
+    let Some(data) = common::data_dir() else {
+        return;
+    };
+    let d = tempfile::tempdir().unwrap();
+    let at = |p: &str| d.path().join(p).to_string_lossy().into_owned();
+    let (ftoml, ljson, fjson, onejson) = (at("f.toml"), at("l.json"), at("f.json"), at("one.json"));
+    let (camera, laser_model) = (at("camera.placekit"), at("laser.placekit"));
+    // The laser: generated apartments toured room by room; two others toured across rooms.
+    ok(placekit(&[
+        "-q",
+        "simulate",
+        "--generated",
+        "6",
+        "--scans",
+        "100",
+        "--out",
+        &at("rooms"),
+    ]));
+    ok(placekit(&[
+        "-q",
+        "train",
+        "--laser-log",
+        &at("rooms"),
+        "--out",
+        &laser_model,
+    ]));
+    ok(placekit(&[
+        "-q",
+        "simulate",
+        "--generated",
+        "2",
+        "--skip",
+        "50",
+        "--tour",
+        "cross-room",
+        "--visits",
+        "8",
+        "--out",
+        &at("tours"),
+    ]));
+    // The camera: the rooms6 test photographs of the apartments' four categories train it;
+    // the tours show training photographs (disjoint).
+    ok(placekit(&[
+        "-q",
+        "train",
+        "--data",
+        s(&data.join("rooms6/test")),
+        "--classes",
+        "bathroom,bedroom,entrance_hall,living_room",
+        "--calibrate",
+        "--out",
+        &camera,
+    ]));
+    let mut tours = Vec::new();
+    for k in [50, 51] {
+        let (scans, track) = (
+            at(&format!("tours/apartment-{k}.txt")),
+            at(&format!("cam-{k}.csv")),
+        );
+        let said = ok(placekit(&[
+            "make-tour",
+            "--laser-tour",
+            &scans,
+            "--images",
+            s(&data.join("rooms6/train")),
+            "--map",
+            "corridor=entrance_hall",
+            "--uninformative",
+            "0.2",
+            "--seed",
+            &k.to_string(),
+            "--out",
+            &track,
+        ]));
+        assert!(said.contains("with an image class label"), "{said}");
+        let text = std::fs::read_to_string(&track).unwrap();
+        assert!(
+            text.starts_with("path,label,segment,time\n"),
+            "{}",
+            &text[..80]
+        );
+        assert!(
+            text.contains("-uninformative/"),
+            "a share of the views is uninformative"
+        );
+        tours.push((track, scans));
+    }
+    let tour_args: Vec<&str> = tours
+        .iter()
+        .flat_map(|(t, l)| ["--sequence", t.as_str(), "--laser-log", l.as_str()])
+        .collect();
+    // Offline: the product, then weights learned on the tours and saved.
+    let models = [
+        "eval",
+        "--model",
+        &camera,
+        "--model",
+        &laser_model,
+        "--class-map",
+        "entrance_hall=corridor",
+    ];
+    let learn = [
+        &models[..],
+        &tour_args,
+        &["--save-fusion", &ftoml, "--json", &ljson],
+    ]
+    .concat();
+    let printed = ok(placekit(&learn));
+    assert!(
+        printed.contains("classes bathroom, bedroom, corridor, living_room"),
+        "{printed}"
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(ljson.clone()).unwrap()).unwrap();
+    let (cam, laser) = (
+        fusion_row(&report, "camera alone"),
+        fusion_row(&report, "laser alone"),
+    );
+    let product = fusion_row(&report, "fused: product");
+    let learned = fusion_row(&report, "fused: learned");
+    let acc = |r: &serde_json::Value, k: &str| r[k].as_f64().unwrap();
+    // Two senses per frame beat the better one alone; the learned weights do not lose on the
+    // tours they were learned on (their negative log-likelihood is what they minimise).
+    assert!(
+        acc(product, "per_frame") > acc(cam, "per_frame").max(acc(laser, "per_frame")),
+        "{report}"
+    );
+    assert!(acc(learned, "filtered") > 0.5, "{report}");
+    assert_eq!(
+        acc(product, "frames") as u64,
+        acc(cam, "frames") as u64 + acc(laser, "frames") as u64
+    );
+    // The file evaluates what was learned.
+    let again = [
+        &["eval", "--fusion", &ftoml, "--json", &fjson][..],
+        &tour_args,
+    ]
+    .concat();
+    ok(placekit(&again));
+    let from_file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fjson.clone()).unwrap()).unwrap();
+    let weighted = fusion_row(&from_file, "fused: weights");
+    for k in ["per_frame", "filtered", "smoothed", "viterbi"] {
+        assert_eq!(acc(weighted, k), acc(learned, k), "{k}");
+    }
+    // Online: the first tour as one bag of both topics, classified by the fused stream,
+    // decides every message as the offline fusion did.
+    let bag = at("tour.mcap");
+    let (track, scans) = &tours[0];
+    ok(placekit(&[
+        "make-bag",
+        "--laser-log",
+        scans,
+        "--sequence",
+        track,
+        "--out",
+        &bag,
+    ]));
+    let one = [
+        "eval",
+        "--fusion",
+        &ftoml,
+        "--sequence",
+        track,
+        "--laser-log",
+        scans,
+        "--json",
+        &onejson,
+    ];
+    ok(placekit(&one));
+    let offline: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(onejson.clone()).unwrap()).unwrap();
+    let lines = ok(placekit(&[
+        "classify",
+        "--fusion",
+        &ftoml,
+        "--bag",
+        &bag,
+        "--topic",
+        "/camera/image_raw/compressed",
+        "--topic",
+        "/scan",
+        "--out",
+        &at("beliefs.mcap"),
+    ]));
+    // The truth of each message, in the bag's order (an image before a scan of its stamp).
+    let mut truth: Vec<(f64, u8, Option<String>)> = Vec::new();
+    for row in std::fs::read_to_string(track).unwrap().lines().skip(1) {
+        let f: Vec<&str> = row.split(',').collect();
+        let label = (!f[1].is_empty()).then(|| f[1].replace("entrance_hall", "corridor"));
+        truth.push((f[3].parse().unwrap(), 0, label));
+    }
+    for row in std::fs::read_to_string(scans)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+    {
+        let f: Vec<&str> = row.split_whitespace().collect();
+        truth.push((f[0].parse().unwrap(), 1, Some(f[1].to_string())));
+    }
+    truth.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let classes = ["bathroom", "bedroom", "corridor", "living_room"];
+    let truth: Vec<Option<String>> = truth
+        .into_iter()
+        .map(|t| t.2.filter(|l| classes.contains(&l.as_str())))
+        .collect();
+    let filtered: Vec<String> = lines
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(5).unwrap().to_string())
+        .collect();
+    assert_eq!(filtered.len(), truth.len());
+    let online = mean_class_accuracy(&truth, &filtered);
+    let want = acc(fusion_row(&offline, "fused: weights"), "filtered");
+    assert!(
+        (online - want).abs() < 1e-12,
+        "bag {online}, offline {want}"
+    );
+    // Several models need a bag, and one topic each.
+    let e = placekit(&[
+        "classify", "--fusion", &ftoml, "--bag", &bag, "--topic", "/scan",
+    ]);
+    run::assert_fails(&e, 2, "1 topic(s) for a fusion of 2 models");
+}

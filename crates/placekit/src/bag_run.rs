@@ -1,17 +1,20 @@
 //! A model run over one topic of a recorded ROS 2 bag: every message decoded, through the
 //! model's [`Stream`](crate::Stream) (its evidence and the temporal integrator's belief), each
 //! answer handed to the caller and, optionally, written back as a `placekit_msgs/PlaceBelief`
-//! topic stamped like the classified message. The topic's schema must match the model's sense;
+//! topic stamped like the classified message. Or several models fused
+//! ([`classify_fused`]): one topic per model (a camera's and a laser's), their messages in the
+//! bag's order through one [`FusedStream`], each at its header stamp. The topic's schema must match the model's sense;
 //! a message that does not decode is the caller's to report or (`strict`) the end of the run;
 //! what was classified before a failure is kept (the belief bag is finished either way).
 
 use std::path::Path;
 
-use placekit_core::{Error, Result};
+use placekit_core::{ClassSet, Error, Result};
 use placekit_ros2::bag_reader::SkippedChunk;
-use placekit_ros2::{BeliefWriter, Header, PlaceBelief, SensorType, TopicReader};
+use placekit_ros2::{BeliefWriter, Header, PlaceBelief, SensorFrame, SensorType, TopicReader};
 
 use crate::describe::Sense;
+use crate::fusion::FusedStream;
 use crate::pipeline::Model;
 use crate::stream::FrameOutput;
 
@@ -27,8 +30,10 @@ pub struct BagRunOptions {
 
 /// One message's answer, as handed to the caller.
 pub struct BagAnswer<'a> {
-    /// Its position among the topic's messages (from 0).
+    /// Its position among the messages classified (from 0).
     pub index: usize,
+    /// Which topic it came from (0 with one).
+    pub topic: usize,
     /// `BAG#t=STAMP` (the message's header stamp) for an answer, `BAG#INDEX` (its place in
     /// the bag) for a message that failed.
     pub name: String,
@@ -48,9 +53,8 @@ pub struct BagRun {
     pub failure: Option<Error>,
 }
 
-/// The belief message for one answer.
-pub fn place_belief(model: &Model, header: Header, o: &FrameOutput) -> PlaceBelief {
-    let classes = model.classes();
+/// The belief message for one answer over `classes`.
+pub fn place_belief(classes: &ClassSet, header: Header, o: &FrameOutput) -> PlaceBelief {
     PlaceBelief {
         header,
         classes: classes.names().to_vec(),
@@ -69,17 +73,72 @@ pub fn classify_topic<E: From<Error>>(
     bag: &Path,
     topic: &str,
     options: &BagRunOptions,
-    mut beliefs: Option<BeliefWriter>,
-    mut visit: impl FnMut(BagAnswer) -> std::result::Result<(), E>,
+    beliefs: Option<BeliefWriter>,
+    visit: impl FnMut(BagAnswer) -> std::result::Result<(), E>,
 ) -> std::result::Result<BagRun, E> {
     let mut stream = model.stream()?;
-    let camera = model.descriptor().sense() == Sense::Camera;
-    let loader = model.image_loader().clone();
-    let mut reader = if options.lenient {
-        TopicReader::open_lenient(bag, topic, loader)?
-    } else {
-        TopicReader::open(bag, topic, loader)?
-    };
+    let reader =
+        TopicReader::open_topics(bag, &[topic], model.image_loader().clone(), options.lenient)?;
+    let senses = [model.descriptor().sense()];
+    run_topics(
+        reader,
+        (bag, &[topic], &senses),
+        options,
+        (model.classes(), beliefs),
+        |_, f| stream.push_sensor(f),
+        visit,
+    )
+}
+
+/// Runs the fused `stream` over `bag`: `topics[k]` carries model `k`'s frames, every message
+/// of them in the bag's order at its header stamp; `visit` gets each fused answer (over the
+/// fused classes), the beliefs written to `beliefs` when given.
+pub fn classify_fused<E: From<Error>>(
+    stream: &mut FusedStream,
+    bag: &Path,
+    topics: &[&str],
+    options: &BagRunOptions,
+    beliefs: Option<BeliefWriter>,
+    visit: impl FnMut(BagAnswer) -> std::result::Result<(), E>,
+) -> std::result::Result<BagRun, E> {
+    if topics.len() != stream.models() {
+        return Err(Error::usage(format!(
+            "{} topic(s) for a fusion of {} models: give one --topic per model, in order",
+            topics.len(),
+            stream.models()
+        ))
+        .into());
+    }
+    let senses: Vec<Sense> = (0..topics.len()).filter_map(|k| stream.sense(k)).collect();
+    let reader = TopicReader::open_topics(bag, topics, stream.image_loader(), options.lenient)?;
+    let classes = stream.classes().clone();
+    run_topics(
+        reader,
+        (bag, topics, &senses),
+        options,
+        (&classes, beliefs),
+        |k, f| stream.push_frame(k, f.header.stamp.seconds(), frame_of(f)),
+        visit,
+    )
+}
+
+fn frame_of(f: &SensorFrame) -> crate::describe::Frame<'_> {
+    match &f.data {
+        placekit_ros2::SensorData::Image(d) => crate::describe::Frame::Decoded(d),
+        placekit_ros2::SensorData::Scan(s) => crate::describe::Frame::Scan(s),
+    }
+}
+
+/// The loop of both runs: every message of the reader's topics through `push`, each topic's
+/// schema checked against the sense of the model reading it.
+fn run_topics<E: From<Error>>(
+    mut reader: TopicReader,
+    (bag, topics, senses): (&Path, &[&str], &[Sense]),
+    options: &BagRunOptions,
+    (classes, mut beliefs): (&ClassSet, Option<BeliefWriter>),
+    mut push: impl FnMut(usize, &SensorFrame) -> Result<FrameOutput>,
+    mut visit: impl FnMut(BagAnswer) -> std::result::Result<(), E>,
+) -> std::result::Result<BagRun, E> {
     let mut outputs = Vec::new();
     let mut failure = None;
     for (index, m) in reader.by_ref().enumerate() {
@@ -93,13 +152,15 @@ pub fn classify_topic<E: From<Error>>(
         // The topic's schema says what every message is: a topic of the other sense is one
         // wrong argument (exit 2), not an error per message with exit 0 (issue 29).
         let is_image = m.kind != SensorType::LaserScan;
+        let camera = senses[m.topic] == Sense::Camera;
         if is_image != camera {
             let what = |image: bool| if image { "images" } else { "laser scans" };
             failure = Some(Error::param(
                 "topic",
                 format!(
-                    "{}: {topic} carries {} ({}), the model reads {}",
+                    "{}: {} carries {} ({}), the model reads {}",
                     bag.display(),
+                    topics[m.topic],
                     what(is_image),
                     m.kind.name(),
                     what(camera)
@@ -107,19 +168,19 @@ pub fn classify_topic<E: From<Error>>(
             ));
             break;
         }
-        let answer: Result<(FrameOutput, Header)> = m
-            .frame
-            .and_then(|f| Ok((stream.push_sensor(&f)?, f.header)));
+        let answer: Result<(FrameOutput, Header)> =
+            m.frame.and_then(|f| Ok((push(m.topic, &f)?, f.header)));
         match answer {
             Ok((o, header)) => {
                 let name = format!("{}#t={}", bag.display(), header.stamp.text());
                 visit(BagAnswer {
                     index,
+                    topic: m.topic,
                     name,
                     output: Ok(&o),
                 })?;
                 if let Some(b) = &mut beliefs {
-                    b.write(m.log_time, &place_belief(model, header, &o))?;
+                    b.write(m.log_time, &place_belief(classes, header, &o))?;
                 }
                 outputs.push(o);
             }
@@ -129,6 +190,7 @@ pub fn classify_topic<E: From<Error>>(
             }
             Err(e) => visit(BagAnswer {
                 index,
+                topic: m.topic,
                 name: format!("{}#{}", bag.display(), m.index),
                 output: Err(&e),
             })?,

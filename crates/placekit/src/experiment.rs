@@ -296,20 +296,14 @@ pub fn smooth_sequence(
         )));
     }
     let (mut marginal, mut path) = (Vec::with_capacity(lls.len()), Vec::with_capacity(lls.len()));
-    let mut start = 0;
-    while start < lls.len() {
-        let segment = sequence.frames[start].segment;
-        let end = (start..lls.len())
-            .find(|&i| sequence.frames[i].segment != segment)
-            .unwrap_or(lls.len());
-        let part = &lls[start..end];
+    for range in sequence.segments() {
+        let part = &lls[range];
         marginal.extend(
             placekit_temporal::forward_backward(params, part)?
                 .iter()
                 .map(|row| arg_max(row)),
         );
         path.extend(placekit_temporal::viterbi(params, part)?);
-        start = end;
     }
     let mut smoothed = Confusion::new(model.classes().clone());
     let mut viterbi = Confusion::new(model.classes().clone());

@@ -22,6 +22,8 @@
 //! - [`bag_run`]: a model over one topic of a recorded ROS 2 bag, beliefs written back;
 //! - [`frame_lines`]: a run's answers as CSV or JSON lines, one per frame;
 //! - [`frames`]: labelled frames of either sense on one timeline, and their evidence;
+//! - [`fusion`]: several models (camera and laser) over one class set feeding one belief,
+//!   each frame at its own time stamp;
 //! - [`scan_input`]: where a run's laser scans come from (logs, DR files, labels, a part);
 //! - [`training`]: training as one request (images or scans, the run's settings), the model
 //!   written;
@@ -61,6 +63,7 @@ mod features;
 mod format2;
 pub mod frame_lines;
 pub mod frames;
+pub mod fusion;
 pub mod model_file;
 pub mod part_learning;
 pub mod part_library_file;

@@ -139,6 +139,57 @@ pub fn write_images<'a>(
     Ok(count)
 }
 
+/// One sensor's topic of a multi-modal bag.
+#[derive(Clone, Copy, Debug)]
+pub struct TopicSpec<'a> {
+    /// The topic name.
+    pub topic: &'a str,
+    /// The messages' `header.frame_id`.
+    pub frame_id: &'a str,
+}
+
+/// Writes a multi-modal tour into `bag` as two topics, a `LaserScan` topic of `scans` (each
+/// stamped with its own time) and an image topic of `images` (each file at its time, seconds
+/// since 1970), the messages of both in one time order (an image before a scan of the same
+/// stamp: the order `eval` fuses a tour in when the camera's model comes first), as a robot's
+/// recorder writes them; returns the numbers of scans and images.
+pub fn write_tour(
+    bag: &mut BagWriter,
+    (laser, scans): (TopicSpec, &[Scan]),
+    (camera, images): (TopicSpec, &[(f64, &Path)]),
+    encoding: ImageEncoding,
+) -> Result<(usize, usize)> {
+    let scan_kind = SensorType::LaserScan;
+    let scan_channel = bag.add_topic(laser.topic, scan_kind.name(), &scan_kind.definition())?;
+    let image_kind = encoding.sensor_type();
+    let image_channel = bag.add_topic(camera.topic, image_kind.name(), &image_kind.definition())?;
+    let loader = ImageLoader::default();
+    let (mut i, mut j) = (0, 0);
+    while i < scans.len() || j < images.len() {
+        let scan_first = j == images.len() || (i < scans.len() && scans[i].timestamp < images[j].0);
+        if scan_first {
+            let s = &scans[i];
+            let header = Header {
+                stamp: Stamp::from_seconds(s.timestamp)?,
+                frame_id: laser.frame_id.to_string(),
+            };
+            let message = encode_laser_scan(&header, s);
+            bag.write(scan_channel, header.stamp.nanoseconds(), &message)?;
+            i += 1;
+        } else {
+            let (t, path) = images[j];
+            let header = Header {
+                stamp: Stamp::from_seconds(t)?,
+                frame_id: camera.frame_id.to_string(),
+            };
+            let message = image_message(&loader, path, &header, encoding)?;
+            bag.write(image_channel, header.stamp.nanoseconds(), &message)?;
+            j += 1;
+        }
+    }
+    Ok((scans.len(), images.len()))
+}
+
 /// One image file as the message of `encoding`.
 pub fn image_message(
     loader: &ImageLoader,
@@ -199,5 +250,70 @@ mod tests {
         }
         let ns = 1_234_567_890_123_456_789;
         assert_eq!(Stamp::from_nanoseconds(ns).nanoseconds(), ns);
+    }
+
+    #[test]
+    fn a_tour_bag_interleaves_both_topics_in_time_order() {
+        use crate::bag_reader::BagReader;
+        use placekit_laser::ScanGeometry;
+        let dir = tempfile::tempdir().unwrap();
+        let png = dir.path().join("v.png");
+        // A 2 x 1 grey PNG, written by hand (this crate has no encoder).
+        std::fs::write(&png, tiny_png()).unwrap();
+        let g = ScanGeometry {
+            beams: 3,
+            start_angle: -1.0,
+            angle_step: 1.0,
+            max_range: 5.0,
+        };
+        let scans: Vec<Scan> = [0.0, 0.1, 0.2, 0.3]
+            .iter()
+            .map(|&t| Scan::new(vec![1.0, 2.0, 3.0], g, t, None).unwrap())
+            .collect();
+        let images = [(0.0, png.as_path()), (0.2, png.as_path())];
+        let path = dir.path().join("t.mcap");
+        let mut bag = BagWriter::new(&path).unwrap();
+        let laser = TopicSpec {
+            topic: "/scan",
+            frame_id: "laser",
+        };
+        let camera = TopicSpec {
+            topic: "/camera/image_raw/compressed",
+            frame_id: "camera",
+        };
+        let n = write_tour(
+            &mut bag,
+            (laser, &scans),
+            (camera, &images),
+            ImageEncoding::Compressed,
+        )
+        .unwrap();
+        bag.finish().unwrap();
+        assert_eq!(n, (4, 2));
+        let order: Vec<(String, u64)> = BagReader::open(&path)
+            .unwrap()
+            .map(|m| {
+                let m = m.unwrap();
+                (m.channel.topic.clone(), m.log_time / 100_000_000)
+            })
+            .collect();
+        let want = [
+            ("/camera/image_raw/compressed", 0),
+            ("/scan", 0),
+            ("/scan", 1),
+            ("/camera/image_raw/compressed", 2),
+        ];
+        for (got, want) in order.iter().zip(want) {
+            assert_eq!((got.0.as_str(), got.1), want);
+        }
+        assert_eq!(order.len(), 6);
+        assert_eq!(order[4].0, "/scan");
+    }
+
+    fn tiny_png() -> Vec<u8> {
+        // Only the signature matters to a CompressedImage message (its bytes are the file's).
+        let mut v = b"\x89PNG\r\n\x1a\n".to_vec();
+        v.extend_from_slice(&[0; 16]);
+        v
     }
 }

@@ -75,6 +75,46 @@ impl BayesFilter {
     }
 }
 
+impl BayesFilter {
+    /// Changes P(X_t = X_{t-1}) for the next updates, the belief kept: an asynchronous
+    /// filter's stay probability depends on the time since its last message
+    /// ([`stay_probability`]).
+    pub fn set_p_stay(&mut self, p_stay: f64) -> Result<()> {
+        let params = BayesFilterParams { p_stay };
+        params.check()?;
+        let classes = self.log_belief.len();
+        self.ln_stay = p_stay.ln();
+        self.ln_move = if classes > 1 {
+            ((1.0 - p_stay) / (classes - 1) as f64).ln()
+        } else {
+            f64::NEG_INFINITY
+        };
+        Ok(())
+    }
+}
+
+/// P(X_t = X_{t-1}) over `dt` seconds for a robot that leaves its place `switch_rate` times a
+/// second on average (a Poisson process of place changes): exp(-switch_rate * dt). A filter
+/// fed at `hz` frames a second with a fixed p_e has switch_rate = -hz ln p_e (p_e = 0.99 at
+/// the laser's 10 Hz: 0.1005 a second), so that sensors of any rate, or several of them, share
+/// one transition model. `dt` of 0 (two messages of the same stamp) gives 1.
+pub fn stay_probability(switch_rate: f64, dt: f64) -> Result<f64> {
+    if !(switch_rate.is_finite() && switch_rate >= 0.0) {
+        return Err(Error::param(
+            "switch-rate",
+            format!("{switch_rate} (place changes per second, finite and >= 0)"),
+        ));
+    }
+    if !(dt.is_finite() && dt >= 0.0) {
+        return Err(Error::InvalidData(format!(
+            "{dt} s between messages: time must not go backwards"
+        )));
+    }
+    // At least the smallest positive stay probability: a long gap forgets, it never
+    // forbids staying.
+    Ok((-switch_rate * dt).exp().max(f64::MIN_POSITIVE))
+}
+
 impl TemporalIntegrator for BayesFilter {
     fn update(&mut self, log_likelihood: &[f64]) -> Result<&[f64]> {
         let n = self.log_belief.len();

@@ -5,15 +5,18 @@
 //! log-likelihoods ln P(Z_t | X_t = c) of any frame classifier and answers, at every frame, a
 //! normalised log-belief over the classes. [`BayesFilter`] is the VPC system's recursive
 //! Bayesian filter (Wu et al. 2009, Sec. IV-B, Eq. 4-6). Offline, a whole run is smoothed over
-//! the same transitions: [`forward_backward`] marginals and [`viterbi`]'s path.
+//! the same transitions: [`forward_backward`] marginals and [`viterbi`]'s path. Several
+//! sensors feed one belief, each message at its own time stamp, through [`FusionFilter`].
 #![deny(missing_docs)]
 
 mod bayes_filter;
+mod fusion_filter;
 mod integrator;
 mod smoothing;
 mod window;
 
-pub use bayes_filter::{BayesFilter, BayesFilterParams};
+pub use bayes_filter::{stay_probability, BayesFilter, BayesFilterParams};
+pub use fusion_filter::{FusedStep, FusionFilter};
 pub use integrator::TemporalIntegrator;
-pub use smoothing::{forward_backward, viterbi};
+pub use smoothing::{forward_backward, forward_backward_steps, viterbi, viterbi_steps};
 pub use window::{ChangePointParams, ResetMode, WindowIntegrator, WindowParams};

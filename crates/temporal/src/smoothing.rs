@@ -29,6 +29,20 @@ fn log_transitions(params: &BayesFilterParams, classes: usize) -> Result<(f64, f
     Ok((params.p_stay.ln(), ln_move))
 }
 
+/// ln p_e and ln q of every step, `p_stay` checked to have one value per frame.
+fn step_transitions(p_stay: &[f64], frames: usize, classes: usize) -> Result<Vec<(f64, f64)>> {
+    if p_stay.len() != frames {
+        return Err(Error::InvalidData(format!(
+            "{} stay probabilities for {frames} frames",
+            p_stay.len()
+        )));
+    }
+    p_stay
+        .iter()
+        .map(|&p| log_transitions(&BayesFilterParams { p_stay: p }, classes))
+        .collect()
+}
+
 /// The number of classes of `lls`, every row checked: as long as the first, no NaN, no +inf.
 fn classes_of(lls: &[Vec<f64>]) -> Result<usize> {
     let k = lls.first().map_or(0, Vec::len);
@@ -52,15 +66,23 @@ fn classes_of(lls: &[Vec<f64>]) -> Result<usize> {
 /// at its first frame), each row normalised. `lls` holds each frame's log-likelihoods
 /// ln P(Z_t | X_t), one per class. The last row is the filter's own belief.
 pub fn forward_backward(params: &BayesFilterParams, lls: &[Vec<f64>]) -> Result<Vec<Vec<f64>>> {
+    forward_backward_steps(&vec![params.p_stay; lls.len()], lls)
+}
+
+/// [`forward_backward`] with a stay probability per step: `p_stay[t]` is P(X_t = X_t-1) into
+/// frame `t` (`p_stay[0]` is not used), e.g. from the time between asynchronous messages
+/// ([`crate::stay_probability`]).
+pub fn forward_backward_steps(p_stay: &[f64], lls: &[Vec<f64>]) -> Result<Vec<Vec<f64>>> {
     let k = classes_of(lls)?;
     if lls.is_empty() {
         return Ok(Vec::new());
     }
-    let (ln_stay, ln_move) = log_transitions(params, k)?;
+    let steps = step_transitions(p_stay, lls.len(), k)?;
     // Forward: the filter, frame by frame.
-    let mut filter = BayesFilter::new(params, k)?;
+    let mut filter = BayesFilter::new(&BayesFilterParams { p_stay: p_stay[0] }, k)?;
     let mut marginals = Vec::with_capacity(lls.len());
-    for row in lls {
+    for (row, &p) in lls.iter().zip(p_stay) {
+        filter.set_p_stay(p)?;
         marginals.push(filter.update(row)?.to_vec());
     }
     // Backward: ln β_t(x') = ln Σ_x P(x | x') P(Z_t+1 | x) β_t+1(x), renormalised (a constant
@@ -68,6 +90,7 @@ pub fn forward_backward(params: &BayesFilterParams, lls: &[Vec<f64>]) -> Result<
     let mut beta = vec![0.0; k];
     let mut weights = vec![0.0; k];
     for t in (0..lls.len() - 1).rev() {
+        let (ln_stay, ln_move) = steps[t + 1];
         for ((w, &ll), &b) in weights.iter_mut().zip(&lls[t + 1]).zip(&beta) {
             *w = ll + b;
         }
@@ -104,16 +127,22 @@ pub fn forward_backward(params: &BayesFilterParams, lls: &[Vec<f64>]) -> Result<
 /// frame) given each frame's log-likelihoods: Viterbi's path. Ties go to the lower class index
 /// (and, between staying and moving, to staying), so the path is deterministic.
 pub fn viterbi(params: &BayesFilterParams, lls: &[Vec<f64>]) -> Result<Vec<usize>> {
+    viterbi_steps(&vec![params.p_stay; lls.len()], lls)
+}
+
+/// [`viterbi`] with a stay probability per step, as [`forward_backward_steps`].
+pub fn viterbi_steps(p_stay: &[f64], lls: &[Vec<f64>]) -> Result<Vec<usize>> {
     let k = classes_of(lls)?;
     if lls.is_empty() {
         return Ok(Vec::new());
     }
-    let (ln_stay, ln_move) = log_transitions(params, k)?;
+    let steps = step_transitions(p_stay, lls.len(), k)?;
     let mut delta: Vec<f64> = lls[0].clone();
     let mut next = vec![0.0; k];
     // back[t * k + x]: the class at t - 1 on the best path into x at t.
     let mut back = vec![0u32; lls.len() * k];
     for (t, row) in lls.iter().enumerate().skip(1) {
+        let (ln_stay, ln_move) = steps[t];
         // The best and second-best predecessors: the best other than x is one of them.
         let (mut best, mut second) = (0usize, usize::MAX);
         for x in 1..k {
@@ -160,12 +189,17 @@ mod tests {
 
     /// Every path of `lls` (K^T of them) with its log joint probability, uniform prior.
     fn all_paths(p_stay: f64, lls: &[Vec<f64>]) -> Vec<(Vec<usize>, f64)> {
+        all_paths_steps(&vec![p_stay; lls.len()], lls)
+    }
+
+    /// [`all_paths`] with a stay probability per step.
+    fn all_paths_steps(p_stay: &[f64], lls: &[Vec<f64>]) -> Vec<(Vec<usize>, f64)> {
         let (k, n) = (lls[0].len(), lls.len());
-        let ln_t = |a: usize, b: usize| {
+        let ln_t = |t: usize, a: usize, b: usize| {
             if a == b {
-                p_stay.ln()
+                p_stay[t].ln()
             } else {
-                ((1.0 - p_stay) / (k - 1) as f64).ln()
+                ((1.0 - p_stay[t]) / (k - 1) as f64).ln()
             }
         };
         (0..k.pow(n as u32))
@@ -173,11 +207,26 @@ mod tests {
                 let path: Vec<usize> = (0..n).map(|t| code / k.pow(t as u32) % k).collect();
                 let mut score = -(k as f64).ln() + lls[0][path[0]];
                 for t in 1..n {
-                    score += ln_t(path[t - 1], path[t]) + lls[t][path[t]];
+                    score += ln_t(t, path[t - 1], path[t]) + lls[t][path[t]];
                 }
                 (path, score)
             })
             .collect()
+    }
+
+    /// Each marginal of `fb` is the mass of the paths through it.
+    fn assert_marginals_of(paths: &[(Vec<usize>, f64)], fb: &[Vec<f64>]) {
+        let total: f64 = paths.iter().map(|(_, s)| s.exp()).sum();
+        for (t, row) in fb.iter().enumerate() {
+            for (x, lp) in row.iter().enumerate() {
+                let mass: f64 = paths
+                    .iter()
+                    .filter(|(p, _)| p[t] == x)
+                    .map(|(_, s)| s.exp())
+                    .sum();
+                assert!((lp.exp() - mass / total).abs() < 1e-12, "t {t} x {x}");
+            }
+        }
     }
 
     fn sample(seed: u64, n: usize, k: usize, scale: f64) -> Vec<Vec<f64>> {
@@ -193,18 +242,7 @@ mod tests {
             let lls = sample(seed, 6, 3, 4.0);
             let paths = all_paths(p_stay, &lls);
             let params = BayesFilterParams { p_stay };
-            let fb = forward_backward(&params, &lls).unwrap();
-            let total: f64 = paths.iter().map(|(_, s)| s.exp()).sum();
-            for (t, row) in fb.iter().enumerate() {
-                for (x, lp) in row.iter().enumerate() {
-                    let mass: f64 = paths
-                        .iter()
-                        .filter(|(p, _)| p[t] == x)
-                        .map(|(_, s)| s.exp())
-                        .sum();
-                    assert!((lp.exp() - mass / total).abs() < 1e-12, "t {t} x {x}");
-                }
-            }
+            assert_marginals_of(&paths, &forward_backward(&params, &lls).unwrap());
             let best = paths
                 .iter()
                 .max_by(|a, b| a.1.total_cmp(&b.1))
@@ -213,6 +251,36 @@ mod tests {
                 .clone();
             assert_eq!(viterbi(&params, &lls).unwrap(), best, "seed {seed}");
         }
+    }
+
+    #[test]
+    fn per_step_stays_are_those_of_brute_force_enumeration() {
+        let lls = sample(9, 6, 3, 4.0);
+        let stays = [0.5, 0.99, 0.3, 1.0, 0.8, 0.6];
+        let paths = all_paths_steps(&stays, &lls);
+        assert_marginals_of(&paths, &forward_backward_steps(&stays, &lls).unwrap());
+        let best = paths.iter().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
+        assert_eq!(viterbi_steps(&stays, &lls).unwrap(), best.0);
+        assert!(forward_backward_steps(&stays[..5], &lls).is_err());
+        assert!(viterbi_steps(&[0.5, 0.9, 0.0, 1.0, 0.8, 0.6], &lls).is_err());
+        // A constant step is the fixed filter's, bit for bit.
+        let params = BayesFilterParams { p_stay: 0.9 };
+        assert_eq!(
+            forward_backward_steps(&[0.9; 6], &lls).unwrap(),
+            forward_backward(&params, &lls).unwrap()
+        );
+    }
+
+    #[test]
+    fn stay_probabilities_follow_the_time_between_messages() {
+        let rate = -10.0 * 0.99f64.ln();
+        assert!((crate::stay_probability(rate, 0.1).unwrap() - 0.99).abs() < 1e-12);
+        assert!((crate::stay_probability(rate, 0.2).unwrap() - 0.99f64.powi(2)).abs() < 1e-12);
+        assert_eq!(crate::stay_probability(rate, 0.0).unwrap(), 1.0);
+        assert!(crate::stay_probability(rate, 1e12).unwrap() > 0.0);
+        assert!(crate::stay_probability(rate, -0.1).is_err());
+        assert!(crate::stay_probability(f64::NAN, 0.1).is_err());
+        assert!(crate::stay_probability(rate, f64::NAN).is_err());
     }
 
     #[test]

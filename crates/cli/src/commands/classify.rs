@@ -20,7 +20,17 @@ use crate::usage::usage;
 use placekit::evaluation::draw_scan_map;
 
 pub(crate) fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
-    let mut model = model_file::load(&c.model)?;
+    if c.model.len() > 1 || c.fusion.is_some() {
+        let bag = c.bag.as_deref().ok_or_else(|| {
+            usage("several models (or --fusion) classify a bag: --bag FILE with one --topic per model")
+        })?;
+        return crate::bag::classify_fused_bag(&c, bag, bars);
+    }
+    let path = c
+        .model
+        .first()
+        .ok_or_else(|| usage("classify needs --model"))?;
+    let mut model = model_file::load(path)?;
     let explicit_temporal = c.temporal.temporal()?.is_some();
     c.temporal.apply_to(&mut model)?;
     let sources = [

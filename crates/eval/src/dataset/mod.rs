@@ -2,6 +2,7 @@
 //! them, synthetic data.
 
 pub mod folder;
+pub mod multimodal;
 pub mod sequence;
 pub mod synthetic;
 pub mod tour;

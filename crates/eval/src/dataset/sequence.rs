@@ -2,10 +2,11 @@
 //!
 //! Three formats are read (see `../shared/data/README.md` for the real files):
 //!
-//! - **CSV** `path,label[,segment]`: one frame per row, an optional header row
+//! - **CSV** `path,label[,segment[,time]]`: one frame per row, an optional header row
 //!   (`path,label...`), relative paths resolved against the CSV's folder, an empty label for
 //!   an unlabelled frame, an optional integer segment (a new segment is a new recording: the
-//!   temporal filter restarts there);
+//!   temporal filter restarts there) and an optional time stamp in seconds (a camera track
+//!   of a multi-modal tour: fusion orders the frames of several sensors by it);
 //! - **VPC `label.txt`** (Wu et al. 2009, Sec. III): per floor a line `N/`, a frame-count
 //!   line, `start end category` lines (1-based, inclusive), closed by `-1 -1 end`; a second
 //!   `-1 -1 end` ends the file and free text may follow. Frames covered by no range are
@@ -51,7 +52,7 @@ pub struct Sequence {
 /// The sequence formats [`Sequence::read`] understands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SequenceFormat {
-    /// `path,label[,segment]` rows.
+    /// `path,label[,segment[,time]]` rows.
     Csv,
     /// The VPC dataset's frame-range `label.txt`.
     VpcLabels,
@@ -141,12 +142,12 @@ impl Sequence {
             if i == 0 && rec.get(0) == Some("path") {
                 continue;
             }
-            if !(2..=3).contains(&rec.len()) {
+            if !(2..=4).contains(&rec.len()) {
                 return Err(Error::dataset(
                     origin,
                     Some(line),
                     format!(
-                        "expected `path,label[,segment]` (an empty label for an unlabelled frame), found {} field{}",
+                        "expected `path,label[,segment[,time]]` (an empty label for an unlabelled frame), found {} field{}",
                         rec.len(),
                         if rec.len() == 1 { "" } else { "s" }
                     ),
@@ -167,6 +168,18 @@ impl Sequence {
                 })?,
                 None => 0,
             };
+            let time = match rec.get(3).filter(|s| !s.is_empty()) {
+                Some(s) => Some(s.parse::<f64>().ok().filter(|t| t.is_finite()).ok_or_else(
+                    || {
+                        Error::dataset(
+                            origin,
+                            Some(line),
+                            format!("time `{s}` is not a finite number of seconds"),
+                        )
+                    },
+                )?),
+                None => None,
+            };
             let path = Path::new(p);
             frames.push(Frame {
                 path: Some(if path.is_absolute() {
@@ -176,7 +189,7 @@ impl Sequence {
                 }),
                 label,
                 segment,
-                time: None,
+                time,
             });
         }
         Ok(Sequence { frames })
@@ -373,6 +386,22 @@ impl Sequence {
         self.frames.is_empty()
     }
 
+    /// The frames of each segment, in order: one range per run of consecutive frames of the
+    /// same segment number.
+    pub fn segments(&self) -> Vec<std::ops::Range<usize>> {
+        let mut out = Vec::new();
+        let mut start = 0;
+        while start < self.frames.len() {
+            let segment = self.frames[start].segment;
+            let end = (start..self.frames.len())
+                .find(|&i| self.frames[i].segment != segment)
+                .unwrap_or(self.frames.len());
+            out.push(start..end);
+            start = end;
+        }
+        out
+    }
+
     /// The sequence with every absolute image path rewritten relative to the folder `dir`
     /// (itself absolute), so that a file written in `dir` survives a move of the data and its
     /// folder together; relative paths stay as they are.
@@ -385,22 +414,31 @@ impl Sequence {
         self
     }
 
-    /// Writes the sequence as `path,label,segment` CSV (frames without a path are an error).
+    /// Writes the sequence as `path,label,segment` CSV, with a fourth column `time` when a
+    /// frame has a time stamp (frames without a path are an error). Times are written in
+    /// Rust's shortest round-trip notation: read back, they are the same numbers.
     pub fn to_csv(&self) -> Result<String> {
         let mut w = csv::Writer::from_writer(Vec::new());
         let io = |e: csv::Error| Error::InvalidData(e.to_string());
-        w.write_record(["path", "label", "segment"]).map_err(io)?;
+        let timed = self.frames.iter().any(|f| f.time.is_some());
+        let header: &[&str] = if timed {
+            &["path", "label", "segment", "time"]
+        } else {
+            &["path", "label", "segment"]
+        };
+        w.write_record(header).map_err(io)?;
         for (i, f) in self.frames.iter().enumerate() {
             let p = f
                 .path
                 .as_ref()
                 .ok_or_else(|| Error::InvalidData(format!("frame {i} has no image path")))?;
-            w.write_record([
-                p.to_string_lossy().as_ref(),
-                f.label.as_deref().unwrap_or(""),
-                &f.segment.to_string(),
-            ])
-            .map_err(io)?;
+            let (path, segment) = (p.to_string_lossy(), f.segment.to_string());
+            let mut row = vec![path.as_ref(), f.label.as_deref().unwrap_or(""), &segment];
+            let time = f.time.map(|t| t.to_string()).unwrap_or_default();
+            if timed {
+                row.push(&time);
+            }
+            w.write_record(&row).map_err(io)?;
         }
         let bytes = w
             .into_inner()
@@ -411,7 +449,7 @@ impl Sequence {
 
 /// `path` relative to `dir` (both absolute): `..` for each component of `dir` past their
 /// common prefix, then the rest of `path`.
-fn relative_path(path: &Path, dir: &Path) -> PathBuf {
+pub fn relative_path(path: &Path, dir: &Path) -> PathBuf {
     let (p, d): (Vec<_>, Vec<_>) = (path.components().collect(), dir.components().collect());
     let common = p.iter().zip(&d).take_while(|(a, b)| a == b).count();
     let mut out = PathBuf::new();
@@ -544,16 +582,36 @@ mod tests {
     }
 
     #[test]
-    fn csv_rows_need_a_label_column_and_at_most_a_segment() {
+    fn csv_rows_need_a_label_column_and_at_most_a_segment_and_a_time() {
         let parse = |t: &str| Sequence::parse_csv(t, Path::new("."), Path::new("s.csv"));
         assert!(parse("a.jpg,kitchen\nb.jpg,,1\n").is_ok());
-        for bad in ["a.jpg\n", "a.jpg,kitchen,0,extra\n"] {
+        for bad in ["a.jpg\n", "a.jpg,kitchen,0,1.5,extra\n"] {
             let e = parse(bad).unwrap_err().to_string();
             assert!(
-                e.contains("s.csv:1: expected `path,label[,segment]`"),
+                e.contains("s.csv:1: expected `path,label[,segment[,time]]`"),
                 "{e}"
             );
         }
+        for bad in ["a.jpg,k,0,soon\n", "a.jpg,k,0,NaN\n", "a.jpg,k,0,inf\n"] {
+            let e = parse(bad).unwrap_err().to_string();
+            assert!(e.contains("s.csv:1: time `"), "{e}");
+        }
+    }
+
+    #[test]
+    fn timed_csv_round_trips_its_times_bit_for_bit() {
+        let s = Sequence::parse_csv(
+            "a.jpg,kitchen,0,0.1\nb.jpg,,0,1700000000.2000000477\nc.jpg,bath,1\n",
+            Path::new("/d"),
+            Path::new("t.csv"),
+        )
+        .unwrap();
+        assert_eq!(s.frames[0].time, Some(0.1));
+        assert_eq!(s.frames[2].time, None);
+        let text = s.to_csv().unwrap();
+        assert!(text.starts_with("path,label,segment,time\n"), "{text}");
+        let back = Sequence::parse_csv(&text, Path::new("/e"), Path::new("u.csv")).unwrap();
+        assert_eq!(back, s);
     }
 
     #[test]

@@ -8,6 +8,7 @@
 mod confusion;
 mod html;
 mod outcome;
+mod text_table;
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -19,6 +20,7 @@ use placekit_core::Result;
 pub use confusion::confusion_svg;
 pub use html::escape;
 pub use outcome::Outcome;
+pub use text_table::text_table;
 
 use crate::metrics::Report;
 use crate::plot::{lines_svg, timeline_svg, Track};

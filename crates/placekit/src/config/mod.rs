@@ -303,30 +303,36 @@ fn invalid(name: &'static str, message: impl Into<String>) -> Error {
 /// The largest configuration file read (issue 29: a 100 MB TOML array took 2.5 GB).
 pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
 
+/// The text of a configuration file (the flag `flag` names it), at most
+/// [`MAX_CONFIG_BYTES`] read: `--config /dev/zero` must not read gigabytes.
+pub fn read_config_text(path: &Path, flag: &'static str) -> Result<String> {
+    use std::io::Read as _;
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    // Read at most one byte past the limit.
+    let mut bytes = Vec::new();
+    file.take(MAX_CONFIG_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| Error::io(path, e))?;
+    if bytes.len() as u64 > MAX_CONFIG_BYTES {
+        return Err(invalid(
+            flag,
+            format!(
+                "{}: over {} KB; a configuration file is a few lines of TOML",
+                path.display(),
+                MAX_CONFIG_BYTES / 1024
+            ),
+        ));
+    }
+    String::from_utf8(bytes)
+        .map_err(|_| invalid(flag, format!("{}: not UTF-8 text", path.display())))
+}
+
 impl TrainConfig {
     /// Reads a TOML configuration file (keys as the flags, e.g. `codebook = "som:15x15"`,
     /// `C = 10`); an unknown key or a bad value is an invalid-parameter error naming the file,
     /// the line and the key.
     pub fn read(path: &Path) -> Result<TrainConfig> {
-        use std::io::Read as _;
-        let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-        // Read at most one byte past the limit: `--config /dev/zero` must not read gigabytes.
-        let mut bytes = Vec::new();
-        file.take(MAX_CONFIG_BYTES + 1)
-            .read_to_end(&mut bytes)
-            .map_err(|e| Error::io(path, e))?;
-        if bytes.len() as u64 > MAX_CONFIG_BYTES {
-            return Err(invalid(
-                "config",
-                format!(
-                    "{}: over {} KB; a configuration file is a few lines of TOML",
-                    path.display(),
-                    MAX_CONFIG_BYTES / 1024
-                ),
-            ));
-        }
-        let text = String::from_utf8(bytes)
-            .map_err(|_| invalid("config", format!("{}: not UTF-8 text", path.display())))?;
+        let text = read_config_text(path, "config")?;
         TrainConfig::from_toml(&text)
             .map_err(|message| invalid("config", format!("{}: {message}", path.display())))
     }

@@ -17,6 +17,7 @@
 
 mod exports;
 mod frame_runs;
+mod fusion_runs;
 mod image_protocols;
 mod run_calibration;
 mod scan_protocols;
@@ -73,13 +74,27 @@ fn d() -> EvalRequest {
 #[derive(Debug, Clone)]
 #[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct EvalRequest {
-    /// The model to evaluate (not with --protocol, which trains its own).
+    /// The model to evaluate (not with --protocol, which trains its own). Give it twice or
+    /// more to fuse models (a camera model on --sequence, a laser model on --laser-log: the
+    /// i-th sequence and the i-th log are one multi-modal tour) into one belief.
     #[cfg_attr(feature = "cli", arg(long, conflicts_with = "protocol"))]
-    pub model: Option<PathBuf>,
+    pub model: Vec<PathBuf>,
+    /// Fusion: a model's class name -> the fused name, e.g. entrance_hall=corridor (frame
+    /// labels are renamed the same way); the fused classes are those every model has.
+    #[cfg_attr(feature = "cli", arg(long, value_delimiter = ','))]
+    pub class_map: Vec<String>,
+    /// Fusion: read the models, weights, class map and switch rate from this file (written
+    /// by --save-fusion).
+    #[cfg_attr(feature = "cli", arg(long, conflicts_with_all = ["model", "class_map"]))]
+    pub fusion: Option<PathBuf>,
+    /// Fusion: learn log-linear weights on the tours evaluated (training tours) and write
+    /// the fusion file (models, weights, class map, switch rate).
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub save_fusion: Option<PathBuf>,
     /// Test images (DIR/test/<class>/* or DIR/<class>/*), or the protocol's data.
     #[cfg_attr(feature = "cli", arg(long))]
     pub data: Option<PathBuf>,
-    /// A labelled sequence (CSV path,label[,segment]; VPC label.txt; COLD places.lst):
+    /// A labelled sequence (CSV path,label[,segment[,time]]; VPC label.txt; COLD places.lst):
     /// per-frame accuracy with and without the filter. Repeat it for several sequences (one
     /// per home): category accuracies are then averaged per sequence, sequences averaged,
     /// as in the VPC paper's Tables II and III.
@@ -164,7 +179,10 @@ impl Default for EvalRequest {
     /// the sweep's three reset modes.
     fn default() -> Self {
         EvalRequest {
-            model: None,
+            model: Vec::new(),
+            class_map: Vec::new(),
+            fusion: None,
+            save_fusion: None,
             data: None,
             sequence: Vec::new(),
             protocol: None,
@@ -195,7 +213,8 @@ impl EvalRequest {
     /// The files the evaluation reads (none of its outputs may be one of them).
     pub fn inputs(&self) -> Vec<&Path> {
         let mut inputs: Vec<&Path> = self.sequence.iter().map(|p| p.as_path()).collect();
-        inputs.extend(self.model.as_deref());
+        inputs.extend(self.model.iter().map(|p| p.as_path()));
+        inputs.extend(self.fusion.as_deref());
         inputs.extend(self.laser.laser_log.iter().map(|p| p.as_path()));
         inputs.extend(self.test_laser_log.iter().map(|p| p.as_path()));
         inputs
@@ -209,6 +228,7 @@ impl EvalRequest {
         let plots = |o: Option<&Path>| o.map_or(Ok(()), |p| check_plot(p, &inputs));
         files(self.json.as_deref())?;
         files(self.save_model.as_deref())?;
+        files(self.save_fusion.as_deref())?;
         plots(self.plot.as_deref())?;
         plots(self.map.as_deref())?;
         if self.map.is_some()
@@ -254,7 +274,10 @@ pub fn evaluate(r: &EvalRequest, out: &mut Outcome, progress: &dyn Progress) -> 
         Some(protocol) => return image_protocols::run(protocol, out, r, progress),
         None => {}
     }
-    let model_path = r.model.as_ref().ok_or_else(|| {
+    if r.model.len() > 1 || r.fusion.is_some() || r.save_fusion.is_some() {
+        return fusion_runs::evaluate(out, r, progress);
+    }
+    let model_path = r.model.first().ok_or_else(|| {
         Error::usage(if laser {
             "eval --laser-log needs --model (or --protocol single-shot / exploratory)"
         } else {

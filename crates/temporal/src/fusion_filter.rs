@@ -1,0 +1,183 @@
+//! One belief from several sensors, each message at its own time stamp (issue 27, item 3).
+//!
+//! The VPC filter (Wu et al. 2009, Sec. IV-B) over asynchronous messages: before a message
+//! of sensor s at time t, the belief is predicted over the time since the last message
+//! (P(stay) = exp(-switch_rate * dt), [`stay_probability`]; two sensors at 5 and 10 Hz share
+//! one transition model), then updated with the message's weighted evidence
+//! w_s ln P(Z_t | c). With every weight 1 this is the product of the sensors' likelihoods
+//! (naive Bayes over sensors: their errors independent given the place); learned weights make
+//! it a log-linear pool (Genest & Zidek 1986), which discounts a sensor whose evidence is
+//! over-confident or correlated with another's.
+//!
+//! The filter also keeps each sensor's latest evidence: their weighted sum is the fused
+//! decision *per frame* (no memory beyond one message per sensor), the baseline the filter
+//! is measured against.
+
+use placekit_core::logspace::arg_max;
+use placekit_core::{Error, Result};
+
+use crate::bayes_filter::{stay_probability, BayesFilter, BayesFilterParams};
+use crate::integrator::TemporalIntegrator;
+
+/// What one message did to the fused belief.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FusedStep {
+    /// P(stay) used before the message.
+    pub p_stay: f64,
+    /// The message's weighted evidence, w_s ln P(Z_t | c).
+    pub evidence: Vec<f64>,
+    /// Arg max of the sum of every sensor's latest weighted evidence (per frame, no filter).
+    pub per_frame: usize,
+    /// Arg max of the filtered belief.
+    pub filtered: usize,
+}
+
+/// The fused filter's state.
+#[derive(Clone, Debug)]
+pub struct FusionFilter {
+    weights: Vec<f64>,
+    switch_rate: f64,
+    filter: BayesFilter,
+    latest: Vec<Option<Vec<f64>>>,
+    last_time: Option<f64>,
+}
+
+impl FusionFilter {
+    /// A filter over `classes` classes fed by `weights.len()` sensors, starting from the
+    /// uniform prior. Weights must be finite and >= 0.
+    pub fn new(weights: Vec<f64>, switch_rate: f64, classes: usize) -> Result<Self> {
+        if weights.is_empty() {
+            return Err(Error::param("weights", "fusion needs at least one sensor"));
+        }
+        if let Some(w) = weights.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
+            return Err(Error::param(
+                "weights",
+                format!("{w}: a sensor's weight is finite and >= 0"),
+            ));
+        }
+        stay_probability(switch_rate, 0.0)?;
+        let filter = BayesFilter::new(&BayesFilterParams { p_stay: 1.0 }, classes)?;
+        Ok(FusionFilter {
+            latest: vec![None; weights.len()],
+            weights,
+            switch_rate,
+            filter,
+            last_time: None,
+        })
+    }
+
+    /// The sensors' weights.
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    /// Forgets everything: uniform belief, no latest evidence, no last time.
+    pub fn reset(&mut self) {
+        self.filter.reset();
+        self.latest.iter_mut().for_each(|l| *l = None);
+        self.last_time = None;
+    }
+
+    /// The filtered log-belief after the last message.
+    pub fn log_belief(&self) -> &[f64] {
+        self.filter.log_belief()
+    }
+
+    /// Feeds sensor `sensor`'s log-likelihoods `ll` stamped `time` (seconds). A message
+    /// stamped before the last one (topics recorded a few milliseconds out of order) is
+    /// applied now, with no transition.
+    pub fn push(&mut self, sensor: usize, time: f64, ll: &[f64]) -> Result<FusedStep> {
+        let w = *self.weights.get(sensor).ok_or_else(|| {
+            Error::InvalidData(format!(
+                "sensor {sensor} of a fusion of {} sensors",
+                self.weights.len()
+            ))
+        })?;
+        if !time.is_finite() {
+            return Err(Error::InvalidData(format!(
+                "a message stamped {time}: time must be finite"
+            )));
+        }
+        let dt = self.last_time.map_or(0.0, |last| (time - last).max(0.0));
+        let p_stay = stay_probability(self.switch_rate, dt)?;
+        // A weight of 0 ignores the sensor; 0 * -inf would be NaN.
+        let evidence: Vec<f64> = ll
+            .iter()
+            .map(|&v| if w == 0.0 { 0.0 } else { w * v })
+            .collect();
+        self.filter.set_p_stay(p_stay)?;
+        let filtered = arg_max(self.filter.update(&evidence)?);
+        self.last_time = Some(time.max(self.last_time.unwrap_or(f64::NEG_INFINITY)));
+        self.latest[sensor] = Some(evidence.clone());
+        Ok(FusedStep {
+            p_stay,
+            evidence,
+            per_frame: arg_max(&self.latest_sum()),
+            filtered,
+        })
+    }
+
+    /// The sum of every sensor's latest weighted evidence (zeros before any message): the
+    /// fused log-posterior per frame, unnormalised.
+    pub fn latest_sum(&self) -> Vec<f64> {
+        let mut sum = vec![0.0; self.log_belief().len()];
+        for l in self.latest.iter().flatten() {
+            sum.iter_mut().zip(l).for_each(|(s, v)| *s += v);
+        }
+        sum
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_sensor_at_a_fixed_rate_is_the_vpc_filter() {
+        let rate = -10.0 * 0.95f64.ln();
+        let mut fused = FusionFilter::new(vec![1.0], rate, 3).unwrap();
+        let mut vpc = BayesFilter::new(&BayesFilterParams { p_stay: 0.95 }, 3).unwrap();
+        let mut rng = placekit_core::SplitMix64::new(3);
+        for t in 0..50 {
+            let ll: Vec<f64> = (0..3).map(|_| -5.0 * rng.next_f64()).collect();
+            fused.push(0, t as f64 * 0.1, &ll).unwrap();
+            let want = vpc.update(&ll).unwrap();
+            for (a, b) in fused.log_belief().iter().zip(want) {
+                assert!((a - b).abs() < 1e-9, "frame {t}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_product_of_two_sensors_and_their_latest_evidence() {
+        let mut f = FusionFilter::new(vec![1.0, 0.5], 0.1, 2).unwrap();
+        let a = f.push(0, 0.0, &[-1.0, -3.0]).unwrap();
+        assert_eq!((a.per_frame, a.filtered, a.p_stay), (0, 0, 1.0));
+        // Sensor 1 (weight 0.5) says class 1 by 6 nats: 3 once weighted, against sensor 0's 2.
+        let b = f.push(1, 0.2, &[-7.0, -1.0]).unwrap();
+        assert_eq!(b.evidence, vec![-3.5, -0.5]);
+        assert_eq!(b.per_frame, 1);
+        assert!((b.p_stay - (-0.02f64).exp()).abs() < 1e-15);
+        // A message out of order by 0.05 s: applied with no transition.
+        let c = f.push(0, 0.15, &[-2.0, -2.0]).unwrap();
+        assert_eq!(c.p_stay, 1.0);
+        f.reset();
+        assert!(f
+            .log_belief()
+            .iter()
+            .all(|v| (v - 0.5f64.ln()).abs() < 1e-12));
+        assert!(f.push(2, 0.0, &[0.0, 0.0]).is_err());
+        assert!(f.push(0, f64::NAN, &[0.0, 0.0]).is_err());
+        assert!(FusionFilter::new(vec![1.0, f64::NAN], 0.1, 2).is_err());
+        assert!(FusionFilter::new(vec![], 0.1, 2).is_err());
+        assert!(FusionFilter::new(vec![1.0], -1.0, 2).is_err());
+    }
+
+    #[test]
+    fn a_weight_of_zero_ignores_a_sensor_even_when_it_rules_a_class_out() {
+        let mut f = FusionFilter::new(vec![1.0, 0.0], 0.1, 2).unwrap();
+        f.push(1, 0.0, &[f64::NEG_INFINITY, 0.0]).unwrap();
+        let s = f.push(0, 0.1, &[-1.0, -2.0]).unwrap();
+        assert_eq!((s.per_frame, s.filtered), (0, 0));
+    }
+}
