@@ -15,7 +15,7 @@
 # - the photograph draws use three seeds: mean +- sd over them.
 #
 # Simulated data, tours, models and reports go to OUT_DIR/fusion (never into the repository).
-# About 5 minutes on 2 cores, most of it simulating the tours and training the laser model.
+# About 20 minutes on 2 cores (the transition study evaluates 72 fusions).
 source "$(dirname "$0")/common.sh"
 F="$OUT/fusion"
 mkdir -p "$F"
@@ -84,6 +84,25 @@ for seed in 1 2 3; do
     done
 done
 
+echo "## transitions: fixed switch rates (weights learned at each) against transitions learned"
+echo "## from the training tours' labels (issue 27, item 5)"
+for seed in 1 2 3; do
+    tours train-tours "$F/rooms6-100" $seed
+    TRAIN=("${TOUR_ARGS[@]}")
+    tours test-tours "$DATA/rooms6/test" $seed
+    TEST=("${TOUR_ARGS[@]}")
+    for cam in nb sp; do
+        for rate in 0.025 0.05 0.1005 0.2 0.4 learned; do
+            if [ $rate = learned ]; then opts=(--learn-transitions); else opts=(--switch-rate $rate); fi
+            pk eval --model "$F/camera-$cam.placekit" --model "$F/laser.placekit" \
+                --class-map entrance_hall=corridor "${TRAIN[@]}" "${opts[@]}" \
+                --save-fusion "$F/fusion-$cam-$seed-$rate.toml" >/dev/null
+            pk eval --fusion "$F/fusion-$cam-$seed-$rate.toml" "${TEST[@]}" \
+                --json "$F/test-$cam-$seed-$rate.json" >/dev/null
+        done
+    done
+done
+
 echo "## mean +- sd over the seeds (mean class accuracy, %)"
 python3 - "$F" <<'EOF'
 import json, statistics, sys
@@ -97,4 +116,14 @@ for cam in ["nb", "sp"]:
             v = [100 * r["rows"][i][key] for r in runs]
             cells.append(f"{statistics.mean(v):.2f} +- {statistics.stdev(v):.2f}")
         print(f"| {row['name']} | " + " | ".join(cells) + " |")
+print("transitions (test tours; the weighted fusion, and each sense alone, filtered / smoothed):")
+for cam in ["nb", "sp"]:
+    for rate in ["0.025", "0.05", "0.1005", "0.2", "0.4", "learned"]:
+        runs = [json.load(open(f"{d}/test-{cam}-{s}-{rate}.json")) for s in (1, 2, 3)]
+        cells = []
+        for i in (0, 1, 3):
+            for key in ["filtered", "smoothed"]:
+                v = [100 * r["rows"][i][key] for r in runs]
+                cells.append(f"{statistics.mean(v):.2f} +- {statistics.stdev(v):.2f}")
+        print(f"| {cam} | {rate} | " + " | ".join(cells) + " |")
 EOF

@@ -17,6 +17,7 @@ message (the file and the problem).
 """
 
 from ._placekit import (
+    FusedStream,
     Model,
     PlacekitError,
     Stream,
@@ -33,6 +34,7 @@ from ._placekit import (
 )
 
 __all__ = [
+    "FusedStream",
     "Model",
     "PlacekitError",
     "Stream",

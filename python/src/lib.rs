@@ -446,16 +446,39 @@ fn run_reports(run: &placekit::experiment::SequenceRun) -> serde_json::Value {
 
 /// A frame's answer as a dict: `predicted`, `filtered` (class names), `posterior`,
 /// `filtered_posterior` (numpy, per class, in `classes` order).
-fn answer(py: Python<'_>, model: &Model, o: &FrameOutput) -> PyResult<Py<PyAny>> {
+fn answer(
+    py: Python<'_>,
+    classes: &placekit::core::ClassSet,
+    o: &FrameOutput,
+) -> PyResult<Py<PyAny>> {
     let d = pyo3::types::PyDict::new(py);
-    d.set_item("predicted", model.classes().name(o.predicted))?;
-    d.set_item("filtered", model.classes().name(o.filtered))?;
+    d.set_item("predicted", classes.name(o.predicted))?;
+    d.set_item("filtered", classes.name(o.filtered))?;
     d.set_item("posterior", PyArray1::from_vec(py, o.posterior()))?;
     d.set_item(
         "filtered_posterior",
         PyArray1::from_vec(py, o.filtered_posterior()),
     )?;
     Ok(d.into_any().unbind())
+}
+
+/// A scan from numpy `ranges` (metres) and its beams' (first angle, step, maximum range).
+fn numpy_scan(
+    ranges: &numpy::PyReadonlyArray1<'_, f32>,
+    (start_angle, angle_step, max_range): (f32, f32, f32),
+    timestamp: f64,
+) -> PyResult<placekit::laser::Scan> {
+    let ranges = ranges
+        .as_slice()
+        .map_err(|_| err("the ranges are not contiguous"))?
+        .to_vec();
+    let geometry = placekit::laser::ScanGeometry {
+        beams: ranges.len(),
+        start_angle,
+        angle_step,
+        max_range,
+    };
+    placekit::laser::Scan::new(ranges, geometry, timestamp, None).map_err(err)
 }
 
 /// A trained placekit model (the whole pipeline: image settings, descriptor, codebooks,
@@ -517,7 +540,7 @@ impl PyModel {
             filtered: predicted,
             filtered_log_posterior: post,
         };
-        answer(py, &self.inner, &o)
+        answer(py, self.inner.classes(), &o)
     }
 
     /// A stream over frames: the model's own temporal integration, or the one the temporal
@@ -712,7 +735,7 @@ impl PyStream {
                 .push_frame(placekit::Frame::Decoded(&decoded))
                 .map_err(err)
         })?;
-        answer(py, &self.model, &o)
+        answer(py, self.model.classes(), &o)
     }
 
     /// Classifies the next laser scan (a laser model): `ranges` in metres (float32, one per
@@ -728,23 +751,120 @@ impl PyStream {
         max_range: f32,
         timestamp: f64,
     ) -> PyResult<Py<PyAny>> {
-        let ranges = ranges
-            .as_slice()
-            .map_err(|_| err("the ranges are not contiguous"))?
-            .to_vec();
-        let geometry = placekit::laser::ScanGeometry {
-            beams: ranges.len(),
-            start_angle,
-            angle_step,
-            max_range,
-        };
-        let scan = placekit::laser::Scan::new(ranges, geometry, timestamp, None).map_err(err)?;
+        let scan = numpy_scan(&ranges, (start_angle, angle_step, max_range), timestamp)?;
         let o =
             py.detach(|| -> PyResult<FrameOutput> { self.lock()?.push_scan(&scan).map_err(err) })?;
-        answer(py, &self.model, &o)
+        answer(py, self.model.classes(), &o)
     }
 
     /// Forgets the temporal evidence (a new recording, a known place change).
+    fn reset(&self) -> PyResult<()> {
+        self.lock()?.reset();
+        Ok(())
+    }
+}
+
+/// Several models (a camera's and a laser's) fused into one belief, frame by frame, each frame
+/// at its own time stamp: `FusedStream(fusion="fusion.toml")` (a file of `placekit eval
+/// --save-fusion`) or `FusedStream(models=[...], class_map={"entrance_hall": "corridor"})`.
+#[pyclass(name = "FusedStream", module = "placekit", frozen)]
+struct PyFusedStream {
+    stream: std::sync::Mutex<placekit::fusion::FusedStream>,
+    classes: placekit::core::ClassSet,
+}
+
+impl PyFusedStream {
+    fn lock(&self) -> PyResult<std::sync::MutexGuard<'_, placekit::fusion::FusedStream>> {
+        self.stream
+            .lock()
+            .map_err(|_| err("the stream failed in another thread"))
+    }
+}
+
+#[pymethods]
+impl PyFusedStream {
+    #[new]
+    #[pyo3(signature = (fusion=None, models=None, class_map=None))]
+    fn new(
+        fusion: Option<PathBuf>,
+        models: Option<Vec<PathBuf>>,
+        class_map: Option<std::collections::BTreeMap<String, String>>,
+    ) -> PyResult<Self> {
+        let pairs: Vec<String> = class_map
+            .unwrap_or_default()
+            .into_iter()
+            .map(|(a, b)| format!("{a}={b}"))
+            .collect();
+        let config = placekit::fusion::FusionConfig::of_flags(
+            fusion.as_deref(),
+            &models.unwrap_or_default(),
+            &pairs,
+        )
+        .map_err(err)?;
+        let stream = placekit::fusion::FusedStream::from_config(&config).map_err(err)?;
+        Ok(PyFusedStream {
+            classes: stream.classes().clone(),
+            stream: std::sync::Mutex::new(stream),
+        })
+    }
+
+    /// The fused class names, in the order of every posterior.
+    #[getter]
+    fn classes(&self) -> Vec<String> {
+        self.classes.names().to_vec()
+    }
+
+    /// Model `model`'s image (a camera model) at `time` seconds; a dict as `Stream.push`'s,
+    /// over the fused classes (`predicted` from every model's latest frame, `filtered` the
+    /// fused belief).
+    #[pyo3(signature = (model, image_array, time))]
+    fn push(
+        &self,
+        py: Python<'_>,
+        model: usize,
+        image_array: PyReadonlyArrayDyn<'_, u8>,
+        time: f64,
+    ) -> PyResult<Py<PyAny>> {
+        let loader = {
+            let s = self.lock()?;
+            let m = s
+                .model(model)
+                .ok_or_else(|| err(format!("no model {model} in the fusion")))?;
+            m.image_loader().clone()
+        };
+        let decoded = image(&image_array, &loader)?;
+        let o = py.detach(|| -> PyResult<FrameOutput> {
+            self.lock()?
+                .push_frame(model, time, placekit::Frame::Decoded(&decoded))
+                .map_err(err)
+        })?;
+        answer(py, &self.classes, &o)
+    }
+
+    /// Model `model`'s laser scan (a laser model) at `timestamp` seconds, as
+    /// `Stream.push_scan`; the same dict as `push`.
+    #[pyo3(signature = (model, ranges, start_angle, angle_step, max_range, timestamp))]
+    #[allow(clippy::too_many_arguments)]
+    fn push_scan(
+        &self,
+        py: Python<'_>,
+        model: usize,
+        ranges: numpy::PyReadonlyArray1<'_, f32>,
+        start_angle: f32,
+        angle_step: f32,
+        max_range: f32,
+        timestamp: f64,
+    ) -> PyResult<Py<PyAny>> {
+        let scan = numpy_scan(&ranges, (start_angle, angle_step, max_range), timestamp)?;
+        let o = py.detach(|| -> PyResult<FrameOutput> {
+            self.lock()?
+                .push_frame(model, timestamp, placekit::Frame::Scan(&scan))
+                .map_err(err)
+        })?;
+        answer(py, &self.classes, &o)
+    }
+
+    /// Forgets everything (a new run).
     fn reset(&self) -> PyResult<()> {
         self.lock()?.reset();
         Ok(())
@@ -758,6 +878,7 @@ fn _placekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<PyModel>()?;
     m.add_class::<PyStream>()?;
+    m.add_class::<PyFusedStream>()?;
     m.add_function(wrap_pyfunction!(describe, m)?)?;
     m.add_function(wrap_pyfunction!(train, m)?)?;
     m.add_function(wrap_pyfunction!(train_scans, m)?)?;

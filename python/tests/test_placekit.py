@@ -369,3 +369,55 @@ def room_of_another_category(tmp_path):
     other.mkdir(parents=True)
     (other / src.name).write_text(src.read_text())
     return other.parent
+
+
+def test_a_fused_stream_answers_as_classify_does_over_a_bag_of_both_senses(data, cli, tmp_path):
+    # A generated apartment toured across rooms, seen by a camera (rooms6 photographs) too.
+    run(cli, "simulate", "--generated", 6, "--scans", 100, "--out", tmp_path / "rooms", "-q")
+    run(cli, "train", "-q", "--laser-log", tmp_path / "rooms", "--out", tmp_path / "laser.placekit")
+    run(cli, "simulate", "--generated", 1, "--skip", 50, "--tour", "cross-room", "--visits", 5,
+        "--out", tmp_path / "tours", "-q")
+    run(cli, "train", "-q", "--data", data / "rooms6/test", "--classes",
+        "bathroom,bedroom,entrance_hall,living_room", "--out", tmp_path / "camera.placekit")
+    scans, track = tmp_path / "tours/apartment-50.txt", tmp_path / "camera.csv"
+    run(cli, "make-tour", "--laser-tour", scans, "--images", data / "rooms6/train", "--map",
+        "corridor=entrance_hall", "--uninformative", 0.2, "--out", track)
+    fusion = tmp_path / "fusion.toml"
+    run(cli, "eval", "-q", "--model", tmp_path / "camera.placekit", "--model", tmp_path / "laser.placekit",
+        "--class-map", "entrance_hall=corridor", "--sequence", track, "--laser-log", scans,
+        "--learn-transitions", "--save-fusion", fusion)
+    bag = tmp_path / "tour.mcap"
+    run(cli, "make-bag", "--laser-log", scans, "--sequence", track, "--out", bag)
+    lines = run(cli, "classify", "--fusion", fusion, "--bag", bag, "--topic", "/camera/image_raw/compressed",
+                "--topic", "/scan", "--format", "jsonl").splitlines()
+    # The same frames pushed from numpy in the bag's order: by time, an image before a scan.
+    events = []
+    for row in track.read_text().splitlines()[1:]:
+        path, _label, _segment, time = row.split(",")
+        events.append((float(time), 0, track.parent / path))
+    for row in scans.read_text().splitlines():
+        if row.startswith("#"):
+            continue
+        f = row.split()
+        n = int(f[8])
+        ranges = np.array([np.float32(float(x)) for x in f[9:9 + n]], np.float32)
+        events.append((float(f[0]), 1, (ranges, np.float32(float(f[5])), np.float32(float(f[6])), np.float32(float(f[7])))))
+    events.sort(key=lambda e: (e[0], e[1]))
+    stream = placekit.FusedStream(fusion=str(fusion))
+    assert stream.classes == ["bathroom", "bedroom", "corridor", "living_room"]
+    assert len(events) == len(lines)
+    for (time, model, frame), line in zip(events, lines):
+        want = json.loads(line)
+        if model == 0:
+            got = stream.push(0, placekit.read_image(str(frame)), time)
+        else:
+            got = stream.push_scan(1, frame[0], frame[1], frame[2], frame[3], time)
+        assert got["filtered"] == want["filtered"]
+        np.testing.assert_allclose(got["filtered_posterior"], want["filtered_posteriors"], rtol=1e-9, atol=1e-300)
+    with pytest.raises(placekit.PlacekitError, match="no model 2"):
+        stream.push_scan(2, frame[0], frame[1], frame[2], frame[3], time)
+    # Without the class map the camera's entrance hall is not the laser's corridor.
+    two = [str(tmp_path / "camera.placekit"), str(tmp_path / "laser.placekit")]
+    assert placekit.FusedStream(models=two).classes == ["bathroom", "bedroom", "living_room"]
+    with pytest.raises(placekit.PlacekitError, match="names the models"):
+        placekit.FusedStream(fusion=str(fusion), models=two)

@@ -49,16 +49,9 @@ pub fn classify(model: &Model, c: &ClassifyCmd, bag: &Path, bars: &Bars) -> Resu
 /// `classify --model A --model B --bag X --topic TA --topic TB` (or `--fusion F`): the
 /// models fused over the bag's topics, one line per message over the fused classes.
 pub fn classify_fused_bag(c: &ClassifyCmd, bag: &Path, bars: &Bars) -> Result<()> {
-    use placekit::fusion::{FusedClasses, FusedStream, FusionConfig};
+    use placekit::fusion::{FusedStream, FusionConfig};
     let config = FusionConfig::of_flags(c.fusion.as_deref(), &c.model, &c.class_map)?;
-    let models = config
-        .models
-        .iter()
-        .map(|p| placekit::model_file::load(p))
-        .collect::<placekit::core::Result<Vec<Model>>>()?;
-    let refs: Vec<&Model> = models.iter().collect();
-    let fused = FusedClasses::new(&refs, &config.class_map())?;
-    let mut stream = FusedStream::new(&refs, fused, &config.weights(), config.switch_rate)?;
+    let mut stream = FusedStream::from_config(&config)?;
     let classes = stream.classes().clone();
     let mut writer = crate::output::frame_writer(c.format, classes.clone())?;
     let (beliefs, options) = run_options(c)?;

@@ -707,10 +707,25 @@ fn multimodal_tours_fuse_camera_and_laser_offline_and_over_a_bag() {
     let learn = [
         &models[..],
         &tour_args,
-        &["--save-fusion", &ftoml, "--json", &ljson],
+        &[
+            "--save-fusion",
+            &ftoml,
+            "--json",
+            &ljson,
+            "--learn-transitions",
+        ],
     ]
     .concat();
     let printed = ok(placekit(&learn));
+    assert!(
+        printed.contains("transitions learned from the tours' labels"),
+        "{printed}"
+    );
+    let saved = std::fs::read_to_string(&ftoml).unwrap();
+    assert!(
+        saved.contains("[transitions]") && saved.contains("leave_rate"),
+        "{saved}"
+    );
     assert!(
         printed.contains("classes bathroom, bedroom, corridor, living_room"),
         "{printed}"

@@ -2,8 +2,9 @@
 //!
 //! The VPC filter (Wu et al. 2009, Sec. IV-B) over asynchronous messages: before a message
 //! of sensor s at time t, the belief is predicted over the time since the last message
-//! (P(stay) = exp(-switch_rate * dt), [`stay_probability`]; two sensors at 5 and 10 Hz share
-//! one transition model), then updated with the message's weighted evidence
+//! ([`Transitions`]: the sticky model, P(stay) = exp(-switch_rate * dt) as
+//! [`stay_probability`], or transitions learned from training timelines; two sensors at 5 and
+//! 10 Hz share one transition model), then updated with the message's weighted evidence
 //! w_s ln P(Z_t | c). With every weight 1 this is the product of the sensors' likelihoods
 //! (naive Bayes over sensors: their errors independent given the place); learned weights make
 //! it a log-linear pool (Genest & Zidek 1986), which discounts a sensor whose evidence is
@@ -13,17 +14,16 @@
 //! decision *per frame* (no memory beyond one message per sensor), the baseline the filter
 //! is measured against.
 
-use placekit_core::logspace::arg_max;
+use placekit_core::logspace::{arg_max, normalise_log};
 use placekit_core::{Error, Result};
 
-use crate::bayes_filter::{stay_probability, BayesFilter, BayesFilterParams};
-use crate::integrator::TemporalIntegrator;
+use crate::transitions::Transitions;
 
 /// What one message did to the fused belief.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FusedStep {
-    /// P(stay) used before the message.
-    pub p_stay: f64,
+    /// The time since the previous message (0 for the first), seconds: the prediction's.
+    pub dt: f64,
     /// The message's weighted evidence, w_s ln P(Z_t | c).
     pub evidence: Vec<f64>,
     /// Arg max of the sum of every sensor's latest weighted evidence (per frame, no filter).
@@ -36,16 +36,23 @@ pub struct FusedStep {
 #[derive(Clone, Debug)]
 pub struct FusionFilter {
     weights: Vec<f64>,
-    switch_rate: f64,
-    filter: BayesFilter,
+    transitions: Transitions,
+    log_belief: Vec<f64>,
     latest: Vec<Option<Vec<f64>>>,
     last_time: Option<f64>,
 }
 
 impl FusionFilter {
-    /// A filter over `classes` classes fed by `weights.len()` sensors, starting from the
-    /// uniform prior. Weights must be finite and >= 0.
+    /// A filter over `classes` classes fed by `weights.len()` sensors, the sticky transitions
+    /// of `switch_rate` place changes a second, starting from the uniform prior. Weights must
+    /// be finite and >= 0.
     pub fn new(weights: Vec<f64>, switch_rate: f64, classes: usize) -> Result<Self> {
+        stay_probability_check(switch_rate)?;
+        FusionFilter::with_transitions(weights, Transitions::sticky(switch_rate, classes)?)
+    }
+
+    /// A filter over the classes of `transitions`, its prediction between messages.
+    pub fn with_transitions(weights: Vec<f64>, transitions: Transitions) -> Result<Self> {
         if weights.is_empty() {
             return Err(Error::param("weights", "fusion needs at least one sensor"));
         }
@@ -55,13 +62,13 @@ impl FusionFilter {
                 format!("{w}: a sensor's weight is finite and >= 0"),
             ));
         }
-        stay_probability(switch_rate, 0.0)?;
-        let filter = BayesFilter::new(&BayesFilterParams { p_stay: 1.0 }, classes)?;
+        transitions.check()?;
+        let k = transitions.classes();
         Ok(FusionFilter {
             latest: vec![None; weights.len()],
             weights,
-            switch_rate,
-            filter,
+            log_belief: vec![-(k as f64).ln(); k],
+            transitions,
             last_time: None,
         })
     }
@@ -73,14 +80,15 @@ impl FusionFilter {
 
     /// Forgets everything: uniform belief, no latest evidence, no last time.
     pub fn reset(&mut self) {
-        self.filter.reset();
+        let u = -(self.log_belief.len() as f64).ln();
+        self.log_belief.iter_mut().for_each(|b| *b = u);
         self.latest.iter_mut().for_each(|l| *l = None);
         self.last_time = None;
     }
 
     /// The filtered log-belief after the last message.
     pub fn log_belief(&self) -> &[f64] {
-        self.filter.log_belief()
+        &self.log_belief
     }
 
     /// Feeds sensor `sensor`'s log-likelihoods `ll` stamped `time` (seconds). A message
@@ -99,18 +107,41 @@ impl FusionFilter {
             )));
         }
         let dt = self.last_time.map_or(0.0, |last| (time - last).max(0.0));
-        let p_stay = stay_probability(self.switch_rate, dt)?;
+        if ll.len() != self.log_belief.len() {
+            return Err(Error::InvalidData(format!(
+                "a fusion over {} classes fed {} likelihoods",
+                self.log_belief.len(),
+                ll.len()
+            )));
+        }
+        if ll.iter().any(|v| v.is_nan() || *v == f64::INFINITY) {
+            return Err(Error::InvalidData(
+                "a frame likelihood is NaN or +infinity".into(),
+            ));
+        }
         // A weight of 0 ignores the sensor; 0 * -inf would be NaN.
         let evidence: Vec<f64> = ll
             .iter()
             .map(|&v| if w == 0.0 { 0.0 } else { w * v })
             .collect();
-        self.filter.set_p_stay(p_stay)?;
-        let filtered = arg_max(self.filter.update(&evidence)?);
+        let mut belief = if dt > 0.0 {
+            self.transitions.predict(&self.log_belief, dt)?
+        } else {
+            self.log_belief.clone()
+        };
+        belief.iter_mut().zip(&evidence).for_each(|(b, e)| *b += e);
+        if belief.iter().all(|v| *v == f64::NEG_INFINITY) {
+            return Err(Error::InvalidData(
+                "a frame has zero likelihood under every class".into(),
+            ));
+        }
+        normalise_log(&mut belief);
+        self.log_belief = belief;
+        let filtered = arg_max(&self.log_belief);
         self.last_time = Some(time.max(self.last_time.unwrap_or(f64::NEG_INFINITY)));
         self.latest[sensor] = Some(evidence.clone());
         Ok(FusedStep {
-            p_stay,
+            dt,
             evidence,
             per_frame: arg_max(&self.latest_sum()),
             filtered,
@@ -128,9 +159,15 @@ impl FusionFilter {
     }
 }
 
+fn stay_probability_check(switch_rate: f64) -> Result<()> {
+    crate::bayes_filter::stay_probability(switch_rate, 0.0).map(|_| ())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bayes_filter::{BayesFilter, BayesFilterParams};
+    use crate::integrator::TemporalIntegrator;
 
     #[test]
     fn one_sensor_at_a_fixed_rate_is_the_vpc_filter() {
@@ -152,15 +189,15 @@ mod tests {
     fn the_product_of_two_sensors_and_their_latest_evidence() {
         let mut f = FusionFilter::new(vec![1.0, 0.5], 0.1, 2).unwrap();
         let a = f.push(0, 0.0, &[-1.0, -3.0]).unwrap();
-        assert_eq!((a.per_frame, a.filtered, a.p_stay), (0, 0, 1.0));
+        assert_eq!((a.per_frame, a.filtered, a.dt), (0, 0, 0.0));
         // Sensor 1 (weight 0.5) says class 1 by 6 nats: 3 once weighted, against sensor 0's 2.
         let b = f.push(1, 0.2, &[-7.0, -1.0]).unwrap();
         assert_eq!(b.evidence, vec![-3.5, -0.5]);
         assert_eq!(b.per_frame, 1);
-        assert!((b.p_stay - (-0.02f64).exp()).abs() < 1e-15);
+        assert!((b.dt - 0.2).abs() < 1e-15);
         // A message out of order by 0.05 s: applied with no transition.
         let c = f.push(0, 0.15, &[-2.0, -2.0]).unwrap();
-        assert_eq!(c.p_stay, 1.0);
+        assert_eq!(c.dt, 0.0);
         f.reset();
         assert!(f
             .log_belief()
@@ -171,6 +208,26 @@ mod tests {
         assert!(FusionFilter::new(vec![1.0, f64::NAN], 0.1, 2).is_err());
         assert!(FusionFilter::new(vec![], 0.1, 2).is_err());
         assert!(FusionFilter::new(vec![1.0], -1.0, 2).is_err());
+    }
+
+    #[test]
+    fn learned_transitions_carry_belief_along_the_likely_jumps() {
+        // Leaving class 0 always leads to class 2: after a long gap, 2 has gained, 1 not.
+        let t = Transitions {
+            leave_rate: vec![1.0, 0.01, 0.01],
+            jump: vec![
+                vec![0.0, 0.0, 1.0],
+                vec![0.5, 0.0, 0.5],
+                vec![0.5, 0.5, 0.0],
+            ],
+        };
+        let mut f = FusionFilter::with_transitions(vec![1.0], t).unwrap();
+        f.push(0, 0.0, &[0.0, -20.0, -20.0]).unwrap();
+        f.push(0, 3.0, &[0.0, 0.0, 0.0]).unwrap();
+        let b = f.log_belief();
+        assert!(b[2] > b[0] && b[0] > b[1], "{b:?}");
+        assert!(f.push(0, 4.0, &[0.0, 0.0]).is_err());
+        assert!(f.push(0, 4.0, &[f64::NAN, 0.0, 0.0]).is_err());
     }
 
     #[test]

@@ -13,10 +13,15 @@ mod bayes_filter;
 mod fusion_filter;
 mod integrator;
 mod smoothing;
+mod transitions;
 mod window;
 
 pub use bayes_filter::{stay_probability, BayesFilter, BayesFilterParams};
 pub use fusion_filter::{FusedStep, FusionFilter};
 pub use integrator::TemporalIntegrator;
-pub use smoothing::{forward_backward, forward_backward_steps, viterbi, viterbi_steps};
+pub use smoothing::{
+    forward_backward, forward_backward_steps, forward_backward_timed, viterbi, viterbi_steps,
+    viterbi_timed,
+};
+pub use transitions::Transitions;
 pub use window::{ChangePointParams, ResetMode, WindowIntegrator, WindowParams};

@@ -17,6 +17,7 @@ use placekit_core::{Error, Result};
 
 use crate::bayes_filter::{BayesFilter, BayesFilterParams};
 use crate::integrator::TemporalIntegrator;
+use crate::transitions::Transitions;
 
 /// ln p_e and ln q of `params` over `classes` classes (q = -inf with one class).
 fn log_transitions(params: &BayesFilterParams, classes: usize) -> Result<(f64, f64)> {
@@ -174,13 +175,147 @@ pub fn viterbi_steps(p_stay: &[f64], lls: &[Vec<f64>]) -> Result<Vec<usize>> {
         next.iter_mut().for_each(|v| *v -= top);
         std::mem::swap(&mut delta, &mut next);
     }
+    Ok(backtrack(&delta, &back, lls.len()))
+}
+
+/// [`forward_backward`] over learned transitions between time-stamped frames: `dts[t]` is the
+/// time from frame t - 1 to frame t (`dts[0]` is not used). O(K²) a frame.
+pub fn forward_backward_timed(
+    transitions: &Transitions,
+    dts: &[f64],
+    lls: &[Vec<f64>],
+) -> Result<Vec<Vec<f64>>> {
+    let k = classes_of(lls)?;
+    if lls.is_empty() {
+        return Ok(Vec::new());
+    }
+    let steps = timed_matrices(transitions, dts, lls.len(), k)?;
+    let mut marginals: Vec<Vec<f64>> = Vec::with_capacity(lls.len());
+    let mut belief = vec![-(k as f64).ln(); k];
+    for (t, row) in lls.iter().enumerate() {
+        if t > 0 {
+            belief = propagate(&steps[t], &belief, false);
+        }
+        belief.iter_mut().zip(row).for_each(|(b, l)| *b += l);
+        if belief.iter().all(|v| *v == f64::NEG_INFINITY) {
+            return Err(Error::InvalidData(format!(
+                "frame {t} has zero likelihood under every class"
+            )));
+        }
+        normalise_log(&mut belief);
+        marginals.push(belief.clone());
+    }
+    let mut beta = vec![0.0; k];
+    for t in (0..lls.len() - 1).rev() {
+        let weighted: Vec<f64> = lls[t + 1].iter().zip(&beta).map(|(l, b)| l + b).collect();
+        beta = propagate(&steps[t + 1], &weighted, true);
+        normalise_log(&mut beta);
+        for (a, &b) in marginals[t].iter_mut().zip(&beta) {
+            *a += b;
+        }
+        normalise_log(&mut marginals[t]);
+    }
+    Ok(marginals)
+}
+
+/// [`viterbi`] over learned transitions, as [`forward_backward_timed`].
+pub fn viterbi_timed(
+    transitions: &Transitions,
+    dts: &[f64],
+    lls: &[Vec<f64>],
+) -> Result<Vec<usize>> {
+    let k = classes_of(lls)?;
+    if lls.is_empty() {
+        return Ok(Vec::new());
+    }
+    let steps = timed_matrices(transitions, dts, lls.len(), k)?;
+    let mut delta: Vec<f64> = lls[0].clone();
+    let mut back = vec![0u32; lls.len() * k];
+    for (t, row) in lls.iter().enumerate().skip(1) {
+        let ln_p = &steps[t];
+        let mut next = vec![f64::NEG_INFINITY; k];
+        for to in 0..k {
+            // Ties to the lower predecessor; staying wins a tie with moving.
+            let mut best = (delta[to] + ln_p[to][to], to);
+            for from in 0..k {
+                let v = delta[from] + ln_p[from][to];
+                if v > best.0 {
+                    best = (v, from);
+                }
+            }
+            next[to] = best.0 + row[to];
+            back[t * k + to] = best.1 as u32;
+        }
+        if next.iter().all(|v| *v == f64::NEG_INFINITY) {
+            return Err(Error::InvalidData(format!(
+                "frame {t} has zero likelihood under every class"
+            )));
+        }
+        let top = next.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        next.iter_mut().for_each(|v| *v -= top);
+        delta = next;
+    }
+    Ok(backtrack(&delta, &back, lls.len()))
+}
+
+/// Viterbi's path back from the best last score of `delta`, through `back[t * k + x]` (the
+/// class at t - 1 on the best path into x at t).
+fn backtrack(delta: &[f64], back: &[u32], frames: usize) -> Vec<usize> {
+    let k = delta.len();
     let mut x = (0..k).fold(0, |b, x| if delta[x] > delta[b] { x } else { b });
-    let mut path = vec![0; lls.len()];
-    for t in (0..lls.len()).rev() {
+    let mut path = vec![0; frames];
+    for t in (0..frames).rev() {
         path[t] = x;
         x = back[t * k + x] as usize;
     }
-    Ok(path)
+    path
+}
+
+/// ln P(from -> to) into each frame, `dts` checked to have one value per frame.
+fn timed_matrices(
+    transitions: &Transitions,
+    dts: &[f64],
+    frames: usize,
+    classes: usize,
+) -> Result<Vec<Vec<Vec<f64>>>> {
+    transitions.check()?;
+    if dts.len() != frames || transitions.classes() != classes {
+        return Err(Error::InvalidData(format!(
+            "{} time steps and {} transition classes for {frames} frames of {classes} classes",
+            dts.len(),
+            transitions.classes()
+        )));
+    }
+    dts.iter()
+        .map(|&dt| {
+            Ok(transitions
+                .matrix(dt)?
+                .into_iter()
+                .map(|row| row.into_iter().map(f64::ln).collect())
+                .collect())
+        })
+        .collect()
+}
+
+/// One step of a log-space recursion through ln P: forward, out(to) = ln Σ_from
+/// exp(v(from) + ln P(from, to)); backward (`backward`), out(from) = ln Σ_to
+/// exp(ln P(from, to) + v(to)).
+fn propagate(ln_p: &[Vec<f64>], v: &[f64], backward: bool) -> Vec<f64> {
+    let k = v.len();
+    (0..k)
+        .map(|a| {
+            let terms: Vec<f64> = (0..k)
+                .map(|b| {
+                    if backward {
+                        ln_p[a][b] + v[b]
+                    } else {
+                        v[b] + ln_p[b][a]
+                    }
+                })
+                .collect();
+            placekit_core::logspace::log_sum_exp(&terms)
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -269,6 +404,57 @@ mod tests {
             forward_backward_steps(&[0.9; 6], &lls).unwrap(),
             forward_backward(&params, &lls).unwrap()
         );
+    }
+
+    #[test]
+    fn timed_smoothing_of_sticky_transitions_is_the_per_step_smoother() {
+        let lls = sample(11, 30, 4, 5.0);
+        let rate = 0.7;
+        let mut rng = placekit_core::SplitMix64::new(2);
+        let dts: Vec<f64> = (0..30).map(|_| 0.05 + 0.3 * rng.next_f64()).collect();
+        let stays: Vec<f64> = dts.iter().map(|dt| (-rate * dt).exp()).collect();
+        let sticky = Transitions::sticky(rate, 4).unwrap();
+        let a = forward_backward_timed(&sticky, &dts, &lls).unwrap();
+        let b = forward_backward_steps(&stays, &lls).unwrap();
+        for (ra, rb) in a.iter().zip(&b) {
+            for (x, y) in ra.iter().zip(rb) {
+                assert!((x - y).abs() < 1e-9);
+            }
+        }
+        assert_eq!(
+            viterbi_timed(&sticky, &dts, &lls).unwrap(),
+            viterbi_steps(&stays, &lls).unwrap()
+        );
+        assert!(forward_backward_timed(&sticky, &dts[..3], &lls).is_err());
+        assert!(viterbi_timed(&Transitions::sticky(rate, 3).unwrap(), &dts, &lls).is_err());
+    }
+
+    #[test]
+    fn timed_smoothing_of_learned_transitions_is_brute_force_enumeration() {
+        let t = Transitions {
+            leave_rate: vec![0.5, 2.0, 1.0],
+            jump: vec![
+                vec![0.0, 0.9, 0.1],
+                vec![0.3, 0.0, 0.7],
+                vec![0.5, 0.5, 0.0],
+            ],
+        };
+        let lls = sample(13, 5, 3, 4.0);
+        let dts = [0.0, 0.3, 0.1, 0.5, 0.2];
+        let m: Vec<Vec<Vec<f64>>> = dts.iter().map(|&dt| t.matrix(dt).unwrap()).collect();
+        let paths: Vec<(Vec<usize>, f64)> = (0..3usize.pow(5))
+            .map(|code| {
+                let p: Vec<usize> = (0..5).map(|i| code / 3usize.pow(i as u32) % 3).collect();
+                let mut s = -(3f64).ln() + lls[0][p[0]];
+                for i in 1..5 {
+                    s += m[i][p[i - 1]][p[i]].ln() + lls[i][p[i]];
+                }
+                (p, s)
+            })
+            .collect();
+        assert_marginals_of(&paths, &forward_backward_timed(&t, &dts, &lls).unwrap());
+        let best = paths.iter().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
+        assert_eq!(viterbi_timed(&t, &dts, &lls).unwrap(), best.0);
     }
 
     #[test]

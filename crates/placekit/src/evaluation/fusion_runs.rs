@@ -24,6 +24,7 @@ use crate::frames::LabelledFrames;
 use crate::fusion::{self, FusedClasses, FusedRun, FusionConfig, Track};
 use crate::progress::Progress;
 use crate::{model_file, Model, Sense};
+use placekit_temporal::Transitions;
 
 /// Every model's track of every tour: `runs[tour][model]`.
 fn tracks(
@@ -136,9 +137,14 @@ impl Row {
     }
 
     /// Adds `run`'s messages that `keep` accepts.
-    fn add(&mut self, run: &FusedRun, keep: impl Fn(usize) -> bool + Copy) -> Result<()> {
+    fn add(
+        &mut self,
+        run: &FusedRun,
+        transitions: &Transitions,
+        keep: impl Fn(usize) -> bool + Copy,
+    ) -> Result<()> {
         let classes = self.per_frame.classes().clone();
-        let (marginal, path) = fusion::smooth(run)?;
+        let (marginal, path) = fusion::smooth(run, transitions)?;
         self.per_frame
             .merge(&fusion::score(&classes, run, &run.per_frame, keep))?;
         self.filtered
@@ -197,6 +203,7 @@ struct FusionJson {
     weights: Vec<f64>,
     learned_weights: Option<Vec<f64>>,
     switch_rate: f64,
+    transitions: Option<Transitions>,
     tours: usize,
     rows: Vec<RowJson>,
 }
@@ -245,18 +252,40 @@ pub(super) fn evaluate(out: &mut Outcome, r: &EvalRequest, progress: &dyn Progre
     for (n, (p, _)) in names.iter().zip(&models) {
         out.line(format!("{n}: {}", p.display()));
     }
+    if let Some(rate) = r.switch_rate {
+        config.switch_rate = rate;
+        config.transitions = None;
+    }
+    let k = fused.classes.len();
+    if r.learn_transitions {
+        config.transitions = Some(fusion::estimate_transitions(&runs, k, config.switch_rate)?);
+    }
+    let transitions = config.transitions(k)?;
     let learned = match &r.save_fusion {
-        Some(_) => Some(fusion::learn_weights(&runs, config.switch_rate)?),
+        Some(_) => Some(fusion::learn_weights(&runs, &transitions)?),
         None => None,
     };
     let weights = config.weights();
     out.line(format!(
-        "fusion of {} models over {} tour(s), classes {}; switch rate {:.4} a second (p_stay {:.4} over 0.1 s)",
+        "fusion of {} models over {} tour(s), classes {}; {}",
         models.len(),
         runs.len(),
         fused.classes.names().join(", "),
-        config.switch_rate,
-        (-config.switch_rate * 0.1).exp()
+        match &config.transitions {
+            Some(t) => format!(
+                "transitions learned from the tours' labels (mean dwell {} s)",
+                t.leave_rate
+                    .iter()
+                    .map(|l| format!("{:.1}", 1.0 / l))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            None => format!(
+                "switch rate {:.4} a second (p_stay {:.4} over 0.1 s)",
+                config.switch_rate,
+                (-config.switch_rate * 0.1).exp()
+            ),
+        }
     ));
     // Rows: each model alone, the product, the configured or learned weights, and the fused
     // belief scored at each sensor's own frames.
@@ -289,15 +318,15 @@ pub(super) fn evaluate(out: &mut Outcome, r: &EvalRequest, progress: &dyn Progre
     let mut first_run_plot = None;
     for (t, tracks) in runs.iter().enumerate() {
         for (k, track) in tracks.iter().enumerate() {
-            let alone = fusion::fuse(std::slice::from_ref(track), &[1.0], config.switch_rate)?;
-            rows[k].add(&alone, |_| true)?;
+            let alone = fusion::fuse(std::slice::from_ref(track), &[1.0], &transitions)?;
+            rows[k].add(&alone, &transitions, |_| true)?;
         }
         for (j, (_, w)) in weighted.iter().enumerate() {
-            let run = fusion::fuse(tracks, w, config.switch_rate)?;
-            rows[models.len() + j].add(&run, |_| true)?;
+            let run = fusion::fuse(tracks, w, &transitions)?;
+            rows[models.len() + j].add(&run, &transitions, |_| true)?;
             if j == best {
                 for k in 0..models.len() {
-                    rows[at_sensor_start + k].add(&run, |s| s == k)?;
+                    rows[at_sensor_start + k].add(&run, &transitions, |s| s == k)?;
                 }
                 if t == 0 || r.plot.is_some() {
                     let plot = timeline_tracks(&run, tracks, &names);
@@ -359,6 +388,7 @@ pub(super) fn evaluate(out: &mut Outcome, r: &EvalRequest, progress: &dyn Progre
             weights,
             learned_weights: learned,
             switch_rate: config.switch_rate,
+            transitions: config.transitions.clone(),
             tours: runs.len(),
             rows: rows.iter().map(RowJson::from).collect(),
         },

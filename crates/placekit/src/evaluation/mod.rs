@@ -91,6 +91,15 @@ pub struct EvalRequest {
     /// the fusion file (models, weights, class map, switch rate).
     #[cfg_attr(feature = "cli", arg(long))]
     pub save_fusion: Option<PathBuf>,
+    /// Fusion: learn the transitions (each class's mean dwell, where the robot goes when it
+    /// leaves) from the tours' labels, smoothed towards the switch rate's sticky model; the
+    /// filter, the smoother and the weights then use them, and --save-fusion keeps them.
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub learn_transitions: bool,
+    /// Fusion: the sticky model with this many place changes a second instead of the file's
+    /// (and instead of its learned transitions) [default: 0.1005, p_stay 0.99 per 0.1 s].
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub switch_rate: Option<f64>,
     /// Test images (DIR/test/<class>/* or DIR/<class>/*), or the protocol's data.
     #[cfg_attr(feature = "cli", arg(long))]
     pub data: Option<PathBuf>,
@@ -183,6 +192,8 @@ impl Default for EvalRequest {
             class_map: Vec::new(),
             fusion: None,
             save_fusion: None,
+            learn_transitions: false,
+            switch_rate: None,
             data: None,
             sequence: Vec::new(),
             protocol: None,
@@ -274,7 +285,7 @@ pub fn evaluate(r: &EvalRequest, out: &mut Outcome, progress: &dyn Progress) -> 
         Some(protocol) => return image_protocols::run(protocol, out, r, progress),
         None => {}
     }
-    if r.model.len() > 1 || r.fusion.is_some() || r.save_fusion.is_some() {
+    if r.model.len() > 1 || r.fusion.is_some() || r.save_fusion.is_some() || r.learn_transitions {
         return fusion_runs::evaluate(out, r, progress);
     }
     let model_path = r.model.first().ok_or_else(|| {

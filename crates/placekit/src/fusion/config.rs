@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 
 use placekit_core::{Error, Result};
 use placekit_eval::dataset::sequence::relative_path;
+use placekit_temporal::Transitions;
 use serde::{Deserialize, Serialize};
 
 use crate::config::read_config_text;
@@ -42,6 +43,11 @@ pub struct FusionConfig {
     /// A model's class name (or a frame label) -> the fused class name.
     #[serde(default)]
     pub class_map: BTreeMap<String, String>,
+    /// Transitions learned from training timelines (`eval --save-fusion
+    /// --learn-transitions`), over the fused classes in order; absent: the sticky model of
+    /// `switch_rate`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transitions: Option<Transitions>,
 }
 
 impl FusionConfig {
@@ -52,6 +58,23 @@ impl FusionConfig {
             weights: Vec::new(),
             switch_rate: DEFAULT_SWITCH_RATE,
             class_map: BTreeMap::new(),
+            transitions: None,
+        }
+    }
+
+    /// The transition model over `classes` fused classes: the learned one (which must have
+    /// as many), else the sticky model of the switch rate.
+    pub fn transitions(&self, classes: usize) -> Result<Transitions> {
+        match &self.transitions {
+            Some(t) if t.classes() == classes => Ok(t.clone()),
+            Some(t) => Err(Error::param(
+                "fusion",
+                format!(
+                    "learned transitions over {} classes for a fusion of {classes}",
+                    t.classes()
+                ),
+            )),
+            None => Transitions::sticky(self.switch_rate, classes),
         }
     }
 
@@ -122,7 +145,8 @@ impl FusionConfig {
                 format!("weight {w}: finite and >= 0"),
             ));
         }
-        placekit_temporal::stay_probability(self.switch_rate, 0.0).map(|_| ())
+        placekit_temporal::stay_probability(self.switch_rate, 0.0)?;
+        self.transitions.as_ref().map_or(Ok(()), Transitions::check)
     }
 
     /// Reads a fusion file; its relative model paths are resolved against its folder. A bad

@@ -29,7 +29,7 @@ use placekit_core::logspace::arg_max;
 use placekit_core::{ClassSet, Error, Result};
 use placekit_eval::dataset::Sequence;
 use placekit_eval::metrics::Confusion;
-use placekit_temporal::{forward_backward_steps, viterbi_steps, FusionFilter};
+use placekit_temporal::{forward_backward_timed, viterbi_timed, FusionFilter, Transitions};
 
 use crate::pipeline::Model;
 
@@ -195,7 +195,8 @@ pub struct FusedRun {
     pub filtered: Vec<usize>,
     /// Per message, the filter's log-belief.
     pub beliefs: Vec<Vec<f64>>,
-    /// Per message, P(stay) before it and its weighted evidence (what smoothing needs).
+    /// Per message, the time since the previous one and its weighted evidence (what
+    /// smoothing needs).
     pub steps: Vec<(f64, Vec<f64>)>,
 }
 
@@ -226,8 +227,8 @@ pub fn merge(tracks: &[Track]) -> Vec<(usize, usize)> {
 }
 
 /// Fuses one run of `tracks` (one track per model, same order as `weights`) from a uniform
-/// prior.
-pub fn fuse(tracks: &[Track], weights: &[f64], switch_rate: f64) -> Result<FusedRun> {
+/// prior, predicting over `transitions` between messages.
+pub fn fuse(tracks: &[Track], weights: &[f64], transitions: &Transitions) -> Result<FusedRun> {
     if tracks.len() != weights.len() {
         return Err(Error::InvalidData(format!(
             "{} tracks for {} weights",
@@ -235,7 +236,7 @@ pub fn fuse(tracks: &[Track], weights: &[f64], switch_rate: f64) -> Result<Fused
             weights.len()
         )));
     }
-    let mut filter = FusionFilter::new(weights.to_vec(), switch_rate, classes_of(tracks))?;
+    let mut filter = FusionFilter::with_transitions(weights.to_vec(), transitions.clone())?;
     let events = merge(tracks);
     let mut run = FusedRun {
         truth: Vec::with_capacity(events.len()),
@@ -252,22 +253,42 @@ pub fn fuse(tracks: &[Track], weights: &[f64], switch_rate: f64) -> Result<Fused
         run.per_frame.push(step.per_frame);
         run.filtered.push(step.filtered);
         run.beliefs.push(filter.log_belief().to_vec());
-        run.steps.push((step.p_stay, step.evidence));
+        run.steps.push((step.dt, step.evidence));
     }
     run.events = events;
     Ok(run)
 }
 
-/// A fused run decided offline: forward-backward marginals' and Viterbi's classes, per
-/// message.
-pub fn smooth(run: &FusedRun) -> Result<(Vec<usize>, Vec<usize>)> {
-    let stays: Vec<f64> = run.steps.iter().map(|s| s.0).collect();
+/// A fused run decided offline over the same `transitions`: forward-backward marginals' and
+/// Viterbi's classes, per message.
+pub fn smooth(run: &FusedRun, transitions: &Transitions) -> Result<(Vec<usize>, Vec<usize>)> {
+    let dts: Vec<f64> = run.steps.iter().map(|s| s.0).collect();
     let lls: Vec<Vec<f64>> = run.steps.iter().map(|s| s.1.clone()).collect();
-    let marginals = forward_backward_steps(&stays, &lls)?;
+    let marginals = forward_backward_timed(transitions, &dts, &lls)?;
     Ok((
         marginals.iter().map(|m| arg_max(m)).collect(),
-        viterbi_steps(&stays, &lls)?,
+        viterbi_timed(transitions, &dts, &lls)?,
     ))
+}
+
+/// Transitions learned from the labelled timelines of `runs` (every message of a run, all
+/// tracks merged in time order, with its fused class), smoothed towards the sticky model of
+/// `prior_rate` ([`Transitions::estimate`]).
+pub fn estimate_transitions(
+    runs: &[Vec<Track>],
+    classes: usize,
+    prior_rate: f64,
+) -> Result<Transitions> {
+    let timelines: Vec<Vec<(f64, Option<usize>)>> = runs
+        .iter()
+        .map(|tracks| {
+            merge(tracks)
+                .into_iter()
+                .map(|(s, i)| (tracks[s].times[i], tracks[s].truth[i]))
+                .collect()
+        })
+        .collect();
+    Transitions::estimate(&timelines, classes, prior_rate)
 }
 
 /// Counts of `decisions` against `run`'s truth, on the messages `keep` accepts (by track).
@@ -332,18 +353,21 @@ mod tests {
                 (1, 4)
             ]
         );
-        let run = fuse(&tracks, &[1.0, 1.0], 0.5).unwrap();
+        let sticky = Transitions::sticky(0.5, 2).unwrap();
+        let run = fuse(&tracks, &[1.0, 1.0], &sticky).unwrap();
         assert_eq!(run.events, events);
         assert_eq!(run.truth.len(), 8);
         // The per-frame decision at (0,1): camera [-2,-1] + laser's latest [-1,-1.8] -> 1;
         // at the laser's next scan [-1,-3] + the camera's [-2,-1]: [-3,-4] -> 0.
         assert_eq!((run.per_frame[3], run.per_frame[4]), (1, 0));
-        let (marginal, path) = smooth(&run).unwrap();
+        let (marginal, path) = smooth(&run, &sticky).unwrap();
         assert_eq!((marginal.len(), path.len()), (8, 8));
         let classes = ClassSet::new(vec!["a".into(), "b".into()]).unwrap();
         let camera_only = score(&classes, &run, &run.per_frame, |s| s == 0);
         assert_eq!(camera_only.total(), 3);
-        assert!(fuse(&tracks, &[1.0], 0.5).is_err());
+        assert!(fuse(&tracks, &[1.0], &sticky).is_err());
+        let learned = estimate_transitions(&[tracks.to_vec()], 2, 0.1).unwrap();
+        assert!(learned.leave_rate[0] > 0.0 && learned.jump[0][1] == 1.0);
     }
 
     #[test]

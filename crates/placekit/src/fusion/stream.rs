@@ -2,38 +2,60 @@
 //! described by its model and fed, at its time stamp, to one [`FusionFilter`] over the fused
 //! classes (what `classify --fusion --bag` and Python's fused stream run).
 
+use std::sync::Arc;
+
 use placekit_core::logspace::{arg_max, normalise_log};
 use placekit_core::{ClassSet, Error, Result};
-use placekit_temporal::FusionFilter;
+use placekit_temporal::{FusionFilter, Transitions};
 
-use super::FusedClasses;
+use super::{FusedClasses, FusionConfig};
 use crate::describe::{Frame, Sense};
 use crate::pipeline::{Describer, Model};
 use crate::stream::FrameOutput;
 
 /// Several models fused frame by frame.
-pub struct FusedStream<'a> {
-    models: Vec<&'a Model>,
+pub struct FusedStream {
+    models: Vec<Arc<Model>>,
     describers: Vec<Describer>,
     fused: FusedClasses,
     filter: FusionFilter,
     ll: Vec<f64>,
 }
 
-impl<'a> FusedStream<'a> {
+impl FusedStream {
+    /// The fusion a [`FusionConfig`] describes: its models loaded, its classes, weights and
+    /// transitions.
+    pub fn from_config(config: &FusionConfig) -> Result<FusedStream> {
+        config.check()?;
+        let models = config
+            .models
+            .iter()
+            .map(|p| crate::model_file::load(p).map(Arc::new))
+            .collect::<Result<Vec<_>>>()?;
+        let refs: Vec<&Model> = models.iter().map(|m| m.as_ref()).collect();
+        let fused = FusedClasses::new(&refs, &config.class_map())?;
+        let transitions = config.transitions(fused.classes.len())?;
+        FusedStream::new(models, fused, &config.weights(), transitions)
+    }
+
     /// A stream over `models` (in the order of `fused`'s columns and of `weights`).
     pub fn new(
-        models: &[&'a Model],
+        models: Vec<Arc<Model>>,
         fused: FusedClasses,
         weights: &[f64],
-        switch_rate: f64,
+        transitions: Transitions,
     ) -> Result<Self> {
-        if models.len() != fused.columns.len() || models.len() != weights.len() {
+        if models.len() != fused.columns.len()
+            || models.len() != weights.len()
+            || transitions.classes() != fused.classes.len()
+        {
             return Err(Error::InvalidData(format!(
-                "{} models, {} class columns and {} weights",
+                "{} models, {} class columns, {} weights and transitions over {} classes for {} fused classes",
                 models.len(),
                 fused.columns.len(),
-                weights.len()
+                weights.len(),
+                transitions.classes(),
+                fused.classes.len()
             )));
         }
         Ok(FusedStream {
@@ -41,8 +63,8 @@ impl<'a> FusedStream<'a> {
                 .iter()
                 .map(|m| m.describer())
                 .collect::<Result<_>>()?,
-            filter: FusionFilter::new(weights.to_vec(), switch_rate, fused.classes.len())?,
-            models: models.to_vec(),
+            filter: FusionFilter::with_transitions(weights.to_vec(), transitions)?,
+            models,
             ll: Vec::new(),
             fused,
         })
@@ -51,6 +73,11 @@ impl<'a> FusedStream<'a> {
     /// The fused classes.
     pub fn classes(&self) -> &ClassSet {
         &self.fused.classes
+    }
+
+    /// Model `k`.
+    pub fn model(&self, k: usize) -> Option<&Model> {
+        self.models.get(k).map(|m| m.as_ref())
     }
 
     /// The sense of model `k`'s frames.
@@ -81,10 +108,11 @@ impl<'a> FusedStream<'a> {
     /// the fused classes: `predicted` from every model's latest frame, `filtered` the fused
     /// belief.
     pub fn push_frame(&mut self, k: usize, time: f64, frame: Frame<'_>) -> Result<FrameOutput> {
-        let model = *self
-            .models
-            .get(k)
-            .ok_or_else(|| Error::InvalidData(format!("no model {k} in the fusion")))?;
+        let model = Arc::clone(
+            self.models
+                .get(k)
+                .ok_or_else(|| Error::InvalidData(format!("no model {k} in the fusion")))?,
+        );
         let d = self.describers[k].describe_frame(model.image_loader(), frame)?;
         let mut ll = std::mem::take(&mut self.ll);
         ll.resize(model.classes().len(), 0.0);
