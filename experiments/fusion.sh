@@ -103,6 +103,12 @@ for seed in 1 2 3; do
     done
 done
 
+echo "## door-triggered resets against CUSUM and the oracle (issue 27, item 6), the laser alone"
+LOGS=()
+for f in "$F/test-tours"/*.txt.gz; do LOGS+=(--laser-log "$f"); done
+pk eval --model "$F/laser.placekit" "${LOGS[@]}" --classes $DR4 \
+    --sweep-window 1,5,10,20,50,100,inf --sweep-reset none,auto,door,oracle
+
 echo "## mean +- sd over the seeds (mean class accuracy, %)"
 python3 - "$F" <<'EOF'
 import json, statistics, sys

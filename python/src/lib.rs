@@ -640,7 +640,7 @@ impl PyModel {
                     )
                 })
                 .collect::<placekit::core::Result<Vec<_>>>()?;
-            window_sweep(&self.inner, &evidence, &settings, scored)
+            window_sweep(&self.inner, &evidence, &settings, scored, None)
         })
     }
 

@@ -810,8 +810,43 @@ fn laser_simulate_train_classify_eval_exploratory_and_compare() {
         &tour,
         "--sweep-window",
         "1,10,inf",
+        "--sweep-reset",
+        "none,door",
     ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
+    // Resets where the scans show a doorway passed: the window restarts there, and so does
+    // the Bayes filter's row of its own.
+    let said = text(&out.stdout);
+    assert!(
+        said.contains("window, reset door") && said.contains("Bayes filter at doors"),
+        "{said}"
+    );
+    let rows: Vec<Vec<f64>> = said
+        .lines()
+        .filter(|l| l.starts_with("window, reset"))
+        .map(|l| {
+            l.split_whitespace()
+                .skip(3)
+                .map(|v| v.parse().unwrap())
+                .collect()
+        })
+        .collect();
+    // L = 1 has nothing to reset; with L = inf the door-cut window is no longer one sum.
+    assert_eq!(rows[0][0], rows[1][0], "{said}");
+    assert_ne!(rows[0][2], rows[1][2], "{said}");
+    // A model's own window cannot reset at doors (the stream has no scans' geometry).
+    let out = placekit(&[
+        "classify",
+        "--model",
+        &model,
+        "--laser-log",
+        &tour,
+        "--integrate",
+        "window:10",
+        "--reset",
+        "door",
+    ]);
+    run::assert_fails(&out, 2, "door resets are found in a run's laser scans");
     // The exploratory protocol, both ways of deciding a room, then their t-test.
     let train = at("train");
     for (decision, json) in [("summary", "s.json"), ("vote", "v.json")] {

@@ -14,6 +14,8 @@
 //! - [`tour`]: seeded random walks inside a room and through doors across rooms;
 //! - [`simulate`]: per-room tours of floor plans and random poses in maps, as DR rows;
 //! - [`recordings`]: batches of worlds walked in parallel and written as DR files (`simulate`);
+//! - [`doorway`]: doorways from a scan's geometry (the free width across the robot), where
+//!   a temporal integrator may restart;
 //! - [`features`]: the single-scan geometric features of Mozos, Stachniss & Burgard (2005);
 //! - [`shop`], [`hoc`]: Uršič et al.'s (2013) hierarchy of rotation-invariant parts and its
 //!   Histogram of Compositions; [`rotation_invariance`]: what a turn of the robot does to both.
@@ -35,6 +37,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod doorway;
 pub mod features;
 pub mod hoc;
 pub mod io;

@@ -373,8 +373,8 @@ impl fmt::Display for WindowLength {
     }
 }
 
-/// When a window restarts: `none`, `oracle` (at true place changes, evaluation only) or
-/// `auto` (a CUSUM change detector).
+/// When a window restarts: `none`, `oracle` (at true place changes, evaluation only), `auto`
+/// (a CUSUM change detector) or `door` (where the laser's geometry shows a doorway passed).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ResetChoice {
     /// Never.
@@ -383,6 +383,9 @@ pub enum ResetChoice {
     Oracle,
     /// When the CUSUM test calls a change (`auto`, also `automatic`).
     Auto,
+    /// Where the robot comes out of a doorway, found in the laser scans' geometry
+    /// (`placekit_laser::doorway`; scans only).
+    Door,
 }
 
 impl ResetChoice {
@@ -392,6 +395,8 @@ impl ResetChoice {
             ResetChoice::None => ResetMode::None,
             ResetChoice::Oracle => ResetMode::Oracle,
             ResetChoice::Auto => ResetMode::Automatic(cusum),
+            // The restarts are the timeline's, cut at the doors (`Sequence::cut_at`).
+            ResetChoice::Door => ResetMode::None,
         }
     }
 }
@@ -404,7 +409,8 @@ impl FromStr for ResetChoice {
             "none" => ResetChoice::None,
             "oracle" => ResetChoice::Oracle,
             "auto" | "automatic" => ResetChoice::Auto,
-            _ => return Err(ParseError::new(s, "none, oracle or auto")),
+            "door" => ResetChoice::Door,
+            _ => return Err(ParseError::new(s, "none, oracle, auto or door")),
         })
     }
 }
@@ -415,6 +421,7 @@ impl fmt::Display for ResetChoice {
             ResetChoice::None => "none",
             ResetChoice::Oracle => "oracle",
             ResetChoice::Auto => "auto",
+            ResetChoice::Door => "door",
         })
     }
 }

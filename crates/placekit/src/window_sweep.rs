@@ -44,6 +44,10 @@ pub struct WindowSweep {
     pub sweep: Vec<SweepSeries>,
     /// The Bayesian filter (p_stay 0.99), for comparison.
     pub bayes_filter: f64,
+    /// The same filter restarted where the robot comes out of a doorway (with `door` among
+    /// the resets).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bayes_filter_door: Option<f64>,
     /// Single frames, no integration.
     pub single_frames: f64,
     /// The window lengths, in order (`inf` for L = ∞).
@@ -82,6 +86,9 @@ impl WindowSweep {
             "Bayes filter p=0.99",
             100.0 * self.bayes_filter
         );
+        if let Some(d) = self.bayes_filter_door {
+            let _ = writeln!(t, "{:<22} {:>7.2}", "Bayes filter at doors", 100.0 * d);
+        }
         let _ = writeln!(
             t,
             "{:<22} {:>7.2}",
@@ -101,6 +108,9 @@ impl WindowSweep {
             .map(|s| (s.integrator.clone(), s.mean_class_accuracy.clone()))
             .collect();
         all.push(("Bayes filter (p_stay 0.99)".into(), flat(self.bayes_filter)));
+        if let Some(d) = self.bayes_filter_door {
+            all.push(("Bayes filter, restarted at doors".into(), flat(d)));
+        }
         all.push(("single frames".into(), flat(self.single_frames)));
         all
     }
@@ -118,13 +128,38 @@ impl WindowSweep {
 
 /// Runs the sweep of `settings` over `evidence` (each sequence with ln P(Z_t | c) per frame,
 /// from [`crate::frames::LabelledFrames::log_likelihoods`]); `scored` as in
-/// [`integrate_sequence`].
+/// [`integrate_sequence`]. The `door` reset needs `doors`: per sequence, per frame, whether
+/// the robot has just come out of a doorway ([`placekit_laser::doorway::door_crossings`]).
 pub fn window_sweep(
     model: &Model,
     evidence: &[(Sequence, Vec<Vec<f64>>)],
     settings: &SweepSettings,
     scored: Option<&[String]>,
+    doors: Option<&[Vec<bool>]>,
 ) -> Result<WindowSweep> {
+    let wants_doors = settings.resets.contains(&ResetChoice::Door);
+    let cut: Option<Vec<(Sequence, Vec<Vec<f64>>)>> = match (wants_doors, doors) {
+        (false, _) => None,
+        (true, None) => {
+            return Err(Error::usage(
+                "--sweep-reset door finds doorways in laser scans: give --laser-log",
+            ))
+        }
+        (true, Some(d)) if d.len() != evidence.len() => {
+            return Err(Error::InvalidData(format!(
+                "door crossings of {} runs for {} runs",
+                d.len(),
+                evidence.len()
+            )))
+        }
+        (true, Some(d)) => Some(
+            evidence
+                .iter()
+                .zip(d)
+                .map(|((seq, lls), cuts)| (seq.cut_at(cuts), lls.clone()))
+                .collect(),
+        ),
+    };
     if evidence.is_empty() {
         return Err(Error::param("sequence", "the sweep needs a sequence"));
     }
@@ -134,7 +169,7 @@ pub fn window_sweep(
             "give at least one window length",
         ));
     }
-    let score = |tm: TemporalModel| -> Result<f64> {
+    let score_on = |evidence: &[(Sequence, Vec<Vec<f64>>)], tm: TemporalModel| -> Result<f64> {
         let mut m = model.clone();
         m.set_temporal(tm)?;
         let mut total = 0.0;
@@ -145,6 +180,7 @@ pub fn window_sweep(
         }
         Ok(total / evidence.len() as f64)
     };
+    let score = |tm: TemporalModel| score_on(evidence, tm);
     let window: Vec<String> = settings.lengths.iter().map(|l| l.to_string()).collect();
     let sweep = settings
         .resets
@@ -154,10 +190,14 @@ pub fn window_sweep(
                 .lengths
                 .iter()
                 .map(|l| {
-                    score(TemporalModel::Window(WindowParams {
+                    let tm = TemporalModel::Window(WindowParams {
                         length: l.0,
                         reset: r.mode(settings.cusum.clone()),
-                    }))
+                    });
+                    match (&cut, r) {
+                        (Some(cut), ResetChoice::Door) => score_on(cut, tm),
+                        _ => score(tm),
+                    }
                 })
                 .collect::<Result<Vec<f64>>>()?;
             Ok(SweepSeries {
@@ -170,6 +210,15 @@ pub fn window_sweep(
     Ok(WindowSweep {
         sweep,
         bayes_filter: score(TemporalModel::BayesFilter(BayesFilterParams::default()))?,
+        bayes_filter_door: cut
+            .as_ref()
+            .map(|cut| {
+                score_on(
+                    cut,
+                    TemporalModel::BayesFilter(BayesFilterParams::default()),
+                )
+            })
+            .transpose()?,
         single_frames: score(TemporalModel::None)?,
         window,
     })

@@ -386,6 +386,28 @@ impl Sequence {
         self.frames.is_empty()
     }
 
+    /// The sequence cut into more segments: a new one also starts at every frame `cuts` marks
+    /// (segments renumbered from 0 in order), so that an integrator restarts there too.
+    pub fn cut_at(&self, cuts: &[bool]) -> Sequence {
+        let mut segment = 0u32;
+        let frames = self
+            .frames
+            .iter()
+            .enumerate()
+            .map(|(i, f)| {
+                if i > 0 && (f.segment != self.frames[i - 1].segment || cuts.get(i) == Some(&true))
+                {
+                    segment += 1;
+                }
+                Frame {
+                    segment,
+                    ..f.clone()
+                }
+            })
+            .collect();
+        Sequence { frames }
+    }
+
     /// The frames of each segment, in order: one range per run of consecutive frames of the
     /// same segment number.
     pub fn segments(&self) -> Vec<std::ops::Range<usize>> {
@@ -596,6 +618,18 @@ mod tests {
             let e = parse(bad).unwrap_err().to_string();
             assert!(e.contains("s.csv:1: time `"), "{e}");
         }
+    }
+
+    #[test]
+    fn cuts_add_segments() {
+        let mut s = Sequence::of_images(&[PathBuf::from("a.jpg"), PathBuf::from("b.jpg")]).unwrap();
+        s.frames.extend(s.frames.clone());
+        s.frames[2].segment = 7;
+        s.frames[3].segment = 7;
+        let cut = s.cut_at(&[false, true, false, false]);
+        let segs: Vec<u32> = cut.frames.iter().map(|f| f.segment).collect();
+        assert_eq!(segs, [0, 1, 2, 2]);
+        assert_eq!(cut.segments(), vec![0..1, 1..2, 2..4]);
     }
 
     #[test]

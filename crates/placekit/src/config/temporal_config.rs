@@ -75,6 +75,12 @@ impl TemporalConfig {
         if self.no_filter {
             return Ok(Some(TemporalModel::None));
         }
+        if self.reset == Some(ResetChoice::Door) {
+            return Err(Error::param(
+                "reset",
+                "door resets are found in a run's laser scans: compare them with eval --sweep-reset door (a model's window resets none, oracle or auto)",
+            ));
+        }
         let reset = self
             .reset
             .unwrap_or(ResetChoice::None)

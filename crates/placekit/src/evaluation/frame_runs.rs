@@ -11,6 +11,7 @@ use placekit_eval::dataset::{ScanSet, Sequence};
 use placekit_eval::plot::{pose_map, timeline, PoseMap};
 use placekit_eval::protocol::aggregate_groups;
 use placekit_eval::report::{Outcome, Section};
+use placekit_laser::doorway::{door_crossings, DoorParams};
 use placekit_temporal::ChangePointParams;
 
 use super::exports::{export_json, numbered, run_reports};
@@ -57,12 +58,18 @@ pub(super) fn evaluate(
     };
     if !r.sweep_window.is_empty() {
         let mut evidence = Vec::with_capacity(frames.len());
+        let mut doors = Vec::with_capacity(frames.len());
         for (_, f) in &frames {
             let lls = f.log_likelihoods(model, progress)?;
             progress.finish();
             evidence.push((f.timeline().into_owned(), lls));
+            if let LabelledFrames::Scans(set) = f {
+                let scans: Vec<&placekit_laser::Scan> = set.scans.iter().collect();
+                doors.push(door_crossings(&scans, &DoorParams::default()));
+            }
         }
-        return sweep(out, model, r, evidence);
+        let doors = (doors.len() == evidence.len()).then_some(doors);
+        return sweep(out, model, r, evidence, doors.as_deref());
     }
     let mut runs = Vec::with_capacity(frames.len());
     for (path, f) in &frames {
@@ -289,6 +296,7 @@ fn sweep(
     model: &Model,
     r: &EvalRequest,
     evidence: Vec<(Sequence, Vec<Vec<f64>>)>,
+    doors: Option<&[Vec<bool>]>,
 ) -> Result<()> {
     let settings = SweepSettings {
         lengths: r.sweep_window.clone(),
@@ -298,7 +306,7 @@ fn sweep(
             threshold: r.train.settings.temporal.cusum_threshold,
         },
     };
-    let report = window_sweep(model, &evidence, &settings, r.classes.names())?;
+    let report = window_sweep(model, &evidence, &settings, r.classes.names(), doors)?;
     let section = report.section();
     if let (
         Some(p),
