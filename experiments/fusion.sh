@@ -68,11 +68,16 @@ tours() {
     done
 }
 
-for seed in 1 2 3; do
-    tours train-tours "$F/rooms6-100" $seed
+# both_tours SEED: TRAIN and TEST get the training and test tours' arguments.
+both_tours() {
+    tours train-tours "$F/rooms6-100" "$1"
     TRAIN=("${TOUR_ARGS[@]}")
-    tours test-tours "$DATA/rooms6/test" $seed
+    tours test-tours "$DATA/rooms6/test" "$1"
     TEST=("${TOUR_ARGS[@]}")
+}
+
+for seed in 1 2 3; do
+    both_tours $seed
     for cam in nb sp; do
         echo "### seed $seed, camera $cam: weights learned on the training tours"
         pk eval --model "$F/camera-$cam.placekit" --model "$F/laser.placekit" \
@@ -87,10 +92,7 @@ done
 echo "## transitions: fixed switch rates (weights learned at each) against transitions learned"
 echo "## from the training tours' labels (issue 27, item 5)"
 for seed in 1 2 3; do
-    tours train-tours "$F/rooms6-100" $seed
-    TRAIN=("${TOUR_ARGS[@]}")
-    tours test-tours "$DATA/rooms6/test" $seed
-    TEST=("${TOUR_ARGS[@]}")
+    both_tours $seed
     for cam in nb sp; do
         for rate in 0.025 0.05 0.1005 0.2 0.4 learned; do
             if [ $rate = learned ]; then opts=(--learn-transitions); else opts=(--switch-rate $rate); fi
@@ -99,6 +101,22 @@ for seed in 1 2 3; do
                 --save-fusion "$F/fusion-$cam-$seed-$rate.toml" >/dev/null
             pk eval --fusion "$F/fusion-$cam-$seed-$rate.toml" "${TEST[@]}" \
                 --json "$F/test-$cam-$seed-$rate.json" >/dev/null
+        done
+    done
+done
+
+echo "## informative-frame weighting (issue 27, item 7): each frame's evidence scaled by"
+echo "## 1 - H(posterior) / ln K, the weights learned with it"
+for seed in 1 2 3; do
+    both_tours $seed
+    for cam in nb sp; do
+        for senses in camera camera,laser; do
+            name=entropy-${senses/,/-}
+            pk eval --model "$F/camera-$cam.placekit" --model "$F/laser.placekit" \
+                --class-map entrance_hall=corridor "${TRAIN[@]}" --entropy-weighting $senses \
+                --save-fusion "$F/fusion-$cam-$seed-$name.toml" >/dev/null
+            pk eval --fusion "$F/fusion-$cam-$seed-$name.toml" "${TEST[@]}" \
+                --json "$F/test-$cam-$seed-$name.json" >/dev/null
         done
     done
 done
@@ -122,9 +140,9 @@ for cam in ["nb", "sp"]:
             v = [100 * r["rows"][i][key] for r in runs]
             cells.append(f"{statistics.mean(v):.2f} +- {statistics.stdev(v):.2f}")
         print(f"| {row['name']} | " + " | ".join(cells) + " |")
-print("transitions (test tours; the weighted fusion, and each sense alone, filtered / smoothed):")
+print("transitions and entropy weighting (test tours; camera, laser, weighted fusion: filtered / smoothed):")
 for cam in ["nb", "sp"]:
-    for rate in ["0.025", "0.05", "0.1005", "0.2", "0.4", "learned"]:
+    for rate in ["0.025", "0.05", "0.1005", "0.2", "0.4", "learned", "entropy-camera", "entropy-camera-laser"]:
         runs = [json.load(open(f"{d}/test-{cam}-{s}-{rate}.json")) for s in (1, 2, 3)]
         cells = []
         for i in (0, 1, 3):

@@ -10,6 +10,11 @@
 //! it a log-linear pool (Genest & Zidek 1986), which discounts a sensor whose evidence is
 //! over-confident or correlated with another's.
 //!
+//! A frame's evidence may also count by how informative the frame is ([`FrameWeighting`],
+//! issue 27, item 7): a blurred view or a close-up of a wall gives a flat posterior, and its
+//! evidence is scaled by 1 - H(p) / ln K (p the frame's own posterior), so that it moves the
+//! belief less than a sharp view of the room.
+//!
 //! The filter also keeps each sensor's latest evidence: their weighted sum is the fused
 //! decision *per frame* (no memory beyond one message per sensor), the baseline the filter
 //! is measured against.
@@ -17,7 +22,46 @@
 use placekit_core::logspace::{arg_max, normalise_log};
 use placekit_core::{Error, Result};
 
+use serde::{Deserialize, Serialize};
+
 use crate::transitions::Transitions;
+
+/// How much of each frame's evidence counts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FrameWeighting {
+    /// Every frame fully (its sensor's weight only).
+    #[default]
+    Uniform,
+    /// Scaled by the frame's informativeness, 1 - H(p) / ln K ([`informativeness`]).
+    Entropy,
+}
+
+impl FrameWeighting {
+    /// True for [`FrameWeighting::Uniform`].
+    pub fn is_uniform(&self) -> bool {
+        *self == FrameWeighting::Uniform
+    }
+}
+
+/// 1 - H(p) / ln K for the posterior p of log-likelihoods `ll` (uniform prior): 1 for a frame
+/// sure of one class, 0 for a flat one (and for one class).
+pub fn informativeness(ll: &[f64]) -> f64 {
+    let k = ll.len();
+    let top = ll.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if k < 2 || !top.is_finite() {
+        return if k < 2 { 0.0 } else { 1.0 };
+    }
+    let e: Vec<f64> = ll.iter().map(|v| (v - top).exp()).collect();
+    let z: f64 = e.iter().sum();
+    let h: f64 = e
+        .iter()
+        .map(|x| x / z)
+        .filter(|p| *p > 0.0)
+        .map(|p| -p * p.ln())
+        .sum();
+    (1.0 - h / (k as f64).ln()).clamp(0.0, 1.0)
+}
 
 /// What one message did to the fused belief.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,6 +80,7 @@ pub struct FusedStep {
 #[derive(Clone, Debug)]
 pub struct FusionFilter {
     weights: Vec<f64>,
+    weighting: Vec<FrameWeighting>,
     transitions: Transitions,
     log_belief: Vec<f64>,
     latest: Vec<Option<Vec<f64>>>,
@@ -66,11 +111,21 @@ impl FusionFilter {
         let k = transitions.classes();
         Ok(FusionFilter {
             latest: vec![None; weights.len()],
+            weighting: vec![FrameWeighting::Uniform; weights.len()],
             weights,
             log_belief: vec![-(k as f64).ln(); k],
             transitions,
             last_time: None,
         })
+    }
+
+    /// The filter with each sensor's frames counted as its `weighting` says (one per sensor;
+    /// missing ones uniform).
+    pub fn with_weighting(mut self, weighting: &[FrameWeighting]) -> Self {
+        for (w, &v) in self.weighting.iter_mut().zip(weighting) {
+            *w = v;
+        }
+        self
     }
 
     /// The sensors' weights.
@@ -119,7 +174,11 @@ impl FusionFilter {
                 "a frame likelihood is NaN or +infinity".into(),
             ));
         }
-        // A weight of 0 ignores the sensor; 0 * -inf would be NaN.
+        let w = match self.weighting[sensor] {
+            FrameWeighting::Uniform => w,
+            FrameWeighting::Entropy => w * informativeness(ll),
+        };
+        // A weight of 0 ignores the sensor (or the frame); 0 * -inf would be NaN.
         let evidence: Vec<f64> = ll
             .iter()
             .map(|&v| if w == 0.0 { 0.0 } else { w * v })
@@ -228,6 +287,25 @@ mod tests {
         assert!(b[2] > b[0] && b[0] > b[1], "{b:?}");
         assert!(f.push(0, 4.0, &[0.0, 0.0]).is_err());
         assert!(f.push(0, 4.0, &[f64::NAN, 0.0, 0.0]).is_err());
+    }
+
+    #[test]
+    fn flat_frames_count_less_under_entropy_weighting() {
+        assert!(informativeness(&[-1.0, -1.0, -1.0]).abs() < 1e-12);
+        assert!((informativeness(&[0.0, f64::NEG_INFINITY]) - 1.0).abs() < 1e-12);
+        let mid = informativeness(&[0.0, -1.0, -2.0]);
+        assert!(mid > 0.0 && mid < 1.0, "{mid}");
+        let mut f = FusionFilter::new(vec![1.0], 0.0, 3)
+            .unwrap()
+            .with_weighting(&[FrameWeighting::Entropy]);
+        let flat = f.push(0, 0.0, &[-1.0, -1.0, -1.0]).unwrap();
+        assert!(
+            flat.evidence.iter().all(|e| e.abs() < 1e-12),
+            "{:?}",
+            flat.evidence
+        );
+        let sharp = f.push(0, 0.1, &[0.0, -9.0, -9.0]).unwrap();
+        assert!(sharp.evidence[1] < -8.0, "{:?}", sharp.evidence);
     }
 
     #[test]

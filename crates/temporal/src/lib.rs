@@ -17,7 +17,7 @@ mod transitions;
 mod window;
 
 pub use bayes_filter::{stay_probability, BayesFilter, BayesFilterParams};
-pub use fusion_filter::{FusedStep, FusionFilter};
+pub use fusion_filter::{informativeness, FrameWeighting, FusedStep, FusionFilter};
 pub use integrator::TemporalIntegrator;
 pub use smoothing::{
     forward_backward, forward_backward_steps, forward_backward_timed, viterbi, viterbi_steps,

@@ -24,7 +24,7 @@ use crate::frames::LabelledFrames;
 use crate::fusion::{self, FusedClasses, FusedRun, FusionConfig, Track};
 use crate::progress::Progress;
 use crate::{model_file, Model, Sense};
-use placekit_temporal::Transitions;
+use placekit_temporal::{FrameWeighting, Transitions};
 
 /// Every model's track of every tour: `runs[tour][model]`.
 fn tracks(
@@ -204,6 +204,7 @@ struct FusionJson {
     learned_weights: Option<Vec<f64>>,
     switch_rate: f64,
     transitions: Option<Transitions>,
+    frame_weighting: Vec<FrameWeighting>,
     tours: usize,
     rows: Vec<RowJson>,
 }
@@ -261,8 +262,25 @@ pub(super) fn evaluate(out: &mut Outcome, r: &EvalRequest, progress: &dyn Progre
         config.transitions = Some(fusion::estimate_transitions(&runs, k, config.switch_rate)?);
     }
     let transitions = config.transitions(k)?;
+    if !r.entropy_weighting.is_empty() {
+        config.frame_weighting = models
+            .iter()
+            .map(|(_, m)| {
+                let sense = match m.descriptor().sense() {
+                    Sense::Camera => "camera",
+                    Sense::Laser => "laser",
+                };
+                if r.entropy_weighting.iter().any(|s| s == sense) {
+                    FrameWeighting::Entropy
+                } else {
+                    FrameWeighting::Uniform
+                }
+            })
+            .collect();
+    }
+    let weighting = config.frame_weighting.clone();
     let learned = match &r.save_fusion {
-        Some(_) => Some(fusion::learn_weights(&runs, &transitions)?),
+        Some(_) => Some(fusion::learn_weights(&runs, &transitions, &weighting)?),
         None => None,
     };
     let weights = config.weights();
@@ -318,11 +336,16 @@ pub(super) fn evaluate(out: &mut Outcome, r: &EvalRequest, progress: &dyn Progre
     let mut first_run_plot = None;
     for (t, tracks) in runs.iter().enumerate() {
         for (k, track) in tracks.iter().enumerate() {
-            let alone = fusion::fuse(std::slice::from_ref(track), &[1.0], &transitions)?;
+            let alone = fusion::fuse(
+                std::slice::from_ref(track),
+                &[1.0],
+                &transitions,
+                &weighting[k.min(weighting.len())..],
+            )?;
             rows[k].add(&alone, &transitions, |_| true)?;
         }
         for (j, (_, w)) in weighted.iter().enumerate() {
-            let run = fusion::fuse(tracks, w, &transitions)?;
+            let run = fusion::fuse(tracks, w, &transitions, &weighting)?;
             rows[models.len() + j].add(&run, &transitions, |_| true)?;
             if j == best {
                 for k in 0..models.len() {
@@ -389,6 +412,7 @@ pub(super) fn evaluate(out: &mut Outcome, r: &EvalRequest, progress: &dyn Progre
             learned_weights: learned,
             switch_rate: config.switch_rate,
             transitions: config.transitions.clone(),
+            frame_weighting: config.frame_weighting.clone(),
             tours: runs.len(),
             rows: rows.iter().map(RowJson::from).collect(),
         },

@@ -100,6 +100,11 @@ pub struct EvalRequest {
     /// (and instead of its learned transitions) [default: 0.1005, p_stay 0.99 per 0.1 s].
     #[cfg_attr(feature = "cli", arg(long))]
     pub switch_rate: Option<f64>,
+    /// Fusion: the senses (camera, laser) whose frames count by how informative they are (1 -
+    /// the entropy of the frame's own posterior / ln K: a blurred view or a close-up moves the
+    /// belief less); --save-fusion keeps the choice.
+    #[cfg_attr(feature = "cli", arg(long, value_delimiter = ',', value_parser = ["camera", "laser"]))]
+    pub entropy_weighting: Vec<String>,
     /// Test images (DIR/test/<class>/* or DIR/<class>/*), or the protocol's data.
     #[cfg_attr(feature = "cli", arg(long))]
     pub data: Option<PathBuf>,
@@ -194,6 +199,7 @@ impl Default for EvalRequest {
             save_fusion: None,
             learn_transitions: false,
             switch_rate: None,
+            entropy_weighting: Vec::new(),
             data: None,
             sequence: Vec::new(),
             protocol: None,
@@ -285,7 +291,12 @@ pub fn evaluate(r: &EvalRequest, out: &mut Outcome, progress: &dyn Progress) -> 
         Some(protocol) => return image_protocols::run(protocol, out, r, progress),
         None => {}
     }
-    if r.model.len() > 1 || r.fusion.is_some() || r.save_fusion.is_some() || r.learn_transitions {
+    if r.model.len() > 1
+        || r.fusion.is_some()
+        || r.save_fusion.is_some()
+        || r.learn_transitions
+        || !r.entropy_weighting.is_empty()
+    {
         return fusion_runs::evaluate(out, r, progress);
     }
     let model_path = r.model.first().ok_or_else(|| {

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 use placekit_core::{Error, Result};
 use placekit_eval::dataset::sequence::relative_path;
-use placekit_temporal::Transitions;
+use placekit_temporal::{FrameWeighting, Transitions};
 use serde::{Deserialize, Serialize};
 
 use crate::config::read_config_text;
@@ -48,6 +48,10 @@ pub struct FusionConfig {
     /// `switch_rate`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub transitions: Option<Transitions>,
+    /// Per model, how much of each of its frames' evidence counts: `uniform` (by default),
+    /// or `entropy` (scaled by the frame's informativeness); empty: all uniform.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub frame_weighting: Vec<FrameWeighting>,
 }
 
 impl FusionConfig {
@@ -59,6 +63,7 @@ impl FusionConfig {
             switch_rate: DEFAULT_SWITCH_RATE,
             class_map: BTreeMap::new(),
             transitions: None,
+            frame_weighting: Vec::new(),
         }
     }
 
@@ -145,6 +150,16 @@ impl FusionConfig {
                 format!("weight {w}: finite and >= 0"),
             ));
         }
+        if self.frame_weighting.len() > self.models.len() {
+            return Err(Error::param(
+                "fusion",
+                format!(
+                    "{} frame weightings for {} models",
+                    self.frame_weighting.len(),
+                    self.models.len()
+                ),
+            ));
+        }
         placekit_temporal::stay_probability(self.switch_rate, 0.0)?;
         self.transitions.as_ref().map_or(Ok(()), Transitions::check)
     }
@@ -204,6 +219,8 @@ mod tests {
         c.weights = vec![0.5, 1.25];
         c.class_map
             .insert("entrance_hall".into(), "corridor".into());
+        c.frame_weighting = vec![FrameWeighting::Entropy, FrameWeighting::Uniform];
+        c.transitions = Some(Transitions::sticky(0.2, 3).unwrap());
         let path = dir.path().join("fusion.toml");
         c.write(&path).unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
@@ -211,6 +228,12 @@ mod tests {
         let back = FusionConfig::read(&path).unwrap();
         assert_eq!(back.weights, c.weights);
         assert_eq!(back.class_map, c.class_map);
+        assert_eq!(back.frame_weighting, c.frame_weighting);
+        assert_eq!(back.transitions, c.transitions);
+        assert!(
+            text.contains("frame_weighting = [\"entropy\", \"uniform\"]"),
+            "{text}"
+        );
         assert_eq!(back.switch_rate, DEFAULT_SWITCH_RATE);
         assert_eq!(
             std::fs::canonicalize(&back.models[1]).unwrap(),
@@ -231,6 +254,14 @@ mod tests {
             ("models = [\"a\"]\nswitch_rate = -1.0\n", "switch-rate"),
             ("models = [\"a\"]\nwieghts = [1.0]\n", "unknown field"),
             ("models = 3\n", "invalid type"),
+            (
+                "models = [\"a\"]\nframe_weighting = [\"entropy\", \"entropy\"]\n",
+                "2 frame weightings for 1 models",
+            ),
+            (
+                "models = [\"a\"]\nframe_weighting = [\"sharp\"]\n",
+                "unknown variant",
+            ),
         ] {
             let p = dir.path().join("f.toml");
             std::fs::write(&p, text).unwrap();

@@ -29,7 +29,9 @@ use placekit_core::logspace::arg_max;
 use placekit_core::{ClassSet, Error, Result};
 use placekit_eval::dataset::Sequence;
 use placekit_eval::metrics::Confusion;
-use placekit_temporal::{forward_backward_timed, viterbi_timed, FusionFilter, Transitions};
+use placekit_temporal::{
+    forward_backward_timed, viterbi_timed, FrameWeighting, FusionFilter, Transitions,
+};
 
 use crate::pipeline::Model;
 
@@ -227,8 +229,14 @@ pub fn merge(tracks: &[Track]) -> Vec<(usize, usize)> {
 }
 
 /// Fuses one run of `tracks` (one track per model, same order as `weights`) from a uniform
-/// prior, predicting over `transitions` between messages.
-pub fn fuse(tracks: &[Track], weights: &[f64], transitions: &Transitions) -> Result<FusedRun> {
+/// prior, predicting over `transitions` between messages, each model's frames counted as
+/// its `weighting` says (missing ones uniform).
+pub fn fuse(
+    tracks: &[Track],
+    weights: &[f64],
+    transitions: &Transitions,
+    weighting: &[FrameWeighting],
+) -> Result<FusedRun> {
     if tracks.len() != weights.len() {
         return Err(Error::InvalidData(format!(
             "{} tracks for {} weights",
@@ -236,7 +244,8 @@ pub fn fuse(tracks: &[Track], weights: &[f64], transitions: &Transitions) -> Res
             weights.len()
         )));
     }
-    let mut filter = FusionFilter::with_transitions(weights.to_vec(), transitions.clone())?;
+    let mut filter = FusionFilter::with_transitions(weights.to_vec(), transitions.clone())?
+        .with_weighting(weighting);
     let events = merge(tracks);
     let mut run = FusedRun {
         truth: Vec::with_capacity(events.len()),
@@ -354,7 +363,7 @@ mod tests {
             ]
         );
         let sticky = Transitions::sticky(0.5, 2).unwrap();
-        let run = fuse(&tracks, &[1.0, 1.0], &sticky).unwrap();
+        let run = fuse(&tracks, &[1.0, 1.0], &sticky, &[]).unwrap();
         assert_eq!(run.events, events);
         assert_eq!(run.truth.len(), 8);
         // The per-frame decision at (0,1): camera [-2,-1] + laser's latest [-1,-1.8] -> 1;
@@ -365,7 +374,9 @@ mod tests {
         let classes = ClassSet::new(vec!["a".into(), "b".into()]).unwrap();
         let camera_only = score(&classes, &run, &run.per_frame, |s| s == 0);
         assert_eq!(camera_only.total(), 3);
-        assert!(fuse(&tracks, &[1.0], &sticky).is_err());
+        assert!(fuse(&tracks, &[1.0], &sticky, &[]).is_err());
+        let flat = fuse(&tracks, &[1.0, 1.0], &sticky, &[FrameWeighting::Entropy; 2]).unwrap();
+        assert_eq!(flat.events, run.events);
         let learned = estimate_transitions(&[tracks.to_vec()], 2, 0.1).unwrap();
         assert!(learned.leave_rate[0] > 0.0 && learned.jump[0][1] == 1.0);
     }

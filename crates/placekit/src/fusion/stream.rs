@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use placekit_core::logspace::{arg_max, normalise_log};
 use placekit_core::{ClassSet, Error, Result};
-use placekit_temporal::{FusionFilter, Transitions};
+use placekit_temporal::{FrameWeighting, FusionFilter, Transitions};
 
 use super::{FusedClasses, FusionConfig};
 use crate::describe::{Frame, Sense};
@@ -35,7 +35,16 @@ impl FusedStream {
         let refs: Vec<&Model> = models.iter().map(|m| m.as_ref()).collect();
         let fused = FusedClasses::new(&refs, &config.class_map())?;
         let transitions = config.transitions(fused.classes.len())?;
-        FusedStream::new(models, fused, &config.weights(), transitions)
+        Ok(
+            FusedStream::new(models, fused, &config.weights(), transitions)?
+                .with_weighting(&config.frame_weighting),
+        )
+    }
+
+    /// The stream with each model's frames counted as its `weighting` says.
+    pub fn with_weighting(mut self, weighting: &[FrameWeighting]) -> Self {
+        self.filter = self.filter.with_weighting(weighting);
+        self
     }
 
     /// A stream over `models` (in the order of `fused`'s columns and of `weights`).

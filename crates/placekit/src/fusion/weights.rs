@@ -10,7 +10,7 @@
 //! Deterministic: runs are fused in parallel and their sums added in order.
 
 use placekit_core::{Error, Result};
-use placekit_temporal::{FusionFilter, Transitions};
+use placekit_temporal::{FrameWeighting, FusionFilter, Transitions};
 use rayon::prelude::*;
 
 use super::{merge, Track};
@@ -25,11 +25,13 @@ pub fn fused_nll(
     runs: &[Vec<Track>],
     weights: &[f64],
     transitions: &Transitions,
+    weighting: &[FrameWeighting],
 ) -> Result<(f64, usize)> {
     let parts: Vec<Result<(f64, usize)>> = runs
         .par_iter()
         .map(|tracks| {
-            let mut filter = FusionFilter::with_transitions(weights.to_vec(), transitions.clone())?;
+            let mut filter = FusionFilter::with_transitions(weights.to_vec(), transitions.clone())?
+                .with_weighting(weighting);
             let (mut sum, mut n) = (0.0, 0);
             for (s, i) in merge(tracks) {
                 let t = &tracks[s];
@@ -58,7 +60,11 @@ pub fn fused_nll(
 
 /// Weights for the models of `runs` (one track per model in each run) minimising
 /// [`fused_nll`].
-pub fn learn_weights(runs: &[Vec<Track>], transitions: &Transitions) -> Result<Vec<f64>> {
+pub fn learn_weights(
+    runs: &[Vec<Track>],
+    transitions: &Transitions,
+    weighting: &[FrameWeighting],
+) -> Result<Vec<f64>> {
     let models = runs.first().map_or(0, Vec::len);
     if models == 0 || runs.iter().any(|r| r.len() != models) {
         return Err(Error::InvalidData(
@@ -66,7 +72,7 @@ pub fn learn_weights(runs: &[Vec<Track>], transitions: &Transitions) -> Result<V
         ));
     }
     let mut w = vec![1.0; models];
-    let objective = |w: &[f64]| fused_nll(runs, w, transitions).map(|r| r.0);
+    let objective = |w: &[f64]| fused_nll(runs, w, transitions, weighting).map(|r| r.0);
     let mut best = objective(&w)?;
     for _sweep in 0..3 {
         for s in 0..models {
@@ -147,12 +153,16 @@ mod tests {
             })
             .collect();
         let sticky = Transitions::sticky(0.1, 3).unwrap();
-        let w = learn_weights(&runs, &sticky).unwrap();
+        let w = learn_weights(&runs, &sticky, &[]).unwrap();
         assert!(w[1] < w[0] / 2.0, "{w:?}");
-        let ones = fused_nll(&runs, &[1.0, 1.0], &sticky).unwrap().0;
-        let learned = fused_nll(&runs, &w, &sticky).unwrap().0;
+        let ones = fused_nll(&runs, &[1.0, 1.0], &sticky, &[]).unwrap().0;
+        let learned = fused_nll(&runs, &w, &sticky, &[]).unwrap().0;
         assert!(learned < ones, "{learned} !< {ones}");
-        assert_eq!(learn_weights(&runs, &sticky).unwrap(), w, "deterministic");
+        assert_eq!(
+            learn_weights(&runs, &sticky, &[]).unwrap(),
+            w,
+            "deterministic"
+        );
     }
 
     #[test]
@@ -160,6 +170,6 @@ mod tests {
         let x = golden_section(|x| Ok((x - 1.3) * (x - 1.3)), (0.0, 4.0), 1e-6).unwrap();
         assert!((x - 1.3).abs() < 1e-5);
         assert!(golden_section(|_| Err(Error::InvalidData("x".into())), (0.0, 1.0), 1e-3).is_err());
-        assert!(learn_weights(&[], &Transitions::sticky(0.1, 2).unwrap()).is_err());
+        assert!(learn_weights(&[], &Transitions::sticky(0.1, 2).unwrap(), &[]).is_err());
     }
 }
