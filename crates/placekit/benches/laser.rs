@@ -11,18 +11,19 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
+mod laser_models;
+
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use laser_models::{model, room_tours};
 use placekit::eval::dataset::ScanSet;
 use placekit::experiment::{self, train_scan_set};
 use placekit::laser::io::carmen::CarmenOptions;
 use placekit::laser::sensor::SensorModel;
-use placekit::laser::simulate::{simulate_rooms, RoomsParams};
-use placekit::laser::tour::TourParams;
 use placekit::laser::world::{floorplan, generated, labelled_map, World};
 use placekit::laser::{Pose, Scan};
-use placekit::{Model, NoProgress, TrainParams};
+use placekit::{NoProgress, TrainParams};
 use placekit_core::SplitMix64;
 
 fn data() -> std::path::PathBuf {
@@ -60,52 +61,6 @@ fn apartment() -> World {
     let mut w = floorplan::build(&generated::apartment(7), "a", &p).unwrap();
     w.set_doors_open(true);
     w
-}
-
-/// Room tours (doors closed) of generated apartments `apartments`, one group per room.
-fn room_tours(apartments: std::ops::Range<u64>) -> ScanSet {
-    let mut set = ScanSet::default();
-    for a in apartments {
-        let p = floorplan::FloorplanParams {
-            scale: Some(1.0),
-            ..Default::default()
-        };
-        let mut w = floorplan::build(&generated::apartment(a), "a", &p).unwrap();
-        let rp = RoomsParams {
-            tour: TourParams {
-                seed: a,
-                ..TourParams::default()
-            },
-            ..RoomsParams::default()
-        };
-        for room in simulate_rooms(&mut w, &rp).unwrap().0 {
-            let g = set.groups.len();
-            set.groups.push(room.region.clone());
-            for r in room.rows {
-                set.scans.push(r.scan);
-                set.labels.push(Some(r.room));
-                set.group.push(g);
-            }
-        }
-    }
-    set
-}
-
-/// A Mozos + AdaBoost model trained on room tours of generated apartments, and test scans.
-fn model() -> (Model, Vec<Scan>) {
-    let classes =
-        placekit::core::ClassSet::new(generated::CATEGORIES.map(String::from).to_vec()).unwrap();
-    let set = room_tours(0..6);
-    let m = train_scan_set(
-        &TrainParams::mozos_adaboost(),
-        &set,
-        &classes,
-        2,
-        &NoProgress,
-    )
-    .unwrap();
-    let test = set.scans.iter().step_by(97).take(64).cloned().collect();
-    (m, test)
 }
 
 fn bench(c: &mut Criterion) {
