@@ -138,7 +138,8 @@ pub fn window_sweep(
     doors: Option<&[Vec<bool>]>,
 ) -> Result<WindowSweep> {
     let wants_doors = settings.resets.contains(&ResetChoice::Door);
-    let cut: Option<Vec<(Sequence, Vec<Vec<f64>>)>> = match (wants_doors, doors) {
+    // The timelines cut at the doors (the evidence is the same: only the restarts differ).
+    let cut: Option<Vec<Sequence>> = match (wants_doors, doors) {
         (false, _) => None,
         (true, None) => {
             return Err(Error::usage(
@@ -156,7 +157,7 @@ pub fn window_sweep(
             evidence
                 .iter()
                 .zip(d)
-                .map(|((seq, lls), cuts)| (seq.cut_at(cuts), lls.clone()))
+                .map(|((seq, _), cuts)| seq.cut_at(cuts))
                 .collect(),
         ),
     };
@@ -169,18 +170,21 @@ pub fn window_sweep(
             "give at least one window length",
         ));
     }
-    let score_on = |evidence: &[(Sequence, Vec<Vec<f64>>)], tm: TemporalModel| -> Result<f64> {
+    // `timelines[i]` is the i-th sequence's timeline: its own, or cut at the doors.
+    let score_on = |timelines: &[&Sequence], tm: TemporalModel| -> Result<f64> {
         let mut m = model.clone();
         m.set_temporal(tm)?;
         let mut total = 0.0;
-        for (seq, lls) in evidence {
-            total += integrate_sequence(&m, seq, lls, scored)?
+        for (i, (_, lls)) in evidence.iter().enumerate() {
+            total += integrate_sequence(&m, timelines[i], lls, scored)?
                 .filtered
                 .mean_class_accuracy();
         }
         Ok(total / evidence.len() as f64)
     };
-    let score = |tm: TemporalModel| score_on(evidence, tm);
+    let own: Vec<&Sequence> = evidence.iter().map(|(seq, _)| seq).collect();
+    let cut: Option<Vec<&Sequence>> = cut.as_ref().map(|c| c.iter().collect());
+    let score = |tm: TemporalModel| score_on(&own, tm);
     let window: Vec<String> = settings.lengths.iter().map(|l| l.to_string()).collect();
     let sweep = settings
         .resets

@@ -75,24 +75,6 @@ impl BayesFilter {
     }
 }
 
-impl BayesFilter {
-    /// Changes P(X_t = X_{t-1}) for the next updates, the belief kept: an asynchronous
-    /// filter's stay probability depends on the time since its last message
-    /// ([`stay_probability`]).
-    pub fn set_p_stay(&mut self, p_stay: f64) -> Result<()> {
-        let params = BayesFilterParams { p_stay };
-        params.check()?;
-        let classes = self.log_belief.len();
-        self.ln_stay = p_stay.ln();
-        self.ln_move = if classes > 1 {
-            ((1.0 - p_stay) / (classes - 1) as f64).ln()
-        } else {
-            f64::NEG_INFINITY
-        };
-        Ok(())
-    }
-}
-
 /// P(X_t = X_{t-1}) over `dt` seconds for a robot that leaves its place `switch_rate` times a
 /// second on average (a Poisson process of place changes): exp(-switch_rate * dt). A filter
 /// fed at `hz` frames a second with a fixed p_e has switch_rate = -hz ln p_e (p_e = 0.99 at

@@ -19,9 +19,6 @@ mod window;
 pub use bayes_filter::{stay_probability, BayesFilter, BayesFilterParams};
 pub use fusion_filter::{informativeness, FrameWeighting, FusedStep, FusionFilter};
 pub use integrator::TemporalIntegrator;
-pub use smoothing::{
-    forward_backward, forward_backward_steps, forward_backward_timed, viterbi, viterbi_steps,
-    viterbi_timed,
-};
+pub use smoothing::{forward_backward, forward_backward_timed, viterbi, viterbi_timed};
 pub use transitions::Transitions;
 pub use window::{ChangePointParams, ResetMode, WindowIntegrator, WindowParams};

@@ -30,20 +30,6 @@ fn log_transitions(params: &BayesFilterParams, classes: usize) -> Result<(f64, f
     Ok((params.p_stay.ln(), ln_move))
 }
 
-/// ln p_e and ln q of every step, `p_stay` checked to have one value per frame.
-fn step_transitions(p_stay: &[f64], frames: usize, classes: usize) -> Result<Vec<(f64, f64)>> {
-    if p_stay.len() != frames {
-        return Err(Error::InvalidData(format!(
-            "{} stay probabilities for {frames} frames",
-            p_stay.len()
-        )));
-    }
-    p_stay
-        .iter()
-        .map(|&p| log_transitions(&BayesFilterParams { p_stay: p }, classes))
-        .collect()
-}
-
 /// The number of classes of `lls`, every row checked: as long as the first, no NaN, no +inf.
 fn classes_of(lls: &[Vec<f64>]) -> Result<usize> {
     let k = lls.first().map_or(0, Vec::len);
@@ -67,23 +53,15 @@ fn classes_of(lls: &[Vec<f64>]) -> Result<usize> {
 /// at its first frame), each row normalised. `lls` holds each frame's log-likelihoods
 /// ln P(Z_t | X_t), one per class. The last row is the filter's own belief.
 pub fn forward_backward(params: &BayesFilterParams, lls: &[Vec<f64>]) -> Result<Vec<Vec<f64>>> {
-    forward_backward_steps(&vec![params.p_stay; lls.len()], lls)
-}
-
-/// [`forward_backward`] with a stay probability per step: `p_stay[t]` is P(X_t = X_t-1) into
-/// frame `t` (`p_stay[0]` is not used), e.g. from the time between asynchronous messages
-/// ([`crate::stay_probability`]).
-pub fn forward_backward_steps(p_stay: &[f64], lls: &[Vec<f64>]) -> Result<Vec<Vec<f64>>> {
     let k = classes_of(lls)?;
     if lls.is_empty() {
         return Ok(Vec::new());
     }
-    let steps = step_transitions(p_stay, lls.len(), k)?;
+    let (ln_stay, ln_move) = log_transitions(params, k)?;
     // Forward: the filter, frame by frame.
-    let mut filter = BayesFilter::new(&BayesFilterParams { p_stay: p_stay[0] }, k)?;
+    let mut filter = BayesFilter::new(params, k)?;
     let mut marginals = Vec::with_capacity(lls.len());
-    for (row, &p) in lls.iter().zip(p_stay) {
-        filter.set_p_stay(p)?;
+    for row in lls {
         marginals.push(filter.update(row)?.to_vec());
     }
     // Backward: ln β_t(x') = ln Σ_x P(x | x') P(Z_t+1 | x) β_t+1(x), renormalised (a constant
@@ -91,7 +69,6 @@ pub fn forward_backward_steps(p_stay: &[f64], lls: &[Vec<f64>]) -> Result<Vec<Ve
     let mut beta = vec![0.0; k];
     let mut weights = vec![0.0; k];
     for t in (0..lls.len() - 1).rev() {
-        let (ln_stay, ln_move) = steps[t + 1];
         for ((w, &ll), &b) in weights.iter_mut().zip(&lls[t + 1]).zip(&beta) {
             *w = ll + b;
         }
@@ -128,22 +105,16 @@ pub fn forward_backward_steps(p_stay: &[f64], lls: &[Vec<f64>]) -> Result<Vec<Ve
 /// frame) given each frame's log-likelihoods: Viterbi's path. Ties go to the lower class index
 /// (and, between staying and moving, to staying), so the path is deterministic.
 pub fn viterbi(params: &BayesFilterParams, lls: &[Vec<f64>]) -> Result<Vec<usize>> {
-    viterbi_steps(&vec![params.p_stay; lls.len()], lls)
-}
-
-/// [`viterbi`] with a stay probability per step, as [`forward_backward_steps`].
-pub fn viterbi_steps(p_stay: &[f64], lls: &[Vec<f64>]) -> Result<Vec<usize>> {
     let k = classes_of(lls)?;
     if lls.is_empty() {
         return Ok(Vec::new());
     }
-    let steps = step_transitions(p_stay, lls.len(), k)?;
+    let (ln_stay, ln_move) = log_transitions(params, k)?;
     let mut delta: Vec<f64> = lls[0].clone();
     let mut next = vec![0.0; k];
     // back[t * k + x]: the class at t - 1 on the best path into x at t.
     let mut back = vec![0u32; lls.len() * k];
     for (t, row) in lls.iter().enumerate().skip(1) {
-        let (ln_stay, ln_move) = steps[t];
         // The best and second-best predecessors: the best other than x is one of them.
         let (mut best, mut second) = (0usize, usize::MAX);
         for x in 1..k {
@@ -389,33 +360,32 @@ mod tests {
     }
 
     #[test]
-    fn per_step_stays_are_those_of_brute_force_enumeration() {
+    fn timed_sticky_smoothing_is_brute_force_enumeration_with_a_stay_per_step() {
         let lls = sample(9, 6, 3, 4.0);
-        let stays = [0.5, 0.99, 0.3, 1.0, 0.8, 0.6];
+        let rate = 1.2;
+        let dts = [0.0, 0.01, 1.0, 0.0, 0.2, 0.4];
+        let stays: Vec<f64> = dts.iter().map(|dt: &f64| (-rate * dt).exp()).collect();
         let paths = all_paths_steps(&stays, &lls);
-        assert_marginals_of(&paths, &forward_backward_steps(&stays, &lls).unwrap());
-        let best = paths.iter().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
-        assert_eq!(viterbi_steps(&stays, &lls).unwrap(), best.0);
-        assert!(forward_backward_steps(&stays[..5], &lls).is_err());
-        assert!(viterbi_steps(&[0.5, 0.9, 0.0, 1.0, 0.8, 0.6], &lls).is_err());
-        // A constant step is the fixed filter's, bit for bit.
-        let params = BayesFilterParams { p_stay: 0.9 };
-        assert_eq!(
-            forward_backward_steps(&[0.9; 6], &lls).unwrap(),
-            forward_backward(&params, &lls).unwrap()
+        let sticky = Transitions::sticky(rate, 3).unwrap();
+        assert_marginals_of(
+            &paths,
+            &forward_backward_timed(&sticky, &dts, &lls).unwrap(),
         );
+        let best = paths.iter().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
+        assert_eq!(viterbi_timed(&sticky, &dts, &lls).unwrap(), best.0);
     }
 
     #[test]
-    fn timed_smoothing_of_sticky_transitions_is_the_per_step_smoother() {
+    fn timed_smoothing_at_a_constant_step_is_the_vpc_smoother() {
         let lls = sample(11, 30, 4, 5.0);
-        let rate = 0.7;
-        let mut rng = placekit_core::SplitMix64::new(2);
-        let dts: Vec<f64> = (0..30).map(|_| 0.05 + 0.3 * rng.next_f64()).collect();
-        let stays: Vec<f64> = dts.iter().map(|dt| (-rate * dt).exp()).collect();
+        let (rate, dt): (f64, f64) = (0.7, 0.1);
+        let dts = vec![dt; 30];
+        let params = BayesFilterParams {
+            p_stay: (-rate * dt).exp(),
+        };
         let sticky = Transitions::sticky(rate, 4).unwrap();
         let a = forward_backward_timed(&sticky, &dts, &lls).unwrap();
-        let b = forward_backward_steps(&stays, &lls).unwrap();
+        let b = forward_backward(&params, &lls).unwrap();
         for (ra, rb) in a.iter().zip(&b) {
             for (x, y) in ra.iter().zip(rb) {
                 assert!((x - y).abs() < 1e-9);
@@ -423,7 +393,7 @@ mod tests {
         }
         assert_eq!(
             viterbi_timed(&sticky, &dts, &lls).unwrap(),
-            viterbi_steps(&stays, &lls).unwrap()
+            viterbi(&params, &lls).unwrap()
         );
         assert!(forward_backward_timed(&sticky, &dts[..3], &lls).is_err());
         assert!(viterbi_timed(&Transitions::sticky(rate, 3).unwrap(), &dts, &lls).is_err());

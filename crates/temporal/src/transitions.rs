@@ -151,15 +151,15 @@ impl Transitions {
                         "a timeline goes from {t0} s to {t1} s: time must rise"
                     )));
                 }
+                if let Some(c) = a.filter(|&a| a >= classes).or(b.filter(|&b| b >= classes)) {
+                    return Err(Error::InvalidData(format!(
+                        "class {c} of a timeline over {classes} classes"
+                    )));
+                }
                 if let (Some(a), Some(b)) = (a, b) {
                     if a == b {
                         time[a] += dt;
                     }
-                }
-                if let Some(a) = a.filter(|&a| a >= classes).or(b.filter(|&b| b >= classes)) {
-                    return Err(Error::InvalidData(format!(
-                        "class {a} of a timeline over {classes} classes"
-                    )));
                 }
                 last = a.or(last);
                 if let (Some(from), Some(to)) = (last, b) {
@@ -269,6 +269,7 @@ mod tests {
         assert!((est.jump[2][0] - 0.5).abs() < 1e-12);
         assert!(Transitions::estimate(&[vec![(1.0, Some(0)), (0.5, Some(0))]], 2, 0.1).is_err());
         assert!(Transitions::estimate(&[vec![(0.0, Some(5)), (0.5, Some(0))]], 2, 0.1).is_err());
+        assert!(Transitions::estimate(&[vec![(0.0, Some(5)), (0.5, Some(5))]], 2, 0.1).is_err());
         assert!(Transitions::estimate(&[], 2, 0.0).is_err());
     }
 

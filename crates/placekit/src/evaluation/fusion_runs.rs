@@ -136,23 +136,23 @@ impl Row {
         }
     }
 
-    /// Adds `run`'s messages that `keep` accepts.
+    /// Adds `run`'s messages that `keep` accepts; `smoothed` is the run's (marginal, path),
+    /// [`fusion::smooth`]'s, computed once for every row that scores the run.
     fn add(
         &mut self,
         run: &FusedRun,
-        transitions: &Transitions,
+        (marginal, path): &(Vec<usize>, Vec<usize>),
         keep: impl Fn(usize) -> bool + Copy,
     ) -> Result<()> {
         let classes = self.per_frame.classes().clone();
-        let (marginal, path) = fusion::smooth(run, transitions)?;
         self.per_frame
             .merge(&fusion::score(&classes, run, &run.per_frame, keep))?;
         self.filtered
             .merge(&fusion::score(&classes, run, &run.filtered, keep))?;
         self.smoothed
-            .merge(&fusion::score(&classes, run, &marginal, keep))?;
+            .merge(&fusion::score(&classes, run, marginal, keep))?;
         self.viterbi
-            .merge(&fusion::score(&classes, run, &path, keep))?;
+            .merge(&fusion::score(&classes, run, path, keep))?;
         Ok(())
     }
 
@@ -342,17 +342,18 @@ pub(super) fn evaluate(out: &mut Outcome, r: &EvalRequest, progress: &dyn Progre
                 &transitions,
                 &weighting[k.min(weighting.len())..],
             )?;
-            rows[k].add(&alone, &transitions, |_| true)?;
+            rows[k].add(&alone, &fusion::smooth(&alone, &transitions)?, |_| true)?;
         }
         for (j, (_, w)) in weighted.iter().enumerate() {
             let run = fusion::fuse(tracks, w, &transitions, &weighting)?;
-            rows[models.len() + j].add(&run, &transitions, |_| true)?;
+            let smoothed = fusion::smooth(&run, &transitions)?;
+            rows[models.len() + j].add(&run, &smoothed, |_| true)?;
             if j == best {
                 for k in 0..models.len() {
-                    rows[at_sensor_start + k].add(&run, &transitions, |s| s == k)?;
+                    rows[at_sensor_start + k].add(&run, &smoothed, |s| s == k)?;
                 }
                 if t == 0 || r.plot.is_some() {
-                    let plot = timeline_tracks(&run, tracks, &names);
+                    let plot = fused_timeline_bars(&run, tracks, &names);
                     if t == 0 {
                         first_run_plot = Some(plot.clone());
                     }
@@ -429,7 +430,7 @@ fn list(w: &[f64]) -> String {
 
 /// The bars of a fused run's timeline: the truth, each sense's latest per-frame decision
 /// (held until its next frame), the fused per-frame decision and the fused filter.
-fn timeline_tracks(run: &FusedRun, tracks: &[Track], names: &[String]) -> Vec<PlotTrack> {
+fn fused_timeline_bars(run: &FusedRun, tracks: &[Track], names: &[String]) -> Vec<PlotTrack> {
     let mut bars = vec![PlotTrack {
         name: "ground truth".into(),
         labels: run.truth.clone(),

@@ -15,7 +15,7 @@
 //!   weighted evidence. Weights 1 are the product of calibrated likelihoods; learned weights
 //!   ([`learn_weights`], on training tours) a log-linear pool.
 //! - **Offline**, the same run smoothed over the same time-dependent transitions
-//!   (forward-backward and Viterbi, [`placekit_temporal::forward_backward_steps`]).
+//!   (forward-backward and Viterbi, [`placekit_temporal::forward_backward_timed`]).
 //!
 //! A [`FusionConfig`] (TOML) names the models, their weights, the class map and the switch
 //! rate: `eval --save-fusion` writes one with weights learned on the tours it evaluated,
@@ -195,8 +195,6 @@ pub struct FusedRun {
     pub per_frame: Vec<usize>,
     /// Per message, the filter's decision.
     pub filtered: Vec<usize>,
-    /// Per message, the filter's log-belief.
-    pub beliefs: Vec<Vec<f64>>,
     /// Per message, the time since the previous one and its weighted evidence (what
     /// smoothing needs).
     pub steps: Vec<(f64, Vec<f64>)>,
@@ -251,7 +249,6 @@ pub fn fuse(
         truth: Vec::with_capacity(events.len()),
         per_frame: Vec::with_capacity(events.len()),
         filtered: Vec::with_capacity(events.len()),
-        beliefs: Vec::with_capacity(events.len()),
         steps: Vec::with_capacity(events.len()),
         events: Vec::new(),
     };
@@ -261,7 +258,6 @@ pub fn fuse(
         run.truth.push(t.truth[i]);
         run.per_frame.push(step.per_frame);
         run.filtered.push(step.filtered);
-        run.beliefs.push(filter.log_belief().to_vec());
         run.steps.push((step.dt, step.evidence));
     }
     run.events = events;
