@@ -23,6 +23,7 @@ fn run_options(c: &ClassifyCmd) -> Result<(Option<BeliefWriter>, BagRunOptions)>
     let options = BagRunOptions {
         lenient: c.laser.lenient,
         strict: c.strict,
+        keep_outputs: c.plot.is_some(),
     };
     Ok((beliefs, options))
 }

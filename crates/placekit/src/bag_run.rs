@@ -26,6 +26,10 @@ pub struct BagRunOptions {
     /// A message that does not decode or classify ends the run (by default it is reported
     /// and skipped).
     pub strict: bool,
+    /// Keep every answer in [`BagRun::outputs`] (for a timeline plot). By default the run
+    /// hands each answer to its visitor and keeps none: memory stays flat however long the
+    /// bag (issue 27).
+    pub keep_outputs: bool,
 }
 
 /// One message's answer, as handed to the caller.
@@ -44,7 +48,9 @@ pub struct BagAnswer<'a> {
 /// What a run leaves once the topic is read.
 #[derive(Debug)]
 pub struct BagRun {
-    /// Every answer, in message order.
+    /// How many messages were classified.
+    pub classified: usize,
+    /// Every answer, in message order, with [`BagRunOptions::keep_outputs`] (empty without).
     pub outputs: Vec<FrameOutput>,
     /// The damaged chunks skipped (`lenient`), and the later messages lost with them.
     pub skipped: (Vec<SkippedChunk>, usize),
@@ -140,6 +146,7 @@ fn run_topics<E: From<Error>>(
     mut visit: impl FnMut(BagAnswer) -> std::result::Result<(), E>,
 ) -> std::result::Result<BagRun, E> {
     let mut outputs = Vec::new();
+    let mut classified = 0;
     let mut failure = None;
     for (index, m) in reader.by_ref().enumerate() {
         let m = match m {
@@ -182,7 +189,10 @@ fn run_topics<E: From<Error>>(
                 if let Some(b) = &mut beliefs {
                     b.write(m.log_time, &place_belief(classes, header, &o))?;
                 }
-                outputs.push(o);
+                classified += 1;
+                if options.keep_outputs {
+                    outputs.push(o);
+                }
             }
             Err(e) if options.strict => {
                 failure = Some(e);
@@ -202,6 +212,7 @@ fn run_topics<E: From<Error>>(
     }
     let (skipped, orphans) = reader.skipped();
     Ok(BagRun {
+        classified,
         outputs,
         skipped: (skipped.to_vec(), orphans),
         failure,

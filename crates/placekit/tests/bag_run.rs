@@ -64,7 +64,10 @@ fn a_bag_topic_is_classified_as_the_stream_classifies_its_images() {
         &model,
         &bag,
         "/camera/image_raw/compressed",
-        &BagRunOptions::default(),
+        &BagRunOptions {
+            keep_outputs: true,
+            ..BagRunOptions::default()
+        },
         Some(BeliefWriter::new(&beliefs, "/place").unwrap()),
         |a| {
             match a.output {
@@ -109,7 +112,8 @@ fn a_bag_topic_is_classified_as_the_stream_classifies_its_images() {
         |_| Ok(()),
     )
     .unwrap();
-    assert_eq!(run.outputs.len(), 3);
+    assert_eq!(run.classified, 3);
+    assert!(run.outputs.is_empty());
     assert!(run.failure.is_some());
 
     // A scan topic for a camera model: one named error, nothing classified.
@@ -142,5 +146,5 @@ fn a_bag_topic_is_classified_as_the_stream_classifies_its_images() {
         e.contains("carries laser scans") && e.contains("the model reads images"),
         "{e}"
     );
-    assert!(run.outputs.is_empty());
+    assert_eq!(run.classified, 0);
 }
