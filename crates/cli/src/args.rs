@@ -56,6 +56,60 @@ pub enum Command {
     /// Write images or laser scans as a ROS 2 bag (MCAP): sensor_msgs Image, CompressedImage
     /// or LaserScan messages on one topic, for `classify --bag` and ROS 2 tools.
     MakeBag(MakeBagCmd),
+    /// Cut an occupancy map into rooms (morphological or distance-transform segmentation,
+    /// Bormann et al. 2016): the room-id image, a picture, each room's area and centre; or
+    /// score a segmentation against ground truth, or run the ipa benchmark over its 20 maps.
+    SegmentMap(SegmentMapCmd),
+}
+
+#[derive(Args, Debug)]
+pub struct SegmentMapCmd {
+    /// The map: a ROS map_server YAML, or a grey image (250 and over free, the ipa maps'
+    /// convention) at --resolution.
+    #[arg(required_unless_present = "benchmark", conflicts_with = "benchmark")]
+    pub map: Option<PathBuf>,
+    /// Metres per pixel of a map image (default 0.05; a YAML gives its own).
+    #[arg(long)]
+    pub resolution: Option<f64>,
+    /// The method: morphological (the default for a map) or distance; with --benchmark, also
+    /// `all` (its default).
+    #[arg(long)]
+    pub method: Option<String>,
+    /// The smallest seed patch, m² (default: the method's, 0.8 morphological, 0.35 distance).
+    #[arg(long)]
+    pub min_area: Option<f64>,
+    /// The largest seed patch, m² (default: the method's, 47 morphological, 163 distance).
+    #[arg(long)]
+    pub max_area: Option<f64>,
+    /// Leave enclosed obstacles (furniture) and unreached free patches without a room, as
+    /// ipa_room_segmentation does (by default furniture joins the room around it and every
+    /// free patch is a room).
+    #[arg(long)]
+    pub no_fill: bool,
+    /// Merge a room into the one whose contact is over this share of its border (the floor a
+    /// ring of chairs cut out of a room); `off` keeps every seed's room, as ipa does.
+    #[arg(long, default_value = "0.3")]
+    pub merge_islands: String,
+    /// A ground-truth segmentation (rooms white, separated by black lines, as ipa's
+    /// `_gt_segmentation.png`): print the recall and precision of the rooms found.
+    #[arg(long)]
+    pub ground_truth: Option<PathBuf>,
+    /// Write the room ids as a 16-bit PNG here (a YAML with its resolution and origin beside).
+    #[arg(long)]
+    pub labels: Option<PathBuf>,
+    /// Draw the rooms in colour over the map, as a PNG.
+    #[arg(long)]
+    pub picture: Option<PathBuf>,
+    /// Print the rooms (and the scores) as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Run the benchmark of Bormann et al. over this folder of ipa test maps
+    /// (`<name>.png`, `<name>_furnitures.png`, ..., `<name>_gt_segmentation.png`).
+    #[arg(long)]
+    pub benchmark: Option<PathBuf>,
+    /// With --benchmark: plain, furnished, trashbins, or all.
+    #[arg(long, default_value = "all")]
+    pub variant: String,
 }
 
 #[derive(Args, Debug)]

@@ -108,5 +108,6 @@ fn run(cli: args::Cli) -> anyhow::Result<()> {
         args::Command::Compare(c) => commands::compare(c),
         args::Command::LearnParts(c) => commands::learn_parts(*c, &bars),
         args::Command::MakeBag(c) => bag::make_bag(c, &bars),
+        args::Command::SegmentMap(c) => commands::segment_map(c),
     }
 }

@@ -71,6 +71,12 @@ pub fn check(cli: &Cli) -> Result<()> {
             check_output(&c.out, &inputs)?;
         }
         // Folders they create (demo, simulate) or nothing written (compare).
+        Command::SegmentMap(c) => {
+            let mut inputs: Vec<&Path> = c.map.iter().map(|p| p.as_path()).collect();
+            inputs.extend(c.ground_truth.as_deref());
+            files(c.labels.as_deref(), &inputs)?;
+            files(c.picture.as_deref(), &inputs)?;
+        }
         Command::Demo(_) | Command::Simulate(_) | Command::Compare(_) => {}
     }
     Ok(())

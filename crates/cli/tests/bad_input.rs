@@ -973,3 +973,81 @@ fn damaged_model_files_are_named_errors_and_nothing_runs() {
         assert_eq!(text(&out.stdout), "");
     }
 }
+
+/// A grey PGM of `w` x `h` pixels all `value` (a header alone when `pixels` is false).
+fn pgm(path: &Path, (w, h): (usize, usize), value: u8, pixels: bool) {
+    let mut bytes = format!("P5\n{w} {h}\n255\n").into_bytes();
+    if pixels {
+        bytes.extend(std::iter::repeat_n(value, w * h));
+    }
+    std::fs::write(path, bytes).unwrap();
+}
+
+#[test]
+fn bad_maps_get_named_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let free = dir.path().join("free.pgm");
+    pgm(&free, (80, 60), 255, true);
+    let walls = dir.path().join("walls.pgm");
+    pgm(&walls, (80, 60), 0, true);
+    let one = dir.path().join("one.pgm");
+    pgm(&one, (1, 1), 255, true);
+    let huge = dir.path().join("huge.pgm");
+    pgm(&huge, (20_000, 20_000), 0, false);
+    let yaml = dir.path().join("gone.yaml");
+    std::fs::write(
+        &yaml,
+        "image: gone.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n",
+    )
+    .unwrap();
+    let cases: [(&Path, i32, &[&str]); 5] = [
+        (&free, 1, &["free.pgm", "every cell free"]),
+        (&walls, 1, &["walls.pgm", "no free cell"]),
+        (&one, 1, &["one.pgm", "1 x 1", "every cell free"]),
+        (&huge, 1, &["huge.pgm", "20000 x 20000", "over the budget"]),
+        (&yaml, 1, &["gone.yaml", "gone.pgm", "does not exist"]),
+    ];
+    for (map, code, says) in cases {
+        let out = placekit(&["segment-map", s(map)]);
+        expect(&out, code, says);
+    }
+    // A bad parameter is exit 2, before the map is read.
+    let out = placekit(&["segment-map", s(&walls), "--merge-islands", "2"]);
+    expect(&out, 2, &["merge-islands"]);
+    let out = placekit(&["segment-map", s(&walls), "--method", "voronoi"]);
+    expect(&out, 2, &["method", "morphological, distance"]);
+}
+
+/// The good path beside the bad ones: a real test map cut into rooms, scored, its room-id
+/// image and picture written, the rooms printed as JSON.
+#[test]
+fn a_test_map_is_segmented_scored_and_written() {
+    let Some(data) = common::data_dir() else {
+        return;
+    };
+    let maps = data.join("laser/labelled-maps-ipa/test-maps");
+    let dir = tempfile::tempdir().unwrap();
+    let (labels, picture) = (dir.path().join("rooms.png"), dir.path().join("picture.png"));
+    let out = placekit(&[
+        "segment-map",
+        s(&maps.join("office_a_furnitures.png")),
+        "--ground-truth",
+        s(&maps.join("office_a_gt_segmentation.png")),
+        "--labels",
+        s(&labels),
+        "--picture",
+        s(&picture),
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rooms = doc["rooms"].as_array().unwrap();
+    assert!(rooms.len() >= 20, "{} rooms", rooms.len());
+    let area: f64 = rooms.iter().map(|r| r["area_m2"].as_f64().unwrap()).sum();
+    assert!(area > 200.0, "{area} m²");
+    assert!(doc["recall"].as_f64().unwrap() > 0.8, "{doc}");
+    assert!(doc["precision"].as_f64().unwrap() > 0.8, "{doc}");
+    assert!(labels.is_file() && picture.is_file() && labels.with_extension("yaml").is_file());
+    // Nothing else left behind (no temporary files).
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3);
+}

@@ -10,6 +10,7 @@
 #![deny(missing_docs)]
 
 mod classes;
+pub mod distance_transform;
 mod error;
 pub mod fsio;
 mod image;

@@ -90,6 +90,7 @@ pub use placekit_core as core;
 pub use placekit_eval as eval;
 pub use placekit_laser as laser;
 pub use placekit_learn as learn;
+pub use placekit_map as map;
 pub use placekit_ros2 as ros2;
 pub use placekit_temporal as temporal;
 pub use placekit_vision as vision;

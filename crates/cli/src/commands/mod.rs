@@ -8,6 +8,7 @@ mod describe_model;
 mod eval;
 mod learn_parts;
 mod make_tour;
+mod segment_map;
 mod simulate;
 mod train;
 
@@ -19,5 +20,6 @@ pub(crate) use describe_model::describe_model;
 pub(crate) use eval::eval;
 pub(crate) use learn_parts::learn_parts;
 pub(crate) use make_tour::make_tour;
+pub(crate) use segment_map::segment_map;
 pub(crate) use simulate::simulate;
 pub(crate) use train::train;

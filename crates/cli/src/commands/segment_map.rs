@@ -1,0 +1,155 @@
+//! `segment-map`: a map cut into rooms, its outputs and scores; the ipa benchmark.
+
+use anyhow::{Context, Result};
+use placekit::map::benchmark::{self, Variant};
+use placekit::map::segment::{segment, Method, SegmentParams};
+use placekit::map::{ipa, output, score};
+
+use crate::args::SegmentMapCmd;
+
+fn params(c: &SegmentMapCmd, method: Method) -> Result<SegmentParams> {
+    let mut p = SegmentParams::of(method);
+    p.merge_islands = match c.merge_islands.as_str() {
+        "off" => None,
+        v => match v.parse::<f64>() {
+            Ok(s) if (0.0..1.0).contains(&s) => Some(s),
+            _ => {
+                return Err(placekit::core::Error::param(
+                    "merge-islands",
+                    format!("`{v}`: a share of a room's border in [0, 1), or off"),
+                )
+                .into())
+            }
+        },
+    };
+    if let Some(a) = c.min_area {
+        p.min_area = a;
+    }
+    if let Some(a) = c.max_area {
+        p.max_area = a;
+    }
+    p.fill_enclosed = !c.no_fill;
+    p.fill_unreached = !c.no_fill;
+    p.check()?;
+    Ok(p)
+}
+
+/// Runs `segment-map`.
+pub fn segment_map(c: SegmentMapCmd) -> Result<()> {
+    if let Some(dir) = &c.benchmark {
+        return run_benchmark(&c, dir);
+    }
+    let Some(path) = &c.map else {
+        unreachable!("clap requires a map without --benchmark")
+    };
+    let p = params(
+        &c,
+        Method::parse(c.method.as_deref().unwrap_or("morphological"))?,
+    )?;
+    let grid = placekit::map::load(path, c.resolution)?;
+    let start = std::time::Instant::now();
+    let rooms = segment(&grid, &p).with_context(|| path.display().to_string())?;
+    let seconds = start.elapsed().as_secs_f64();
+    let scores = match &c.ground_truth {
+        Some(gt) => {
+            let (truth, width, _) = ipa::load_ground_truth(gt)?;
+            if width != grid.width() || truth.len() != grid.cells().len() {
+                anyhow::bail!(
+                    "{}: {} x {} cells, the map {} x {}",
+                    gt.display(),
+                    width,
+                    truth.len() / width,
+                    grid.width(),
+                    grid.height()
+                );
+            }
+            Some(score::score(rooms.labels(), &truth)?)
+        }
+        None => None,
+    };
+    if let Some(l) = &c.labels {
+        output::write_labels(&grid, &rooms, l)?;
+    }
+    if let Some(pic) = &c.picture {
+        output::write_picture(&grid, &rooms, pic)?;
+    }
+    let summary = output::summarise(&grid, &rooms);
+    if c.json {
+        let rooms_json: Vec<_> = summary
+            .iter()
+            .map(|r| serde_json::json!({"id": r.id, "area_m2": r.area, "centre": [r.centre.0, r.centre.1]}))
+            .collect();
+        let mut doc = serde_json::json!({
+            "map": path.display().to_string(),
+            "method": p.method.name(),
+            "seconds": seconds,
+            "rooms": rooms_json,
+        });
+        if let Some(s) = scores {
+            doc["recall"] = s.recall.into();
+            doc["precision"] = s.precision.into();
+            doc["ground_truth_rooms"] = s.rooms.into();
+        }
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+        return Ok(());
+    }
+    println!(
+        "{}: {} rooms by {} segmentation in {:.3} s",
+        path.display(),
+        summary.len(),
+        p.method.name(),
+        seconds
+    );
+    for r in &summary {
+        println!(
+            "room {:3}  {:8.2} m²  centre ({:.2}, {:.2}) m",
+            r.id, r.area, r.centre.0, r.centre.1
+        );
+    }
+    if let Some(s) = scores {
+        println!(
+            "against {} ground-truth rooms: recall {:.1} %, precision {:.1} % ({} segments scored)",
+            s.rooms,
+            100.0 * s.recall,
+            100.0 * s.precision,
+            s.segments
+        );
+    }
+    Ok(())
+}
+
+fn run_benchmark(c: &SegmentMapCmd, dir: &std::path::Path) -> Result<()> {
+    let methods: Vec<Method> = match c.method.as_deref().unwrap_or("all") {
+        "all" => Method::ALL.to_vec(),
+        m => vec![Method::parse(m)?],
+    };
+    let variants: Vec<Variant> = match c.variant.as_str() {
+        "all" => Variant::ALL.to_vec(),
+        v => vec![Variant::parse(v)?],
+    };
+    println!("| maps | method | maps scored | recall | precision | s per map |");
+    println!("| --- | --- | ---: | ---: | ---: | ---: |");
+    for &v in &variants {
+        for &m in &methods {
+            let p = params(c, m)?;
+            let (results, missing) = benchmark::run(dir, v, &p)?;
+            let n = results.len() as f64;
+            let mean = |f: fn(&benchmark::MapResult) -> f64| results.iter().map(f).sum::<f64>() / n;
+            println!(
+                "| {} | {} | {}{} | {:.1} % | {:.1} % | {:.3} |",
+                v.name(),
+                m.name(),
+                results.len(),
+                if missing.is_empty() {
+                    String::new()
+                } else {
+                    format!(" (no {})", missing.join(", "))
+                },
+                100.0 * mean(|r| r.score.recall),
+                100.0 * mean(|r| r.score.precision),
+                mean(|r| r.seconds)
+            );
+        }
+    }
+    Ok(())
+}
