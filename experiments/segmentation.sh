@@ -7,7 +7,7 @@
 #
 #   experiments/segmentation.sh [OUT_DIR]      (default: /tmp/placekit-experiments)
 #
-# About 2 minutes. Pictures of three maps go to OUT_DIR/segmentation.
+# About 3 minutes. Pictures of three maps go to OUT_DIR/segmentation.
 source "$(dirname "$0")/common.sh"
 S="$OUT/segmentation"
 mkdir -p "$S"
@@ -20,7 +20,7 @@ pk segment-map --benchmark "$MAPS" --no-fill --merge-islands off
 echo "## the island merge's share of a border (furnished maps)"
 for share in off 0.2 0.3 0.4 0.5; do
     echo "### --merge-islands $share"
-    pk segment-map --benchmark "$MAPS" --variant furnished --merge-islands "$share" | tail -2
+    pk segment-map --benchmark "$MAPS" --variant furnished --merge-islands "$share" | tail -3
 done
 for m in office_e lab_ipa Freiburg79_scan; do
     pk segment-map "$MAPS/${m}_furnitures.png" --ground-truth "$MAPS/${m}_gt_segmentation.png" \

@@ -56,8 +56,8 @@ pub enum Command {
     /// Write images or laser scans as a ROS 2 bag (MCAP): sensor_msgs Image, CompressedImage
     /// or LaserScan messages on one topic, for `classify --bag` and ROS 2 tools.
     MakeBag(MakeBagCmd),
-    /// Cut an occupancy map into rooms (morphological or distance-transform segmentation,
-    /// Bormann et al. 2016): the room-id image, a picture, each room's area and centre; or
+    /// Cut an occupancy map into rooms (Voronoi, morphological or distance-transform
+    /// segmentation, Bormann et al. 2016): the room-id image, a picture, each room's area and centre; or
     /// score a segmentation against ground truth, or run the ipa benchmark over its 20 maps.
     SegmentMap(SegmentMapCmd),
 }
@@ -71,14 +71,16 @@ pub struct SegmentMapCmd {
     /// Metres per pixel of a map image (default 0.05; a YAML gives its own).
     #[arg(long)]
     pub resolution: Option<f64>,
-    /// The method: morphological (the default for a map) or distance; with --benchmark, also
-    /// `all` (its default).
+    /// The method: voronoi (the default for a map: the best on the ipa benchmark),
+    /// morphological or distance; with --benchmark, also `all` (its default).
     #[arg(long)]
     pub method: Option<String>,
-    /// The smallest seed patch, m² (default: the method's, 0.8 morphological, 0.35 distance).
+    /// The smallest seed patch, m² (default: the method's, 0.8 morphological, 0.35 distance,
+    /// 0.1 Voronoi).
     #[arg(long)]
     pub min_area: Option<f64>,
-    /// The largest seed patch, m² (default: the method's, 47 morphological, 163 distance).
+    /// The largest seed patch, m² (default: the method's, 47 morphological, 163 distance,
+    /// 10^6 Voronoi).
     #[arg(long)]
     pub max_area: Option<f64>,
     /// Leave enclosed obstacles (furniture) and unreached free patches without a room, as
@@ -87,9 +89,10 @@ pub struct SegmentMapCmd {
     #[arg(long)]
     pub no_fill: bool,
     /// Merge a room into the one whose contact is over this share of its border (the floor a
-    /// ring of chairs cut out of a room); `off` keeps every seed's room, as ipa does.
-    #[arg(long, default_value = "0.3")]
-    pub merge_islands: String,
+    /// ring of chairs cut out of a room); `off` keeps every seed's room, as ipa does (default:
+    /// the method's, 0.2 Voronoi, 0.3 the others).
+    #[arg(long)]
+    pub merge_islands: Option<String>,
     /// A ground-truth segmentation (rooms white, separated by black lines, as ipa's
     /// `_gt_segmentation.png`): print the recall and precision of the rooms found.
     #[arg(long)]

@@ -61,6 +61,18 @@ fn with_closed_stdout(args: &[&str]) -> Output {
     with_closed(args, false)
 }
 
+/// Stdout closed before the command writes: exit 0, and nothing on stderr.
+fn quiet_with_closed_stdout(args: &[&str]) {
+    let out = with_closed_stdout(args);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{args:?}: {}",
+        text(&out.stderr)
+    );
+    assert_eq!(text(&out.stderr), "", "{args:?}");
+}
+
 #[test]
 fn a_closed_stdout_ends_every_command_quietly() {
     let d = demo();
@@ -97,14 +109,7 @@ fn a_closed_stdout_ends_every_command_quietly() {
         vec!["describe", s(&frame)],
         vec!["describe", s(&frame), "--format", "csv"],
     ] {
-        let out = with_closed_stdout(&args);
-        assert_eq!(
-            out.status.code(),
-            Some(0),
-            "{args:?}: {}",
-            text(&out.stderr)
-        );
-        assert_eq!(text(&out.stderr), "", "{args:?}");
+        quiet_with_closed_stdout(&args);
     }
 }
 
@@ -1014,8 +1019,8 @@ fn bad_maps_get_named_errors() {
     // A bad parameter is exit 2, before the map is read.
     let out = placekit(&["segment-map", s(&walls), "--merge-islands", "2"]);
     expect(&out, 2, &["merge-islands"]);
-    let out = placekit(&["segment-map", s(&walls), "--method", "voronoi"]);
-    expect(&out, 2, &["method", "morphological, distance"]);
+    let out = placekit(&["segment-map", s(&walls), "--method", "watershed"]);
+    expect(&out, 2, &["method", "morphological, distance, voronoi"]);
 }
 
 /// The good path beside the bad ones: a real test map cut into rooms, scored, its room-id
@@ -1050,4 +1055,12 @@ fn a_test_map_is_segmented_scored_and_written() {
     assert!(labels.is_file() && picture.is_file() && labels.with_extension("yaml").is_file());
     // Nothing else left behind (no temporary files).
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3);
+    // Stdout closed early (`| head`): exit 0, no panic.
+    let map = maps.join("office_a.png");
+    for args in [
+        vec!["segment-map", s(&map)],
+        vec!["segment-map", s(&map), "--json"],
+    ] {
+        quiet_with_closed_stdout(&args);
+    }
 }

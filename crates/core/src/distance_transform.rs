@@ -7,34 +7,74 @@
 /// (Felzenszwalb & Huttenlocher's separable lower-envelope algorithm; `f64::INFINITY` where
 /// there is none).
 pub fn squared_distance_transform(blocked: &[bool], width: usize, height: usize) -> Vec<f64> {
+    transform(blocked, width, height).0
+}
+
+/// The index (row-major) of a nearest `true` cell of every cell (itself for a `true` cell),
+/// from the same passes as [`squared_distance_transform`] (the feature transform); `None`
+/// where there is no `true` cell at all.
+pub fn nearest_blocked(blocked: &[bool], width: usize, height: usize) -> Vec<Option<usize>> {
+    let (d, nearest) = transform(blocked, width, height);
+    d.iter()
+        .zip(nearest)
+        .map(|(&d, n)| d.is_finite().then_some(n))
+        .collect()
+}
+
+/// Both: the squared distances and the nearest `true` cells.
+fn transform(blocked: &[bool], width: usize, height: usize) -> (Vec<f64>, Vec<usize>) {
     const FAR: f64 = 1e20;
     let mut d: Vec<f64> = blocked.iter().map(|&b| if b { 0.0 } else { FAR }).collect();
-    let mut f = vec![0.0; width.max(height)];
-    let mut out = vec![0.0; width.max(height)];
-    let mut v = vec![0usize; width.max(height)];
-    let mut z = vec![0.0; width.max(height) + 1];
+    let n = width.max(height);
+    let mut f = vec![0.0; n];
+    let mut out = vec![0.0; n];
+    let mut arg = vec![0usize; n];
+    let mut v = vec![0usize; n];
+    let mut z = vec![0.0; n + 1];
+    // The nearest row within each column, then the nearest column along each row.
+    let mut row_of = vec![0usize; d.len()];
     for i in 0..width {
         for j in 0..height {
             f[j] = d[j * width + i];
         }
-        dt_1d(&f[..height], &mut out[..height], &mut v, &mut z);
+        dt_1d(
+            &f[..height],
+            &mut out[..height],
+            &mut arg[..height],
+            &mut v,
+            &mut z,
+        );
         for j in 0..height {
             d[j * width + i] = out[j];
+            row_of[j * width + i] = arg[j];
         }
     }
+    let mut nearest = vec![0usize; d.len()];
     for j in 0..height {
         f[..width].copy_from_slice(&d[j * width..(j + 1) * width]);
-        dt_1d(&f[..width], &mut out[..width], &mut v, &mut z);
+        dt_1d(
+            &f[..width],
+            &mut out[..width],
+            &mut arg[..width],
+            &mut v,
+            &mut z,
+        );
         d[j * width..(j + 1) * width].copy_from_slice(&out[..width]);
+        for i in 0..width {
+            let column = arg[i];
+            nearest[j * width + i] = row_of[j * width + column] * width + column;
+        }
     }
-    d.into_iter()
+    let d = d
+        .into_iter()
         .map(|x| if x >= FAR / 2.0 { f64::INFINITY } else { x })
-        .collect()
+        .collect();
+    (d, nearest)
 }
 
 /// One-dimensional squared distance transform of sampled function `f` (lower envelope of
-/// parabolas).
-fn dt_1d(f: &[f64], out: &mut [f64], v: &mut [usize], z: &mut [f64]) {
+/// parabolas), with the sample each value comes from in `arg`.
+fn dt_1d(f: &[f64], out: &mut [f64], arg: &mut [usize], v: &mut [usize], z: &mut [f64]) {
     let n = f.len();
     if n == 0 {
         return;
@@ -66,13 +106,14 @@ fn dt_1d(f: &[f64], out: &mut [f64], v: &mut [usize], z: &mut [f64]) {
         }
     }
     k = 0;
-    for (q, o) in out.iter_mut().enumerate() {
+    for (q, (o, a)) in out.iter_mut().zip(arg.iter_mut()).enumerate() {
         while z[k + 1] < q as f64 {
             k += 1;
         }
         let p = v[k];
         let dq = q as f64 - p as f64;
         *o = dq * dq + f[p];
+        *a = p;
     }
 }
 
@@ -100,5 +141,26 @@ mod tests {
                 .fold(f64::INFINITY, f64::min);
             assert_eq!(dc, best, "cell {c}");
         }
+    }
+
+    #[test]
+    fn the_nearest_cell_is_at_the_distance() {
+        let (w, h) = (23, 17);
+        let mut g = SplitMix64::new(9);
+        let blocked: Vec<bool> = (0..w * h).map(|_| g.next_u64() % 9 == 0).collect();
+        let d = squared_distance_transform(&blocked, w, h);
+        let n = nearest_blocked(&blocked, w, h);
+        for c in 0..w * h {
+            let o = n[c].unwrap();
+            assert!(blocked[o]);
+            let (dx, dy) = (
+                (c % w) as f64 - (o % w) as f64,
+                (c / w) as f64 - (o / w) as f64,
+            );
+            assert_eq!(dx * dx + dy * dy, d[c], "cell {c}");
+        }
+        assert!(nearest_blocked(&[false; 6], 3, 2)
+            .iter()
+            .all(|n| n.is_none()));
     }
 }

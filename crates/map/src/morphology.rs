@@ -201,7 +201,7 @@ pub fn fill_enclosed(labels: &mut [u32], free: &[bool], width: usize) {
 
 /// The 3x3 window of cell `i` inside the map, row-major (the cell itself included: it is
 /// unlabelled whenever this is asked, so it never answers).
-fn neighbours(i: usize, width: usize, height: usize) -> impl Iterator<Item = usize> {
+pub(crate) fn neighbours(i: usize, width: usize, height: usize) -> impl Iterator<Item = usize> {
     let (x, y) = (i % width, i / width);
     (y.saturating_sub(1)..(y + 2).min(height)).flat_map(move |ny| {
         (x.saturating_sub(1)..(x + 2).min(width)).map(move |nx| ny * width + nx)

@@ -2,7 +2,9 @@
 //! scored as the paper's evaluation scores it: every method at least as good as the peer's own
 //! code on both measures, on the plain and the furnished maps (the peer's figures, with its
 //! authors' defaults: morphological 98.1 / 88.5 % plain, 84.6 / 90.5 % furnished; distance
-//! 96.9 / 88.4 %, 76.1 / 88.4 %), and a labelled map that reads back as it was written.
+//! 96.9 / 88.4 %, 76.1 / 88.4 %; Voronoi 94.9 / 94.9 %, 87.0 / 94.4 %), the target on
+//! the furnished maps (recall 88 %, precision 94 % with one method: Voronoi), and a labelled
+//! map that reads back as it was written.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -24,14 +26,31 @@ fn every_method_matches_or_beats_ipa_on_the_plain_and_furnished_maps() {
         (Variant::Plain, Method::Distance, 0.969, 0.884),
         (Variant::Furnished, Method::Morphological, 0.846, 0.905),
         (Variant::Furnished, Method::Distance, 0.761, 0.884),
+        (Variant::Plain, Method::Voronoi, 0.949, 0.949),
+        // The peer's 87.0 / 94.4 %, and the target above it.
+        (Variant::Furnished, Method::Voronoi, 0.88, 0.944),
     ];
-    for (variant, method, recall, precision) in peer {
-        let (results, missing) = run(&dir, variant, &SegmentParams::of(method)).unwrap();
-        assert!(missing.is_empty(), "{missing:?}");
-        assert_eq!(results.len(), 20);
-        let n = results.len() as f64;
-        let r = results.iter().map(|m| m.score.recall).sum::<f64>() / n;
-        let p = results.iter().map(|m| m.score.precision).sum::<f64>() / n;
+    // The six runs side by side (the test checks scores, not times).
+    let scores: Vec<(f64, f64)> = std::thread::scope(|scope| {
+        let runs: Vec<_> = peer
+            .iter()
+            .map(|&(variant, method, _, _)| {
+                let dir = &dir;
+                scope.spawn(move || {
+                    let (results, missing) = run(dir, variant, &SegmentParams::of(method)).unwrap();
+                    assert!(missing.is_empty(), "{missing:?}");
+                    assert_eq!(results.len(), 20);
+                    let n = results.len() as f64;
+                    (
+                        results.iter().map(|m| m.score.recall).sum::<f64>() / n,
+                        results.iter().map(|m| m.score.precision).sum::<f64>() / n,
+                    )
+                })
+            })
+            .collect();
+        runs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for ((variant, method, recall, precision), (r, p)) in peer.into_iter().zip(scores) {
         eprintln!("{variant:?} {method:?}: recall {r:.4}, precision {p:.4}");
         assert!(
             r >= recall && p >= precision,
@@ -44,7 +63,7 @@ fn every_method_matches_or_beats_ipa_on_the_plain_and_furnished_maps() {
 fn a_labelled_map_reads_back_room_for_room() {
     let Some(dir) = maps_dir() else { return };
     let grid = placekit::map::ipa::load_map(&dir.join("office_a.png")).unwrap();
-    let rooms = segment(&grid, &SegmentParams::of(Method::Morphological)).unwrap();
+    let rooms = segment(&grid, &SegmentParams::of(Method::Voronoi)).unwrap();
     assert!(rooms.rooms() >= 20, "{} rooms", rooms.rooms());
     let out = tempfile::tempdir().unwrap();
     let png = out.path().join("rooms.png");

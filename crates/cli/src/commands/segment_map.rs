@@ -1,5 +1,7 @@
 //! `segment-map`: a map cut into rooms, its outputs and scores; the ipa benchmark.
 
+use std::io::Write;
+
 use anyhow::{Context, Result};
 use placekit::map::benchmark::{self, Variant};
 use placekit::map::segment::{segment, Method, SegmentParams};
@@ -9,7 +11,8 @@ use crate::args::SegmentMapCmd;
 
 fn params(c: &SegmentMapCmd, method: Method) -> Result<SegmentParams> {
     let mut p = SegmentParams::of(method);
-    p.merge_islands = match c.merge_islands.as_str() {
+    p.merge_islands = match c.merge_islands.as_deref().unwrap_or("default") {
+        "default" => p.merge_islands,
         "off" => None,
         v => match v.parse::<f64>() {
             Ok(s) if (0.0..1.0).contains(&s) => Some(s),
@@ -42,10 +45,7 @@ pub fn segment_map(c: SegmentMapCmd) -> Result<()> {
     let Some(path) = &c.map else {
         unreachable!("clap requires a map without --benchmark")
     };
-    let p = params(
-        &c,
-        Method::parse(c.method.as_deref().unwrap_or("morphological"))?,
-    )?;
+    let p = params(&c, Method::parse(c.method.as_deref().unwrap_or("voronoi"))?)?;
     let grid = placekit::map::load(path, c.resolution)?;
     let start = std::time::Instant::now();
     let rooms = segment(&grid, &p).with_context(|| path.display().to_string())?;
@@ -74,6 +74,7 @@ pub fn segment_map(c: SegmentMapCmd) -> Result<()> {
         output::write_picture(&grid, &rooms, pic)?;
     }
     let summary = output::summarise(&grid, &rooms);
+    let mut out = std::io::stdout().lock();
     if c.json {
         let rooms_json: Vec<_> = summary
             .iter()
@@ -90,30 +91,33 @@ pub fn segment_map(c: SegmentMapCmd) -> Result<()> {
             doc["precision"] = s.precision.into();
             doc["ground_truth_rooms"] = s.rooms.into();
         }
-        println!("{}", serde_json::to_string_pretty(&doc)?);
+        writeln!(out, "{}", serde_json::to_string_pretty(&doc)?)?;
         return Ok(());
     }
-    println!(
+    writeln!(
+        out,
         "{}: {} rooms by {} segmentation in {:.3} s",
         path.display(),
         summary.len(),
         p.method.name(),
         seconds
-    );
+    )?;
     for r in &summary {
-        println!(
+        writeln!(
+            out,
             "room {:3}  {:8.2} m²  centre ({:.2}, {:.2}) m",
             r.id, r.area, r.centre.0, r.centre.1
-        );
+        )?;
     }
     if let Some(s) = scores {
-        println!(
+        writeln!(
+            out,
             "against {} ground-truth rooms: recall {:.1} %, precision {:.1} % ({} segments scored)",
             s.rooms,
             100.0 * s.recall,
             100.0 * s.precision,
             s.segments
-        );
+        )?;
     }
     Ok(())
 }
@@ -127,15 +131,20 @@ fn run_benchmark(c: &SegmentMapCmd, dir: &std::path::Path) -> Result<()> {
         "all" => Variant::ALL.to_vec(),
         v => vec![Variant::parse(v)?],
     };
-    println!("| maps | method | maps scored | recall | precision | s per map |");
-    println!("| --- | --- | ---: | ---: | ---: | ---: |");
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
+        "| maps | method | maps scored | recall | precision | s per map |"
+    )?;
+    writeln!(out, "| --- | --- | ---: | ---: | ---: | ---: |")?;
     for &v in &variants {
         for &m in &methods {
             let p = params(c, m)?;
             let (results, missing) = benchmark::run(dir, v, &p)?;
             let n = results.len() as f64;
             let mean = |f: fn(&benchmark::MapResult) -> f64| results.iter().map(f).sum::<f64>() / n;
-            println!(
+            writeln!(
+                out,
                 "| {} | {} | {}{} | {:.1} % | {:.1} % | {:.3} |",
                 v.name(),
                 m.name(),
@@ -148,7 +157,7 @@ fn run_benchmark(c: &SegmentMapCmd, dir: &std::path::Path) -> Result<()> {
                 100.0 * mean(|r| r.score.recall),
                 100.0 * mean(|r| r.score.precision),
                 mean(|r| r.seconds)
-            );
+            )?;
         }
     }
     Ok(())

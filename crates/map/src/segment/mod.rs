@@ -6,12 +6,16 @@
 //!   room's area is a room seed.
 //! - [`distance`]: threshold the distance transform at every level; the level with the most
 //!   room-sized patches gives the seeds.
+//! - [`voronoi`]: cut the free space at the critical points of its Voronoi graph (Thrun) and
+//!   merge the regions by ipa's rules: the best of the three on the benchmark.
 //!
-//! Every method then grows its seeds over the free space ([`crate::morphology::wavefront`]).
+//! Every method then grows its seeds over the free space ([`crate::morphology::wavefront`]);
+//! placekit's own steps follow ([`SegmentParams`]: furniture, unreached patches, islands).
 
 pub mod distance;
 pub mod merge;
 pub mod morphological;
+pub mod voronoi;
 
 use placekit_core::{Error, Result};
 
@@ -25,17 +29,20 @@ pub enum Method {
     Morphological,
     /// Distance-transform thresholds, the one with the most room-sized patches.
     Distance,
+    /// The Voronoi graph cut at its critical points (Thrun), the regions merged.
+    Voronoi,
 }
 
 impl Method {
     /// Every method, in the paper's order.
-    pub const ALL: [Method; 2] = [Method::Morphological, Method::Distance];
+    pub const ALL: [Method; 3] = [Method::Morphological, Method::Distance, Method::Voronoi];
 
     /// The method's name on the command line.
     pub fn name(self) -> &'static str {
         match self {
             Method::Morphological => "morphological",
             Method::Distance => "distance",
+            Method::Voronoi => "voronoi",
         }
     }
 
@@ -47,9 +54,19 @@ impl Method {
             .ok_or_else(|| {
                 Error::param(
                     "method",
-                    format!("`{name}`: one of morphological, distance"),
+                    format!("`{name}`: one of morphological, distance, voronoi"),
                 )
             })
+    }
+
+    /// The island merge's share of a border that works best with it on the ipa benchmark
+    /// (docs/experiments.md, section 7): 0.2 for Voronoi (better on both measures than 0.3),
+    /// 0.3 for the others (0.2 costs them 1-2.5 points of precision).
+    pub fn default_island_share(self) -> f64 {
+        match self {
+            Method::Voronoi => 0.2,
+            Method::Morphological | Method::Distance => 0.3,
+        }
     }
 
     /// The room-area limits (m²) its authors' defaults give it
@@ -58,6 +75,7 @@ impl Method {
         match self {
             Method::Morphological => (0.8, 47.0),
             Method::Distance => (0.35, 163.0),
+            Method::Voronoi => (0.1, 1_000_000.0),
         }
     }
 }
@@ -92,7 +110,7 @@ impl SegmentParams {
             max_area,
             fill_enclosed: true,
             fill_unreached: true,
-            merge_islands: Some(0.3),
+            merge_islands: Some(method.default_island_share()),
         }
     }
 
@@ -162,9 +180,24 @@ pub fn segment(grid: &OccupancyGrid, params: &SegmentParams) -> Result<RoomMap> 
     let labels = match params.method {
         Method::Morphological => morphological::seeds(&free, grid.width(), grid.cell_area(), area),
         Method::Distance => distance::seeds(&free, grid.width(), grid.cell_area(), area),
+        Method::Voronoi => voronoi::seeds(
+            &free,
+            grid.width(),
+            grid.cell_area(),
+            area,
+            &voronoi::VoronoiParams::default(),
+        ),
     };
     let mut labels = labels;
     crate::morphology::wavefront(&mut labels, &free, grid.width());
+    if params.method == Method::Voronoi {
+        voronoi::merge_rooms(
+            &mut labels,
+            grid.width(),
+            grid.cell_area(),
+            &voronoi::VoronoiParams::default(),
+        );
+    }
     if params.fill_unreached {
         label_unreached(
             &mut labels,
@@ -309,6 +342,6 @@ mod tests {
         assert!(p.check().unwrap_err().to_string().contains("max-area"));
         p.min_area = f64::NAN;
         assert!(p.check().unwrap_err().to_string().contains("min-area"));
-        assert!(Method::parse("voronoi").is_err());
+        assert!(Method::parse("watershed").is_err());
     }
 }
