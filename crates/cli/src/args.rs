@@ -66,9 +66,20 @@ pub enum Command {
 pub struct SegmentMapCmd {
     /// The map: a ROS map_server YAML, or a grey image (250 and over free, the ipa maps'
     /// convention) at --resolution.
-    #[arg(required_unless_present = "benchmark", conflicts_with = "benchmark")]
+    #[arg(
+        required_unless_present_any = ["benchmark", "laser_log"],
+        conflicts_with_all = ["benchmark", "laser_log"]
+    )]
     pub map: Option<PathBuf>,
-    /// Metres per pixel of a map image (default 0.05; a YAML gives its own).
+    /// Build the map from a laser log with corrected poses instead (a SLAM-corrected CARMEN
+    /// log, .log or .log.gz): log-odds updates along every beam that returned.
+    #[arg(long, conflicts_with = "benchmark")]
+    pub laser_log: Option<PathBuf>,
+    /// With --laser-log: write the map built as a ROS map (this YAML and a PGM beside it).
+    #[arg(long, requires = "laser_log")]
+    pub save_map: Option<PathBuf>,
+    /// Metres per pixel of a map image, or of the map built from --laser-log (default 0.05;
+    /// a YAML gives its own).
     #[arg(long)]
     pub resolution: Option<f64>,
     /// The method: voronoi (the default for a map: the best on the ipa benchmark),

@@ -74,8 +74,10 @@ pub fn check(cli: &Cli) -> Result<()> {
         Command::SegmentMap(c) => {
             let mut inputs: Vec<&Path> = c.map.iter().map(|p| p.as_path()).collect();
             inputs.extend(c.ground_truth.as_deref());
+            inputs.extend(c.laser_log.as_deref());
             files(c.labels.as_deref(), &inputs)?;
             files(c.picture.as_deref(), &inputs)?;
+            files(c.save_map.as_deref(), &inputs)?;
         }
         Command::Demo(_) | Command::Simulate(_) | Command::Compare(_) => {}
     }

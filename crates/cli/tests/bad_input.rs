@@ -1055,6 +1055,26 @@ fn a_test_map_is_segmented_scored_and_written() {
     assert!(labels.is_file() && picture.is_file() && labels.with_extension("yaml").is_file());
     // Nothing else left behind (no temporary files).
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3);
+    // A map built from a corrected log (Freiburg 079), saved as a ROS map and segmented again
+    // from it: the same rooms.
+    let log = data.join("laser/carmen/freiburg-079-corrected.log.gz");
+    let yaml = dir.path().join("fr79.yaml");
+    let out = placekit(&[
+        "segment-map",
+        "--laser-log",
+        s(&log),
+        "--save-map",
+        s(&yaml),
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let built: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rooms = built["rooms"].as_array().unwrap().len();
+    assert!((10..60).contains(&rooms), "{rooms} rooms in Freiburg 079");
+    let out = placekit(&["segment-map", s(&yaml), "--json"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let again: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(again["rooms"], built["rooms"]);
     // Stdout closed early (`| head`): exit 0, no panic.
     let map = maps.join("office_a.png");
     for args in [

@@ -18,6 +18,7 @@ mod keyword;
 pub mod logspace;
 pub mod nesting;
 pub mod postcard_layout;
+pub mod raster;
 mod rng;
 
 pub use classes::ClassSet;

@@ -42,11 +42,12 @@ pub fn segment_map(c: SegmentMapCmd) -> Result<()> {
     if let Some(dir) = &c.benchmark {
         return run_benchmark(&c, dir);
     }
-    let Some(path) = &c.map else {
-        unreachable!("clap requires a map without --benchmark")
-    };
     let p = params(&c, Method::parse(c.method.as_deref().unwrap_or("voronoi"))?)?;
-    let grid = placekit::map::load(path, c.resolution)?;
+    let (path, grid) = match (&c.map, &c.laser_log) {
+        (Some(path), _) => (path, placekit::map::load(path, c.resolution)?),
+        (None, Some(log)) => (log, map_of_log(&c, log)?),
+        (None, None) => unreachable!("clap requires a map, a log or --benchmark"),
+    };
     let start = std::time::Instant::now();
     let rooms = segment(&grid, &p).with_context(|| path.display().to_string())?;
     let seconds = start.elapsed().as_secs_f64();
@@ -120,6 +121,22 @@ pub fn segment_map(c: SegmentMapCmd) -> Result<()> {
         )?;
     }
     Ok(())
+}
+
+/// The map a log's scans draw, saved as a ROS map with --save-map.
+fn map_of_log(c: &SegmentMapCmd, log: &std::path::Path) -> Result<placekit::map::OccupancyGrid> {
+    let input = placekit::scan_input::ScanInput::default();
+    let set = input.read_whole(&[log.to_path_buf()], &[], &placekit::NoProgress)?;
+    let build = placekit::map::from_scans::BuildParams {
+        resolution: c.resolution.unwrap_or(placekit::map::ipa::RESOLUTION),
+        ..Default::default()
+    };
+    let grid = placekit::map::from_scans::build(&set.scans, &build)
+        .with_context(|| log.display().to_string())?;
+    if let Some(yaml) = &c.save_map {
+        placekit::map::ros_map::save(&grid, yaml)?;
+    }
+    Ok(grid)
 }
 
 fn run_benchmark(c: &SegmentMapCmd, dir: &std::path::Path) -> Result<()> {

@@ -233,28 +233,7 @@ impl ScanImage {
 
     /// Bresenham's line from `a` to `b`, both ends included.
     fn line(&mut self, a: (i64, i64), b: (i64, i64)) {
-        let (mut x, mut y) = a;
-        let (dx, dy) = ((b.0 - a.0).abs(), -(b.1 - a.1).abs());
-        let (sx, sy) = (
-            if a.0 < b.0 { 1 } else { -1 },
-            if a.1 < b.1 { 1 } else { -1 },
-        );
-        let mut err = dx + dy;
-        loop {
-            self.set(x, y);
-            if (x, y) == b {
-                break;
-            }
-            let e2 = 2 * err;
-            if e2 >= dy {
-                err += dy;
-                x += sx;
-            }
-            if e2 <= dx {
-                err += dx;
-                y += sy;
-            }
-        }
+        placekit_core::raster::line(a, b, |x, y| self.set(x, y));
     }
 
     /// Side in pixels.

@@ -366,21 +366,19 @@ impl Buckets {
     }
 }
 
-/// Marks a line two cells thick from `a` to `b` as blocked in `mask`.
+/// Marks a line two cells thick from `a` to `b` as blocked in `mask` (Bresenham's line, each
+/// cell with its right, lower and lower-right neighbours: OpenCV's `line` of thickness 2).
 fn draw_line(mask: &mut [bool], width: usize, a: (f64, f64), b: (f64, f64)) {
     let height = mask.len() / width;
-    let steps = ((b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil() as usize).max(1);
-    for s in 0..=steps {
-        let t = s as f64 / steps as f64;
-        let (x, y) = (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
-        let (x, y) = (x.round() as isize, y.round() as isize);
+    let round = |p: (f64, f64)| (p.0.round() as i64, p.1.round() as i64);
+    placekit_core::raster::line(round(a), round(b), |x, y| {
         for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
             let (nx, ny) = (x + dx, y + dy);
             if nx >= 0 && ny >= 0 && (nx as usize) < width && (ny as usize) < height {
                 mask[ny as usize * width + nx as usize] = false;
             }
         }
-    }
+    });
 }
 
 /// ipa's five merging rules over grown rooms (`mergeRooms`), the rooms in ascending order of
