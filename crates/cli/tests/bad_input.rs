@@ -1050,6 +1050,11 @@ fn a_test_map_is_segmented_scored_and_written() {
     assert!(rooms.len() >= 20, "{} rooms", rooms.len());
     let area: f64 = rooms.iter().map(|r| r["area_m2"].as_f64().unwrap()).sum();
     assert!(area > 200.0, "{area} m²");
+    let doors = doc["doorways"].as_array().unwrap();
+    assert!(doors.len() + 1 >= rooms.len(), "{} doorways", doors.len());
+    assert!(doors
+        .iter()
+        .all(|d| d["rooms"][0].as_u64() < d["rooms"][1].as_u64()));
     assert!(doc["recall"].as_f64().unwrap() > 0.8, "{doc}");
     assert!(doc["precision"].as_f64().unwrap() > 0.8, "{doc}");
     assert!(labels.is_file() && picture.is_file() && labels.with_extension("yaml").is_file());

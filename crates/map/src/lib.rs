@@ -11,6 +11,7 @@
 //! connected components, wavefront growth) -> [`segment`](mod@segment) -> [`score`](mod@score).
 
 pub mod benchmark;
+pub mod doorway;
 pub mod from_scans;
 pub mod grid;
 pub mod ipa;

@@ -68,8 +68,14 @@ pub fn room_colour(id: u32) -> [u8; 3] {
     [(r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8]
 }
 
-/// Draws the rooms in colour over the map (walls black, unknown grey, unlabelled free white).
-pub fn write_picture(grid: &OccupancyGrid, rooms: &RoomMap, png: &Path) -> Result<()> {
+/// Draws the rooms in colour over the map (walls black, unknown grey, unlabelled free white),
+/// the `marked` cells (the doorways) in red.
+pub fn write_picture(
+    grid: &OccupancyGrid,
+    rooms: &RoomMap,
+    marked: &[usize],
+    png: &Path,
+) -> Result<()> {
     let mut rgb = Vec::with_capacity(grid.cells().len() * 3);
     for (c, &l) in grid.cells().iter().zip(rooms.labels()) {
         let px = match (l, c) {
@@ -81,6 +87,11 @@ pub fn write_picture(grid: &OccupancyGrid, rooms: &RoomMap, png: &Path) -> Resul
             (l, _) => room_colour(l).map(|v| v / 2),
         };
         rgb.extend_from_slice(&px);
+    }
+    for &i in marked {
+        if let Some(px) = rgb.get_mut(3 * i..3 * i + 3) {
+            px.copy_from_slice(&[220, 0, 0]);
+        }
     }
     let img = image::RgbImage::from_raw(grid.width() as u32, grid.height() as u32, rgb)
         .ok_or_else(|| Error::InvalidData("picture of the wrong size".into()))?;

@@ -65,6 +65,20 @@ fn a_labelled_map_reads_back_room_for_room() {
     let grid = placekit::map::ipa::load_map(&dir.join("office_a.png")).unwrap();
     let rooms = segment(&grid, &SegmentParams::of(Method::Voronoi)).unwrap();
     assert!(rooms.rooms() >= 20, "{} rooms", rooms.rooms());
+    // Every room reached from another is behind a doorway, and doorways are door-sized.
+    let doors = placekit::map::doorway::doorways(&grid, &rooms);
+    assert!(
+        doors.len() + 1 >= rooms.rooms(),
+        "{} doorways, {} rooms",
+        doors.len(),
+        rooms.rooms()
+    );
+    let narrow = doors.iter().filter(|d| d.width < 2.5).count();
+    assert!(
+        narrow * 4 >= doors.len() * 3,
+        "{narrow} of {} doorways under 2.5 m",
+        doors.len()
+    );
     let out = tempfile::tempdir().unwrap();
     let png = out.path().join("rooms.png");
     placekit::map::output::write_labels(&grid, &rooms, &png).unwrap();

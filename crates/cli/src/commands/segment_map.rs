@@ -71,8 +71,10 @@ pub fn segment_map(c: SegmentMapCmd) -> Result<()> {
     if let Some(l) = &c.labels {
         output::write_labels(&grid, &rooms, l)?;
     }
+    let doors = placekit::map::doorway::doorways(&grid, &rooms);
     if let Some(pic) = &c.picture {
-        output::write_picture(&grid, &rooms, pic)?;
+        let marked: Vec<usize> = doors.iter().flat_map(|d| d.cells.iter().copied()).collect();
+        output::write_picture(&grid, &rooms, &marked, pic)?;
     }
     let summary = output::summarise(&grid, &rooms);
     let mut out = std::io::stdout().lock();
@@ -81,11 +83,16 @@ pub fn segment_map(c: SegmentMapCmd) -> Result<()> {
             .iter()
             .map(|r| serde_json::json!({"id": r.id, "area_m2": r.area, "centre": [r.centre.0, r.centre.1]}))
             .collect();
+        let doors_json: Vec<_> = doors
+            .iter()
+            .map(|d| serde_json::json!({"rooms": [d.rooms.0, d.rooms.1], "position": [d.position.0, d.position.1], "width_m": d.width}))
+            .collect();
         let mut doc = serde_json::json!({
             "map": path.display().to_string(),
             "method": p.method.name(),
             "seconds": seconds,
             "rooms": rooms_json,
+            "doorways": doors_json,
         });
         if let Some(s) = scores {
             doc["recall"] = s.recall.into();
@@ -97,9 +104,10 @@ pub fn segment_map(c: SegmentMapCmd) -> Result<()> {
     }
     writeln!(
         out,
-        "{}: {} rooms by {} segmentation in {:.3} s",
+        "{}: {} rooms, {} doorways by {} segmentation in {:.3} s",
         path.display(),
         summary.len(),
+        doors.len(),
         p.method.name(),
         seconds
     )?;
@@ -108,6 +116,13 @@ pub fn segment_map(c: SegmentMapCmd) -> Result<()> {
             out,
             "room {:3}  {:8.2} m²  centre ({:.2}, {:.2}) m",
             r.id, r.area, r.centre.0, r.centre.1
+        )?;
+    }
+    for d in &doors {
+        writeln!(
+            out,
+            "doorway  rooms {}-{}  at ({:.2}, {:.2}) m  {:.2} m",
+            d.rooms.0, d.rooms.1, d.position.0, d.position.1, d.width
         )?;
     }
     if let Some(s) = scores {
