@@ -44,31 +44,26 @@ pub fn build(scans: &[Scan], p: &BuildParams) -> Result<OccupancyGrid> {
             format!("{}: metres per cell, > 0", p.resolution),
         ));
     }
-    // Every beam's end in the world frame, and the extent of them all.
-    let mut beams: Vec<((f64, f64), (f64, f64))> = Vec::new();
-    let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+    // Every beam's end in the world frame, computed where it is used (the extent first, then
+    // the updates) rather than stored: a log has millions of beams.
     for (n, s) in scans.iter().enumerate() {
-        let Some(pose) = s.pose else {
+        if s.pose.is_none() {
             return Err(Error::InvalidData(format!(
                 "scan {n} (t = {}) has no pose: a map needs scans with corrected poses",
                 s.timestamp
             )));
-        };
-        let max = s.geometry().max_range as f64;
-        for (i, &r) in s.ranges().iter().enumerate() {
-            let r = r as f64;
-            if !(r.is_finite() && r > 0.0 && r < max) {
-                continue;
-            }
-            let a = pose.theta + s.angle(i) as f64;
-            let end = (pose.x + r * a.cos(), pose.y + r * a.sin());
-            beams.push(((pose.x, pose.y), end));
-            for (x, y) in [(pose.x, pose.y), end] {
-                (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
-            }
         }
     }
-    if beams.is_empty() {
+    let beams = || scans.iter().flat_map(beam_ends);
+    let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+    let mut any = false;
+    for (from, end) in beams() {
+        any = true;
+        for (x, y) in [from, end] {
+            (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
+        }
+    }
+    if !any {
         return Err(Error::InvalidData(
             "no beam with a return among the scans: nothing to draw a map from".into(),
         ));
@@ -85,7 +80,7 @@ pub fn build(scans: &[Scan], p: &BuildParams) -> Result<OccupancyGrid> {
         )
     };
     let (hit, miss, clamp) = (p.hit as f32, p.miss as f32, p.clamp as f32);
-    for (from, to) in beams {
+    for (from, to) in beams() {
         let (a, b) = (cell(from.0, from.1), cell(to.0, to.1));
         // Bresenham from the sensor to the hit: every cell before the last is free.
         placekit_core::raster::line(a, b, |x, y| {
@@ -115,6 +110,25 @@ pub fn build(scans: &[Scan], p: &BuildParams) -> Result<OccupancyGrid> {
         })
         .collect();
     OccupancyGrid::new(width, height, p.resolution, [x0, y0, 0.0], cells)
+}
+
+/// The sensor's position and the end of every beam of `s` that returned (none without a
+/// pose), in the world frame.
+fn beam_ends(s: &Scan) -> impl Iterator<Item = ((f64, f64), (f64, f64))> + '_ {
+    let max = s.geometry().max_range as f64;
+    s.pose.into_iter().flat_map(move |pose| {
+        s.ranges().iter().enumerate().filter_map(move |(i, &r)| {
+            let r = r as f64;
+            if !(r.is_finite() && r > 0.0 && r < max) {
+                return None;
+            }
+            let a = pose.theta + s.angle(i) as f64;
+            Some((
+                (pose.x, pose.y),
+                (pose.x + r * a.cos(), pose.y + r * a.sin()),
+            ))
+        })
+    })
 }
 
 #[cfg(test)]

@@ -132,8 +132,8 @@ pub fn wavefront(labels: &mut [u32], free: &[bool], width: usize) {
     }
     let mut next = Vec::new();
     let mut assigned: Vec<(usize, u32)> = Vec::new();
+    // Each ring reads only the labels set before it, so the order within a ring is free.
     while !ring.is_empty() {
-        ring.sort_unstable();
         assigned.clear();
         for &i in &ring {
             if let Some(l) = neighbours(i, width, height)

@@ -39,13 +39,10 @@ pub fn write_labels(grid: &OccupancyGrid, rooms: &RoomMap, png: &Path) -> Result
     )
     .ok_or_else(|| Error::InvalidData("label image of the wrong size".into()))?;
     write_atomic(png, &png_bytes(png, image::DynamicImage::ImageLuma16(img))?)?;
-    let name = png
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
     let yaml = format!(
-        "image: {name}\nresolution: {}\norigin: [{}, {}, {}]\nrooms: {}\n# pixel value = room id, 0 = no room\n",
-        grid.resolution, grid.origin[0], grid.origin[1], grid.origin[2], rooms.rooms()
+        "{}rooms: {}\n# pixel value = room id, 0 = no room\n",
+        crate::ros_map::yaml_header(png, grid),
+        rooms.rooms()
     );
     write_atomic(&png.with_extension("yaml"), yaml.as_bytes())
 }

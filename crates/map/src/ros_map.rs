@@ -201,6 +201,19 @@ pub fn load(yaml: &Path) -> Result<OccupancyGrid> {
     OccupancyGrid::new(w, h, m.resolution, m.origin, cells)
 }
 
+/// The lines every YAML beside a map image starts with: `image` (its file name, beside the
+/// YAML), `resolution`, `origin`.
+pub fn yaml_header(image: &Path, grid: &OccupancyGrid) -> String {
+    let name = image
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    format!(
+        "image: {name}\nresolution: {}\norigin: [{}, {}, {}]\n",
+        grid.resolution, grid.origin[0], grid.origin[1], grid.origin[2]
+    )
+}
+
 /// Writes `grid` as `yaml` and a PGM beside it (the YAML's name with `.pgm`), as map_saver
 /// does; both written to temporary names and renamed.
 pub fn save(grid: &OccupancyGrid, yaml: &Path) -> Result<PathBuf> {
@@ -212,13 +225,9 @@ pub fn save(grid: &OccupancyGrid, yaml: &Path) -> Result<PathBuf> {
         Occupancy::Unknown => 205,
     }));
     write_atomic(&pgm, &bytes)?;
-    let name = pgm
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
     let text = format!(
-        "image: {name}\nresolution: {}\norigin: [{}, {}, {}]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
-        grid.resolution, grid.origin[0], grid.origin[1], grid.origin[2]
+        "{}negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+        yaml_header(&pgm, grid)
     );
     write_atomic(yaml, text.as_bytes())?;
     Ok(pgm)
