@@ -60,28 +60,15 @@ pub enum Command {
     /// segmentation, Bormann et al. 2016): the room-id image, a picture, each room's area and centre; or
     /// score a segmentation against ground truth, or run the ipa benchmark over its 20 maps.
     SegmentMap(SegmentMapCmd),
+    /// Label a map's rooms from a run: its scans classified, each room's category from the
+    /// scans whose poses fall in it, with a confidence; the labelled map as a picture, room-id
+    /// image and GeoJSON; scored by floor area against labelled scans.
+    Map(Box<MapCmd>),
 }
 
-#[derive(Args, Debug)]
-pub struct SegmentMapCmd {
-    /// The map: a ROS map_server YAML, or a grey image (250 and over free, the ipa maps'
-    /// convention) at --resolution.
-    #[arg(
-        required_unless_present_any = ["benchmark", "laser_log"],
-        conflicts_with_all = ["benchmark", "laser_log"]
-    )]
-    pub map: Option<PathBuf>,
-    /// Build the map from a laser log with corrected poses instead (a SLAM-corrected CARMEN
-    /// log, .log or .log.gz): log-odds updates along every beam that returned.
-    #[arg(long, conflicts_with = "benchmark")]
-    pub laser_log: Option<PathBuf>,
-    /// With --laser-log: write the map built as a ROS map (this YAML and a PGM beside it).
-    #[arg(long, requires = "laser_log")]
-    pub save_map: Option<PathBuf>,
-    /// Metres per pixel of a map image, or of the map built from --laser-log (default 0.05;
-    /// a YAML gives its own).
-    #[arg(long)]
-    pub resolution: Option<f64>,
+/// How a map is cut into rooms (`segment-map`, `map`).
+#[derive(Args, Debug, Clone)]
+pub struct SegmentFlags {
     /// The method: voronoi (the default for a map: the best on the ipa benchmark),
     /// morphological or distance; with --benchmark, also `all` (its default).
     #[arg(long)]
@@ -104,6 +91,88 @@ pub struct SegmentMapCmd {
     /// the method's, 0.2 Voronoi, 0.3 the others).
     #[arg(long)]
     pub merge_islands: Option<String>,
+}
+
+impl SegmentFlags {
+    /// The method named (Voronoi when none).
+    pub fn method(&self) -> anyhow::Result<placekit::map::Method> {
+        Ok(placekit::map::Method::parse(
+            self.method.as_deref().unwrap_or("voronoi"),
+        )?)
+    }
+}
+
+/// `placekit map`: a map's rooms labelled from a run's scans.
+#[derive(Args, Debug)]
+pub struct MapCmd {
+    /// The model that classifies the scans (a laser model).
+    #[arg(long)]
+    pub model: PathBuf,
+    /// The scans: corrected logs with poses (with --labels, each room's true category is the
+    /// majority of its scans' labels, and the labelling is scored by floor area). With
+    /// --split / --part only that part's scans label the rooms; the map is built from all of
+    /// them.
+    #[command(flatten)]
+    pub laser: ScanInput,
+    /// The map (a ROS map_server YAML or a grey image); by default built from the logs.
+    #[arg(long)]
+    pub map: Option<PathBuf>,
+    /// Metres per pixel of a map image, or of the map built from the logs (default 0.05).
+    #[arg(long)]
+    pub resolution: Option<f64>,
+    /// Write the map built from the logs as a ROS map (this YAML and a PGM beside it).
+    #[arg(long, conflicts_with = "map")]
+    pub save_map: Option<PathBuf>,
+    #[command(flatten)]
+    pub segment: SegmentFlags,
+    /// How a room's scans decide its category: mean (of their posteriors), vote (the
+    /// majority of their decisions) or product (of their posteriors).
+    #[arg(long, default_value = "mean")]
+    pub room_decision: String,
+    /// The classes a room may take (default: the model's, less doorway).
+    #[arg(long, value_delimiter = ',')]
+    pub room_classes: Vec<String>,
+    /// Divide the model's training class frequencies out of each scan's posterior (every
+    /// category equally likely a priori; by default the model's frequencies stay).
+    #[arg(long)]
+    pub equal_priors: bool,
+    /// Write the room ids as a 16-bit PNG here (a YAML with its resolution, origin and each
+    /// room's category beside).
+    #[arg(long)]
+    pub room_ids: Option<PathBuf>,
+    /// Draw the labelled map as a PNG: rooms coloured by category, doorways red, the path.
+    #[arg(long)]
+    pub picture: Option<PathBuf>,
+    /// Write the rooms as GeoJSON polygons in metres (category, confidence, area).
+    #[arg(long)]
+    pub geojson: Option<PathBuf>,
+    /// Print the rooms, doorways and score as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct SegmentMapCmd {
+    /// The map: a ROS map_server YAML, or a grey image (250 and over free, the ipa maps'
+    /// convention) at --resolution.
+    #[arg(
+        required_unless_present_any = ["benchmark", "laser_log"],
+        conflicts_with_all = ["benchmark", "laser_log"]
+    )]
+    pub map: Option<PathBuf>,
+    /// Build the map from a laser log with corrected poses instead (a SLAM-corrected CARMEN
+    /// log, .log or .log.gz): log-odds updates along every beam that returned.
+    #[arg(long, conflicts_with = "benchmark")]
+    pub laser_log: Option<PathBuf>,
+    /// With --laser-log: write the map built as a ROS map (this YAML and a PGM beside it).
+    #[arg(long, requires = "laser_log")]
+    pub save_map: Option<PathBuf>,
+    /// Metres per pixel of a map image, or of the map built from --laser-log (default 0.05;
+    /// a YAML gives its own).
+    #[arg(long)]
+    pub resolution: Option<f64>,
+    #[command(flatten)]
+    pub segment: SegmentFlags,
     /// A ground-truth segmentation (rooms white, separated by black lines, as ipa's
     /// `_gt_segmentation.png`): print the recall and precision of the rooms found.
     #[arg(long)]

@@ -109,5 +109,6 @@ fn run(cli: args::Cli) -> anyhow::Result<()> {
         args::Command::LearnParts(c) => commands::learn_parts(*c, &bars),
         args::Command::MakeBag(c) => bag::make_bag(c, &bars),
         args::Command::SegmentMap(c) => commands::segment_map(c),
+        args::Command::Map(c) => commands::map(*c, &bars),
     }
 }

@@ -79,6 +79,20 @@ pub fn check(cli: &Cli) -> Result<()> {
             files(c.picture.as_deref(), &inputs)?;
             files(c.save_map.as_deref(), &inputs)?;
         }
+        Command::Map(c) => {
+            let mut inputs: Vec<&Path> = c.laser.laser_log.iter().map(|p| p.as_path()).collect();
+            inputs.extend(c.laser.labels.iter().map(|p| p.as_path()));
+            inputs.push(&c.model);
+            inputs.extend(c.map.as_deref());
+            for out in [&c.room_ids, &c.picture, &c.geojson, &c.save_map] {
+                files(out.as_deref(), &inputs)?;
+            }
+            if c.laser.laser_log.is_empty() {
+                return Err(usage(
+                    "map labels rooms from scans with poses: it needs --laser-log",
+                ));
+            }
+        }
         Command::Demo(_) | Command::Simulate(_) | Command::Compare(_) => {}
     }
     Ok(())

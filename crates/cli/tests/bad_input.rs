@@ -1089,3 +1089,87 @@ fn a_test_map_is_segmented_scored_and_written() {
         quiet_with_closed_stdout(&args);
     }
 }
+
+#[test]
+fn a_log_labels_its_map_rooms_and_writes_them_out() {
+    let Some(data) = common::data_dir() else {
+        return;
+    };
+    let log = data.join("laser/carmen/freiburg-079-corrected.log.gz");
+    let labels = data.join("laser/carmen/freiburg-079-place-labels.csv");
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("left.placekit");
+    let half = |part: &'static str| {
+        vec![
+            "--laser-log",
+            s(&log),
+            "--labels",
+            s(&labels),
+            "--split",
+            "x:median",
+            "--part",
+            part,
+        ]
+    };
+    let mut train = vec!["-q", "train", "--out", s(&model)];
+    train.extend(half("below"));
+    let out = placekit(&train);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let (ids, picture, geojson) = (
+        dir.path().join("ids.png"),
+        dir.path().join("labelled.png"),
+        dir.path().join("rooms.geojson"),
+    );
+    let mut map = vec!["-q", "map", "--model", s(&model), "--json"];
+    map.extend(half("above"));
+    map.extend([
+        "--room-ids",
+        s(&ids),
+        "--picture",
+        s(&picture),
+        "--geojson",
+        s(&geojson),
+    ]);
+    let out = placekit(&map);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let score = &doc["score"];
+    assert!(score["area_share"].as_f64().unwrap() >= 0.95, "{doc}");
+    let rooms = doc["rooms"].as_array().unwrap();
+    let seen: Vec<_> = rooms
+        .iter()
+        .filter(|r| r.get("category").is_some())
+        .collect();
+    assert_eq!(seen.len() as u64, score["rooms"].as_u64().unwrap());
+    assert!(seen
+        .iter()
+        .all(|r| ["room", "corridor"].contains(&r["category"].as_str().unwrap())));
+    // The three outputs, and nothing else (the model and them).
+    let yaml = std::fs::read_to_string(ids.with_extension("yaml")).unwrap();
+    assert!(
+        yaml.contains("categories:") && yaml.contains("category: corridor"),
+        "{yaml}"
+    );
+    assert!(picture.is_file());
+    let gj: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&geojson).unwrap()).unwrap();
+    assert_eq!(gj["features"].as_array().unwrap().len(), rooms.len());
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 5);
+    // Named errors: a room class the model lacks, a rule that does not exist (exit 2), no
+    // scans.
+    let mut bad = map.clone();
+    bad.extend(["--room-classes", "kitchen"]);
+    expect(
+        &placekit(&bad),
+        2,
+        &["room-classes", "kitchen", "corridor, doorway, room"],
+    );
+    let mut bad = map.clone();
+    bad.extend(["--room-decision", "median"]);
+    expect(&placekit(&bad), 2, &["room-decision", "median"]);
+    expect(
+        &placekit(&["map", "--model", s(&model)]),
+        2,
+        &["--laser-log"],
+    );
+}

@@ -17,6 +17,8 @@ pub mod grid;
 pub mod ipa;
 pub mod morphology;
 pub mod output;
+pub mod polygon;
+pub mod room_category;
 pub mod room_map;
 pub mod ros_map;
 pub mod score;

@@ -25,6 +25,16 @@ fn png_bytes(path: &Path, img: image::DynamicImage) -> Result<Vec<u8>> {
 /// Writes the room ids as a 16-bit grey PNG at `png` and its YAML (`png` with `.yaml`:
 /// `image`, `resolution`, `origin`, `rooms`).
 pub fn write_labels(grid: &OccupancyGrid, rooms: &RoomMap, png: &Path) -> Result<()> {
+    write_labels_noting(grid, rooms, png, "")
+}
+
+/// [`write_labels`] with more YAML lines (`extra`, each ending in a newline) after `rooms`.
+pub fn write_labels_noting(
+    grid: &OccupancyGrid,
+    rooms: &RoomMap,
+    png: &Path,
+    extra: &str,
+) -> Result<()> {
     if rooms.rooms() > u16::MAX as usize {
         return Err(Error::Output {
             path: png.to_path_buf(),
@@ -40,7 +50,7 @@ pub fn write_labels(grid: &OccupancyGrid, rooms: &RoomMap, png: &Path) -> Result
     .ok_or_else(|| Error::InvalidData("label image of the wrong size".into()))?;
     write_atomic(png, &png_bytes(png, image::DynamicImage::ImageLuma16(img))?)?;
     let yaml = format!(
-        "{}rooms: {}\n# pixel value = room id, 0 = no room\n",
+        "{}rooms: {}\n# pixel value = room id, 0 = no room\n{extra}",
         crate::ros_map::yaml_header(png, grid),
         rooms.rooms()
     );
@@ -65,6 +75,25 @@ pub fn room_colour(id: u32) -> [u8; 3] {
     [(r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8]
 }
 
+/// A category's colour (class index `class`): a fixed palette of well-told-apart colours,
+/// then the golden-angle hues.
+pub fn category_colour(class: usize) -> [u8; 3] {
+    const PALETTE: [[u8; 3]; 8] = [
+        [86, 180, 233],  // sky blue
+        [230, 159, 0],   // orange
+        [0, 158, 115],   // bluish green
+        [240, 228, 66],  // yellow
+        [204, 121, 167], // reddish purple
+        [0, 114, 178],   // blue
+        [213, 94, 0],    // vermilion
+        [150, 150, 150], // grey
+    ];
+    PALETTE
+        .get(class)
+        .copied()
+        .unwrap_or_else(|| room_colour(class as u32))
+}
+
 /// Draws the rooms in colour over the map (walls black, unknown grey, unlabelled free white),
 /// the `marked` cells (the doorways) in red.
 pub fn write_picture(
@@ -73,15 +102,31 @@ pub fn write_picture(
     marked: &[usize],
     png: &Path,
 ) -> Result<()> {
+    write_coloured(grid, rooms, |l| Some(room_colour(l)), marked, &[], png)
+}
+
+/// Draws the rooms over the map in the colour `colour` gives each room id (`None`: as
+/// unlabelled free space), the `marked` cells red and the `path` (metres, in order) dark
+/// blue: consecutive poses joined, unless they are more than [`PATH_GAP`] apart (a part of a
+/// run left out between them).
+pub fn write_coloured(
+    grid: &OccupancyGrid,
+    rooms: &RoomMap,
+    colour: impl Fn(u32) -> Option<[u8; 3]>,
+    marked: &[usize],
+    path: &[(f64, f64)],
+    png: &Path,
+) -> Result<()> {
     let mut rgb = Vec::with_capacity(grid.cells().len() * 3);
     for (c, &l) in grid.cells().iter().zip(rooms.labels()) {
-        let px = match (l, c) {
-            (0, Occupancy::Occupied) => [0, 0, 0],
-            (0, Occupancy::Unknown) => [160, 160, 160],
-            (0, Occupancy::Free) => [255, 255, 255],
-            (l, Occupancy::Free) => room_colour(l),
+        let room = (l != 0).then(|| colour(l)).flatten();
+        let px = match (room, c) {
+            (None, Occupancy::Occupied) => [0, 0, 0],
+            (None, Occupancy::Unknown) => [160, 160, 160],
+            (None, Occupancy::Free) => [255, 255, 255],
+            (Some(rgb), Occupancy::Free) => rgb,
             // Furniture given to its room: the room's colour, darker.
-            (l, _) => room_colour(l).map(|v| v / 2),
+            (Some(rgb), _) => rgb.map(|v| v / 2),
         };
         rgb.extend_from_slice(&px);
     }
@@ -90,9 +135,85 @@ pub fn write_picture(
             px.copy_from_slice(&[220, 0, 0]);
         }
     }
+    let w = grid.width();
+    let mut last: Option<((usize, usize), (f64, f64))> = None;
+    for &(x, y) in path {
+        let Some(cell) = grid.cell_at(x, y) else {
+            last = None;
+            continue;
+        };
+        let from = match last {
+            Some((c, (lx, ly))) if (x - lx).hypot(y - ly) <= PATH_GAP => c,
+            _ => cell,
+        };
+        placekit_core::raster::line(
+            (from.0 as i64, from.1 as i64),
+            (cell.0 as i64, cell.1 as i64),
+            |cx, cy| {
+                let i = cy as usize * w + cx as usize;
+                if let Some(px) = rgb.get_mut(3 * i..3 * i + 3) {
+                    px.copy_from_slice(&[20, 30, 120]);
+                }
+            },
+        );
+        last = Some((cell, (x, y)));
+    }
     let img = image::RgbImage::from_raw(grid.width() as u32, grid.height() as u32, rgb)
         .ok_or_else(|| Error::InvalidData("picture of the wrong size".into()))?;
     write_atomic(png, &png_bytes(png, image::DynamicImage::ImageRgb8(img))?)
+}
+
+/// The largest step between two poses a path picture joins, metres.
+pub const PATH_GAP: f64 = 1.0;
+
+/// Writes every room as a GeoJSON feature (a Polygon, or a MultiPolygon for a room of
+/// several pieces; coordinates in metres in the map's frame) with `properties(id)` beside
+/// its `id` and `area_m2`.
+pub fn write_geojson(
+    grid: &OccupancyGrid,
+    rooms: &RoomMap,
+    properties: impl Fn(u32) -> serde_json::Map<String, serde_json::Value>,
+    path: &Path,
+) -> Result<()> {
+    let sizes = rooms.sizes();
+    let ring = |r: &crate::polygon::Ring| -> serde_json::Value {
+        r.iter().map(|&(x, y)| serde_json::json!([x, y])).collect()
+    };
+    let features: Vec<serde_json::Value> = crate::polygon::room_polygons(grid, rooms)
+        .iter()
+        .enumerate()
+        .filter(|(_, pieces)| !pieces.is_empty())
+        .map(|(i, pieces)| {
+            let id = i as u32 + 1;
+            let polys: Vec<serde_json::Value> = pieces
+                .iter()
+                .map(|p| {
+                    std::iter::once(ring(&p.exterior))
+                        .chain(p.holes.iter().map(ring))
+                        .collect()
+                })
+                .collect();
+            let geometry = if polys.len() == 1 {
+                serde_json::json!({"type": "Polygon", "coordinates": polys[0]})
+            } else {
+                serde_json::json!({"type": "MultiPolygon", "coordinates": polys})
+            };
+            let mut props = serde_json::Map::new();
+            props.insert("id".into(), id.into());
+            props.insert(
+                "area_m2".into(),
+                (sizes[id as usize] as f64 * grid.cell_area()).into(),
+            );
+            props.extend(properties(id));
+            serde_json::json!({"type": "Feature", "id": id, "geometry": geometry, "properties": props})
+        })
+        .collect();
+    let doc = serde_json::json!({"type": "FeatureCollection", "features": features});
+    let text = serde_json::to_string(&doc).map_err(|e| Error::Output {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    write_atomic(path, text.as_bytes())
 }
 
 /// One room's summary.

@@ -88,6 +88,46 @@ pub fn room_laser_params(
     config.laser_params(classes)
 }
 
+/// Trains a whole-room model (Uršič et al.'s room summary, Sec. 6.1.1): one sample per room of
+/// `set` (a group whose scans carry one class of `classes`), the mean and standard deviation
+/// of its scans' descriptions; the model then decides a room from the summary of its scans
+/// ([`Describer::describe_room`](crate::describe::Describer::describe_room)). `placekit map`
+/// labels a map's rooms with it.
+pub fn train_room_model(
+    config: &TrainConfig,
+    set: &ScanSet,
+    classes: &ClassSet,
+    progress: &dyn Progress,
+) -> Result<Model> {
+    let (_, params) = room_laser_params(config, RoomDecision::Summary, classes)?;
+    let rooms = rooms(set, classes);
+    if rooms.is_empty() {
+        return Err(Error::InvalidData(
+            "no room to train on: a room is a recording whose labelled scans all carry one of the classes"
+                .into(),
+        ));
+    }
+    let all_scans: Vec<&Scan> = rooms
+        .iter()
+        .flat_map(|r| r.0.iter().map(|&i| &set.scans[i]))
+        .collect();
+    let params = params_for_scans(&params, &all_scans)?;
+    progress.stage("describing scans", all_scans.len());
+    let descriptions = describe_scans(&params.descriptor, &all_scans, progress)?;
+    let mut at = 0;
+    let mut summaries = Vec::with_capacity(rooms.len());
+    for r in &rooms {
+        summaries.push(summarise_room(&descriptions[at..at + r.0.len()])?);
+        at += r.0.len();
+    }
+    let labels: Vec<usize> = rooms.iter().map(|r| r.1).collect();
+    let p = TrainParams {
+        descriptor: Descriptor::RoomSummary(Box::new(params.descriptor.clone())),
+        ..params
+    };
+    Model::train_descriptions(&p, classes.clone(), &summaries, &labels, progress)
+}
+
 /// The descriptor of a room summarised from scans described by `scan`: its summary, or for a
 /// combination (Mozos + HoC) the summary of each part, so that each keeps its own feature
 /// settings (the root on the HoC part).

@@ -24,6 +24,8 @@
 //! - [`frames`]: labelled frames of either sense on one timeline, and their evidence;
 //! - [`fusion`]: several models (camera and laser) over one class set feeding one belief,
 //!   each frame at its own time stamp;
+//! - [`room_labels`]: a segmented map's rooms labelled from a run's scans (a category and a
+//!   confidence per room; a pose's room and category);
 //! - [`scan_input`]: where a run's laser scans come from (logs, DR files, labels, a part);
 //! - [`training`]: training as one request (images or scans, the run's settings), the model
 //!   written;
@@ -69,6 +71,7 @@ pub mod part_learning;
 pub mod part_library_file;
 mod pipeline;
 mod progress;
+pub mod room_labels;
 pub mod scan_input;
 pub mod simulation;
 pub mod spec;

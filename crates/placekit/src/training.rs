@@ -36,6 +36,11 @@ pub struct TrainRequest {
     #[cfg_attr(feature = "cli", command(flatten))]
     #[allow(missing_docs)]
     pub classes: ClassChoice,
+    /// Train a whole-room model (laser): one sample per recording (room), the mean and
+    /// standard deviation of its scans' descriptions (Uršič et al.'s room summary), e.g. with
+    /// `--classifier svm:linear`; `placekit map` decides each room of a map from its scans.
+    #[cfg_attr(feature = "cli", arg(long, requires = "laser_log"))]
+    pub per_room: bool,
     /// Hold out this fraction of each class (seeded) instead of training on everything.
     #[cfg_attr(feature = "cli", arg(long))]
     pub holdout: Option<f64>,
@@ -56,7 +61,11 @@ pub fn train(r: &TrainRequest, out: &mut Outcome, progress: &dyn Progress) -> Re
             classes: &classes,
             stride: r.laser.scan_stride,
         };
-        let (model, _) = train_configured(&config, frames, progress)?;
+        let model = if r.per_room {
+            crate::exploratory::train_room_model(&config, &set, &classes, progress)?
+        } else {
+            train_configured(&config, frames, progress)?.0
+        };
         model_file::save(&model, &r.out)?;
         progress.finish();
         out.line(format!(

@@ -5,12 +5,12 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
+mod b79;
 mod common;
 
 use placekit::eval::dataset::ScanSet;
 use placekit::experiment::{self, train_scan_set};
 use placekit::exploratory::{exploratory, ExploratoryParams, RoomDecision};
-use placekit::laser::io::carmen::CarmenOptions;
 use placekit::laser::sensor::SensorModel;
 use placekit::laser::simulate::{simulate_rooms, RoomsParams};
 use placekit::laser::tour::TourParams;
@@ -22,19 +22,7 @@ use placekit::{
 
 /// The 079 log, labelled; the scans with x below the median pose, and the others.
 fn b79_halves(data: &std::path::Path) -> (ScanSet, ScanSet) {
-    let dir = data.join("laser/carmen");
-    let set = ScanSet::from_carmen(
-        &dir.join("freiburg-079-corrected.log.gz"),
-        Some(&dir.join("freiburg-079-place-labels.csv")),
-        CarmenOptions::default(),
-    )
-    .unwrap();
-    let mut xs: Vec<f64> = set.scans.iter().map(|s| s.pose.unwrap().x).collect();
-    xs.sort_by(f64::total_cmp);
-    let median = xs[xs.len() / 2];
-    let (left, right): (Vec<usize>, Vec<usize>) =
-        (0..set.len()).partition(|&i| set.scans[i].pose.unwrap().x < median);
-    (set.select(&left), set.select(&right))
+    b79::median_halves(&b79::freiburg_079(data))
 }
 
 #[test]

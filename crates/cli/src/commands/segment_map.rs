@@ -7,9 +7,10 @@ use placekit::map::benchmark::{self, Variant};
 use placekit::map::segment::{segment, Method, SegmentParams};
 use placekit::map::{ipa, output, score};
 
-use crate::args::SegmentMapCmd;
+use crate::args::{SegmentFlags, SegmentMapCmd};
 
-fn params(c: &SegmentMapCmd, method: Method) -> Result<SegmentParams> {
+/// The segmentation `c` asks for, by `method`.
+pub(crate) fn params(c: &SegmentFlags, method: Method) -> Result<SegmentParams> {
     let mut p = SegmentParams::of(method);
     p.merge_islands = match c.merge_islands.as_deref().unwrap_or("default") {
         "default" => p.merge_islands,
@@ -42,10 +43,10 @@ pub fn segment_map(c: SegmentMapCmd) -> Result<()> {
     if let Some(dir) = &c.benchmark {
         return run_benchmark(&c, dir);
     }
-    let p = params(&c, Method::parse(c.method.as_deref().unwrap_or("voronoi"))?)?;
+    let p = params(&c.segment, c.segment.method()?)?;
     let (path, grid) = match (&c.map, &c.laser_log) {
         (Some(path), _) => (path, placekit::map::load(path, c.resolution)?),
-        (None, Some(log)) => (log, map_of_log(&c, log)?),
+        (None, Some(log)) => (log, map_of_log(log, c.resolution, c.save_map.as_deref())?),
         (None, None) => unreachable!("clap requires a map, a log or --benchmark"),
     };
     let start = std::time::Instant::now();
@@ -138,24 +139,38 @@ pub fn segment_map(c: SegmentMapCmd) -> Result<()> {
     Ok(())
 }
 
-/// The map a log's scans draw, saved as a ROS map with --save-map.
-fn map_of_log(c: &SegmentMapCmd, log: &std::path::Path) -> Result<placekit::map::OccupancyGrid> {
+/// The map a log's scans draw, saved as a ROS map at `save` when given.
+fn map_of_log(
+    log: &std::path::Path,
+    resolution: Option<f64>,
+    save: Option<&std::path::Path>,
+) -> Result<placekit::map::OccupancyGrid> {
     let input = placekit::scan_input::ScanInput::default();
     let set = input.read_whole(&[log.to_path_buf()], &[], &placekit::NoProgress)?;
+    map_of_scans(&set.scans, log, resolution, save)
+}
+
+/// The map `scans` (of `source`) draw, saved as a ROS map at `save` when given.
+pub(crate) fn map_of_scans(
+    scans: &[placekit::laser::Scan],
+    source: &std::path::Path,
+    resolution: Option<f64>,
+    save: Option<&std::path::Path>,
+) -> Result<placekit::map::OccupancyGrid> {
     let build = placekit::map::from_scans::BuildParams {
-        resolution: c.resolution.unwrap_or(placekit::map::ipa::RESOLUTION),
+        resolution: resolution.unwrap_or(placekit::map::ipa::RESOLUTION),
         ..Default::default()
     };
-    let grid = placekit::map::from_scans::build(&set.scans, &build)
-        .with_context(|| log.display().to_string())?;
-    if let Some(yaml) = &c.save_map {
+    let grid = placekit::map::from_scans::build(scans, &build)
+        .with_context(|| source.display().to_string())?;
+    if let Some(yaml) = save {
         placekit::map::ros_map::save(&grid, yaml)?;
     }
     Ok(grid)
 }
 
 fn run_benchmark(c: &SegmentMapCmd, dir: &std::path::Path) -> Result<()> {
-    let methods: Vec<Method> = match c.method.as_deref().unwrap_or("all") {
+    let methods: Vec<Method> = match c.segment.method.as_deref().unwrap_or("all") {
         "all" => Method::ALL.to_vec(),
         m => vec![Method::parse(m)?],
     };
@@ -171,7 +186,7 @@ fn run_benchmark(c: &SegmentMapCmd, dir: &std::path::Path) -> Result<()> {
     writeln!(out, "| --- | --- | ---: | ---: | ---: | ---: |")?;
     for &v in &variants {
         for &m in &methods {
-            let p = params(c, m)?;
+            let p = params(&c.segment, m)?;
             let (results, missing) = benchmark::run(dir, v, &p)?;
             let n = results.len() as f64;
             let mean = |f: fn(&benchmark::MapResult) -> f64| results.iter().map(f).sum::<f64>() / n;
