@@ -132,6 +132,18 @@ pub struct MapCmd {
     /// The classes a room may take (default: the model's, less doorway).
     #[arg(long, value_delimiter = ',')]
     pub room_classes: Vec<String>,
+    /// Label the rooms from scans simulated inside each of them (with the model's beam layout,
+    /// where a 0.2 m robot fits; unknown cells are walls) instead of the run's: a map alone
+    /// (--map) is enough. With --laser-log the run still gives the map (without --map), the
+    /// path and, with --labels, the truth.
+    #[arg(long)]
+    pub simulate: bool,
+    /// With --simulate: scans per m² of a room (20 to 600 per room).
+    #[arg(long, default_value_t = 30.0, requires = "simulate")]
+    pub simulate_density: f64,
+    /// With --simulate: the seed of the poses and the sensor noise.
+    #[arg(long, default_value_t = 0, requires = "simulate")]
+    pub seed: u64,
     /// Divide the model's training class frequencies out of each scan's posterior (every
     /// category equally likely a priori; by default the model's frequencies stay).
     #[arg(long)]
@@ -250,6 +262,12 @@ pub struct ClassifyCmd {
     /// .svg).
     #[arg(long)]
     pub map: Option<PathBuf>,
+    /// With laser scans that have poses: the rooms of their map (the room-id image's YAML of
+    /// `map --room-ids` or `segment-map --labels`): each line says the room the robot is in,
+    /// the room's category from the scans seen in it so far, and `entered room B from room
+    /// A` when the scan crossed into another room.
+    #[arg(long)]
+    pub rooms: Option<PathBuf>,
     /// A ROS 2 bag (MCAP file) to classify, message by message: the messages of --topic
     /// (sensor_msgs/msg/Image mono8, rgb8 or bgr8; CompressedImage JPEG or PNG; LaserScan),
     /// a sequence the model's filter runs along. Each line's path is BAG#t=SEC.NANOSEC, the

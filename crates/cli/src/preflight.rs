@@ -39,6 +39,11 @@ pub fn check(cli: &Cli) -> Result<()> {
             files(c.out.as_deref(), &inputs)?;
             plots(c.plot.as_deref(), &inputs)?;
             plots(c.map.as_deref(), &inputs)?;
+            if c.rooms.is_some() && c.laser.laser_log.is_empty() {
+                return Err(usage(
+                    "--rooms follows the scans' poses through a map's rooms: it needs --laser-log",
+                ));
+            }
             if c.map.is_some() && c.laser.laser_log.is_empty() {
                 return Err(usage(
                     "--map draws the scans' poses: it needs --laser-log (images and bag messages have no poses)",
@@ -87,9 +92,9 @@ pub fn check(cli: &Cli) -> Result<()> {
             for out in [&c.room_ids, &c.picture, &c.geojson, &c.save_map] {
                 files(out.as_deref(), &inputs)?;
             }
-            if c.laser.laser_log.is_empty() {
+            if c.laser.laser_log.is_empty() && !(c.simulate && c.map.is_some()) {
                 return Err(usage(
-                    "map labels rooms from scans with poses: it needs --laser-log",
+                    "map labels rooms from scans with poses: it needs --laser-log (or --map with --simulate)",
                 ));
             }
         }

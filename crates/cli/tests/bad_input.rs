@@ -1155,6 +1155,55 @@ fn a_log_labels_its_map_rooms_and_writes_them_out() {
         serde_json::from_str(&std::fs::read_to_string(&geojson).unwrap()).unwrap();
     assert_eq!(gj["features"].as_array().unwrap().len(), rooms.len());
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 5);
+    // Online: the same scans classified with the room-id image, one room per line, and every
+    // room change between two rooms that share a doorway (the scans are 10 Hz apart; the half's
+    // gaps in time may jump).
+    let mut classify = vec!["-q", "classify", "--model", s(&model)];
+    classify.extend(half("above"));
+    let ids_yaml = ids.with_extension("yaml");
+    classify.extend(["--rooms", s(&ids_yaml)]);
+    let out = placekit(&classify);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let csv = text(&out.stdout);
+    let mut lines = csv.lines();
+    assert!(lines
+        .next()
+        .unwrap()
+        .ends_with(",status,room,room_category,room_confidence,event"));
+    let doors: Vec<(u64, u64)> = doc["doorways"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| {
+            (
+                d["rooms"][0].as_u64().unwrap(),
+                d["rooms"][1].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    let (mut changes, mut through_doors, mut n) = (0, 0, 0);
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f.len(), 12, "{line}");
+        assert!(
+            !f[8].is_empty() && ["room", "corridor"].contains(&f[9]),
+            "{line}"
+        );
+        n += 1;
+        if let Some(rest) = f[11].strip_prefix("entered room ") {
+            if let Some((b, a)) = rest.split_once(" from room ") {
+                let (a, b): (u64, u64) = (a.parse().unwrap(), b.parse().unwrap());
+                changes += 1;
+                through_doors += doors.contains(&(a.min(b), a.max(b))) as usize;
+            }
+        }
+    }
+    assert_eq!(n, doc["scans"].as_u64().unwrap());
+    assert!(changes >= 10, "{changes} room changes");
+    assert!(
+        through_doors * 10 >= changes * 9,
+        "{through_doors} of {changes} through doorways"
+    );
     // Named errors: a room class the model lacks, a rule that does not exist (exit 2), no
     // scans.
     let mut bad = map.clone();
@@ -1172,4 +1221,105 @@ fn a_log_labels_its_map_rooms_and_writes_them_out() {
         2,
         &["--laser-log"],
     );
+    expect(
+        &placekit(&["classify", "--model", s(&model), "--rooms", s(&ids)]),
+        2,
+        &["--rooms", "--laser-log"],
+    );
+}
+
+#[test]
+fn a_whole_room_model_labels_the_room_its_scans_are_in() {
+    let Some(data) = common::data_dir() else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let rooms = dir.path().join("rooms");
+    let plans = data.join("laser/floorplans-r2v/plans");
+    let out = placekit(&[
+        "-q",
+        "simulate",
+        "--plans",
+        s(&plans),
+        "--limit",
+        "8",
+        "--out",
+        s(&rooms),
+        "--seed",
+        "1",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let model = dir.path().join("rooms.placekit");
+    let classes = "living_room,corridor,bathroom,bedroom";
+    let out = placekit(&[
+        "-q",
+        "train",
+        "--laser-log",
+        s(&rooms),
+        "--classes",
+        classes,
+        "--per-room",
+        "--classifier",
+        "svm:linear",
+        "--out",
+        s(&model),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).contains("room summary"),
+        "{}",
+        text(&out.stdout)
+    );
+    // One recorded room: its map is one room, decided once from the summary of all its scans.
+    let bedrooms = rooms.join("bedroom");
+    let room = std::fs::read_dir(&bedrooms)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let out = placekit(&[
+        "-q",
+        "map",
+        "--model",
+        s(&model),
+        "--laser-log",
+        s(&room),
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let seen: Vec<_> = doc["rooms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r.get("category").is_some())
+        .collect();
+    assert!(!seen.is_empty(), "{doc}");
+    let scans: u64 = seen.iter().map(|r| r["scans"].as_u64().unwrap()).sum();
+    // Every scan of the file is in the room or counted out of it.
+    let rows = std::fs::read_to_string(&room)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .count() as u64;
+    assert_eq!(scans + doc["unplaced_scans"].as_u64().unwrap(), rows);
+    assert!(seen
+        .iter()
+        .all(|r| classes.contains(r["category"].as_str().unwrap())));
+    assert_eq!(seen[0]["true_category"], "bedroom");
+    // A log of one recording with mixed labels has no room to learn from.
+    let log = data.join("laser/carmen/freiburg-079-corrected.log.gz");
+    let labels = data.join("laser/carmen/freiburg-079-place-labels.csv");
+    let out = placekit(&[
+        "train",
+        "--laser-log",
+        s(&log),
+        "--labels",
+        s(&labels),
+        "--per-room",
+        "--out",
+        s(&dir.path().join("x.placekit")),
+    ]);
+    expect(&out, 1, &["no room to train on"]);
 }

@@ -120,6 +120,32 @@ impl SensorModel {
         })
     }
 
+    /// A sensor that takes scans of `geometry`: the preset with that beam layout (the noise
+    /// and dropouts of the real device), else the layout with the URG-04LX's noise, dropouts
+    /// and range step (a model's expected scans simulated where no recording exists).
+    pub fn for_geometry(geometry: ScanGeometry) -> SensorModel {
+        let presets = [
+            SensorModel::hokuyo_urg04lx(),
+            SensorModel::sick_lms(false),
+            SensorModel::sick_lms(true),
+            SensorModel::full_circle(),
+        ];
+        let same = |g: &ScanGeometry| {
+            g.beams == geometry.beams
+                && (g.start_angle - geometry.start_angle).abs() < 1e-4
+                && (g.angle_step - geometry.angle_step).abs() < 1e-6
+        };
+        let base = presets
+            .iter()
+            .find(|p| same(&p.geometry))
+            .cloned()
+            .unwrap_or_else(|| SensorModel {
+                name: "model".into(),
+                ..SensorModel::hokuyo_urg04lx()
+            });
+        SensorModel { geometry, ..base }
+    }
+
     /// Checks the settings.
     pub fn check(&self) -> Result<()> {
         if !(self.noise_sd.is_finite() && self.noise_sd >= 0.0) {

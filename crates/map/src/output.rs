@@ -57,6 +57,34 @@ pub fn write_labels_noting(
     write_atomic(&png.with_extension("yaml"), yaml.as_bytes())
 }
 
+/// Reads a room-id image back from its YAML (as [`write_labels`] writes them, or any 8- or
+/// 16-bit grey image of room ids with a map_server YAML): the map's frame (a grid of unknown
+/// cells at the image's resolution and origin) and its rooms.
+pub fn read_labels(yaml: &Path) -> Result<(OccupancyGrid, RoomMap)> {
+    let (m, png) = crate::ros_map::read_yaml(yaml)?;
+    let decode = |e: image::ImageError| Error::Decode {
+        path: png.clone(),
+        message: e.to_string(),
+    };
+    let reader = image::ImageReader::open(&png)
+        .map_err(|e| Error::io(&png, e))?
+        .with_guessed_format()
+        .map_err(|e| Error::io(&png, e))?;
+    let (w, h) = reader.into_dimensions().map_err(decode)?;
+    crate::grid::check_size(&png.display().to_string(), w as usize, h as usize)?;
+    let img = image::open(&png).map_err(decode)?.into_luma16();
+    let labels: Vec<u32> = img.as_raw().iter().map(|&v| v as u32).collect();
+    let (w, h) = (w as usize, h as usize);
+    let grid = OccupancyGrid::new(
+        w,
+        h,
+        m.resolution,
+        m.origin,
+        vec![Occupancy::Unknown; w * h],
+    )?;
+    Ok((grid, RoomMap::new(w, h, labels)?))
+}
+
 /// A room's colour: well apart hues from the golden angle, the same for the same id.
 pub fn room_colour(id: u32) -> [u8; 3] {
     let h = (id as f64 * 0.618_033_988_749_895).fract() * 6.0;

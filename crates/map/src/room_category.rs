@@ -255,6 +255,89 @@ pub fn room_at(grid: &OccupancyGrid, rooms: &RoomMap, x: f64, y: f64, reach: f64
     best.map(|(_, r)| r)
 }
 
+/// The room a stream is in, frame by frame (issue 28, item 5): each frame's posterior added to
+/// the room of its pose, the room's category so far, and an event when the robot enters
+/// another room (across a doorway; a pose in no room keeps the current one).
+#[derive(Clone, Debug)]
+pub struct RoomTracker {
+    grid: OccupancyGrid,
+    rooms: RoomMap,
+    evidence: RoomEvidence,
+    rule: Aggregation,
+    allowed: Vec<bool>,
+    reach: f64,
+    current: Option<u32>,
+}
+
+/// Where one frame was.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RoomStep {
+    /// The room the robot is in (the last one entered).
+    pub room: Option<u32>,
+    /// `Some(previous)` when this frame entered `room` (`previous` `None` at the first room).
+    pub entered_from: Option<Option<u32>>,
+    /// The room's category from the frames seen in it so far, this one included.
+    pub category: Option<RoomCategory>,
+}
+
+impl RoomTracker {
+    /// A tracker over `rooms` of `grid` for frames of `classes` classes, deciding by `rule`
+    /// over the classes `allowed` marks (all when empty); a pose in no room's cell joins the
+    /// nearest within `reach` metres.
+    pub fn new(
+        grid: OccupancyGrid,
+        rooms: RoomMap,
+        classes: usize,
+        rule: Aggregation,
+        allowed: Vec<bool>,
+        reach: f64,
+    ) -> Result<RoomTracker> {
+        if rooms.width() != grid.width() || rooms.height() != grid.height() {
+            return Err(Error::InvalidData(format!(
+                "rooms of {} x {} cells for a map of {} x {}",
+                rooms.width(),
+                rooms.height(),
+                grid.width(),
+                grid.height()
+            )));
+        }
+        Ok(RoomTracker {
+            evidence: RoomEvidence::new(rooms.rooms(), classes)?,
+            grid,
+            rooms,
+            rule,
+            allowed,
+            reach,
+            current: None,
+        })
+    }
+
+    /// One frame at (`x`, `y`) (metres in the map's frame) with its `posterior`.
+    pub fn update(&mut self, x: f64, y: f64, posterior: &[f64]) -> Result<RoomStep> {
+        let here = room_at(&self.grid, &self.rooms, x, y, self.reach);
+        let mut entered_from = None;
+        if let Some(r) = here {
+            if self.current != Some(r) {
+                entered_from = Some(self.current);
+                self.current = Some(r);
+            }
+            self.evidence.add(r, posterior)?;
+        }
+        Ok(RoomStep {
+            room: self.current,
+            entered_from,
+            category: self
+                .current
+                .and_then(|r| self.evidence.category(r, self.rule, &self.allowed)),
+        })
+    }
+
+    /// Every room's evidence so far.
+    pub fn evidence(&self) -> &RoomEvidence {
+        &self.evidence
+    }
+}
+
 /// How well a map's rooms were labelled: the floor area of the rooms whose decided category
 /// is their true one, over the floor area of the rooms with a truth and a decision.
 #[derive(Clone, Debug, PartialEq)]
@@ -384,6 +467,32 @@ mod tests {
         assert_eq!(room_at(&g, &r, 4.5, 0.5, 1.0), Some(2));
         assert_eq!(room_at(&g, &r, 2.5, 0.5, 1.0), None);
         assert_eq!(room_at(&g, &r, -1.0, 0.5, 5.0), None);
+    }
+
+    #[test]
+    fn a_tracker_follows_the_rooms_and_says_when_it_enters_one() {
+        // 5 x 1 cells of 1 m: room 1, room 1, a wall nobody's, room 2, room 2.
+        let g = OccupancyGrid::new(5, 1, 1.0, [0.0; 3], vec![Occupancy::Free; 5]).unwrap();
+        let r = RoomMap::new(5, 1, vec![1, 1, 0, 2, 2]).unwrap();
+        let mut t = RoomTracker::new(g, r, 2, Aggregation::MeanPosterior, vec![], 0.0).unwrap();
+        let s = t.update(0.5, 0.5, &[0.9, 0.1]).unwrap();
+        assert_eq!((s.room, s.entered_from), (Some(1), Some(None)));
+        assert_eq!(s.category.unwrap().class, 0);
+        let s = t.update(1.5, 0.5, &[0.05, 0.95]).unwrap();
+        assert_eq!((s.room, s.entered_from), (Some(1), None));
+        // The mean of 0.9 / 0.05 and 0.1 / 0.95: class 1, just.
+        let c = s.category.unwrap();
+        assert_eq!((c.class, c.frames), (1, 2));
+        // In the wall between: still room 1, no event, no evidence added.
+        let s = t.update(2.5, 0.5, &[0.0, 1.0]).unwrap();
+        assert_eq!((s.room, s.entered_from), (Some(1), None));
+        assert_eq!(t.evidence().frames(1), 2);
+        let s = t.update(3.5, 0.5, &[0.3, 0.7]).unwrap();
+        assert_eq!((s.room, s.entered_from), (Some(2), Some(Some(1))));
+        assert_eq!(s.category.unwrap().frames, 1);
+        let bad = RoomMap::new(4, 1, vec![1, 1, 0, 2]).unwrap();
+        let g = OccupancyGrid::new(5, 1, 1.0, [0.0; 3], vec![Occupancy::Free; 5]).unwrap();
+        assert!(RoomTracker::new(g, bad, 2, Aggregation::Vote, vec![], 0.0).is_err());
     }
 
     #[test]

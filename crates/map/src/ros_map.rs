@@ -153,8 +153,9 @@ pub fn parse_yaml(text: &str, path: &Path) -> Result<MapYaml> {
     })
 }
 
-/// Reads a map_server map from its YAML file.
-pub fn load(yaml: &Path) -> Result<OccupancyGrid> {
+/// Reads a map YAML (bounded in size) and finds its image: what it says, and the image's path
+/// (it must exist).
+pub fn read_yaml(yaml: &Path) -> Result<(MapYaml, PathBuf)> {
     let meta = std::fs::metadata(yaml).map_err(|e| Error::io(yaml, e))?;
     if meta.len() > MAX_YAML_BYTES {
         return Err(Error::dataset(
@@ -180,6 +181,12 @@ pub fn load(yaml: &Path) -> Result<OccupancyGrid> {
             format!("its image {} does not exist", image.display()),
         ));
     }
+    Ok((m, image))
+}
+
+/// Reads a map_server map from its YAML file.
+pub fn load(yaml: &Path) -> Result<OccupancyGrid> {
+    let (m, image) = read_yaml(yaml)?;
     let (w, h, grey) = read_grey(&image)?;
     let cells = grey
         .iter()

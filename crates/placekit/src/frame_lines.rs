@@ -28,6 +28,40 @@ pub struct FrameWriter<W: Write> {
     out: W,
     format: FrameFormat,
     classes: ClassSet,
+    rooms: bool,
+}
+
+/// Where a frame was on a segmented map (`classify --rooms`): the room the robot is in, the
+/// room's category from the frames seen in it so far, and whether this frame entered it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RoomColumns {
+    /// The room's id.
+    pub room: Option<u32>,
+    /// Its category so far.
+    pub room_category: Option<String>,
+    /// That category's confidence.
+    pub room_confidence: Option<f64>,
+    /// `entered room B from room A` (or `entered room B`) when this frame crossed into it.
+    pub event: Option<String>,
+}
+
+impl RoomColumns {
+    /// The columns of one tracker step (`classes` names the categories).
+    pub fn of(step: &placekit_map::room_category::RoomStep, classes: &ClassSet) -> RoomColumns {
+        RoomColumns {
+            room: step.room,
+            room_category: step
+                .category
+                .as_ref()
+                .map(|c| classes.name(c.class).to_string()),
+            room_confidence: step.category.as_ref().map(|c| c.confidence),
+            event: match (step.entered_from, step.room) {
+                (Some(Some(a)), Some(b)) => Some(format!("entered room {b} from room {a}")),
+                (Some(None), Some(b)) => Some(format!("entered room {b}")),
+                _ => None,
+            },
+        }
+    }
 }
 
 #[derive(Serialize)]
@@ -43,6 +77,8 @@ struct FrameLine<'a> {
     classes: &'a [String],
     posteriors: Vec<f64>,
     filtered_posteriors: Vec<f64>,
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    room: Option<&'a RoomColumns>,
 }
 
 #[derive(Serialize)]
@@ -55,17 +91,34 @@ struct ErrorLine<'a> {
 
 impl<W: Write> FrameWriter<W> {
     /// A writer to `out` (the CSV header written at once).
-    pub fn new(mut out: W, format: FrameFormat, classes: ClassSet) -> Result<Self> {
+    pub fn new(out: W, format: FrameFormat, classes: ClassSet) -> Result<Self> {
+        FrameWriter::with_rooms(out, format, classes, false)
+    }
+
+    /// A writer whose lines carry [`RoomColumns`] too when `rooms` (CSV: `room`,
+    /// `room_category`, `room_confidence`, `event` after `status`).
+    pub fn with_rooms(
+        mut out: W,
+        format: FrameFormat,
+        classes: ClassSet,
+        rooms: bool,
+    ) -> Result<Self> {
         if format == FrameFormat::Csv {
             writeln!(
                 out,
-                "frame,path,label,predicted,posterior,filtered,filtered_posterior,status"
+                "frame,path,label,predicted,posterior,filtered,filtered_posterior,status{}",
+                if rooms {
+                    ",room,room_category,room_confidence,event"
+                } else {
+                    ""
+                }
             )?;
         }
         Ok(FrameWriter {
             out,
             format,
             classes,
+            rooms,
         })
     }
 
@@ -77,10 +130,22 @@ impl<W: Write> FrameWriter<W> {
         label: Option<&str>,
         o: &FrameOutput,
     ) -> Result<()> {
+        self.write_in_room(frame, path, label, o, None)
+    }
+
+    /// [`FrameWriter::write`] with the frame's room (a writer made [`FrameWriter::with_rooms`]).
+    pub fn write_in_room(
+        &mut self,
+        frame: usize,
+        path: &Path,
+        label: Option<&str>,
+        o: &FrameOutput,
+        room: Option<&RoomColumns>,
+    ) -> Result<()> {
         let p = path.to_string_lossy();
         match self.format {
             FrameFormat::Csv => {
-                writeln!(
+                write!(
                     self.out,
                     "{frame},{},{},{},{:.6},{},{:.6},ok",
                     csv_field(&p),
@@ -90,6 +155,7 @@ impl<W: Write> FrameWriter<W> {
                     self.classes.name(o.filtered),
                     o.filtered_log_posterior[o.filtered].exp()
                 )?;
+                self.room_fields(room)?;
             }
             FrameFormat::Jsonl => {
                 let line = FrameLine {
@@ -104,6 +170,7 @@ impl<W: Write> FrameWriter<W> {
                     classes: self.classes.names(),
                     posteriors: o.posterior(),
                     filtered_posteriors: o.filtered_posterior(),
+                    room,
                 };
                 serde_json::to_writer(&mut self.out, &line)?;
                 writeln!(self.out)?;
@@ -115,12 +182,15 @@ impl<W: Write> FrameWriter<W> {
     /// A frame without an answer: its number, its path as given and the error.
     pub fn write_error(&mut self, frame: usize, path: &str, error: &str) -> Result<()> {
         match self.format {
-            FrameFormat::Csv => writeln!(
-                self.out,
-                "{frame},{},,,,,,{}",
-                csv_field(path),
-                csv_field(&format!("error: {error}"))
-            )?,
+            FrameFormat::Csv => {
+                write!(
+                    self.out,
+                    "{frame},{},,,,,,{}",
+                    csv_field(path),
+                    csv_field(&format!("error: {error}"))
+                )?;
+                self.room_fields(None)?;
+            }
             FrameFormat::Jsonl => {
                 let line = ErrorLine {
                     frame,
@@ -133,6 +203,29 @@ impl<W: Write> FrameWriter<W> {
             }
         }
         Ok(())
+    }
+
+    /// The CSV room fields (empty without a room) and the line's end.
+    fn room_fields(&mut self, room: Option<&RoomColumns>) -> Result<()> {
+        if self.rooms {
+            let r = room.cloned().unwrap_or(RoomColumns {
+                room: None,
+                room_category: None,
+                room_confidence: None,
+                event: None,
+            });
+            write!(
+                self.out,
+                ",{},{},{},{}",
+                r.room.map(|v| v.to_string()).unwrap_or_default(),
+                csv_field(r.room_category.as_deref().unwrap_or("")),
+                r.room_confidence
+                    .map(|v| format!("{v:.6}"))
+                    .unwrap_or_default(),
+                csv_field(r.event.as_deref().unwrap_or(""))
+            )?;
+        }
+        writeln!(self.out)
     }
 
     /// Flushes the underlying writer.

@@ -15,11 +15,14 @@ use placekit::eval::dataset::ScanSet;
 use placekit::experiment::train_scan_set;
 use placekit::map::room_category::{Aggregation, LabelScore};
 use placekit::map::segment::{segment, Method, SegmentParams};
-use placekit::room_labels::{label_rooms, LabelledMap, RoomLabelParams};
+use placekit::room_labels::{
+    label_rooms, label_rooms_by_simulation, LabelledMap, RoomLabelParams, SimulatedScans,
+};
 use placekit::{NoProgress, TrainParams};
 
-/// Each half's rooms labelled by the model of the other half.
-fn labelled_halves(set: &ScanSet, rule: Aggregation) -> Vec<LabelledMap> {
+/// Each half's rooms labelled by the model of the other half (from the half's scans, or from
+/// scans simulated in the map's rooms).
+fn labelled_halves(set: &ScanSet, rule: Aggregation, simulate: bool) -> Vec<LabelledMap> {
     let grid = placekit::map::from_scans::build(&set.scans, &Default::default()).unwrap();
     let rooms = segment(&grid, &SegmentParams::of(Method::Voronoi)).unwrap();
     let doors = placekit::map::doorway::doorways(&grid, &rooms);
@@ -40,15 +43,14 @@ fn labelled_halves(set: &ScanSet, rule: Aggregation) -> Vec<LabelledMap> {
                 &NoProgress,
             )
             .unwrap();
-            label_rooms(
-                &model,
-                test,
-                grid.clone(),
-                rooms.clone(),
-                doors.clone(),
-                &params,
-            )
-            .unwrap()
+            let map = (grid.clone(), rooms.clone(), doors.clone());
+            if simulate {
+                let sim = SimulatedScans::default();
+                label_rooms_by_simulation(&model, map.0, map.1, map.2, &sim, Some(test), &params)
+                    .unwrap()
+            } else {
+                label_rooms(&model, test, map.0, map.1, map.2, &params).unwrap()
+            }
         })
         .collect()
 }
@@ -59,28 +61,8 @@ fn freiburg_079_rooms_and_corridors_are_labelled_right_by_floor_area() {
         return;
     };
     let set = b79::freiburg_079(&data);
-    let maps = labelled_halves(&set, Aggregation::MeanPosterior);
-    let mut total = LabelScore {
-        rooms: 0,
-        right: 0,
-        area: 0.0,
-        area_right: 0.0,
-    };
-    for m in &maps {
-        let s = m.score().expect("labelled scans give every room a truth");
-        eprintln!("{s:?}");
-        total.add(&s);
-        // Only doorway classes are left out of a room's category.
-        assert_eq!(m.allowed, [true, false, true]);
-        assert_eq!(
-            m.unplaced, 0,
-            "every pose of the log is in a room of its own map"
-        );
-        for c in m.categories().into_iter().flatten() {
-            assert_ne!(m.classes[c.class], "doorway");
-            assert!(c.confidence > 0.5 && c.confidence <= 1.0, "{c:?}");
-        }
-    }
+    let maps = labelled_halves(&set, Aggregation::MeanPosterior, false);
+    let total = checked_score(&maps);
     // Both halves' rooms: 21 rooms, 447 m² seen (measured: all right).
     assert!(total.rooms >= 15, "{total:?}");
     assert!(
@@ -104,6 +86,53 @@ fn freiburg_079_rooms_and_corridors_are_labelled_right_by_floor_area() {
     }
     assert!(looked > 20);
     assert!(m.lookup(1e6, 1e6).is_none());
+}
+
+#[test]
+fn freiburg_079_rooms_are_labelled_right_from_scans_simulated_in_the_map() {
+    let Some(data) = common::data_dir() else {
+        return;
+    };
+    let set = b79::freiburg_079(&data);
+    let maps = labelled_halves(&set, Aggregation::MeanPosterior, true);
+    let total = checked_score(&maps);
+    // Measured: 100 %, every room of the map seen (20 to 600 simulated SICK scans each).
+    assert!(total.area_share() >= 0.95, "{total:?}");
+    for m in &maps {
+        let seen = m.categories().iter().filter(|c| c.is_some()).count();
+        assert!(
+            seen + 5 >= m.rooms.rooms(),
+            "{seen} of {} rooms simulated",
+            m.rooms.rooms()
+        );
+        assert!(m.evidence_frames() >= 20 * seen);
+    }
+}
+
+/// Both halves' scores added up, after checking what every labelled map must hold.
+fn checked_score(maps: &[LabelledMap]) -> LabelScore {
+    let mut total = LabelScore {
+        rooms: 0,
+        right: 0,
+        area: 0.0,
+        area_right: 0.0,
+    };
+    for m in maps {
+        let s = m.score().expect("labelled scans give every room a truth");
+        eprintln!("{s:?}");
+        total.add(&s);
+        // Only doorway classes are left out of a room's category.
+        assert_eq!(m.allowed, [true, false, true]);
+        assert_eq!(
+            m.unplaced, 0,
+            "every pose of the log is in a room of its own map"
+        );
+        for c in m.categories().into_iter().flatten() {
+            assert_ne!(m.classes[c.class], "doorway");
+            assert!(c.confidence > 0.5 && c.confidence <= 1.0, "{c:?}");
+        }
+    }
+    total
 }
 
 #[test]

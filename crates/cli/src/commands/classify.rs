@@ -79,7 +79,14 @@ pub(crate) fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
             seq.len()
         );
     }
-    classify_frames(&model, LabelledFrames::Images(&seq), &c, &mut writer, bars)
+    classify_frames(
+        &model,
+        LabelledFrames::Images(&seq),
+        &c,
+        &mut writer,
+        None,
+        bars,
+    )
 }
 
 /// Classifies labelled frames (a sequence's images, a log's scans) one line each, through the
@@ -91,6 +98,7 @@ fn classify_frames<W: Write>(
     frames: LabelledFrames,
     c: &ClassifyCmd,
     writer: &mut FrameWriter<W>,
+    mut tracker: Option<placekit::map::room_category::RoomTracker>,
     bars: &Bars,
 ) -> Result<()> {
     let evidence = frames.evidence(model, bars)?;
@@ -107,7 +115,17 @@ fn classify_frames<W: Write>(
             match out {
                 Ok(o) => {
                     let label = timeline.frames[i].label.as_deref();
-                    writer.write(i, &name, label, &o)?;
+                    let room = match (&mut tracker, &frames) {
+                        (Some(t), LabelledFrames::Scans(set)) => match set.scans[i].pose {
+                            Some(p) => Some(placekit::frame_lines::RoomColumns::of(
+                                &t.update(p.x, p.y, &o.posterior())?,
+                                model.classes(),
+                            )),
+                            None => None,
+                        },
+                        _ => None,
+                    };
+                    writer.write_in_room(i, &name, label, &o, room.as_ref())?;
                     truth.push(frame_truth[i]);
                     outputs.push(o);
                 }
@@ -195,6 +213,34 @@ fn classify_stdin<W: Write>(
 /// `classify --laser-log`: one line per scan, frame by frame through the stream.
 fn classify_scans(model: &Model, c: &ClassifyCmd, bars: &Bars) -> Result<()> {
     let set = c.laser.read(bars)?;
-    let mut writer = crate::output::frame_writer(c.format, model.classes().clone())?;
-    classify_frames(model, LabelledFrames::Scans(&set), c, &mut writer, bars)
+    let tracker = match &c.rooms {
+        Some(yaml) => {
+            let (grid, rooms) = placekit::map::output::read_labels(yaml)?;
+            let params = placekit::room_labels::RoomLabelParams::default();
+            let allowed = placekit::room_labels::room_classes(model, &params)?;
+            Some(placekit::map::room_category::RoomTracker::new(
+                grid,
+                rooms,
+                model.classes().len(),
+                params.rule,
+                allowed,
+                params.reach,
+            )?)
+        }
+        None => None,
+    };
+    let mut writer = placekit::frame_lines::FrameWriter::with_rooms(
+        std::io::stdout(),
+        c.format,
+        model.classes().clone(),
+        tracker.is_some(),
+    )?;
+    classify_frames(
+        model,
+        LabelledFrames::Scans(&set),
+        c,
+        &mut writer,
+        tracker,
+        bars,
+    )
 }

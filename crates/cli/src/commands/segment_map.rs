@@ -147,26 +147,9 @@ fn map_of_log(
 ) -> Result<placekit::map::OccupancyGrid> {
     let input = placekit::scan_input::ScanInput::default();
     let set = input.read_whole(&[log.to_path_buf()], &[], &placekit::NoProgress)?;
-    map_of_scans(&set.scans, log, resolution, save)
-}
-
-/// The map `scans` (of `source`) draw, saved as a ROS map at `save` when given.
-pub(crate) fn map_of_scans(
-    scans: &[placekit::laser::Scan],
-    source: &std::path::Path,
-    resolution: Option<f64>,
-    save: Option<&std::path::Path>,
-) -> Result<placekit::map::OccupancyGrid> {
-    let build = placekit::map::from_scans::BuildParams {
-        resolution: resolution.unwrap_or(placekit::map::ipa::RESOLUTION),
-        ..Default::default()
-    };
-    let grid = placekit::map::from_scans::build(scans, &build)
-        .with_context(|| source.display().to_string())?;
-    if let Some(yaml) = save {
-        placekit::map::ros_map::save(&grid, yaml)?;
-    }
-    Ok(grid)
+    Ok(placekit::room_labels::map_of_scans(
+        &set.scans, log, resolution, save,
+    )?)
 }
 
 fn run_benchmark(c: &SegmentMapCmd, dir: &std::path::Path) -> Result<()> {

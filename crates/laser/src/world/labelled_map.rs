@@ -13,7 +13,7 @@ use std::path::Path;
 
 use placekit_core::{Error, Result};
 
-use super::{components, Cell, Region, World};
+use super::{components, Region, World};
 
 /// Metres per pixel of the ipa_room_segmentation maps.
 pub const IPA_RESOLUTION: f64 = 0.05;
@@ -84,19 +84,9 @@ pub fn from_grey(
             "{name}: no occupied pixel (grey {OCCUPIED}): a map needs walls to be scanned"
         )));
     }
-    let mut world = World::new(name, width, height, resolution)?;
     // World cell (i, j) is image pixel (i, height - 1 - j).
     let value = |c: usize| px[(height - 1 - c / width) * width + c % width];
-    {
-        let cells = world.cells_mut();
-        for (c, cell) in cells.iter_mut().enumerate() {
-            *cell = if value(c) == OCCUPIED {
-                Cell::Wall
-            } else {
-                Cell::Free
-            };
-        }
-    }
+    let blocked: Vec<bool> = (0..width * height).map(|c| value(c) == OCCUPIED).collect();
     let (component, count) = components(
         width,
         height,
@@ -122,14 +112,9 @@ pub fn from_grey(
             cells: 0,
         });
     }
-    for &k in &component {
-        if k > 0 {
-            regions[k as usize - 1].cells += 1;
-        }
-    }
-    world.set_regions(component, regions);
-    world.update_clearance();
-    Ok(world)
+    World::from_regions(
+        name, width, height, resolution, &blocked, component, regions,
+    )
 }
 
 #[cfg(test)]

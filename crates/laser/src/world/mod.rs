@@ -121,6 +121,47 @@ impl World {
         })
     }
 
+    /// A world of `width x height` cells (row-major from the bottom row, as the world's own
+    /// cells), blocked where `blocked` says (walls), whose free cells belong to `region`
+    /// (index + 1 into `regions`, 0 for none; each region's cell count is counted here): a
+    /// labelled map's patches, or the rooms of a segmented occupancy map.
+    pub fn from_regions(
+        name: &str,
+        width: usize,
+        height: usize,
+        resolution: f64,
+        blocked: &[bool],
+        region: Vec<u32>,
+        mut regions: Vec<Region>,
+    ) -> Result<World> {
+        let mut world = World::new(name, width, height, resolution)?;
+        if blocked.len() != width * height || region.len() != width * height {
+            return Err(Error::InvalidData(format!(
+                "{name}: {} blocked flags and {} region labels for {width} x {height} cells",
+                blocked.len(),
+                region.len()
+            )));
+        }
+        if let Some(&bad) = region.iter().find(|&&r| r as usize > regions.len()) {
+            return Err(Error::InvalidData(format!(
+                "{name}: region {bad} of {}",
+                regions.len()
+            )));
+        }
+        for (c, &b) in world.cells_mut().iter_mut().zip(blocked) {
+            *c = if b { Cell::Wall } else { Cell::Free };
+        }
+        regions.iter_mut().for_each(|r| r.cells = 0);
+        for &r in &region {
+            if r > 0 {
+                regions[r as usize - 1].cells += 1;
+            }
+        }
+        world.set_regions(region, regions);
+        world.update_clearance();
+        Ok(world)
+    }
+
     /// Metres per cell.
     pub fn resolution(&self) -> f64 {
         self.resolution
