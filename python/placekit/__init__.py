@@ -18,12 +18,14 @@ message (the file and the problem).
 
 from ._placekit import (
     FusedStream,
+    LabelledMap,
     Model,
     PlacekitError,
     Stream,
     __version__,
     describe,
     exploratory,
+    label_map,
     leave_one_group_out,
     load,
     random_splits,
@@ -35,12 +37,14 @@ from ._placekit import (
 
 __all__ = [
     "FusedStream",
+    "LabelledMap",
     "Model",
     "PlacekitError",
     "Stream",
     "__version__",
     "describe",
     "exploratory",
+    "label_map",
     "leave_one_group_out",
     "load",
     "random_splits",

@@ -872,6 +872,104 @@ impl PyFusedStream {
 }
 
 /// The native part of the `placekit` package (`import placekit`).
+/// A segmented map with a category per room (`label_map`).
+#[pyclass(name = "LabelledMap", module = "placekit", frozen)]
+struct PyLabelledMap {
+    inner: placekit::room_labels::LabelledMap,
+}
+
+#[pymethods]
+impl PyLabelledMap {
+    /// The room at (`x`, `y`), metres in the map's frame, as a dict (`room`, `category`,
+    /// `confidence`; category None for a room no scan saw), or None off every room.
+    fn lookup(&self, py: Python<'_>, x: f64, y: f64) -> PyResult<Option<Py<PyAny>>> {
+        self.inner
+            .lookup(x, y)
+            .map(|p| {
+                let d = PyDict::new(py);
+                d.set_item("room", p.room)?;
+                d.set_item("category", p.category)?;
+                d.set_item("confidence", p.confidence)?;
+                Ok(d.into_any().unbind())
+            })
+            .transpose()
+    }
+
+    /// The rooms (id, area, centre, category, confidence, scans, true category), doorways
+    /// and score, as `placekit map --json` prints them.
+    fn to_dict(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        from_json(py, &self.inner.to_json().to_string())
+    }
+
+    /// Writes the rooms as GeoJSON polygons in metres.
+    fn save_geojson(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        py.detach(|| self.inner.write_geojson(&path)).map_err(err)
+    }
+
+    /// Draws the labelled map as a PNG (rooms by category, doorways, the path).
+    fn save_picture(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        py.detach(|| self.inner.write_picture(&path)).map_err(err)
+    }
+
+    /// Writes the room ids as a 16-bit PNG with its YAML (each room's category listed).
+    fn save_room_ids(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        py.detach(|| self.inner.write_room_ids(&path)).map_err(err)
+    }
+}
+
+/// `placekit map`: the rooms of a map labelled by `model` from the scans of `laser_log`
+/// (corrected logs with poses; `labels`, `split`, `part` as `train_scans` reads them) or, with
+/// `simulate`, from scans simulated in each room (`map` alone is then enough); the map built
+/// from the scans unless `map` (a ROS map YAML or a grey image at `resolution`) is given;
+/// cut by `method` (voronoi, morphological, distance); rooms decided by `room_decision`
+/// (mean, vote, product).
+#[pyfunction]
+#[pyo3(signature = (model, laser_log=None, labels=None, split=None, part=None, map=None, resolution=None, method=None, room_decision=None, simulate=false, seed=0))]
+#[allow(clippy::too_many_arguments)]
+fn label_map(
+    py: Python<'_>,
+    model: &PyModel,
+    laser_log: Option<&Bound<'_, PyAny>>,
+    labels: Option<&Bound<'_, PyAny>>,
+    split: Option<String>,
+    part: Option<&str>,
+    map: Option<PathBuf>,
+    resolution: Option<f64>,
+    method: Option<&str>,
+    room_decision: Option<&str>,
+    simulate: bool,
+    seed: u64,
+) -> PyResult<PyLabelledMap> {
+    use placekit::room_labels::{MapRequest, RoomLabelParams, SimulatedScans};
+    let input = match laser_log {
+        Some(l) => scan_input(l, labels, split, part, None, false)?,
+        None => placekit::scan_input::ScanInput::default(),
+    };
+    let method = placekit::map::Method::parse(method.unwrap_or("voronoi")).map_err(err)?;
+    let rule = placekit::map::room_category::Aggregation::parse(room_decision.unwrap_or("mean"))
+        .map_err(err)?;
+    let request = MapRequest {
+        input,
+        map,
+        resolution,
+        save_map: None,
+        segment: placekit::map::SegmentParams::of(method),
+        labels: RoomLabelParams {
+            rule,
+            ..Default::default()
+        },
+        simulate: simulate.then(|| SimulatedScans {
+            seed,
+            ..Default::default()
+        }),
+    };
+    let model = model.inner.clone();
+    let inner = py
+        .detach(|| placekit::room_labels::label_map(&model, &request, &NoProgress))
+        .map_err(err)?;
+    Ok(PyLabelledMap { inner })
+}
+
 #[pymodule]
 fn _placekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("PlacekitError", m.py().get_type::<PlacekitError>())?;
@@ -879,6 +977,8 @@ fn _placekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyModel>()?;
     m.add_class::<PyStream>()?;
     m.add_class::<PyFusedStream>()?;
+    m.add_class::<PyLabelledMap>()?;
+    m.add_function(wrap_pyfunction!(label_map, m)?)?;
     m.add_function(wrap_pyfunction!(describe, m)?)?;
     m.add_function(wrap_pyfunction!(train, m)?)?;
     m.add_function(wrap_pyfunction!(train_scans, m)?)?;

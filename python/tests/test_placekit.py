@@ -421,3 +421,29 @@ def test_a_fused_stream_answers_as_classify_does_over_a_bag_of_both_senses(data,
     assert placekit.FusedStream(models=two).classes == ["bathroom", "bedroom", "living_room"]
     with pytest.raises(placekit.PlacekitError, match="names the models"):
         placekit.FusedStream(fusion=str(fusion), models=two)
+
+
+def test_a_log_labels_its_map_as_the_cli_does_and_a_pose_finds_its_room(data, cli, tmp_path):
+    log = data / "laser/carmen/freiburg-079-corrected.log.gz"
+    labels = data / "laser/carmen/freiburg-079-place-labels.csv"
+    model = placekit.train_scans(log, labels=labels, split="x:median", part="below")
+    labelled = placekit.label_map(model, log, labels=labels, split="x:median", part="above")
+    path = tmp_path / "left.placekit"
+    model.save(path)
+    want = json.loads(run(cli, "map", "--quiet", "--model", path, "--laser-log", log, "--labels", labels,
+                          "--split", "x:median", "--part", "above", "--json"))
+    got = labelled.to_dict()
+    assert got["rooms"] == want["rooms"] and got["doorways"] == want["doorways"]
+    assert got["score"]["area_share"] >= 0.95, got["score"]
+    # A room its scans saw: the lookup at its centre names it and its category.
+    room = next(r for r in got["rooms"] if "category" in r and r["area_m2"] > 10)
+    at = labelled.lookup(*room["centre"])
+    assert at == {"room": room["id"], "category": room["category"], "confidence": room["confidence"]}
+    assert labelled.lookup(1e6, 1e6) is None
+    labelled.save_geojson(tmp_path / "rooms.geojson")
+    features = json.loads((tmp_path / "rooms.geojson").read_text())["features"]
+    assert len(features) == len(got["rooms"])
+    with pytest.raises(placekit.PlacekitError, match="room-decision"):
+        placekit.label_map(model, log, room_decision="median")
+    with pytest.raises(placekit.PlacekitError, match="simulated scans"):
+        placekit.label_map(model)
