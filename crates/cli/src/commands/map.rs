@@ -58,16 +58,20 @@ fn print(c: &MapCmd, l: &LabelledMap, seconds: f64) -> Result<()> {
         writeln!(out, "{}", serde_json::to_string_pretty(&doc)?)?;
         return Ok(());
     }
+    let unplaced = if l.path.is_empty() {
+        String::new()
+    } else {
+        format!("; {} scans of the run in no room", l.unplaced)
+    };
     writeln!(
         out,
-        "{} rooms, {} doorways; {} {}scans labelled them in {:.2} s ({} decision; {} scans of the run in no room)",
+        "{} rooms, {} doorways; {} {}scans labelled them in {:.2} s ({} decision{unplaced})",
         l.rooms.rooms(),
         l.doorways.len(),
         doc["scans"],
         if c.simulate { "simulated " } else { "" },
         seconds,
         l.rule.name(),
-        l.unplaced,
     )?;
     for r in doc["rooms"].as_array().into_iter().flatten() {
         let f = |k: &str| r[k].as_f64().unwrap_or(0.0);
