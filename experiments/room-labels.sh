@@ -8,7 +8,7 @@
 #
 #   experiments/room-labels.sh [OUT_DIR]      (default: /tmp/placekit-experiments)
 #
-# About 3 minutes on 2 cores (the simulations and the per-room SVM grid most of it).
+# About 5 minutes on 2 cores (the simulations and the per-room SVM grid most of it).
 source "$(dirname "$0")/common.sh"
 R="$OUT/room-labels"
 rm -rf "$R"
@@ -103,3 +103,10 @@ r2v scans-equal-priors "$R/open.placekit" --equal-priors
 r2v scans-simulated "$R/open.placekit" --simulate
 r2v room-summary "$R/open-room.placekit"
 r2v room-summary-simulated "$R/open-room.placekit" --simulate
+echo "## whole-room models of the rooms cut from 116 training tours' maps (plans 0-119)"
+pk simulate --plans "$PLANS" --limit 120 --tour cross-room --visits 15 --out "$R/train-tours" \
+    --gzip --seed 7
+pk train --laser-log "$R/train-tours" --classes $DR4 --per-room --rooms-from-map --classifier svm:linear \
+    --c-grid 0.01,0.1,1,10,100,1000 --folds 4 --out "$R/tour-room.placekit"
+r2v tour-rooms "$R/tour-room.placekit"
+r2v tour-rooms-simulated "$R/tour-room.placekit" --simulate

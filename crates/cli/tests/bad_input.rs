@@ -41,6 +41,13 @@ fn expect(out: &Output, code: i32, says: &[&str]) {
     assert!(!err.contains("panicked"), "{err}");
 }
 
+/// Runs placekit, which must succeed, and reads its stdout as JSON.
+fn json_of(args: &[&str]) -> serde_json::Value {
+    let out = placekit(args);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    serde_json::from_slice(&out.stdout).expect("a JSON document on stdout")
+}
+
 /// Runs placekit with stdout (or stderr) a pipe that is closed before the command writes.
 fn with_closed(args: &[&str], stderr: bool) -> Output {
     let mut child = Command::new(env!("CARGO_BIN_EXE_placekit"))
@@ -1033,7 +1040,7 @@ fn a_test_map_is_segmented_scored_and_written() {
     let maps = data.join("laser/labelled-maps-ipa/test-maps");
     let dir = tempfile::tempdir().unwrap();
     let (labels, picture) = (dir.path().join("rooms.png"), dir.path().join("picture.png"));
-    let out = placekit(&[
+    let doc = json_of(&[
         "segment-map",
         s(&maps.join("office_a_furnitures.png")),
         "--ground-truth",
@@ -1044,8 +1051,6 @@ fn a_test_map_is_segmented_scored_and_written() {
         s(&picture),
         "--json",
     ]);
-    assert!(out.status.success(), "{}", text(&out.stderr));
-    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let rooms = doc["rooms"].as_array().unwrap();
     assert!(rooms.len() >= 20, "{} rooms", rooms.len());
     let area: f64 = rooms.iter().map(|r| r["area_m2"].as_f64().unwrap()).sum();
@@ -1130,9 +1135,7 @@ fn a_log_labels_its_map_rooms_and_writes_them_out() {
         "--geojson",
         s(&geojson),
     ]);
-    let out = placekit(&map);
-    assert!(out.status.success(), "{}", text(&out.stderr));
-    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let doc = json_of(&map);
     let score = &doc["score"];
     assert!(score["area_share"].as_f64().unwrap() >= 0.95, "{doc}");
     let rooms = doc["rooms"].as_array().unwrap();
@@ -1278,7 +1281,7 @@ fn a_whole_room_model_labels_the_room_its_scans_are_in() {
         .unwrap()
         .unwrap()
         .path();
-    let out = placekit(&[
+    let doc = json_of(&[
         "-q",
         "map",
         "--model",
@@ -1287,8 +1290,6 @@ fn a_whole_room_model_labels_the_room_its_scans_are_in() {
         s(&room),
         "--json",
     ]);
-    assert!(out.status.success(), "{}", text(&out.stderr));
-    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let seen: Vec<_> = doc["rooms"]
         .as_array()
         .unwrap()
@@ -1308,18 +1309,36 @@ fn a_whole_room_model_labels_the_room_its_scans_are_in() {
         .iter()
         .all(|r| classes.contains(r["category"].as_str().unwrap())));
     assert_eq!(seen[0]["true_category"], "bedroom");
-    // A log of one recording with mixed labels has no room to learn from.
+    // A log of one recording with mixed labels has no room to learn from, unless its rooms are
+    // cut from its map (here the whole of building 079: a smoke test, tested on itself).
     let log = data.join("laser/carmen/freiburg-079-corrected.log.gz");
     let labels = data.join("laser/carmen/freiburg-079-place-labels.csv");
-    let out = placekit(&[
-        "train",
-        "--laser-log",
-        s(&log),
-        "--labels",
-        s(&labels),
-        "--per-room",
-        "--out",
-        s(&dir.path().join("x.placekit")),
-    ]);
+    let b79 = dir.path().join("b79-rooms.placekit");
+    let input = ["--laser-log", s(&log), "--labels", s(&labels)];
+    let with_input = |head: &[&'static str], tail: &[&str]| -> Vec<String> {
+        head.iter()
+            .chain(&input)
+            .chain(tail)
+            .map(|a| a.to_string())
+            .collect()
+    };
+    let args = with_input(
+        &["-q", "train", "--per-room", "--rooms-from-map"],
+        &["--classifier", "svm:linear", "--out", s(&b79)],
+    );
+    let out = placekit(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let said = text(&out.stdout);
+    assert!(
+        said.contains("rooms cut from the maps of 1 recording(s) (corridor"),
+        "{said}"
+    );
+    assert!(!said.contains("doorway"), "{said}");
+    let args = with_input(&["-q", "map", "--json"], &["--model", s(&b79)]);
+    let doc = json_of(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(doc["score"]["area_share"].as_f64().unwrap() > 0.8, "{doc}");
+    let x = dir.path().join("x.placekit");
+    let args = with_input(&["train", "--per-room"], &["--out", s(&x)]);
+    let out = placekit(&args.iter().map(String::as_str).collect::<Vec<_>>());
     expect(&out, 1, &["no room to train on"]);
 }

@@ -696,3 +696,60 @@ pub fn label_map(
         )),
     }
 }
+
+/// The rooms of runs as recordings: each group of `set` (a run through one building, e.g. a
+/// simulated tour) drawn into its map at `resolution`, cut into rooms by `segment`, and every
+/// room its scans visited made one group (`<run>#room<id>`) whose scans all carry the room's
+/// majority label (doorway labels left out; rooms without a label are dropped, as are scans
+/// in no room within `reach`). Whole-room models trained on these see rooms as `placekit map`
+/// cuts them: doors open, entered and left along the run's path.
+pub fn rooms_of_runs(
+    set: &ScanSet,
+    segment: &placekit_map::SegmentParams,
+    resolution: Option<f64>,
+    reach: f64,
+) -> Result<ScanSet> {
+    let mut out = ScanSet {
+        scans: Vec::new(),
+        labels: Vec::new(),
+        group: Vec::new(),
+        groups: Vec::new(),
+        skipped: set.skipped.clone(),
+    };
+    for (g, members) in set.group_members().into_iter().enumerate() {
+        let run = set.select(&members);
+        let name = &set.groups[g];
+        let grid = map_of_scans(&run.scans, Path::new(name), resolution, None)?;
+        let rooms = placekit_map::segment(&grid, segment)
+            .map_err(|e| Error::InvalidData(format!("{name}: {e}")))?;
+        let mut per_room: Vec<Vec<usize>> = vec![Vec::new(); rooms.rooms() + 1];
+        for (i, s) in run.scans.iter().enumerate() {
+            if let Some(r) = s.pose.and_then(|p| room_at(&grid, &rooms, p.x, p.y, reach)) {
+                per_room[r as usize].push(i);
+            }
+        }
+        for (r, scans) in per_room.iter().enumerate().skip(1) {
+            let mut counts: std::collections::BTreeMap<&str, usize> = Default::default();
+            for &i in scans {
+                if let Some(l) = run.labels[i].as_deref() {
+                    if !NOT_ROOM_CATEGORIES.contains(&l) {
+                        *counts.entry(l).or_default() += 1;
+                    }
+                }
+            }
+            // The majority, ties to the first name.
+            let Some((label, _)) = counts.iter().max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
+            else {
+                continue;
+            };
+            let group = out.groups.len();
+            out.groups.push(format!("{name}#room{r}"));
+            for &i in scans {
+                out.scans.push(run.scans[i].clone());
+                out.labels.push(Some(label.to_string()));
+                out.group.push(group);
+            }
+        }
+    }
+    Ok(out)
+}

@@ -41,6 +41,11 @@ pub struct TrainRequest {
     /// `--classifier svm:linear`; `placekit map` decides each room of a map from its scans.
     #[cfg_attr(feature = "cli", arg(long, requires = "laser_log"))]
     pub per_room: bool,
+    /// With --per-room: the rooms are those `placekit map` cuts from each recording's map (a
+    /// run through a building, e.g. a simulated cross-room tour), each labelled with the
+    /// majority of its scans' labels, instead of the recordings themselves.
+    #[cfg_attr(feature = "cli", arg(long, requires = "per_room"))]
+    pub rooms_from_map: bool,
     /// Hold out this fraction of each class (seeded) instead of training on everything.
     #[cfg_attr(feature = "cli", arg(long))]
     pub holdout: Option<f64>,
@@ -61,18 +66,43 @@ pub fn train(r: &TrainRequest, out: &mut Outcome, progress: &dyn Progress) -> Re
             classes: &classes,
             stride: r.laser.scan_stride,
         };
-        let model = if r.per_room {
-            crate::exploratory::train_room_model(&config, &set, &classes, progress)?
+        let (model, what) = if r.per_room && r.rooms_from_map {
+            let params = crate::room_labels::RoomLabelParams::default();
+            let rooms = crate::room_labels::rooms_of_runs(
+                &set,
+                &placekit_map::SegmentParams::of(placekit_map::Method::Voronoi),
+                None,
+                params.reach,
+            )?;
+            // The classes the rooms carry (a doorway is no room's majority).
+            let room_classes = rooms.classes(r.classes.names())?;
+            let model =
+                crate::exploratory::train_room_model(&config, &rooms, &room_classes, progress)?;
+            let what = format!(
+                "the {} rooms cut from the maps of {} recording(s) ({} scans in them)",
+                rooms.groups.len(),
+                set.groups.len(),
+                summary::scan_counts(&rooms, &room_classes)
+            );
+            (model, what)
         } else {
-            train_configured(&config, frames, progress)?.0
+            let model = if r.per_room {
+                crate::exploratory::train_room_model(&config, &set, &classes, progress)?
+            } else {
+                train_configured(&config, frames, progress)?.0
+            };
+            let what = format!(
+                "the scans of {} recording(s) ({}; every {}th)",
+                set.groups.len(),
+                summary::scan_counts(&set, &classes),
+                r.laser.stride()
+            );
+            (model, what)
         };
         model_file::save(&model, &r.out)?;
         progress.finish();
         out.line(format!(
-            "trained on the scans of {} recording(s) ({}; every {}th); {}; wrote {}",
-            set.groups.len(),
-            summary::scan_counts(&set, &classes),
-            r.laser.stride(),
+            "trained on {what}; {}; wrote {}",
             summary::stages(&model),
             r.out.display()
         ));
