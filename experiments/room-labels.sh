@@ -8,7 +8,7 @@
 #
 #   experiments/room-labels.sh [OUT_DIR]      (default: /tmp/placekit-experiments)
 #
-# About 5 minutes on 2 cores (the simulations and the per-room SVM grid most of it).
+# About 9 minutes on 2 cores (the simulations, the per-room SVM grid and the camera SVM most of it).
 source "$(dirname "$0")/common.sh"
 R="$OUT/room-labels"
 rm -rf "$R"
@@ -110,3 +110,51 @@ pk train --laser-log "$R/train-tours" --classes $DR4 --per-room --rooms-from-map
     --c-grid 0.01,0.1,1,10,100,1000 --folds 4 --out "$R/tour-room.placekit"
 r2v tour-rooms "$R/tour-room.placekit"
 r2v tour-rooms-simulated "$R/tour-room.placekit" --simulate
+
+echo "## with a camera: each tour seen at 5 Hz (make-tour --laser-tour, rooms6 photographs, 20 %"
+echo "## uninformative), the SP-CENTRIST SVM camera of 400 photographs per class; a camera frame's"
+echo "## weight against a scan's chosen on training tours (plans 140-159, the other 100 photographs)"
+if [ ! -d "$R/rooms6-400" ]; then
+    for c in "$DATA"/rooms6/train/*/; do
+        c=$(basename "$c")
+        mkdir -p "$R/rooms6-400/$c" "$R/rooms6-100/$c"
+        ls "$DATA/rooms6/train/$c" | sort | head -400 |
+            while read -r f; do ln -s "$DATA/rooms6/train/$c/$f" "$R/rooms6-400/$c/$f"; done
+        ls "$DATA/rooms6/train/$c" | sort | tail -n +401 |
+            while read -r f; do ln -s "$DATA/rooms6/train/$c/$f" "$R/rooms6-100/$c/$f"; done
+    done
+fi
+pk train --data "$R/rooms6-400" --descriptor pyramid-centrist --classifier svm:rbf --scale --calibrate \
+    --out "$R/camera-sp.placekit"
+pk simulate --plans "$PLANS" --skip 140 --limit 20 --tour cross-room --visits 15 --out "$R/train-tours-cam" \
+    --gzip --seed 6
+# camera_tracks TOURS PHOTOS: a camera track per tour, beside it (TOUR.csv).
+camera_tracks() {
+    local k=0
+    for f in "$1"/*.txt.gz; do
+        k=$((k + 1))
+        pk make-tour --laser-tour "$f" --images "$2" --map corridor=entrance_hall --uninformative 0.2 \
+            --seed $((100 + k)) --out "${f%.txt.gz}.csv" >/dev/null
+    done
+}
+camera_tracks "$R/train-tours-cam" "$R/rooms6-100"
+camera_tracks "$R/tours" "$DATA/rooms6/test"
+# both TAG TOURS [map flags...]: the laser model and the camera over every tour of TOURS.
+both() {
+    local tag=$1 tours=$2
+    shift 2
+    local out=()
+    for t in "$tours"/*.txt.gz; do
+        local j="$R/both-$tag-$(basename "$t" .txt.gz).json"
+        pk map --model "$R/open.placekit" --laser-log "$t" --camera-model "$R/camera-sp.placekit" \
+            --sequence "${t%.txt.gz}.csv" --class-map entrance_hall=corridor --json "$@" > "$j"
+        out+=("$j")
+    done
+    echo "### $tag: $(total "${out[@]}")"
+}
+for w in 1 3 10 15 20 30; do
+    both "train-w$w" "$R/train-tours-cam" --camera-weight $w
+done
+for w in 1 3 10 15 20 30; do
+    both "test-w$w" "$R/tours" --camera-weight $w
+done

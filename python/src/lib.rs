@@ -962,6 +962,7 @@ fn label_map(
             seed,
             ..Default::default()
         }),
+        camera: None,
     };
     let model = model.inner.clone();
     let inner = py

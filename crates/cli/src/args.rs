@@ -144,6 +144,21 @@ pub struct MapCmd {
     /// With --simulate: the seed of the poses and the sensor noise.
     #[arg(long, default_value_t = 0, requires = "simulate")]
     pub seed: u64,
+    /// A camera model whose frames (--sequence, a camera track with time stamps along the same
+    /// run: make-tour --laser-tour) join the rooms' evidence, each placed at the pose of the
+    /// run's latest scan before it.
+    #[arg(long, requires = "sequence")]
+    pub camera_model: Option<PathBuf>,
+    /// With --camera-model: the camera track.
+    #[arg(long, requires = "camera_model")]
+    pub sequence: Option<PathBuf>,
+    /// With --camera-model: a camera class name -> a room class name (e.g.
+    /// entrance_hall=corridor); camera classes with no room class drop out.
+    #[arg(long, value_delimiter = ',', requires = "camera_model")]
+    pub class_map: Vec<String>,
+    /// With --camera-model: a camera frame's weight against a scan's.
+    #[arg(long, default_value_t = 1.0, requires = "camera_model")]
+    pub camera_weight: f64,
     /// Divide the model's training class frequencies out of each scan's posterior (every
     /// category equally likely a priori; by default the model's frequencies stay).
     #[arg(long)]

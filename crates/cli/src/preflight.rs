@@ -89,6 +89,8 @@ pub fn check(cli: &Cli) -> Result<()> {
             inputs.extend(c.laser.labels.iter().map(|p| p.as_path()));
             inputs.push(&c.model);
             inputs.extend(c.map.as_deref());
+            inputs.extend(c.camera_model.as_deref());
+            inputs.extend(c.sequence.as_deref());
             for out in [&c.room_ids, &c.picture, &c.geojson, &c.save_map] {
                 files(out.as_deref(), &inputs)?;
             }

@@ -841,4 +841,58 @@ fn multimodal_tours_fuse_camera_and_laser_offline_and_over_a_bag() {
         "classify", "--fusion", &ftoml, "--bag", &bag, "--topic", "/scan",
     ]);
     run::assert_fails(&e, 2, "1 topic(s) for a fusion of 2 models");
+    // A labelled map of one tour with its camera frames in the rooms' evidence: each frame
+    // placed by the pose at its time, the camera's classes renamed onto the laser's.
+    let (track, scans) = &tours[0];
+    let map = |extra: &[&str]| -> serde_json::Value {
+        let args = [
+            &[
+                "-q",
+                "map",
+                "--model",
+                laser_model.as_str(),
+                "--laser-log",
+                scans,
+                "--json",
+            ],
+            extra,
+        ]
+        .concat();
+        serde_json::from_str(&ok(placekit(&args))).unwrap()
+    };
+    let laser_only = map(&[]);
+    let camera_args = [
+        "--camera-model",
+        camera.as_str(),
+        "--sequence",
+        track,
+        "--class-map",
+        "entrance_hall=corridor",
+    ];
+    let both = map(&camera_args);
+    let frames = std::fs::read_to_string(track).unwrap().lines().count() as u64 - 1;
+    let added = both["scans"].as_u64().unwrap() - laser_only["scans"].as_u64().unwrap();
+    assert!(
+        added > frames / 2 && added <= frames,
+        "{added} of {frames} camera frames placed"
+    );
+    assert_eq!(
+        both["rooms"].as_array().unwrap().len(),
+        laser_only["rooms"].as_array().unwrap().len()
+    );
+    // Camera classes that name no room class are a named error.
+    let e = placekit(&[
+        "map",
+        "--model",
+        &laser_model,
+        "--laser-log",
+        scans,
+        "--camera-model",
+        &camera,
+        "--sequence",
+        track,
+        "--class-map",
+        "bathroom=kitchen,bedroom=attic,entrance_hall=hall,living_room=lounge",
+    ]);
+    run::assert_fails(&e, 2, "no camera class");
 }

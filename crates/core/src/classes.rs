@@ -75,6 +75,19 @@ impl ClassSet {
     }
 }
 
+/// Class-name pairs `FROM=TO` of a flag's values (`--class-map`, `--map`), in order; a value
+/// without `=` is a usage error naming `flag`.
+pub fn name_pairs(flag: &str, values: &[String]) -> crate::Result<Vec<(String, String)>> {
+    values
+        .iter()
+        .map(|m| {
+            m.split_once('=')
+                .map(|(a, b)| (a.to_string(), b.to_string()))
+                .ok_or_else(|| crate::Error::usage(format!("--{flag} `{m}`: expected FROM=TO")))
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -101,5 +114,17 @@ mod tests {
             let bytes = postcard::to_allocvec(&stored).unwrap();
             assert!(postcard::from_bytes::<ClassSet>(&bytes).is_err());
         }
+    }
+
+    #[test]
+    fn name_pairs_are_split_at_the_equals_sign() {
+        let v = vec!["entrance_hall=corridor".to_string(), "a=b=c".to_string()];
+        let p = super::name_pairs("class-map", &v).unwrap();
+        assert_eq!(p[0], ("entrance_hall".into(), "corridor".into()));
+        assert_eq!(p[1], ("a".into(), "b=c".into()));
+        let e = super::name_pairs("class-map", &["x".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("--class-map `x`"), "{e}");
     }
 }

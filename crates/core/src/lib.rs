@@ -21,7 +21,7 @@ pub mod postcard_layout;
 pub mod raster;
 mod rng;
 
-pub use classes::ClassSet;
+pub use classes::{name_pairs, ClassSet};
 pub use error::{check_count, cut_message, Error, ParseError, Result, MAX_MESSAGE_CHARS};
 pub use image::{GrayImage, RgbImage};
 pub use rng::SplitMix64;

@@ -129,6 +129,19 @@ impl RoomEvidence {
     /// Adds `frames` frames of the same `posterior` to `room` (a whole-room classifier's
     /// answer, for the frames it summarised).
     pub fn add_many(&mut self, room: u32, posterior: &[f64], frames: usize) -> Result<()> {
+        self.add_counted(room, posterior, frames as f64, frames)
+    }
+
+    /// Adds one frame of another sensor whose evidence weighs `weight` frames (a camera
+    /// frame beside the scans).
+    pub fn add_weighted(&mut self, room: u32, posterior: &[f64], weight: f64) -> Result<()> {
+        if !(weight.is_finite() && weight > 0.0) {
+            return Err(Error::param("weight", format!("{weight}: a weight > 0")));
+        }
+        self.add_counted(room, posterior, weight, 1)
+    }
+
+    fn add_counted(&mut self, room: u32, posterior: &[f64], n: f64, frames: usize) -> Result<()> {
         let r = room as usize;
         if r == 0 || r >= self.frames.len() {
             return Err(Error::param(
@@ -156,7 +169,6 @@ impl RoomEvidence {
         }
         let at = r * self.classes;
         let best = placekit_core::logspace::arg_max(posterior);
-        let n = frames as f64;
         for (c, &p) in posterior.iter().enumerate() {
             let p = p / total;
             self.mean[at + c] += n * p;

@@ -654,6 +654,108 @@ pub struct MapRequest {
     pub labels: RoomLabelParams,
     /// Label from scans simulated in each room instead of the run's.
     pub simulate: Option<SimulatedScans>,
+    /// A camera's frames of the same run, whose posteriors join the rooms' evidence.
+    pub camera: Option<CameraFrames>,
+}
+
+/// A camera's frames along a run (a multi-modal tour's camera track, `make-tour
+/// --laser-tour`): each frame is placed at the pose of the run's latest scan at or before its
+/// time stamp, and its posterior (over the camera model's classes, renamed by `class_map`
+/// onto the room classes; a class with no room class drops out) joins that room's evidence
+/// with `weight` (a scan weighs 1).
+#[derive(Clone, Debug)]
+pub struct CameraFrames {
+    /// The camera model.
+    pub model: Model,
+    /// The camera track: a labelled sequence with time stamps.
+    pub sequence: PathBuf,
+    /// Camera class name -> room class name (e.g. entrance_hall -> corridor).
+    pub class_map: Vec<(String, String)>,
+    /// A frame's weight against a scan's.
+    pub weight: f64,
+}
+
+impl LabelledMap {
+    /// Adds `camera`'s frames to the rooms' evidence, placed by the poses of `run`'s scans;
+    /// returns how many were placed in a room.
+    pub fn add_camera_frames(
+        &mut self,
+        camera: &CameraFrames,
+        run: &ScanSet,
+        progress: &dyn crate::Progress,
+    ) -> Result<usize> {
+        if !(camera.weight.is_finite() && camera.weight > 0.0) {
+            return Err(Error::param("camera-weight", "a weight > 0"));
+        }
+        let named = |e: Error| match e {
+            Error::InvalidData(m) => Error::dataset(&camera.sequence, None, m),
+            e => e,
+        };
+        let seq = placekit_eval::dataset::Sequence::read(&camera.sequence)?;
+        let lls = crate::frames::LabelledFrames::Images(&seq)
+            .log_likelihoods(&camera.model, progress)
+            .map_err(named)?;
+        // Camera class -> room class index.
+        let column: Vec<Option<usize>> = camera
+            .model
+            .classes()
+            .names()
+            .iter()
+            .map(|n| {
+                let to = camera
+                    .class_map
+                    .iter()
+                    .find(|(from, _)| from == n)
+                    .map_or(n.as_str(), |(_, to)| to.as_str());
+                self.classes.iter().position(|c| c == to)
+            })
+            .collect();
+        if !column.iter().flatten().any(|&c| self.allowed[c]) {
+            return Err(Error::param(
+                "class-map",
+                format!(
+                    "no camera class ({}) names a room class ({}); map them with --class-map",
+                    camera.model.classes().names().join(", "),
+                    self.classes.join(", ")
+                ),
+            ));
+        }
+        let mut poses: Vec<(f64, placekit_laser::scan::Pose)> = run
+            .scans
+            .iter()
+            .filter_map(|s| s.pose.map(|p| (s.timestamp, p)))
+            .collect();
+        poses.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut placed = 0;
+        for (i, (frame, ll)) in seq.frames.iter().zip(&lls).enumerate() {
+            let t = frame.time.ok_or_else(|| {
+                Error::dataset(
+                    &camera.sequence,
+                    None,
+                    format!("frame {} has no time stamp: a camera track is placed by time (make-tour --laser-tour writes them)", i + 1),
+                )
+            })?;
+            let at = poses.partition_point(|(pt, _)| *pt <= t);
+            let Some((_, pose)) = at.checked_sub(1).map(|k| poses[k]) else {
+                continue;
+            };
+            let Some(room) = room_at(&self.grid, &self.rooms, pose.x, pose.y, self.reach) else {
+                continue;
+            };
+            let mut post = vec![0.0; self.classes.len()];
+            for (c, l) in camera.model.log_posterior(ll).iter().enumerate() {
+                if let Some(r) = column[c] {
+                    post[r] += l.exp();
+                }
+            }
+            if post.iter().sum::<f64>() <= 0.0 {
+                continue;
+            }
+            self.evidence.add_weighted(room, &post, camera.weight)?;
+            placed += 1;
+        }
+        Ok(placed)
+    }
 }
 
 /// Runs a [`MapRequest`] with `model`.
@@ -686,15 +788,24 @@ pub fn label_map(
     let rooms = placekit_map::segment(&grid, &r.segment)
         .map_err(|e| Error::InvalidData(format!("{}: {e}", source.display())))?;
     let doors = placekit_map::doorway::doorways(&grid, &rooms);
-    match (&r.simulate, &scans) {
+    let mut labelled = match (&r.simulate, &scans) {
         (Some(sim), _) => {
-            label_rooms_by_simulation(model, grid, rooms, doors, sim, scans.as_ref(), &r.labels)
+            label_rooms_by_simulation(model, grid, rooms, doors, sim, scans.as_ref(), &r.labels)?
         }
-        (None, Some(s)) => label_rooms(model, s, grid, rooms, doors, &r.labels),
-        (None, None) => Err(Error::usage(
-            "a map alone is labelled from simulated scans (--simulate); give scans otherwise",
-        )),
+        (None, Some(s)) => label_rooms(model, s, grid, rooms, doors, &r.labels)?,
+        (None, None) => {
+            return Err(Error::usage(
+                "a map alone is labelled from simulated scans (--simulate); give scans otherwise",
+            ))
+        }
+    };
+    if let Some(camera) = &r.camera {
+        let run = scans.as_ref().ok_or_else(|| {
+            Error::usage("camera frames are placed by the run's poses: they need its scans")
+        })?;
+        labelled.add_camera_frames(camera, run, progress)?;
     }
+    Ok(labelled)
 }
 
 /// The rooms of runs as recordings: each group of `set` (a run through one building, e.g. a

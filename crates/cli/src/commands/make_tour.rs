@@ -16,15 +16,7 @@ pub(crate) fn make_tour(c: MakeTourCmd) -> Result<()> {
     let dir =
         std::fs::canonicalize(&c.images).with_context(|| format!("{}", c.images.display()))?;
     let images = ImageSet::from_class_folders(&dir)?;
-    let map = c
-        .map
-        .iter()
-        .map(|m| {
-            m.split_once('=')
-                .map(|(a, b)| (a.to_string(), b.to_string()))
-                .ok_or_else(|| usage(format!("--map `{m}`: expected LABEL=CLASS")))
-        })
-        .collect::<Result<Vec<_>>>()?;
+    let map = placekit::core::name_pairs("map", &c.map)?;
     let default_dwell = if c.laser_tour.is_some() {
         CameraParams::default().tour.dwell
     } else {

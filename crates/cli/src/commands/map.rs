@@ -6,7 +6,9 @@ use std::io::Write;
 use anyhow::Result;
 use placekit::map::room_category::Aggregation;
 use placekit::model_file;
-use placekit::room_labels::{label_map, LabelledMap, MapRequest, RoomLabelParams, SimulatedScans};
+use placekit::room_labels::{
+    label_map, CameraFrames, LabelledMap, MapRequest, RoomLabelParams, SimulatedScans,
+};
 
 use super::segment_map::params;
 use crate::args::MapCmd;
@@ -31,6 +33,15 @@ pub fn map(c: MapCmd, progress: &dyn placekit::Progress) -> Result<()> {
             seed: c.seed,
             ..Default::default()
         }),
+        camera: match (&c.camera_model, &c.sequence) {
+            (Some(m), Some(seq)) => Some(CameraFrames {
+                model: model_file::load(m)?,
+                sequence: seq.clone(),
+                class_map: placekit::core::name_pairs("class-map", &c.class_map)?,
+                weight: c.camera_weight,
+            }),
+            _ => None,
+        },
     };
     let start = std::time::Instant::now();
     let labelled = label_map(&model, &request, progress)?;

@@ -100,14 +100,8 @@ impl FusionConfig {
             return FusionConfig::read(p);
         }
         let mut c = FusionConfig::new(models.to_vec());
-        for m in pairs {
-            let (from, to) = m.split_once('=').ok_or_else(|| {
-                Error::usage(format!(
-                    "--class-map `{m}`: expected MODEL_CLASS=FUSED_CLASS"
-                ))
-            })?;
-            c.class_map.insert(from.to_string(), to.to_string());
-        }
+        c.class_map
+            .extend(placekit_core::name_pairs("class-map", pairs)?);
         c.check()?;
         Ok(c)
     }
