@@ -1,9 +1,14 @@
-//! A map's rooms labelled by a model (issue 28, items 3-4): every scan of a run with a pose is
-//! classified, lands in the room of the segmented map its pose falls in, and the room's
-//! category is decided from its scans' posteriors ([`placekit_map::room_category`]). With
-//! labelled scans the same machinery gives each room its true category (the majority of its
-//! scans' labels), so that a labelling is scored by floor area. The result answers "which
-//! room, of which kind, is this pose in?" ([`LabelledMap::lookup`]).
+//! A map's rooms labelled by a model (issue 28, items 3-5; beyond the four papers): every scan
+//! of a run with a pose is classified, lands in the room of the segmented map its pose falls
+//! in, and the room's category is decided from its scans' posteriors
+//! ([`placekit_map::room_category`]); or, for a map alone, from scans simulated inside each
+//! room ([`label_rooms_by_simulation`]). A whole-room model (Uršič et al.'s room summary,
+//! `train --per-room`) decides a room once from the summary of its scans; a camera track of the
+//! same run adds its frames, placed by time ([`CameraFrames`]). With labelled scans the same
+//! machinery gives each room its true category (the majority of its scans' labels), so that a
+//! labelling is scored by floor area. The result answers "which room, of which kind, is this
+//! pose in?" ([`LabelledMap::lookup`]) and is written as a picture, a room-id image and
+//! GeoJSON; [`label_map`] runs the whole request (`placekit map`, Python's `label_map`).
 
 use placekit_core::SplitMix64;
 use placekit_core::{Error, Result};
