@@ -66,6 +66,9 @@ pub struct BagReader<R: Read> {
     skipped: Vec<SkippedChunk>,
     /// Messages after a skipped chunk on a channel it declared (so never declared to us).
     orphans: usize,
+    /// Past the Data End record: the summary section, where no message, chunk or attachment
+    /// may be (a damaged opcode there used to read as one more message).
+    in_summary: bool,
 }
 
 /// A damaged chunk a lenient reader skipped.
@@ -104,6 +107,7 @@ impl<R: Read> BagReader<R> {
             lenient: false,
             skipped: Vec::new(),
             orphans: 0,
+            in_summary: false,
         }
     }
 
@@ -193,6 +197,18 @@ impl<R: Read> BagReader<R> {
                 }
                 LinearReadEvent::Record { opcode, data } => (opcode, data),
             };
+            if opcode == DATA_END {
+                self.in_summary = true;
+                continue;
+            }
+            if self.in_summary && matches!(opcode, MESSAGE | CHUNK | ATTACHMENT) {
+                if self.lenient {
+                    continue;
+                }
+                return Err(self.damaged(format!(
+                    "a record of opcode {opcode:#04x} (a message, a chunk or an attachment) in the summary section, after the data section's end: a damaged summary"
+                )));
+            }
             if opcode == CHUNK {
                 self.chunks += 1;
                 match chunk_records(data) {
@@ -395,6 +411,7 @@ const CHANNEL: u8 = 0x04;
 const MESSAGE: u8 = 0x05;
 const CHUNK: u8 = 0x06;
 const ATTACHMENT: u8 = 0x09;
+const DATA_END: u8 = 0x0f;
 
 /// Little-endian fields of one record, each length checked against what is left.
 struct Fields<'a>(&'a [u8]);

@@ -314,3 +314,101 @@ fn a_damaged_attachment_fails_its_crc() {
         .lenient()
         .all(|m| m.is_ok()));
 }
+
+/// What a strict reader gives of a bag in memory: its messages, and whether an error ended it.
+fn read_bytes(bytes: &[u8]) -> (Vec<ReadMessage>, bool) {
+    let mut got = Vec::new();
+    for m in BagReader::new(bytes, Path::new("damaged.mcap")) {
+        match m {
+            Ok(m) => got.push((m.channel.topic.clone(), m.log_time, m.data)),
+            Err(_) => return (got, true),
+        }
+    }
+    (got, false)
+}
+
+/// Issue 29, class 7: damage anywhere in a bag is found. Every byte of a bag (placekit's
+/// uncompressed chunks, and zstd chunks written by the mcap crate) is flipped, and bursts of
+/// four bytes at every position are scrambled (CRC-32 detects every burst of up to 32 bits):
+/// each damaged bag either ends in an error or reads exactly the messages written. A reader
+/// that skipped a CRC would give a damaged message with no error and fail here.
+#[test]
+fn damage_at_any_byte_is_an_error_or_changes_nothing() {
+    let d = tempfile::tempdir().unwrap();
+    let plain = d.path().join("plain.mcap");
+    write_with_placekit(&plain);
+    let zstd = d.path().join("zstd.mcap");
+    write_compressed(&zstd, mcap::Compression::Zstd);
+    // And a small bag of many chunks (the fuzz target's), every bit of every byte flipped: a
+    // Channel opcode in the summary flipped into a Message used to read as a 13th message.
+    let small = d.path().join("small.mcap");
+    {
+        let mut bag = BagWriter::with_chunk_size(&small, 256).unwrap();
+        let cam = bag.add_topic(
+            "/cam",
+            SensorType::Image.name(),
+            &SensorType::Image.definition(),
+        );
+        let laser = SensorType::LaserScan;
+        let scan = bag.add_topic("/scan", laser.name(), &laser.definition());
+        let (cam, scan) = (cam.unwrap(), scan.unwrap());
+        for i in 0..12u8 {
+            let data: Vec<u8> = (0..40 + i as usize)
+                .map(|k| (k as u8).wrapping_mul(i))
+                .collect();
+            bag.write(if i % 2 == 0 { cam } else { scan }, 1_000 + i as u64, &data)
+                .unwrap();
+        }
+        bag.finish().unwrap();
+    }
+    let bytes = std::fs::read(&small).unwrap();
+    let all = read_all(&small);
+    for at in 0..bytes.len() {
+        for bit in 0..8 {
+            let mut damaged = bytes.clone();
+            damaged[at] ^= 1 << bit;
+            let (got, failed) = read_bytes(&damaged);
+            assert!(
+                failed || got == all,
+                "small bag: bit {bit} of byte {at} flipped read as other messages, no error"
+            );
+        }
+    }
+    for path in [&plain, &zstd] {
+        let bytes = std::fs::read(path).unwrap();
+        let all = read_all(path);
+        let mut errors = 0;
+        for at in 0..bytes.len() {
+            let burst = at % 3 == 0;
+            let mut damaged = bytes.clone();
+            if burst {
+                let end = (at + 4).min(bytes.len());
+                for (k, b) in damaged[at..end].iter_mut().enumerate() {
+                    *b ^= 0x5a ^ (k as u8 * 37);
+                }
+            } else {
+                damaged[at] ^= 1 << (at % 8);
+            }
+            let (got, failed) = read_bytes(&damaged);
+            if failed {
+                errors += 1;
+            } else {
+                assert_eq!(
+                    got,
+                    all,
+                    "{}: damage at byte {at} of {} read as other messages, no error",
+                    path.display(),
+                    bytes.len()
+                );
+            }
+        }
+        // The summary after the data section is not read by a streaming reader: its damage
+        // changes nothing. Everything before it is covered.
+        assert!(
+            errors * 10 > bytes.len() * 7,
+            "{}: {errors} of {} damaged bags were errors",
+            path.display(),
+            bytes.len()
+        );
+    }
+}
