@@ -19,7 +19,7 @@ use placekit::{model_file, Describer, Description, FrameOutput, Model, NoProgres
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
 create_exception!(
     _placekit,
@@ -34,21 +34,71 @@ fn err(e: impl std::fmt::Display) -> PyErr {
 
 /// A training configuration from keyword arguments: the CLI's flags, underscores for dashes
 /// (`gist_orientations=[6, 6, 6, 6]`, `codebook="som:15x15"`, `C=100`); an unknown key or a
-/// bad value is an error naming it.
-fn config(py: Python<'_>, settings: Option<&Bound<'_, PyDict>>) -> PyResult<TrainConfig> {
+/// bad value is an error naming it. The values are converted to TOML values and read by the
+/// configuration file's own deserializer, so `p_stay=float("nan")` meets the check
+/// `--p-stay nan` and `p-stay = nan` meet (issue 29: one validation path); `None` leaves a
+/// setting at its default.
+fn config(settings: Option<&Bound<'_, PyDict>>) -> PyResult<TrainConfig> {
     let Some(settings) = settings else {
         return Ok(TrainConfig::default());
     };
-    let renamed = PyDict::new(py);
+    let mut table = toml::Table::new();
     for (k, v) in settings.iter() {
         let k: String = k.extract()?;
-        renamed.set_item(k.replace('_', "-"), v)?;
+        if v.is_none() {
+            continue;
+        }
+        let value = toml_value(&v).map_err(|e| err(format!("settings: {k}: {e}")))?;
+        table.insert(k.replace('_', "-"), value);
     }
-    let json: String = py
-        .import("json")?
-        .call_method1("dumps", (renamed,))?
-        .extract()?;
-    TrainConfig::from_json(&json).map_err(|e| err(format!("settings: {e}")))
+    TrainConfig::from_toml_table(table).map_err(|e| err(format!("settings: {e}")))
+}
+
+/// A keyword argument's value as TOML: a bool, an int, a float (NaN and infinities kept), a
+/// string, or a list of them.
+fn toml_value(v: &Bound<'_, PyAny>) -> Result<toml::Value, String> {
+    if v.is_instance_of::<PyBool>() {
+        return v
+            .extract::<bool>()
+            .map(toml::Value::Boolean)
+            .map_err(|e| e.to_string());
+    }
+    if v.is_instance_of::<PyInt>() {
+        return v
+            .extract::<i64>()
+            .map(toml::Value::Integer)
+            .map_err(|_| "an integer out of the 64-bit range".to_string());
+    }
+    if v.is_instance_of::<PyFloat>() {
+        return v
+            .extract::<f64>()
+            .map(toml::Value::Float)
+            .map_err(|e| e.to_string());
+    }
+    if v.is_instance_of::<PyString>() {
+        return v
+            .extract::<String>()
+            .map(toml::Value::String)
+            .map_err(|e| e.to_string());
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        let items = v
+            .extract::<Vec<Bound<'_, PyAny>>>()
+            .map_err(|e: PyErr| e.to_string())?;
+        return items
+            .iter()
+            .map(toml_value)
+            .collect::<Result<Vec<_>, _>>()
+            .map(toml::Value::Array);
+    }
+    let kind = v
+        .get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "?".into());
+    Err(format!(
+        "a value of type {kind}: use a bool, an int, a float, a string or a list of them"
+    ))
 }
 
 /// A JSON text as Python objects (dicts, lists, numbers).
@@ -125,7 +175,7 @@ fn describe(
     image_array: PyReadonlyArrayDyn<'_, u8>,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Py<PyAny>> {
-    let descriptor = config(py, settings)?.descriptor().map_err(err)?;
+    let descriptor = config(settings)?.descriptor().map_err(err)?;
     let loader = ImageLoader::default();
     let decoded = image(&image_array, &loader)?;
     let d = py
@@ -146,7 +196,7 @@ fn train(
     classes: Option<Vec<String>>,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyModel> {
-    let config = config(py, settings)?;
+    let config = config(settings)?;
     let model = py
         .detach(|| -> placekit::core::Result<Model> {
             let mut set = ImageSet::training_folder(&data)?;
@@ -189,7 +239,7 @@ fn train_scans(
 ) -> PyResult<PyModel> {
     let mut scans = scan_input(laser_log, labels, split, part, max_range, lenient)?;
     scans.scan_stride = scan_stride.unwrap_or(scans.scan_stride);
-    let config = config(py, settings)?;
+    let config = config(settings)?;
     let model = py
         .detach(|| -> placekit::core::Result<Model> {
             let set = scans.read(&NoProgress)?;
@@ -280,7 +330,7 @@ fn exploratory(
             .transpose()
             .map_err(err)?
             .unwrap_or(d.room_decision),
-        train: trained_as(py, settings)?,
+        train: trained_as(settings)?,
         ..d
     };
     protocol_dict(py, &request)
@@ -309,7 +359,7 @@ fn random_splits(
         splits: splits.unwrap_or(d.splits),
         train_per_class: train_per_class.unwrap_or(d.train_per_class),
         classes: ClassChoice { classes },
-        train: trained_as(py, settings)?,
+        train: trained_as(settings)?,
         ..d
     };
     protocol_dict(py, &request)
@@ -331,7 +381,7 @@ fn leave_one_group_out(
         protocol: Some(Protocol::LeaveOneGroupOut),
         data: Some(data),
         classes: ClassChoice { classes },
-        train: trained_as(py, settings)?,
+        train: trained_as(settings)?,
         ..EvalRequest::default()
     };
     protocol_dict(py, &request)
@@ -351,16 +401,16 @@ fn sequence_pairs(
     let request = EvalRequest {
         protocol: Some(Protocol::SequencePairs),
         sequence: sequences,
-        train: trained_as(py, settings)?,
+        train: trained_as(settings)?,
         ..EvalRequest::default()
     };
     protocol_dict(py, &request)
 }
 
 /// The training settings of keyword arguments (no configuration file).
-fn trained_as(py: Python<'_>, settings: Option<&Bound<'_, PyDict>>) -> PyResult<TrainSettings> {
+fn trained_as(settings: Option<&Bound<'_, PyDict>>) -> PyResult<TrainSettings> {
     Ok(TrainSettings {
-        settings: config(py, settings)?,
+        settings: config(settings)?,
         ..TrainSettings::default()
     })
 }
@@ -547,8 +597,8 @@ impl PyModel {
     /// flags ask for (`integrate="bayes"`, `p_stay=0.99`, `integrate="window:50"`,
     /// `reset="auto"`, `integrate="none"`).
     #[pyo3(signature = (**settings))]
-    fn stream(&self, py: Python<'_>, settings: Option<&Bound<'_, PyDict>>) -> PyResult<PyStream> {
-        let model = match config(py, settings)?.temporal().map_err(err)? {
+    fn stream(&self, settings: Option<&Bound<'_, PyDict>>) -> PyResult<PyStream> {
+        let model = match config(settings)?.temporal().map_err(err)? {
             Some(t) => {
                 let mut m = (*self.inner).clone();
                 m.set_temporal(t).map_err(err)?;

@@ -150,6 +150,14 @@ def test_errors_are_placekit_errors_with_the_librarys_message(data, model, tmp_p
         model.classify(np.zeros((64, 128), np.uint8)[:, ::2])
     with pytest.raises(placekit.PlacekitError, match="window"):
         model.stream(integrate="window:0")
+    # NaN and infinities meet the checks their flags meet (issue 29: one validation path; a
+    # JSON hand-over could not carry them), and a value of no setting's type is named.
+    with pytest.raises(placekit.PlacekitError, match="p-stay.*NaN"):
+        placekit.train(data / "rooms6", classes=CLASSES, p_stay=float("nan"))
+    with pytest.raises(placekit.PlacekitError, match="p-stay.*NaN"):
+        model.stream(integrate="bayes", p_stay=float("nan"))
+    with pytest.raises(placekit.PlacekitError, match="settings: k: a value of type dict"):
+        placekit.train(data / "rooms6", classes=CLASSES, k={"a": 1})
 
 
 def test_the_gil_is_released_while_training(data):

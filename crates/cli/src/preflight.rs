@@ -54,7 +54,11 @@ pub fn check(cli: &Cli) -> Result<()> {
             let inputs: Vec<&Path> = c.images.iter().map(|p| p.as_path()).collect();
             plots(c.picture.as_deref(), &inputs)?;
         }
-        Command::DescribeModel(c) => files(c.umatrix.as_deref(), &[&c.model])?,
+        Command::DescribeModel(c) => {
+            files(c.umatrix.as_deref(), &[&c.model])?;
+            // An upgrade in place is allowed (docs/reliability.md): no input to protect.
+            files(c.upgrade.as_deref(), &[])?;
+        }
         Command::MakeTour(c) => {
             let inputs: Vec<&Path> = c
                 .labels
@@ -83,6 +87,7 @@ pub fn check(cli: &Cli) -> Result<()> {
             files(c.labels.as_deref(), &inputs)?;
             files(c.picture.as_deref(), &inputs)?;
             files(c.save_map.as_deref(), &inputs)?;
+            resolution(c.resolution)?;
         }
         Command::Map(c) => {
             let mut inputs: Vec<&Path> = c.laser.laser_log.iter().map(|p| p.as_path()).collect();
@@ -94,6 +99,9 @@ pub fn check(cli: &Cli) -> Result<()> {
             for out in [&c.room_ids, &c.picture, &c.geojson, &c.save_map] {
                 files(out.as_deref(), &inputs)?;
             }
+            // Before the model is loaded (label_map checks them again for the library).
+            c.laser.check()?;
+            resolution(c.resolution)?;
             if c.laser.laser_log.is_empty() && !(c.simulate && c.map.is_some()) {
                 return Err(usage(
                     "map labels rooms from scans with poses: it needs --laser-log (or --map with --simulate)",
@@ -103,6 +111,11 @@ pub fn check(cli: &Cli) -> Result<()> {
         Command::Demo(_) | Command::Simulate(_) | Command::Compare(_) => {}
     }
     Ok(())
+}
+
+/// A map's cell size, when given.
+fn resolution(r: Option<f64>) -> Result<()> {
+    Ok(r.map_or(Ok(()), placekit::core::raster::check_resolution)?)
 }
 
 /// The long names of the arguments of `group` (an `Args` type) typed on the command line of

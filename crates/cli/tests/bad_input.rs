@@ -183,6 +183,8 @@ fn a_full_stdout_is_an_error_that_names_stdout() {
         .collect();
     images.sort();
     let image = s(&images[0]).to_string();
+    let laser_log = s(&d.join("laser-tour.txt")).to_string();
+    let laser_model = s(&d.join("laser.placekit")).to_string();
     for args in [
         vec![
             "eval",
@@ -195,6 +197,15 @@ fn a_full_stdout_is_an_error_that_names_stdout() {
         vec!["describe-model", &model],
         vec!["classify", "-q", "--model", &model, &office],
         vec!["describe", &image],
+        vec!["segment-map", "--laser-log", &laser_log],
+        vec![
+            "map",
+            "-q",
+            "--model",
+            &laser_model,
+            "--laser-log",
+            &laser_log,
+        ],
     ] {
         let out = Command::new(env!("CARGO_BIN_EXE_placekit"))
             .args(&args)
@@ -273,7 +284,10 @@ fn invalid_parameters_exit_2_before_reading_the_data() {
             vec!["--descriptor", "gist", "--gist-size", "1000000"],
             "at most 2048",
         ),
-        (vec!["--config", "/dev/zero"], "over 1024 KB"),
+        (
+            vec!["--config", "/dev/zero"],
+            "byte 0 is NUL: not a text file",
+        ),
         (
             vec!["--classifier", "svm:chi2", "--combine-kernels", "chi2-map"],
             "expected rbf, chi2",
@@ -305,6 +319,24 @@ fn invalid_parameters_exit_2_before_reading_the_data() {
             .concat(),
         );
         expect(&out, 2, &[says]);
+    }
+    // A laser reading option and a map's cell size are checked before the log is read, and
+    // keep their kind (a bad --resolution read as the log's invalid data, exit 1; a stride
+    // of 0 meant 1, silently).
+    for args in [
+        vec!["train", "--scan-stride", "0", "--out", s(&out_model)],
+        vec!["map", "--model", s(&out_model), "--scan-stride", "0"],
+    ] {
+        let out = placekit(&[&args[..], &["--laser-log", "/nonexistent.log"]].concat());
+        expect(&out, 2, &["`scan-stride`"]);
+    }
+    for r in ["0", "nan", "-1e-3"] {
+        for args in [vec!["map", "--model", s(&out_model)], vec!["segment-map"]] {
+            let resolution = format!("--resolution={r}");
+            let out =
+                placekit(&[&args[..], &["--laser-log", "/nonexistent.log", &resolution]].concat());
+            expect(&out, 2, &["`resolution`", "metres per cell"]);
+        }
     }
     // Issue 29, class 8: settings under which a simulation writes nothing useful.
     let sim_dir = tempfile::tempdir().unwrap();
@@ -378,6 +410,19 @@ fn output_paths_are_checked_before_the_work() {
         ),
         (
             vec!["train", "--data", s(&train), "--out", s(d)],
+            "it is a folder",
+        ),
+        (
+            vec![
+                "describe-model",
+                s(&model),
+                "--upgrade",
+                "/nonexistent/m.placekit",
+            ],
+            "the folder /nonexistent does not exist",
+        ),
+        (
+            vec!["describe-model", s(&model), "--upgrade", s(d)],
             "it is a folder",
         ),
         (

@@ -133,6 +133,18 @@ impl Error {
             message: message.into(),
         }
     }
+
+    /// This error, said of `what` (a file, a fold): its message prefixed by `what`, as
+    /// invalid data. A parameter or usage error passes through unchanged, so that it keeps its
+    /// kind and its exit code (2): a bad `--resolution` is not the log's fault (it used to
+    /// read `invalid data: LOG: invalid parameter ...` and exit 1; issue 29).
+    pub fn about(self, what: &str) -> Self {
+        match self {
+            e @ (Error::InvalidParameter { .. } | Error::Usage(_)) => e,
+            Error::InvalidData(m) => Error::InvalidData(format!("{what}: {m}")),
+            e => Error::InvalidData(format!("{what}: {e}")),
+        }
+    }
 }
 
 /// The most characters of a dataset error's message.
@@ -206,5 +218,24 @@ mod message_tests {
         let e = Error::dataset("f.log", Some(3), format!("a range `{garbage}`")).to_string();
         assert!(e.len() < 1000, "{} bytes", e.len());
         assert!(e.contains("(cut: the message is 400010 bytes)"), "{e}");
+    }
+
+    #[test]
+    fn a_parameter_error_said_of_a_file_stays_a_parameter_error() {
+        let p = Error::param("resolution", "0: metres per cell, > 0").about("run.log");
+        assert!(
+            matches!(
+                p,
+                Error::InvalidParameter {
+                    name: "resolution",
+                    ..
+                }
+            ),
+            "{p:?}"
+        );
+        let u = Error::usage("no").about("run.log");
+        assert!(matches!(u, Error::Usage(_)), "{u:?}");
+        let d = Error::InvalidData("a map of no cells".into()).about("run.log");
+        assert_eq!(d.to_string(), "invalid data: run.log: a map of no cells");
     }
 }

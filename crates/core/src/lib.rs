@@ -9,6 +9,7 @@
 //! (`vision` -> `learn` -> `temporal` -> `eval` -> `placekit`) build on these types.
 #![deny(missing_docs)]
 
+pub mod bounded_read;
 mod classes;
 pub mod distance_transform;
 mod error;

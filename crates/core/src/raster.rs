@@ -1,5 +1,20 @@
 //! Rasterising on integer grids: Bresenham's line (the laser's scan images, the maps' beams
-//! and critical lines).
+//! and critical lines), and the one check of a grid's cell size.
+
+use crate::{Error, Result};
+
+/// Checks a grid's cell size (metres per cell): finite and above 0. Maps, simulated worlds
+/// and the maps built from logs all check it here, and commands before reading any file.
+pub fn check_resolution(resolution: f64) -> Result<()> {
+    if resolution.is_finite() && resolution > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::param(
+            "resolution",
+            format!("{resolution}: metres per cell, > 0"),
+        ))
+    }
+}
 
 /// Visits every cell of Bresenham's line from `a` to `b`, both ends included, in order.
 pub fn line(a: (i64, i64), b: (i64, i64), mut visit: impl FnMut(i64, i64)) {

@@ -38,12 +38,7 @@ impl Default for BuildParams {
 
 /// The map `scans` draw (every scan must carry its pose; scans without one are an error).
 pub fn build(scans: &[Scan], p: &BuildParams) -> Result<OccupancyGrid> {
-    if !(p.resolution.is_finite() && p.resolution > 0.0) {
-        return Err(Error::param(
-            "resolution",
-            format!("{}: metres per cell, > 0", p.resolution),
-        ));
-    }
+    placekit_core::raster::check_resolution(p.resolution)?;
     // Every beam's end in the world frame, computed where it is used (the extent first, then
     // the updates) rather than stored: a log has millions of beams.
     for (n, s) in scans.iter().enumerate() {

@@ -69,12 +69,7 @@ impl OccupancyGrid {
                 cells.len()
             )));
         }
-        if !(resolution.is_finite() && resolution > 0.0) {
-            return Err(Error::param(
-                "resolution",
-                format!("{resolution}: metres per cell, > 0"),
-            ));
-        }
+        placekit_core::raster::check_resolution(resolution)?;
         if origin.iter().any(|v| !v.is_finite()) {
             return Err(Error::param(
                 "origin",

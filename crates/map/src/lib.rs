@@ -36,6 +36,9 @@ pub fn load(
     let yaml = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("yaml") || e.eq_ignore_ascii_case("yml"));
+    if let Some(r) = resolution {
+        placekit_core::raster::check_resolution(r)?;
+    }
     match (yaml, resolution) {
         (true, Some(_)) => Err(placekit_core::Error::usage(
             "--resolution is for map images; a map YAML gives its own",

@@ -13,7 +13,10 @@ use placekit_core::{Error, Result};
 use crate::grid::{check_size, Occupancy, OccupancyGrid};
 
 /// The longest map YAML read (a map_server YAML is a few hundred bytes).
-const MAX_YAML_BYTES: u64 = 64 * 1024;
+const MAP_YAML: placekit_core::bounded_read::Bound = placekit_core::bounded_read::Bound {
+    what: "map YAML",
+    bytes: 64 * 1024,
+};
 
 /// A grey image file's width, height and pixels; its size checked against the map budget
 /// from the header, before the pixels are decoded.
@@ -156,18 +159,7 @@ pub fn parse_yaml(text: &str, path: &Path) -> Result<MapYaml> {
 /// Reads a map YAML (bounded in size) and finds its image: what it says, and the image's path
 /// (it must exist).
 pub fn read_yaml(yaml: &Path) -> Result<(MapYaml, PathBuf)> {
-    let meta = std::fs::metadata(yaml).map_err(|e| Error::io(yaml, e))?;
-    if meta.len() > MAX_YAML_BYTES {
-        return Err(Error::dataset(
-            yaml,
-            None,
-            format!(
-                "{} bytes; a map YAML is at most {MAX_YAML_BYTES} (is this the map's YAML?)",
-                meta.len()
-            ),
-        ));
-    }
-    let text = std::fs::read_to_string(yaml).map_err(|e| Error::io(yaml, e))?;
+    let text = placekit_core::bounded_read::read_text(yaml, MAP_YAML)?;
     let m = parse_yaml(&text, yaml)?;
     let image = if m.image.is_absolute() {
         m.image.clone()

@@ -501,7 +501,7 @@ fn run_folds(
             }
             let model =
                 Model::train_descriptions(params, classes.clone(), &train_d, &train_l, progress)
-                    .map_err(|e| Error::InvalidData(format!("{}: {e}", f.name)))?;
+                    .map_err(|e| e.about(&f.name))?;
             let test: Vec<Description> = f.test.iter().map(|&i| descriptors[i].clone()).collect();
             let decisions: Vec<usize> = model
                 .descriptions_log_likelihoods(&test)?

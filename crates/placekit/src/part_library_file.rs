@@ -19,7 +19,7 @@ pub fn read(path: &Path) -> Result<PartLibrary> {
         path: path.to_path_buf(),
         message,
     };
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = placekit_core::bounded_read::read_text(path, placekit_core::bounded_read::DOCUMENT)?;
     let v: serde_json::Value =
         serde_json::from_str(&text).map_err(|e| bad(format!("not a part library (JSON): {e}")))?;
     if v["format"] != FORMAT {

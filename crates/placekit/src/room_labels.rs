@@ -514,7 +514,10 @@ impl SimulatedScans {
     /// Checks the settings.
     pub fn check(&self) -> Result<()> {
         if !(self.per_m2.is_finite() && self.per_m2 > 0.0) {
-            return Err(Error::param("simulate", "scans per m², > 0"));
+            return Err(Error::param(
+                "simulate-density",
+                format!("{}: scans per m², > 0", self.per_m2),
+            ));
         }
         if self.min == 0 || self.min > self.max || self.max > MAX_SIMULATED_PER_ROOM {
             return Err(Error::param(
@@ -633,7 +636,7 @@ pub fn map_of_scans(
         ..Default::default()
     };
     let grid = placekit_map::from_scans::build(scans, &build)
-        .map_err(|e| Error::InvalidData(format!("{}: {e}", source.display())))?;
+        .map_err(|e| e.about(&source.display().to_string()))?;
     if let Some(yaml) = save {
         placekit_map::ros_map::save(&grid, yaml)?;
     }
@@ -769,6 +772,10 @@ pub fn label_map(
     r: &MapRequest,
     progress: &dyn crate::Progress,
 ) -> Result<LabelledMap> {
+    if let Some(resolution) = r.resolution {
+        placekit_core::raster::check_resolution(resolution)?;
+    }
+    r.input.check()?;
     let whole = r
         .input
         .is_given()
@@ -791,7 +798,7 @@ pub fn label_map(
     };
     let scans = whole.map(|w| r.input.selected(w)).transpose()?;
     let rooms = placekit_map::segment(&grid, &r.segment)
-        .map_err(|e| Error::InvalidData(format!("{}: {e}", source.display())))?;
+        .map_err(|e| e.about(&source.display().to_string()))?;
     let doors = placekit_map::doorway::doorways(&grid, &rooms);
     let mut labelled = match (&r.simulate, &scans) {
         (Some(sim), _) => {

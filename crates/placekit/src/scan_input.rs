@@ -11,7 +11,7 @@
 
 use std::path::PathBuf;
 
-use placekit_core::Result;
+use placekit_core::{Error, Result};
 use placekit_eval::dataset::{PoseSplit, ScanSet, Side};
 use placekit_laser::io::carmen::CarmenOptions;
 use placekit_laser::io::ReadOptions;
@@ -98,6 +98,7 @@ impl ScanInput {
         labels: &[PathBuf],
         progress: &dyn Progress,
     ) -> Result<ScanSet> {
+        self.check()?;
         let options = CarmenOptions {
             read: ReadOptions {
                 lenient: self.lenient,
@@ -116,9 +117,37 @@ impl ScanInput {
         Ok(set)
     }
 
+    /// The reading options' own checks (before any file is read): a stride of at least 1
+    /// (`--scan-stride 0` used to mean 1, silently; issue 29).
+    pub fn check(&self) -> Result<()> {
+        if self.scan_stride == 0 {
+            return Err(Error::param(
+                "scan-stride",
+                "0: train on every n-th labelled scan, n >= 1",
+            ));
+        }
+        Ok(())
+    }
+
     /// The training stride, at least 1.
     pub fn stride(&self) -> usize {
         self.scan_stride.max(1)
+    }
+
+    /// The stride in words: `every scan`, `every 3rd scan`.
+    pub fn stride_words(&self) -> String {
+        let n = self.stride();
+        let suffix = match (n % 10, n % 100) {
+            (_, 11..=13) => "th",
+            (1, _) => "st",
+            (2, _) => "nd",
+            (3, _) => "rd",
+            _ => "th",
+        };
+        match n {
+            1 => "every scan".to_string(),
+            n => format!("every {n}{suffix} scan"),
+        }
     }
 }
 
@@ -131,5 +160,48 @@ mod tests {
     fn no_laser_data_is_a_named_error() {
         let e = ScanInput::default().read(&NoProgress).unwrap_err();
         assert!(e.to_string().contains("no laser data"), "{e}");
+    }
+
+    #[test]
+    fn a_zero_stride_is_refused_before_reading_and_strides_read_as_words() {
+        let zero = ScanInput {
+            laser_log: vec!["/nonexistent.log".into()],
+            scan_stride: 0,
+            ..ScanInput::default()
+        };
+        let e = zero.read(&NoProgress).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::InvalidParameter {
+                    name: "scan-stride",
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        let words = |n| {
+            ScanInput {
+                scan_stride: n,
+                ..ScanInput::default()
+            }
+            .stride_words()
+        };
+        assert_eq!(
+            [1, 2, 3, 4, 11, 12, 13, 21, 22, 101].map(words),
+            [
+                "every scan",
+                "every 2nd scan",
+                "every 3rd scan",
+                "every 4th scan",
+                "every 11th scan",
+                "every 12th scan",
+                "every 13th scan",
+                "every 21st scan",
+                "every 22nd scan",
+                "every 101st scan"
+            ]
+            .map(String::from)
+        );
     }
 }

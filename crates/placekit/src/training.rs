@@ -92,10 +92,10 @@ pub fn train(r: &TrainRequest, out: &mut Outcome, progress: &dyn Progress) -> Re
                 train_configured(&config, frames, progress)?.0
             };
             let what = format!(
-                "the scans of {} recording(s) ({}; every {}th)",
+                "the scans of {} recording(s) ({}; {})",
                 set.groups.len(),
                 summary::scan_counts(&set, &classes),
-                r.laser.stride()
+                r.laser.stride_words()
             );
             (model, what)
         };

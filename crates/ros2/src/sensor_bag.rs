@@ -199,7 +199,7 @@ pub fn image_message(
 ) -> Result<Vec<u8>> {
     Ok(match encoding {
         ImageEncoding::Compressed => {
-            let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+            let bytes = placekit_vision::decode::read_image_file(path)?;
             let format = if bytes.starts_with(&[0xff, 0xd8]) {
                 "jpeg"
             } else if bytes.starts_with(b"\x89PNG") {

@@ -157,7 +157,7 @@ impl ImageLoader {
 
     /// Reads and decodes the file at `path` once, for [`Decoded::gray`] and [`Decoded::rgb`].
     pub fn load(&self, path: &Path) -> Result<Decoded> {
-        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        let bytes = read_image_file(path)?;
         Ok(Decoded {
             img: self.decode(&bytes, path)?,
             path: path.to_path_buf(),
@@ -367,6 +367,20 @@ impl ImageLoader {
             ),
         })
     }
+}
+
+/// The bytes of the image file at `path`, within [`placekit_core::bounded_read::IMAGE`]; a
+/// file whose first bytes are no image format placekit decodes (and whose name gives none) is
+/// refused before the rest is read (`/dev/zero` named as an image used to be read for ever).
+pub fn read_image_file(path: &Path) -> Result<Vec<u8>> {
+    let by_name = image::ImageFormat::from_path(path).is_ok();
+    placekit_core::bounded_read::read_binary(path, placekit_core::bounded_read::IMAGE, &|head| {
+        if by_name || image::guess_format(head).is_ok() {
+            Ok(())
+        } else {
+            Err("cannot decode image: unknown image format (expected JPEG, PNG, PPM or PGM)".into())
+        }
+    })
 }
 
 fn to_gray(img: DynamicImage, path: &Path) -> Result<GrayImage> {

@@ -1,10 +1,10 @@
 //! `placekit classify`: one line per frame (files, folders, a sequence, a list on stdin, a
 //! bag, the scans of a laser log), through the model's stream.
 
-use std::io::{BufRead, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use placekit::eval::dataset::Sequence;
 use placekit::eval::plot::timeline as timeline_plot;
 use placekit::experiment::walk_frames;
@@ -56,8 +56,8 @@ pub(crate) fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
     let seq = if let Some(s) = &c.sequence {
         Sequence::read(s)?
     } else if let Some(l) = &c.list {
-        let text = std::fs::read_to_string(l)
-            .with_context(|| format!("{}: cannot read the list", l.display()))?;
+        let text =
+            placekit::core::bounded_read::read_text(l, placekit::core::bounded_read::SEQUENCE)?;
         let base = l.parent().unwrap_or(Path::new("."));
         let paths: Vec<PathBuf> = text
             .lines()
@@ -164,8 +164,11 @@ fn classify_stdin<W: Write>(
     let mut stream = model.stream()?;
     let mut outputs = Vec::new();
     let mut frame = 0;
-    for line in std::io::stdin().lock().split(b'\n') {
-        let line = line.context("reading stdin")?;
+    // A path per line: 64 KiB is 16 times PATH_MAX.
+    let lines =
+        placekit::core::bounded_read::BoundedLines::new(std::io::stdin().lock(), "stdin", 64 << 10);
+    for line in lines {
+        let line = line?;
         let text = std::str::from_utf8(&line).map(str::trim);
         if text.is_ok_and(str::is_empty) {
             continue;
@@ -230,7 +233,7 @@ fn classify_scans(model: &Model, c: &ClassifyCmd, bars: &Bars) -> Result<()> {
         None => None,
     };
     let mut writer = placekit::frame_lines::FrameWriter::with_rooms(
-        std::io::stdout(),
+        crate::output::stdout(),
         c.format,
         model.classes().clone(),
         tracker.is_some(),

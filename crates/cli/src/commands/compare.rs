@@ -12,7 +12,8 @@ pub(crate) fn compare(c: CompareCmd) -> Result<()> {
         .reports
         .iter()
         .map(|p| -> Result<ExploratoryReport> {
-            let text = std::fs::read_to_string(p).with_context(|| format!("{}", p.display()))?;
+            let text =
+                placekit::core::bounded_read::read_text(p, placekit::core::bounded_read::DOCUMENT)?;
             serde_json::from_str(&text)
                 .with_context(|| format!("{}: not an exploratory report", p.display()))
         })

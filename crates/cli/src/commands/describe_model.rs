@@ -8,7 +8,7 @@ use crate::args::DescribeModelCmd;
 use crate::usage::usage;
 
 pub(crate) fn describe_model(c: DescribeModelCmd) -> Result<()> {
-    let bytes = std::fs::read(&c.model).map_err(|e| placekit::core::Error::io(&c.model, e))?;
+    let bytes = model_file::read_bytes(&c.model)?;
     let m = model_file::from_bytes(&bytes, &c.model)?;
     if let Some(out) = &c.upgrade {
         model_file::save(&m, out)?;

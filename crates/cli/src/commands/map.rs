@@ -59,7 +59,7 @@ pub fn map(c: MapCmd, progress: &dyn placekit::Progress) -> Result<()> {
 }
 
 fn print(c: &MapCmd, l: &LabelledMap, seconds: f64) -> Result<()> {
-    let mut out = std::io::stdout().lock();
+    let mut out = crate::output::stdout();
     let doc = l.to_json();
     if c.json {
         let mut doc = doc;
@@ -67,6 +67,7 @@ fn print(c: &MapCmd, l: &LabelledMap, seconds: f64) -> Result<()> {
         doc["simulated"] = c.simulate.into();
         doc["seconds"] = seconds.into();
         writeln!(out, "{}", serde_json::to_string_pretty(&doc)?)?;
+        out.flush()?;
         return Ok(());
     }
     let unplaced = if l.path.is_empty() {
@@ -118,5 +119,6 @@ fn print(c: &MapCmd, l: &LabelledMap, seconds: f64) -> Result<()> {
             100.0 * s.area_share()
         )?;
     }
+    out.flush()?;
     Ok(())
 }

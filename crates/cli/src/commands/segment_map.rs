@@ -78,7 +78,7 @@ pub fn segment_map(c: SegmentMapCmd) -> Result<()> {
         output::write_picture(&grid, &rooms, &marked, pic)?;
     }
     let summary = output::summarise(&grid, &rooms);
-    let mut out = std::io::stdout().lock();
+    let mut out = crate::output::stdout();
     if c.json {
         let rooms_json: Vec<_> = summary
             .iter()
@@ -101,6 +101,7 @@ pub fn segment_map(c: SegmentMapCmd) -> Result<()> {
             doc["ground_truth_rooms"] = s.rooms.into();
         }
         writeln!(out, "{}", serde_json::to_string_pretty(&doc)?)?;
+        out.flush()?;
         return Ok(());
     }
     writeln!(
@@ -136,6 +137,7 @@ pub fn segment_map(c: SegmentMapCmd) -> Result<()> {
             s.segments
         )?;
     }
+    out.flush()?;
     Ok(())
 }
 
@@ -161,7 +163,7 @@ fn run_benchmark(c: &SegmentMapCmd, dir: &std::path::Path) -> Result<()> {
         "all" => Variant::ALL.to_vec(),
         v => vec![Variant::parse(v)?],
     };
-    let mut out = std::io::stdout().lock();
+    let mut out = crate::output::stdout();
     writeln!(
         out,
         "| maps | method | maps scored | recall | precision | s per map |"
@@ -188,6 +190,7 @@ fn run_benchmark(c: &SegmentMapCmd, dir: &std::path::Path) -> Result<()> {
                 100.0 * mean(|r| r.score.precision),
                 mean(|r| r.seconds)
             )?;
+            out.flush()?;
         }
     }
     Ok(())

@@ -79,8 +79,7 @@ impl SequenceFormat {
 }
 
 fn read_text(path: &Path) -> Result<String> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    String::from_utf8(bytes).map_err(|e| Error::dataset(path, None, format!("not UTF-8 text: {e}")))
+    placekit_core::bounded_read::read_text(path, placekit_core::bounded_read::SEQUENCE)
 }
 
 impl Sequence {

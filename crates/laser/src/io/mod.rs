@@ -10,7 +10,6 @@ pub mod carmen;
 pub mod dr;
 pub mod labels;
 
-use std::io::Read;
 use std::path::Path;
 
 use placekit_core::{Error, Result};
@@ -31,23 +30,19 @@ pub struct SkippedLine {
     pub message: String,
 }
 
-/// Reads a text file, gunzipping it when its name ends in `.gz`.
+/// Reads a text file, gunzipping it when its name ends in `.gz`, within the bound of a log
+/// ([`placekit_core::bounded_read::LOG`], after decompression).
 pub fn read_text(path: &Path) -> Result<String> {
-    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let mut bytes = Vec::new();
+    use placekit_core::bounded_read::{read_text, read_text_from, LOG};
     let gz = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("gz"));
     if gz {
-        flate2::read::MultiGzDecoder::new(file)
-            .read_to_end(&mut bytes)
-            .map_err(|e| Error::dataset(path, None, format!("cannot decompress: {e}")))?;
+        let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+        read_text_from(path, flate2::read::MultiGzDecoder::new(file), LOG)
     } else {
-        std::io::BufReader::new(file)
-            .read_to_end(&mut bytes)
-            .map_err(|e| Error::io(path, e))?;
+        read_text(path, LOG)
     }
-    String::from_utf8(bytes).map_err(|e| Error::dataset(path, None, format!("not UTF-8 text: {e}")))
 }
 
 /// Writes text to `path` atomically, gzipped when the name ends in `.gz`.

@@ -120,7 +120,7 @@ pub struct PlanRow {
 
 /// Reads a plan file's rows.
 pub fn read_plan(path: &Path) -> Result<Vec<PlanRow>> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = placekit_core::bounded_read::read_text(path, placekit_core::bounded_read::DOCUMENT)?;
     parse_plan(&text, path)
 }
 

@@ -101,12 +101,7 @@ impl World {
     /// An empty (all free, unlabelled) world of `width x height` cells of `resolution` metres.
     pub fn new(name: &str, width: usize, height: usize, resolution: f64) -> Result<World> {
         check_size(name, width, height)?;
-        if !(resolution.is_finite() && resolution > 0.0) {
-            return Err(Error::param(
-                "resolution",
-                "a positive number of metres per cell",
-            ));
-        }
+        placekit_core::raster::check_resolution(resolution)?;
         Ok(World {
             name: name.to_string(),
             resolution,

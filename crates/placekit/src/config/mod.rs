@@ -239,7 +239,7 @@ pub struct TrainConfig {
     #[cfg_attr(feature = "cli", arg(long, default_value_t = d().max_pixels))]
     pub max_pixels: u64,
     /// The document's keys that no setting claimed (always empty after
-    /// [`TrainConfig::from_toml`], [`TrainConfig::from_json`] or [`TrainConfig::read`]).
+    /// [`TrainConfig::from_toml`], [`TrainConfig::from_toml_table`] or [`TrainConfig::read`]).
     #[serde(flatten)]
     #[cfg_attr(feature = "cli", arg(skip))]
     #[doc(hidden)]
@@ -306,25 +306,16 @@ pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
 /// The text of a configuration file (the flag `flag` names it), at most
 /// [`MAX_CONFIG_BYTES`] read: `--config /dev/zero` must not read gigabytes.
 pub fn read_config_text(path: &Path, flag: &'static str) -> Result<String> {
-    use std::io::Read as _;
-    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    // Read at most one byte past the limit.
-    let mut bytes = Vec::new();
-    file.take(MAX_CONFIG_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| Error::io(path, e))?;
-    if bytes.len() as u64 > MAX_CONFIG_BYTES {
-        return Err(invalid(
-            flag,
-            format!(
-                "{}: over {} KB; a configuration file is a few lines of TOML",
-                path.display(),
-                MAX_CONFIG_BYTES / 1024
-            ),
-        ));
-    }
-    String::from_utf8(bytes)
-        .map_err(|_| invalid(flag, format!("{}: not UTF-8 text", path.display())))
+    let bound = placekit_core::bounded_read::Bound {
+        what: "configuration file",
+        bytes: MAX_CONFIG_BYTES,
+    };
+    placekit_core::bounded_read::read_text(path, bound).map_err(|e| match e {
+        // A file that cannot be opened stays an I/O error; one that is not a configuration
+        // is the flag's invalid value.
+        e @ Error::Io { .. } => e,
+        e => invalid(flag, e.to_string()),
+    })
 }
 
 impl TrainConfig {
@@ -345,10 +336,13 @@ impl TrainConfig {
         Ok(config)
     }
 
-    /// Parses a JSON object of settings (Python's keyword arguments); an unknown key or a bad
-    /// value is an error naming it.
-    pub fn from_json(text: &str) -> std::result::Result<TrainConfig, String> {
-        let config: TrainConfig = serde_json::from_str(text).map_err(|e| e.to_string())?;
+    /// Reads settings given as TOML values (Python's keyword arguments, converted one by one):
+    /// the same deserializer as a file's, so NaN and infinities reach the checks a flag meets
+    /// (a JSON document cannot hold them); an unknown key or a bad value is an error naming it.
+    pub fn from_toml_table(table: toml::Table) -> std::result::Result<TrainConfig, String> {
+        let config: TrainConfig = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| e.to_string().trim_end().to_string())?;
         config.unknown.refuse(None, TrainConfig::keys)?;
         Ok(config)
     }
@@ -932,6 +926,22 @@ mod tests {
         assert!(merged.temporal.p_stay.is_some_and(f64::is_nan));
         let e = merged.to_params().unwrap_err().to_string();
         assert!(e.contains("p-stay") && e.contains("NaN"), "{e}");
+        // Keyword settings (Python's) go through the same deserializer: the same NaN, the
+        // same check; a file's document and its table read the same.
+        let mut table = toml::Table::new();
+        table.insert("p-stay".into(), toml::Value::Float(f64::NAN));
+        let from_table = TrainConfig::from_toml_table(table).unwrap();
+        assert_eq!(from_table.to_params().unwrap_err().to_string(), e);
+        let text = "k = 8\nC = 10.0\ncodebook = \"som:12x12\"\ngist-orientations = [6, 6]\n";
+        let table: toml::Table = toml::from_str(text).unwrap();
+        assert_eq!(
+            TrainConfig::from_toml_table(table).unwrap(),
+            TrainConfig::from_toml(text).unwrap()
+        );
+        let mut unknown = toml::Table::new();
+        unknown.insert("codebok".into(), toml::Value::String("kmeans".into()));
+        let e = TrainConfig::from_toml_table(unknown).unwrap_err();
+        assert!(e.contains("codebok"), "{e}");
     }
 
     #[test]

@@ -306,7 +306,7 @@ pub fn evaluate(r: &EvalRequest, out: &mut Outcome, progress: &dyn Progress) -> 
             "eval needs --model (or --protocol to train per fold)"
         })
     })?;
-    let bytes = std::fs::read(model_path).map_err(|e| Error::io(model_path, e))?;
+    let bytes = crate::model_file::read_bytes(model_path)?;
     let mut model = model_file::from_bytes(&bytes, model_path)?;
     r.train.settings.temporal.apply_to(&mut model)?;
     out.set_model(summary::model_file(&model, model_path, &bytes));

@@ -91,9 +91,9 @@ pub(super) fn single_shot(
     r.train.settings.temporal.apply_to(&mut model)?;
     let test_run = run_frames(&model, (&test).into(), r, progress)?;
     out.line(format!(
-        "trained on {} scans (every {}th of the labelled {}), tested on {} scans; {}",
+        "trained on {} scans ({} of the labelled {}), tested on {} scans; {}",
         train.labelled(&classes).0.len().div_ceil(laser.stride()),
-        laser.stride(),
+        laser.stride_words(),
         summary::scan_counts(&train, &classes),
         test.len(),
         summary::classifier(&model)

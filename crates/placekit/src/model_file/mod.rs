@@ -117,8 +117,24 @@ pub fn save(model: &Model, path: &Path) -> Result<()> {
 
 /// Loads a model from `path`.
 pub fn load(path: &Path) -> Result<Model> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    from_bytes(&bytes, path)
+    from_bytes(&read_bytes(path)?, path)
+}
+
+/// The bytes of the model file at `path`, within [`placekit_core::bounded_read::MODEL`]; a
+/// file that does not start as a model of any format is refused from its first bytes, before
+/// the rest is read (a device of zeros, another program's data). What they say is
+/// [`from_bytes`]'s own message.
+pub fn read_bytes(path: &Path) -> Result<Vec<u8>> {
+    placekit_core::bounded_read::read_binary(path, placekit_core::bounded_read::MODEL, &|head| {
+        if head.len() <= 8 || head.starts_with(MAGIC) || safetensors_file::looks_like(head) {
+            Ok(())
+        } else {
+            match decode(head, path, false) {
+                Err(Error::Model { message, .. }) => Err(message),
+                _ => Ok(()),
+            }
+        }
+    })
 }
 
 #[cfg(test)]
