@@ -338,12 +338,26 @@ fn invalid_parameters_exit_2_before_reading_the_data() {
             expect(&out, 2, &["`resolution`", "metres per cell"]);
         }
     }
+    // A tour's dwell of 0 frames was read as 1, silently.
+    let out = placekit(&[
+        "make-tour",
+        "--labels",
+        "/nonexistent/label.txt",
+        "--images",
+        "/nonexistent",
+        "--dwell",
+        "0",
+        "--out",
+        "/tmp/never.csv",
+    ]);
+    expect(&out, 2, &["`dwell`"]);
     // Issue 29, class 8: settings under which a simulation writes nothing useful.
     let sim_dir = tempfile::tempdir().unwrap();
     let sim = sim_dir.path().join("sim");
     for (flags, code, says) in [
         (vec!["--scans", "0"], 2, "`scans`"),
         (vec!["--door-width", "0"], 2, "`door-width`"),
+        (vec!["--scans", "1000000000"], 2, "use 1..=100000"),
         (
             vec!["--categories", "garage"],
             1,

@@ -163,23 +163,46 @@ impl RecordingParams {
         positive("door-width", self.plan.door_width)?;
         positive("map-resolution", self.map_resolution)?;
         positive("radius", self.tour.radius)?;
+        // Counts are bounded too: every scan is held while its world is recorded (10^9 scans
+        // per room asked for 128 GB at once; issue 29, class 3).
+        let hint = "about 3 KB each while a world is recorded";
         match self.walk {
-            Walk::Rooms if self.tour.scans == Some(0) => {
-                Err(Error::param("scans", "0 scans per room: give at least 1"))
-            }
-            Walk::RandomPoses { scans: 0 } => {
-                Err(Error::param("scans", "0 scans per world: give at least 1"))
-            }
-            Walk::CrossRoom { visits: 0 } => {
-                Err(Error::param("visits", "a tour visits at least 1 room"))
-            }
             Walk::Rooms if self.categories.is_empty() => {
                 Err(Error::param("categories", "no room category to tour"))
             }
-            _ => Ok(()),
+            Walk::Rooms => self.tour.scans.map_or(Ok(()), |n| {
+                placekit_core::check_count(
+                    "scans",
+                    n,
+                    MAX_SCANS_PER_ROOM,
+                    "0 scans per room: give at least 1",
+                    hint,
+                )
+            }),
+            Walk::RandomPoses { scans } => placekit_core::check_count(
+                "scans",
+                scans,
+                MAX_SCANS_PER_WORLD,
+                "0 scans per world: give at least 1",
+                hint,
+            ),
+            Walk::CrossRoom { visits } => placekit_core::check_count(
+                "visits",
+                visits,
+                MAX_VISITS,
+                "a tour visits at least 1 room",
+                "each visit records a walk to a room",
+            ),
         }
     }
 }
+
+/// The most scans recorded in one room of a rooms tour.
+pub const MAX_SCANS_PER_ROOM: usize = 100_000;
+/// The most scans recorded at random poses in one world.
+pub const MAX_SCANS_PER_WORLD: usize = 1_000_000;
+/// The most rooms one cross-room tour visits.
+pub const MAX_VISITS: usize = 100_000;
 
 /// Walks every world of `sources` as `params` says and writes its DR files under `out`
 /// (created); `on_world` is called as each world is done (for a progress bar). A batch that
@@ -409,6 +432,14 @@ mod tests {
         assert!(record_with(p).contains("`scans`"));
         assert!(record_with(params(Walk::RandomPoses { scans: 0 })).contains("`scans`"));
         assert!(record_with(params(Walk::CrossRoom { visits: 0 })).contains("`visits`"));
+        assert!(record_with(params(Walk::CrossRoom {
+            visits: 1_000_000_000
+        }))
+        .contains("use 1..=100000"));
+        assert!(record_with(params(Walk::RandomPoses {
+            scans: 1_000_000_000
+        }))
+        .contains("use 1..=1000000"));
         let mut p = params(Walk::Rooms);
         p.plan.door_width = 0.0;
         assert!(record_with(p).contains("`door-width`"));

@@ -13,9 +13,6 @@ use crate::args::MakeTourCmd;
 use crate::usage::usage;
 
 pub(crate) fn make_tour(c: MakeTourCmd) -> Result<()> {
-    let dir =
-        std::fs::canonicalize(&c.images).with_context(|| format!("{}", c.images.display()))?;
-    let images = ImageSet::from_class_folders(&dir)?;
     let map = placekit::core::name_pairs("map", &c.map)?;
     let default_dwell = if c.laser_tour.is_some() {
         CameraParams::default().tour.dwell
@@ -28,6 +25,11 @@ pub(crate) fn make_tour(c: MakeTourCmd) -> Result<()> {
         map,
         filler: c.filler.clone(),
     };
+    // The settings first, then the files (exit 2 before anything is read).
+    params.check()?;
+    let dir =
+        std::fs::canonicalize(&c.images).with_context(|| format!("{}", c.images.display()))?;
+    let images = ImageSet::from_class_folders(&dir)?;
     // Image paths relative to the tour file, which then moves with the data.
     let out_dir = match c.out.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,

@@ -22,17 +22,43 @@ use super::folder::ImageSet;
 use super::sequence::{Frame, Sequence};
 
 /// Tour settings.
-#[derive(Clone, Debug, PartialEq, Default)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct TourParams {
     /// Random seed for the image draws. By default, 0.
     pub seed: u64,
-    /// Frames each drawn image is held for (0 is read as 1). By default, 1.
+    /// Frames each drawn image is held for (at least 1). By default, 1.
     pub dwell: usize,
     /// Explicit timeline-label -> image-class pairs, tried before name matching.
     pub map: Vec<(String, String)>,
     /// Image classes used for unmapped frames. By default (empty), the classes no timeline
     /// label maps to, else all classes.
     pub filler: Vec<String>,
+}
+
+impl Default for TourParams {
+    /// Seed 0, each image held for 1 frame, names matched, the default fillers.
+    fn default() -> Self {
+        TourParams {
+            seed: 0,
+            dwell: 1,
+            map: Vec::new(),
+            filler: Vec::new(),
+        }
+    }
+}
+
+impl TourParams {
+    /// Checks the dwell: 1 to 10^6 frames (`--dwell 0` used to be read as 1, silently; issue
+    /// 29).
+    pub fn check(&self) -> Result<()> {
+        placekit_core::check_count(
+            "dwell",
+            self.dwell,
+            1_000_000,
+            "0 frames: hold each image for at least 1 frame",
+            "frames per drawn image",
+        )
+    }
 }
 
 /// Lower-case alphanumerics only: `Living_Room` -> `livingroom`.
@@ -45,6 +71,7 @@ pub fn normalise_name(s: &str) -> String {
 
 /// Builds a tour over `timeline` with images from `images`.
 pub fn build_tour(timeline: &Sequence, images: &ImageSet, params: &TourParams) -> Result<Sequence> {
+    params.check()?;
     let classes = &images.classes;
     let resolve = |label: &str| -> Option<usize> {
         if let Some((_, to)) = params.map.iter().find(|(from, _)| from == label) {
@@ -100,7 +127,7 @@ pub fn build_tour(timeline: &Sequence, images: &ImageSet, params: &TourParams) -
             "no images to fill unscored frames with".into(),
         ));
     }
-    let dwell = params.dwell.max(1);
+    let dwell = params.dwell;
     let mut rng = SplitMix64::new(params.seed);
     let mut frames = Vec::with_capacity(timeline.frames.len());
     let mut held: Option<(Option<usize>, usize, usize)> = None; // (class, image, frames left)
