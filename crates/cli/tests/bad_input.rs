@@ -338,6 +338,26 @@ fn invalid_parameters_exit_2_before_reading_the_data() {
             expect(&out, 2, &["`resolution`", "metres per cell"]);
         }
     }
+    // Temporal numbers that were taken as given (NaN) or silently unused.
+    for (flags, code, says) in [
+        (vec!["--cusum-threshold", "nan"], 2, "`cusum-threshold`"),
+        (vec!["--cusum-drift=inf"], 2, "`cusum-drift`"),
+        (vec!["--switch-rate", "nan"], 2, "switch"),
+        (
+            vec!["--switch-rate", "0.5"],
+            2,
+            "it needs several --model or --fusion",
+        ),
+    ] {
+        let args = [
+            "eval",
+            "--model",
+            "/nonexistent.placekit",
+            "--sequence",
+            "/nonexistent.csv",
+        ];
+        expect(&placekit(&[&args[..], &flags[..]].concat()), code, &[says]);
+    }
     // A tour's dwell of 0 frames was read as 1, silently.
     let out = placekit(&[
         "make-tour",

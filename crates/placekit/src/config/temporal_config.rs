@@ -69,9 +69,28 @@ impl TemporalConfig {
         Ok(())
     }
 
+    /// Checks the change detector's numbers (used or not: a NaN is never a setting; they
+    /// were taken as given, `--cusum-threshold nan` exit 0; issue 29).
+    pub fn check(&self) -> Result<()> {
+        if !(self.cusum_drift.is_finite() && self.cusum_drift >= 0.0) {
+            return Err(Error::param(
+                "cusum-drift",
+                format!("{}: nats per frame, finite and >= 0", self.cusum_drift),
+            ));
+        }
+        if !(self.cusum_threshold.is_finite() && self.cusum_threshold > 0.0) {
+            return Err(Error::param(
+                "cusum-threshold",
+                format!("{}: nats, finite and > 0", self.cusum_threshold),
+            ));
+        }
+        Ok(())
+    }
+
     /// The temporal integrator the settings choose (`None`: none chosen, the model's own or
     /// the default).
     pub fn temporal(&self) -> Result<Option<TemporalModel>> {
+        self.check()?;
         if self.no_filter {
             return Ok(Some(TemporalModel::None));
         }

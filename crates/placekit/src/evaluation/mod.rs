@@ -237,6 +237,16 @@ impl EvalRequest {
         inputs
     }
 
+    /// Whether the models run through one fused belief (several models, a fusion file, or a
+    /// fusion's own options), rather than one model's stream.
+    pub fn is_fusion_run(&self) -> bool {
+        self.model.len() > 1
+            || self.fusion.is_some()
+            || self.save_fusion.is_some()
+            || self.learn_transitions
+            || !self.entropy_weighting.is_empty()
+    }
+
     /// Checks, before any work, the output paths against the inputs, the options that would
     /// be silently ignored, and the counts of trials or splits (each trains a model).
     pub fn check(&self) -> Result<()> {
@@ -255,6 +265,16 @@ impl EvalRequest {
                 "--map draws the test scans' poses: it needs --laser-log (images have no poses; exploratory decides whole rooms)",
             ));
         }
+        if let Some(rate) = self.switch_rate {
+            // Checked as a fusion file's own rate, and refused where no fusion would use it.
+            placekit_temporal::stay_probability(rate, 0.0)?;
+            if !self.is_fusion_run() {
+                return Err(Error::usage(
+                    "--switch-rate sets a fusion's transition model: it needs several --model or --fusion",
+                ));
+            }
+        }
+        self.train.settings.temporal.check()?;
         match self.protocol {
             Some(Protocol::Exploratory) => crate::exploratory::check_trials(self.trials)?,
             Some(Protocol::RandomSplits) => crate::experiment::check_splits(self.splits)?,
@@ -291,12 +311,7 @@ pub fn evaluate(r: &EvalRequest, out: &mut Outcome, progress: &dyn Progress) -> 
         Some(protocol) => return image_protocols::run(protocol, out, r, progress),
         None => {}
     }
-    if r.model.len() > 1
-        || r.fusion.is_some()
-        || r.save_fusion.is_some()
-        || r.learn_transitions
-        || !r.entropy_weighting.is_empty()
-    {
+    if r.is_fusion_run() {
         return fusion_runs::evaluate(out, r, progress);
     }
     let model_path = r.model.first().ok_or_else(|| {
