@@ -330,6 +330,18 @@ fn invalid_parameters_exit_2_before_reading_the_data() {
         let out = placekit(&[&args[..], &["--laser-log", "/nonexistent.log"]].concat());
         expect(&out, 2, &["`scan-stride`"]);
     }
+    for r in ["nan", "0", "-1"] {
+        let range = format!("--max-range={r}");
+        let args = [
+            "train",
+            "--laser-log",
+            "/nonexistent.log",
+            &range,
+            "--out",
+            s(&out_model),
+        ];
+        expect(&placekit(&args), 2, &["`max-range`"]);
+    }
     for r in ["0", "nan", "-1e-3"] {
         for args in [vec!["map", "--model", s(&out_model)], vec!["segment-map"]] {
             let resolution = format!("--resolution={r}");

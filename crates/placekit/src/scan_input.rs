@@ -117,9 +117,17 @@ impl ScanInput {
         Ok(set)
     }
 
-    /// The reading options' own checks (before any file is read): a stride of at least 1
-    /// (`--scan-stride 0` used to mean 1, silently; issue 29).
+    /// The reading options' own checks (before any file is read): a finite positive range
+    /// limit and a stride of at least 1 (`--scan-stride 0` used to mean 1, `--max-range nan`
+    /// was taken as given, silently; issue 29).
     pub fn check(&self) -> Result<()> {
+        if let Some(r) = self.max_range.filter(|r| !(r.is_finite() && *r > 0.0)) {
+            // NaN, 0 or below made every reading a no-return, silently.
+            return Err(Error::param(
+                "max-range",
+                format!("{r}: metres, finite and > 0"),
+            ));
+        }
         if self.scan_stride == 0 {
             return Err(Error::param(
                 "scan-stride",
@@ -169,6 +177,24 @@ mod tests {
             scan_stride: 0,
             ..ScanInput::default()
         };
+        for r in [f32::NAN, 0.0, -1.0, f32::INFINITY] {
+            let e = ScanInput {
+                max_range: Some(r),
+                ..zero.clone()
+            }
+            .read(&NoProgress)
+            .unwrap_err();
+            assert!(
+                matches!(
+                    e,
+                    Error::InvalidParameter {
+                        name: "max-range",
+                        ..
+                    }
+                ),
+                "{e}"
+            );
+        }
         let e = zero.read(&NoProgress).unwrap_err();
         assert!(
             matches!(
