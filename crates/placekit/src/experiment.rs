@@ -875,7 +875,7 @@ pub fn sequence_pairs(
     for (i, train) in sequences.iter().enumerate() {
         let set = sequence_training_set(train)?;
         let model = Model::train_set(params, &set, progress)
-            .map_err(|e| Error::InvalidData(format!("training on sequence {}: {e}", i + 1)))?;
+            .map_err(|e| e.about(&format!("training on sequence {}", i + 1)))?;
         for (j, test) in sequences.iter().enumerate().filter(|&(j, _)| j != i) {
             let run = run(&model, test, None, progress)?;
             out.push(SequencePair {

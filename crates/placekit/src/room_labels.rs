@@ -843,8 +843,7 @@ pub fn rooms_of_runs(
         let run = set.select(&members);
         let name = &set.groups[g];
         let grid = map_of_scans(&run.scans, Path::new(name), resolution, None)?;
-        let rooms = placekit_map::segment(&grid, segment)
-            .map_err(|e| Error::InvalidData(format!("{name}: {e}")))?;
+        let rooms = placekit_map::segment(&grid, segment).map_err(|e| e.about(name))?;
         let mut per_room: Vec<Vec<usize>> = vec![Vec::new(); rooms.rooms() + 1];
         for (i, s) in run.scans.iter().enumerate() {
             if let Some(r) = s.pose.and_then(|p| room_at(&grid, &rooms, p.x, p.y, reach)) {
