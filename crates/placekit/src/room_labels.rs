@@ -26,7 +26,7 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 use crate::describe::{Descriptor, Frame};
-use crate::pipeline::Model;
+use crate::pipeline::{describe_scans, Model};
 
 /// The place classes that are a frame's category but never a room's.
 pub const NOT_ROOM_CATEGORIES: [&str; 1] = ["doorway"];
@@ -423,21 +423,13 @@ fn evidence(
             evidence.add_many(r, &correct(&post), n)?;
         }
     } else {
-        // Each scan's posterior, in parallel chunks (a stream each: the posterior of one scan
-        // does not depend on the others'), in order.
-        const CHUNK: usize = 256;
-        let posteriors: Vec<Vec<f64>> = scans
-            .par_chunks(CHUNK)
-            .map(|chunk| -> Result<Vec<Vec<f64>>> {
-                let mut stream = model.stream()?;
-                chunk
-                    .iter()
-                    .map(|s| Ok(stream.push_scan(s)?.posterior()))
-                    .collect()
-            })
-            .collect::<Result<Vec<_>>>()?
-            .into_iter()
-            .flatten()
+        // Each scan's posterior (no temporal integration: every scan counts on its own),
+        // described in parallel as every batch of scans is.
+        let descriptions = describe_scans(model.descriptor(), scans, &crate::NoProgress)?;
+        let posteriors: Vec<Vec<f64>> = model
+            .descriptions_log_likelihoods(&descriptions)?
+            .iter()
+            .map(|ll| model.log_posterior(ll).iter().map(|l| l.exp()).collect())
             .collect();
         for (room, post) in room_of.iter().zip(&posteriors) {
             if let Some(r) = room {
