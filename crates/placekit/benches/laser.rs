@@ -115,6 +115,17 @@ fn bench(c: &mut Criterion) {
             features.describe(black_box(&scans[k])).unwrap()
         })
     });
+    // The first implementation, kept as the tests' oracle: the same scans, in the same run.
+    group.bench_function("mozos_features_683_reference", |b| {
+        b.iter(|| {
+            k = (k + 1) % scans.len();
+            placekit::laser::features::reference::describe_reference(
+                &features,
+                black_box(&scans[k]),
+            )
+            .unwrap()
+        })
+    });
     // The Histogram of Compositions on a layer-3 library of 200 parts learned from room tours
     // of generated apartments.
     let lib = {

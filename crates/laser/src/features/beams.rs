@@ -62,78 +62,172 @@ pub(crate) struct BeamSettings<'a> {
     pub full_circle: bool,
 }
 
-/// Appends set A of beam lengths `l` (at angles `angle(i)`) to `out`; `no_returns` is the
-/// number of beams without a return.
+/// Appends set A of beam lengths `l` (at angles `angle[i]`) to `out`; `no_returns` is the
+/// number of beams without a return; `ratio` is scratch space.
+///
+/// Three passes over the beams and two over the pairs, every statistic of a pass summed in
+/// one loop. Each sum still adds the same terms in the same order as one iterator per
+/// statistic (the reference, `super::reference`), so every feature is the same number.
 pub(crate) fn beam_features(
     l: &[f64],
-    angle: impl Fn(usize) -> f64,
+    angle: &[f64],
     no_returns: usize,
     s: &BeamSettings,
-    out: &mut Vec<f32>,
+    ratio: &mut Vec<f64>,
+    out: &mut Vec<f64>,
 ) {
     let n = l.len();
-    let p = pairs(n, s.full_circle);
+    let wrap = s.full_circle && n > 2;
     let cut = |x: f64| x.min(s.cut);
-    let diff = p.clone().map(|(a, b)| (l[b] - l[a]).abs());
-    let (m, sd) = mean_sd(diff.clone());
-    out.extend([m as f32, sd as f32]);
-    let (m, sd) = mean_sd(p.clone().map(|(a, b)| (cut(l[b]) - cut(l[a])).abs()));
-    out.extend([m as f32, sd as f32]);
-    let (m, sd) = mean_sd(l.iter().copied());
-    let (mean_l, _) = (m, sd);
-    out.extend([m as f32, sd as f32]);
-    let (m, sd) = mean_sd(l.iter().map(|&x| cut(x)));
-    out.extend([m as f32, sd as f32]);
-    for &t in s.gaps {
-        out.push(diff.clone().filter(|&d| d > t as f64).count() as f32);
+    let mean_of = |sum: f64, count: usize| if count == 0 { 0.0 } else { sum / count as f64 };
+    let sd_of = |ss: f64, count: usize| {
+        if count < 2 {
+            0.0
+        } else {
+            (ss / (count - 1) as f64).sqrt()
+        }
+    };
+    // Pass 1 over the pairs: the sums, the gap counts and the ratios.
+    let mut gap_counts = [0usize; MAX_INLINE_THRESHOLDS];
+    let mut ratio_counts = [0usize; MAX_INLINE_THRESHOLDS];
+    let inline = s.gaps.len() <= MAX_INLINE_THRESHOLDS && s.ratios.len() <= MAX_INLINE_THRESHOLDS;
+    let (mut sum_d, mut sum_dc, mut sum_r) = (0.0, 0.0, 0.0);
+    ratio.clear();
+    let mut first_pass = |a: f64, b: f64| {
+        let d = (b - a).abs();
+        sum_d += d;
+        sum_dc += (cut(b) - cut(a)).abs();
+        let (lo, hi) = (a.min(b), a.max(b));
+        let r = if hi > 0.0 { lo / hi } else { 1.0 };
+        sum_r += r;
+        ratio.push(r);
+        if inline {
+            for (c, &t) in gap_counts.iter_mut().zip(s.gaps) {
+                *c += usize::from(d > t as f64);
+            }
+            for (c, &q) in ratio_counts.iter_mut().zip(s.ratios) {
+                *c += usize::from(r < q as f64);
+            }
+        }
+    };
+    for w in l.windows(2) {
+        first_pass(w[0], w[1]);
     }
-    out.push(no_returns as f32 / n as f32);
-    // The shortest beam, and the shortest beam at least `min_separation` away in angle.
-    let first = (0..n).min_by(|&a, &b| l[a].total_cmp(&l[b]).then(a.cmp(&b)));
+    if wrap {
+        first_pass(l[n - 1], l[0]);
+    }
+    let pairs = ratio.len();
+    let (md, mdc, mr) = (
+        mean_of(sum_d, pairs),
+        mean_of(sum_dc, pairs),
+        mean_of(sum_r, pairs),
+    );
+    // Pass 2 over the pairs: the squared deviations.
+    let (mut ss_d, mut ss_dc) = (0.0, 0.0);
+    let mut second_pass = |a: f64, b: f64| {
+        let d = (b - a).abs() - md;
+        ss_d += d * d;
+        let dc = (cut(b) - cut(a)).abs() - mdc;
+        ss_dc += dc * dc;
+    };
+    for w in l.windows(2) {
+        second_pass(w[0], w[1]);
+    }
+    if wrap {
+        second_pass(l[n - 1], l[0]);
+    }
+    let ss_r: f64 = ratio.iter().map(|&r| (r - mr) * (r - mr)).sum();
+    // Pass 1 over the beams: sums, the maximum and the shortest beam.
+    let (mut sum_l, mut sum_lc, mut max) = (0.0, 0.0, 0.0f64);
+    let mut first: Option<usize> = None;
+    for (k, &x) in l.iter().enumerate() {
+        sum_l += x;
+        sum_lc += cut(x);
+        max = max.max(x);
+        if first.is_none_or(|m| x.total_cmp(&l[m]).is_lt()) {
+            first = Some(k);
+        }
+    }
+    let (ml, mlc) = (mean_of(sum_l, n), mean_of(sum_lc, n));
+    // Pass 2: squared deviations, fourth powers, the normalised sum, the second minimum.
+    let (mut ss_l, mut ss_lc, mut sq, mut quartic, mut sum_norm) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for &x in l {
+        let e = x - ml;
+        ss_l += e * e;
+        sq += e.powi(2);
+        quartic += e.powi(4);
+        let ec = cut(x) - mlc;
+        ss_lc += ec * ec;
+        sum_norm += x / max;
+    }
     let second = first.and_then(|m1| {
-        (0..n)
-            .filter(|&k| angular_distance(angle(k), angle(m1)) >= s.min_separation)
-            .min_by(|&a, &b| l[a].total_cmp(&l[b]).then(a.cmp(&b)))
-            .map(|m2| (m1, m2))
+        let a1 = angle[m1];
+        let mut best: Option<usize> = None;
+        for (k, (&x, &a)) in l.iter().zip(angle).enumerate() {
+            if angular_distance_of_scan(a, a1) >= s.min_separation
+                && best.is_none_or(|m| x.total_cmp(&l[m]).is_lt())
+            {
+                best = Some(k);
+            }
+        }
+        best.map(|m2| (m1, m2))
     });
+    out.extend([md, sd_of(ss_d, pairs), mdc, sd_of(ss_dc, pairs)]);
+    out.extend([ml, sd_of(ss_l, n), mlc, sd_of(ss_lc, n)]);
+    if inline {
+        out.extend(gap_counts[..s.gaps.len()].iter().map(|&c| c as f64));
+    } else {
+        for &t in s.gaps {
+            let count = pair_values(l, wrap)
+                .filter(|&(a, b)| (b - a).abs() > t as f64)
+                .count();
+            out.push(count as f64);
+        }
+    }
+    // An f32 quotient, as the features have always had it.
+    out.push((no_returns as f32 / n as f32) as f64);
     let (dist, ang) = match second {
         Some((a, b)) => {
-            let (pa, pb) = (point(l[a], angle(a)), point(l[b], angle(b)));
+            let (pa, pb) = (point(l[a], angle[a]), point(l[b], angle[b]));
             (
                 ((pa.0 - pb.0).powi(2) + (pa.1 - pb.1).powi(2)).sqrt(),
-                angular_distance(angle(a), angle(b)),
+                angular_distance(angle[a], angle[b]),
             )
         }
         None => (0.0, 0.0),
     };
-    out.extend([dist as f32, ang as f32]);
-    let max = l.iter().copied().fold(0.0f64, f64::max);
-    let (m, sd) = if max > 0.0 {
-        mean_sd(l.iter().map(|&x| x / max))
+    out.extend([dist, ang]);
+    if max > 0.0 {
+        let mn = mean_of(sum_norm, n);
+        let ss_n: f64 = l.iter().map(|&x| (x / max - mn) * (x / max - mn)).sum();
+        out.extend([mn, sd_of(ss_n, n)]);
     } else {
-        (0.0, 0.0)
-    };
-    out.extend([m as f32, sd as f32]);
-    let ratio = p.map(|(a, b)| {
-        let (lo, hi) = (l[a].min(l[b]), l[a].max(l[b]));
-        if hi > 0.0 {
-            lo / hi
-        } else {
-            1.0
-        }
-    });
-    let (m, sd) = mean_sd(ratio.clone());
-    out.extend([m as f32, sd as f32]);
-    for &q in s.ratios {
-        out.push(ratio.clone().filter(|&r| r < q as f64).count() as f32);
+        out.extend([0.0, 0.0]);
     }
-    let var_pop = l.iter().map(|&x| (x - mean_l).powi(2)).sum::<f64>() / n as f64;
+    out.extend([mr, sd_of(ss_r, pairs)]);
+    if inline {
+        out.extend(ratio_counts[..s.ratios.len()].iter().map(|&c| c as f64));
+    } else {
+        for &q in s.ratios {
+            out.push(ratio.iter().filter(|&&r| r < q as f64).count() as f64);
+        }
+    }
+    let var_pop = sq / n as f64;
     let kurtosis = if var_pop > 0.0 {
-        l.iter().map(|&x| (x - mean_l).powi(4)).sum::<f64>() / (n as f64 * var_pop * var_pop) - 3.0
+        quartic / (n as f64 * var_pop * var_pop) - 3.0
     } else {
         0.0
     };
-    out.push(kurtosis as f32);
+    out.push(kurtosis);
+}
+
+/// Thresholds counted in the first pass; more are counted in a pass each.
+const MAX_INLINE_THRESHOLDS: usize = 8;
+
+/// The neighbouring beams' lengths, pair by pair.
+fn pair_values(l: &[f64], wrap: bool) -> impl Iterator<Item = (f64, f64)> + '_ {
+    let last = wrap.then(|| (l[l.len() - 1], l[0]));
+    l.windows(2).map(|w| (w[0], w[1])).chain(last)
 }
 
 /// Number of set A's features with `gaps` gap and `ratios` relative-gap thresholds (8 + gaps
@@ -176,7 +270,7 @@ pub(crate) fn beam_feature_names(gaps: &[f32], ratios: &[f32]) -> Vec<String> {
     n
 }
 
-fn point(l: f64, a: f64) -> (f64, f64) {
+pub(crate) fn point(l: f64, a: f64) -> (f64, f64) {
     (l * a.cos(), l * a.sin())
 }
 
@@ -184,6 +278,24 @@ fn point(l: f64, a: f64) -> (f64, f64) {
 pub(crate) fn angular_distance(a: f64, b: f64) -> f64 {
     let d = (a - b).rem_euclid(std::f64::consts::TAU);
     d.min(std::f64::consts::TAU - d)
+}
+
+/// [`angular_distance`] without the division of `rem_euclid` when `|a - b| < 2 pi`, as the
+/// angles of one scan are: there `(a - b) % 2 pi` is `a - b` itself (the remainder is exact),
+/// so the result is the same number.
+fn angular_distance_of_scan(a: f64, b: f64) -> f64 {
+    use std::f64::consts::TAU;
+    let d = a - b;
+    let d = if d.abs() < TAU {
+        if d < 0.0 {
+            d + TAU
+        } else {
+            d
+        }
+    } else {
+        d.rem_euclid(TAU)
+    };
+    d.min(TAU - d)
 }
 
 #[cfg(test)]
@@ -204,5 +316,34 @@ mod tests {
         assert_eq!(pairs(3, false).collect::<Vec<_>>(), [(0, 1), (1, 2)]);
         assert_eq!(pairs(3, true).collect::<Vec<_>>(), [(0, 1), (1, 2), (2, 0)]);
         assert!((angular_distance(0.1, std::f64::consts::TAU - 0.1) - 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_scan_angular_distance_is_the_same_number() {
+        use std::f64::consts::{PI, TAU};
+        let mut g = placekit_core::SplitMix64::new(5);
+        let mut cases = vec![
+            (0.0, 0.0),
+            (-0.0, 0.0),
+            (PI, -PI),
+            (-PI, PI),
+            (TAU, 0.0),
+            (0.0, TAU),
+            (TAU + 1e-12, 0.0),
+            (3.0 * TAU, -TAU),
+        ];
+        cases.extend((0..100_000).map(|_| {
+            (
+                (g.next_f64() * 2.0 - 1.0) * 7.0,
+                (g.next_f64() * 2.0 - 1.0) * 7.0,
+            )
+        }));
+        for (a, b) in cases {
+            assert_eq!(
+                angular_distance_of_scan(a, b).to_bits(),
+                angular_distance(a, b).to_bits(),
+                "{a} {b}"
+            );
+        }
     }
 }

@@ -77,7 +77,7 @@ fn resample(v: &[(f64, f64)], n: usize) -> Vec<Complex<f64>> {
 
 /// Appends the first `count` Fourier descriptors of polygon `v` to `out` (zeros when the
 /// boundary has no length or `|Z_1|` is 0).
-pub(crate) fn fourier_features(v: &[(f64, f64)], count: usize, out: &mut Vec<f32>) {
+pub(crate) fn fourier_features(v: &[(f64, f64)], count: usize, out: &mut Vec<f64>) {
     let mut z = resample(v, SAMPLES);
     PLAN.with(|p| {
         p.borrow_mut()
@@ -87,7 +87,7 @@ pub(crate) fn fourier_features(v: &[(f64, f64)], count: usize, out: &mut Vec<f32
     let one = z[1].norm();
     out.extend((0..count).map(|j| {
         if one > 0.0 {
-            (z[coefficient(j, SAMPLES)].norm() / one) as f32
+            z[coefficient(j, SAMPLES)].norm() / one
         } else {
             0.0
         }
@@ -101,7 +101,7 @@ mod tests {
     fn descriptors(v: &[(f64, f64)]) -> Vec<f32> {
         let mut out = Vec::new();
         fourier_features(v, 200, &mut out);
-        out
+        out.into_iter().map(|x| x as f32).collect()
     }
 
     fn l_shape() -> Vec<(f64, f64)> {

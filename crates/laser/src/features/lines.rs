@@ -100,7 +100,7 @@ fn split(pts: &[(f64, f64)], p: &LineParams) -> Vec<(usize, usize)> {
 
 /// Appends (beams on lines, lines) of the returns `pts` (in beam order; no-returns left out)
 /// to `out`.
-pub(crate) fn line_features(pts: &[(f64, f64)], p: &LineParams, out: &mut Vec<f32>) {
+pub(crate) fn line_features(pts: &[(f64, f64)], p: &LineParams, out: &mut Vec<f64>) {
     let (mut beams, mut lines) = (0usize, 0usize);
     let mut start = 0;
     for i in 1..=pts.len() {
@@ -119,7 +119,7 @@ pub(crate) fn line_features(pts: &[(f64, f64)], p: &LineParams, out: &mut Vec<f3
             start = i;
         }
     }
-    out.extend([beams as f32, lines as f32]);
+    out.extend([beams as f64, lines as f64]);
 }
 
 #[cfg(test)]
@@ -129,7 +129,7 @@ mod tests {
     fn run(pts: &[(f64, f64)]) -> (f32, f32) {
         let mut out = Vec::new();
         line_features(pts, &LineParams::default(), &mut out);
-        (out[0], out[1])
+        (out[0] as f32, out[1] as f32)
     }
 
     #[test]

@@ -16,6 +16,7 @@ pub mod beams;
 pub mod fourier;
 pub mod lines;
 pub mod polygon;
+pub mod reference;
 
 use placekit_core::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -149,72 +150,14 @@ impl MozosParams {
     }
 
     /// The feature vector of one scan.
+    ///
+    /// Each beam's direction is computed once per scan geometry (a log's scans share one) and
+    /// kept with the scratch buffers in a per-thread workspace, so a scan costs no
+    /// trigonometry and no allocation beyond its output. The features are the numbers of
+    /// [`reference::describe_reference`] (the tests compare every one to 1e-9 relative).
     pub fn describe(&self, scan: &Scan) -> Result<Vec<f32>> {
-        let n = scan.len();
-        if n < MIN_BEAMS {
-            return Err(Error::InvalidData(format!(
-                "degenerate scan at t = {}: {n} beams, the features need at least {MIN_BEAMS}",
-                scan.timestamp
-            )));
-        }
-        let g = scan.geometry();
-        let r_max = g.max_range as f64;
-        let l: Vec<f64> = scan
-            .ranges()
-            .iter()
-            .map(|&r| {
-                if r.is_finite() {
-                    (r as f64).min(r_max)
-                } else {
-                    r_max
-                }
-            })
-            .collect();
-        // Each beam's direction once (the polygon needs its cosine and sine too).
-        let dirs: Vec<(f64, f64, f64)> = (0..n)
-            .map(|i| {
-                let a = scan.angle(i) as f64;
-                let (s, c) = a.sin_cos();
-                (a, c, s)
-            })
-            .collect();
-        let angle = |i: usize| dirs[i].0;
-        let mut out = Vec::with_capacity(self.len());
-        let settings = beams::BeamSettings {
-            cut: self.cut as f64,
-            gaps: &self.gaps,
-            ratios: &self.ratios,
-            min_separation: (self.min_separation_deg as f64).to_radians(),
-            full_circle: g.is_full_circle(),
-        };
-        beams::beam_features(&l, angle, n - scan.returns(), &settings, &mut out);
-        if self.polygon {
-            let mut v: Vec<(f64, f64)> = Vec::with_capacity(n + 1);
-            if !g.is_full_circle() {
-                v.push((0.0, 0.0));
-            }
-            v.extend(l.iter().zip(&dirs).map(|(&d, &(_, c, s))| (d * c, d * s)));
-            let area = polygon::polygon_features(&v, &mut out);
-            if area < MIN_AREA {
-                return Err(Error::InvalidData(format!(
-                    "degenerate scan at t = {}: its polygon has zero area (every beam at zero range)",
-                    scan.timestamp
-                )));
-            }
-            if self.fourier > 0 {
-                fourier::fourier_features(&v, self.fourier, &mut out);
-            }
-        }
-        if let Some(p) = &self.lines {
-            let ranges = scan.ranges();
-            let returns: Vec<(f64, f64)> = (0..n)
-                .filter(|&i| ranges[i].is_finite() && (ranges[i] as f64) < r_max)
-                .map(|i| (l[i] * dirs[i].1, l[i] * dirs[i].2))
-                .collect();
-            lines::line_features(&returns, p, &mut out);
-        }
-        debug_assert_eq!(out.len(), self.len());
-        debug_assert_eq!(self.len(), self.names().len());
+        let v = WORKSPACE.with(|w| self.describe_in(scan, &mut w.borrow_mut()))?;
+        let out: Vec<f32> = v.iter().map(|&x| x as f32).collect();
         if let Some(i) = out.iter().position(|v| !v.is_finite()) {
             return Err(Error::InvalidData(format!(
                 "scan at t = {}: feature `{}` is not finite",
@@ -224,6 +167,132 @@ impl MozosParams {
         }
         Ok(out)
     }
+
+    /// The features of `scan` in `f64`, before they are rounded to `f32` (what the tests
+    /// compare with the reference).
+    pub fn describe_f64(&self, scan: &Scan) -> Result<Vec<f64>> {
+        WORKSPACE.with(|w| self.describe_in(scan, &mut w.borrow_mut()))
+    }
+
+    fn describe_in(&self, scan: &Scan, w: &mut Workspace) -> Result<Vec<f64>> {
+        let n = scan.len();
+        check_beams(scan)?;
+        let g = scan.geometry();
+        let r_max = g.max_range as f64;
+        w.directions_of(scan);
+        let Workspace {
+            angle,
+            cos,
+            sin,
+            l,
+            scratch,
+            polygon: v,
+            ..
+        } = w;
+        l.clear();
+        let mut no_returns = 0;
+        l.extend(scan.ranges().iter().map(|&r| {
+            if r.is_finite() {
+                (r as f64).min(r_max)
+            } else {
+                no_returns += 1;
+                r_max
+            }
+        }));
+        let mut out = Vec::with_capacity(self.len());
+        let settings = beams::BeamSettings {
+            cut: self.cut as f64,
+            gaps: &self.gaps,
+            ratios: &self.ratios,
+            min_separation: (self.min_separation_deg as f64).to_radians(),
+            full_circle: g.is_full_circle(),
+        };
+        beams::beam_features(l, angle, no_returns, &settings, scratch, &mut out);
+        if self.polygon {
+            v.clear();
+            if !g.is_full_circle() {
+                v.push((0.0, 0.0));
+            }
+            v.extend(
+                l.iter()
+                    .zip(cos.iter().zip(sin.iter()))
+                    .map(|(&d, (&c, &s))| (d * c, d * s)),
+            );
+            let area = polygon::polygon_features(v, scratch, &mut out);
+            if area < MIN_AREA {
+                return Err(Error::InvalidData(format!(
+                    "degenerate scan at t = {}: its polygon has zero area (every beam at zero range)",
+                    scan.timestamp
+                )));
+            }
+            if self.fourier > 0 {
+                fourier::fourier_features(v, self.fourier, &mut out);
+            }
+        }
+        if let Some(p) = &self.lines {
+            let ranges = scan.ranges();
+            let returns: Vec<(f64, f64)> = (0..n)
+                .filter(|&i| ranges[i].is_finite() && (ranges[i] as f64) < r_max)
+                .map(|i| (l[i] * cos[i], l[i] * sin[i]))
+                .collect();
+            lines::line_features(&returns, p, &mut out);
+        }
+        debug_assert_eq!(out.len(), self.len());
+        debug_assert_eq!(self.len(), self.names().len());
+        Ok(out)
+    }
+}
+
+/// Refuses a scan of fewer than [`MIN_BEAMS`] beams.
+fn check_beams(scan: &Scan) -> Result<()> {
+    let n = scan.len();
+    if n < MIN_BEAMS {
+        return Err(Error::InvalidData(format!(
+            "degenerate scan at t = {}: {n} beams, the features need at least {MIN_BEAMS}",
+            scan.timestamp
+        )));
+    }
+    Ok(())
+}
+
+/// Buffers of one thread's feature extraction: the beam directions of the last scan
+/// geometry seen, and scratch space reused from scan to scan.
+#[derive(Default)]
+struct Workspace {
+    /// The geometry `angle`, `cos` and `sin` were computed for: beams, start and step (bits).
+    geometry: Option<(usize, u32, u32)>,
+    angle: Vec<f64>,
+    cos: Vec<f64>,
+    sin: Vec<f64>,
+    l: Vec<f64>,
+    scratch: Vec<f64>,
+    polygon: Vec<(f64, f64)>,
+}
+
+impl Workspace {
+    /// Makes `angle`, `cos` and `sin` those of `scan`'s beams (`Scan::angle`, then `sin_cos`).
+    fn directions_of(&mut self, scan: &Scan) {
+        let g = scan.geometry();
+        let key = (scan.len(), g.start_angle.to_bits(), g.angle_step.to_bits());
+        if self.geometry == Some(key) {
+            return;
+        }
+        self.angle.clear();
+        self.cos.clear();
+        self.sin.clear();
+        for i in 0..scan.len() {
+            let a = scan.angle(i) as f64;
+            let (s, c) = a.sin_cos();
+            self.angle.push(a);
+            self.cos.push(c);
+            self.sin.push(s);
+        }
+        self.geometry = Some(key);
+    }
+}
+
+thread_local! {
+    static WORKSPACE: std::cell::RefCell<Workspace> = std::cell::RefCell::default();
 }
 
 #[cfg(test)]
@@ -324,6 +393,123 @@ mod tests {
         // A rectangle's Hu 1 is (w² + h²) / (12 A) = 20 / 96.
         assert!((feature(&p, &v, "hu_1") - 20.0 / 96.0).abs() < 1e-3);
         assert!((feature(&p, &v, "major_axis") - 2.0 * (16.0f32 / 12.0).sqrt()).abs() < 0.01);
+    }
+
+    /// Scans of three sensors at random poses in two generated apartments, and scans of
+    /// random ranges with no-returns, zeros and repeated minima.
+    fn many_scans() -> Vec<Scan> {
+        use crate::sensor::SensorModel;
+        use crate::world::{floorplan, generated};
+        let mut scans = Vec::new();
+        for (k, sensor) in [
+            SensorModel::hokuyo_urg04lx(),
+            SensorModel::sick_lms(true),
+            SensorModel::full_circle(),
+        ]
+        .iter()
+        .enumerate()
+        {
+            let p = floorplan::FloorplanParams {
+                scale: Some(1.0),
+                ..Default::default()
+            };
+            let mut world =
+                floorplan::build(&generated::apartment(k as u64), "apartment", &p).unwrap();
+            let rows =
+                crate::simulate::random_poses(&mut world, sensor, 300, 0.2, k as u64).unwrap();
+            scans.extend(rows.into_iter().map(|r| r.scan));
+        }
+        let mut g = placekit_core::SplitMix64::new(3);
+        for (beams, full) in [
+            (5, false),
+            (181, false),
+            (360, true),
+            (683, false),
+            (8, true),
+        ] {
+            let step = if full {
+                std::f32::consts::TAU / beams as f32
+            } else {
+                4.0 / beams as f32
+            };
+            let geometry = ScanGeometry {
+                beams,
+                start_angle: -1.2,
+                angle_step: step,
+                max_range: 5.6,
+            };
+            for _ in 0..40 {
+                let ranges = (0..beams)
+                    .map(|_| match g.below(10) {
+                        0 => f32::INFINITY,
+                        1 => 0.0,
+                        2 => 1.0,
+                        _ => g.uniform(0.0, 7.0) as f32,
+                    })
+                    .collect();
+                scans.push(Scan::new(ranges, geometry, 0.0, None).unwrap());
+            }
+        }
+        scans
+    }
+
+    #[test]
+    fn fast_path_equals_the_reference() {
+        let many_thresholds = MozosParams {
+            gaps: (1..=12).map(|i| i as f32 * 0.2).collect(),
+            ratios: (1..=10).map(|i| i as f32 * 0.09).collect(),
+            ..MozosParams::default()
+        };
+        let settings = [
+            MozosParams::default(),
+            many_thresholds,
+            MozosParams {
+                min_separation_deg: 0.0,
+                ..MozosParams::default()
+            },
+            MozosParams {
+                min_separation_deg: 180.0,
+                polygon: false,
+                ..MozosParams::default()
+            },
+            MozosParams {
+                lines: Some(lines::LineParams::default()),
+                fourier: 20,
+                ..MozosParams::default()
+            },
+        ];
+        let scans = many_scans();
+        let mut compared = 0;
+        for p in &settings {
+            let names = p.names();
+            for scan in &scans {
+                let (fast, slow) = (p.describe_f64(scan), reference::describe_reference(p, scan));
+                let (fast, slow) = match (fast, slow) {
+                    (Ok(f), Ok(s)) => (f, s),
+                    (Err(a), Err(b)) => {
+                        assert_eq!(a.to_string(), b.to_string());
+                        continue;
+                    }
+                    (f, s) => panic!("one path failed: {:?} / {:?}", f.err(), s.err()),
+                };
+                assert_eq!(fast.len(), slow.len());
+                for ((a, b), name) in fast.iter().zip(&slow).zip(&names) {
+                    assert!(
+                        (a - b).abs() <= 1e-9 * b.abs(),
+                        "{name}: {a} against the reference's {b}"
+                    );
+                }
+                // And the rounded output, the one every model and golden file holds.
+                let rounded: Vec<f32> = slow.iter().map(|&x| x as f32).collect();
+                assert_eq!(p.describe(scan).unwrap(), rounded);
+                compared += 1;
+            }
+        }
+        assert!(
+            compared > 4 * scans.len(),
+            "{compared} of {} scans compared",
+            scans.len()
+        );
     }
 
     #[test]

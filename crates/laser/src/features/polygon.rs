@@ -94,11 +94,8 @@ pub fn raw_moments(v: &[(f64, f64)]) -> [[f64; 4]; 4] {
 /// Raw moments `m_pq` (p + q <= 3) by the closed forms of Green's theorem for each order
 /// (the same values as [`raw_moments`], a few times faster; `raw_moments` is the reference).
 pub fn raw_moments_fast(v: &[(f64, f64)]) -> [[f64; 4]; 4] {
-    let n = v.len();
     let mut acc = [0f64; 10];
-    for i in 0..n {
-        let (x0, y0) = v[i];
-        let (x1, y1) = v[(i + 1) % n];
+    for ((x0, y0), (x1, y1)) in edges(v) {
         let a = x0 * y1 - x1 * y0;
         let (xx0, xx1, yy0, yy1) = (x0 * x0, x1 * x1, y0 * y0, y1 * y1);
         acc[0] += a;
@@ -138,30 +135,81 @@ fn hull_area_simple(v: &[(f64, f64)]) -> f64 {
     let Some(k) = (2..n).find(|&k| cross(v[0], v[1], v[k]) != 0.0) else {
         return 0.0;
     };
-    let mut d: std::collections::VecDeque<(f64, f64)> =
-        std::collections::VecDeque::with_capacity(2 * n);
+    let mut d = Deque::with_capacity(n + 4);
     if cross(v[0], v[1], v[k]) > 0.0 {
         d.extend([v[k], v[0], v[1], v[k]]);
     } else {
         d.extend([v[k], v[1], v[0], v[k]]);
     }
     for &p in &v[k + 1..] {
-        let (b0, b1) = (d[0], d[1]);
-        let (t0, t1) = (d[d.len() - 1], d[d.len() - 2]);
-        if cross(b0, b1, p) > 0.0 && cross(t1, t0, p) > 0.0 {
+        if cross(d.front(0), d.front(1), p) > 0.0 && cross(d.back(1), d.back(0), p) > 0.0 {
             continue;
         }
-        while d.len() > 2 && cross(d[d.len() - 2], d[d.len() - 1], p) <= 0.0 {
+        while d.len() > 2 && cross(d.back(1), d.back(0), p) <= 0.0 {
             d.pop_back();
         }
         d.push_back(p);
-        while d.len() > 2 && cross(p, d[0], d[1]) <= 0.0 {
+        while d.len() > 2 && cross(p, d.front(0), d.front(1)) <= 0.0 {
             d.pop_front();
         }
         d.push_front(p);
     }
-    let hull: Vec<(f64, f64)> = d.iter().skip(1).copied().collect();
-    shoelace(&hull).abs()
+    shoelace(&d.as_slice()[1..]).abs()
+}
+
+/// The double-ended queue of Melkman's algorithm in one buffer: each point is pushed at most
+/// once at each end, so `capacity` pushes per end never run out of room.
+struct Deque {
+    buf: Vec<(f64, f64)>,
+    head: usize,
+    tail: usize,
+}
+
+impl Deque {
+    fn with_capacity(capacity: usize) -> Deque {
+        Deque {
+            buf: vec![(0.0, 0.0); 2 * capacity + 1],
+            head: capacity,
+            tail: capacity,
+        }
+    }
+    fn len(&self) -> usize {
+        self.tail - self.head
+    }
+    fn extend(&mut self, points: [(f64, f64); 4]) {
+        points.into_iter().for_each(|p| self.push_back(p));
+    }
+    /// The `i`-th point from the front.
+    fn front(&self, i: usize) -> (f64, f64) {
+        self.buf[self.head + i]
+    }
+    /// The `i`-th point from the back.
+    fn back(&self, i: usize) -> (f64, f64) {
+        self.buf[self.tail - 1 - i]
+    }
+    fn push_back(&mut self, p: (f64, f64)) {
+        self.buf[self.tail] = p;
+        self.tail += 1;
+    }
+    fn pop_back(&mut self) {
+        self.tail -= 1;
+    }
+    fn push_front(&mut self, p: (f64, f64)) {
+        self.head -= 1;
+        self.buf[self.head] = p;
+    }
+    fn pop_front(&mut self) {
+        self.head += 1;
+    }
+    fn as_slice(&self) -> &[(f64, f64)] {
+        &self.buf[self.head..self.tail]
+    }
+}
+
+/// The edges of closed polygon `v`: `(v[i], v[i + 1])`, then `(v[n - 1], v[0])`.
+fn edges(v: &[(f64, f64)]) -> impl Iterator<Item = ((f64, f64), (f64, f64))> + '_ {
+    let close = v.last().map(|&last| (last, v[0]));
+    v.windows(2).map(|w| (w[0], w[1])).chain(close)
 }
 
 /// Area of the convex hull of `v` (Andrew's monotone chain): the reference of
@@ -210,40 +258,48 @@ pub fn shoelace(v: &[(f64, f64)]) -> f64 {
         / 2.0
 }
 
-/// Appends set B of polygon `v` (counter-clockwise or not) to `out`; returns its area.
-pub(crate) fn polygon_features(v: &[(f64, f64)], out: &mut Vec<f32>) -> f64 {
+/// Appends set B of polygon `v` (counter-clockwise or not) to `out`; returns its area. `dist`
+/// is scratch space (each vertex's distance to the centroid, computed once).
+pub(crate) fn polygon_features(v: &[(f64, f64)], dist: &mut Vec<f64>, out: &mut Vec<f64>) -> f64 {
     let mut m = raw_moments_fast(v);
     if m[0][0] < 0.0 {
         m.iter_mut().flatten().for_each(|x| *x = -*x);
     }
     let area = m[0][0];
-    let n = v.len();
-    let perimeter: f64 = (0..n)
-        .map(|i| {
-            let (a, b) = (v[i], v[(i + 1) % n]);
-            ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt()
-        })
+    let perimeter: f64 = edges(v)
+        .map(|(a, b)| ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt())
         .sum();
     let div = |a: f64, b: f64| if b > 0.0 { a / b } else { 0.0 };
     out.extend([
-        area as f32,
-        perimeter as f32,
-        div(area, perimeter) as f32,
-        div(4.0 * std::f64::consts::PI * area, perimeter * perimeter) as f32,
-        div(area, hull_area_simple(v)) as f32,
+        area,
+        perimeter,
+        div(area, perimeter),
+        div(4.0 * std::f64::consts::PI * area, perimeter * perimeter),
+        div(area, hull_area_simple(v)),
     ]);
     let (cx, cy) = (div(m[1][0], area), div(m[0][1], area));
-    let dist = v
-        .iter()
-        .map(|&(x, y)| ((x - cx).powi(2) + (y - cy).powi(2)).sqrt());
-    let (md, sd) = mean_sd(dist.clone());
-    let max = dist.clone().fold(0.0f64, f64::max);
+    dist.clear();
+    dist.extend(
+        v.iter()
+            .map(|&(x, y)| ((x - cx).powi(2) + (y - cy).powi(2)).sqrt()),
+    );
+    let (md, sd) = mean_sd(dist.iter().copied());
+    let max = dist.iter().copied().fold(0.0f64, f64::max);
     let (mn, sn) = if max > 0.0 {
-        mean_sd(dist.map(|d| d / max))
+        mean_sd(dist.iter().map(|d| d / max))
     } else {
         (0.0, 0.0)
     };
-    out.extend([md as f32, sd as f32, mn as f32, sn as f32]);
+    out.extend([md, sd, mn, sn]);
+    moment_features(&m, area, (cx, cy), out);
+    area
+}
+
+/// Appends the features of the polygon's moments `m` (area `area`, centroid `c`): the
+/// ellipse's axes, its eccentricity, Hu's seven invariants and the robot's offset.
+pub(crate) fn moment_features(m: &[[f64; 4]; 4], area: f64, c: (f64, f64), out: &mut Vec<f64>) {
+    let (cx, cy) = c;
+    let div = |a: f64, b: f64| if b > 0.0 { a / b } else { 0.0 };
     // Central moments.
     let mu20 = m[2][0] - cx * m[1][0];
     let mu02 = m[0][2] - cy * m[0][1];
@@ -258,14 +314,14 @@ pub(crate) fn polygon_features(v: &[(f64, f64)], out: &mut Vec<f32>) -> f64 {
     let (l1, l2) = ((half_tr + disc).max(0.0), (half_tr - disc).max(0.0));
     let (major, minor) = (2.0 * l1.sqrt(), 2.0 * l2.sqrt());
     out.extend([
-        major as f32,
-        minor as f32,
-        div(major, minor) as f32,
-        (if major > 0.0 {
+        major,
+        minor,
+        div(major, minor),
+        if major > 0.0 {
             (1.0 - (minor / major).powi(2)).max(0.0).sqrt()
         } else {
             0.0
-        }) as f32,
+        },
     ]);
     let eta = |mu: f64, order: i32| div(mu, area.powf(1.0 + order as f64 / 2.0));
     let (n20, n02, n11) = (eta(mu20, 2), eta(mu02, 2), eta(mu11, 2));
@@ -280,9 +336,8 @@ pub(crate) fn polygon_features(v: &[(f64, f64)], out: &mut Vec<f32>) -> f64 {
         + 4.0 * n11 * (n30 + n12) * (n21 + n03);
     let h7 = (3.0 * n21 - n03) * (n30 + n12) * ((n30 + n12).powi(2) - 3.0 * (n21 + n03).powi(2))
         - (n30 - 3.0 * n12) * (n21 + n03) * (3.0 * (n30 + n12).powi(2) - (n21 + n03).powi(2));
-    out.extend([h1, h2, h3, h4, h5, h6, h7].map(|h| h as f32));
-    out.push(div((cx * cx + cy * cy).sqrt(), area.sqrt()) as f32);
-    area
+    out.extend([h1, h2, h3, h4, h5, h6, h7]);
+    out.push(div((cx * cx + cy * cy).sqrt(), area.sqrt()));
 }
 
 #[cfg(test)]
