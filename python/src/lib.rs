@@ -478,7 +478,9 @@ fn read_image(py: Python<'_>, path: PathBuf, grey: bool) -> PyResult<Py<PyAny>> 
 /// Reads a model file.
 #[pyfunction]
 fn load(py: Python<'_>, path: PathBuf) -> PyResult<PyModel> {
-    let model = py.detach(|| model_file::load(&path)).map_err(err)?;
+    let model = py
+        .detach(|| model_file::load_for_inference(&path))
+        .map_err(err)?;
     Ok(PyModel {
         inner: Arc::new(model),
     })

@@ -21,6 +21,7 @@ pub mod nesting;
 pub mod postcard_layout;
 pub mod raster;
 mod rng;
+pub mod tensor_field;
 
 pub use classes::{name_pairs, ClassSet};
 pub use error::{check_count, cut_message, Error, ParseError, Result, MAX_MESSAGE_CHARS};

@@ -30,7 +30,7 @@ pub(crate) fn classify(c: ClassifyCmd, bars: &Bars) -> Result<()> {
         .model
         .first()
         .ok_or_else(|| usage("classify needs --model"))?;
-    let mut model = model_file::load(path)?;
+    let mut model = model_file::load_for_inference(path)?;
     let explicit_temporal = c.temporal.temporal()?.is_some();
     c.temporal.apply_to(&mut model)?;
     let sources = [

@@ -15,7 +15,7 @@ use crate::args::MapCmd;
 
 /// Runs `map`.
 pub fn map(c: MapCmd, progress: &dyn placekit::Progress) -> Result<()> {
-    let model = model_file::load(&c.model)?;
+    let model = model_file::load_for_inference(&c.model)?;
     let request = MapRequest {
         input: c.laser.clone(),
         map: c.map.clone(),
@@ -35,7 +35,7 @@ pub fn map(c: MapCmd, progress: &dyn placekit::Progress) -> Result<()> {
         }),
         camera: match (&c.camera_model, &c.sequence) {
             (Some(m), Some(seq)) => Some(CameraFrames {
-                model: model_file::load(m)?,
+                model: model_file::load_for_inference(m)?,
                 sequence: seq.clone(),
                 class_map: placekit::core::name_pairs("class-map", &c.class_map)?,
                 weight: c.camera_weight,

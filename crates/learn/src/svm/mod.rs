@@ -520,6 +520,13 @@ impl Svm {
         self.classes
     }
 
+    /// Builds what prediction derives from the model (the inverted index of sparse support
+    /// vectors) now, rather than at the first prediction: a robot loads its model before the
+    /// first frame arrives. Predictions are the same either way.
+    pub fn prepare(&self) {
+        self.index.prepare(self.kernel.on_mapped(), &self.sv);
+    }
+
     /// The kernel.
     pub fn kernel(&self) -> Kernel {
         self.kernel

@@ -34,7 +34,6 @@
 //! thread count; a query may stop at a row (the lower triangle of a training kernel matrix).
 
 use multiversion::multiversion;
-use rayon::prelude::*;
 
 use super::dense_columns::add_dense_columns;
 use super::kernel::{SumPart, Term};
@@ -73,27 +72,15 @@ impl SparseIndex {
         };
         let term = part.kernel.term();
         let n = x.len();
-        // Counting sort of the (cell, row) pairs by cell: rows stay increasing within a cell.
-        let mut entries: Vec<(u32, u32, f32)> = Vec::new();
-        let mut row_alone = Vec::with_capacity(n);
-        for r in 0..n {
-            let (idx, val) = sparse_segment(x.row(r), part.start, part.end);
-            let mut a = 0f64;
-            for (&i, &v) in idx.iter().zip(val) {
-                entries.push((i, r as u32, v));
-                a += term.of(0.0, v) as f64;
-            }
-            row_alone.push(a);
-        }
-        // (cell, row) pairs are distinct, so an unstable sort gives one order.
-        entries.par_sort_unstable_by_key(|&(cell, row, _)| (cell, row));
+        let (entries, row_alone) = entries_by_cell(part, x);
         let (mut cells, mut starts, mut column) = (Vec::new(), Vec::new(), Vec::new());
         let (mut postings, mut dense_values) = (Vec::new(), Vec::new());
         let mut dense_alone = Vec::new();
         let mut a = 0;
         while a < entries.len() {
             let cell = entries[a].0;
-            let b = a + entries[a..].partition_point(|e| e.0 == cell);
+            // The cell's run (a binary search of the whole rest would miss the cache).
+            let b = a + entries[a..].iter().take_while(|e| e.0 == cell).count();
             cells.push(cell);
             starts.push(postings.len() as u32);
             if n >= MIN_ROWS_FOR_DENSE && (b - a) * DENSE_FRACTION >= n {
@@ -210,6 +197,105 @@ impl SparseIndex {
         }
     }
 }
+
+/// The (cell, row, value) entries of the rows' cells within `part`, in (cell, row) order, and
+/// each row's `Σ t(0, s_i)`.
+///
+/// A radix sort on the cell, stable, so the rows (read in order) stay increasing within each
+/// cell: the order of a sort by (cell, row), in streaming passes instead of a comparison sort
+/// of millions of entries. The first pass scatters the rows' entries straight into buckets of
+/// the cell's top [`RADIX_BITS`] bits (counted beforehand); each bucket is then sorted on the
+/// lower bits, least significant digit first, in a scratch buffer the size of the largest
+/// bucket (buckets are small enough to stay in cache).
+fn entries_by_cell(part: &SumPart, x: &Vectors) -> (Vec<(u32, u32, f32)>, Vec<f64>) {
+    let term = part.kernel.term();
+    let n = x.len();
+    let segment = |r: usize| sparse_segment(x.row(r), part.start, part.end);
+    let largest = (0..n)
+        .filter_map(|r| segment(r).0.last().copied())
+        .max()
+        .unwrap_or(0);
+    let bits = u32::BITS - largest.leading_zeros();
+    let top_shift = bits.saturating_sub(RADIX_BITS);
+    let buckets = 1usize << (bits - top_shift);
+    let mut start = vec![0usize; buckets + 1];
+    for r in 0..n {
+        for &i in segment(r).0 {
+            start[(i >> top_shift) as usize + 1] += 1;
+        }
+    }
+    for b in 0..buckets {
+        start[b + 1] += start[b];
+    }
+    let mut entries = vec![(0u32, 0u32, 0f32); start[buckets]];
+    let mut next = start.clone();
+    let mut row_alone = Vec::with_capacity(n);
+    for r in 0..n {
+        let (idx, val) = segment(r);
+        let mut a = 0f64;
+        for (&i, &v) in idx.iter().zip(val) {
+            let b = (i >> top_shift) as usize;
+            entries[next[b]] = (i, r as u32, v);
+            next[b] += 1;
+            a += term.of(0.0, v) as f64;
+        }
+        row_alone.push(a);
+    }
+    let widest = start.windows(2).map(|w| w[1] - w[0]).max().unwrap_or(0);
+    let mut spare = vec![(0u32, 0u32, 0f32); widest];
+    for w in start.windows(2) {
+        sort_low_bits(&mut entries[w[0]..w[1]], top_shift, &mut spare);
+    }
+    (entries, row_alone)
+}
+
+/// Sorts `entries` stably on the cell's bits below `bits`, [`RADIX_BITS`] a pass, least
+/// significant first; `spare` is at least as long.
+fn sort_low_bits(entries: &mut [(u32, u32, f32)], bits: u32, spare: &mut [(u32, u32, f32)]) {
+    let spare = &mut spare[..entries.len()];
+    let mut in_spare = false;
+    // Passes of equal width (18 bits: two of 9), so that no pass walks more counters than
+    // it needs.
+    let passes = bits.div_ceil(RADIX_BITS);
+    let mut shift = 0;
+    while shift < bits && entries.len() > 1 {
+        let width = bits.div_ceil(passes).min(bits - shift);
+        if in_spare {
+            radix_pass(spare, entries, shift, width);
+        } else {
+            radix_pass(entries, spare, shift, width);
+        }
+        in_spare = !in_spare;
+        shift += width;
+    }
+    if in_spare {
+        entries.copy_from_slice(spare);
+    }
+}
+
+/// One stable counting-sort pass of `from` into `to` on the cell's `width` bits at `shift`.
+fn radix_pass(from: &[(u32, u32, f32)], to: &mut [(u32, u32, f32)], shift: u32, width: u32) {
+    let digit = |cell: u32| ((cell >> shift) as usize) & ((1 << width) - 1);
+    let mut next = [0usize; 1 << RADIX_BITS];
+    for e in from {
+        next[digit(e.0)] += 1;
+    }
+    let mut at = 0;
+    for slot in next[..1 << width].iter_mut() {
+        let count = *slot;
+        *slot = at;
+        at += count;
+    }
+    for &e in from {
+        let d = digit(e.0);
+        to[next[d]] = e;
+        next[d] += 1;
+    }
+}
+
+/// Bits of the cell sorted on per radix pass of [`entries_by_cell`] (2 048 buckets: their
+/// write positions stay in the first-level cache).
+const RADIX_BITS: u32 = 11;
 
 /// Marks a cell kept as postings.
 const LIGHT: u32 = u32::MAX;
@@ -340,6 +426,49 @@ mod tests {
         }
         let part = SumPart::new(PartKernel::ChiSquare, 1.0, 1.0, 0, 300);
         assert!(SparseIndex::new(&part, &Vectors::dense(2, vec![1.0; 4]).unwrap()).is_none());
+    }
+
+    #[test]
+    fn the_radix_sort_orders_entries_as_a_sort_by_cell_and_row() {
+        let mut g = SplitMix64::new(8);
+        // Cells up to 2^30: two passes on the low bits after the top bits' buckets.
+        let wide_rows: Vec<Vec<(u32, f32)>> = (0..60)
+            .map(|_| {
+                let mut cells: Vec<u32> = (0..200).map(|_| g.below(1 << 30) as u32).collect();
+                cells.extend((0..20).map(|_| g.below(64) as u32 * 7919));
+                cells.sort_unstable();
+                cells.dedup();
+                cells.into_iter().map(|c| (c, 0.5)).collect()
+            })
+            .collect();
+        let wide = Vectors::sparse(1 << 30, wide_rows.iter().map(|r| r.as_slice())).unwrap();
+        for (rows, dim, density) in [
+            (90, 300u32, 0.1),
+            (40, 1 << 20, 0.001),
+            (3, 5, 1.0),
+            (0, 1 << 30, 0.0),
+        ] {
+            let x = if rows == 0 {
+                wide.clone()
+            } else {
+                random_sparse(&mut g, rows, dim, density)
+            };
+            for (start, end) in [(0, dim), (dim / 3, dim)] {
+                let part = SumPart::new(PartKernel::ChiSquare, 1.0, 1.0, start, end);
+                let (got, _) = entries_by_cell(&part, &x);
+                let mut want: Vec<(u32, u32, f32)> = (0..x.len())
+                    .flat_map(|r| {
+                        let (idx, val) = sparse_segment(x.row(r), start, end);
+                        idx.iter()
+                            .zip(val)
+                            .map(move |(&i, &v)| (i, r as u32, v))
+                            .collect::<Vec<_>>()
+                    })
+                    .collect();
+                want.sort_by_key(|&(cell, row, _)| (cell, row));
+                assert_eq!(got, want, "{rows} rows of {dim}, [{start}, {end})");
+            }
+        }
     }
 
     #[test]

@@ -36,6 +36,13 @@ impl PartialEq for SupportIndex {
 }
 
 impl SupportIndex {
+    /// Builds the indices now (if the support vectors are sparse), not at the first frame.
+    pub(crate) fn prepare(&self, kernel: Kernel, sv: &Vectors) {
+        if matches!(sv, Vectors::Sparse { .. }) && !sv.is_empty() {
+            self.get(kernel, sv);
+        }
+    }
+
     fn get(&self, kernel: Kernel, sv: &Vectors) -> &[(SumPart, SparseIndex)] {
         self.0.get_or_init(|| {
             kernel

@@ -39,6 +39,7 @@ pub enum Vectors {
         /// The dimension.
         dim: usize,
         /// The values.
+        #[serde(deserialize_with = "placekit_core::tensor_field::deserialize")]
         values: Vec<f32>,
     },
     /// Compressed rows: row `i` is `indices/values[offsets[i]..offsets[i + 1]]`.
@@ -46,10 +47,13 @@ pub enum Vectors {
         /// The dimension (every index is below it).
         dim: usize,
         /// Row starts, `len + 1` of them.
+        #[serde(deserialize_with = "placekit_core::tensor_field::deserialize")]
         offsets: Vec<usize>,
         /// Column indices, increasing within a row.
+        #[serde(deserialize_with = "placekit_core::tensor_field::deserialize")]
         indices: Vec<u32>,
         /// Values.
+        #[serde(deserialize_with = "placekit_core::tensor_field::deserialize")]
         values: Vec<f32>,
     },
 }

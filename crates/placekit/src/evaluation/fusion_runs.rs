@@ -218,7 +218,7 @@ pub(super) fn evaluate(out: &mut Outcome, r: &EvalRequest, progress: &dyn Progre
     let models = config
         .models
         .iter()
-        .map(|p| Ok((p.clone(), model_file::load(p)?)))
+        .map(|p| Ok((p.clone(), model_file::load_for_inference(p)?)))
         .collect::<Result<Vec<_>>>()?;
     let refs: Vec<&Model> = models.iter().map(|(_, m)| m).collect();
     let fused = FusedClasses::new(&refs, &config.class_map())?;

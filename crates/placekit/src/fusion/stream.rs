@@ -30,7 +30,7 @@ impl FusedStream {
         let models = config
             .models
             .iter()
-            .map(|p| crate::model_file::load(p).map(Arc::new))
+            .map(|p| crate::model_file::load_for_inference(p).map(Arc::new))
             .collect::<Result<Vec<_>>>()?;
         let refs: Vec<&Model> = models.iter().map(|m| m.as_ref()).collect();
         let fused = FusedClasses::new(&refs, &config.class_map())?;

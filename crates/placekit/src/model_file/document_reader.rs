@@ -7,11 +7,13 @@
 //! reference says, and any field the type being read does not have (a newer file's field
 //! must come with a newer format version, which the loader refuses before reading).
 //! Tensor elements are handed to the visitor one by one from the file's bytes, so reading
-//! allocates nothing beyond the value being built.
+//! allocates nothing beyond the value being built; a field that asks for a tensor newtype
+//! (`placekit_core::tensor_field`) of the tensor's element type gets all its bytes at once.
 
 use std::collections::HashMap;
 use std::fmt::Display;
 
+use placekit_core::tensor_field;
 use safetensors::Dtype;
 use serde::de::{self, DeserializeOwned, DeserializeSeed, IntoDeserializer, Visitor};
 use serde_json::{Map, Value};
@@ -213,9 +215,20 @@ impl<'de> de::Deserializer<'de> for Reader<'_, '_> {
 
     fn deserialize_newtype_struct<V: Visitor<'de>>(
         self,
-        _name: &'static str,
+        name: &'static str,
         visitor: V,
     ) -> Result<V::Value, ReadError> {
+        // A tensor field (`placekit_core::tensor_field`) of the tensor's own element type
+        // takes its bytes in one piece; any other is read element by element, as before.
+        if let (Some(element), Some(reference)) = (
+            name.strip_prefix(tensor_field::NEWTYPE_PREFIX),
+            self.tensor_reference(),
+        ) {
+            let (dtype, bytes, _) = referenced(reference, self.tensors)?;
+            if dtype.to_string() == element {
+                return visitor.visit_bytes(bytes);
+            }
+        }
         visitor.visit_newtype_struct(self)
     }
 

@@ -77,26 +77,42 @@ pub fn format_version(bytes: &[u8]) -> Option<u32> {
 
 /// Decodes the file's bytes; `path` is only used in error messages.
 pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Model> {
-    decode(bytes, path, true)
+    decode(bytes, path, Load::Verified)
 }
 
 /// [`from_bytes`] without the format-6 checksum check, so that a fuzzer's mutations reach the
 /// document decoder instead of being caught by the checksum. Not for loading models.
 #[doc(hidden)]
 pub fn from_bytes_unverified(bytes: &[u8], path: &Path) -> Result<Model> {
-    decode(bytes, path, false)
+    decode(bytes, path, Load::Unverified)
 }
 
-fn decode(bytes: &[u8], path: &Path, verify_checksum: bool) -> Result<Model> {
+/// How a file's bytes are decoded.
+#[derive(Clone, Copy, PartialEq)]
+pub(super) enum Load {
+    /// Checksum checked.
+    Verified,
+    /// Checksum checked, and the model prepared for prediction ([`Model::prepare`]) while it
+    /// is.
+    Prepared,
+    /// No checksum check (fuzzing the decoder).
+    Unverified,
+}
+
+fn decode(bytes: &[u8], path: &Path, load: Load) -> Result<Model> {
     let err = |message: String| Error::Model {
         path: path.to_path_buf(),
         message,
     };
     if bytes.starts_with(MAGIC) {
-        return legacy::from_bytes(bytes).map_err(err);
+        let model = legacy::from_bytes(bytes).map_err(err)?;
+        if load == Load::Prepared {
+            model.prepare();
+        }
+        return Ok(model);
     }
     if safetensors_file::looks_like(bytes) {
-        return safetensors_file::from_bytes(bytes, verify_checksum).map_err(|r| err(r.0));
+        return safetensors_file::from_bytes(bytes, load).map_err(|r| err(r.0));
     }
     if bytes.len() <= 8 {
         return Err(err(format!(
@@ -120,6 +136,13 @@ pub fn load(path: &Path) -> Result<Model> {
     from_bytes(&read_bytes(path)?, path)
 }
 
+/// Loads a model from `path` to predict with: [`load`], and [`Model::prepare`] on the
+/// decoding thread while a second one checks the file's checksum, so that the first frame
+/// does not wait for the SVM's inverted index.
+pub fn load_for_inference(path: &Path) -> Result<Model> {
+    decode(&read_bytes(path)?, path, Load::Prepared)
+}
+
 /// The bytes of the model file at `path`, within [`placekit_core::bounded_read::MODEL`]; a
 /// file that does not start as a model of any format is refused from its first bytes, before
 /// the rest is read (a device of zeros, another program's data). What they say is
@@ -129,7 +152,7 @@ pub fn read_bytes(path: &Path) -> Result<Vec<u8>> {
         if head.len() <= 8 || head.starts_with(MAGIC) || safetensors_file::looks_like(head) {
             Ok(())
         } else {
-            match decode(head, path, false) {
+            match decode(head, path, Load::Unverified) {
                 Err(Error::Model { message, .. }) => Err(message),
                 _ => Ok(()),
             }
@@ -286,14 +309,26 @@ mod tests {
         for p in [pyramid, crfh] {
             let m = Model::train_images(&p, w.classes(), &train, &NoProgress).unwrap();
             assert!(matches!(m.classifier(), crate::Classifier::Svm(_)));
-            let back = from_bytes(&to_bytes(&m).unwrap(), Path::new("svm")).unwrap();
+            let bytes = to_bytes(&m).unwrap();
+            let back = from_bytes(&bytes, Path::new("svm")).unwrap();
             assert_eq!(back, m);
+            // Prepared while the checksum is checked: the same model, the same answers; and a
+            // damaged byte is still the checksum's error on that path.
+            let prepared = decode(&bytes, Path::new("svm"), Load::Prepared).unwrap();
+            assert_eq!(prepared, m);
+            let mut damaged = bytes.clone();
+            let last = damaged.len() - 1;
+            damaged[last] ^= 1;
+            let e = decode(&damaged, Path::new("svm"), Load::Prepared).unwrap_err();
+            assert!(e.to_string().contains("checksum mismatch"), "{e}");
             let (mut a, mut b) = (m.stream().unwrap(), back.stream().unwrap());
+            let mut c = prepared.stream().unwrap();
             let mut right = 0;
             for class in 0..w.classes().len() {
                 let frame = w.image(class, 500 + class as u64).unwrap();
                 let out = a.push(&frame).unwrap();
                 assert_eq!(out, b.push(&frame).unwrap());
+                assert_eq!(out, c.push(&frame).unwrap());
                 let p: f64 = out.log_posterior.iter().map(|l| l.exp()).sum();
                 assert!((p - 1.0).abs() < 1e-9);
                 right += usize::from(out.predicted == class);

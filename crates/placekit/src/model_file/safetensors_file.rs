@@ -26,6 +26,7 @@ use serde_json::{Map, Value};
 use super::document_reader::{from_document, TensorData, Tensors};
 use super::document_writer::{to_document, Tensor};
 use super::Fnv1a64;
+use super::Load;
 use crate::pipeline::Model;
 
 /// The version this build writes: the newest of this layout it reads.
@@ -106,9 +107,19 @@ pub(super) fn assemble(
 struct Parsed<'a> {
     document: Map<String, Value>,
     tensors: Tensors<'a>,
+    /// The checksum the file states, and the tensor bytes it covers with the document.
+    said: Option<String>,
+    data: &'a [u8],
 }
 
-fn parse(bytes: &[u8], verify_checksum: bool) -> Result<Parsed<'_>, Refusal> {
+impl Parsed<'_> {
+    /// Whether the stated checksum is that of the document and the tensor bytes.
+    fn checksum_holds(&self) -> bool {
+        self.said.as_deref() == Some(checksum(&self.document, [self.data]).as_str())
+    }
+}
+
+fn parse(bytes: &[u8]) -> Result<Parsed<'_>, Refusal> {
     use safetensors::SafeTensorError as E;
     let (header_len, file) = match safetensors::SafeTensors::read_metadata(bytes) {
         Ok(parsed) => parsed,
@@ -156,9 +167,6 @@ fn parse(bytes: &[u8], verify_checksum: bool) -> Result<Parsed<'_>, Refusal> {
     let said = document
         .remove("checksum")
         .and_then(|v| v.as_str().map(str::to_string));
-    if verify_checksum && said.as_deref() != Some(checksum(&document, [data]).as_str()) {
-        return refuse("corrupt model file: checksum mismatch");
-    }
     let tensors: Tensors<'_> = file
         .tensors()
         .into_iter()
@@ -172,7 +180,12 @@ fn parse(bytes: &[u8], verify_checksum: bool) -> Result<Parsed<'_>, Refusal> {
             (name, tensor)
         })
         .collect();
-    Ok(Parsed { document, tensors })
+    Ok(Parsed {
+        document,
+        tensors,
+        said,
+        data,
+    })
 }
 
 /// The format version of a format-6 file (`None` if the bytes are not one).
@@ -183,10 +196,35 @@ pub fn version(bytes: &[u8]) -> Option<u32> {
     doc.get("version")?.as_u64()?.try_into().ok()
 }
 
-/// Decodes a format-6 file; with `verify_checksum` off (for fuzzing the decoder), a damaged
+/// Decodes a format-6 file; with [`Load::Unverified`] (for fuzzing the decoder), a damaged
 /// document is decoded rather than refused.
-pub(super) fn from_bytes(bytes: &[u8], verify_checksum: bool) -> Result<Model, Refusal> {
-    let parsed = parse(bytes, verify_checksum)?;
+///
+/// The checksum (FNV-1a, a byte at a time: about 0.6 GB/s) is computed on a second thread
+/// while this one decodes the model; a mismatch is reported before any decoding error, as if
+/// the checksum had been checked first.
+/// With [`Load::Prepared`] the decoding thread also prepares the model for prediction.
+pub(super) fn from_bytes(bytes: &[u8], load: Load) -> Result<Model, Refusal> {
+    let parsed = parse(bytes)?;
+    if load == Load::Unverified {
+        return decode(&parsed);
+    }
+    let (holds, model) = std::thread::scope(|s| {
+        let sum = s.spawn(|| parsed.checksum_holds());
+        let model = decode(&parsed);
+        if let (Ok(m), Load::Prepared) = (&model, load) {
+            m.prepare();
+        }
+        // The checksum thread cannot panic; were it to, the file counts as damaged.
+        (sum.join().unwrap_or(false), model)
+    });
+    if !holds {
+        return refuse("corrupt model file: checksum mismatch");
+    }
+    model
+}
+
+/// The model of a parsed file, validated.
+fn decode(parsed: &Parsed<'_>) -> Result<Model, Refusal> {
     let model = parsed
         .document
         .get("model")
@@ -217,7 +255,7 @@ mod tests {
         );
         let bytes = file_with_document(&deep);
         assert!(looks_like(&bytes));
-        let Err(Refusal(message)) = from_bytes(&bytes, false) else {
+        let Err(Refusal(message)) = from_bytes(&bytes, Load::Unverified) else {
             panic!("read a nested document");
         };
         assert!(message.contains("recursion limit"), "{message}");
@@ -239,7 +277,7 @@ mod tests {
             (r#"[1,2]"#, "not an object"),
             (r#"{"format":"#, "placekit metadata"),
         ] {
-            let Err(Refusal(message)) = from_bytes(&file_with_document(text), false) else {
+            let Err(Refusal(message)) = from_bytes(&file_with_document(text), Load::Unverified) else {
                 panic!("read {text}");
             };
             assert!(message.contains(says), "{text}: {message}");

@@ -95,6 +95,15 @@ placekit_core::postcard_layout!(Model { classes: ClassSet, image: ImageLoader, d
     since { temperature: 1.0 });
 
 impl Model {
+    /// Builds what prediction derives from the model (an SVM's inverted index of sparse
+    /// support vectors) now rather than at the first frame; the answers are the same.
+    /// [`crate::model_file::load_for_inference`] does it while the file's checksum is checked.
+    pub fn prepare(&self) {
+        if let Classifier::Svm(svm) = &self.classifier {
+            svm.prepare();
+        }
+    }
+
     /// The class names, in the order of all per-class outputs.
     pub fn classes(&self) -> &ClassSet {
         &self.classes
