@@ -91,6 +91,21 @@ fn main() {
     let dec6 = time(&mut || {
         std::hint::black_box(model_file::from_bytes(&v6, path).unwrap());
     });
+    // Ready to predict from a file: the load, then the SVM's index built at the first frame
+    // (baseline), against load_for_inference (the index built during the checksum).
+    let dir = std::env::temp_dir().join(format!("placekit-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("bench.placekit");
+    std::fs::write(&file, &v6).unwrap();
+    let ready_then_index = time(&mut || {
+        let m = model_file::load(&file).unwrap();
+        m.prepare();
+        std::hint::black_box(m);
+    });
+    let ready_prepared = time(&mut || {
+        std::hint::black_box(model_file::load_for_inference(&file).unwrap());
+    });
+    std::fs::remove_dir_all(&dir).ok();
     let mb = |n: usize| n as f64 / 1e6;
     println!(
         "model: {}, {} classes",
@@ -112,5 +127,13 @@ fn main() {
         enc6 / enc5,
         dec6 * 1e3,
         dec6 / dec5
+    );
+    println!(
+        "format 6 decode: {:.2} GB/s; from the file to ready to predict: load + index {:.1} ms \
+         (baseline), load_for_inference {:.1} ms ({:.2}x)",
+        v6.len() as f64 / dec6 / 1e9,
+        ready_then_index * 1e3,
+        ready_prepared * 1e3,
+        ready_prepared / ready_then_index
     );
 }
