@@ -277,7 +277,8 @@ mod tests {
             (r#"[1,2]"#, "not an object"),
             (r#"{"format":"#, "placekit metadata"),
         ] {
-            let Err(Refusal(message)) = from_bytes(&file_with_document(text), Load::Unverified) else {
+            let Err(Refusal(message)) = from_bytes(&file_with_document(text), Load::Unverified)
+            else {
                 panic!("read {text}");
             };
             assert!(message.contains(says), "{text}: {message}");
