@@ -26,8 +26,8 @@
 //! | `robot_offset` | distance from the robot to the centroid over `sqrt(A)` |
 //!
 //! Mozos et al. also use 200 Fourier descriptors of the polygon and the number of beams on
-//! lines extracted from the scan; placekit does not compute those (the moments and the axes
-//! already describe the shape, and they are invariant where Fourier descriptors need care).
+//! lines extracted from the scan; placekit computes those on request ([`super::fourier`],
+//! [`super::lines`]; off by default: the moments and the axes already describe the shape).
 //! A polygon of zero area is refused by the caller (a degenerate scan).
 
 use super::beams::mean_sd;
