@@ -88,9 +88,8 @@ pub(crate) fn beam_features(
         }
     };
     // Pass 1 over the pairs: the sums, the gap counts and the ratios.
-    let mut gap_counts = [0usize; MAX_INLINE_THRESHOLDS];
-    let mut ratio_counts = [0usize; MAX_INLINE_THRESHOLDS];
-    let inline = s.gaps.len() <= MAX_INLINE_THRESHOLDS && s.ratios.len() <= MAX_INLINE_THRESHOLDS;
+    let mut gap_counts = vec![0usize; s.gaps.len()];
+    let mut ratio_counts = vec![0usize; s.ratios.len()];
     let (mut sum_d, mut sum_dc, mut sum_r) = (0.0, 0.0, 0.0);
     ratio.clear();
     let mut first_pass = |a: f64, b: f64| {
@@ -101,13 +100,11 @@ pub(crate) fn beam_features(
         let r = if hi > 0.0 { lo / hi } else { 1.0 };
         sum_r += r;
         ratio.push(r);
-        if inline {
-            for (c, &t) in gap_counts.iter_mut().zip(s.gaps) {
-                *c += usize::from(d > t as f64);
-            }
-            for (c, &q) in ratio_counts.iter_mut().zip(s.ratios) {
-                *c += usize::from(r < q as f64);
-            }
+        for (c, &t) in gap_counts.iter_mut().zip(s.gaps) {
+            *c += usize::from(d > t as f64);
+        }
+        for (c, &q) in ratio_counts.iter_mut().zip(s.ratios) {
+            *c += usize::from(r < q as f64);
         }
     };
     for w in l.windows(2) {
@@ -150,11 +147,10 @@ pub(crate) fn beam_features(
     }
     let (ml, mlc) = (mean_of(sum_l, n), mean_of(sum_lc, n));
     // Pass 2: squared deviations, fourth powers, the normalised sum, the second minimum.
-    let (mut ss_l, mut ss_lc, mut sq, mut quartic, mut sum_norm) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    let (mut ss_l, mut ss_lc, mut quartic, mut sum_norm) = (0.0, 0.0, 0.0, 0.0);
     for &x in l {
         let e = x - ml;
         ss_l += e * e;
-        sq += e.powi(2);
         quartic += e.powi(4);
         let ec = cut(x) - mlc;
         ss_lc += ec * ec;
@@ -174,16 +170,7 @@ pub(crate) fn beam_features(
     });
     out.extend([md, sd_of(ss_d, pairs), mdc, sd_of(ss_dc, pairs)]);
     out.extend([ml, sd_of(ss_l, n), mlc, sd_of(ss_lc, n)]);
-    if inline {
-        out.extend(gap_counts[..s.gaps.len()].iter().map(|&c| c as f64));
-    } else {
-        for &t in s.gaps {
-            let count = pair_values(l, wrap)
-                .filter(|&(a, b)| (b - a).abs() > t as f64)
-                .count();
-            out.push(count as f64);
-        }
-    }
+    out.extend(gap_counts.iter().map(|&c| c as f64));
     // An f32 quotient, as the features have always had it.
     out.push((no_returns as f32 / n as f32) as f64);
     let (dist, ang) = match second {
@@ -205,29 +192,14 @@ pub(crate) fn beam_features(
         out.extend([0.0, 0.0]);
     }
     out.extend([mr, sd_of(ss_r, pairs)]);
-    if inline {
-        out.extend(ratio_counts[..s.ratios.len()].iter().map(|&c| c as f64));
-    } else {
-        for &q in s.ratios {
-            out.push(ratio.iter().filter(|&&r| r < q as f64).count() as f64);
-        }
-    }
-    let var_pop = sq / n as f64;
+    out.extend(ratio_counts.iter().map(|&c| c as f64));
+    let var_pop = ss_l / n as f64;
     let kurtosis = if var_pop > 0.0 {
         quartic / (n as f64 * var_pop * var_pop) - 3.0
     } else {
         0.0
     };
     out.push(kurtosis);
-}
-
-/// Thresholds counted in the first pass; more are counted in a pass each.
-const MAX_INLINE_THRESHOLDS: usize = 8;
-
-/// The neighbouring beams' lengths, pair by pair.
-fn pair_values(l: &[f64], wrap: bool) -> impl Iterator<Item = (f64, f64)> + '_ {
-    let last = wrap.then(|| (l[l.len() - 1], l[0]));
-    l.windows(2).map(|w| (w[0], w[1])).chain(last)
 }
 
 /// Number of set A's features with `gaps` gap and `ratios` relative-gap thresholds (8 + gaps

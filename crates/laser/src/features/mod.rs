@@ -156,8 +156,11 @@ impl MozosParams {
     /// trigonometry and no allocation beyond its output. The features are the numbers of
     /// [`reference::describe_reference`] (the tests compare every one to 1e-9 relative).
     pub fn describe(&self, scan: &Scan) -> Result<Vec<f32>> {
-        let v = WORKSPACE.with(|w| self.describe_in(scan, &mut w.borrow_mut()))?;
-        let out: Vec<f32> = v.iter().map(|&x| x as f32).collect();
+        let out: Vec<f32> = self
+            .describe_f64(scan)?
+            .into_iter()
+            .map(|x| x as f32)
+            .collect();
         if let Some(i) = out.iter().position(|v| !v.is_finite()) {
             return Err(Error::InvalidData(format!(
                 "scan at t = {}: feature `{}` is not finite",
