@@ -76,48 +76,52 @@ fn too_long(path: &Path, bound: Bound, size: Option<u64>) -> Error {
 }
 
 /// The size of `path` when it is a regular file, checked against `bound` before reading.
-fn check_size(path: &Path, bound: Bound) -> Result<()> {
+fn check_size(path: &Path, bound: Bound) -> Result<Option<u64>> {
     let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
     if meta.is_file() && meta.len() > bound.bytes {
         return Err(too_long(path, bound, Some(meta.len())));
     }
-    Ok(())
+    Ok(meta.is_file().then_some(meta.len()))
 }
 
 /// Reads `input` (the content of `path`) to its end, at most `bound.bytes`: text when `text`
 /// (an error at the first NUL byte), else binary with `head` checking the first bytes.
+/// `expected` is how many bytes there probably are (a regular file's size, a gzip member's
+/// stated size): the buffer is reserved for them once, and each piece is read straight into
+/// it.
 fn read_within(
     path: &Path,
     mut input: impl Read,
     bound: Bound,
     text: bool,
     head: &dyn Fn(&[u8]) -> std::result::Result<(), String>,
+    expected: Option<u64>,
 ) -> Result<Vec<u8>> {
-    let mut bytes = Vec::new();
+    // One byte more than expected, so that the read which meets the end does not grow it.
+    let reserve = expected.map_or(0, |e| e.min(bound.bytes).saturating_add(1));
+    let mut bytes = Vec::with_capacity(usize::try_from(reserve).unwrap_or(0));
     let mut checked = false;
-    let mut piece = vec![0u8; PIECE];
     loop {
         let want = if checked { PIECE } else { HEAD };
-        let n = match input.read(&mut piece[..want]) {
+        let old = bytes.len();
+        let n = match (&mut input).take(want as u64).read_to_end(&mut bytes) {
             Ok(0) => break,
             Ok(n) => n,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
             Err(e) => return Err(Error::io(path, e)),
         };
-        if text {
-            if let Some(at) = piece[..n].iter().position(|&b| b == 0) {
-                return Err(Error::dataset(
-                    path,
-                    None,
-                    format!(
-                        "byte {} is NUL: not a text file (a {} is text)",
-                        bytes.len() + at,
-                        bound.what
-                    ),
-                ));
-            }
+        if text && bytes[old..].contains(&0) {
+            let at = bytes[old..].iter().position(|&b| b == 0).unwrap_or(0);
+            return Err(Error::dataset(
+                path,
+                None,
+                format!(
+                    "byte {} is NUL: not a text file (a {} is text)",
+                    old + at,
+                    bound.what
+                ),
+            ));
         }
-        bytes.extend_from_slice(&piece[..n]);
+        debug_assert_eq!(bytes.len(), old + n);
         if bytes.len() as u64 > bound.bytes {
             return Err(too_long(path, bound, None));
         }
@@ -134,15 +138,20 @@ fn read_within(
 
 /// Reads the text file at `path` within `bound`; UTF-8 required.
 pub fn read_text(path: &Path, bound: Bound) -> Result<String> {
-    check_size(path, bound)?;
+    let size = check_size(path, bound)?;
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    read_text_from(path, file, bound)
+    read_text_from(path, file, bound, size)
 }
 
 /// Reads text from `input` (the content of `path`, e.g. a gunzipping reader over it) within
-/// `bound`; UTF-8 required.
-pub fn read_text_from(path: &Path, input: impl Read, bound: Bound) -> Result<String> {
-    let bytes = read_within(path, input, bound, true, &|_| Ok(()))?;
+/// `bound`; UTF-8 required. `expected` is how long it probably is (a hint, not a limit).
+pub fn read_text_from(
+    path: &Path,
+    input: impl Read,
+    bound: Bound,
+    expected: Option<u64>,
+) -> Result<String> {
+    let bytes = read_within(path, input, bound, true, &|_| Ok(()), expected)?;
     String::from_utf8(bytes).map_err(|e| Error::dataset(path, None, format!("not UTF-8 text: {e}")))
 }
 
@@ -153,9 +162,9 @@ pub fn read_binary(
     bound: Bound,
     head: &dyn Fn(&[u8]) -> std::result::Result<(), String>,
 ) -> Result<Vec<u8>> {
-    check_size(path, bound)?;
+    let size = check_size(path, bound)?;
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    read_within(path, file, bound, false, head)
+    read_within(path, file, bound, false, head, size)
 }
 
 /// The lines of a stream (standard input), each at most `max` bytes without its newline: a
@@ -235,20 +244,32 @@ mod tests {
     fn endless_or_binary_input_is_refused_early_and_text_within_bounds_reads() {
         let p = Path::new("in.txt");
         // A stream of zeros (`/dev/zero`) stops at its first byte.
-        let e = read_text_from(p, std::io::repeat(0), LOG)
+        let e = read_text_from(p, std::io::repeat(0), LOG, None)
             .unwrap_err()
             .to_string();
         assert!(e.contains("in.txt") && e.contains("byte 0 is NUL"), "{e}");
         // Endless text stops one piece past the bound.
-        let e = read_text_from(p, std::io::repeat(b'a'), SMALL)
+        let e = read_text_from(p, std::io::repeat(b'a'), SMALL, None)
             .unwrap_err()
             .to_string();
         assert!(
             e.contains("over the 1000 bytes a test file may hold"),
             "{e}"
         );
-        assert_eq!(read_text_from(p, &b"a\nb\n"[..], SMALL).unwrap(), "a\nb\n");
-        let e = read_text_from(p, &[0xffu8, 0xfe][..], SMALL)
+        assert_eq!(
+            read_text_from(p, &b"a\nb\n"[..], SMALL, None).unwrap(),
+            "a\nb\n"
+        );
+        // A NUL past the first piece is named by its offset in the file, whatever the hint.
+        let mut late = vec![b'x'; PIECE + 100];
+        late[PIECE + 37] = 0;
+        for hint in [None, Some(10), Some(late.len() as u64), Some(1 << 40)] {
+            let e = read_text_from(p, &late[..], LOG, hint)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(&format!("byte {} is NUL", PIECE + 37)), "{e}");
+        }
+        let e = read_text_from(p, &[0xffu8, 0xfe][..], SMALL, None)
             .unwrap_err()
             .to_string();
         assert!(e.contains("not UTF-8"), "{e}");
@@ -260,16 +281,16 @@ mod tests {
                 Err("no MAGIC".to_string())
             }
         };
-        let e = read_within(p, std::io::repeat(0), MODEL, false, &magic).unwrap_err();
+        let e = read_within(p, std::io::repeat(0), MODEL, false, &magic, None).unwrap_err();
         assert!(e.to_string().contains("no MAGIC"), "{e}");
         let mut good = b"MAGIC".to_vec();
         good.extend(std::iter::repeat_n(7u8, 5000));
         assert_eq!(
-            read_within(p, &good[..], MODEL, false, &magic).unwrap(),
+            read_within(p, &good[..], MODEL, false, &magic, Some(3)).unwrap(),
             good
         );
-        assert!(read_within(p, &b"MAG"[..], MODEL, false, &magic).is_err());
-        let e = read_within(p, &good[..], SMALL, false, &magic).unwrap_err();
+        assert!(read_within(p, &b"MAG"[..], MODEL, false, &magic, None).is_err());
+        let e = read_within(p, &good[..], SMALL, false, &magic, None).unwrap_err();
         assert!(e.to_string().contains("a test file may hold"), "{e}");
     }
 

@@ -4,8 +4,10 @@
 //! the whole frame step (features + boosting + Bayesian filter); the Histogram of
 //! Compositions (scan image + layer 1, inference to layer 3 with 200 parts, the whole HoC);
 //! then the real Freiburg 079
-//! log (4 791 SICK scans) classified with the filter, in one call. The baseline row is one
-//! pass summing a scan's ranges (the memory floor of anything that reads a scan).
+//! log (4 791 SICK scans) classified with the filter, in one call, and its text read (the
+//! inflate and the parse, per byte, against the standard library's split-and-parse and a
+//! count of its lines). The baseline row is one pass summing a scan's ranges (the memory
+//! floor of anything that reads a scan).
 //!
 //! Run: `cargo bench -p placekit --bench laser`.
 
@@ -19,7 +21,7 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use laser_models::{model, room_tours};
 use placekit::eval::dataset::ScanSet;
 use placekit::experiment::{self, train_scan_set};
-use placekit::laser::io::carmen::CarmenOptions;
+use placekit::laser::io::carmen::{self, CarmenOptions};
 use placekit::laser::sensor::SensorModel;
 use placekit::laser::world::{floorplan, generated, labelled_map, World};
 use placekit::laser::{Pose, Scan};
@@ -210,6 +212,78 @@ fn bench(c: &mut Criterion) {
                     .unwrap()
                     .filtered
                     .total()
+            })
+        });
+        group.finish();
+        text_of_the_log(c, &dir, &m);
+    }
+}
+
+/// Reading the 079 log (issue 30, item 2), per byte of its text: the gzip inflate, the
+/// parse, the standard library's split-and-parse of every field as the baseline, the memory
+/// floor (counting its lines); the features of all its scans, and the whole log read, parsed
+/// and classified with the filter, whose ratio is what reading costs on top.
+fn text_of_the_log(c: &mut Criterion, dir: &std::path::Path, m: &placekit::Model) {
+    let gz = dir.join("freiburg-079-corrected.log.gz");
+    if let Ok(text) = placekit::laser::io::read_text(&gz) {
+        let log = carmen::parse(&text, &gz, CarmenOptions::default()).unwrap();
+        let mut group = c.benchmark_group("freiburg_079_text");
+        group.sample_size(10);
+        group.throughput(Throughput::Bytes(text.len() as u64));
+        group.bench_function("baseline_count_lines", |b| {
+            b.iter(|| black_box(&text).lines().count())
+        });
+        group.bench_function("split_whitespace_and_parse_every_field", |b| {
+            b.iter(|| {
+                let mut sum = 0f32;
+                for line in black_box(&text).lines() {
+                    for f in line.split_whitespace() {
+                        sum += f.parse::<f32>().unwrap_or(0.0);
+                    }
+                }
+                sum
+            })
+        });
+        group.bench_function("carmen_parse", |b| {
+            b.iter(|| {
+                carmen::parse(black_box(&text), &gz, CarmenOptions::default())
+                    .unwrap()
+                    .scans
+                    .len()
+            })
+        });
+        group.bench_function("read_gz_text", |b| {
+            b.iter(|| {
+                placekit::laser::io::read_text(black_box(&gz))
+                    .unwrap()
+                    .len()
+            })
+        });
+        let mozos = placekit::laser::features::MozosParams::default();
+        group.bench_function("mozos_features_of_every_scan", |b| {
+            b.iter(|| {
+                log.scans
+                    .iter()
+                    .map(|s| mozos.describe(black_box(s)).unwrap()[0])
+                    .sum::<f32>()
+            })
+        });
+        // On one thread, as the features' row above (the features are computed in parallel
+        // otherwise).
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        group.bench_function("read_parse_classify_with_filter", |b| {
+            b.iter(|| {
+                one.install(|| {
+                    let log = ScanSet::from_carmen(black_box(&gz), None, CarmenOptions::default())
+                        .unwrap();
+                    experiment::run(m, &log, None, &NoProgress)
+                        .unwrap()
+                        .filtered
+                        .total()
+                })
             })
         });
         group.finish();

@@ -27,7 +27,9 @@ use std::path::Path;
 
 use placekit_core::Result;
 
-use super::{field, ranges, read_text, scan_from, LineErrors, ReadOptions, SkippedLine};
+use super::{
+    field, ranges, read_text, scan_from, split_fields, LineErrors, ReadOptions, SkippedLine,
+};
 use crate::scan::{Pose, Scan, ScanGeometry};
 
 /// Maximum range assumed for a front laser when the log does not say: the SICK LMS's 81.91
@@ -87,9 +89,10 @@ pub fn parse(text: &str, path: &Path, options: CarmenOptions) -> Result<CarmenLo
     let mut errors = LineErrors::new(path, options.read);
     let mut log = CarmenLog::default();
     let mut front_max = options.max_range;
+    let mut fields = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let line_no = i + 1;
-        let fields: Vec<&str> = line.split_whitespace().collect();
+        split_fields(line, &mut fields);
         let Some(&kind) = fields.first() else {
             continue;
         };

@@ -24,7 +24,8 @@ use std::path::{Path, PathBuf};
 use placekit_core::{Error, Result};
 
 use super::{
-    field, ranges, read_text, scan_from, write_text, LineErrors, ReadOptions, SkippedLine,
+    field, ranges, read_text, scan_from, split_fields, write_text, LineErrors, ReadOptions,
+    SkippedLine,
 };
 use crate::scan::{Pose, Scan, ScanGeometry};
 
@@ -73,12 +74,14 @@ pub fn read(path: &Path, options: ReadOptions) -> Result<DrFile> {
 pub fn parse(text: &str, path: &Path, options: ReadOptions) -> Result<DrFile> {
     let mut errors = LineErrors::new(path, options);
     let mut rows = Vec::new();
+    let mut fields = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty() || line.starts_with('#') {
             continue;
         }
-        if let Some(row) = errors.check(i + 1, parse_row(line))? {
+        split_fields(line, &mut fields);
+        if let Some(row) = errors.check(i + 1, parse_row(&fields))? {
             rows.push(row);
         }
     }
@@ -88,9 +91,8 @@ pub fn parse(text: &str, path: &Path, options: ReadOptions) -> Result<DrFile> {
     })
 }
 
-fn parse_row(line: &str) -> std::result::Result<DrRow, String> {
-    let f: Vec<&str> = line.split_whitespace().collect();
-    let n: usize = field(&f, 8, "the beam count")?;
+fn parse_row(f: &[&str]) -> std::result::Result<DrRow, String> {
+    let n: usize = field(f, 8, "the beam count")?;
     if n == 0 || n > 100_000 {
         return Err(format!("beam count {n}: expected 1 to 100000"));
     }
@@ -101,20 +103,20 @@ fn parse_row(line: &str) -> std::result::Result<DrRow, String> {
             f.len()
         ));
     }
-    let timestamp: f64 = field(&f, 0, "the time stamp")?;
+    let timestamp: f64 = field(f, 0, "the time stamp")?;
     let room = f[1].to_string();
     let pose = Pose::new(
-        field(&f, 2, "odometry x")?,
-        field(&f, 3, "odometry y")?,
-        field(&f, 4, "odometry theta")?,
+        field(f, 2, "odometry x")?,
+        field(f, 3, "odometry y")?,
+        field(f, 4, "odometry theta")?,
     );
     let geometry = ScanGeometry {
         beams: n,
-        start_angle: field(&f, 5, "the start angle")?,
-        angle_step: field(&f, 6, "the angle step")?,
-        max_range: field(&f, 7, "the maximum range")?,
+        start_angle: field(f, 5, "the start angle")?,
+        angle_step: field(f, 6, "the angle step")?,
+        max_range: field(f, 7, "the maximum range")?,
     };
-    let scan = scan_from(ranges(&f, 9, n)?, geometry, timestamp, pose)?;
+    let scan = scan_from(ranges(f, 9, n)?, geometry, timestamp, pose)?;
     Ok(DrRow { scan, room })
 }
 

@@ -9,6 +9,9 @@
 pub mod carmen;
 pub mod dr;
 pub mod labels;
+mod text_fields;
+
+pub(crate) use text_fields::{split_fields, LogNumber};
 
 use std::path::Path;
 
@@ -39,10 +42,28 @@ pub fn read_text(path: &Path) -> Result<String> {
         .is_some_and(|e| e.eq_ignore_ascii_case("gz"));
     if gz {
         let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-        read_text_from(path, flate2::read::MultiGzDecoder::new(file), LOG)
+        let expected = gzip_stated_size(path);
+        let input = flate2::read::MultiGzDecoder::new(file);
+        read_text_from(path, input, LOG, expected)
     } else {
         read_text(path, LOG)
     }
+}
+
+/// What a gzip file says it inflates to: its last member's ISIZE (the last 4 bytes), at most
+/// 1032 times the compressed size (deflate's largest ratio), for reserving the text's buffer
+/// once (a hint read through a handle of its own; `None` when the file cannot be measured).
+fn gzip_stated_size(path: &Path) -> Option<u64> {
+    use std::io::{Read as _, Seek as _, SeekFrom};
+    let mut file = std::fs::File::open(path).ok()?;
+    let compressed = file.metadata().ok().filter(|m| m.is_file())?.len();
+    if compressed < 18 {
+        return None;
+    }
+    let mut isize = [0u8; 4];
+    file.seek(SeekFrom::End(-4)).ok()?;
+    file.read_exact(&mut isize).ok()?;
+    Some(u64::from(u32::from_le_bytes(isize)).min(compressed.saturating_mul(1032)))
 }
 
 /// Writes text to `path` atomically, gzipped when the name ends in `.gz`.
@@ -102,9 +123,20 @@ pub(crate) fn ranges(
     first: usize,
     n: usize,
 ) -> std::result::Result<Vec<f32>, String> {
-    (first..first + n)
-        .map(|k| field::<f32>(fields, k, "a range"))
-        .collect()
+    let there = fields.get(first..).unwrap_or_default();
+    let mut out = Vec::with_capacity(n.min(there.len()));
+    for (k, f) in there.iter().take(n).enumerate() {
+        let r = f32::parse_field(f)
+            .ok_or_else(|| format!("a range `{f}` (field {}) is not a number", first + k + 1))?;
+        out.push(r);
+    }
+    if out.len() < n {
+        return Err(format!(
+            "line ends before a range (field {})",
+            first + out.len() + 1
+        ));
+    }
+    Ok(out)
 }
 
 /// A scan of a log line, its refusal (NaN or negative ranges, bad geometry) as the line's
@@ -124,7 +156,7 @@ pub(crate) fn scan_from(
 pub(crate) use crate::scan::finite_time;
 
 /// Parses field `i` of `fields` as a number, naming it in the error.
-pub(crate) fn field<T: std::str::FromStr>(
+pub(crate) fn field<T: LogNumber>(
     fields: &[&str],
     i: usize,
     what: &str,
@@ -132,6 +164,5 @@ pub(crate) fn field<T: std::str::FromStr>(
     let f = fields
         .get(i)
         .ok_or_else(|| format!("line ends before {what} (field {})", i + 1))?;
-    f.parse()
-        .map_err(|_| format!("{what} `{f}` (field {}) is not a number", i + 1))
+    T::parse_field(f).ok_or_else(|| format!("{what} `{f}` (field {}) is not a number", i + 1))
 }
