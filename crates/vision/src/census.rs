@@ -31,16 +31,16 @@ impl CensusValue for u8 {
     }
 }
 
-/// Values must lie in [-2^30, 2^30) (squared Sobel magnitudes are below 2^21).
 impl CensusValue for i32 {
     #[inline(always)]
     fn census_code(c: i32, n: [i32; 8]) -> u8 {
-        // `c >= v` as the sign bit of `v - c - 1`: plain 32-bit lane arithmetic.
-        let mut code = 0u32;
+        // `c >= v` is `!(v > c)`: one compare per neighbour gives an all-ones lane where the
+        // bit is 0; the bits are masked in and the code complemented once.
+        let mut unset = 0i32;
         for (k, &v) in n.iter().enumerate() {
-            code |= (((v - c - 1) as u32) >> 31) << (7 - k);
+            unset |= -((v > c) as i32) & (1 << (7 - k));
         }
-        code as u8
+        (!unset) as u8
     }
 }
 
@@ -79,6 +79,92 @@ pub fn census_row_scalar<T: CensusValue>(r0: &[T], r1: &[T], r2: &[T], out: &mut
             [a0[i], a1[i], a2[i], b0[i], b2[i], d0[i], d1[i], d2[i]],
         );
     }
+}
+
+/// [`census_row`] of 32-bit values (the squared Sobel magnitudes of CENTRIST), 32 codes at
+/// a time in AVX2 lanes when the CPU has it (issue 30, item 6): per neighbour, four 8-lane
+/// compares `v > c` masked with the neighbour's bit and or-ed into 32-bit lanes, then the
+/// complement packed to bytes once per 32 codes. The codes are [`census_row_scalar`]'s
+/// (tested); the last `n % 32` codes, and CPUs without AVX2, take [`census_row`].
+pub fn census_row_i32(r0: &[i32], r1: &[i32], r2: &[i32], out: &mut [u8]) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(simd) = pulp::x86::V3::try_new() {
+        let done = census_blocks_v3(simd, [r0, r1, r2], out);
+        let rest = &mut out[done..];
+        census_row(&r0[done..], &r1[done..], &r2[done..], rest);
+        return;
+    }
+    census_row(r0, r1, r2, out)
+}
+
+/// The codes of the first `32 * (out.len() / 32)` pixels of [`census_row_i32`] in AVX2
+/// lanes; how many it wrote.
+#[cfg(target_arch = "x86_64")]
+fn census_blocks_v3(simd: pulp::x86::V3, rows: [&[i32]; 3], out: &mut [u8]) -> usize {
+    use pulp::{cast, i32x8, u8x32};
+
+    struct Kernel<'a> {
+        simd: pulp::x86::V3,
+        rows: [&'a [i32]; 3],
+        out: &'a mut [u8],
+    }
+
+    impl pulp::NullaryFnOnce for Kernel<'_> {
+        type Output = usize;
+
+        // Inlined into the AVX2 function `vectorize` makes, so that the intrinsics are too.
+        #[inline(always)]
+        fn call(self) -> usize {
+            let Kernel { simd, rows, out } = self;
+            let blocks = out.len() / 32;
+            let n = blocks * 32;
+            let [r0, r1, r2] = rows.map(|r| &r[..n + 2]);
+            // The neighbours in reading order (row, column offset): bit 7 - k for the k-th.
+            let neighbours: [(&[i32], usize); 8] = [
+                (r0, 0),
+                (r0, 1),
+                (r0, 2),
+                (r1, 0),
+                (r1, 2),
+                (r2, 0),
+                (r2, 1),
+                (r2, 2),
+            ];
+            let load = |row: &[i32], at: usize| -> i32x8 {
+                let lanes: [i32; 8] = row[at..at + 8].try_into().unwrap_or_default();
+                cast(lanes)
+            };
+            let ones = simd.splat_i32x8(0xFF);
+            // packs interleave 128-bit halves: dwords (a0 b0 c0 d0 a1 b1 c1 d1) of the four
+            // groups of eight codes go back to (a0 a1 b0 b1 c0 c1 d0 d1).
+            let order: i32x8 = cast([0i32, 4, 1, 5, 2, 6, 3, 7]);
+            for (b, codes) in out[..n].chunks_exact_mut(32).enumerate() {
+                let at = 32 * b;
+                let centre: [i32x8; 4] = std::array::from_fn(|g| load(r1, at + 1 + 8 * g));
+                let mut unset = [simd.splat_i32x8(0); 4];
+                for (k, &(row, dx)) in neighbours.iter().enumerate() {
+                    let bit = simd.splat_i32x8(1 << (7 - k));
+                    for g in 0..4 {
+                        let greater = simd.cmp_gt_i32x8(load(row, at + dx + 8 * g), centre[g]);
+                        let masked = simd.and_i32x8(cast(greater), bit);
+                        unset[g] = simd.or_i32x8(unset[g], masked);
+                    }
+                }
+                let code = unset.map(|u| simd.xor_i32x8(u, ones));
+                let low = simd.pack_with_signed_saturation_i32x8(code[0], code[1]);
+                let high = simd.pack_with_signed_saturation_i32x8(code[2], code[3]);
+                let bytes: u8x32 = simd.pack_with_unsigned_saturation_i16x16(low, high);
+                let bytes = simd
+                    .avx2
+                    ._mm256_permutevar8x32_epi32(cast(bytes), cast(order));
+                let bytes: [u8; 32] = cast(bytes);
+                codes.copy_from_slice(&bytes);
+            }
+            n
+        }
+    }
+
+    simd.vectorize(Kernel { simd, rows, out })
 }
 
 /// The census transform of a row-major `width x height` array: `(width-2, height-2, codes)`,
@@ -138,7 +224,7 @@ mod tests {
     fn dispatched_kernels_match_the_scalar_build() {
         use crate::sobel::{sobel_row, sobel_row_scalar};
         let mut g = placekit_core::SplitMix64::new(99);
-        for n in [3usize, 4, 17, 64, 333, 1282] {
+        for n in [3usize, 4, 17, 18, 19, 33, 34, 64, 333, 1282] {
             let rows: Vec<Vec<u8>> = (0..3)
                 .map(|_| {
                     (0..n)
@@ -167,6 +253,47 @@ mod tests {
             census_row(&wide[0], &wide[1], &wide[2], &mut ca);
             census_row_scalar(&wide[0], &wide[1], &wide[2], &mut cb);
             assert_eq!(ca, cb);
+        }
+    }
+
+    #[test]
+    fn the_avx2_census_of_i32_rows_matches_the_scalar_kernel() {
+        let mut g = placekit_core::SplitMix64::new(30);
+        for n in [3usize, 33, 34, 35, 66, 97, 130, 1278, 1282] {
+            for spread in [3u64, 1 << 21, 1 << 32] {
+                let rows: Vec<Vec<i32>> = (0..3)
+                    .map(|_| {
+                        (0..n)
+                            .map(|_| match g.below(10) {
+                                0 => i32::MIN,
+                                1 => i32::MAX,
+                                _ => (g.next_u64() % spread) as i64 as i32,
+                            })
+                            .collect()
+                    })
+                    .collect();
+                let (mut fast, mut oracle) = (vec![0u8; n - 2], vec![0u8; n - 2]);
+                census_row_i32(&rows[0], &rows[1], &rows[2], &mut fast);
+                census_row_scalar(&rows[0], &rows[1], &rows[2], &mut oracle);
+                assert_eq!(fast, oracle, "{n} values, spread {spread}");
+                // And by the definition: bit 7 - k set where the centre >= neighbour k.
+                for (i, &code) in fast.iter().enumerate() {
+                    let c = rows[1][i + 1];
+                    let nb = [
+                        rows[0][i],
+                        rows[0][i + 1],
+                        rows[0][i + 2],
+                        rows[1][i],
+                        rows[1][i + 2],
+                        rows[2][i],
+                        rows[2][i + 1],
+                        rows[2][i + 2],
+                    ];
+                    for (k, &v) in nb.iter().enumerate() {
+                        assert_eq!((code >> (7 - k)) & 1 == 1, c >= v, "pixel {i}, bit {k}");
+                    }
+                }
+            }
         }
     }
 

@@ -21,7 +21,7 @@
 use placekit_core::{Error, GrayImage, Result};
 use serde::{Deserialize, Serialize};
 
-use crate::census::{census_row, census_transform};
+use crate::census::{census_row, census_row_i32, census_transform};
 use crate::sobel::{sobel_magnitude_sq, sobel_row};
 
 /// Number of census codes.
@@ -221,7 +221,7 @@ impl CentristExtractor {
                     img.row(next + 1),
                     &mut self.grad[next % 3],
                 );
-                census_row(
+                census_row_i32(
                     &self.grad[(y - 1) % 3],
                     &self.grad[y % 3],
                     &self.grad[next % 3],
