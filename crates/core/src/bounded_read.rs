@@ -104,11 +104,11 @@ fn read_within(
     loop {
         let want = if checked { PIECE } else { HEAD };
         let old = bytes.len();
-        let n = match (&mut input).take(want as u64).read_to_end(&mut bytes) {
+        match (&mut input).take(want as u64).read_to_end(&mut bytes) {
             Ok(0) => break,
-            Ok(n) => n,
+            Ok(_) => {}
             Err(e) => return Err(Error::io(path, e)),
-        };
+        }
         if text && bytes[old..].contains(&0) {
             let at = bytes[old..].iter().position(|&b| b == 0).unwrap_or(0);
             return Err(Error::dataset(
@@ -121,7 +121,6 @@ fn read_within(
                 ),
             ));
         }
-        debug_assert_eq!(bytes.len(), old + n);
         if bytes.len() as u64 > bound.bytes {
             return Err(too_long(path, bound, None));
         }

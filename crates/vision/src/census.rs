@@ -48,10 +48,11 @@ impl CensusValue for i32 {
 /// `out.len()` must be `r1.len() - 2`. Runs the AVX2 build of [`census_row_scalar`] when the
 /// CPU has it.
 ///
-/// The row kernels (this one, [`crate::sobel::sobel_row`], the taps of
+/// The row kernels (this one, the Sobel rows of [`crate::sobel::sobel_row`], the taps of
 /// [`crate::circular_filter`], the gains and line placement of [`crate::fft2`], the magnitude
 /// sums of [`crate::gist`]) are written once, as plain scalar Rust (`#[inline(always)]`
-/// `*_scalar` bodies). Built for baseline x86-64 (SSE2) they vectorise poorly: SSE2 has no
+/// `*_scalar` bodies); the two hottest, [`census_row_i32`] and `sobel_row`, also have explicit
+/// AVX2 lanes in front of them, tested against these bodies. Built for baseline x86-64 (SSE2) they vectorise poorly: SSE2 has no
 /// 32-bit multiply-low and no unsigned 32-bit compare, and its float lanes are half as wide.
 /// Each is therefore also built with AVX2 where it is written (the `multiversion` crate),
 /// so the same source auto-vectorises to 8 x 32-bit (or 32 x 8-bit) lanes, and the build
@@ -258,6 +259,11 @@ mod tests {
 
     #[test]
     fn the_avx2_census_of_i32_rows_matches_the_scalar_kernel() {
+        // On a CPU with AVX2 and FMA (every x86-64-v3 one) the lanes run, not the scalar code.
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            assert!(pulp::x86::V3::try_new().is_some());
+        }
         let mut g = placekit_core::SplitMix64::new(30);
         for n in [3usize, 33, 34, 35, 66, 97, 130, 1278, 1282] {
             for spread in [3u64, 1 << 21, 1 << 32] {

@@ -163,6 +163,11 @@ mod tests {
 
     #[test]
     fn the_lanes_match_the_scalar_kernel_on_extreme_edges() {
+        // On a CPU with AVX2 and FMA (every x86-64-v3 one) the lanes run, not the scalar code.
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            assert!(pulp::x86::V3::try_new().is_some());
+        }
         // Steps and stripes of 0 and 255 in every direction and phase, rows long enough for
         // the 16-value blocks and their tails: the largest |gx| and |gy| of either sign.
         for n in [18usize, 34, 35, 50, 100] {

@@ -161,14 +161,21 @@ impl MozosParams {
             .into_iter()
             .map(|x| x as f32)
             .collect();
-        if let Some(i) = out.iter().position(|v| !v.is_finite()) {
-            return Err(Error::InvalidData(format!(
+        self.refuse_non_finite(scan, out.iter().map(|v| v.is_finite()))?;
+        Ok(out)
+    }
+
+    /// An error naming the first feature of `scan` that is not finite (`finite` says, per
+    /// feature, whether it is).
+    fn refuse_non_finite(&self, scan: &Scan, finite: impl Iterator<Item = bool>) -> Result<()> {
+        match finite.enumerate().find(|&(_, ok)| !ok) {
+            Some((i, _)) => Err(Error::InvalidData(format!(
                 "scan at t = {}: feature `{}` is not finite",
                 scan.timestamp,
                 self.names()[i]
-            )));
+            ))),
+            None => Ok(()),
         }
-        Ok(out)
     }
 
     /// The features of `scan` in `f64`, before they are rounded to `f32` (what the tests

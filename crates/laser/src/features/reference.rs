@@ -76,13 +76,7 @@ pub fn describe_reference(params: &MozosParams, scan: &Scan) -> Result<Vec<f64>>
     }
     debug_assert_eq!(out.len(), this.len());
     debug_assert_eq!(this.len(), this.names().len());
-    if let Some(i) = out.iter().position(|v| !v.is_finite()) {
-        return Err(Error::InvalidData(format!(
-            "scan at t = {}: feature `{}` is not finite",
-            scan.timestamp,
-            this.names()[i]
-        )));
-    }
+    this.refuse_non_finite(scan, out.iter().map(|v| v.is_finite()))?;
     Ok(out)
 }
 

@@ -123,18 +123,9 @@ pub(crate) fn ranges(
     first: usize,
     n: usize,
 ) -> std::result::Result<Vec<f32>, String> {
-    let there = fields.get(first..).unwrap_or_default();
-    let mut out = Vec::with_capacity(n.min(there.len()));
-    for (k, f) in there.iter().take(n).enumerate() {
-        let r = f32::parse_field(f)
-            .ok_or_else(|| format!("a range `{f}` (field {}) is not a number", first + k + 1))?;
-        out.push(r);
-    }
-    if out.len() < n {
-        return Err(format!(
-            "line ends before a range (field {})",
-            first + out.len() + 1
-        ));
+    let mut out = Vec::with_capacity(n.min(fields.len().saturating_sub(first)));
+    for k in first..first + n {
+        out.push(field::<f32>(fields, k, "a range")?);
     }
     Ok(out)
 }

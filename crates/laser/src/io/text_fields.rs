@@ -140,10 +140,10 @@ fn more_digits(text: &[u8], mut i: usize, mut mantissa: u64) -> (usize, u64) {
 /// The correctly rounded `f64` of a plain decimal within Clinger's fast path.
 fn fast_f64(text: &str) -> Option<f64> {
     let (negative, mantissa, fraction) = plain_decimal(text.as_bytes())?;
-    if mantissa > 1 << 53 || fraction >= POW10.len() {
+    if mantissa > 1 << 53 {
         return None;
     }
-    let v = mantissa as f64 / POW10[fraction];
+    let v = mantissa as f64 / POW10.get(fraction)?;
     Some(if negative { -v } else { v })
 }
 
