@@ -96,7 +96,27 @@ pub struct GaborBank {
     params: Layer1Params,
 }
 
+thread_local! {
+    /// The bank of the last layer-1 settings this thread applied: a library's scans share
+    /// one, and building it (18 kernels of exponentials and cosines) cost more than a scan's
+    /// layer-2 and layer-3 inference together.
+    static BANK: std::cell::RefCell<Option<GaborBank>> = const { std::cell::RefCell::new(None) };
+}
+
 impl GaborBank {
+    /// Runs `f` on the bank of `params`, built once per thread and settings.
+    pub fn with_cached<T>(params: &Layer1Params, f: impl FnOnce(&GaborBank) -> T) -> T {
+        BANK.with(|cell| {
+            let bank = match cell.take() {
+                Some(bank) if &bank.params == params => bank,
+                _ => GaborBank::new(params),
+            };
+            let out = f(&bank);
+            cell.replace(Some(bank));
+            out
+        })
+    }
+
     /// Builds and normalises the filters.
     pub fn new(params: &Layer1Params) -> GaborBank {
         let mut kernels = Vec::with_capacity(ORIENTATIONS);
@@ -406,6 +426,22 @@ mod tests {
         let img = ScanImage::draw(&scan, &ImageParams::default()).unwrap();
         let parts = GaborBank::new(&Layer1Params::default()).parts(&img);
         assert!(parts.len() > 40, "{} parts", parts.len());
+        // The thread's cached bank gives the same parts, and follows a change of settings.
+        let other = Layer1Params {
+            sigma: Layer1Params::default().sigma * 1.5,
+            ..Layer1Params::default()
+        };
+        let fresh_other = GaborBank::new(&other).parts(&img);
+        assert_ne!(fresh_other, parts);
+        for p in [
+            &Layer1Params::default(),
+            &other,
+            &other,
+            &Layer1Params::default(),
+        ] {
+            let want = if p == &other { &fresh_other } else { &parts };
+            assert_eq!(&GaborBank::with_cached(p, |b| b.parts(&img)), want);
+        }
         // The wall at x = 2 runs vertically: its parts are at 90 degrees.
         let east: Vec<&Part> = parts
             .iter()

@@ -49,6 +49,8 @@ pub mod layer1;
 
 use std::collections::HashMap;
 
+use rustc_hash::FxHashMap;
+
 use placekit_core::{Error, Result};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -277,12 +279,12 @@ fn period(undirected: bool) -> f32 {
 /// Parts bucketed on a square grid, for neighbour queries.
 struct Buckets {
     cell: f32,
-    map: HashMap<(i32, i32), Vec<u32>>,
+    map: FxHashMap<(i32, i32), Vec<u32>>,
 }
 
 impl Buckets {
     fn new(parts: &[Part], cell: f32) -> Buckets {
-        let mut map: HashMap<(i32, i32), Vec<u32>> = HashMap::new();
+        let mut map: FxHashMap<(i32, i32), Vec<u32>> = FxHashMap::default();
         for (i, p) in parts.iter().enumerate() {
             map.entry(((p.x / cell).floor() as i32, (p.y / cell).floor() as i32))
                 .or_default()
@@ -322,17 +324,22 @@ const CONFIDENCE_STEP: f32 = 1.0 / 64.0;
 /// on the raster (the robot's heading).
 fn suppress(mut parts: Vec<Part>, radius: f32, angle: f32) -> Vec<Part> {
     let mut order: Vec<usize> = (0..parts.len()).collect();
-    let level = |p: &Part| (p.confidence() / CONFIDENCE_STEP).round() as i64;
+    // Each part's confidence and its level, once (not at every comparison of the sort).
+    let confidence: Vec<f32> = parts.iter().map(Part::confidence).collect();
+    let level: Vec<i64> = confidence
+        .iter()
+        .map(|&c| (c / CONFIDENCE_STEP).round() as i64)
+        .collect();
     order.sort_by(|&a, &b| {
-        level(&parts[b])
-            .cmp(&level(&parts[a]))
+        level[b]
+            .cmp(&level[a])
             .then(parts[a].seq.cmp(&parts[b].seq))
-            .then(parts[b].confidence().total_cmp(&parts[a].confidence()))
+            .then(confidence[b].total_cmp(&confidence[a]))
             .then(a.cmp(&b))
     });
     let mut kept: Vec<Part> = Vec::new();
     let buckets_cell = radius.max(1e-3);
-    let mut grid: HashMap<(u32, i32, i32), Vec<usize>> = HashMap::new();
+    let mut grid: FxHashMap<(u32, i32, i32), Vec<usize>> = FxHashMap::default();
     for i in order {
         let p = parts[i];
         let (cx, cy) = (
@@ -383,7 +390,7 @@ fn compose(below: &[Part], layer: &Layer, new_layer: u8) -> Vec<Part> {
     let tol_a = layer.params.angle_tolerance_deg.to_radians();
     let reach = layer.params.radius + tol;
     let buckets = Buckets::new(below, reach.max(tol));
-    let mut by_central: HashMap<u32, Vec<usize>> = HashMap::new();
+    let mut by_central: FxHashMap<u32, Vec<usize>> = FxHashMap::default();
     for (k, c) in layer.parts.iter().enumerate() {
         by_central.entry(c.central).or_default().push(k);
     }
@@ -392,24 +399,27 @@ fn compose(below: &[Part], layer: &Layer, new_layer: u8) -> Vec<Part> {
         let Some(comps) = by_central.get(&c.kind) else {
             continue;
         };
-        let candidates = buckets.near(c.x, c.y);
+        // The neighbours by type (a stable sort: increasing index within a type, the order
+        // every composition scans them in), and each frame's direction, once per central part.
+        let mut candidates = buckets.near(c.x, c.y);
+        candidates.retain(|&ni| ni as usize != ci);
+        candidates.sort_by_key(|&ni| below[ni as usize].kind);
+        let directions = frames(c).map(|f| f.map(|f| (f, f.cos(), f.sin())));
         for &k in comps {
             let comp = &layer.parts[k];
-            for frame in frames(c).into_iter().flatten() {
-                let (cs, sn) = (frame.cos(), frame.sin());
+            let from = candidates.partition_point(|&ni| below[ni as usize].kind < comp.neighbour);
+            let to = candidates.partition_point(|&ni| below[ni as usize].kind <= comp.neighbour);
+            if from == to {
+                continue;
+            }
+            for (frame, cs, sn) in directions.into_iter().flatten() {
                 let qx = c.x + cs * comp.dx - sn * comp.dy;
                 let qy = c.y + sn * comp.dx + cs * comp.dy;
                 let want = frame + comp.dtheta;
                 let mut best: Option<(f32, usize)> = None;
-                for &ni in &candidates {
+                for &ni in &candidates[from..to] {
                     let ni = ni as usize;
-                    if ni == ci {
-                        continue;
-                    }
                     let n = &below[ni];
-                    if n.kind != comp.neighbour {
-                        continue;
-                    }
                     let e_pos = ((n.x - qx).powi(2) + (n.y - qy).powi(2)).sqrt();
                     if e_pos > tol {
                         continue;
@@ -734,7 +744,7 @@ impl PartLibrary {
             ));
         }
         let img = ScanImage::draw(scan, &self.image)?;
-        let mut parts = GaborBank::new(&self.layer1).parts(&img);
+        let mut parts = GaborBank::with_cached(&self.layer1, |bank| bank.parts(&img));
         for (k, l) in self.layers.iter().take(layer - 1).enumerate() {
             parts = compose(&parts, l, (k + 2) as u8);
         }
